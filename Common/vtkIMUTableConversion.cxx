@@ -1,0 +1,253 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkIMUTableConversion.h"
+
+#include "imu/SignalTable.h"
+
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkIdTypeArray.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
+
+#include <cctype>
+#include <cmath>
+#include <limits>
+#include <map>
+
+vtkStandardNewMacro(vtkIMUTableConversion);
+
+namespace
+{
+const char* const kReservedFieldArrays[] = { "SamplingFrequency", "Units", "MissingSamplesChannel",
+  "MissingSamplesCount" };
+
+bool IsReserved(const std::string& name)
+{
+  for (const char* r : kReservedFieldArrays)
+  {
+    if (name == r)
+    {
+      return true;
+    }
+  }
+  return false;
+}
+}
+
+void vtkIMUTableConversion::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+}
+
+std::string vtkIMUTableConversion::ContractUnit(const std::string& type)
+{
+  static const std::map<std::string, std::string> units = { { "ACCEL", "m/s^2" },
+    { "GYRO", "rad/s" }, { "ANGACCEL", "rad/s^2" }, { "POS", "m" }, { "VEL", "m/s" },
+    { "JNTANG", "deg" }, { "LATENCY", "s" }, { "ORNT", "n/a" } };
+  auto it = units.find(type);
+  return it == units.end() ? std::string() : it->second;
+}
+
+bool vtkIMUTableConversion::SplitName(const std::string& name, std::string& point, std::string& type)
+{
+  const auto pos = name.rfind('_');
+  if (pos == std::string::npos || pos == 0 || pos + 1 >= name.size())
+  {
+    return false;
+  }
+  for (std::size_t i = pos + 1; i < name.size(); ++i)
+  {
+    const unsigned char c = static_cast<unsigned char>(name[i]);
+    if (!(std::isupper(c) || std::isdigit(c)))
+    {
+      return false;
+    }
+  }
+  point = name.substr(0, pos);
+  type = name.substr(pos + 1);
+  return true;
+}
+
+double vtkIMUTableConversion::GetSamplingFrequency(vtkFieldData* fd)
+{
+  if (fd)
+  {
+    if (auto* a = vtkDataArray::SafeDownCast(fd->GetAbstractArray("SamplingFrequency")))
+    {
+      if (a->GetNumberOfTuples() > 0)
+      {
+        return a->GetComponent(0, 0);
+      }
+    }
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkTable* out)
+{
+  out->Initialize();
+  const vtkIdType rows = static_cast<vtkIdType>(in.rows());
+
+  vtkNew<vtkDoubleArray> time;
+  time->SetName(TimeColumnName());
+  time->SetNumberOfTuples(rows);
+  std::copy(in.time.begin(), in.time.end(), time->GetPointer(0));
+  out->AddColumn(time);
+
+  vtkNew<vtkStringArray> units;
+  units->SetName("Units");
+  units->SetNumberOfComponents(2);
+  units->InsertNextValue(TimeColumnName());
+  units->InsertNextValue("s");
+
+  for (const auto& s : in.signals)
+  {
+    vtkNew<vtkDoubleArray> a;
+    a->SetName(s.name().c_str());
+    a->SetNumberOfComponents(s.components());
+    a->SetNumberOfTuples(rows);
+    for (int c = 0; c < s.components(); ++c)
+    {
+      if (!s.componentNames[c].empty())
+      {
+        a->SetComponentName(c, s.componentNames[c].c_str());
+      }
+    }
+    const std::size_t n = std::min(s.values.size(), static_cast<std::size_t>(rows) * s.components());
+    std::copy(s.values.begin(), s.values.begin() + n, a->GetPointer(0));
+    out->AddColumn(a);
+    units->InsertNextValue(s.name());
+    units->InsertNextValue(s.unit);
+  }
+
+  vtkFieldData* fd = out->GetFieldData();
+  vtkNew<vtkDoubleArray> fs;
+  fs->SetName("SamplingFrequency");
+  fs->InsertNextValue(in.samplingFrequency);
+  fd->AddArray(fs);
+  fd->AddArray(units);
+  for (const auto& kv : in.metadata)
+  {
+    if (IsReserved(kv.first))
+    {
+      continue;
+    }
+    vtkNew<vtkStringArray> m;
+    m->SetName(kv.first.c_str());
+    m->InsertNextValue(kv.second);
+    fd->AddArray(m);
+  }
+  vtkNew<vtkStringArray> missingNames;
+  missingNames->SetName("MissingSamplesChannel");
+  vtkNew<vtkIdTypeArray> missingCounts;
+  missingCounts->SetName("MissingSamplesCount");
+  for (const auto& kv : in.missingPerChannel)
+  {
+    missingNames->InsertNextValue(kv.first);
+    missingCounts->InsertNextValue(static_cast<vtkIdType>(kv.second));
+  }
+  fd->AddArray(missingNames);
+  fd->AddArray(missingCounts);
+}
+
+bool vtkIMUTableConversion::FromVTK(vtkTable* in, imu::SignalTable& out, std::string& error)
+{
+  out = imu::SignalTable();
+  if (!in)
+  {
+    error = "no input table";
+    return false;
+  }
+  auto* time = vtkDataArray::SafeDownCast(in->GetColumnByName(TimeColumnName()));
+  if (!time || time->GetNumberOfComponents() != 1)
+  {
+    error = "the table has no 1-component 'time' column (seconds)";
+    return false;
+  }
+  const vtkIdType rows = time->GetNumberOfTuples();
+  out.time.resize(rows);
+  for (vtkIdType i = 0; i < rows; ++i)
+  {
+    out.time[i] = time->GetComponent(i, 0);
+  }
+
+  vtkFieldData* fd = in->GetFieldData();
+  std::map<std::string, std::string> unitOf;
+  if (auto* units = vtkStringArray::SafeDownCast(fd ? fd->GetAbstractArray("Units") : nullptr))
+  {
+    if (units->GetNumberOfComponents() == 2)
+    {
+      for (vtkIdType t = 0; t < units->GetNumberOfTuples(); ++t)
+      {
+        unitOf[units->GetValue(2 * t)] = units->GetValue(2 * t + 1);
+      }
+    }
+  }
+
+  for (vtkIdType col = 0; col < in->GetNumberOfColumns(); ++col)
+  {
+    auto* a = vtkDataArray::SafeDownCast(in->GetColumn(col));
+    if (!a || !a->GetName() || a == time)
+    {
+      continue;
+    }
+    imu::Signal s;
+    const std::string name = a->GetName();
+    if (!SplitName(name, s.point, s.type))
+    {
+      s.point.clear();
+      s.type = name;
+    }
+    const int nc = a->GetNumberOfComponents();
+    auto defaults = imu::contractComponents(s.type, nc);
+    s.componentNames.resize(nc);
+    for (int c = 0; c < nc; ++c)
+    {
+      const char* cn = a->GetComponentName(c);
+      s.componentNames[c] = cn ? cn : defaults[c];
+    }
+    auto u = unitOf.find(name);
+    s.unit = u != unitOf.end() ? u->second : ContractUnit(s.type);
+    s.values.resize(static_cast<std::size_t>(rows) * nc);
+    if (auto* d = vtkDoubleArray::SafeDownCast(a))
+    {
+      std::copy(d->GetPointer(0), d->GetPointer(0) + s.values.size(), s.values.begin());
+    }
+    else
+    {
+      for (vtkIdType i = 0; i < rows; ++i)
+      {
+        for (int c = 0; c < nc; ++c)
+        {
+          s.values[i * nc + c] = a->GetComponent(i, c);
+        }
+      }
+    }
+    out.signals.push_back(std::move(s));
+  }
+
+  out.samplingFrequency = GetSamplingFrequency(fd);
+  if (fd)
+  {
+    for (int i = 0; i < fd->GetNumberOfArrays(); ++i)
+    {
+      auto* sa = vtkStringArray::SafeDownCast(fd->GetAbstractArray(i));
+      if (sa && sa->GetName() && !IsReserved(sa->GetName()) && sa->GetNumberOfValues() == 1)
+      {
+        out.metadata[sa->GetName()] = sa->GetValue(0);
+      }
+    }
+    auto* mn = vtkStringArray::SafeDownCast(fd->GetAbstractArray("MissingSamplesChannel"));
+    auto* mc = vtkDataArray::SafeDownCast(fd->GetAbstractArray("MissingSamplesCount"));
+    if (mn && mc && mn->GetNumberOfValues() == mc->GetNumberOfTuples())
+    {
+      for (vtkIdType i = 0; i < mn->GetNumberOfValues(); ++i)
+      {
+        out.missingPerChannel[mn->GetValue(i)] = static_cast<long long>(mc->GetComponent(i, 0));
+      }
+    }
+  }
+  return true;
+}

@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   vtkIMUTableConversion
+ * @brief   Maps the project's data contract between imu::SignalTable and vtkTable.
+ *
+ * The vtkTable form of the contract (documented in the README):
+ * - a column `time` (1 component, seconds);
+ * - one vtkDoubleArray per signal, named `<point>_<TYPE>`, with component names
+ *   (`x,y,z` or `w,x,y,z` for ORNT quaternions);
+ * - field data: `SamplingFrequency` (1 double, Hz; NaN when irregular),
+ *   `Units` (vtkStringArray, 2 components per tuple: array name, unit),
+ *   every metadata entry as a 1-value vtkStringArray named after its key, and
+ *   `MissingSamplesChannel` / `MissingSamplesCount` (parallel arrays: channels
+ *   that had n/a cells and how many).
+ *
+ * Static helpers only; the algorithms stay in Core and never see VTK.
+ */
+#ifndef vtkIMUTableConversion_h
+#define vtkIMUTableConversion_h
+
+#include "IMUCommonModule.h" // for export macro
+#include "vtkObject.h"
+
+#include <string>
+
+class vtkTable;
+class vtkFieldData;
+namespace imu
+{
+struct SignalTable;
+}
+
+class IMUCOMMON_EXPORT vtkIMUTableConversion : public vtkObject
+{
+public:
+  static vtkIMUTableConversion* New();
+  vtkTypeMacro(vtkIMUTableConversion, vtkObject);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  /// Name of the time column of the contract.
+  static const char* TimeColumnName() { return "time"; }
+
+  /// Fills `out` (cleared first) from `in`.
+  static void ToVTK(const imu::SignalTable& in, vtkTable* out);
+
+  /**
+   * Fills `out` from `in`. Columns whose name is not `<point>_<TYPE>` (TYPE in
+   * upper case) are kept with an empty point and the whole name as type.
+   * Returns false and sets `error` when there is no `time` column.
+   */
+  static bool FromVTK(vtkTable* in, imu::SignalTable& out, std::string& error);
+
+  /// Splits "<point>_<TYPE>" into point and TYPE; false if the name has no such suffix.
+  static bool SplitName(const std::string& name, std::string& point, std::string& type);
+
+  /// Contract unit of a type ("m/s^2" for ACCEL, ...), empty when not fixed.
+  static std::string ContractUnit(const std::string& type);
+
+  /// Sampling frequency from field data (NaN if absent).
+  static double GetSamplingFrequency(vtkFieldData* fd);
+
+protected:
+  vtkIMUTableConversion() = default;
+  ~vtkIMUTableConversion() override = default;
+
+private:
+  vtkIMUTableConversion(const vtkIMUTableConversion&) = delete;
+  void operator=(const vtkIMUTableConversion&) = delete;
+};
+
+#endif

@@ -1,0 +1,26 @@
+# imu_core: the algorithms, free of VTK (C++17, Eigen, nlohmann_json).
+# Every stage's mathematics lives here and is unit-tested without VTK; the
+# VTK classes in Readers/, Filters/ and Sources/ are thin adapters over it.
+file(GLOB imu_core_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+add_library(imu_core STATIC ${imu_core_sources})
+target_include_directories(imu_core PUBLIC
+  "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")
+target_link_libraries(imu_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_options(imu_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+set_target_properties(imu_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+install(TARGETS imu_core EXPORT IMUMotionCapture ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+
+if (BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  file(GLOB imu_core_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp")
+  add_executable(imu_core_tests ${imu_core_tests})
+  target_link_libraries(imu_core_tests PRIVATE imu_core GTest::gtest_main)
+  target_compile_definitions(imu_core_tests PRIVATE
+    "IMU_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\""
+    "IMU_SHARED_DATA_DIR=\"${IMU_SHARED_DATA_DIR}\"")
+  include(GoogleTest)
+  gtest_discover_tests(imu_core_tests
+    WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
+    PROPERTIES LABELS core
+    DISCOVERY_TIMEOUT 60)
+endif ()

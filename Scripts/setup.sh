@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs the Debian packages the project needs (a no-op when they are all
+# present), then configures and builds into build/. Sourced by main.sh and test.sh.
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+# ParaView 5.11 and what its CMake config needs (see the README), Eigen, libusb,
+# umockdev, a display for offscreen rendering, and the Python the tests use.
+packages=(
+  cmake ninja-build g++ pkg-config
+  paraview paraview-dev python3-paraview
+  qtbase5-dev libqt5svg5-dev qttools5-dev libqt5opengl5-dev libopenmpi-dev
+  libdouble-conversion-dev liblz4-dev libutfcpp-dev libglew-dev libboost-dev
+  libavcodec-dev libavformat-dev libavutil-dev libswscale-dev libswresample-dev
+  libgdal-dev libhdf5-dev libnetcdf-dev libtiff-dev libpng-dev libjpeg-dev
+  libfreetype-dev libexpat1-dev libxml2-dev liblzma-dev zlib1g-dev libtheora-dev
+  libgl2ps-dev libx11-dev libgl-dev libxt-dev
+  libeigen3-dev nlohmann-json3-dev libusb-1.0-0-dev umockdev libumockdev-dev
+  libgtest-dev libbenchmark-dev
+  xvfb xauth python3-numpy python3-scipy python3-h5py python3-matplotlib
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "[setup] installing: ${missing[*]}"
+  sudo_cmd=()
+  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq "${missing[@]}"
+else
+  echo "[setup] all Debian packages present"
+fi
+
+build="${IMU_BUILD_DIR:-$here/build}"
+if [ ! -f "$build/build.ninja" ]; then
+  cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
+fi
+cmake --build "$build" -j "$(nproc)"
