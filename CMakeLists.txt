@@ -27,7 +27,9 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}"
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 
 set(imu_module_files)
-foreach (_dir IN ITEMS Common Readers Filters Sources)
+# IMU_MODULE_DIRS lets a developer build a subset while other parts are being edited.
+set(IMU_MODULE_DIRS "Common;Readers;Filters;Sources" CACHE STRING "Folders with VTK modules to build")
+foreach (_dir IN LISTS IMU_MODULE_DIRS)
   if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/vtk.module")
     list(APPEND imu_module_files "${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/vtk.module")
   endif ()

@@ -1,7 +1,11 @@
 # imu_core: the algorithms, free of VTK (C++17, Eigen, nlohmann_json).
 # Every stage's mathematics lives here and is unit-tested without VTK; the
 # VTK classes in Readers/, Filters/ and Sources/ are thin adapters over it.
+# IMU_CORE_FILTER (a regular expression on file names) lets a developer build a
+# subset of Core while other parts are being edited; the default builds all.
+set(IMU_CORE_FILTER ".*" CACHE STRING "Regex selecting Core sources and tests to build")
 file(GLOB imu_core_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+list(FILTER imu_core_sources INCLUDE REGEX "${IMU_CORE_FILTER}")
 add_library(imu_core STATIC ${imu_core_sources})
 target_include_directories(imu_core PUBLIC
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")
@@ -13,6 +17,7 @@ install(TARGETS imu_core EXPORT IMUMotionCapture ARCHIVE DESTINATION "${CMAKE_IN
 if (BUILD_TESTING)
   find_package(GTest REQUIRED)
   file(GLOB imu_core_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp")
+  list(FILTER imu_core_tests INCLUDE REGEX "${IMU_CORE_FILTER}")
   add_executable(imu_core_tests ${imu_core_tests})
   target_link_libraries(imu_core_tests PRIVATE imu_core GTest::gtest_main)
   target_compile_definitions(imu_core_tests PRIVATE

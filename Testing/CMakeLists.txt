@@ -1,0 +1,31 @@
+# Tests of the VTK/ParaView layer. Every Testing/Python/test_*.py runs in pvpython,
+# every Testing/Python/pvbatch_*.py in pvbatch; both need an X display (the whole
+# ctest run is wrapped in xvfb-run by Scripts/test.sh). A script exits 0 on
+# success, non-zero on failure, and 77 when a prerequisite is missing (skipped).
+find_program(IMU_PVPYTHON NAMES pvpython REQUIRED)
+find_program(IMU_PVBATCH NAMES pvbatch REQUIRED)
+
+set(imu_test_env
+  "PYTHONPATH=${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/python3/dist-packages:${CMAKE_CURRENT_SOURCE_DIR}/Python"
+  "IMU_PLUGIN=$<TARGET_FILE:IMUMotionCapture>"
+  "IMU_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+  "IMU_BUILD_DIR=${CMAKE_BINARY_DIR}"
+  "IMU_SHARED_DATA_DIR=${IMU_SHARED_DATA_DIR}"
+  "IMU_TEST_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}/output")
+file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/output")
+
+file(GLOB imu_pvpython_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/Python/test_*.py")
+foreach (_test IN LISTS imu_pvpython_tests)
+  get_filename_component(_name "${_test}" NAME_WE)
+  add_test(NAME "pvpython.${_name}" COMMAND "${IMU_PVPYTHON}" --force-offscreen-rendering "${_test}")
+  set_tests_properties("pvpython.${_name}" PROPERTIES
+    ENVIRONMENT "${imu_test_env}" SKIP_RETURN_CODE 77 LABELS pvpython TIMEOUT 600)
+endforeach ()
+
+file(GLOB imu_pvbatch_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/Python/pvbatch_*.py")
+foreach (_test IN LISTS imu_pvbatch_tests)
+  get_filename_component(_name "${_test}" NAME_WE)
+  add_test(NAME "pvbatch.${_name}" COMMAND "${IMU_PVBATCH}" --force-offscreen-rendering "${_test}")
+  set_tests_properties("pvbatch.${_name}" PROPERTIES
+    ENVIRONMENT "${imu_test_env}" SKIP_RETURN_CODE 77 LABELS pvbatch TIMEOUT 600)
+endforeach ()
