@@ -29,3 +29,5 @@ foreach (_test IN LISTS imu_pvbatch_tests)
   set_tests_properties("pvbatch.${_name}" PROPERTIES
     ENVIRONMENT "${imu_test_env}" SKIP_RETURN_CODE 77 LABELS pvbatch TIMEOUT 600)
 endforeach ()
+
+add_subdirectory(Cxx)

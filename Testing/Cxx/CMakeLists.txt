@@ -1,0 +1,13 @@
+# C++ tests of the VTK layer (one executable, one ctest per test function).
+set(imu_cxx_tests TestIMUTableConversion)
+create_test_sourcelist(imu_cxx_test_sources IMUCxxTests.cxx ${imu_cxx_tests})
+set(_files)
+foreach (_t IN LISTS imu_cxx_tests)
+  list(APPEND _files "${_t}.cxx")
+endforeach ()
+add_executable(IMUCxxTests IMUCxxTests.cxx ${_files})
+target_link_libraries(IMUCxxTests PRIVATE IMU::Common imu_core)
+foreach (_t IN LISTS imu_cxx_tests)
+  add_test(NAME "cxx.${_t}" COMMAND IMUCxxTests "${_t}")
+  set_tests_properties("cxx.${_t}" PROPERTIES LABELS cxx)
+endforeach ()
