@@ -48,3 +48,42 @@ class Checker:
     def done(self):
         print("%s: %d passed, %d failed" % (self.name, self.count - self.failures, self.failures))
         sys.exit(1 if self.failures else 0)
+
+
+BASELINE_DIR = os.path.join(SOURCE_DIR, "Testing", "Baselines")
+
+
+def compare_image(image_path, baseline_name, threshold=0.05):
+    """Compares a rendered PNG with Testing/Baselines/<baseline_name> using VTK's
+    vtkImageDifference (the metric of VTK's own regression tests: averaged
+    thresholded error per pixel, tolerant to 1-pixel shifts). Returns (ok, error).
+    With IMU_UPDATE_BASELINES=1 in the environment the baseline is (re)written
+    from the image instead, for a developer who changed the picture on purpose."""
+    import shutil
+    from paraview.vtk.vtkIOImage import vtkPNGReader
+    from paraview.vtk.vtkImagingCore import vtkImageDifference  # noqa: F401
+    baseline = os.path.join(BASELINE_DIR, baseline_name)
+    if os.environ.get("IMU_UPDATE_BASELINES") == "1":
+        os.makedirs(BASELINE_DIR, exist_ok=True)
+        shutil.copyfile(image_path, baseline)
+        print("baseline written:", baseline)
+    if not os.path.exists(baseline):
+        print("no baseline", baseline, "(run with IMU_UPDATE_BASELINES=1 to create it)")
+        return False, float("inf")
+    readers = []
+    for path in (image_path, baseline):
+        r = vtkPNGReader()
+        r.SetFileName(path)
+        r.Update()
+        readers.append(r)
+    dims = [r.GetOutput().GetDimensions() for r in readers]
+    if dims[0] != dims[1]:
+        print("image size", dims[0], "differs from the baseline's", dims[1])
+        return False, float("inf")
+    diff = vtkImageDifference()
+    diff.SetInputConnection(readers[0].GetOutputPort())
+    diff.SetImageConnection(readers[1].GetOutputPort())
+    diff.Update()
+    error = diff.GetThresholdedError()
+    print("image difference against %s: %.4f (threshold %.4f)" % (baseline_name, error, threshold))
+    return error <= threshold, error

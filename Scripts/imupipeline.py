@@ -1,0 +1,120 @@
+"""Pipeline building blocks shared by the main job, the dataset scripts and the tests.
+
+Runs inside pvpython or pvbatch (paraview.simple). Every function takes and returns
+ParaView proxies, so the same lines work in the GUI's Python shell.
+"""
+import os
+
+from paraview import servermanager
+from paraview.simple import (
+    CreateView, GetDisplayProperties, GetActiveViewOrCreate, Glyph, LoadPlugin, Show, Text, Tube,
+    UpdatePipeline)
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SOURCE_DIR = os.path.dirname(HERE)
+
+#: The qmt full-body recording, converted to Motion-BIDS (see Data/README.md).
+QMT_MOTION_TSV = os.path.join(
+    SOURCE_DIR, "Data", "qmt-full-body", "sub-01", "motion",
+    "sub-01_task-fullbody_tracksys-imu_motion.tsv")
+
+#: Lines of the stick figure drawn from the virtual subject's joint centres
+#: (the thesis's chain, ch. IV: from the pelvis out to toes, fingers and head).
+SKELETON_SEGMENTS = ",".join([
+    "pelvis:hip_left", "hip_left:knee_left", "knee_left:ankle_left", "ankle_left:toe_left",
+    "pelvis:hip_right", "hip_right:knee_right", "knee_right:ankle_right", "ankle_right:toe_right",
+    "pelvis:neck", "neck:head_top",
+    "neck:shoulder_left", "shoulder_left:elbow_left", "elbow_left:wrist_left", "wrist_left:finger_left",
+    "neck:shoulder_right", "shoulder_right:elbow_right", "elbow_right:wrist_right",
+    "wrist_right:finger_right",
+])
+
+#: Output ports of IMUVirtualSubject.
+PORT_IMU, PORT_ORIENTATION, PORT_JOINT_ANGLES, PORT_MARKERS, PORT_JOINT_CENTRES = range(5)
+
+TASK_NAMES = {0: "quiet standing", 1: "A: shoulder abduction", 2: "B: elbow flexion", 3: "C: hip flexion"}
+TASK_LABELS = {0: "standing", 1: "A", 2: "B", 3: "C"}
+
+
+def default_plugin_path():
+    build = os.environ.get("IMU_BUILD_DIR", os.path.join(SOURCE_DIR, "build"))
+    return os.environ.get("IMU_PLUGIN", os.path.join(
+        build, "lib", "paraview-plugins", "IMUMotionCapture", "IMUMotionCapture.so"))
+
+
+def load_plugin(ns, path=None):
+    """Imports the wrapped VTK classes, then loads the plugin's proxies into `ns`."""
+    import imumocap  # noqa: F401  (before any proxy, so client-side objects get their class)
+    LoadPlugin(path or default_plugin_path(), remote=False, ns=ns)
+
+
+def fetch(proxy, port=0):
+    """The data object of one output port, on the client."""
+    return servermanager.Fetch(proxy, idx=port)
+
+
+def column(table, name, component=None):
+    """A column of a fetched vtkTable as a numpy array (component picks one)."""
+    from vtk.util.numpy_support import vtk_to_numpy
+    arr = table.GetColumnByName(name)
+    if arr is None:
+        raise KeyError("table has no column %r" % name)
+    values = vtk_to_numpy(arr)
+    return values if component is None else values[:, component]
+
+
+def peak_time(angles_table, joint, component, first_fraction=0.5):
+    """Time of the largest |angle| in the first part of the trial (a mid-task pose)."""
+    import numpy as np
+    t = column(angles_table, "time")
+    a = np.abs(column(angles_table, joint + "_JNTANG", component))
+    n = max(1, int(len(t) * first_fraction))
+    return float(t[int(np.nanargmax(a[:n]))])
+
+
+def show_skeleton(ns, subject, view, colour=(0.2, 0.45, 0.8)):
+    """Stick figure (tubes and joint spheres) from the subject's joint-centre port."""
+    points = ns["IMUPointsFromTable"](Input=servermanager.OutputPort(subject, PORT_JOINT_CENTRES))
+    points.Segments = SKELETON_SEGMENTS
+    tube = Tube(Input=points)
+    tube.Radius = 0.022
+    tube.NumberofSides = 16
+    d = Show(tube, view)
+    d.DiffuseColor = list(colour)
+    d.AmbientColor = list(colour)
+    d.ColorArrayName = ["POINTS", ""]
+    joints = Glyph(Input=points, GlyphType="Sphere")
+    joints.ScaleArray = ["POINTS", "No scale array"]
+    joints.ScaleFactor = 0.06
+    joints.GlyphMode = "All Points"
+    dj = Show(joints, view)
+    dj.ColorArrayName = ["POINTS", ""]
+    dj.DiffuseColor = [0.85, 0.85, 0.9]
+    return points
+
+
+def show_markers(ns, subject, view, colour=(1.0, 0.55, 0.1)):
+    """The optical markers as orange spheres."""
+    markers = ns["IMUPointsFromTable"](Input=servermanager.OutputPort(subject, PORT_MARKERS))
+    d = Show(markers, view)
+    d.SetRepresentationType("Points")
+    d.ColorArrayName = ["POINTS", ""]
+    d.DiffuseColor = list(colour)
+    d.AmbientColor = list(colour)
+    d.PointSize = 9
+    d.RenderPointsAsSpheres = 1
+    return markers
+
+
+def front_camera(view, heading_deg=0.0, distance=3.6, height=1.0):
+    """The thesis's default model view "E": in front of the subject, slightly to
+    its right and above, looking at the trunk (the subject faces North, +y)."""
+    import math
+    h = math.radians(heading_deg)
+    forward = (math.sin(h), math.cos(h))
+    right = (math.cos(h), -math.sin(h))
+    view.CameraFocalPoint = [0.0, 0.0, height]
+    view.CameraPosition = [distance * (forward[0] + 0.45 * right[0]),
+                           distance * (forward[1] + 0.45 * right[1]), height + 0.9]
+    view.CameraViewUp = [0.0, 0.0, 1.0]
+    view.CameraParallelProjection = 0
