@@ -1,0 +1,7 @@
+set(classes
+  vtkMotionBIDSReader
+  vtkMotionBIDSWriter)
+vtk_module_add_module(IMU::Readers
+  CLASSES ${classes})
+vtk_module_link(IMU::Readers PRIVATE imu_core)
+vtk_module_compile_options(IMU::Readers PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)

@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   vtkMotionBIDSReader
+ * @brief   Reads one tracking system of a Motion-BIDS recording into a vtkTable.
+ *
+ * FileName is the `*_motion.tsv` or the `*_channels.tsv` of the recording; the
+ * channels.tsv and motion.json siblings are found by the BIDS naming and
+ * inheritance rules. The output follows the project's data contract (see
+ * vtkIMUTableConversion): a `time` column in seconds (from a LATENCY channel, or
+ * row / SamplingFrequency), one array `<point>_<TYPE>` per tracked point and
+ * type, SI units, quaternions (w, x, y, z), and the sidecar fields in field data.
+ *
+ * All parsing is done by imu::bids::read (Core). A malformed recording gives an
+ * error naming file, line and column, and an empty output. The whole trial is one
+ * table: no time steps are advertised.
+ */
+#ifndef vtkMotionBIDSReader_h
+#define vtkMotionBIDSReader_h
+
+#include "IMUReadersModule.h" // for export macro
+#include "vtkTableAlgorithm.h"
+
+#include <string>
+
+class IMUREADERS_EXPORT vtkMotionBIDSReader : public vtkTableAlgorithm
+{
+public:
+  static vtkMotionBIDSReader* New();
+  vtkTypeMacro(vtkMotionBIDSReader, vtkTableAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /// The `*_motion.tsv` or `*_channels.tsv` file of the recording.
+  vtkSetStringMacro(FileName);
+  vtkGetStringMacro(FileName);
+  ///@}
+
+  /**
+   * Returns 1 when `fname` names an existing `*_motion.tsv` or `*_channels.tsv`
+   * file (the name check of the ReaderFactory; the content is checked on reading).
+   */
+  int CanReadFile(const char* fname);
+
+  /// The message of the last failed read (empty after a successful one).
+  const char* GetLastError() const { return this->LastError.c_str(); }
+
+protected:
+  vtkMotionBIDSReader();
+  ~vtkMotionBIDSReader() override;
+
+  int RequestData(vtkInformation* request, vtkInformationVector** inputVector,
+    vtkInformationVector* outputVector) override;
+
+  char* FileName = nullptr;
+  std::string LastError;
+
+private:
+  vtkMotionBIDSReader(const vtkMotionBIDSReader&) = delete;
+  void operator=(const vtkMotionBIDSReader&) = delete;
+};
+
+#endif

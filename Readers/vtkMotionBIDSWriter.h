@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   vtkMotionBIDSWriter
+ * @brief   Writes a contract vtkTable as one tracking system of a Motion-BIDS recording.
+ *
+ * FileName must end in `_motion.tsv` and hold the `task-` and `tracksys-`
+ * entities (e.g. `sub-01/motion/sub-01_task-walk_tracksys-imu_motion.tsv`). The
+ * writer produces the motion.tsv, channels.tsv and motion.json siblings (and a
+ * minimal dataset_description.json at the dataset root when absent), with a
+ * LATENCY channel carrying the time column so that times round-trip exactly.
+ * Several tracking systems of one recording are several writes with the same
+ * sub/task entities and different tracksys labels.
+ *
+ * The input is converted with vtkIMUTableConversion::FromVTK and written by
+ * imu::bids::write (Core).
+ */
+#ifndef vtkMotionBIDSWriter_h
+#define vtkMotionBIDSWriter_h
+
+#include "IMUReadersModule.h" // for export macro
+#include "vtkWriter.h"
+
+class vtkTable;
+
+class IMUREADERS_EXPORT vtkMotionBIDSWriter : public vtkWriter
+{
+public:
+  static vtkMotionBIDSWriter* New();
+  vtkTypeMacro(vtkMotionBIDSWriter, vtkWriter);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  ///@{
+  /// The `*_motion.tsv` file to write.
+  vtkSetStringMacro(FileName);
+  vtkGetStringMacro(FileName);
+  ///@}
+
+  ///@{
+  /// TrackingSystemName written to the sidecar when the table's field data has
+  /// none (empty: the tracksys label of the file name).
+  vtkSetStringMacro(TrackingSystemName);
+  vtkGetStringMacro(TrackingSystemName);
+  ///@}
+
+  ///@{
+  /// Write `<root>/dataset_description.json` when the file lies in
+  /// `<root>/sub-<l>/[ses-<l>/]motion/` and the root has none (default on).
+  vtkSetMacro(WriteDatasetDescription, bool);
+  vtkGetMacro(WriteDatasetDescription, bool);
+  vtkBooleanMacro(WriteDatasetDescription, bool);
+  ///@}
+
+  /// The input table.
+  vtkTable* GetInput();
+
+protected:
+  vtkMotionBIDSWriter();
+  ~vtkMotionBIDSWriter() override;
+
+  void WriteData() override;
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+
+  char* FileName = nullptr;
+  char* TrackingSystemName = nullptr;
+  bool WriteDatasetDescription = true;
+
+private:
+  vtkMotionBIDSWriter(const vtkMotionBIDSWriter&) = delete;
+  void operator=(const vtkMotionBIDSWriter&) = delete;
+};
+
+#endif
