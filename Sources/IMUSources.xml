@@ -1,0 +1,281 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="sources">
+    <SourceProxy name="IMUVirtualSubject" class="vtkIMUVirtualSubject" label="IMU Virtual Subject">
+      <Documentation
+        short_help="Simulated person wearing 16 IMUs performing the thesis's tasks."
+        long_help="Simulates the thesis's 16 (optionally 17) body-worn IMUs with physically consistent signals, ground truth and optical markers.">
+        The virtual subject stands at the origin of an East-North-Up frame and performs quiet standing or the
+        thesis's tasks A, B or C (Hahn and Marr 2017, ch. VI). Outputs: 0 IMU (time, point_ACCEL m/s^2,
+        point_GYRO rad/s, point_MAGN uT; the true sensor errors in field data), 1 Orientation (true point_ORNT,
+        w x y z sensor-to-earth), 2 JointAngles (joint_JNTANG, degrees, ISB conventions), 3 Markers (the 30
+        optical markers, m, at MarkerRate), 4 JointCentres (the stick figure, m). Segment frames follow the ISB
+        (X anterior, Y superior, Z right); the sensor mounting follows the thesis (x along the segment, z away
+        from the body).
+      </Documentation>
+      <IntVectorProperty name="Task" command="SetTask" number_of_elements="1" default_values="1">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Quiet standing"/>
+          <Entry value="1" text="A: shoulder abduction"/>
+          <Entry value="2" text="B: elbow flexion"/>
+          <Entry value="3" text="C: hip flexion (alternating)"/>
+        </EnumerationDomain>
+        <Documentation>The movement performed. Every task starts and ends in the anatomical pose with a clap (2 s still, clap, 1 s still, repetitions, 1 s still, clap, 2 s still). Quiet standing: postural sway; A: bilateral shoulder abduction/adduction to 90 deg in the frontal plane; B: bilateral elbow flexion/extension to 90 deg; C: hip flexion/extension to 90 deg with the knee flexing to about 90 deg, alternating legs, right first (Hahn and Marr 2017, ch. VI).</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="Repetitions" command="SetRepetitions" number_of_elements="1" default_values="10">
+        <IntRangeDomain name="range" min="0" max="1000"/>
+        <Documentation>Number of repetitions (task C: in total, alternating legs, so 10 = 5 per leg; quiet standing: the standing lasts Repetitions x 4 s / Speed).</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Speed" command="SetSpeed" number_of_elements="1" default_values="1">
+        <DoubleRangeDomain name="range" min="0.1" max="10"/>
+        <Documentation>Speed factor: one repetition takes about 4 s / Speed.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="RandomSeed" command="SetRandomSeed" number_of_elements="1" default_values="1">
+        <IntRangeDomain name="range" min="0" max="2147483647"/>
+        <Documentation>Seed of every random choice (repetition timing and amplitude, sway, sensor errors, noise, marker gaps). The same seed gives identical output.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="SamplingRate" command="SetSamplingRate" number_of_elements="1" default_values="60">
+        <DoubleRangeDomain name="range" min="1" max="10000"/>
+        <Documentation>IMU sampling rate in Hz (the thesis's system: 60 Hz). Also the rate of the orientation, joint-angle and joint-centre outputs.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="HeadingDeg" command="SetHeadingDeg" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="-360" max="360"/>
+        <Documentation>Direction the subject faces in degrees clockwise from North (earth frame East-North-Up; 0 = facing +y).</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="IncludeHead" command="SetIncludeHead" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Adds the optional 17th sensor on the head (and the neck joint angle).</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="AmplitudeVariation" command="SetAmplitudeVariation" number_of_elements="1" default_values="0.03">
+        <DoubleRangeDomain name="range" min="0" max="0.5"/>
+        <Documentation>Relative standard deviation of the repetition amplitudes (clamped to +-15 %).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="TimingVariation" command="SetTimingVariation" number_of_elements="1" default_values="0.05">
+        <DoubleRangeDomain name="range" min="0" max="0.5"/>
+        <Documentation>Relative standard deviation of the repetition durations (clamped to +-30 %).</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="NaturalMotion" command="SetNaturalMotion" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>Slight motion of the joints not involved in the task (A: elbows flex a little; B: shoulders flex a little; C: trunk extends, lifted foot plantar-flexes).</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="BodyHeight" command="SetBodyHeight" number_of_elements="1" default_values="1.75">
+        <DoubleRangeDomain name="range" min="0.5" max="2.5"/>
+        <Documentation>Body height in m; segment lengths left at 0 are Winter's fractions of it (Winter 2009, Biomechanics and Motor Control of Human Movement, Fig. 4.1).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="PelvisWidth" command="SetPelvisWidth" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, hip joint centre separation (default 0.105 H); 0 takes the default for BodyHeight.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="TrunkLength" command="SetTrunkLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, mid-hip to neck base (default 0.288 H); 0 takes the default for BodyHeight.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="ShoulderLength" command="SetShoulderLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, neck base to shoulder joint (default 0.1295 H); 0 takes the default for BodyHeight.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="UpperArmLength" command="SetUpperArmLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, shoulder to elbow (default 0.186 H); 0 takes the default for BodyHeight.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="ForearmLength" command="SetForearmLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, elbow to wrist (default 0.146 H); 0 takes the default for BodyHeight.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="HandLength" command="SetHandLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, wrist to finger tip (default 0.108 H); 0 takes the default for BodyHeight.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="ThighLength" command="SetThighLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, hip to knee (default 0.245 H); 0 takes the default for BodyHeight.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="ShankLength" command="SetShankLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, knee to ankle (default 0.246 H); 0 takes the default for BodyHeight.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="FootLength" command="SetFootLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, ankle to toe tip (default 0.114 H); 0 takes the default for BodyHeight.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="HeadLength" command="SetHeadLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, neck base to head top (default 0.182 H); 0 takes the default for BodyHeight.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="IdealSensors" command="SetIdealSensors" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Noiseless signals: no bias, drift, noise, hard/soft iron, saturation or quantisation (mounting misalignment and the magnetic disturbance are kept: they are not sensor errors).</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="MountingMisalignment" command="SetMountingMisalignment" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="45"/>
+        <Documentation>Standard deviation in degrees of a random rotation of each sensor on its segment.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="GyroNoiseDensity" command="SetGyroNoiseDensity" number_of_elements="1" default_values="0.000175">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>Gyroscope white noise density in rad/s/sqrt(Hz) (per-sample std = density x sqrt(SamplingRate)); default 0.01 deg/s/sqrt(Hz).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="GyroBiasStd" command="SetGyroBiasStd" number_of_elements="1" default_values="0.0087">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>Standard deviation in rad/s of the constant gyroscope bias drawn per sensor and axis (default 0.5 deg/s). The truth is in the IMU table's field data (&lt;point&gt;_GYRO_BIAS).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="GyroBiasRandomWalk" command="SetGyroBiasRandomWalk" number_of_elements="1" default_values="3e-05">
+        <DoubleRangeDomain name="range" min="0" max="0.1"/>
+        <Documentation>Gyroscope bias random walk in rad/s/sqrt(s).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="GyroFullScale" command="SetGyroFullScale" number_of_elements="1" default_values="34.906585039886593">
+        <DoubleRangeDomain name="range" min="0" max="1000"/>
+        <Documentation>Gyroscope full scale in rad/s (default 2000 deg/s); readings clip at +-this. 0 disables.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="GyroLSB" command="SetGyroLSB" number_of_elements="1" default_values="0.0010652644360316952">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>Gyroscope quantisation step in rad/s (default 2000 deg/s / 32768). 0 disables.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="AccelNoiseDensity" command="SetAccelNoiseDensity" number_of_elements="1" default_values="0.002">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>Accelerometer white noise density in m/s^2/sqrt(Hz) (about 200 ug/sqrt(Hz)).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="AccelBiasStd" command="SetAccelBiasStd" number_of_elements="1" default_values="0.05">
+        <DoubleRangeDomain name="range" min="0" max="5"/>
+        <Documentation>Standard deviation in m/s^2 of the constant accelerometer bias per sensor and axis (truth: &lt;point&gt;_ACCEL_BIAS).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="AccelFullScale" command="SetAccelFullScale" number_of_elements="1" default_values="156.9064">
+        <DoubleRangeDomain name="range" min="0" max="10000"/>
+        <Documentation>Accelerometer full scale in m/s^2 (default 16 g). 0 disables.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="AccelLSB" command="SetAccelLSB" number_of_elements="1" default_values="0.0047884033203125">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>Accelerometer quantisation step in m/s^2 (default 16 g / 32768). 0 disables.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagHardIronStd" command="SetMagHardIronStd" number_of_elements="1" default_values="10">
+        <DoubleRangeDomain name="range" min="0" max="1000"/>
+        <Documentation>Standard deviation in uT of the hard-iron offset per sensor and axis (truth: &lt;point&gt;_MAGN_HARDIRON).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagSoftIronStd" command="SetMagSoftIronStd" number_of_elements="1" default_values="0.02">
+        <DoubleRangeDomain name="range" min="0" max="0.3"/>
+        <Documentation>Standard deviation of the entries of the symmetric soft-iron error E (the reading is (I + E) m + h; truth: &lt;point&gt;_MAGN_SOFTIRON, 9 values row-major).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagNoiseStd" command="SetMagNoiseStd" number_of_elements="1" default_values="0.3">
+        <DoubleRangeDomain name="range" min="0" max="100"/>
+        <Documentation>Magnetometer white noise, std per sample in uT.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagFullScale" command="SetMagFullScale" number_of_elements="1" default_values="4900">
+        <DoubleRangeDomain name="range" min="0" max="100000"/>
+        <Documentation>Magnetometer full scale in uT. 0 disables.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagLSB" command="SetMagLSB" number_of_elements="1" default_values="0.15">
+        <DoubleRangeDomain name="range" min="0" max="100"/>
+        <Documentation>Magnetometer quantisation step in uT. 0 disables.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagneticFieldHorizontal" command="SetMagneticFieldHorizontal" number_of_elements="1" default_values="22">
+        <DoubleRangeDomain name="range" min="0" max="1000"/>
+        <Documentation>Horizontal intensity of the earth's field in uT.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagneticInclination" command="SetMagneticInclination" number_of_elements="1" default_values="62.35">
+        <DoubleRangeDomain name="range" min="-89" max="89"/>
+        <Documentation>Inclination (dip) of the earth's field in degrees below the horizon (22 uT at 62.35 deg gives (0, 22, -42) uT).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagneticDeclination" command="SetMagneticDeclination" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="-180" max="180"/>
+        <Documentation>Declination in degrees east of North.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagDisturbance" command="SetMagDisturbance" number_of_elements="3" default_values="0 0 0">
+        <Documentation>Local magnetic disturbance in uT (earth frame) added to the field seen by sensors near MagDisturbanceCenter during the disturbance window.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagDisturbanceCenter" command="SetMagDisturbanceCenter" number_of_elements="3" default_values="0 0 1">
+        <Documentation>Centre of the disturbed region in m (earth frame).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagDisturbanceRadius" command="SetMagDisturbanceRadius" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="100"/>
+        <Documentation>Radius of the disturbed region in m; 0 = every sensor.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagDisturbanceStart" command="SetMagDisturbanceStart" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="100000"/>
+        <Documentation>Start of the disturbance window in s.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagDisturbanceEnd" command="SetMagDisturbanceEnd" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="100000"/>
+        <Documentation>End of the disturbance window in s; End &lt;= Start means the whole trial.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MarkerRate" command="SetMarkerRate" number_of_elements="1" default_values="100">
+        <DoubleRangeDomain name="range" min="1" max="10000"/>
+        <Documentation>Optical marker sampling rate in Hz (the thesis's Qualisys Oqus: 100 Hz).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MarkerNoiseStd" command="SetMarkerNoiseStd" number_of_elements="1" default_values="0.0002">
+        <DoubleRangeDomain name="range" min="0" max="0.1"/>
+        <Documentation>Marker position noise, std per coordinate in m.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MarkerGapRate" command="SetMarkerGapRate" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="100"/>
+        <Documentation>Gaps (occlusions, NaN runs) started per marker and second.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MarkerGapMeanLength" command="SetMarkerGapMeanLength" number_of_elements="1" default_values="0.2">
+        <DoubleRangeDomain name="range" min="0.001" max="100"/>
+        <Documentation>Mean length of a gap in s (exponentially distributed, at least one sample).</Documentation>
+      </DoubleVectorProperty>
+      <PropertyGroup label="Task">
+        <Property name="Task"/>
+        <Property name="Repetitions"/>
+        <Property name="Speed"/>
+        <Property name="RandomSeed"/>
+        <Property name="SamplingRate"/>
+        <Property name="HeadingDeg"/>
+        <Property name="IncludeHead"/>
+        <Property name="AmplitudeVariation"/>
+        <Property name="TimingVariation"/>
+        <Property name="NaturalMotion"/>
+      </PropertyGroup>
+      <PropertyGroup label="Body">
+        <Property name="BodyHeight"/>
+        <Property name="PelvisWidth"/>
+        <Property name="TrunkLength"/>
+        <Property name="ShoulderLength"/>
+        <Property name="UpperArmLength"/>
+        <Property name="ForearmLength"/>
+        <Property name="HandLength"/>
+        <Property name="ThighLength"/>
+        <Property name="ShankLength"/>
+        <Property name="FootLength"/>
+        <Property name="HeadLength"/>
+      </PropertyGroup>
+      <PropertyGroup label="Sensor errors">
+        <Property name="IdealSensors"/>
+        <Property name="MountingMisalignment"/>
+        <Property name="GyroNoiseDensity"/>
+        <Property name="GyroBiasStd"/>
+        <Property name="GyroBiasRandomWalk"/>
+        <Property name="GyroFullScale"/>
+        <Property name="GyroLSB"/>
+        <Property name="AccelNoiseDensity"/>
+        <Property name="AccelBiasStd"/>
+        <Property name="AccelFullScale"/>
+        <Property name="AccelLSB"/>
+        <Property name="MagHardIronStd"/>
+        <Property name="MagSoftIronStd"/>
+        <Property name="MagNoiseStd"/>
+        <Property name="MagFullScale"/>
+        <Property name="MagLSB"/>
+        <Property name="MagneticFieldHorizontal"/>
+        <Property name="MagneticInclination"/>
+        <Property name="MagneticDeclination"/>
+        <Property name="MagDisturbance"/>
+        <Property name="MagDisturbanceCenter"/>
+        <Property name="MagDisturbanceRadius"/>
+        <Property name="MagDisturbanceStart"/>
+        <Property name="MagDisturbanceEnd"/>
+      </PropertyGroup>
+      <PropertyGroup label="Markers">
+        <Property name="MarkerRate"/>
+        <Property name="MarkerNoiseStd"/>
+        <Property name="MarkerGapRate"/>
+        <Property name="MarkerGapMeanLength"/>
+      </PropertyGroup>
+      <OutputPort name="IMU" index="0"/>
+      <OutputPort name="Orientation" index="1"/>
+      <OutputPort name="JointAngles" index="2"/>
+      <OutputPort name="Markers" index="3"/>
+      <OutputPort name="JointCentres" index="4"/>
+      <Hints>
+        <ShowInMenu category="IMU Motion Capture"/>
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>
