@@ -315,6 +315,42 @@ TEST(VirtualSubject, GyroscopeMatchesAnalyticElbowRate)
   EXPECT_GT(peak, 1.0);
 }
 
+TEST(VirtualSubject, AccelerometerMatchesAnalyticCircularMotion)
+{
+  // Task B without natural motion: a forearm point at r from the elbow moves on
+  // a circle about the elbow's Z axis (earth +x at heading 0) with angular
+  // rate w and acceleration al: a = al x r + w x (w x r).
+  Options o = ideal(Task::ElbowFlexion, 2, 100);
+  o.naturalMotion = false;
+  const VirtualSubject vs(o);
+  const Phase& ph = vs.phases()[1];
+  auto dS = [](double u) {
+    return u <= 0.0 || u >= 1.0 ? 0.0
+                                : 140 * std::pow(u, 3) - 420 * std::pow(u, 4) + 420 * std::pow(u, 5) - 140 * std::pow(u, 6);
+  };
+  auto d2S = [](double u) {
+    return u <= 0.0 || u >= 1.0 ? 0.0
+                                : 420 * std::pow(u, 2) - 1680 * std::pow(u, 3) + 2100 * std::pow(u, 4) - 840 * std::pow(u, 5);
+  };
+  const int forearmRight = 7;
+  ASSERT_EQ(vs.sensorName(forearmRight), "forearm_right");
+  double peak = 0.0;
+  for (double t = ph.start; t < ph.end(); t += 0.01)
+  {
+    const auto s = vs.sensors(t)[forearmRight];
+    const Eigen::Vector3d r = s.position - vs.pose(t).landmark[body::LmElbowRight];
+    const double amp = 90.0 * kDeg * ph.amplitude;
+    const double u = (t - ph.start) / ph.up, v = (t - ph.start - ph.up - ph.hold) / ph.down;
+    const Eigen::Vector3d w(amp * dS(u) / ph.up - amp * dS(v) / ph.down, 0, 0);
+    const Eigen::Vector3d al(amp * d2S(u) / (ph.up * ph.up) - amp * d2S(v) / (ph.down * ph.down), 0, 0);
+    const Eigen::Vector3d a = al.cross(r) + w.cross(w.cross(r));
+    EXPECT_LT((s.acceleration - a).norm(), 1e-5) << t;
+    EXPECT_LT((s.specificForce - s.R.transpose() * (a + Eigen::Vector3d(0, 0, kGravity))).norm(), 1e-5) << t;
+    peak = std::max(peak, a.norm());
+  }
+  EXPECT_GT(peak, 0.5);
+}
+
 TEST(VirtualSubject, AtRestAccelerometerAndMagnetometer)
 {
   Options o = ideal(Task::HipFlexion, 1, 100);

@@ -41,10 +41,10 @@
 //   accelerometer  f = R^T (d^2p/dt^2 - g)        (specific force)
 //   magnetometer   m = R^T (m_earth + disturbance)
 // The derivatives are 5-point central differences of the analytic pose at a
-// step of h = 1 ms (error O(h^4): about 1e-9 rad/s and 1e-7 m/s^2 for these
-// motions; rounding about 1e-9 m/s^2), not finite differences of the output
-// samples, so the signals are exact to well below any sensor noise at every
-// sampling rate.
+// step of h = 1 ms (error O(h^4); measured against the analytic rates of
+// task B: below 1e-8 rad/s and 1e-6 m/s^2), not finite differences of the
+// output samples, so the signals are exact to well below any sensor noise at
+// every sampling rate.
 //
 // SENSOR ERRORS (per sensor, RandomSeed-driven; IdealSensors disables all):
 //   gyro   = omega + b_g(t) + n_g,   b_g(0) ~ N(0, gyroBiasStd) per axis,
