@@ -106,6 +106,32 @@ def show_markers(ns, subject, view, colour=(1.0, 0.55, 0.1)):
     return markers
 
 
+#: Colours for chart series, in order (colour-blind safe, Okabe & Ito 2008).
+PALETTE = [(0.0, 0.45, 0.70), (0.84, 0.37, 0.0), (0.0, 0.62, 0.45), (0.8, 0.47, 0.65),
+           (0.94, 0.89, 0.26), (0.34, 0.71, 0.91), (0.9, 0.62, 0.0), (0.0, 0.0, 0.0)]
+
+
+def series_colours(series, pair_sides=True):
+    """SeriesColor list for a chart: one colour per series; with pair_sides, a
+    left/right pair of the same joint (names differing only in _left/_right) share it."""
+    out, keys = [], []
+    for name in series:
+        key = name.replace("_right", "_left") if pair_sides else name
+        if key not in keys:
+            keys.append(key)
+        r, g, b = PALETTE[keys.index(key) % len(PALETTE)]
+        out += [name, str(r), str(g), str(b)]
+    return out
+
+
+def style_chart(chart, title_size=20, axis_title_size=17, label_size=15):
+    """Readable font sizes for a chart saved at print size."""
+    chart.ChartTitleFontSize = title_size
+    chart.LeftAxisTitleFontSize = axis_title_size
+    chart.BottomAxisTitleFontSize = axis_title_size
+    chart.LegendFontSize = label_size
+
+
 def front_camera(view, heading_deg=0.0, distance=3.6, height=1.0):
     """The thesis's default model view "E": in front of the subject, slightly to
     its right and above, looking at the trunk (the subject faces North, +y)."""
@@ -118,3 +144,5 @@ def front_camera(view, heading_deg=0.0, distance=3.6, height=1.0):
                            distance * (forward[1] + 0.45 * right[1]), height + 0.9]
     view.CameraViewUp = [0.0, 0.0, 1.0]
     view.CameraParallelProjection = 0
+    view.ResetCamera(False)
+    view.GetActiveCamera().Dolly(1.25)

@@ -18,7 +18,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import imupipeline as ip  # noqa: E402
 from paraview import servermanager  # noqa: E402
 from paraview.simple import (  # noqa: E402
-    AssignViewToLayout, CreateLayout, CreateView, Render, SaveScreenshot, Show, Text, UpdatePipeline)
+    AssignViewToLayout, CreateLayout, CreateView, Plane, SaveScreenshot, Show, Text)
 
 
 def write_subject_dataset(ns, subject, root, task_label):
@@ -80,9 +80,13 @@ def build_overview(ns, qmt_path, task=1, size=(1800, 1000)):
     title = Text(Text="Virtual subject, task %s\nt = %.2f s (IMU 60 Hz, markers 100 Hz)"
                  % (ip.TASK_NAMES[task], pose_time))
     td = Show(title, render)
-    td.FontSize = 14
+    td.FontSize = 20
     td.Color = [0.1, 0.1, 0.1]
     td.WindowLocation = "Upper Left Corner"
+    floor = Plane(Origin=[-0.6, -0.5, 0.0], Point1=[0.6, -0.5, 0.0], Point2=[-0.6, 0.5, 0.0])
+    fd = Show(floor, render)
+    fd.DiffuseColor = [0.82, 0.82, 0.8]
+    fd.AmbientColor = [0.82, 0.82, 0.8]
     render.ViewTime = pose_time
     ip.front_camera(render)
 
@@ -99,6 +103,7 @@ def build_overview(ns, qmt_path, task=1, size=(1800, 1000)):
     series = ["upper_leg_left_GYRO_Magnitude", "lower_leg_left_GYRO_Magnitude",
               "upper_arm_left_GYRO_Magnitude", "pelvis_GYRO_Magnitude"]
     sd.SeriesVisibility = series
+    sd.SeriesColor = ip.series_colours(series)
 
     layout.SplitVertical(2, 0.5)
     joint = CreateView("XYChartView")
@@ -110,8 +115,15 @@ def build_overview(ns, qmt_path, task=1, size=(1800, 1000)):
     jd = Show(servermanager.OutputPort(subject, ip.PORT_JOINT_ANGLES), joint)
     jd.UseIndexForXAxis = 0
     jd.XArrayName = "time"
-    jd.SeriesVisibility = ["shoulder_left_JNTANG_elevation", "shoulder_right_JNTANG_elevation",
-                           "elbow_left_JNTANG_flexion", "elbow_right_JNTANG_flexion"]
+    jseries = ["shoulder_left_JNTANG_elevation", "shoulder_right_JNTANG_elevation",
+               "elbow_left_JNTANG_flexion", "elbow_right_JNTANG_flexion"]
+    jd.SeriesVisibility = jseries
+    jd.SeriesColor = ip.series_colours(jseries)
+    # left and right coincide in the simulated bilateral task: dash the right side
+    jd.SeriesLineStyle = [jseries[1], "2", jseries[3], "2"]
+    jd.SeriesLineThickness = [name for s in jseries for name in (s, "2")]
+    for chart in (signals, joint):
+        ip.style_chart(chart)
     return layout, subject, reader, pose_time, (signals, joint, render)
 
 
@@ -132,7 +144,7 @@ def main():
     print("read %s: %d samples of %d tracked points" % (args.data, table.GetNumberOfRows(), len(names)))
 
     png = os.path.join(args.output, "imumocap_overview.png")
-    SaveScreenshot(png, layout, ImageResolution=[1800, 1000])
+    SaveScreenshot(png, layout, ImageResolution=[1800, 1000], FontScaling="Do not scale fonts")
     written = write_subject_dataset(ns, subject, os.path.join(args.output, "virtual-subject"), "A")
     print("wrote picture:", png)
     print("wrote per-sensor summary of the real recording:", os.path.join(args.output, "qmt_summary.tsv"))
