@@ -83,6 +83,18 @@
           folder and the root has none.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="SignificantDigits"
+                         command="SetSignificantDigits"
+                         number_of_elements="1"
+                         default_values="0">
+        <IntRangeDomain name="range" min="0" max="17" />
+        <Documentation>
+          Significant digits of the written values. 0 (default) writes the shortest decimal
+          form that reads back bit-identically (an exact round trip); 1 to 17 round to that
+          many digits, e.g. 7 for compact files at a resolution far finer than any IMU or
+          marker system has. The time (LATENCY) column is always written exactly.
+        </Documentation>
+      </IntVectorProperty>
       <Hints>
         <WriterFactory extensions="tsv" file_description="Motion-BIDS" />
       </Hints>

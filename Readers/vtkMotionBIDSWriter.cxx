@@ -29,6 +29,7 @@ void vtkMotionBIDSWriter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "TrackingSystemName: "
      << (this->TrackingSystemName ? this->TrackingSystemName : "(none)") << "\n";
   os << indent << "WriteDatasetDescription: " << this->WriteDatasetDescription << "\n";
+  os << indent << "SignificantDigits: " << this->SignificantDigits << "\n";
 }
 
 vtkTable* vtkMotionBIDSWriter::GetInput()
@@ -62,6 +63,7 @@ void vtkMotionBIDSWriter::WriteData()
   imu::bids::WriteOptions options;
   options.trackingSystemName = this->TrackingSystemName ? this->TrackingSystemName : "";
   options.writeDatasetDescription = this->WriteDatasetDescription;
+  options.significantDigits = this->SignificantDigits;
   try
   {
     this->UpdateProgress(0.0);

@@ -50,6 +50,14 @@ public:
   vtkBooleanMacro(WriteDatasetDescription, bool);
   ///@}
 
+  ///@{
+  /// Significant digits of the written values: 0 (default) writes the shortest
+  /// form that reads back bit-identically; 1..17 round (7 gives compact files at
+  /// a resolution far finer than sensors have). The time column stays exact.
+  vtkSetClampMacro(SignificantDigits, int, 0, 17);
+  vtkGetMacro(SignificantDigits, int);
+  ///@}
+
   /// The input table.
   vtkTable* GetInput();
 
@@ -63,6 +71,7 @@ protected:
   char* FileName = nullptr;
   char* TrackingSystemName = nullptr;
   bool WriteDatasetDescription = true;
+  int SignificantDigits = 0;
 
 private:
   vtkMotionBIDSWriter(const vtkMotionBIDSWriter&) = delete;

@@ -71,6 +71,17 @@ std::string formatNumber(double v)
   return std::string(buf, r.ptr);
 }
 
+std::string formatNumber(double v, int digits)
+{
+  if (digits <= 0 || std::isnan(v))
+  {
+    return formatNumber(v);
+  }
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, std::min(digits, 17));
+  return std::string(buf, r.ptr);
+}
+
 namespace
 {
 
@@ -1182,14 +1193,17 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
     auto out = openForWriting(motionTsvPath);
     std::string line;
     char buf[64];
-    auto put = [&](double v) {
+    const int digits = std::clamp(options.significantDigits, 0, 17);
+    auto put = [&](double v, bool exact) {
       if (std::isnan(v))
       {
         line += "n/a";
       }
       else
       {
-        auto r = std::to_chars(buf, buf + sizeof(buf), v);
+        auto r = (exact || digits == 0)
+          ? std::to_chars(buf, buf + sizeof(buf), v)
+          : std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, digits);
         line.append(buf, r.ptr);
       }
     };
@@ -1203,7 +1217,14 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
           line.push_back('\t');
         }
         const OutChannel& oc = channels[c];
-        put(oc.signal ? oc.signal->values[i * oc.signal->componentNames.size() + oc.index] : table.time[i]);
+        if (oc.signal)
+        {
+          put(oc.signal->values[i * oc.signal->componentNames.size() + oc.index], false);
+        }
+        else
+        {
+          put(table.time[i], true);
+        }
       }
       line.push_back('\n');
       out << line;

@@ -10,6 +10,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -785,4 +787,39 @@ TEST(MotionBIDSWrite, FormatNumberIsShortestRoundTrip)
   EXPECT_EQ(imu::bids::formatNumber(-0.0), "-0");
   EXPECT_EQ(imu::bids::formatNumber(1e-7), "1e-07");
   EXPECT_EQ(imu::bids::formatNumber(std::numeric_limits<double>::quiet_NaN()), "n/a");
+}
+
+// Rounded writing (SignificantDigits): values read back equal to the same number
+// rounded by printf's %.*g (an independent formatter), the time column stays exact.
+TEST(MotionBIDSWrite, SignificantDigitsRoundsValuesButNotTime)
+{
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "imu_bids_digits_test";
+  fs::remove_all(dir);
+  imu::SignalTable t;
+  t.samplingFrequency = 60.0;
+  t.time = { 0.0, 1.0 / 60.0, 2.0 / 60.0 };
+  auto& s = t.addSignal("pelvis", "GYRO", "rad/s", imu::contractComponents("GYRO", 3));
+  s.values = { 0.1234567891234, -12.3456789123, 1e-9 / 3.0, 10.799999999999999, 0.0, -0.0,
+    std::nan(""), 123456789.123, 2.0 / 3.0 };
+  imu::bids::WriteOptions options;
+  options.significantDigits = 7;
+  const std::string path = (dir / "sub-01_task-x_tracksys-imu_motion.tsv").string();
+  imu::bids::write(path, t, options);
+  const imu::SignalTable back = imu::bids::read(path);
+  ASSERT_EQ(back.time, t.time);
+  const imu::Signal* g = back.find("pelvis_GYRO");
+  ASSERT_NE(g, nullptr);
+  for (std::size_t i = 0; i < s.values.size(); ++i)
+  {
+    if (std::isnan(s.values[i]))
+    {
+      EXPECT_TRUE(std::isnan(g->values[i]));
+      continue;
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof(buf), "%.7g", s.values[i]);
+    EXPECT_EQ(g->values[i], std::strtod(buf, nullptr)) << "value " << i;
+  }
+  fs::remove_all(dir);
 }

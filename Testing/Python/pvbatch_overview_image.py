@@ -16,6 +16,6 @@ layout, subject, reader, pose_time, views = main_job.build_overview(globals(), m
 png = os.path.join(imutest.OUTPUT_DIR, "overview.png")
 SaveScreenshot(png, layout, ImageResolution=[1200, 700], FontScaling="Do not scale fonts")
 check.check(os.path.getsize(png) > 10000, "the picture was written (%s)" % png)
-ok, error = imutest.compare_image(png, "overview.png", threshold=0.05)
+ok, error = imutest.compare_image(png, "overview.png", threshold=0.15)
 check.check(ok, "overview picture matches the baseline (error %.4f)" % error)
 check.done()

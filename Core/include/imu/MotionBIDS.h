@@ -138,6 +138,11 @@ struct WriteOptions
   bool writeDatasetDescription = true;
   /// Name of a dataset_description.json written by write().
   std::string datasetName = "IMUMotionCapture export";
+  /// Significant digits of the values in motion.tsv: 0 (default) writes the
+  /// shortest form that reads back bit-identically; 1..17 round to that many
+  /// digits (e.g. 7 for a compact file at float32-like resolution, far finer
+  /// than any IMU or marker system resolves). The time column is always exact.
+  int significantDigits = 0;
 };
 
 /**
@@ -155,6 +160,9 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
 /// Shortest decimal form of `v` that std::from_chars reads back bit-identically
 /// ("n/a" for NaN).
 std::string formatNumber(double v);
+
+/// `v` rounded to `digits` significant digits (0: formatNumber), "n/a" for NaN.
+std::string formatNumber(double v, int digits);
 
 } // namespace bids
 } // namespace imu
