@@ -32,31 +32,32 @@ def main():
     ip.load_plugin(ns)
     subject = ns["IMUVirtualSubject"]()
     subject.Task = 0
-    subject.Repetitions = 1
-    # quiet standing lasts `Repetitions` x its base duration; scale it to the minutes asked
-    subject.UpdatePipeline()
-    base = ip.fetch(subject).GetNumberOfRows() / 60.0
-    subject.Repetitions = max(1, int(round(minutes * 60.0 / base)))
+    # quiet standing lasts Repetitions x 4 s (plus the claps and pauses around it)
+    subject.Repetitions = max(1, min(1000, int(round(minutes * 60.0 / 4.0))))
     t_sim = best_of(1, subject.UpdatePipeline)
     table = ip.fetch(subject)
     rows = table.GetNumberOfRows()
     values = rows * (table.GetNumberOfColumns() - 1) * 3
-    print("session: %d rows (%.1f min at 60 Hz), %d values; simulated in %.2f s" % (rows, rows / 3600.0, values, t_sim))
+    print("session: %d rows (%.1f min at 60 Hz), %d values; simulated in %.2f s"
+          % (rows, rows / 3600.0, values, t_sim))
     with tempfile.TemporaryDirectory() as tmp:
         for digits in (0, 7):
             path = os.path.join(tmp, "d%d" % digits, "sub-01_task-bench_tracksys-imu_motion.tsv")
             writer = ns["MotionBIDSWriter"](Input=subject, FileName=path, SignificantDigits=digits)
 
             def write():
-                writer.MarkModified(writer)
+                writer.GetClientSideObject().Modified()  # re-execute, not a cached no-op
                 writer.UpdatePipeline()
             t_w = best_of(3, write)
             size = os.path.getsize(path) / 1e6
-            reader = ns["MotionBIDSReader"](FileName=path)
+            import imumocap
+            reader = imumocap.vtkMotionBIDSReader()  # the VTK class itself, as the proxy runs it
+            reader.SetFileName(path)
 
             def read():
-                reader.MarkModified(reader)
-                reader.UpdatePipeline()
+                reader.Modified()
+                reader.Update()
+                assert reader.GetOutput().GetNumberOfRows() == rows
             t_r = best_of(3, read)
             print("SignificantDigits=%d: file %.1f MB; write %.3f s (%.1f M values/s); read %.3f s (%.1f M values/s, %.0f MB/s)"
                   % (digits, size, t_w, values / t_w / 1e6, t_r, values / t_r / 1e6, size / t_r))
