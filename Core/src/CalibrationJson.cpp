@@ -1,0 +1,415 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The calibration file (JSON, nlohmann_json): format in imu/Calibration.h.
+// Every value read is validated; errors name the file and the JSON path
+// (RFC 6901 pointer) or, for syntax errors, the line and column.
+#include "imu/Calibration.h"
+
+#include <Eigen/LU>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace imu
+{
+namespace calib
+{
+
+namespace
+{
+using nlohmann::json;
+
+const char* const kFormat = "IMUMotionCapture calibration";
+const int kVersion = 1;
+
+json vec(const Eigen::Vector3d& v)
+{
+  return json::array({ v[0], v[1], v[2] });
+}
+
+json mat(const Eigen::Matrix3d& m)
+{
+  return json::array({ json::array({ m(0, 0), m(0, 1), m(0, 2) }),
+    json::array({ m(1, 0), m(1, 1), m(1, 2) }), json::array({ m(2, 0), m(2, 1), m(2, 2) }) });
+}
+
+/// Escapes a key for a JSON pointer (RFC 6901: ~ -> ~0, / -> ~1).
+std::string pointerToken(const std::string& key)
+{
+  std::string out;
+  for (char ch : key)
+  {
+    if (ch == '~')
+    {
+      out += "~0";
+    }
+    else if (ch == '/')
+    {
+      out += "~1";
+    }
+    else
+    {
+      out += ch;
+    }
+  }
+  return out;
+}
+
+/// Reader of one JSON document with error messages "<where>: <path>: <what>".
+class Reader
+{
+public:
+  explicit Reader(const std::string& where)
+    : Where(where)
+  {
+  }
+
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const
+  {
+    throw CalibrationError(this->Where + ": " + (path.empty() ? "/" : path) + ": " + what);
+  }
+
+  const json& member(const json& obj, const std::string& path, const std::string& key) const
+  {
+    auto it = obj.find(key);
+    if (it == obj.end())
+    {
+      this->fail(path, "missing member \"" + key + "\"");
+    }
+    return *it;
+  }
+
+  void onlyMembers(const json& obj, const std::string& path, std::initializer_list<const char*> allowed) const
+  {
+    for (auto it = obj.begin(); it != obj.end(); ++it)
+    {
+      bool ok = false;
+      for (const char* a : allowed)
+      {
+        ok = ok || it.key() == a;
+      }
+      if (!ok)
+      {
+        this->fail(path + "/" + pointerToken(it.key()), "unknown member");
+      }
+    }
+  }
+
+  double number(const json& v, const std::string& path) const
+  {
+    if (!v.is_number())
+    {
+      this->fail(path, std::string("expected a number, got ") + v.type_name());
+    }
+    const double d = v.get<double>();
+    if (!std::isfinite(d))
+    {
+      this->fail(path, "expected a finite number");
+    }
+    return d;
+  }
+
+  double number(const json& obj, const std::string& path, const std::string& key, double fallback,
+    double lo, double hi) const
+  {
+    auto it = obj.find(key);
+    if (it == obj.end())
+    {
+      return fallback;
+    }
+    const std::string p = path + "/" + key;
+    const double d = this->number(*it, p);
+    if (d < lo || d > hi)
+    {
+      std::ostringstream os;
+      os << "value " << d << " outside [" << lo << ", " << hi << "]";
+      this->fail(p, os.str());
+    }
+    return d;
+  }
+
+  std::size_t count(const json& obj, const std::string& path, const std::string& key) const
+  {
+    auto it = obj.find(key);
+    if (it == obj.end())
+    {
+      return 0;
+    }
+    if (!it->is_number_integer() || it->get<long long>() < 0)
+    {
+      this->fail(path + "/" + key, "expected a non-negative integer");
+    }
+    return static_cast<std::size_t>(it->get<long long>());
+  }
+
+  Eigen::Vector3d vector3(const json& v, const std::string& path) const
+  {
+    if (!v.is_array() || v.size() != 3)
+    {
+      this->fail(path, "expected an array of 3 numbers");
+    }
+    Eigen::Vector3d out;
+    for (int i = 0; i < 3; ++i)
+    {
+      out[i] = this->number(v[i], path + "/" + std::to_string(i));
+    }
+    return out;
+  }
+
+  Eigen::Matrix3d matrix3(const json& v, const std::string& path) const
+  {
+    if (!v.is_array() || v.size() != 3)
+    {
+      this->fail(path, "expected an array of 3 rows of 3 numbers");
+    }
+    Eigen::Matrix3d out;
+    for (int r = 0; r < 3; ++r)
+    {
+      out.row(r) = this->vector3(v[r], path + "/" + std::to_string(r)).transpose();
+    }
+    const double det = out.determinant();
+    if (!(std::abs(det) > 1e-9))
+    {
+      this->fail(path, "the matrix is singular (determinant " + std::to_string(det) + ")");
+    }
+    return out;
+  }
+
+  std::string string(const json& v, const std::string& path) const
+  {
+    if (!v.is_string())
+    {
+      this->fail(path, std::string("expected a string, got ") + v.type_name());
+    }
+    return v.get<std::string>();
+  }
+
+  void unit(const json& obj, const std::string& path, const std::string& expected) const
+  {
+    const std::string u = this->string(this->member(obj, path, "unit"), path + "/unit");
+    if (u != expected)
+    {
+      this->fail(path + "/unit", "unit \"" + u + "\" is not \"" + expected + "\" (the contract unit)");
+    }
+  }
+
+  const std::string Where;
+};
+}
+
+std::string toJson(const Calibration& calibration)
+{
+  json sensors = json::object();
+  for (const auto& s : calibration.sensors)
+  {
+    json e = json::object();
+    const auto& m = s.magn;
+    e["MAGN"] = { { "method", methodName(m.method) }, { "unit", "uT" }, { "offset", vec(m.offset) },
+      { "matrix", mat(m.matrix) }, { "minimum", vec(m.minimum) }, { "maximum", vec(m.maximum) },
+      { "fieldMagnitude", m.fieldMagnitude }, { "residual", m.residual }, { "coverage", m.coverage },
+      { "samples", m.samples } };
+    const auto& g = s.gyro;
+    e["GYRO"] = { { "method", methodName(g.method) }, { "unit", "rad/s" }, { "offset", vec(g.offset) },
+      { "noiseStd", vec(g.noiseStd) }, { "windowStart", g.windowStart }, { "windowEnd", g.windowEnd },
+      { "samples", g.samples } };
+    const auto& a = s.accel;
+    e["ACCEL"] = { { "method", methodName(a.method) }, { "unit", "m/s^2" }, { "offset", vec(a.offset) },
+      { "matrix", mat(a.matrix) }, { "gravity", a.gravity }, { "residual", a.residual },
+      { "positions", a.positions } };
+    sensors[s.point] = e;
+  }
+  json doc = { { "format", kFormat }, { "version", kVersion }, { "source", calibration.source },
+    { "sensors", sensors } };
+  // nlohmann writes doubles with 17 significant digits: an exact round trip.
+  return doc.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
+}
+
+Calibration fromJson(const std::string& text, const std::string& where)
+{
+  json doc;
+  try
+  {
+    doc = json::parse(text);
+  }
+  catch (const json::parse_error& e)
+  {
+    // e.byte is the 1-based offset of the offending character.
+    std::size_t line = 1, column = 1;
+    const std::size_t upto = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
+    for (std::size_t i = 0; i < upto; ++i)
+    {
+      if (text[i] == '\n')
+      {
+        ++line;
+        column = 1;
+      }
+      else
+      {
+        ++column;
+      }
+    }
+    std::string what = e.what();
+    const auto colon = what.rfind(": ");
+    if (colon != std::string::npos)
+    {
+      what = what.substr(colon + 2);
+    }
+    throw CalibrationError(where + ": line " + std::to_string(line) + ", column " + std::to_string(column) +
+      ": JSON syntax error: " + what);
+  }
+  Reader rd(where);
+  if (!doc.is_object())
+  {
+    rd.fail("", std::string("expected an object, got ") + doc.type_name());
+  }
+  rd.onlyMembers(doc, "", { "format", "version", "source", "sensors" });
+  if (rd.string(rd.member(doc, "", "format"), "/format") != kFormat)
+  {
+    rd.fail("/format", std::string("expected \"") + kFormat + "\"");
+  }
+  const json& version = rd.member(doc, "", "version");
+  if (!version.is_number_integer() || version.get<long long>() != kVersion)
+  {
+    rd.fail("/version", "unsupported version (this build reads version " + std::to_string(kVersion) + ")");
+  }
+  Calibration cal;
+  if (doc.contains("source"))
+  {
+    cal.source = rd.string(doc["source"], "/source");
+  }
+  const json& sensors = rd.member(doc, "", "sensors");
+  if (!sensors.is_object())
+  {
+    rd.fail("/sensors", std::string("expected an object keyed by tracked point, got ") + sensors.type_name());
+  }
+  for (auto it = sensors.begin(); it != sensors.end(); ++it)
+  {
+    const std::string path = "/sensors/" + pointerToken(it.key());
+    if (it.key().empty())
+    {
+      rd.fail(path, "empty tracked-point name");
+    }
+    const json& e = it.value();
+    if (!e.is_object())
+    {
+      rd.fail(path, std::string("expected an object, got ") + e.type_name());
+    }
+    rd.onlyMembers(e, path, { "MAGN", "GYRO", "ACCEL" });
+    SensorCalibration sc;
+    sc.point = it.key();
+    if (e.contains("MAGN"))
+    {
+      const std::string p = path + "/MAGN";
+      const json& m = e["MAGN"];
+      if (!m.is_object())
+      {
+        rd.fail(p, "expected an object");
+      }
+      rd.onlyMembers(m, p, { "method", "unit", "offset", "matrix", "minimum", "maximum", "fieldMagnitude",
+                             "residual", "coverage", "samples" });
+      if (!parseMethod(rd.string(rd.member(m, p, "method"), p + "/method"), sc.magn.method))
+      {
+        rd.fail(p + "/method", "unknown method (None, MinMax, Ellipsoid)");
+      }
+      rd.unit(m, p, "uT");
+      sc.magn.offset = rd.vector3(rd.member(m, p, "offset"), p + "/offset");
+      sc.magn.matrix = rd.matrix3(rd.member(m, p, "matrix"), p + "/matrix");
+      if (m.contains("minimum"))
+      {
+        sc.magn.minimum = rd.vector3(m["minimum"], p + "/minimum");
+      }
+      if (m.contains("maximum"))
+      {
+        sc.magn.maximum = rd.vector3(m["maximum"], p + "/maximum");
+      }
+      const double inf = std::numeric_limits<double>::infinity();
+      sc.magn.fieldMagnitude = rd.number(m, p, "fieldMagnitude", 0.0, 0.0, inf);
+      sc.magn.residual = rd.number(m, p, "residual", 0.0, 0.0, inf);
+      sc.magn.coverage = rd.number(m, p, "coverage", 0.0, 0.0, 1.0);
+      sc.magn.samples = rd.count(m, p, "samples");
+    }
+    if (e.contains("GYRO"))
+    {
+      const std::string p = path + "/GYRO";
+      const json& g = e["GYRO"];
+      if (!g.is_object())
+      {
+        rd.fail(p, "expected an object");
+      }
+      rd.onlyMembers(g, p, { "method", "unit", "offset", "noiseStd", "windowStart", "windowEnd", "samples" });
+      if (!parseMethod(rd.string(rd.member(g, p, "method"), p + "/method"), sc.gyro.method))
+      {
+        rd.fail(p + "/method", "unknown method (None, AutoStill, TimeWindow)");
+      }
+      rd.unit(g, p, "rad/s");
+      sc.gyro.offset = rd.vector3(rd.member(g, p, "offset"), p + "/offset");
+      if (g.contains("noiseStd"))
+      {
+        sc.gyro.noiseStd = rd.vector3(g["noiseStd"], p + "/noiseStd");
+      }
+      const double inf = std::numeric_limits<double>::infinity();
+      sc.gyro.windowStart = rd.number(g, p, "windowStart", 0.0, -inf, inf);
+      sc.gyro.windowEnd = rd.number(g, p, "windowEnd", 0.0, -inf, inf);
+      sc.gyro.samples = rd.count(g, p, "samples");
+    }
+    if (e.contains("ACCEL"))
+    {
+      const std::string p = path + "/ACCEL";
+      const json& a = e["ACCEL"];
+      if (!a.is_object())
+      {
+        rd.fail(p, "expected an object");
+      }
+      rd.onlyMembers(a, p, { "method", "unit", "offset", "matrix", "gravity", "residual", "positions" });
+      if (!parseMethod(rd.string(rd.member(a, p, "method"), p + "/method"), sc.accel.method))
+      {
+        rd.fail(p + "/method", "unknown method (None, MultiPosition)");
+      }
+      rd.unit(a, p, "m/s^2");
+      sc.accel.offset = rd.vector3(rd.member(a, p, "offset"), p + "/offset");
+      sc.accel.matrix = rd.matrix3(rd.member(a, p, "matrix"), p + "/matrix");
+      const double inf = std::numeric_limits<double>::infinity();
+      sc.accel.gravity = rd.number(a, p, "gravity", 9.80665, 1e-9, inf);
+      sc.accel.residual = rd.number(a, p, "residual", 0.0, 0.0, inf);
+      sc.accel.positions = static_cast<int>(std::min<std::size_t>(rd.count(a, p, "positions"), 1u << 30));
+    }
+    cal.sensors.push_back(std::move(sc));
+  }
+  return cal;
+}
+
+void saveJson(const Calibration& calibration, const std::string& fileName)
+{
+  std::ofstream out(fileName, std::ios::binary | std::ios::trunc);
+  if (!out)
+  {
+    throw CalibrationError(fileName + ": cannot open the calibration file for writing");
+  }
+  out << toJson(calibration);
+  out.close();
+  if (!out)
+  {
+    throw CalibrationError(fileName + ": writing the calibration file failed");
+  }
+}
+
+Calibration loadJson(const std::string& fileName)
+{
+  std::ifstream in(fileName, std::ios::binary);
+  if (!in)
+  {
+    throw CalibrationError(fileName + ": cannot open the calibration file");
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad())
+  {
+    throw CalibrationError(fileName + ": reading the calibration file failed");
+  }
+  return fromJson(ss.str(), fileName);
+}
+
+} // namespace calib
+} // namespace imu

@@ -1,0 +1,265 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkIMUCalibration.h"
+
+#include "vtkIMUTableConversion.h"
+
+#include "imu/Calibration.h"
+#include "imu/SignalTable.h"
+
+#include "vtkDataSetAttributes.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
+
+#include <set>
+
+vtkStandardNewMacro(vtkIMUCalibration);
+
+namespace
+{
+void AddDoubles(vtkFieldData* fd, const std::string& name, const double* v, int n)
+{
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(name.c_str());
+  a->SetNumberOfComponents(n);
+  a->SetNumberOfTuples(1);
+  for (int i = 0; i < n; ++i)
+  {
+    a->SetComponent(0, i, v[i]);
+  }
+  fd->AddArray(a);
+}
+
+void AddString(vtkFieldData* fd, const std::string& name, const std::string& value)
+{
+  vtkNew<vtkStringArray> a;
+  a->SetName(name.c_str());
+  a->InsertNextValue(value);
+  fd->AddArray(a);
+}
+
+/// Row-major copy of a 3x3 matrix.
+void RowMajor(const Eigen::Matrix3d& m, double out[9])
+{
+  for (int r = 0; r < 3; ++r)
+  {
+    for (int c = 0; c < 3; ++c)
+    {
+      out[3 * r + c] = m(r, c);
+    }
+  }
+}
+
+void AddParameters(vtkFieldData* fd, const imu::calib::SensorCalibration& s)
+{
+  using namespace imu::calib;
+  const std::string p = s.point + "_";
+  double m9[9];
+  AddString(fd, p + "MAGN_METHOD", methodName(s.magn.method));
+  if (s.magn.method != MagnetometerMethod::None)
+  {
+    AddDoubles(fd, p + "MAGN_OFFSET", s.magn.offset.data(), 3);
+    RowMajor(s.magn.matrix, m9);
+    AddDoubles(fd, p + "MAGN_MATRIX", m9, 9);
+    AddDoubles(fd, p + "MAGN_FIELD_MAGNITUDE", &s.magn.fieldMagnitude, 1);
+    AddDoubles(fd, p + "MAGN_FIT_RESIDUAL", &s.magn.residual, 1);
+    AddDoubles(fd, p + "MAGN_COVERAGE", &s.magn.coverage, 1);
+  }
+  AddString(fd, p + "GYRO_METHOD", methodName(s.gyro.method));
+  if (s.gyro.method != GyroscopeMethod::None)
+  {
+    AddDoubles(fd, p + "GYRO_OFFSET", s.gyro.offset.data(), 3);
+    AddDoubles(fd, p + "GYRO_NOISE_STD", s.gyro.noiseStd.data(), 3);
+    const double w[2] = { s.gyro.windowStart, s.gyro.windowEnd };
+    AddDoubles(fd, p + "GYRO_WINDOW", w, 2);
+  }
+  AddString(fd, p + "ACCEL_METHOD", methodName(s.accel.method));
+  if (s.accel.method != AccelerometerMethod::None)
+  {
+    AddDoubles(fd, p + "ACCEL_OFFSET", s.accel.offset.data(), 3);
+    RowMajor(s.accel.matrix, m9);
+    AddDoubles(fd, p + "ACCEL_MATRIX", m9, 9);
+    AddDoubles(fd, p + "ACCEL_FIT_RESIDUAL", &s.accel.residual, 1);
+  }
+}
+}
+
+vtkIMUCalibration::vtkIMUCalibration()
+{
+  this->SetNumberOfInputPorts(2);
+  this->SetNumberOfOutputPorts(1);
+}
+
+vtkIMUCalibration::~vtkIMUCalibration() = default;
+
+void vtkIMUCalibration::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "MagnetometerMethod: " << this->MagnetometerMethod << "\n";
+  os << indent << "FieldMagnitude: " << this->FieldMagnitude << "\n";
+  os << indent << "MinimumCoverage: " << this->MinimumCoverage << "\n";
+  os << indent << "GyroscopeBias: " << this->GyroscopeBias << "\n";
+  os << indent << "GyroscopeWindow: " << this->GyroscopeWindow[0] << ", " << this->GyroscopeWindow[1] << "\n";
+  os << indent << "Accelerometer: " << this->Accelerometer << "\n";
+  os << indent << "StillWindow: " << this->StillWindow << "\n";
+  os << indent << "GyroscopeThreshold: " << this->GyroscopeThreshold << "\n";
+  os << indent << "AccelerometerThreshold: " << this->AccelerometerThreshold << "\n";
+  os << indent << "MinimumStillDuration: " << this->MinimumStillDuration << "\n";
+  os << indent << "Gravity: " << this->Gravity << "\n";
+  os << indent << "CalibrationFile: " << this->CalibrationFile << "\n";
+  os << indent << "SaveCalibrationFile: " << this->SaveCalibrationFile << "\n";
+}
+
+int vtkIMUCalibration::FillInputPortInformation(int port, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkTable");
+  if (port == 1)
+  {
+    info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
+  }
+  return 1;
+}
+
+int vtkIMUCalibration::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkTable* input = vtkTable::GetData(inputVector[0], 0);
+  vtkTable* calInput =
+    inputVector[1]->GetNumberOfInformationObjects() > 0 ? vtkTable::GetData(inputVector[1], 0) : nullptr;
+  vtkTable* output = vtkTable::GetData(outputVector, 0);
+  if (!input || !output)
+  {
+    vtkErrorMacro("No input table.");
+    return 0;
+  }
+
+  imu::SignalTable trial;
+  std::string error;
+  if (!vtkIMUTableConversion::FromVTK(input, trial, error))
+  {
+    vtkErrorMacro("Input (trial): " << error);
+    return 0;
+  }
+
+  imu::calib::Calibration calibration;
+  try
+  {
+    if (!this->CalibrationFile.empty())
+    {
+      if (calInput)
+      {
+        vtkWarningMacro("CalibrationFile is set: the calibration input is ignored.");
+      }
+      calibration = imu::calib::loadJson(this->CalibrationFile);
+      calibration.source = "file " + this->CalibrationFile;
+    }
+    else
+    {
+      imu::calib::Options o;
+      o.magnetometer = static_cast<imu::calib::MagnetometerMethod>(this->MagnetometerMethod);
+      o.gyroscope = static_cast<imu::calib::GyroscopeMethod>(this->GyroscopeBias);
+      o.accelerometer = static_cast<imu::calib::AccelerometerMethod>(this->Accelerometer);
+      o.windowStart = this->GyroscopeWindow[0];
+      o.windowEnd = this->GyroscopeWindow[1];
+      o.gravity = this->Gravity;
+      o.still.window = this->StillWindow;
+      o.still.gyroThreshold = this->GyroscopeThreshold;
+      o.still.accelThreshold = this->AccelerometerThreshold;
+      o.still.minimumDuration = this->MinimumStillDuration;
+      o.magn.fieldMagnitude = this->FieldMagnitude;
+      o.magn.minimumCoverage = this->MinimumCoverage;
+      imu::SignalTable calTable;
+      const imu::SignalTable* rec = &trial;
+      std::string source = "the trial itself (input 0)";
+      if (calInput)
+      {
+        if (!vtkIMUTableConversion::FromVTK(calInput, calTable, error))
+        {
+          vtkErrorMacro("Calibration input: " << error);
+          return 0;
+        }
+        rec = &calTable;
+        source = "the calibration input (input 1)";
+      }
+      calibration = imu::calib::calibrate(*rec, o, [this](double f) { this->UpdateProgress(0.8 * f); });
+      calibration.source = source;
+    }
+  }
+  catch (const imu::calib::CalibrationError& e)
+  {
+    vtkErrorMacro(<< e.what());
+    return 0;
+  }
+
+  for (const auto& s : calibration.sensors)
+  {
+    for (const auto& w : s.warnings)
+    {
+      vtkWarningMacro(<< w);
+    }
+  }
+  // Trial sensors the calibration does not know.
+  std::set<std::string> unknown;
+  for (const auto& sig : trial.signals)
+  {
+    if ((sig.type == "MAGN" || sig.type == "GYRO" || sig.type == "ACCEL") && !sig.point.empty() &&
+      !calibration.find(sig.point))
+    {
+      unknown.insert(sig.point);
+    }
+  }
+  for (const auto& p : unknown)
+  {
+    vtkWarningMacro(<< p << ": no calibration for this sensor; its signals are passed on uncorrected.");
+  }
+
+  if (!this->SaveCalibrationFile.empty())
+  {
+    try
+    {
+      imu::calib::saveJson(calibration, this->SaveCalibrationFile);
+    }
+    catch (const imu::calib::CalibrationError& e)
+    {
+      vtkErrorMacro(<< e.what());
+      return 0;
+    }
+  }
+
+  const std::vector<std::string> changed = imu::calib::apply(calibration, trial);
+  this->UpdateProgress(0.9);
+
+  // Output: the input with the corrected columns replaced in place (same
+  // name, same position); own field data so the input's stays untouched.
+  output->ShallowCopy(input);
+  vtkNew<vtkFieldData> fd;
+  fd->ShallowCopy(input->GetFieldData());
+  output->SetFieldData(fd);
+  const vtkIdType rows = static_cast<vtkIdType>(trial.rows());
+  for (const auto& name : changed)
+  {
+    const imu::Signal* s = trial.find(name);
+    vtkNew<vtkDoubleArray> a;
+    a->SetName(name.c_str());
+    a->SetNumberOfComponents(3);
+    a->SetNumberOfTuples(rows);
+    for (int c = 0; c < 3; ++c)
+    {
+      a->SetComponentName(c, s->componentNames[c].c_str());
+    }
+    std::copy(s->values.begin(), s->values.begin() + 3 * rows, a->GetPointer(0));
+    output->GetRowData()->AddArray(a);
+  }
+  for (const auto& s : calibration.sensors)
+  {
+    AddParameters(fd, s);
+  }
+  AddString(fd, "CalibrationSource", calibration.source);
+  this->UpdateProgress(1.0);
+  return 1;
+}
