@@ -1,0 +1,431 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkIMUButterworthFilter.h"
+
+#include "vtkIMUTableConversion.h"
+
+#include "imu/Butterworth.h"
+
+#include "vtkDataArray.h"
+#include "vtkDataSetAttributes.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkIdTypeArray.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+vtkStandardNewMacro(vtkIMUButterworthFilter);
+
+namespace
+{
+std::set<std::string> SplitWords(const std::string& text)
+{
+  std::set<std::string> words;
+  std::string word;
+  for (const char c : text + " ")
+  {
+    if (c == ' ' || c == ',' || c == ';' || c == '\t' || c == '\n')
+    {
+      if (!word.empty())
+      {
+        words.insert(word);
+      }
+      word.clear();
+    }
+    else
+    {
+      word += c;
+    }
+  }
+  return words;
+}
+
+const char* ModeName(int mode)
+{
+  return mode == vtkIMUButterworthFilter::ZERO_PHASE ? "ZeroPhase" : "Causal";
+}
+
+imu::FilterBand Band(int type)
+{
+  switch (type)
+  {
+    case vtkIMUButterworthFilter::HIGH_PASS:
+      return imu::FilterBand::HighPass;
+    case vtkIMUButterworthFilter::BAND_PASS:
+      return imu::FilterBand::BandPass;
+    case vtkIMUButterworthFilter::BAND_STOP:
+      return imu::FilterBand::BandStop;
+    default:
+      return imu::FilterBand::LowPass;
+  }
+}
+
+/// Sampling rate from a uniform time column; an error message when it is not.
+double RateFromTime(vtkTable* table, std::string& error)
+{
+  auto* time = vtkDataArray::SafeDownCast(
+    table->GetColumnByName(vtkIMUTableConversion::TimeColumnName()));
+  if (!time || time->GetNumberOfComponents() != 1 || time->GetNumberOfTuples() < 2)
+  {
+    error = "no sampling rate: set SamplingFrequency, or give the table a 'SamplingFrequency' "
+            "field or a 'time' column of at least 2 samples";
+    return 0.0;
+  }
+  const vtkIdType n = time->GetNumberOfTuples();
+  const double t0 = time->GetComponent(0, 0);
+  const double t1 = time->GetComponent(n - 1, 0);
+  const double mean = (t1 - t0) / static_cast<double>(n - 1);
+  if (!std::isfinite(mean) || !(mean > 0.0))
+  {
+    error = "column 'time' does not increase: cannot derive the sampling rate (set "
+            "SamplingFrequency)";
+    return 0.0;
+  }
+  for (vtkIdType i = 1; i < n; ++i)
+  {
+    const double dt = time->GetComponent(i, 0) - time->GetComponent(i - 1, 0);
+    if (!(std::abs(dt - mean) <= 0.01 * mean))
+    {
+      std::ostringstream s;
+      s << "column 'time' is not uniformly sampled (row " << i << ": step " << dt
+        << " s, mean step " << mean << " s): set SamplingFrequency";
+      error = s.str();
+      return 0.0;
+    }
+  }
+  return 1.0 / mean;
+}
+}
+
+vtkIMUButterworthFilter::vtkIMUButterworthFilter() = default;
+vtkIMUButterworthFilter::~vtkIMUButterworthFilter() = default;
+
+void vtkIMUButterworthFilter::AddSelectedArray(const char* name)
+{
+  if (name && *name)
+  {
+    this->SelectedArrays.emplace_back(name);
+    this->Modified();
+  }
+}
+
+void vtkIMUButterworthFilter::ClearSelectedArrays()
+{
+  if (!this->SelectedArrays.empty())
+  {
+    this->SelectedArrays.clear();
+    this->Modified();
+  }
+}
+
+const char* vtkIMUButterworthFilter::GetSelectedArray(int i) const
+{
+  return i >= 0 && i < static_cast<int>(this->SelectedArrays.size())
+    ? this->SelectedArrays[static_cast<std::size_t>(i)].c_str()
+    : nullptr;
+}
+
+void vtkIMUButterworthFilter::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "FilterType: " << imu::filterBandName(Band(this->FilterType)) << "\n";
+  os << indent << "Order: " << this->Order << "\n";
+  os << indent << "CutoffFrequency: " << this->CutoffFrequency << " Hz\n";
+  os << indent << "CutoffFrequency2: " << this->CutoffFrequency2 << " Hz\n";
+  os << indent << "Mode: " << ModeName(this->Mode) << "\n";
+  os << indent << "InitialState: "
+     << (this->InitialState == STEADY_STATE ? "SteadyState" : "Zero") << "\n";
+  os << indent << "Types: \"" << this->Types << "\"\n";
+  os << indent << "SelectedArrays:";
+  for (const auto& a : this->SelectedArrays)
+  {
+    os << " " << a;
+  }
+  os << "\n";
+  os << indent << "SamplingFrequency: " << this->SamplingFrequency << "\n";
+}
+
+int vtkIMUButterworthFilter::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkTable* input = vtkTable::GetData(inputVector[0]->GetInformationObject(0));
+  vtkTable* output = vtkTable::GetData(outputVector->GetInformationObject(0));
+  if (!input || !output)
+  {
+    vtkErrorMacro(<< "missing input or output table");
+    return 0;
+  }
+  output->ShallowCopy(input);
+  vtkNew<vtkFieldData> fieldData;
+  if (input->GetFieldData())
+  {
+    fieldData->ShallowCopy(input->GetFieldData());
+  }
+  output->SetFieldData(fieldData);
+
+  // The sampling rate: property, field data, or a uniform time column.
+  double fs = this->SamplingFrequency;
+  std::string rateSource = "property SamplingFrequency";
+  if (!(fs > 0.0))
+  {
+    fs = vtkIMUTableConversion::GetSamplingFrequency(input->GetFieldData());
+    rateSource = "field data SamplingFrequency";
+  }
+  if (!std::isfinite(fs) || !(fs > 0.0))
+  {
+    std::string error;
+    fs = RateFromTime(input, error);
+    rateSource = "time column";
+    if (!error.empty())
+    {
+      vtkErrorMacro(<< error);
+      return 0;
+    }
+  }
+
+  imu::SosMatrix sos;
+  try
+  {
+    sos = imu::butterworthSos(
+      this->Order, Band(this->FilterType), this->CutoffFrequency, this->CutoffFrequency2, fs);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    vtkErrorMacro(<< e.what() << " (sampling rate from the " << rateSource << ")");
+    return 0;
+  }
+
+  // Which arrays.
+  const std::set<std::string> types = SplitWords(this->Types);
+  std::vector<std::string> names;
+  vtkIdType columns = input->GetNumberOfColumns();
+  for (vtkIdType c = 0; c < columns; ++c)
+  {
+    const char* cname = input->GetColumnName(c);
+    const std::string name = cname ? cname : "";
+    if (name.empty() || name == vtkIMUTableConversion::TimeColumnName())
+    {
+      continue;
+    }
+    bool wanted = false;
+    if (!this->SelectedArrays.empty())
+    {
+      wanted = std::find(this->SelectedArrays.begin(), this->SelectedArrays.end(), name) !=
+        this->SelectedArrays.end();
+    }
+    else
+    {
+      std::string point, type;
+      wanted = vtkIMUTableConversion::SplitName(name, point, type) && types.count(type) > 0;
+    }
+    if (!wanted)
+    {
+      continue;
+    }
+    if (!vtkDataArray::SafeDownCast(input->GetColumn(c)))
+    {
+      vtkWarningMacro(<< "array '" << name << "' is not numeric and is not filtered");
+      continue;
+    }
+    names.push_back(name);
+  }
+  for (const auto& wantedName : this->SelectedArrays)
+  {
+    if (std::find(names.begin(), names.end(), wantedName) == names.end() &&
+      wantedName != vtkIMUTableConversion::TimeColumnName() &&
+      !input->GetColumnByName(wantedName.c_str()))
+    {
+      vtkWarningMacro(<< "selected array '" << wantedName << "' is not in the input table");
+    }
+  }
+
+  std::size_t channels = 0;
+  for (const auto& name : names)
+  {
+    channels += static_cast<std::size_t>(
+      vtkDataArray::SafeDownCast(input->GetColumnByName(name.c_str()))->GetNumberOfComponents());
+  }
+
+  const imu::FilterMode mode =
+    this->Mode == ZERO_PHASE ? imu::FilterMode::ZeroPhase : imu::FilterMode::Causal;
+  const imu::InitialState initial = this->InitialState == STEADY_STATE
+    ? imu::InitialState::SteadyState
+    : imu::InitialState::Zero;
+  const std::size_t padding = imu::sosfiltfiltDefaultPadding(sos);
+
+  std::size_t done = 0;
+  std::size_t totalGaps = 0, totalShort = 0;
+  std::vector<std::vector<double>> buffers;
+  for (const auto& name : names)
+  {
+    if (this->GetAbortExecute())
+    {
+      break;
+    }
+    auto* in = vtkDataArray::SafeDownCast(input->GetColumnByName(name.c_str()));
+    const int comps = in->GetNumberOfComponents();
+    const vtkIdType rows = in->GetNumberOfTuples();
+    vtkNew<vtkDoubleArray> out;
+    out->SetName(name.c_str());
+    out->SetNumberOfComponents(comps);
+    for (int k = 0; k < comps; ++k)
+    {
+      if (in->GetComponentName(k))
+      {
+        out->SetComponentName(k, in->GetComponentName(k));
+      }
+    }
+    out->SetNumberOfTuples(rows);
+    vtkNew<vtkIdTypeArray> gaps;
+    gaps->SetName(("FilterGaps_" + name).c_str());
+    gaps->SetNumberOfComponents(3);
+    gaps->SetComponentName(0, "runs");
+    gaps->SetComponentName(1, "gap_samples");
+    gaps->SetComponentName(2, "short_runs");
+    gaps->SetNumberOfTuples(comps);
+    double* dst = out->GetPointer(0);
+    const std::size_t n = static_cast<std::size_t>(rows);
+    auto* doubles = vtkDoubleArray::SafeDownCast(in);
+    const double* raw = doubles ? doubles->GetPointer(0) : nullptr;
+    const std::size_t nc = static_cast<std::size_t>(comps);
+    if (raw && mode == imu::FilterMode::ZeroPhase && n > padding &&
+      std::all_of(raw, raw + n * nc, [](double v) { return std::isfinite(v); }))
+    {
+      // The common case (double array, no gaps): the components straight from
+      // the interleaved input to the interleaved output, in lockstep.
+      std::vector<const double*> src;
+      std::vector<double*> dstc;
+      for (std::size_t k = 0; k < nc; ++k)
+      {
+        src.push_back(raw + k);
+        dstc.push_back(dst + k);
+      }
+      imu::sosfiltfiltChannels(sos, src.data(), dstc.data(), nc, n, nc, nc);
+      for (int k = 0; k < comps; ++k)
+      {
+        const vtkIdType tuple[3] = { 1, 0, 0 };
+        gaps->SetTypedTuple(k, tuple);
+      }
+      done += nc;
+      this->UpdateProgress(static_cast<double>(done) / static_cast<double>(channels));
+      output->GetRowData()->AddArray(out);
+      fieldData->AddArray(gaps);
+      continue;
+    }
+    // De-interleave the components into contiguous channels.
+    buffers.resize(static_cast<std::size_t>(comps));
+    bool allFinite = true;
+    for (int k = 0; k < comps; ++k)
+    {
+      std::vector<double>& channel = buffers[static_cast<std::size_t>(k)];
+      channel.resize(n);
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        channel[i] = raw ? raw[i * static_cast<std::size_t>(comps) + static_cast<std::size_t>(k)]
+                         : in->GetComponent(static_cast<vtkIdType>(i), k);
+        allFinite = allFinite && std::isfinite(channel[i]);
+      }
+    }
+    std::vector<imu::GapSummary> summaries(static_cast<std::size_t>(comps));
+    if (allFinite && mode == imu::FilterMode::ZeroPhase && n > padding)
+    {
+      // The common case, no gaps: all components in lockstep, in place.
+      std::vector<double*> lanes;
+      for (auto& b : buffers)
+      {
+        lanes.push_back(b.data());
+      }
+      imu::sosfiltfiltChannels(sos, lanes.data(), lanes.data(), lanes.size(), n);
+      for (auto& summary : summaries)
+      {
+        summary.runs = 1;
+      }
+    }
+    for (int k = 0; k < comps; ++k)
+    {
+      std::vector<double>& channel = buffers[static_cast<std::size_t>(k)];
+      imu::GapSummary& summary = summaries[static_cast<std::size_t>(k)];
+      if (!(allFinite && mode == imu::FilterMode::ZeroPhase && n > padding))
+      {
+        summary = imu::filterWithGaps(sos, mode, initial, channel.data(), channel.data(), n);
+      }
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        dst[i * static_cast<std::size_t>(comps) + static_cast<std::size_t>(k)] = channel[i];
+      }
+      const vtkIdType tuple[3] = { static_cast<vtkIdType>(summary.runs),
+        static_cast<vtkIdType>(summary.gapSamples), static_cast<vtkIdType>(summary.shortRuns) };
+      gaps->SetTypedTuple(k, tuple);
+      totalGaps += summary.gapSamples;
+      totalShort += summary.shortRuns;
+      ++done;
+      this->UpdateProgress(static_cast<double>(done) / static_cast<double>(channels));
+    }
+    output->GetRowData()->AddArray(out); // same name: replaces the column in place
+    fieldData->AddArray(gaps);
+  }
+
+  std::ostringstream what;
+  what.precision(10);
+  what << imu::filterBandName(Band(this->FilterType)) << " Butterworth, order " << this->Order;
+  if (this->FilterType == BAND_PASS || this->FilterType == BAND_STOP)
+  {
+    what << ", band " << this->CutoffFrequency << " - " << this->CutoffFrequency2 << " Hz";
+  }
+  else
+  {
+    what << ", cutoff " << this->CutoffFrequency << " Hz";
+  }
+  what << ", sampling rate " << fs << " Hz (" << rateSource << "), " << sos.size()
+       << " second-order sections; ";
+  if (mode == imu::FilterMode::ZeroPhase)
+  {
+    what << "zero-phase forward-backward (scipy sosfiltfilt, odd padding of " << padding
+         << " samples; effective order " << 2 * this->Order << ", -6 dB at the cutoff)";
+  }
+  else
+  {
+    what << "causal one pass (scipy sosfilt, "
+         << (initial == imu::InitialState::SteadyState ? "steady-state start" : "zero start")
+         << ")";
+  }
+  what << "; arrays:";
+  for (const auto& name : names)
+  {
+    what << " " << name;
+  }
+  what << "; each run of finite samples filtered separately, " << totalGaps
+       << " non-finite samples kept";
+  if (mode == imu::FilterMode::ZeroPhase)
+  {
+    what << ", " << totalShort << " runs shorter than the padding filtered with padlen = run length - 1";
+  }
+  vtkNew<vtkStringArray> description;
+  description->SetName("ButterworthFilter");
+  description->InsertNextValue(what.str());
+  fieldData->AddArray(description);
+
+  vtkNew<vtkDoubleArray> sosArray;
+  sosArray->SetName("ButterworthSOS");
+  sosArray->SetNumberOfComponents(6);
+  const char* coefficientNames[6] = { "b0", "b1", "b2", "a0", "a1", "a2" };
+  for (int k = 0; k < 6; ++k)
+  {
+    sosArray->SetComponentName(k, coefficientNames[k]);
+  }
+  for (const auto& s : sos)
+  {
+    sosArray->InsertNextTuple(s.data());
+  }
+  fieldData->AddArray(sosArray);
+  return 1;
+}

@@ -1,0 +1,181 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   vtkIMUButterworthFilter
+ * @brief   Butterworth filtering of selected signal arrays of a contract table.
+ *
+ * Input and output: a table of the project's data contract (see
+ * vtkIMUTableConversion). The selected arrays are filtered component by
+ * component with a Butterworth filter designed as second-order sections
+ * (imu::butterworthSos, the design of scipy.signal.butter(..., output='sos'));
+ * every other column and the field data are passed on unchanged. Filtered
+ * arrays come out as vtkDoubleArray with the same name, components and
+ * component names.
+ *
+ * - FilterType: low-pass, high-pass, band-pass, band-stop; cutoffs in Hz
+ *   (CutoffFrequency; CutoffFrequency2 is the upper band edge).
+ * - Order: the design order N (1..8), default 3 (the thesis's incoming-data
+ *   filter: 3rd order, 5 Hz, causal).
+ * - Mode Causal: one forward pass (scipy's sosfilt), the live-friendly mode;
+ *   InitialState chooses a zero start (sosfilt(sos, x)) or the steady state of
+ *   the first sample (sosfilt(sos, x, zi=sosfilt_zi(sos) * x[0]), default:
+ *   no start-up transient from 0 to e.g. gravity).
+ *   Mode ZeroPhase: scipy's sosfiltfilt with default padding (odd extension of
+ *   3 * (2 * sections + 1 - min(#b2 == 0, #a2 == 0)) samples at each end). The
+ *   design order is applied forward and backward: effective order 2N, zero
+ *   phase, |H|^2 = 1/2 (-6 dB) at the cutoff. The thesis's "4th-order
+ *   zero-lag, 1 Hz" post-processing filter is Order 2 in ZeroPhase mode
+ *   (biomechanics convention: 2nd order run twice = 4th order).
+ * - Arrays: SelectedArrays when not empty, else every numeric array whose
+ *   name ends in `_<TYPE>` with TYPE in Types (default "ACCEL GYRO MAGN").
+ *   The `time` column is never filtered.
+ * - Sampling rate: SamplingFrequency when > 0, else the field-data
+ *   `SamplingFrequency`, else estimated from a uniform `time` column (error if
+ *   irregular). A cutoff <= 0 or >= half of it is an error naming the rate.
+ * - Gaps: non-finite samples split a channel into runs that are filtered one by
+ *   one (gaps stay as they were). In zero-phase mode a run not longer than the
+ *   padding is filtered with padlen = run length - 1 ("short" runs).
+ *
+ * Output field data (besides the input's): `ButterworthFilter` (string: what
+ * was done), `ButterworthSOS` (the sections, 6 components b0 b1 b2 a0 a1 a2,
+ * one tuple per section) and per filtered array `FilterGaps_<array>`
+ * (vtkIdTypeArray, components runs / gap_samples / short_runs, one tuple per
+ * array component). Progress is reported per channel.
+ */
+#ifndef vtkIMUButterworthFilter_h
+#define vtkIMUButterworthFilter_h
+
+#include "IMUFiltersModule.h" // for export macro
+#include "vtkTableAlgorithm.h"
+
+#include <string>
+#include <vector>
+
+class IMUFILTERS_EXPORT vtkIMUButterworthFilter : public vtkTableAlgorithm
+{
+public:
+  static vtkIMUButterworthFilter* New();
+  vtkTypeMacro(vtkIMUButterworthFilter, vtkTableAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  enum FilterTypes
+  {
+    LOW_PASS = 0,
+    HIGH_PASS = 1,
+    BAND_PASS = 2,
+    BAND_STOP = 3
+  };
+  enum Modes
+  {
+    CAUSAL = 0,
+    ZERO_PHASE = 1
+  };
+  enum InitialStates
+  {
+    ZERO_STATE = 0,
+    STEADY_STATE = 1
+  };
+
+  ///@{
+  /**
+   * LOW_PASS (default), HIGH_PASS, BAND_PASS or BAND_STOP.
+   */
+  vtkSetClampMacro(FilterType, int, LOW_PASS, BAND_STOP);
+  vtkGetMacro(FilterType, int);
+  ///@}
+
+  ///@{
+  /**
+   * Design order N, 1..8 (default 3). In ZeroPhase mode the effective order
+   * is 2N (applied forward and backward).
+   */
+  vtkSetClampMacro(Order, int, 1, 8);
+  vtkGetMacro(Order, int);
+  ///@}
+
+  ///@{
+  /**
+   * Cutoff frequency in Hz (-3 dB point of one pass); the lower band edge for
+   * band-pass / band-stop. Default 5 Hz.
+   */
+  vtkSetMacro(CutoffFrequency, double);
+  vtkGetMacro(CutoffFrequency, double);
+  ///@}
+
+  ///@{
+  /**
+   * Upper band edge in Hz for band-pass / band-stop (ignored otherwise).
+   * Default 10 Hz.
+   */
+  vtkSetMacro(CutoffFrequency2, double);
+  vtkGetMacro(CutoffFrequency2, double);
+  ///@}
+
+  ///@{
+  /**
+   * CAUSAL (default, one pass) or ZERO_PHASE (forward-backward, padded).
+   */
+  vtkSetClampMacro(Mode, int, CAUSAL, ZERO_PHASE);
+  vtkGetMacro(Mode, int);
+  ///@}
+
+  ///@{
+  /**
+   * How a causal pass (and each run after a gap) starts: ZERO_STATE or
+   * STEADY_STATE (default; the steady state for the run's first sample).
+   * Zero-phase mode always uses scipy's sosfiltfilt initial conditions.
+   */
+  vtkSetClampMacro(InitialState, int, ZERO_STATE, STEADY_STATE);
+  vtkGetMacro(InitialState, int);
+  ///@}
+
+  ///@{
+  /**
+   * Signal types to filter when SelectedArrays is empty, separated by spaces
+   * or commas. Default "ACCEL GYRO MAGN".
+   */
+  vtkSetStdStringFromCharMacro(Types);
+  vtkGetCharFromStdStringMacro(Types);
+  ///@}
+
+  ///@{
+  /**
+   * Explicit list of arrays to filter; when not empty it replaces Types.
+   */
+  void AddSelectedArray(const char* name);
+  void ClearSelectedArrays();
+  int GetNumberOfSelectedArrays() const { return static_cast<int>(this->SelectedArrays.size()); }
+  const char* GetSelectedArray(int i) const;
+  ///@}
+
+  ///@{
+  /**
+   * Sampling frequency in Hz; 0 (default) takes the field-data
+   * `SamplingFrequency`, else a uniform time column.
+   */
+  vtkSetClampMacro(SamplingFrequency, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(SamplingFrequency, double);
+  ///@}
+
+protected:
+  vtkIMUButterworthFilter();
+  ~vtkIMUButterworthFilter() override;
+
+  int RequestData(vtkInformation* request, vtkInformationVector** inputVector,
+    vtkInformationVector* outputVector) override;
+
+  int FilterType = LOW_PASS;
+  int Order = 3;
+  double CutoffFrequency = 5.0;
+  double CutoffFrequency2 = 10.0;
+  int Mode = CAUSAL;
+  int InitialState = STEADY_STATE;
+  std::string Types = "ACCEL GYRO MAGN";
+  std::vector<std::string> SelectedArrays;
+  double SamplingFrequency = 0.0;
+
+private:
+  vtkIMUButterworthFilter(const vtkIMUButterworthFilter&) = delete;
+  void operator=(const vtkIMUButterworthFilter&) = delete;
+};
+
+#endif
