@@ -54,21 +54,27 @@ flt.SetInputData(table)
 flt.SetOrder(order)
 flt.SetCutoffFrequency(cutoff)
 flt.SetMode(1)
-t0 = time.perf_counter()
-flt.Update()
-t_ours = time.perf_counter() - t0
-out = flt.GetOutput()
-
 sos = signal.butter(order, cutoff, fs=fs, output="sos")
 channels = np.ascontiguousarray(data.T)  # (144, rows): scipy's fastest layout, filtering along the last axis
-t0 = time.perf_counter()
-ref = signal.sosfiltfilt(sos, channels, axis=-1)
-t_scipy = time.perf_counter() - t0
+
+# Alternate the two, three runs each, and keep each one's best: on a shared
+# machine the load changes during a run and would favour whichever ran alone.
+runs_ours, runs_scipy = [], []
+for _ in range(3):
+    flt.Modified()
+    t0 = time.perf_counter()
+    flt.Update()
+    runs_ours.append(time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    ref = signal.sosfiltfilt(sos, channels, axis=-1)
+    runs_scipy.append(time.perf_counter() - t0)
+t_ours, t_scipy = min(runs_ours), min(runs_scipy)
+out = flt.GetOutput()
 
 worst = 0.0
 for i, name in enumerate(names):
     y = vtk_to_numpy(out.GetColumnByName(name)).reshape(rows, 3)
     worst = max(worst, float(np.max(np.abs(y - ref[3 * i:3 * i + 3].T)) / np.max(np.abs(channels[3 * i:3 * i + 3]))))
-print("imumocap.vtkIMUButterworthFilter: %.3f s" % t_ours)
-print("scipy.signal.sosfiltfilt:         %.3f s" % t_scipy)
+print("imumocap.vtkIMUButterworthFilter: %.3f s (best of %s)" % (t_ours, ", ".join("%.3f" % t for t in runs_ours)))
+print("scipy.signal.sosfiltfilt:         %.3f s (best of %s)" % (t_scipy, ", ".join("%.3f" % t for t in runs_scipy)))
 print("speed-up: %.2fx (goal >= 3x); worst relative difference %.2e" % (t_scipy / t_ours, worst))

@@ -19,14 +19,49 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
 vtkStandardNewMacro(vtkIMUButterworthFilter);
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace
 {
+/// Gives `array` room for `tuples` tuples. Large outputs (an hour of 16 sensors is
+/// hundreds of MB) get memory aligned to 2 MiB and marked for transparent huge
+/// pages where the kernel offers them (Linux madvise mode), so that writing the
+/// output costs hundreds of page faults instead of hundreds of thousands — on a
+/// VM that first touch costs more than the filtering itself. Elsewhere, or when
+/// that fails, the ordinary allocation.
+void AllocateOutput(vtkDoubleArray* array, vtkIdType tuples)
+{
+  const std::size_t values =
+    static_cast<std::size_t>(tuples) * static_cast<std::size_t>(array->GetNumberOfComponents());
+  const std::size_t bytes = values * sizeof(double);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::size_t huge = std::size_t(2) << 20;
+  if (bytes >= 4 * huge)
+  {
+    void* memory = nullptr;
+    const std::size_t rounded = (bytes + huge - 1) / huge * huge;
+    if (posix_memalign(&memory, huge, rounded) == 0)
+    {
+      madvise(memory, rounded, MADV_HUGEPAGE); // a hint: failure just means small pages
+      array->SetArray(static_cast<double*>(memory), static_cast<vtkIdType>(values), 0,
+        vtkAbstractArray::VTK_DATA_ARRAY_FREE);
+      return;
+    }
+  }
+#endif
+  (void)bytes;
+  array->SetNumberOfTuples(tuples);
+}
+
 std::set<std::string> SplitWords(const std::string& text)
 {
   std::set<std::string> words;
@@ -284,7 +319,7 @@ int vtkIMUButterworthFilter::RequestData(
         out->SetComponentName(k, in->GetComponentName(k));
       }
     }
-    out->SetNumberOfTuples(rows);
+    AllocateOutput(out, rows);
     vtkNew<vtkIdTypeArray> gaps;
     gaps->SetName(("FilterGaps_" + name).c_str());
     gaps->SetNumberOfComponents(3);
