@@ -1,0 +1,208 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Madgwick's and Mahony's filters in the ENU convention (see imu/FusionClassic.h
+// for the equations and the papers they come from).
+#include "imu/FusionClassic.h"
+
+#include <stdexcept>
+
+namespace imu
+{
+namespace fusion
+{
+namespace
+{
+
+bool givenInitial(const std::array<double, 4>& q)
+{
+  return std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]) && std::isfinite(q[3]) &&
+    (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]) > 0.0;
+}
+
+/// Unit measured field m/|m| and the reference (0, bn, bu) it implies in the
+/// ENU frame of q (Madgwick's magnetic distortion compensation: the field
+/// measured in the earth frame, its horizontal part put on North). False when
+/// the field is zero.
+bool referenceField(const Eigen::Quaterniond& q, const Eigen::Vector3d& m, Eigen::Vector3d& mUnit, double& bn,
+  double& bu)
+{
+  const double mn = m.norm();
+  if (!(mn > 0.0))
+  {
+    return false;
+  }
+  mUnit = m / mn;
+  const Eigen::Vector3d h = q * mUnit;
+  bn = std::hypot(h.x(), h.y());
+  bu = h.z();
+  return true;
+}
+
+} // namespace
+
+void madgwickGradient(const Eigen::Quaterniond& q, const Eigen::Vector3d& a, const Eigen::Vector3d* m,
+  double bn, double bu, double grad[4])
+{
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  // Gravity: f_g = R^T (0,0,1) - a, R^T (0,0,1) = third row of R(q).
+  const double fg0 = 2.0 * (x * z - w * y) - a.x();
+  const double fg1 = 2.0 * (y * z + w * x) - a.y();
+  const double fg2 = 1.0 - 2.0 * (x * x + y * y) - a.z();
+  // J_g^T f_g; rows of J_g (d/dw, d/dx, d/dy, d/dz):
+  //   [-2y, 2z, -2w, 2x], [2x, 2w, 2z, 2y], [0, -4x, -4y, 0].
+  grad[0] = -2.0 * y * fg0 + 2.0 * x * fg1;
+  grad[1] = 2.0 * z * fg0 + 2.0 * w * fg1 - 4.0 * x * fg2;
+  grad[2] = -2.0 * w * fg0 + 2.0 * z * fg1 - 4.0 * y * fg2;
+  grad[3] = 2.0 * x * fg0 + 2.0 * y * fg1;
+  if (!m)
+  {
+    return;
+  }
+  // Field: f_b = R^T (0, bn, bu) - m = bn * (second row of R) + bu * (third row) - m.
+  const double fb0 = 2.0 * bn * (x * y + w * z) + 2.0 * bu * (x * z - w * y) - m->x();
+  const double fb1 = bn * (1.0 - 2.0 * (x * x + z * z)) + 2.0 * bu * (y * z + w * x) - m->y();
+  const double fb2 = 2.0 * bn * (y * z - w * x) + bu * (1.0 - 2.0 * (x * x + y * y)) - m->z();
+  // Rows of J_b (derived by hand from the three components above):
+  //   d fb0 = [2bn z - 2bu y,  2bn y + 2bu z,      2bn x - 2bu w,       2bn w + 2bu x]
+  //   d fb1 = [2bu x,          -4bn x + 2bu w,     2bu z,               -4bn z + 2bu y]
+  //   d fb2 = [-2bn x,         -2bn w - 4bu x,     2bn z - 4bu y,       2bn y]
+  grad[0] += (2.0 * bn * z - 2.0 * bu * y) * fb0 + 2.0 * bu * x * fb1 - 2.0 * bn * x * fb2;
+  grad[1] += (2.0 * bn * y + 2.0 * bu * z) * fb0 + (-4.0 * bn * x + 2.0 * bu * w) * fb1 +
+    (-2.0 * bn * w - 4.0 * bu * x) * fb2;
+  grad[2] += (2.0 * bn * x - 2.0 * bu * w) * fb0 + 2.0 * bu * z * fb1 + (2.0 * bn * z - 4.0 * bu * y) * fb2;
+  grad[3] += (2.0 * bn * w + 2.0 * bu * x) * fb0 + (-4.0 * bn * z + 2.0 * bu * y) * fb1 + 2.0 * bn * y * fb2;
+}
+
+void runMadgwick(const Samples& s, const MadgwickParams& p, double* quatOut)
+{
+  validate(s);
+  if (!(p.beta >= 0.0) || !std::isfinite(p.beta))
+  {
+    throw std::invalid_argument("Madgwick: beta must be >= 0");
+  }
+  const bool useInitial = givenInitial(p.initial);
+  bool started = false;
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  double tPrev = 0.0;
+  for (std::size_t k = 0; k < s.n; ++k)
+  {
+    double* out = quatOut + 4 * k;
+    if (!sampleUsable(s, k))
+    {
+      storeNaN(out);
+      continue;
+    }
+    const Eigen::Map<const Eigen::Vector3d> w(s.gyr + 3 * k);
+    const Eigen::Map<const Eigen::Vector3d> a(s.acc + 3 * k);
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    if (s.mag)
+    {
+      m = Eigen::Map<const Eigen::Vector3d>(s.mag + 3 * k);
+    }
+    const double dt = s.time[k] - tPrev;
+    if (!started && useInitial)
+    {
+      q = Eigen::Quaterniond(p.initial[0], p.initial[1], p.initial[2], p.initial[3]).normalized();
+    }
+    else if (!started || dt > kRestartGap)
+    {
+      q = initialOrientation(a, s.mag ? &m : nullptr, q);
+    }
+    else
+    {
+      // Rate of change from the gyroscope: 1/2 q (x) (0, w).
+      Eigen::Quaterniond dq = q * Eigen::Quaterniond(0.0, w.x(), w.y(), w.z());
+      Eigen::Vector4d qdot = 0.5 * dq.coeffs(); // Eigen order x, y, z, w
+      const double an = a.norm();
+      if (an > 0.0)
+      {
+        Eigen::Vector3d mUnit;
+        double bn = 0.0, bu = 0.0;
+        const bool field = s.mag && referenceField(q, m, mUnit, bn, bu);
+        double g[4];
+        madgwickGradient(q, a / an, field ? &mUnit : nullptr, bn, bu, g);
+        const double gn = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2] + g[3] * g[3]);
+        if (gn > 0.0)
+        {
+          const double f = p.beta / gn;
+          qdot[3] -= f * g[0];
+          qdot[0] -= f * g[1];
+          qdot[1] -= f * g[2];
+          qdot[2] -= f * g[3];
+        }
+      }
+      q.coeffs() += dt * qdot;
+      q.normalize();
+    }
+    storeQuat(q, out);
+    tPrev = s.time[k];
+    started = true;
+  }
+}
+
+void runMahony(const Samples& s, const MahonyParams& p, double* quatOut)
+{
+  validate(s);
+  if (!(p.kp >= 0.0) || !(p.ki >= 0.0) || !std::isfinite(p.kp) || !std::isfinite(p.ki))
+  {
+    throw std::invalid_argument("Mahony: Kp and Ki must be >= 0");
+  }
+  const bool useInitial = givenInitial(p.initial);
+  bool started = false;
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d bias = Eigen::Vector3d::Zero();
+  double tPrev = 0.0;
+  for (std::size_t k = 0; k < s.n; ++k)
+  {
+    double* out = quatOut + 4 * k;
+    if (!sampleUsable(s, k))
+    {
+      storeNaN(out);
+      continue;
+    }
+    const Eigen::Map<const Eigen::Vector3d> w(s.gyr + 3 * k);
+    const Eigen::Map<const Eigen::Vector3d> a(s.acc + 3 * k);
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    if (s.mag)
+    {
+      m = Eigen::Map<const Eigen::Vector3d>(s.mag + 3 * k);
+    }
+    const double dt = s.time[k] - tPrev;
+    if (!started && useInitial)
+    {
+      q = Eigen::Quaterniond(p.initial[0], p.initial[1], p.initial[2], p.initial[3]).normalized();
+    }
+    else if (!started || dt > kRestartGap)
+    {
+      q = initialOrientation(a, s.mag ? &m : nullptr, q);
+    }
+    else
+    {
+      // w_mes = sum of measured x estimated directions (sensor axes).
+      Eigen::Vector3d e = Eigen::Vector3d::Zero();
+      const double an = a.norm();
+      const Eigen::Quaterniond qc = q.conjugate();
+      if (an > 0.0)
+      {
+        e += (a / an).cross(qc * Eigen::Vector3d::UnitZ());
+      }
+      Eigen::Vector3d mUnit;
+      double bn = 0.0, bu = 0.0;
+      if (s.mag && referenceField(q, m, mUnit, bn, bu))
+      {
+        e += mUnit.cross(qc * Eigen::Vector3d(0.0, bn, bu));
+      }
+      if (p.ki > 0.0)
+      {
+        bias -= p.ki * dt * e; // b' = -Ki w_mes
+      }
+      const Eigen::Vector3d omega = w - bias + p.kp * e;
+      q = (q * quatFromRotationVector(dt * omega)).normalized();
+    }
+    storeQuat(q, out);
+    tPrev = s.time[k];
+    started = true;
+  }
+}
+
+} // namespace fusion
+} // namespace imu
