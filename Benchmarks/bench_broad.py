@@ -55,6 +55,22 @@ def convert_all(broad_dir, cache):
     return out
 
 
+def method_labels(fusion):
+    """The proxy's label of each method (e.g. "Trust (Hahn & Marr 2017)" for Trust)."""
+    available = list(fusion.GetProperty("Method").Available)
+    labels = {}
+    for m in METHODS:
+        key = m.lower()
+        hits = [a for a in available if a.lower() == key]
+        if not hits:
+            hits = [a for a in available if a.lower().startswith(key)
+                    and ("offline" in a.lower()) == ("offline" in key)]
+        if len(hits) != 1:
+            sys.exit("bench_broad: IMUOrientationFusion has no unique Method for %r (has %s)" % (m, available))
+        labels[m] = hits[0]
+    return labels
+
+
 def quaternions(table, name):
     return np.column_stack([ip.column(table, name, c) for c in range(4)])
 
@@ -95,8 +111,9 @@ def main():
         reader = ns["MotionBIDSReader"](FileName=imu_path)
         reader.UpdatePipeline()
         fusion = ns["IMUOrientationFusion"](Input=reader)
+        labels = method_labels(fusion)
         for method in METHODS:
-            fusion.Method = method
+            fusion.Method = labels[method]
             t0 = time.perf_counter()
             fusion.UpdatePipeline()
             seconds[method] += time.perf_counter() - t0
