@@ -5,7 +5,9 @@
         short_help="Simulated person wearing 16 IMUs performing the thesis's tasks."
         long_help="Simulates the thesis's 16 (optionally 17) body-worn IMUs with physically consistent signals, ground truth and optical markers.">
         The virtual subject stands at the origin of an East-North-Up frame and performs quiet standing or the
-        thesis's tasks A, B or C (Hahn and Marr 2017, ch. VI). Outputs: 0 IMU (time, point_ACCEL m/s^2,
+        thesis's tasks A, B or C (Hahn and Marr 2017, ch. VI), or the sensor calibration of ch. V before the
+        sensors are put on (task 4: the sensors on a table 1 m in front of the subject, still, rotated by hand
+        through all directions, still; the subject stands still in the anatomical pose). Outputs: 0 IMU (time, point_ACCEL m/s^2,
         point_GYRO rad/s, point_MAGN uT; the true sensor errors in field data), 1 Orientation (true point_ORNT,
         w x y z sensor-to-earth), 2 JointAngles (joint_JNTANG, degrees, ISB conventions), 3 Markers (the 30
         optical markers, m, at MarkerRate), 4 JointCentres (the stick figure, m). Segment frames follow the ISB
@@ -18,9 +20,22 @@
           <Entry value="1" text="A: shoulder abduction"/>
           <Entry value="2" text="B: elbow flexion"/>
           <Entry value="3" text="C: hip flexion (alternating)"/>
+          <Entry value="4" text="Sensor calibration (off the body)"/>
         </EnumerationDomain>
-        <Documentation>The movement performed. Every task starts and ends in the anatomical pose with a clap (2 s still, clap, 1 s still, repetitions, 1 s still, clap, 2 s still). Quiet standing: postural sway; A: bilateral shoulder abduction/adduction to 90 deg in the frontal plane; B: bilateral elbow flexion/extension to 90 deg; C: hip flexion/extension to 90 deg with the knee flexing to about 90 deg, alternating legs, right first (Hahn and Marr 2017, ch. VI).</Documentation>
+        <Documentation>The movement performed. Tasks 0-3 start and end in the anatomical pose with a clap (2 s still, clap, 1 s still, repetitions, 1 s still, clap, 2 s still). Quiet standing: postural sway; A: bilateral shoulder abduction/adduction to 90 deg in the frontal plane; B: bilateral elbow flexion/extension to 90 deg; C: hip flexion/extension to 90 deg with the knee flexing to about 90 deg, alternating legs, right first (Hahn and Marr 2017, ch. VI). Sensor calibration (ch. V, before the sensors are put on): the 16 (17) sensors lie flat on random faces in a grid 8 cm apart on a table 1 m in front of the subject at 0.75 m; still for CalibrationStillBefore (gyroscope zero offset), then each is lifted 15 cm and rotated smoothly by hand for CalibrationRotation (a spin of up to 2.5 rad/s about the axis that was up while that axis tips over through a full turn in the vertical plane of the earth's field +-15 deg, with random irregularities; |rate| at most 3 rad/s), so that every axis reads all directions of gravity and the field (magnetometer min/max or ellipsoid calibration), then put back as it was and still for CalibrationStillAfter. The sensor errors are the same per RandomSeed as in the other tasks, so a calibration from task 4 applies to tasks 0-3; the subject stands still in the anatomical pose (joint angles 0, markers and joint centres constant); Repetitions, Speed, AmplitudeVariation, TimingVariation and NaturalMotion do not apply.</Documentation>
       </IntVectorProperty>
+      <DoubleVectorProperty name="CalibrationStillBefore" command="SetCalibrationStillBefore" number_of_elements="1" default_values="10">
+        <DoubleRangeDomain name="range" min="0" max="600"/>
+        <Documentation>Task 4 (sensor calibration): seconds the sensors lie still on the table before the rotation (the thesis averages the still sensors for the gyroscope zero offset).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="CalibrationRotation" command="SetCalibrationRotation" number_of_elements="1" default_values="40">
+        <DoubleRangeDomain name="range" min="10" max="600"/>
+        <Documentation>Task 4 (sensor calibration): seconds of rotation through all directions (the thesis: 30 to 60 s); the rate ramps up and down smoothly over the first and last 2 s. Shorter rotations cover the sphere less well.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="CalibrationStillAfter" command="SetCalibrationStillAfter" number_of_elements="1" default_values="5">
+        <DoubleRangeDomain name="range" min="0" max="600"/>
+        <Documentation>Task 4 (sensor calibration): seconds still on the table after the rotation.</Documentation>
+      </DoubleVectorProperty>
       <IntVectorProperty name="Repetitions" command="SetRepetitions" number_of_elements="1" default_values="10">
         <IntRangeDomain name="range" min="0" max="1000"/>
         <Documentation>Number of repetitions (task C: in total, alternating legs, so 10 = 5 per leg; quiet standing: the standing lasts Repetitions x 4 s / Speed).</Documentation>
@@ -222,6 +237,9 @@
         <Property name="AmplitudeVariation"/>
         <Property name="TimingVariation"/>
         <Property name="NaturalMotion"/>
+        <Property name="CalibrationStillBefore"/>
+        <Property name="CalibrationRotation"/>
+        <Property name="CalibrationStillAfter"/>
       </PropertyGroup>
       <PropertyGroup label="Body">
         <Property name="BodyHeight"/>

@@ -67,6 +67,9 @@ int vtkIMUVirtualSubject::RequestData(
   o.amplitudeVariation = this->AmplitudeVariation;
   o.timingVariation = this->TimingVariation;
   o.naturalMotion = this->NaturalMotion;
+  o.calibration.stillBefore = this->CalibrationStillBefore;
+  o.calibration.rotation = this->CalibrationRotation;
+  o.calibration.stillAfter = this->CalibrationStillAfter;
   o.misalignmentDeg = this->MountingMisalignment;
   o.body.height = this->BodyHeight;
   o.body.pelvisWidth = this->PelvisWidth;
@@ -178,6 +181,9 @@ void vtkIMUVirtualSubject::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "AmplitudeVariation: " << this->AmplitudeVariation << "\n";
   os << indent << "TimingVariation: " << this->TimingVariation << "\n";
   os << indent << "NaturalMotion: " << this->NaturalMotion << "\n";
+  os << indent << "CalibrationStillBefore: " << this->CalibrationStillBefore << "\n";
+  os << indent << "CalibrationRotation: " << this->CalibrationRotation << "\n";
+  os << indent << "CalibrationStillAfter: " << this->CalibrationStillAfter << "\n";
   os << indent << "BodyHeight: " << this->BodyHeight << "\n";
   os << indent << "PelvisWidth: " << this->PelvisWidth << "\n";
   os << indent << "TrunkLength: " << this->TrunkLength << "\n";

@@ -23,6 +23,11 @@
  *     TrackingSystemName "optical";
  *  4. JointCentres: `<landmark>_POS` (m) of the stick figure at SamplingRate.
  * Lengths set to 0 take Winter's anthropometric default for BodyHeight.
+ * Task 4 (sensor calibration) simulates the thesis's calibration before the
+ * sensors are put on: the IMU and Orientation outputs are those of the
+ * sensors on and above a table 1 m in front of the subject, who stands still
+ * in the anatomical pose (JointAngles 0, Markers and JointCentres constant);
+ * the true sensor errors are the same as in tasks 0-3 for the same seed.
  */
 #ifndef vtkIMUVirtualSubject_h
 #define vtkIMUVirtualSubject_h
@@ -49,9 +54,25 @@ public:
 
   ///@{
   /// Task: 0 quiet standing, 1 (A) shoulder abduction, 2 (B) elbow flexion,
-  /// 3 (C) hip flexion alternating legs. Default 1.
-  vtkSetClampMacro(Task, int, 0, 3);
+  /// 3 (C) hip flexion alternating legs, 4 sensor calibration (the sensors
+  /// off the body on a table in front of the standing subject: still,
+  /// rotated by hand through all directions, still; see the Calibration*
+  /// durations and Core/include/imu/VirtualSubject.h). Default 1.
+  vtkSetClampMacro(Task, int, 0, 4);
   vtkGetMacro(Task, int);
+  ///@}
+
+  ///@{
+  /// Task 4 only: seconds still on the table before the rotation (default
+  /// 10, gyroscope zero offset), of the rotation through all directions
+  /// (default 40, magnetometer; at least 10) and still after it (default 5).
+  /// Repetitions and Speed do not apply to task 4.
+  vtkSetClampMacro(CalibrationStillBefore, double, 0.0, 600.0);
+  vtkGetMacro(CalibrationStillBefore, double);
+  vtkSetClampMacro(CalibrationRotation, double, 10.0, 600.0);
+  vtkGetMacro(CalibrationRotation, double);
+  vtkSetClampMacro(CalibrationStillAfter, double, 0.0, 600.0);
+  vtkGetMacro(CalibrationStillAfter, double);
   ///@}
 
   ///@{
@@ -252,6 +273,9 @@ protected:
   double AmplitudeVariation = 0.03;
   double TimingVariation = 0.05;
   bool NaturalMotion = true;
+  double CalibrationStillBefore = 10.0;
+  double CalibrationRotation = 40.0;
+  double CalibrationStillAfter = 5.0;
 
   double BodyHeight = 1.75;
   double PelvisWidth = 0.0;

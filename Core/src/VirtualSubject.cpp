@@ -32,6 +32,21 @@ constexpr double kStillAroundReps = 1.0;
 constexpr double kStillEnd = 2.0;
 constexpr double kRepSeconds = 4.0;
 
+// Sensor calibration (task 4): layout on the table and the hand-held motion
+// (model choices; see the header).
+constexpr double kTableDistance = 1.0; // m in front of the subject
+constexpr double kTableHeight = 0.75;  // m
+constexpr double kTableSpacing = 0.08; // m between neighbouring sensors
+constexpr int kTableColumns = 4;
+constexpr double kCalibRampMax = 2.0;  // s, clock ramp at each end of the rotation
+constexpr double kLift = 0.15;         // m, the hand lifts the sensor off the table
+constexpr double kWobble = 0.02;       // m, largest wander per axis while held
+constexpr double kTiltShape = 0.25;    // theta = 2 pi u + kTiltShape sin(4 pi u)
+constexpr double kTiltJitter = 15.0 * M_PI / 180.0; // rad, tipping plane off the field's
+constexpr double kSpinRateMin = 2.2, kSpinRateMax = 2.5; // rad/s
+constexpr double kRateBound = 3.0;     // rad/s, bound on |omega|
+constexpr double kIrregularRate = 0.2; // rad/s, share of the bound for the harmonics
+
 std::string num(double v)
 {
   char buf[64];
@@ -65,7 +80,7 @@ void requireNonNegative(double v, const char* name)
 void validate(const Options& o)
 {
   const int task = static_cast<int>(o.task);
-  require(task >= 0 && task <= 3, "Task must be 0..3, got " + std::to_string(task));
+  require(task >= 0 && task <= 4, "Task must be 0..4, got " + std::to_string(task));
   require(o.repetitions >= 0 && o.repetitions <= 1000,
     "Repetitions must be in [0, 1000], got " + std::to_string(o.repetitions));
   require(finite(o.speed) && o.speed >= 0.1 && o.speed <= 10.0,
@@ -111,6 +126,13 @@ void validate(const Options& o)
   require(m.disturbance.allFinite() && m.disturbanceCentre.allFinite() &&
       finite(m.disturbanceRadius) && finite(m.disturbanceStart) && finite(m.disturbanceEnd),
     "magnetic disturbance parameters must be finite");
+  const CalibrationOptions& c = o.calibration;
+  require(finite(c.stillBefore) && c.stillBefore >= 0.0 && c.stillBefore <= 600.0,
+    "CalibrationStillBefore must be in [0, 600] s, got " + num(c.stillBefore));
+  require(finite(c.rotation) && c.rotation >= 10.0 && c.rotation <= 600.0,
+    "CalibrationRotation must be in [10, 600] s, got " + num(c.rotation));
+  require(finite(c.stillAfter) && c.stillAfter >= 0.0 && c.stillAfter <= 600.0,
+    "CalibrationStillAfter must be in [0, 600] s, got " + num(c.stillAfter));
   requireNonNegative(o.markers.noiseStd, "MarkerNoiseStd");
   requireNonNegative(o.markers.gapRate, "MarkerGapRate");
   require(finite(o.markers.gapMeanLength) && o.markers.gapMeanLength > 0.0,
@@ -133,6 +155,22 @@ double bump(const Phase& ph, double t)
     return 1.0;
   }
   return 1.0 - smoothStep7((u - ph.up - ph.hold) / ph.down);
+}
+
+// Integral of the smooth step from 0 to u: 7u^5 - 14u^6 + 10u^7 - 2.5u^8
+// (0.5 at u = 1).
+double smoothStep7Integral(double u)
+{
+  if (u <= 0.0)
+  {
+    return 0.0;
+  }
+  if (u >= 1.0)
+  {
+    return 0.5;
+  }
+  const double u5 = u * u * u * u * u;
+  return u5 * (7.0 + u * (-14.0 + u * (10.0 - 2.5 * u)));
 }
 
 double clampValue(double v, double lo, double hi)
@@ -204,6 +242,8 @@ std::string taskName(Task t)
       return "ElbowFlexion";
     case Task::HipFlexion:
       return "HipFlexion";
+    case Task::SensorCalibration:
+      return "SensorCalibration";
   }
   return "Unknown";
 }
@@ -251,32 +291,43 @@ VirtualSubject::VirtualSubject(const Options& options)
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(0.0, 2.0 * M_PI);
 
-  double t = kStillStart;
-  this->Phases.push_back({ Phase::Clap, t, kClapHalf, 0.0, kClapHalf, 1.0, 1.0, 0 });
-  t += 2.0 * kClapHalf + kStillAroundReps;
-  this->RepBegin = t;
-  const double rep = kRepSeconds / Opt.speed;
-  if (Opt.task == Task::QuietStanding)
+  if (this->offBody())
   {
-    t += Opt.repetitions * rep;
+    // Sensor calibration: no choreography, the subject stands still.
+    const CalibrationOptions& c = Opt.calibration;
+    this->RepBegin = c.stillBefore;
+    this->RepEnd = c.stillBefore + c.rotation;
+    this->Duration = this->RepEnd + c.stillAfter;
   }
   else
   {
-    for (int i = 0; i < Opt.repetitions; ++i)
+    double t = kStillStart;
+    this->Phases.push_back({ Phase::Clap, t, kClapHalf, 0.0, kClapHalf, 1.0, 1.0, 0 });
+    t += 2.0 * kClapHalf + kStillAroundReps;
+    this->RepBegin = t;
+    const double rep = kRepSeconds / Opt.speed;
+    if (Opt.task == Task::QuietStanding)
     {
-      const double d = rep * clampValue(1.0 + Opt.timingVariation * normal(motionRng), 0.7, 1.3);
-      const double a = clampValue(1.0 + Opt.amplitudeVariation * normal(motionRng), 0.85, 1.15);
-      const double a2 = clampValue(1.0 + Opt.amplitudeVariation * normal(motionRng), 0.85, 1.15);
-      const int side = Opt.task == Task::HipFlexion ? (i % 2 == 0 ? 1 : -1) : 0;
-      this->Phases.push_back({ Phase::Repetition, t, 0.42 * d, 0.08 * d, 0.42 * d, a, a2, side });
-      t += d;
+      t += Opt.repetitions * rep;
     }
+    else
+    {
+      for (int i = 0; i < Opt.repetitions; ++i)
+      {
+        const double d = rep * clampValue(1.0 + Opt.timingVariation * normal(motionRng), 0.7, 1.3);
+        const double a = clampValue(1.0 + Opt.amplitudeVariation * normal(motionRng), 0.85, 1.15);
+        const double a2 = clampValue(1.0 + Opt.amplitudeVariation * normal(motionRng), 0.85, 1.15);
+        const int side = Opt.task == Task::HipFlexion ? (i % 2 == 0 ? 1 : -1) : 0;
+        this->Phases.push_back({ Phase::Repetition, t, 0.42 * d, 0.08 * d, 0.42 * d, a, a2, side });
+        t += d;
+      }
+    }
+    this->RepEnd = t;
+    t += kStillAroundReps;
+    this->Phases.push_back({ Phase::Clap, t, kClapHalf, 0.0, kClapHalf, 1.0, 1.0, 0 });
+    t += 2.0 * kClapHalf + kStillEnd;
+    this->Duration = t;
   }
-  this->RepEnd = t;
-  t += kStillAroundReps;
-  this->Phases.push_back({ Phase::Clap, t, kClapHalf, 0.0, kClapHalf, 1.0, 1.0, 0 });
-  t += 2.0 * kClapHalf + kStillEnd;
-  this->Duration = t;
 
   // Postural sway (quiet standing): three sines per direction, random phases.
   this->SwayFreqF = { 0.11, 0.23, 0.47 };
@@ -293,6 +344,13 @@ VirtualSubject::VirtualSubject(const Options& options)
   // drawn whatever the options so that changing one std keeps the others.
   std::seed_seq sensorSeed{ Opt.seed, 2u };
   std::mt19937_64 sensorRng(sensorSeed);
+  // A distribution of its own: std::normal_distribution keeps the second
+  // value of each generated pair, so sharing the choreography's would carry
+  // a motion number into the truth whenever the repetitions draw an odd count
+  // (odd Repetitions), making the truth depend on the task. With its own, the
+  // truth depends on the seed (and IncludeHead for the 17th) only, the same
+  // for every task (task 4's calibration applies to tasks 0-3).
+  std::normal_distribution<double> sensorNormal(0.0, 1.0);
   const SensorErrors& e = Opt.errors;
   const double on = e.ideal ? 0.0 : 1.0;
   const int n = Opt.includeHead ? 17 : 16;
@@ -301,8 +359,8 @@ VirtualSubject::VirtualSubject(const Options& options)
     const auto seg = static_cast<body::Segment>(i);
     SensorTruth tr;
     tr.point = body::segmentPointName(seg);
-    Eigen::Vector3d axis(normal(sensorRng), normal(sensorRng), normal(sensorRng));
-    const double angle = std::abs(normal(sensorRng)) * Opt.misalignmentDeg * kDeg;
+    Eigen::Vector3d axis(sensorNormal(sensorRng), sensorNormal(sensorRng), sensorNormal(sensorRng));
+    const double angle = std::abs(sensorNormal(sensorRng)) * Opt.misalignmentDeg * kDeg;
     if (axis.norm() < 1e-12)
     {
       axis = Eigen::Vector3d::UnitX();
@@ -310,22 +368,22 @@ VirtualSubject::VirtualSubject(const Options& options)
     tr.misalignment = Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis.normalized()));
     for (int c = 0; c < 3; ++c)
     {
-      tr.gyroBias[c] = on * e.gyroBiasStd * normal(sensorRng);
+      tr.gyroBias[c] = on * e.gyroBiasStd * sensorNormal(sensorRng);
     }
     for (int c = 0; c < 3; ++c)
     {
-      tr.accelBias[c] = on * e.accelBiasStd * normal(sensorRng);
+      tr.accelBias[c] = on * e.accelBiasStd * sensorNormal(sensorRng);
     }
     for (int c = 0; c < 3; ++c)
     {
-      tr.magHardIron[c] = on * e.magHardIronStd * normal(sensorRng);
+      tr.magHardIron[c] = on * e.magHardIronStd * sensorNormal(sensorRng);
     }
     Eigen::Matrix3d E = Eigen::Matrix3d::Zero();
     for (int r = 0; r < 3; ++r)
     {
       for (int c = r; c < 3; ++c)
       {
-        E(r, c) = E(c, r) = on * e.magSoftIronStd * normal(sensorRng);
+        E(r, c) = E(c, r) = on * e.magSoftIronStd * sensorNormal(sensorRng);
       }
     }
     tr.magSoftIron = Eigen::Matrix3d::Identity() + E;
@@ -334,6 +392,170 @@ VirtualSubject::VirtualSubject(const Options& options)
     this->SensorSegment.push_back(seg);
     this->SensorSite.push_back(body::sensorSite(seg, this->Lengths));
   }
+  if (this->offBody())
+  {
+    this->setupCalibration();
+  }
+}
+
+void VirtualSubject::setupCalibration()
+{
+  // Hand-held motions (RandomSeed stream 5, drawn only for this task so that
+  // the other tasks' streams are untouched).
+  std::seed_seq calibSeed{ Opt.seed, 5u };
+  std::mt19937_64 rng(calibSeed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::uniform_int_distribution<int> faceOf(0, 5), quarterOf(0, 3);
+  const double T = Opt.calibration.rotation;
+  this->CalibRamp = std::min(kCalibRampMax, 0.25 * T);
+  this->CalibTauEnd = T - this->CalibRamp; // each ramp runs the clock for half its length
+  const double tauEnd = this->CalibTauEnd;
+
+  // Table frame: anterior (horizontal), left, up.
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d anterior = this->BodyToEarth.col(0);
+  anterior.z() = 0.0;
+  anterior.normalize();
+  const Eigen::Vector3d right = anterior.cross(up);
+  Eigen::Matrix3d table;
+  table.col(0) = anterior;
+  table.col(1) = up.cross(anterior);
+  table.col(2) = up;
+  // The six faces a sensor can lie on: sensor axes in table coordinates.
+  const std::array<Eigen::Matrix3d, 6> faces = { Eigen::Matrix3d::Identity(), body::rotX(M_PI),
+    body::rotX(0.5 * M_PI), body::rotX(-0.5 * M_PI), body::rotY(0.5 * M_PI), body::rotY(-0.5 * M_PI) };
+
+  const int n = this->sensorCount();
+  const int rows = (n + kTableColumns - 1) / kTableColumns;
+  const Eigen::Vector3d centre = kTableDistance * anterior + Eigen::Vector3d(0.0, 0.0, kTableHeight);
+  // Angle rates that do not depend on the random choices: theta' <= 2 pi (1 + 2 kTiltShape) / tauEnd.
+  const double tiltRate = 2.0 * M_PI * (1.0 + 2.0 * kTiltShape) / tauEnd;
+  // The tipping plane: the vertical plane of the earth's field, so that the
+  // spin axis passes through gravity, the field and their opposites (the
+  // tilt axis Rz(psi0) y is horizontal and normal to the field's horizontal part).
+  const Eigen::Vector3d field = Opt.magnetic.earthField();
+  const bool vertical = std::hypot(field.x(), field.y()) < 1e-9;
+  const double fieldAzimuth = vertical ? 0.0 : std::atan2(field.y(), field.x());
+  this->Calib.resize(n);
+  for (int i = 0; i < n; ++i)
+  {
+    CalibrationMotion& c = this->Calib[i];
+    const int col = i % kTableColumns, row = i / kTableColumns;
+    c.site = centre + kTableSpacing * ((col - 0.5 * (kTableColumns - 1)) * right +
+                                        (row - 0.5 * (rows - 1)) * anterior);
+    const int face = faceOf(rng);
+    const int quarter = quarterOf(rng);
+    c.rest = table * body::rotZ(0.5 * M_PI * quarter) * faces[face];
+    const double jitter = kTiltJitter * (2.0 * unit(rng) - 1.0);
+    const double flip = unit(rng) < 0.5 ? 0.0 : M_PI;
+    c.tiltAzimuth = vertical ? 2.0 * M_PI * unit(rng) : fieldAzimuth + jitter + flip;
+    const double spinRate = kSpinRateMin + (kSpinRateMax - kSpinRateMin) * unit(rng);
+    const double sign = unit(rng) < 0.5 ? -1.0 : 1.0;
+    // Whole turns, so that the spin ends where it began; fewer if the bound
+    // on |omega| would be exceeded (only for short rotations).
+    double turns = std::max(1.0, std::round(spinRate * tauEnd / (2.0 * M_PI)));
+    while (turns > 1.0 && 2.0 * M_PI * turns / tauEnd + tiltRate > kRateBound - 0.1)
+    {
+      turns -= 1.0;
+    }
+    c.spinTurns = sign * turns;
+    const double windRate = 2.0 * M_PI * turns / tauEnd + tiltRate;
+    const double irregular = std::max(0.0, std::min(kIrregularRate, kRateBound - windRate));
+    const double share[3] = { 0.4, 0.3, 0.3 }; // chi, psi, theta
+    for (int a = 0; a < 3; ++a)
+    {
+      // Harmonic k adds at most amplitude x 2 pi k / tauEnd to the angle's rate.
+      double weights[3], sum = 0.0;
+      for (int j = 0; j < 3; ++j)
+      {
+        c.angle[a][j].frequency = 3.0 + std::floor(13.0 * unit(rng)); // 3..15 periods
+        c.angle[a][j].phase = 2.0 * M_PI * unit(rng);
+        weights[j] = 0.5 + 0.5 * unit(rng);
+        sum += weights[j] * 2.0 * M_PI * c.angle[a][j].frequency / tauEnd;
+      }
+      for (int j = 0; j < 3; ++j)
+      {
+        c.angle[a][j].amplitude = share[a] * irregular * weights[j] / sum;
+      }
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      double weights[3], sum = 0.0;
+      for (int j = 0; j < 3; ++j)
+      {
+        c.wobble[a][j].frequency = 0.2 + 0.5 * unit(rng); // Hz of tau
+        c.wobble[a][j].phase = 2.0 * M_PI * unit(rng);
+        weights[j] = 0.5 + 0.5 * unit(rng);
+        sum += weights[j];
+      }
+      for (int j = 0; j < 3; ++j)
+      {
+        c.wobble[a][j].amplitude = kWobble * weights[j] / sum;
+      }
+    }
+  }
+}
+
+void VirtualSubject::calibrationClock(double t, double& tau, double& rate) const
+{
+  const double s = t - Opt.calibration.stillBefore;
+  const double T = Opt.calibration.rotation;
+  const double Tr = this->CalibRamp;
+  if (s <= 0.0)
+  {
+    tau = 0.0;
+    rate = 0.0;
+  }
+  else if (s >= T)
+  {
+    tau = this->CalibTauEnd;
+    rate = 0.0;
+  }
+  else if (s < Tr)
+  {
+    tau = Tr * smoothStep7Integral(s / Tr);
+    rate = smoothStep7(s / Tr);
+  }
+  else if (s <= T - Tr)
+  {
+    tau = 0.5 * Tr + (s - Tr);
+    rate = 1.0;
+  }
+  else
+  {
+    tau = this->CalibTauEnd - Tr * smoothStep7Integral((T - s) / Tr);
+    rate = smoothStep7((T - s) / Tr);
+  }
+}
+
+void VirtualSubject::calibrationPose(int i, double t, Eigen::Matrix3d& R, Eigen::Vector3d& p) const
+{
+  const CalibrationMotion& c = this->Calib[i];
+  double tau = 0.0, rate = 0.0;
+  this->calibrationClock(t, tau, rate);
+  const double u = tau / this->CalibTauEnd;
+  // Harmonics over whole periods of the rotation: zero at both ends.
+  double extra[3] = { 0.0, 0.0, 0.0 };
+  for (int a = 0; a < 3; ++a)
+  {
+    for (const Harmonic& h : c.angle[a])
+    {
+      extra[a] += h.amplitude * (std::sin(2.0 * M_PI * h.frequency * u + h.phase) - std::sin(h.phase));
+    }
+  }
+  const double chi = 2.0 * M_PI * c.spinTurns * u + extra[0];
+  const double psi = extra[1];
+  const double theta = 2.0 * M_PI * u + kTiltShape * std::sin(4.0 * M_PI * u) + extra[2];
+  R = body::rotZ(c.tiltAzimuth + psi) * body::rotY(theta) * body::rotZ(chi) * body::rotZ(-c.tiltAzimuth) * c.rest;
+  Eigen::Vector3d held(0.0, 0.0, kLift);
+  for (int a = 0; a < 3; ++a)
+  {
+    for (const Harmonic& h : c.wobble[a])
+    {
+      held[a] += h.amplitude * std::sin(2.0 * M_PI * h.frequency * tau + h.phase);
+    }
+  }
+  p = c.site + rate * held;
 }
 
 body::BodyState VirtualSubject::state(double t) const
@@ -389,6 +611,7 @@ body::BodyState VirtualSubject::state(double t) const
             break;
           }
           case Task::QuietStanding:
+          case Task::SensorCalibration: // no phases: never reached
             break;
         }
       }
@@ -471,6 +694,36 @@ Eigen::Vector3d VirtualSubject::fieldAt(const Eigen::Vector3d& p, double t) cons
 
 std::vector<VirtualSubject::SensorKinematics> VirtualSubject::sensors(double t) const
 {
+  const Eigen::Vector3d gravity(0.0, 0.0, -kGravity);
+  if (this->offBody())
+  {
+    // The same 5-point differences of the analytic hand-held motion.
+    std::vector<SensorKinematics> out(this->Truth.size());
+    for (int i = 0; i < this->sensorCount(); ++i)
+    {
+      std::array<Eigen::Matrix3d, 5> R;
+      std::array<Eigen::Vector3d, 5> p;
+      for (int j = 0; j < 5; ++j)
+      {
+        this->calibrationPose(i, t + (j - 2) * kStep, R[j], p[j]);
+      }
+      const Eigen::Vector3d p0 = p[2];
+      for (auto& x : p)
+      {
+        x -= p0;
+      }
+      const Eigen::Matrix3d Rdot = (R[0] - 8.0 * R[1] + 8.0 * R[3] - R[4]) / (12.0 * kStep);
+      const Eigen::Vector3d acc =
+        (-p[4] + 16.0 * p[3] - 30.0 * p[2] + 16.0 * p[1] - p[0]) / (12.0 * kStep * kStep);
+      SensorKinematics& k = out[i];
+      k.R = R[2];
+      k.position = p0;
+      k.angularVelocity = body::vee(R[2].transpose() * Rdot);
+      k.acceleration = acc;
+      k.specificForce = R[2].transpose() * (acc - gravity);
+    }
+    return out;
+  }
   // 5-point central differences of the analytic pose (see the header).
   std::array<body::Pose, 5> P;
   for (int j = 0; j < 5; ++j)
@@ -478,7 +731,6 @@ std::vector<VirtualSubject::SensorKinematics> VirtualSubject::sensors(double t) 
     P[j] = this->pose(t + (j - 2) * kStep);
   }
   std::vector<SensorKinematics> out(this->Truth.size());
-  const Eigen::Vector3d gravity(0.0, 0.0, -kGravity);
   for (std::size_t i = 0; i < this->Truth.size(); ++i)
   {
     const body::Segment seg = this->SensorSegment[i];
@@ -721,6 +973,19 @@ Result simulate(const Options& opt, const ProgressFunction& progress)
   r.markers.metadata["TrackingSystemName"] = "optical";
   r.markers.metadata["Manufacturer"] = "simulated";
   r.markers.metadata["MarkerNoiseStd"] = num(opt.markers.noiseStd);
+  if (subject.offBody())
+  {
+    // Only for task 4, so that the other tasks' metadata stay as they were.
+    for (SignalTable* tab : { &r.imu, &r.orientation, &r.jointAngles, &r.jointCentres, &r.markers })
+    {
+      tab->metadata["CalibrationStillBefore"] = num(opt.calibration.stillBefore);
+      tab->metadata["CalibrationRotation"] = num(opt.calibration.rotation);
+      tab->metadata["CalibrationStillAfter"] = num(opt.calibration.stillAfter);
+    }
+    r.imu.metadata["TaskDescription"] =
+      "sensors off the body on a table 1 m in front of the subject: still, rotated through all "
+      "directions by hand, still (thesis ch. V); the subject stands still in the anatomical pose";
+  }
   if (progress)
   {
     progress(1.0);

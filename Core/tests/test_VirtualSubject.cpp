@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <set>
 
@@ -864,4 +865,393 @@ TEST(VirtualSubject, BodyLengthOverrides)
   EXPECT_NEAR((P.landmark[body::LmKneeLeft] - P.landmark[body::LmHipLeft]).norm(), 0.50, 1e-12);
   EXPECT_NEAR((P.landmark[body::LmAnkleLeft] - P.landmark[body::LmKneeLeft]).norm(), 0.246 * 1.60, 1e-12);
   EXPECT_NEAR(P.landmark[body::LmAnkleLeft].z(), 0.039 * 1.60, 1e-12);
+}
+
+// ---------------------------------------------------------------------------
+// Task 4: sensor calibration off the body (thesis ch. V).
+namespace
+{
+Options calibration(double before, double rotation, double after, double rate)
+{
+  Options o = ideal(Task::SensorCalibration, 10, rate);
+  o.calibration.stillBefore = before;
+  o.calibration.rotation = rotation;
+  o.calibration.stillAfter = after;
+  return o;
+}
+
+// Cells of the equal-area 8 x 16 partition of the sphere (8 bands of equal
+// height in z, which by Archimedes have equal area, times 16 azimuth sectors)
+// that the unit vectors visit, as a fraction of 128.
+double sphereCoverage(const std::vector<Eigen::Vector3d>& dirs)
+{
+  std::set<int> cells;
+  for (const auto& d : dirs)
+  {
+    const Eigen::Vector3d v = d.normalized();
+    const int band = std::min(7, static_cast<int>((v.z() + 1.0) * 4.0));
+    const int sector = std::min(15, static_cast<int>((std::atan2(v.y(), v.x()) + M_PI) / (2.0 * M_PI) * 16.0));
+    cells.insert(band * 16 + sector);
+  }
+  return cells.size() / 128.0;
+}
+} // namespace
+
+TEST(VirtualSubjectCalibration, TimelineTableAndStillSubject)
+{
+  Options o = calibration(10.0, 40.0, 5.0, 60.0);
+  const VirtualSubject vs(o);
+  EXPECT_TRUE(vs.phases().empty()) << "no claps, no repetitions";
+  EXPECT_DOUBLE_EQ(vs.duration(), 55.0);
+  EXPECT_DOUBLE_EQ(vs.repetitionsBegin(), 10.0);
+  EXPECT_DOUBLE_EQ(vs.repetitionsEnd(), 50.0);
+  const Result r = simulate(o);
+  EXPECT_EQ(r.imu.rows(), 3300u);
+  EXPECT_EQ(r.imu.metadata.at("TaskName"), "SensorCalibration");
+  EXPECT_EQ(r.imu.metadata.at("TaskNumber"), "4");
+  EXPECT_EQ(r.imu.metadata.at("CalibrationRotation"), "40");
+  // The subject stands still in the anatomical pose: zero angles, fixed stick figure.
+  for (const auto& s : r.jointAngles.signals)
+  {
+    for (std::size_t k = 0; k < r.jointAngles.rows(); k += 11)
+    {
+      ASSERT_LT(row3(s, k).norm(), 1e-9) << s.name();
+    }
+  }
+  for (const auto& s : r.jointCentres.signals)
+  {
+    for (std::size_t k = 0; k < r.jointCentres.rows(); k += 11)
+    {
+      ASSERT_EQ(row3(s, k), row3(s, 0)) << s.name();
+    }
+  }
+  // Table layout written out by hand for heading 0 (anterior = North = +y,
+  // right = East = +x): a 4 x 4 grid 8 cm apart centred at (0, 1, 0.75).
+  const auto k0 = vs.sensors(0.0);
+  EXPECT_LT((k0[0].position - Eigen::Vector3d(-0.12, 0.88, 0.75)).norm(), 1e-12);
+  EXPECT_LT((k0[3].position - Eigen::Vector3d(0.12, 0.88, 0.75)).norm(), 1e-12);
+  EXPECT_LT((k0[4].position - Eigen::Vector3d(-0.12, 0.96, 0.75)).norm(), 1e-12);
+  EXPECT_LT((k0[15].position - Eigen::Vector3d(0.12, 1.12, 0.75)).norm(), 1e-12);
+  // Flat on a face with the axes along the table edges before; after the
+  // rotation back on its place as it was.
+  const auto k1 = vs.sensors(vs.duration() - 0.5);
+  for (int i = 0; i < vs.sensorCount(); ++i)
+  {
+    const Eigen::Vector3d upBefore = k0[i].R.transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d upAfter = k1[i].R.transpose() * Eigen::Vector3d::UnitZ();
+    EXPECT_NEAR(upBefore.cwiseAbs().maxCoeff(), 1.0, 1e-12) << i;
+    EXPECT_LT((k1[i].R - k0[i].R).norm(), 1e-9) << i << " ends as it started";
+    EXPECT_LT((upAfter - upBefore).norm(), 1e-9) << i;
+    EXPECT_NEAR((k0[i].R * Eigen::Vector3d::UnitX()).cwiseAbs().maxCoeff(), 1.0, 1e-12) << i;
+    EXPECT_LT((k1[i].position - k0[i].position).norm(), 1e-12) << i;
+    EXPECT_LT(k0[i].angularVelocity.norm() + k1[i].angularVelocity.norm(), 1e-9);
+    // Lifted off the table while rotated.
+    EXPECT_GT(vs.sensors(30.0)[i].position.z() - 0.75, 0.1) << i;
+  }
+  // Heading 90: the table is 1 m East of the subject.
+  o.headingDeg = 90.0;
+  o.includeHead = true;
+  const VirtualSubject east(o);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  const auto ke = east.sensors(1.0);
+  ASSERT_EQ(ke.size(), 17u);
+  for (const auto& k : ke)
+  {
+    mean += k.position / 16.0;
+  }
+  mean -= ke[16].position / 16.0; // the 17th starts a fifth row
+  EXPECT_LT((mean - Eigen::Vector3d(0.96, 0.0, 0.75)).norm(), 1e-12) << mean.transpose(); // rows centred over 5
+}
+
+TEST(VirtualSubjectCalibration, GyroscopeIntegratesToGroundTruth)
+{
+  const Result fast = simulate(calibration(1.0, 12.0, 1.0, 1000.0));
+  const Result slow = simulate(calibration(1.0, 12.0, 1.0, 100.0));
+  double peak = 0.0;
+  for (const auto& tr : fast.truth)
+  {
+    const double eFast = gyroIntegrationError(fast, tr.point);
+    const double eSlow = gyroIntegrationError(slow, tr.point);
+    EXPECT_LT(eFast, 0.05) << tr.point;
+    EXPECT_LT(eFast, 0.1 * eSlow) << tr.point << " error must shrink with the rate";
+    const Signal& g = sig(fast.imu, tr.point + "_GYRO");
+    double mine = 0.0;
+    for (std::size_t k = 0; k < fast.imu.rows(); ++k)
+    {
+      mine = std::max(mine, row3(g, k).norm());
+    }
+    EXPECT_LE(mine, 3.0) << tr.point << " hand rotation rates";
+    EXPECT_GT(mine, 1.5) << tr.point;
+    peak = std::max(peak, mine);
+  }
+  EXPECT_GT(peak, 2.0);
+}
+
+TEST(VirtualSubjectCalibration, MotionStartsAndStopsSmoothly)
+{
+  // C2 in time: at 1000 Hz the rate and the specific force change by little
+  // per sample everywhere, including where the rotation starts and stops.
+  const Options o = calibration(1.0, 12.0, 1.0, 1000.0);
+  const Result r = simulate(o);
+  for (const auto& tr : r.truth)
+  {
+    const Signal& g = sig(r.imu, tr.point + "_GYRO");
+    const Signal& f = sig(r.imu, tr.point + "_ACCEL");
+    double dg = 0.0, df = 0.0;
+    for (std::size_t k = 0; k + 1 < r.imu.rows(); ++k)
+    {
+      dg = std::max(dg, (row3(g, k + 1) - row3(g, k)).norm());
+      df = std::max(df, (row3(f, k + 1) - row3(f, k)).norm());
+    }
+    EXPECT_LT(dg, 0.01) << tr.point << " rad/s per ms";
+    EXPECT_LT(df, 0.05) << tr.point << " m/s^2 per ms";
+    // Just after the start the rate is still tiny (smooth-step ramp ~ t^5).
+    const std::size_t k = 1000 + 50; // 50 ms into the rotation
+    EXPECT_LT(row3(g, k).norm(), 1e-3) << tr.point;
+    EXPECT_LT(row3(g, 990).norm(), 1e-12) << tr.point << " still before";
+  }
+}
+
+TEST(VirtualSubjectCalibration, AccelerometerDoubleIntegratesToPosition)
+{
+  // The lift off the table: from rest, 3 s of the hand-held motion.
+  const Options o = calibration(0.5, 12.0, 0.5, 1000.0);
+  const VirtualSubject vs(o);
+  const Result r = simulate(o);
+  const double dt = 1e-3;
+  const std::size_t k0 = 400, k1 = 3400;
+  for (int idx : { 0, 5, 15 })
+  {
+    const std::string pt = vs.sensorName(idx);
+    const Signal& f = sig(r.imu, pt + "_ACCEL");
+    const Signal& q = sig(r.orientation, pt + "_ORNT");
+    auto accel = [&](std::size_t k) {
+      return Eigen::Vector3d(quat(q, k).toRotationMatrix() * row3(f, k) + Eigen::Vector3d(0, 0, -kGravity));
+    };
+    Eigen::Vector3d p = vs.sensors(r.imu.time[k0])[idx].position;
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    for (std::size_t k = k0; k < k1; ++k)
+    {
+      const Eigen::Vector3d vn = v + 0.5 * (accel(k) + accel(k + 1)) * dt;
+      p += 0.5 * (v + vn) * dt;
+      v = vn;
+    }
+    const Eigen::Vector3d truth = vs.sensors(r.imu.time[k1])[idx].position;
+    EXPECT_LT((p - truth).norm(), 1e-3) << pt;
+    EXPECT_GT((truth - vs.sensors(r.imu.time[k0])[idx].position).norm(), 0.1) << pt << " lifted";
+  }
+}
+
+TEST(VirtualSubjectCalibration, OrientationsCoverTheSphere)
+{
+  double worst = 1.0;
+  for (unsigned int seed : { 1u, 2u, 3u })
+  {
+    Options o = calibration(10.0, 40.0, 5.0, 60.0);
+    o.seed = seed;
+    o.includeHead = true;
+    o.headingDeg = 20.0 * seed;
+    const Result r = simulate(o);
+    ASSERT_EQ(r.truth.size(), 17u);
+    for (const auto& tr : r.truth)
+    {
+      const Signal& q = sig(r.orientation, tr.point + "_ORNT");
+      const Signal& b = sig(r.imu, tr.point + "_MAGN");
+      std::vector<Eigen::Vector3d> field, up;
+      Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+      for (std::size_t k = 0; k < r.orientation.rows(); ++k)
+      {
+        const Eigen::Matrix3d R = quat(q, k).toRotationMatrix();
+        field.push_back(R.transpose() * r.earthField);
+        up.push_back(R.transpose() * Eigen::Vector3d::UnitZ());
+        lo = lo.cwiseMin(row3(b, k));
+        hi = hi.cwiseMax(row3(b, k));
+      }
+      const double cf = sphereCoverage(field), cu = sphereCoverage(up);
+      EXPECT_GE(cf, 0.8) << tr.point << " seed " << seed;
+      EXPECT_GE(cu, 0.8) << tr.point << " seed " << seed;
+      worst = std::min(worst, std::min(cf, cu));
+      // "All axes can read all directions": every magnetometer axis comes
+      // within 5 % of +-|m| (ideal sensors: the readings are R^T m).
+      const double m = r.earthField.norm();
+      for (int c = 0; c < 3; ++c)
+      {
+        EXPECT_GT(hi[c], 0.95 * m) << tr.point << " axis " << c;
+        EXPECT_LT(lo[c], -0.95 * m) << tr.point << " axis " << c;
+      }
+    }
+  }
+  std::printf("worst coverage of the field / gravity directions: %.3f\n", worst);
+}
+
+TEST(VirtualSubjectCalibration, StillPhasesReadGravityAndBias)
+{
+  Options o; // realistic errors
+  o.task = Task::SensorCalibration;
+  o.seed = 11;
+  const Result r = simulate(o);
+  const double fs = o.samplingRate;
+  const std::size_t n1 = static_cast<std::size_t>(o.calibration.stillBefore * fs) - 1;
+  const std::size_t a2 = static_cast<std::size_t>((o.calibration.stillBefore + o.calibration.rotation) * fs) + 2;
+  const std::size_t n2 = r.imu.rows() - a2;
+  auto mean = [&](const Signal& s, std::size_t from, std::size_t count) {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (std::size_t k = from; k < from + count; ++k)
+    {
+      m += row3(s, k) / static_cast<double>(count);
+    }
+    return m;
+  };
+  for (const auto& tr : r.truth)
+  {
+    const Signal& g = sig(r.imu, tr.point + "_GYRO");
+    const Signal& f = sig(r.imu, tr.point + "_ACCEL");
+    // Gyroscope zero offset = mean of the still sensor (thesis ch. V); the
+    // bias random walk (3e-5 rad/s/sqrt(s)) moves it by about 1e-4 in 10 s.
+    EXPECT_LT((mean(g, 0, n1) - tr.gyroBias).cwiseAbs().maxCoeff(), 5e-4) << tr.point;
+    EXPECT_LT((mean(g, a2, n2) - tr.gyroBias).cwiseAbs().maxCoeff(), 1.5e-3) << tr.point;
+    // Flat on a face: one axis reads +-g, the others nothing, plus the bias.
+    const Eigen::Vector3d before = mean(f, 0, n1) - tr.accelBias;
+    const Eigen::Vector3d after = mean(f, a2, n2) - tr.accelBias;
+    int axis = 0;
+    before.cwiseAbs().maxCoeff(&axis);
+    const double sign = before[axis] > 0 ? 1.0 : -1.0;
+    const Eigen::Vector3d expect = sign * kGravity * Eigen::Vector3d::Unit(axis);
+    EXPECT_LT((before - expect).cwiseAbs().maxCoeff(), 0.01) << tr.point;
+    EXPECT_LT((after - expect).cwiseAbs().maxCoeff(), 0.01) << tr.point << " the same face after";
+  }
+  // The sensors lie on all six faces somewhere across seeds: sixteen sensors of one seed
+  // use at least three different up axes.
+  std::set<int> ups;
+  for (const auto& tr : r.truth)
+  {
+    const Eigen::Vector3d m = mean(sig(r.imu, tr.point + "_ACCEL"), 0, n1);
+    int axis = 0;
+    m.cwiseAbs().maxCoeff(&axis);
+    ups.insert(axis * 2 + (m[axis] > 0 ? 1 : 0));
+  }
+  EXPECT_GE(ups.size(), 3u);
+}
+
+TEST(VirtualSubjectCalibration, MinMaxCalibrationRecoversHardIron)
+{
+  // The thesis's magnetometer calibration (centre = mean of the maximum and
+  // minimum readings per axis) on the rotation recovers the true hard-iron
+  // offset: with S symmetric the extremes of (S m)_k over all directions are
+  // +-|m| |row k of S|, so their midpoint is exactly h.
+  Options o;
+  o.task = Task::SensorCalibration;
+  o.seed = 4;
+  o.errors.magHardIronStd = 20.0;
+  o.errors.magSoftIronStd = 0.05;
+  const Result r = simulate(o);
+  double worst = 0.0, largest = 0.0;
+  for (const auto& tr : r.truth)
+  {
+    const Signal& b = sig(r.imu, tr.point + "_MAGN");
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+    for (std::size_t k = 0; k < r.imu.rows(); ++k)
+    {
+      lo = lo.cwiseMin(row3(b, k));
+      hi = hi.cwiseMax(row3(b, k));
+    }
+    const Eigen::Vector3d centre = 0.5 * (lo + hi);
+    EXPECT_LT((centre - tr.magHardIron).cwiseAbs().maxCoeff(), 1.5) << tr.point << " "
+                                                                    << centre.transpose() << " vs "
+                                                                    << tr.magHardIron.transpose();
+    worst = std::max(worst, (centre - tr.magHardIron).cwiseAbs().maxCoeff());
+    largest = std::max(largest, tr.magHardIron.cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(largest, 20.0) << "offsets much larger than the recovery error";
+  std::printf("min/max hard-iron recovery: worst error %.3f uT, largest offset %.1f uT\n", worst, largest);
+}
+
+TEST(VirtualSubjectCalibration, SameTruthAsTheOtherTasks)
+{
+  for (unsigned int seed : { 1u, 7u })
+  {
+    for (bool head : { false, true })
+    {
+      Options o;
+      o.seed = seed;
+      o.includeHead = head;
+      o.misalignmentDeg = 2.0;
+      o.repetitions = 1;
+      o.task = Task::SensorCalibration;
+      const VirtualSubject calib(o);
+      for (Task other : { Task::QuietStanding, Task::ShoulderAbduction, Task::ElbowFlexion, Task::HipFlexion })
+      {
+        o.task = other;
+        const VirtualSubject vs(o);
+        ASSERT_EQ(vs.truth().size(), calib.truth().size());
+        for (std::size_t i = 0; i < vs.truth().size(); ++i)
+        {
+          const SensorTruth& a = calib.truth()[i];
+          const SensorTruth& b = vs.truth()[i];
+          EXPECT_EQ(a.point, b.point);
+          EXPECT_EQ(a.gyroBias, b.gyroBias) << a.point;
+          EXPECT_EQ(a.accelBias, b.accelBias) << a.point;
+          EXPECT_EQ(a.magHardIron, b.magHardIron) << a.point;
+          EXPECT_EQ(a.magSoftIron, b.magSoftIron) << a.point;
+          EXPECT_EQ(a.misalignment.coeffs(), b.misalignment.coeffs()) << a.point;
+        }
+      }
+      // And the simulated result reports the same truth as task A's.
+      o.task = Task::SensorCalibration;
+      o.calibration.rotation = 10.0;
+      const Result rc = simulate(o);
+      o.task = Task::ShoulderAbduction;
+      const Result ra = simulate(o);
+      ASSERT_EQ(rc.truth.size(), head ? 17u : 16u);
+      for (std::size_t i = 0; i < rc.truth.size(); ++i)
+      {
+        EXPECT_EQ(rc.truth[i].gyroBias, ra.truth[i].gyroBias);
+        EXPECT_EQ(rc.truth[i].magHardIron, ra.truth[i].magHardIron);
+        EXPECT_NE(rc.truth[i].gyroBias, Eigen::Vector3d::Zero());
+      }
+    }
+  }
+}
+
+TEST(VirtualSubjectCalibration, MagneticDisturbanceByPosition)
+{
+  // A disturbance around sensor 3's place on the table (hand-computed above):
+  // it sees it while lying there, not while lifted; its neighbour 8 cm away never.
+  Options o = calibration(2.0, 10.0, 2.0, 100.0);
+  o.magnetic.disturbance = Eigen::Vector3d(0, 0, 25.0);
+  o.magnetic.disturbanceCentre = Eigen::Vector3d(0.12, 0.88, 0.75);
+  o.magnetic.disturbanceRadius = 0.04;
+  const Result r = simulate(o);
+  const Eigen::Vector3d m = r.earthField;
+  for (int i : { 2, 3 })
+  {
+    const std::string pt = r.truth[i].point;
+    const Signal& b = sig(r.imu, pt + "_MAGN");
+    const Signal& q = sig(r.orientation, pt + "_ORNT");
+    for (std::size_t k : { 50, 700, 1350 })
+    {
+      const bool on = i == 3 && k != 700;
+      const Eigen::Vector3d field = on ? Eigen::Vector3d(m + o.magnetic.disturbance) : m;
+      EXPECT_LT((row3(b, k) - quat(q, k).toRotationMatrix().transpose() * field).norm(), 1e-9) << pt << " " << k;
+    }
+  }
+}
+
+TEST(VirtualSubjectCalibration, RejectsBadOptions)
+{
+  auto bad = [](auto mutate) {
+    Options o;
+    o.task = Task::SensorCalibration;
+    mutate(o);
+    EXPECT_THROW(VirtualSubject{ o }, std::invalid_argument);
+  };
+  bad([](Options& o) { o.calibration.rotation = 5.0; });
+  bad([](Options& o) { o.calibration.rotation = std::nan(""); });
+  bad([](Options& o) { o.calibration.stillBefore = -1.0; });
+  bad([](Options& o) { o.calibration.stillAfter = 601.0; });
+  bad([](Options& o) { o.task = static_cast<Task>(5); });
+  Options fine;
+  fine.task = Task::SensorCalibration;
+  fine.calibration = { 0.0, 10.0, 0.0 };
+  EXPECT_NO_THROW(VirtualSubject{ fine });
 }

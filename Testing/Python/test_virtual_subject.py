@@ -121,7 +121,8 @@ for name in ("Task", "Repetitions", "Speed", "RandomSeed", "SamplingRate", "Head
              "AccelFullScale", "AccelLSB", "MagHardIronStd", "MagSoftIronStd", "MagNoiseStd", "MagFullScale",
              "MagLSB", "MagneticFieldHorizontal", "MagneticInclination", "MagneticDeclination", "MagDisturbance",
              "MagDisturbanceCenter", "MagDisturbanceRadius", "MagDisturbanceStart", "MagDisturbanceEnd",
-             "MarkerRate", "MarkerNoiseStd", "MarkerGapRate", "MarkerGapMeanLength"):
+             "MarkerRate", "MarkerNoiseStd", "MarkerGapRate", "MarkerGapMeanLength", "CalibrationStillBefore",
+             "CalibrationRotation", "CalibrationStillAfter"):
     check.check(name in props, "property %s exposed" % name)
 src.UpdatePipeline()
 tables, duration = check_outputs(src, "defaults", 60.0, 100.0, SENSORS, JOINTS)
@@ -256,7 +257,57 @@ _, i5 = fetch(src3, 0)
 check.check(np.array_equal(np.asarray(i3.RowData["hand_left_ACCEL"]), np.asarray(i5.RowData["hand_left_ACCEL"])),
             "same seed gives identical output")
 
-# 4. Bad options: an error event naming the problem, empty outputs, no crash.
+# 4. Task 4, sensor calibration (thesis ch. V): the sensors off the body on a
+#    table, still 10 s, rotated 40 s, still 5 s; the subject stands still.
+TRUTHS = (("GYRO_BIAS", 3), ("ACCEL_BIAS", 3), ("MAGN_HARDIRON", 3), ("MAGN_SOFTIRON", 9),
+          ("MOUNTING_MISALIGNMENT", 4))
+domain = src.SMProxy.GetProperty("Task").FindDomain("vtkSMEnumerationDomain")
+check.check(domain is not None and domain.GetNumberOfEntries() == 5 and domain.GetEntryValue(4) == 4,
+            "Task enumeration offers 4 (sensor calibration)")
+for name, value in (("CalibrationStillBefore", 10.0), ("CalibrationRotation", 40.0), ("CalibrationStillAfter", 5.0)):
+    check.check(abs(src.SMProxy.GetProperty(name).GetElement(0) - value) < 1e-12, "default %s = %g" % (name, value))
+cal = IMUVirtualSubject(Task=4, RandomSeed=3, MagSoftIronStd=0.05)  # noqa: F821
+cal.UpdatePipeline()
+tables4, duration4 = check_outputs(cal, "task 4", 60.0, 100.0, SENSORS, JOINTS)
+imu4_table, imu4 = tables4["IMU"]
+check.check(abs(duration4 - 55.0) < 1e-12, "task 4 lasts 10 + 40 + 5 s (%g)" % duration4)
+check.check(field_string(imu4_table, "TaskName") == "SensorCalibration", "TaskName SensorCalibration")
+ang4 = tables4["JointAngles"][1]
+check.check(max(np.max(np.abs(np.asarray(ang4.RowData[j + "_JNTANG"]))) for j in JOINTS) < 1e-9,
+            "the subject stands still in the anatomical pose")
+# The same true errors as task A with the same seed (a calibration carries over).
+ref = IMUVirtualSubject(Task=1, RandomSeed=3, MagSoftIronStd=0.05, Repetitions=3)  # noqa: F821
+ref.UpdatePipeline()
+ref_table = servermanager.Fetch(ref, idx=0)
+same = all(np.array_equal(field_tuple(imu4_table, "%s_%s" % (s, t)), field_tuple(ref_table, "%s_%s" % (s, t)))
+           for s in SENSORS for t, _ in TRUTHS)
+check.check(same, "task 4 truth equals task A truth for the same seed")
+m4 = field_tuple(imu4_table, "MagneticFieldEarth")
+for s in SENSORS:
+    gyro = np.asarray(imu4.RowData[s + "_GYRO"])
+    bias = field_tuple(imu4_table, s + "_GYRO_BIAS")
+    # Gyroscope zero offset: the mean of the still sensor over the first 10 s.
+    err = np.max(np.abs(gyro[:599].mean(axis=0) - bias))
+    check.check(err < 5e-4, "%s still gyro mean = bias (err %.2g rad/s)" % (s, err))
+    check.check(np.max(np.linalg.norm(gyro[700:2900], axis=1)) > 1.5, "%s is rotated" % s)
+    # Ellipsoid fit by linear least squares (numpy, independent of the plugin):
+    # x^T A x + b^T x = 1; centre -A^-1 b / 2 is the hard iron, and the shape
+    # (x - h)^T (S S^T)^-1 (x - h) = |m|^2 gives the soft iron.
+    x = np.asarray(imu4.RowData[s + "_MAGN"]).astype(float)
+    D = np.column_stack([x[:, 0] ** 2, x[:, 1] ** 2, x[:, 2] ** 2, 2 * x[:, 0] * x[:, 1], 2 * x[:, 0] * x[:, 2],
+                         2 * x[:, 1] * x[:, 2], x[:, 0], x[:, 1], x[:, 2]])
+    p = np.linalg.lstsq(D, np.ones(len(x)), rcond=None)[0]
+    A = np.array([[p[0], p[3], p[4]], [p[3], p[1], p[5]], [p[4], p[5], p[2]]])
+    centre = -0.5 * np.linalg.solve(A, p[6:9])
+    A = A / (1.0 + centre @ A @ centre)
+    h = field_tuple(imu4_table, s + "_MAGN_HARDIRON")
+    S = field_tuple(imu4_table, s + "_MAGN_SOFTIRON").reshape(3, 3)
+    shape = np.linalg.inv(S @ S.T) / float(m4 @ m4)
+    check.check(np.max(np.abs(centre - h)) < 0.1, "%s ellipsoid centre = hard iron (err %.3f uT)"
+                % (s, np.max(np.abs(centre - h))))
+    check.check(np.max(np.abs(A - shape)) < 0.01 * np.max(np.abs(shape)), "%s ellipsoid shape = soft iron" % s)
+
+# 5. Bad options: an error event naming the problem, empty outputs, no crash.
 import imumocap  # noqa: E402
 
 alg = imumocap.vtkIMUVirtualSubject()
@@ -268,5 +319,6 @@ alg.Update()
 check.check(len(errors) == 1, "too long a trial reports an error (%d)" % len(errors))
 check.check(alg.GetOutput(0).GetNumberOfRows() == 0, "no output after the error")
 check.check("SamplingRate: 10000" in str(alg), "PrintSelf lists the properties")
+check.check("CalibrationRotation: 40" in str(alg), "PrintSelf lists the calibration durations")
 
 check.done()

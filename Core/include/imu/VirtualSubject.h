@@ -22,7 +22,8 @@
 //   1 (A) bilateral shoulder abduction/adduction to 90 deg in the frontal plane;
 //   2 (B) bilateral elbow flexion/extension to 90 deg;
 //   3 (C) hip flexion/extension to 90 deg with knee flexion to 90 deg,
-//     alternating legs, right first (Repetitions = total, so 10 = 5 per leg).
+//     alternating legs, right first (Repetitions = total, so 10 = 5 per leg);
+//   4 sensor calibration (see SENSOR CALIBRATION below; no claps).
 // One repetition lasts 4 s / Speed (42 % out, 8 % hold, 42 % back, 8 % rest),
 // each varied by RandomSeed-driven amplitude (relative std
 // `amplitudeVariation`, clamped to +-15 %) and duration (`timingVariation`,
@@ -63,6 +64,47 @@
 // MountingMisalignmentDeg rotates each sensor on its segment about a random
 // axis by |N(0, std)| degrees (also kept with IdealSensors).
 //
+// SENSOR CALIBRATION (task 4; thesis ch. V: before the sensors are put on
+// the body, the magnetometers are calibrated by "rotating all the IMUs ... in
+// random motions such that all axes can read all directions", the gyroscope
+// zero offset by "the average of the data of the stationary IMUs"). The
+// subject stands still in the anatomical pose the whole trial (joint angles
+// 0, markers and joint centres constant) while the 16 (17) sensors, off the
+// body, lie on a table in front of them: a grid of 4 columns (along the
+// subject's right) 8 cm apart, rows 8 cm apart going away from the subject,
+// centred 1 m in front of the subject's position at 0.75 m height. Each lies
+// flat on a random face with its axes along the grid (RandomSeed stream 5).
+// Timeline (Options::calibration): still for stillBefore (default 10 s),
+// rotation for `rotation` (default 40 s), still for stillAfter (default 5 s);
+// duration = their sum; repetitionsBegin/End() bound the rotation. Repetitions,
+// Speed, Amplitude/TimingVariation and NaturalMotion have no effect.
+// The rotation of sensor i (sensor-to-earth R = E(t) R_rest) is hand-written:
+//   E = Rz(psi0 + psi) Ry(theta) Rz(chi) Rz(-psi0)    (earth-frame axes)
+// a spin chi about the sensor axis that was up, n whole turns (n from a
+// random rate in [2.2, 2.5] rad/s, random sign), while that spin axis tips
+// over through a full turn theta = 2 pi u + 0.25 sin(4 pi u) (slower where it
+// is horizontal) about a horizontal axis Rz(psi0) y. The tipping plane is the
+// vertical plane of the earth's field, turned by a random +-15 deg, so the
+// spin axis passes (nearly) through gravity, the field and their opposites:
+// the directions of gravity and of the field in sensor axes each spiral over
+// the whole sphere and every axis reads nearly +-|g| and +-|m| (what the
+// thesis's min/max magnetometer calibration needs; with 40 s, >= 80 % of the
+// cells of an equal-area 8 x 16 partition for every sensor, measured by the
+// tests). u = tau / tau_end runs through the rotation on a warped clock tau
+// whose rate ramps 0 -> 1 -> 0 with the 7th-order smooth step over
+// min(2 s, rotation / 4) at both ends (so the motion is C3 and starts and
+// stops at rest). Three random harmonics (whole periods of tau_end) on each of
+// chi, psi and theta make the motion irregular and vanish at both ends, so the
+// sensor ends exactly as it started, flat on the same face. The bound
+// |omega| <= |chi'| + |theta'| + |psi'| is kept <= 3 rad/s (hand rotation). The sensor is lifted 15 cm off its place with the
+// same ramp and wanders a little (three sines of up to 2 cm per axis) while
+// rotating. Sensor errors, drift and noise are as in every task and the truth
+// (Result::truth) is the same per seed for every task (a calibration from
+// task 4 applies to tasks 0-3 of the same seed); the mounting misalignment
+// has no effect off the body (its truth is still reported). The magnetic
+// disturbance acts by the sensors' actual positions on and above the table.
+// Orientation output: the sensors' true orientations.
+//
 // Same options and seed give identical output.
 #ifndef imu_VirtualSubject_h
 #define imu_VirtualSubject_h
@@ -88,9 +130,11 @@ enum class Task : int
   QuietStanding = 0,
   ShoulderAbduction = 1, ///< task A
   ElbowFlexion = 2,      ///< task B
-  HipFlexion = 3         ///< task C
+  HipFlexion = 3,        ///< task C
+  SensorCalibration = 4  ///< off the body: still, rotated, still (thesis ch. V)
 };
-/// "QuietStanding", "ShoulderAbduction", "ElbowFlexion", "HipFlexion".
+/// "QuietStanding", "ShoulderAbduction", "ElbowFlexion", "HipFlexion",
+/// "SensorCalibration".
 std::string taskName(Task t);
 
 constexpr double kGravity = 9.80665; ///< m/s^2, standard gravity
@@ -158,6 +202,14 @@ struct MarkerOptions
   double gapMeanLength = 0.2; ///< s, exponential gap lengths (at least one sample)
 };
 
+/// Timeline of the sensor-calibration task (4).
+struct CalibrationOptions
+{
+  double stillBefore = 10.0; ///< s, on the table before the rotation, in [0, 600]
+  double rotation = 40.0;    ///< s, rotated through all directions, in [10, 600]
+  double stillAfter = 5.0;   ///< s, on the table after the rotation, in [0, 600]
+};
+
 struct Options
 {
   Task task = Task::ShoulderAbduction;
@@ -175,6 +227,7 @@ struct Options
   SensorErrors errors;
   MagneticEnvironment magnetic;
   MarkerOptions markers;
+  CalibrationOptions calibration; ///< task 4 only
 };
 
 /// The true per-sensor errors (what a calibration should recover).
@@ -234,7 +287,8 @@ public:
   double duration() const { return Duration; }
   const std::vector<Phase>& phases() const { return Phases; }
   /// Time of the first and last repetition's start / end (the still phases
-  /// around them); for quiet standing the standing interval.
+  /// around them); for quiet standing the standing interval; for sensor
+  /// calibration the rotation interval.
   double repetitionsBegin() const { return RepBegin; }
   double repetitionsEnd() const { return RepEnd; }
 
@@ -262,7 +316,36 @@ public:
   /// Magnetic field (earth frame, uT) a sensor at p sees at time t.
   Eigen::Vector3d fieldAt(const Eigen::Vector3d& p, double t) const;
 
+  /// True for the sensor-calibration task: the sensors are off the body.
+  bool offBody() const { return Opt.task == Task::SensorCalibration; }
+  /// Task 4: where sensor i lies on the table (m, earth) and its orientation
+  /// there before the rotation (sensor-to-earth).
+  const Eigen::Vector3d& tablePosition(int i) const { return Calib[i].site; }
+  const Eigen::Matrix3d& tableOrientation(int i) const { return Calib[i].rest; }
+
 private:
+  /// Task 4: one sensor's hand-held motion (see SENSOR CALIBRATION).
+  struct Harmonic
+  {
+    double amplitude = 0.0; ///< rad (angles) or m (position)
+    double frequency = 0.0; ///< whole periods per tau_end (angles) or Hz of tau (position)
+    double phase = 0.0;     ///< rad
+  };
+  struct CalibrationMotion
+  {
+    Eigen::Matrix3d rest = Eigen::Matrix3d::Identity(); ///< on the table
+    Eigen::Vector3d site = Eigen::Vector3d::Zero();     ///< on the table (m)
+    double tiltAzimuth = 0.0; ///< psi0 (rad)
+    double spinTurns = 0.0;   ///< n (signed)
+    std::array<std::array<Harmonic, 3>, 3> angle{}; ///< on chi, psi, theta
+    std::array<std::array<Harmonic, 3>, 3> wobble{}; ///< on earth x, y, z
+  };
+  /// Warped clock of the rotation: tau (s) and its rate at t.
+  void calibrationClock(double t, double& tau, double& rate) const;
+  /// Orientation and position of sensor i at t (task 4).
+  void calibrationPose(int i, double t, Eigen::Matrix3d& R, Eigen::Vector3d& p) const;
+  void setupCalibration();
+
   Options Opt;
   body::SegmentLengths Lengths;
   Eigen::Matrix3d BodyToEarth;
@@ -276,6 +359,9 @@ private:
   std::vector<Eigen::Matrix3d> Axes;
   std::vector<body::Segment> SensorSegment;
   std::vector<Eigen::Vector3d> SensorSite;
+  std::vector<CalibrationMotion> Calib; ///< task 4 only
+  double CalibRamp = 0.0;   ///< s, clock ramp at both ends of the rotation
+  double CalibTauEnd = 0.0; ///< s, tau at the end of the rotation
 };
 
 /// Runs the whole trial. Throws std::invalid_argument for bad options and
