@@ -30,6 +30,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE_DIR = os.path.dirname(HERE)
 sys.path.insert(0, os.path.join(SOURCE_DIR, "Scripts"))
 import imupipeline as ip  # noqa: E402
+from paraview.simple import Delete  # noqa: E402
 
 METHODS = ["Trust", "Madgwick", "Mahony", "VQF", "VQF offline"]
 
@@ -122,9 +123,9 @@ def main():
                 sys.exit("bench_broad: %s: %d estimated rows, %d reference rows"
                          % (trial, q.shape[0], ref.shape[0]))
             results[(trial, method)] = errors(q, ref, mask)
-        ns["Delete"](fusion)
-        ns["Delete"](reader)
-        ns["Delete"](opt)
+        Delete(fusion)
+        Delete(reader)
+        Delete(opt)
 
     width = max(len(t) for t, _, _ in trials) + 2
     for k, metric in enumerate(["total", "heading", "inclination"]):

@@ -65,7 +65,7 @@ namespace fusion
 struct VQFParams
 {
   double tauAcc = 3.0;  ///< s, accelerometer low-pass / inclination correction time constant
-  double tauMag = 15.0; ///< s, magnetometer heading correction time constant
+  double tauMag = 9.0;  ///< s, magnetometer heading correction time constant
   bool restBiasEstEnabled = true;
   bool motionBiasEstEnabled = true;
   bool magDistRejectionEnabled = true;
@@ -87,7 +87,10 @@ struct VQFParams
   double magCurrentTau = 0.05;       ///< s, low-pass of the current norm and dip
   double magRefTau = 20.0;           ///< s, adaptation of the reference norm and dip
   double magNormTh = 0.1;            ///< relative norm deviation regarded as disturbed
-  double magDipTh = 7.0;             ///< deg, dip deviation regarded as disturbed
+  /// deg, dip deviation regarded as disturbed (the earth field's dip is constant in a room; the
+  /// inclination estimate is good to about 1 deg, so 7 deg leaves margin and still catches
+  /// fields bent by a nearby magnet whose norm stays within magNormTh)
+  double magDipTh = 7.0;
   double magNewTime = 20.0;          ///< s, a new constant field is accepted after this
   double magNewFirstTime = 5.0;      ///< s, the same for the first field
   double magNewMinGyr = 20.0;        ///< deg/s, new-field time only counts while rotating
