@@ -87,3 +87,6 @@ paraview_plugin_build(
 if (BUILD_TESTING AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/Testing/CMakeLists.txt")
   add_subdirectory(Testing)
 endif ()
+if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/Benchmarks/CMakeLists.txt")
+  add_subdirectory(Benchmarks)
+endif ()

@@ -5,10 +5,7 @@
 
 #include "imu/FusionClassic.h"
 #include "imu/FusionTrust.h"
-#if __has_include("imu/FusionVQF.h") && !defined(IMU_FUSION_WITHOUT_VQF)
 #include "imu/FusionVQF.h"
-#define IMU_FUSION_HAVE_VQF 1
-#endif
 
 #include <cctype>
 #include <sstream>
@@ -90,32 +87,6 @@ void validate(const Samples& s)
   }
 }
 
-bool orientationFromAccMag(const Eigen::Vector3d& acc, const Eigen::Vector3d& mag, Eigen::Quaterniond& q)
-{
-  const double an = acc.norm();
-  const double mn = mag.norm();
-  if (!(an > 0.0) || !(mn > 0.0))
-  {
-    return false;
-  }
-  const Eigen::Vector3d up = acc / an;
-  const Eigen::Vector3d e = mag.cross(up);
-  const double en = e.norm();
-  // Field (nearly) parallel to gravity: no heading information.
-  if (!(en > 1e-9 * mn))
-  {
-    return false;
-  }
-  const Eigen::Vector3d east = e / en;
-  const Eigen::Vector3d north = up.cross(east);
-  Eigen::Matrix3d R; // sensor-to-earth: rows are the earth axes in sensor coordinates
-  R.row(0) = east;
-  R.row(1) = north;
-  R.row(2) = up;
-  q = Eigen::Quaterniond(R).normalized();
-  return true;
-}
-
 Eigen::Quaterniond tiltCorrected(const Eigen::Quaterniond& q, const Eigen::Vector3d& acc)
 {
   const double an = acc.norm();
@@ -156,21 +127,11 @@ void run(Method method, const Samples& s, const MethodParams& params, double* qu
       runMahony(s, params.mahony ? *params.mahony : MahonyParams(), quatOut);
       return;
     case Method::VQF:
-    case Method::VQFOffline:
-#ifdef IMU_FUSION_HAVE_VQF
-      if (method == Method::VQF)
-      {
-        runVQF(s, params.vqf ? *params.vqf : VQFParams(), quatOut);
-      }
-      else
-      {
-        runVQFOffline(s, params.vqf ? *params.vqf : VQFParams(), quatOut);
-      }
+      runVQF(s, params.vqf ? *params.vqf : VQFParams(), quatOut);
       return;
-#else
-      throw std::runtime_error(std::string("orientation fusion: method ") + methodName(method) +
-        " is not built (imu/FusionVQF.h missing)");
-#endif
+    case Method::VQFOffline:
+      runVQFOffline(s, params.vqf ? *params.vqf : VQFParams(), quatOut);
+      return;
   }
   throw std::invalid_argument("orientation fusion: unknown method");
 }

@@ -347,8 +347,8 @@ TEST(FusionClassic, VirtualSubjectAccuracy)
     const double rmsMadgwick = std::sqrt(sum[0] / count), rmsMahony = std::sqrt(sum[1] / count);
     std::printf("virtual subject, %s: Madgwick RMSE %.2f deg, Mahony %.2f deg%s\n", withMag ? "9D" : "6D",
       rmsMadgwick, rmsMahony, withMag ? "" : " (inclination)");
-    // Measured: 9D Madgwick 1.82, Mahony 2.30; 6D 1.82, 1.94.
-    EXPECT_LT(rmsMadgwick, 2.2);
-    EXPECT_LT(rmsMahony, withMag ? 2.8 : 2.35);
+    // Measured: 9D Madgwick 1.87, Mahony 2.51; 6D 1.81, 1.89 (virtual subject of 4f018aa).
+    EXPECT_LT(rmsMadgwick, 2.3);
+    EXPECT_LT(rmsMahony, withMag ? 3.0 : 2.35);
   }
 }

@@ -469,7 +469,7 @@ TEST(FusionTrust, VirtualSubjectConsumerSensors)
 {
   // Default error model (noise, bias, hard/soft iron, quantisation), no
   // calibration: B inherits the magnetometer's hard iron (up to tens of
-  // degrees of heading). Measured 33.5 deg; threshold with margin.
+  // degrees of heading). Measured 31.3 deg; threshold with margin.
   const TrialErrors e = trialErrors(subject(sim::Task::ShoulderAbduction, false));
   std::printf("Trust, ShoulderAbduction, uncalibrated consumer sensors: total RMSE %.2f deg (worst %.2f), "
               "6D inclination %.2f\n", e.total, e.worst, e.inclination6D);

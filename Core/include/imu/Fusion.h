@@ -116,7 +116,31 @@ inline void storeNaN(double* out)
 /// sample alone, earth East-North-Up: up = a/|a|, east = normalize(m x up),
 /// north = up x east; the rows of the rotation matrix are east, north, up in
 /// sensor axes. Returns false (q untouched) when |a| = 0 or m is parallel to a.
-bool orientationFromAccMag(const Eigen::Vector3d& acc, const Eigen::Vector3d& mag, Eigen::Quaterniond& q);
+inline bool orientationFromAccMag(const Eigen::Vector3d& acc, const Eigen::Vector3d& mag, Eigen::Quaterniond& q)
+{
+  const double an2 = acc.squaredNorm();
+  const double mn2 = mag.squaredNorm();
+  if (!(an2 > 0.0) || !(mn2 > 0.0))
+  {
+    return false;
+  }
+  const Eigen::Vector3d up = acc * (1.0 / std::sqrt(an2));
+  const Eigen::Vector3d e = mag.cross(up);
+  const double en2 = e.squaredNorm();
+  // Field (nearly) parallel to gravity: no heading information.
+  if (!(en2 > 1e-18 * mn2))
+  {
+    return false;
+  }
+  const Eigen::Vector3d east = e * (1.0 / std::sqrt(en2));
+  const Eigen::Vector3d north = up.cross(east);
+  Eigen::Matrix3d R; // sensor-to-earth: rows are the earth axes in sensor coordinates
+  R.row(0) = east;
+  R.row(1) = north;
+  R.row(2) = up;
+  q = Eigen::Quaterniond(R); // Eigen's branch on the largest diagonal term (Shepperd): unit
+  return true;
+}
 
 /// The orientation closest to q whose up axis agrees with the accelerometer:
 /// q rotated in the earth frame by the shortest rotation that takes the
@@ -132,15 +156,17 @@ Eigen::Quaterniond initialOrientation(const Eigen::Vector3d& acc, const Eigen::V
   const Eigen::Quaterniond& previous = Eigen::Quaterniond::Identity());
 
 /// exp of a pure quaternion: the unit quaternion rotating by |phi| about phi
-/// (phi a rotation vector, rad). Series near 0 so tiny angles stay exact.
+/// (phi a rotation vector, rad). For |phi| < 0.1 rad (every step below
+/// 10 rad/s at 100 Hz) the Taylor series of cos(a/2) and sin(a/2)/a to a^6,
+/// whose remainder is below 1e-16 there: no sqrt or trigonometric call.
 inline Eigen::Quaterniond quatFromRotationVector(const Eigen::Vector3d& phi)
 {
   const double a2 = phi.squaredNorm();
   double c, s; // cos(|phi|/2), sin(|phi|/2)/|phi|
-  if (a2 < 1e-12)
+  if (a2 < 1e-2)
   {
-    c = 1.0 - a2 / 8.0;
-    s = 0.5 - a2 / 48.0;
+    c = 1.0 - a2 * (1.0 / 8.0 - a2 * (1.0 / 384.0 - a2 * (1.0 / 46080.0)));
+    s = 0.5 - a2 * (1.0 / 48.0 - a2 * (1.0 / 3840.0 - a2 * (1.0 / 645120.0)));
   }
   else
   {
@@ -161,6 +187,10 @@ inline Eigen::Quaterniond integrateTrapezoid(
 }
 
 /// Spherical linear interpolation along the shorter arc: a at t = 0, b at t = 1.
+/// r = (sin((1-t) th) a + sin(t th) b) / sin(th), cos(th) = |a . b|, with
+/// sin(th) = sqrt(1 - cos^2), th = atan2(sin, cos) and
+/// sin((1-t) th) = sin(th) cos(t th) - cos(th) sin(t th): one atan2 and one
+/// sin/cos pair per call.
 inline Eigen::Quaterniond slerpShortest(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, double t)
 {
   double d = a.dot(b);
@@ -171,17 +201,19 @@ inline Eigen::Quaterniond slerpShortest(const Eigen::Quaterniond& a, const Eigen
     bc = -bc;
   }
   double wa, wb;
-  if (d > 1.0 - 1e-10)
+  const double sn2 = 1.0 - d * d;
+  if (sn2 < 1e-20)
   {
-    wa = 1.0 - t; // the arc is too short for sin(): linear, then normalised
+    wa = 1.0 - t; // the arc is too short for the ratio of sines: linear, then normalised
     wb = t;
   }
   else
   {
-    const double th = std::acos(d);
-    const double inv = 1.0 / std::sin(th);
-    wa = std::sin((1.0 - t) * th) * inv;
-    wb = std::sin(t * th) * inv;
+    const double sn = std::sqrt(sn2);
+    const double th = std::atan2(sn, d);
+    const double st = std::sin(t * th), ct = std::cos(t * th);
+    wa = (sn * ct - d * st) / sn;
+    wb = st / sn;
   }
   Eigen::Quaterniond r;
   r.coeffs() = wa * a.coeffs() + wb * bc;

@@ -1,0 +1,11 @@
+# Benchmarks (not tests): Google Benchmark executables over the Core algorithms.
+find_package(benchmark QUIET)
+if (NOT benchmark_FOUND)
+  message(STATUS "Google Benchmark not found: Benchmarks/ not built")
+  return ()
+endif ()
+
+# Orientation fusion: samples per second per core of every method on 9-axis data.
+add_executable(imu_bench_fusion bench_fusion_speed.cpp)
+target_link_libraries(imu_bench_fusion PRIVATE imu_core benchmark::benchmark)
+target_compile_options(imu_bench_fusion PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)

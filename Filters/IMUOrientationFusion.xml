@@ -1,0 +1,150 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="filters">
+    <SourceProxy name="IMUOrientationFusion"
+                 class="vtkIMUOrientationFusion"
+                 label="IMU Orientation Fusion">
+      <Documentation
+        long_help="Estimates the orientation of every sensor (quaternion, sensor-to-earth) from its gyroscope, accelerometer and optional magnetometer."
+        short_help="Sensor orientation from gyroscope, accelerometer and magnetometer.">
+        Adds &lt;point&gt;_ORNT (4 components w, x, y, z: unit quaternion, sensor-to-earth)
+        for every tracked point with &lt;point&gt;_ACCEL (m/s^2) and &lt;point&gt;_GYRO (rad/s)
+        and an optional &lt;point&gt;_MAGN. With the magnetometer the earth frame is
+        East-North-Up; without it z is up and the heading starts at 0. Methods:
+        Trust (Hahn &amp; Marr 2017, the thesis, ch. III): per sample the previous estimate
+        turned by the trapezoidal integral of the gyroscope (A) and the orientation from this
+        sample's accelerometer and magnetometer alone (B) are combined by slerp from B to A
+        by the mean of a gyroscope trust (per axis a quadratic in the rate: 0 at rest, 1 at
+        most, 0.5 at the full-scale rate) and the accelerometer trust of the thesis's
+        equation (1), 1 - 1/(1 + |1 - |a|/g|)^20. Madgwick (2010): gradient-descent
+        correction of the gyroscope integral with gain beta. Mahony (2008): the explicit
+        complementary filter, a proportional-integral correction (Kp, Ki) that also
+        estimates the gyroscope bias. VQF (after Laidig and Seel, Information Fusion 2023):
+        gyroscope strapdown in an almost-inertial frame, low-passed accelerometer
+        inclination correction, separate magnetometer heading correction with
+        magnetic-disturbance rejection, rest detection and gyroscope-bias estimation;
+        causal, for live streams. VQF offline: the same with forward and backward passes
+        and zero-phase smoothing (uses the future as well as the past), for recorded
+        trials. Default picks VQF offline for a recorded trial and VQF when the input's
+        field data marks a live stream (LiveStream = 1). Lost samples (NaN) give NaN
+        orientation rows; the estimate holds through the gap and recovers after it.
+        Non-uniform time stamps use the actual time step. A point without GYRO is skipped
+        with a warning; a point without ACCEL is an error. The method used is in the
+        field data (OrientationMethod).
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkTable"/>
+        </DataTypeDomain>
+        <Documentation>
+          A trial: a table with a 'time' column (seconds, increasing) and per tracked point
+          &lt;point&gt;_ACCEL (m/s^2), &lt;point&gt;_GYRO (rad/s) and optionally
+          &lt;point&gt;_MAGN (any unit), 3 components each.
+        </Documentation>
+      </InputProperty>
+      <IntVectorProperty name="Method" command="SetMethod" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Default (most accurate for the input)"/>
+          <Entry value="1" text="Trust (Hahn &amp; Marr 2017)"/>
+          <Entry value="2" text="Madgwick"/>
+          <Entry value="3" text="Mahony"/>
+          <Entry value="4" text="VQF"/>
+          <Entry value="5" text="VQF offline"/>
+        </EnumerationDomain>
+        <Documentation>
+          Default: VQF offline for a recorded trial, VQF (online) for a live stream.
+          Trust: the thesis's algorithm (slerp between the gyroscope prediction and the
+          accelerometer/magnetometer orientation by the trust). Madgwick: gradient descent
+          (MadgwickBeta). Mahony: proportional-integral complementary filter with gyroscope
+          bias (MahonyKp, MahonyKi). VQF: causal filter with bias estimation, rest detection
+          and magnetic-disturbance rejection (VQF* properties). VQF offline: the same
+          smoothed forwards and backwards over the whole trial.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="UseMagnetometer" command="SetUseMagnetometer" number_of_elements="1"
+                         default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Use &lt;point&gt;_MAGN where the table has it (9D: heading from the magnetometer,
+          earth frame East-North-Up). Off, or for points without MAGN: 6D (z up, heading
+          from the gyroscope only, starting at 0).
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="GyroFullScale" command="SetGyroFullScale" number_of_elements="1"
+                            default_values="2000">
+        <DoubleRangeDomain name="range" min="1" max="100000"/>
+        <Documentation>
+          Full-scale range of the gyroscopes in deg/s (Trust method: the rate at which the
+          gyroscope trust is 0.5).
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MadgwickBeta" command="SetMadgwickBeta" number_of_elements="1"
+                            default_values="0.12">
+        <DoubleRangeDomain name="range" min="0" max="10"/>
+        <Documentation>
+          Madgwick's gain beta (rad/s): the rate of the gradient-descent correction. 0.12 is
+          the best common value over the BROAD benchmark according to its authors.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MahonyKp" command="SetMahonyKp" number_of_elements="1"
+                            default_values="1.0">
+        <DoubleRangeDomain name="range" min="0" max="100"/>
+        <Documentation>
+          Mahony's proportional gain Kp (rad/s) of the correction towards the measured
+          gravity (and field) directions.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MahonyKi" command="SetMahonyKi" number_of_elements="1"
+                            default_values="0.3">
+        <DoubleRangeDomain name="range" min="0" max="100"/>
+        <Documentation>
+          Mahony's integral gain Ki (rad/s^2): the rate of the gyroscope-bias estimate; 0
+          disables it.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="VQFTauAcc" command="SetVQFTauAcc" number_of_elements="1"
+                            default_values="3.0">
+        <DoubleRangeDomain name="range" min="0.01" max="1000"/>
+        <Documentation>
+          VQF: time constant (s) of the accelerometer low-pass and inclination correction.
+          Longer suppresses accelerations better but follows gyroscope errors more slowly.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="VQFTauMag" command="SetVQFTauMag" number_of_elements="1"
+                            default_values="9.0">
+        <DoubleRangeDomain name="range" min="0.01" max="1000"/>
+        <Documentation>
+          VQF: time constant (s) of the magnetometer heading correction.
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="VQFRestBiasEstimation" command="SetVQFRestBiasEstimation"
+                         number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          VQF: estimate the gyroscope bias while the sensor is detected at rest.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="VQFMotionBiasEstimation" command="SetVQFMotionBiasEstimation"
+                         number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          VQF: estimate the gyroscope bias in motion from the inclination correction.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="VQFMagDisturbanceRejection" command="SetVQFMagDisturbanceRejection"
+                         number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          VQF: detect magnetic disturbances (field norm and dip away from the reference) and
+          suspend the heading correction while they last.
+        </Documentation>
+      </IntVectorProperty>
+      <Hints>
+        <ShowInMenu category="IMU Motion Capture"/>
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>

@@ -1,0 +1,322 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkIMUOrientationFusion.h"
+
+#include "vtkIMUTableConversion.h"
+
+#include "imu/Fusion.h"
+#include "imu/FusionClassic.h"
+#include "imu/FusionTrust.h"
+#include "imu/FusionVQF.h"
+
+#include "vtkDataArray.h"
+#include "vtkDataSetAttributes.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkStringArray.h"
+#include "vtkTable.h"
+
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+vtkStandardNewMacro(vtkIMUOrientationFusion);
+
+namespace
+{
+const char* MethodLabel(int m)
+{
+  switch (m)
+  {
+    case vtkIMUOrientationFusion::METHOD_DEFAULT:
+      return "Default (most accurate for the input)";
+    case vtkIMUOrientationFusion::METHOD_TRUST:
+      return "Trust (Hahn & Marr 2017)";
+    case vtkIMUOrientationFusion::METHOD_MADGWICK:
+      return "Madgwick";
+    case vtkIMUOrientationFusion::METHOD_MAHONY:
+      return "Mahony";
+    case vtkIMUOrientationFusion::METHOD_VQF:
+      return "VQF";
+    case vtkIMUOrientationFusion::METHOD_VQF_OFFLINE:
+      return "VQF offline";
+  }
+  return "unknown";
+}
+
+/// The string value of a 1-value field-data string array (empty if absent).
+std::string FieldString(vtkFieldData* fd, const char* name)
+{
+  auto* a = vtkStringArray::SafeDownCast(fd ? fd->GetAbstractArray(name) : nullptr);
+  return a && a->GetNumberOfValues() > 0 ? a->GetValue(0) : std::string();
+}
+
+void SetFieldString(vtkFieldData* fd, const std::string& name, const std::string& value)
+{
+  vtkNew<vtkStringArray> a;
+  a->SetName(name.c_str());
+  a->InsertNextValue(value);
+  fd->AddArray(a);
+}
+
+/// The row-major double copy of a 3-component column.
+std::vector<double> Rows3(vtkDataArray* a)
+{
+  const vtkIdType n = a->GetNumberOfTuples();
+  std::vector<double> v(3 * static_cast<std::size_t>(n));
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    a->GetTuple(i, v.data() + 3 * i);
+  }
+  return v;
+}
+
+struct PointColumns
+{
+  vtkDataArray* acc = nullptr;
+  vtkDataArray* gyr = nullptr;
+  vtkDataArray* mag = nullptr;
+};
+} // namespace
+
+void vtkIMUOrientationFusion::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Method: " << this->Method << " (" << MethodLabel(this->Method) << ")\n";
+  os << indent << "UseMagnetometer: " << this->UseMagnetometer << "\n";
+  os << indent << "GyroFullScale: " << this->GyroFullScale << " deg/s\n";
+  os << indent << "MadgwickBeta: " << this->MadgwickBeta << "\n";
+  os << indent << "MahonyKp: " << this->MahonyKp << "\n";
+  os << indent << "MahonyKi: " << this->MahonyKi << "\n";
+  os << indent << "VQFTauAcc: " << this->VQFTauAcc << " s\n";
+  os << indent << "VQFTauMag: " << this->VQFTauMag << " s\n";
+  os << indent << "VQFRestBiasEstimation: " << this->VQFRestBiasEstimation << "\n";
+  os << indent << "VQFMotionBiasEstimation: " << this->VQFMotionBiasEstimation << "\n";
+  os << indent << "VQFMagDisturbanceRejection: " << this->VQFMagDisturbanceRejection << "\n";
+}
+
+int vtkIMUOrientationFusion::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkTable* input = vtkTable::GetData(inputVector[0], 0);
+  vtkTable* output = vtkTable::GetData(outputVector, 0);
+  if (!input || !output)
+  {
+    vtkErrorMacro("No input table.");
+    return 0;
+  }
+  vtkFieldData* inFd = input->GetFieldData();
+
+  // The time column.
+  vtkDataArray* timeArray = vtkDataArray::SafeDownCast(
+    input->GetRowData()->GetAbstractArray(vtkIMUTableConversion::TimeColumnName()));
+  if (!timeArray || timeArray->GetNumberOfComponents() != 1)
+  {
+    vtkErrorMacro("Input has no numeric 1-component '" << vtkIMUTableConversion::TimeColumnName()
+                                                       << "' column (seconds).");
+    return 0;
+  }
+  const vtkIdType rows = input->GetNumberOfRows();
+  std::vector<double> time(static_cast<std::size_t>(rows));
+  for (vtkIdType i = 0; i < rows; ++i)
+  {
+    time[i] = timeArray->GetComponent(i, 0);
+  }
+
+  // Signals per tracked point, in column order.
+  std::vector<std::string> order;
+  std::map<std::string, PointColumns> points;
+  std::map<std::string, bool> hadOrientation;
+  for (vtkIdType c = 0; c < input->GetNumberOfColumns(); ++c)
+  {
+    vtkAbstractArray* col = input->GetColumn(c);
+    const char* cname = col ? col->GetName() : nullptr;
+    std::string point, type;
+    if (!cname || !vtkIMUTableConversion::SplitName(cname, point, type))
+    {
+      continue;
+    }
+    if (type == "ORNT")
+    {
+      hadOrientation[point] = true;
+      continue;
+    }
+    if (type != "ACCEL" && type != "GYRO" && type != "MAGN")
+    {
+      continue;
+    }
+    auto* a = vtkDataArray::SafeDownCast(col);
+    if (!a || a->GetNumberOfComponents() != 3)
+    {
+      vtkErrorMacro("Column '" << cname << "' must be numeric with 3 components (x, y, z), it has "
+                               << col->GetNumberOfComponents() << ".");
+      return 0;
+    }
+    if (!points.count(point))
+    {
+      order.push_back(point);
+    }
+    PointColumns& pc = points[point];
+    (type == "ACCEL" ? pc.acc : type == "GYRO" ? pc.gyr : pc.mag) = a;
+  }
+
+  // The method.
+  imu::fusion::Method method = imu::fusion::Method::VQFOffline;
+  switch (this->Method)
+  {
+    case METHOD_DEFAULT:
+      method = FieldString(inFd, "LiveStream") == "1" ? imu::fusion::Method::VQF : imu::fusion::Method::VQFOffline;
+      break;
+    case METHOD_TRUST:
+      method = imu::fusion::Method::Trust;
+      break;
+    case METHOD_MADGWICK:
+      method = imu::fusion::Method::Madgwick;
+      break;
+    case METHOD_MAHONY:
+      method = imu::fusion::Method::Mahony;
+      break;
+    case METHOD_VQF:
+      method = imu::fusion::Method::VQF;
+      break;
+    default:
+      method = imu::fusion::Method::VQFOffline;
+      break;
+  }
+  imu::fusion::TrustParams trust;
+  trust.gyroFullScale = this->GyroFullScale * M_PI / 180.0;
+  imu::fusion::MadgwickParams madgwick;
+  madgwick.beta = this->MadgwickBeta;
+  imu::fusion::MahonyParams mahony;
+  mahony.kp = this->MahonyKp;
+  mahony.ki = this->MahonyKi;
+  imu::fusion::VQFParams vqf;
+  vqf.tauAcc = this->VQFTauAcc;
+  vqf.tauMag = this->VQFTauMag;
+  vqf.restBiasEstEnabled = this->VQFRestBiasEstimation;
+  vqf.motionBiasEstEnabled = this->VQFMotionBiasEstimation;
+  vqf.magDistRejectionEnabled = this->VQFMagDisturbanceRejection;
+  imu::fusion::MethodParams params;
+  params.trust = &trust;
+  params.madgwick = &madgwick;
+  params.mahony = &mahony;
+  params.vqf = &vqf;
+
+  // Which points are fused.
+  std::vector<std::string> fused;
+  for (const auto& p : order)
+  {
+    const PointColumns& pc = points[p];
+    if (!pc.acc && !pc.gyr)
+    {
+      continue; // magnetometer only: nothing to fuse
+    }
+    if (!pc.acc)
+    {
+      vtkErrorMacro("Tracked point '" << p << "' has " << p << "_GYRO but no " << p
+                                      << "_ACCEL: its orientation cannot be estimated.");
+      return 0;
+    }
+    if (!pc.gyr)
+    {
+      vtkWarningMacro("Tracked point '" << p << "' has no " << p << "_GYRO: skipped (no " << p << "_ORNT).");
+      continue;
+    }
+    fused.push_back(p);
+  }
+
+  // Output: the input with the ORNT columns added or replaced; own field data.
+  output->ShallowCopy(input);
+  vtkNew<vtkFieldData> fd;
+  fd->ShallowCopy(inFd);
+  output->SetFieldData(fd);
+  vtkNew<vtkStringArray> replaced;
+  replaced->SetName("OrientationReplaced");
+  std::vector<std::string> outNames;
+
+  for (std::size_t i = 0; i < fused.size(); ++i)
+  {
+    const std::string& p = fused[i];
+    const PointColumns& pc = points[p];
+    const std::vector<double> gyr = Rows3(pc.gyr), acc = Rows3(pc.acc);
+    const bool useMag = this->UseMagnetometer && pc.mag;
+    const std::vector<double> mag = useMag ? Rows3(pc.mag) : std::vector<double>();
+    imu::fusion::Samples s;
+    s.n = time.size();
+    s.time = time.data();
+    s.gyr = gyr.data();
+    s.acc = acc.data();
+    s.mag = useMag ? mag.data() : nullptr;
+
+    vtkNew<vtkDoubleArray> q;
+    const std::string name = p + "_ORNT";
+    q->SetName(name.c_str());
+    q->SetNumberOfComponents(4);
+    q->SetNumberOfTuples(rows);
+    const char* comps[] = { "w", "x", "y", "z" };
+    for (int c = 0; c < 4; ++c)
+    {
+      q->SetComponentName(c, comps[c]);
+    }
+    try
+    {
+      imu::fusion::run(method, s, params, q->GetPointer(0));
+    }
+    catch (const std::exception& e)
+    {
+      output->Initialize();
+      vtkErrorMacro("Tracked point '" << p << "': " << e.what());
+      return 0;
+    }
+    output->GetRowData()->AddArray(q); // replaces a column of the same name
+    if (hadOrientation.count(p))
+    {
+      replaced->InsertNextValue(name);
+    }
+    outNames.push_back(name);
+    SetFieldString(fd, name + "_MODE", useMag ? "9D" : "6D");
+    this->UpdateProgress(static_cast<double>(i + 1) / fused.size());
+  }
+
+  SetFieldString(fd, "OrientationMethod", imu::fusion::methodName(method));
+  if (replaced->GetNumberOfValues() > 0)
+  {
+    fd->AddArray(replaced);
+  }
+  // Units: a new copy with the ORNT entries added (or their unit set).
+  vtkNew<vtkStringArray> units;
+  units->SetName("Units");
+  units->SetNumberOfComponents(2);
+  auto* inUnits = vtkStringArray::SafeDownCast(inFd ? inFd->GetAbstractArray("Units") : nullptr);
+  if (inUnits && inUnits->GetNumberOfComponents() == 2)
+  {
+    for (vtkIdType t = 0; t < inUnits->GetNumberOfTuples(); ++t)
+    {
+      const std::string n = inUnits->GetValue(2 * t);
+      bool isOut = false;
+      for (const auto& o : outNames)
+      {
+        isOut = isOut || o == n;
+      }
+      if (!isOut)
+      {
+        units->InsertNextValue(n);
+        units->InsertNextValue(inUnits->GetValue(2 * t + 1));
+      }
+    }
+  }
+  for (const auto& o : outNames)
+  {
+    units->InsertNextValue(o);
+    units->InsertNextValue(vtkIMUTableConversion::ContractUnit("ORNT"));
+  }
+  fd->AddArray(units);
+  this->UpdateProgress(1.0);
+  return 1;
+}

@@ -1,0 +1,151 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   vtkIMUOrientationFusion
+ * @brief   Orientation of every sensor of a trial from its gyroscope,
+ *          accelerometer and (optionally) magnetometer.
+ *
+ * A thin adapter over imu::fusion (Core/include/imu/Fusion.h and the method
+ * headers FusionTrust.h, FusionClassic.h, FusionVQF.h document the methods).
+ *
+ * Input: a table of the project's data contract (see vtkIMUTableConversion):
+ * `time` (s, increasing, non-uniform allowed: every step uses its actual dt)
+ * and per tracked point `<point>_ACCEL` (m/s^2), `<point>_GYRO` (rad/s) and
+ * optionally `<point>_MAGN` (any unit), all with 3 components.
+ *
+ * Output: the input plus `<point>_ORNT` per fused point (4 components w, x, y,
+ * z: unit quaternion, sensor-to-earth; earth East-North-Up when the
+ * magnetometer is used, else z up with the sensor's initial heading 0). An
+ * input `<point>_ORNT` is replaced (listed in the field-data string array
+ * `OrientationReplaced`). Field data also gets `OrientationMethod` (the method
+ * used, imu::fusion::methodName), `<point>_ORNT_MODE` ("9D" or "6D") and the
+ * ORNT units in `Units`.
+ *
+ * Method: Default picks the most accurate method for the input: VQF offline
+ * (uses the future as well as the past) for a recorded trial, online VQF when
+ * the input's field data says it is a live stream (string `LiveStream` = "1").
+ *
+ * Bad input: a point with ACCEL but no GYRO is skipped with a warning naming
+ * it; a point with GYRO but no ACCEL, a signal without 3 components, a missing
+ * or non-increasing time column are errors naming the array or row (empty
+ * output). Lost samples (NaN in any channel of a row) give NaN rows of ORNT;
+ * the estimate holds through the gap and recovers after it.
+ */
+#ifndef vtkIMUOrientationFusion_h
+#define vtkIMUOrientationFusion_h
+
+#include "IMUFiltersModule.h" // for export macro
+#include "vtkTableAlgorithm.h"
+
+class IMUFILTERS_EXPORT vtkIMUOrientationFusion : public vtkTableAlgorithm
+{
+public:
+  static vtkIMUOrientationFusion* New();
+  vtkTypeMacro(vtkIMUOrientationFusion, vtkTableAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  enum Methods
+  {
+    METHOD_DEFAULT = 0, ///< VQF offline for a recorded trial, VQF online for a live stream
+    METHOD_TRUST = 1,   ///< the thesis (Hahn & Marr 2017, ch. III)
+    METHOD_MADGWICK = 2,
+    METHOD_MAHONY = 3,
+    METHOD_VQF = 4,
+    METHOD_VQF_OFFLINE = 5
+  };
+
+  ///@{
+  /// The fusion method (Methods). Default 0 (most accurate for the input).
+  vtkSetClampMacro(Method, int, METHOD_DEFAULT, METHOD_VQF_OFFLINE);
+  vtkGetMacro(Method, int);
+  ///@}
+
+  ///@{
+  /// Use `<point>_MAGN` where present (9D, East-North-Up); off: 6D for all
+  /// points (z up, heading arbitrary). Default on.
+  vtkSetMacro(UseMagnetometer, bool);
+  vtkGetMacro(UseMagnetometer, bool);
+  vtkBooleanMacro(UseMagnetometer, bool);
+  ///@}
+
+  ///@{
+  /// Full-scale rate of the gyroscopes in deg/s (the Trust method's gyroscope
+  /// trust is 0.5 there). Default 2000.
+  vtkSetClampMacro(GyroFullScale, double, 1e-3, 1e6);
+  vtkGetMacro(GyroFullScale, double);
+  ///@}
+
+  ///@{
+  /// Madgwick's gain beta (rad/s). Default 0.12.
+  vtkSetClampMacro(MadgwickBeta, double, 0.0, 100.0);
+  vtkGetMacro(MadgwickBeta, double);
+  ///@}
+
+  ///@{
+  /// Mahony's proportional gain Kp (rad/s). Default 1.
+  vtkSetClampMacro(MahonyKp, double, 0.0, 1000.0);
+  vtkGetMacro(MahonyKp, double);
+  ///@}
+
+  ///@{
+  /// Mahony's integral (gyroscope bias) gain Ki (rad/s^2); 0 disables it. Default 0.3.
+  vtkSetClampMacro(MahonyKi, double, 0.0, 1000.0);
+  vtkGetMacro(MahonyKi, double);
+  ///@}
+
+  ///@{
+  /// VQF: time constant of the accelerometer (inclination) correction, s. Default 3.
+  vtkSetClampMacro(VQFTauAcc, double, 1e-3, 1e4);
+  vtkGetMacro(VQFTauAcc, double);
+  ///@}
+
+  ///@{
+  /// VQF: time constant of the magnetometer (heading) correction, s. Default 9.
+  vtkSetClampMacro(VQFTauMag, double, 1e-3, 1e4);
+  vtkGetMacro(VQFTauMag, double);
+  ///@}
+
+  ///@{
+  /// VQF: gyroscope-bias estimation at rest. Default on.
+  vtkSetMacro(VQFRestBiasEstimation, bool);
+  vtkGetMacro(VQFRestBiasEstimation, bool);
+  vtkBooleanMacro(VQFRestBiasEstimation, bool);
+  ///@}
+
+  ///@{
+  /// VQF: gyroscope-bias estimation in motion. Default on.
+  vtkSetMacro(VQFMotionBiasEstimation, bool);
+  vtkGetMacro(VQFMotionBiasEstimation, bool);
+  vtkBooleanMacro(VQFMotionBiasEstimation, bool);
+  ///@}
+
+  ///@{
+  /// VQF: magnetic-disturbance rejection. Default on.
+  vtkSetMacro(VQFMagDisturbanceRejection, bool);
+  vtkGetMacro(VQFMagDisturbanceRejection, bool);
+  vtkBooleanMacro(VQFMagDisturbanceRejection, bool);
+  ///@}
+
+protected:
+  vtkIMUOrientationFusion() = default;
+  ~vtkIMUOrientationFusion() override = default;
+
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  int Method = METHOD_DEFAULT;
+  bool UseMagnetometer = true;
+  double GyroFullScale = 2000.0;
+  double MadgwickBeta = 0.12;
+  double MahonyKp = 1.0;
+  double MahonyKi = 0.3;
+  double VQFTauAcc = 3.0;
+  double VQFTauMag = 9.0;
+  bool VQFRestBiasEstimation = true;
+  bool VQFMotionBiasEstimation = true;
+  bool VQFMagDisturbanceRejection = true;
+
+private:
+  vtkIMUOrientationFusion(const vtkIMUOrientationFusion&) = delete;
+  void operator=(const vtkIMUOrientationFusion&) = delete;
+};
+
+#endif
