@@ -103,6 +103,31 @@ Eigen::Matrix3d swing(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
   return Eigen::Quaterniond::FromTwoVectors(a, b).toRotationMatrix();
 }
 
+/// Mounting from gravity (TRIAD, two-vector attitude): the sensor's up
+/// direction u (sensor axes) maps exactly to the segment's superior axis e_Y;
+/// of the sensor's z axis ("away from the body") and x axis, the more
+/// horizontal one keeps the horizontal direction the nominal mounting gives
+/// it. So a sensor worn upside down along the segment (x up instead of down)
+/// is still found, unlike with the smallest rotation from the nominal one.
+Eigen::Matrix3d inclinationMounting(const Eigen::Matrix3d& nominal, const Eigen::Vector3d& up)
+{
+  const Eigen::Vector3d u = up.normalized();
+  const int axis = std::abs(u.z()) <= std::abs(u.x()) ? 2 : 0;
+  const Eigen::Vector3d a = Eigen::Vector3d::Unit(axis);
+  Eigen::Vector3d d = nominal * a; // where the nominal mounting puts that axis
+  const Eigen::Vector3d hs = (a - a.dot(u) * u).normalized();
+  Eigen::Vector3d hd = d - d.dot(eY) * eY;
+  if (hd.norm() < 1e-6)
+  {
+    return swing(nominal * u, eY) * nominal; // nominal axis vertical: keep the smallest rotation
+  }
+  hd.normalize();
+  Eigen::Matrix3d S, T;
+  S << u, hs, u.cross(hs);
+  T << eY, hd, eY.cross(hd);
+  return T * S.transpose();
+}
+
 // Order of SegmentLengths fields for the subject file.
 double* lengthField(SegmentLengths& L, std::size_t i)
 {
@@ -695,7 +720,7 @@ Skeleton::Skeleton(const Options& options, const SignalTable& table, const Progr
         c.frameCorrection.setIdentity();
         break;
       case Mounting::NPosePerSensorHeading:
-        c.sensorToSegment = swing(r.nominal * r.up, eY) * r.nominal;
+        c.sensorToSegment = inclinationMounting(r.nominal, r.up);
         c.frameCorrection = B * c.sensorToSegment * r.R0.transpose();
         break;
     }

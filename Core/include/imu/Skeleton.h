@@ -30,10 +30,12 @@
 //   undocumented reference frame): the inclination of each sensor on its
 //   segment comes from gravity, the mean specific force u_s (sensor axes) of
 //   `<point>_ACCEL` in the window (from the orientation, R_s0^T e_z, without
-//   ACCEL): A_s = Q A_nom with Q the smallest rotation taking A_nom u_s to
-//   the segment's superior axis e_Y (standing, every segment's Y is up). The
-//   rotation of the sensor about the vertical is not observable in one pose;
-//   it is taken from the nominal mounting. G_s = B A_s R_s0^T makes the
+//   ACCEL): A_s maps u_s to the segment's superior axis e_Y (standing, every
+//   segment's Y is up) exactly, and of the sensor's z ("away from the body")
+//   and x axes the more horizontal one to the horizontal direction the
+//   nominal mounting gives it (TRIAD). The rotation of the sensor about the
+//   vertical is not observable in one pose; it comes from that axis of the
+//   nominal mounting (so a sensor worn with x up instead of down is fine). G_s = B A_s R_s0^T makes the
 //   segment equal the body frame B (heading referenceHeadingDeg, NaN: 0) in
 //   the reference pose, whatever the sensor's earth frame.
 // The reference pose is the model's anatomical pose: standing, arms hanging,

@@ -1,0 +1,174 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="filters">
+    <SourceProxy name="IMUSkeleton" class="vtkIMUSkeleton" label="IMU Skeleton">
+      <Documentation
+        short_help="Stick figure and joint angles from tracked-point orientations."
+        long_help="Assembles the thesis's 16-segment body model (optional head) from the pelvis using each segment's sensor orientation; outputs the skeleton at the current time and the joint angles over the whole trial.">
+        Input: a table with point_ORNT quaternions (w x y z, sensor-to-earth), e.g. from IMU Orientation Fusion
+        or a file. Each segment takes the orientation of one tracked point (default from the names; Mapping and
+        MappingFile put any point on any segment), corrected by the sensor mounting (Thesis: sensor x along the
+        segment, z away from the body; or an N-pose calibration over ReferenceWindow, in which the subject stands
+        in the anatomical pose). The chain is assembled from the pelvis as in Hahn and Marr 2017, ch. IV: hips
+        along the pelvis axis, thigh, shank, foot; trunk, shoulder, upper arm, forearm, hand; optional head.
+        Output 0 "Skeleton": points at every joint and end point (name, segment_id, orientation, axis_x/y/z) and
+        one line per segment (segment_id, segment_name, orientation, axis_x/y/z, length) at the current time.
+        Output 1 "JointAngles": time, joint_JNTANG (3 components, ISB: Wu et al. 2002, 2005, degrees) and
+        joint_included_JNTANG (the thesis's eq. 3 angle between adjacent segment vectors, degrees) for shoulders,
+        elbows, wrists, hips, knees, ankles and the trunk (and neck with the head). A segment without a sensor
+        stops its chain with a warning naming it.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkTable"/>
+        </DataTypeDomain>
+        <Documentation>A table of the data contract with a time column (s) and point_ORNT arrays (4 components w x y z); point_ACCEL is used by the per-sensor-heading calibration.</Documentation>
+      </InputProperty>
+      <OutputPort name="Skeleton" index="0" id="port0"/>
+      <OutputPort name="JointAngles" index="1" id="port1"/>
+      <DoubleVectorProperty name="BodyHeight" command="SetBodyHeight" number_of_elements="1" default_values="1.75">
+        <DoubleRangeDomain name="range" min="0.3" max="2.5"/>
+        <Documentation>Body height in m; segment lengths left at 0 are fractions of it from D. A. Winter, Biomechanics and Motor Control of Human Movement, 4th ed., Wiley 2009, Fig. 4.1 (pelvis width and foot derived from Winter's widths, see Core/include/imu/BodyModel.h).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="AnkleHeight" command="SetAnkleHeight" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, ankle joint above the floor (default 0.039 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="PelvisWidth" command="SetPelvisWidth" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, hip joint centre separation (default 0.105 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="TrunkLength" command="SetTrunkLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, mid-hip to neck base (default 0.288 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="ShoulderLength" command="SetShoulderLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, neck base to shoulder joint (default 0.1295 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="UpperArmLength" command="SetUpperArmLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, shoulder to elbow (default 0.186 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="ForearmLength" command="SetForearmLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, elbow to wrist (default 0.146 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="HandLength" command="SetHandLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, wrist to finger tip (default 0.108 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="ThighLength" command="SetThighLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, hip to knee (default 0.245 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="ShankLength" command="SetShankLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, knee to ankle (default 0.246 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="FootLength" command="SetFootLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, ankle to toe tip (default 0.114 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="HeadLength" command="SetHeadLength" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="2"/>
+        <Documentation>Segment length in m, neck base to head top (default 0.182 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
+      </DoubleVectorProperty>
+      <StringVectorProperty name="SubjectFile" command="SetSubjectFile" number_of_elements="1" default_values="">
+        <FileListDomain name="files"/>
+        <Documentation>Optional JSON subject file with numeric members height, ankle_height, pelvis_width, trunk, shoulder, upper_arm, forearm, hand, thigh, shank, foot, head (m, > 0); its values replace the properties above. Errors name file, line and column.</Documentation>
+        <Hints><FileChooser extensions="json" file_description="Subject measurements"/></Hints>
+      </StringVectorProperty>
+      <StringVectorProperty name="Mapping" command="SetMapping" number_of_elements="1" default_values="">
+        <Documentation>Sensor-to-segment mapping entries "segment=point" separated by commas, e.g. "pelvis=lower_back,thigh_left=imu7"; "segment=" removes a segment's sensor. Segments: pelvis, thorax, scapula_left/right, upper_arm_, forearm_, hand_, thigh_, shank_, foot_ left/right, head (or their tracked-point names such as sternum, upper_leg_left). Applied over MappingFile and the default (each segment takes the point of its own name, aliases such as hip or l_thigh accepted; a scapula without a sensor rides on the sternum sensor).</Documentation>
+      </StringVectorProperty>
+      <StringVectorProperty name="MappingFile" command="SetMappingFile" number_of_elements="1" default_values="">
+        <FileListDomain name="files"/>
+        <Documentation>Optional text file of "segment=point" lines ('#' comments), applied before Mapping.</Documentation>
+      </StringVectorProperty>
+      <IntVectorProperty name="Mounting" command="SetMounting" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Thesis"/>
+          <Entry value="1" text="N-pose calibration"/>
+          <Entry value="2" text="N-pose calibration, per-sensor heading"/>
+        </EnumerationDomain>
+        <Documentation>Sensor-to-segment rotation. Thesis: the nominal mounting (sensor x along the segment, z away from the body; the pelvis sensor's x along the hips). N-pose calibration: the subject stands in the anatomical pose (arms hanging, palms forward) during ReferenceWindow; each sensor's rotation on its segment is measured there (sensors sharing one earth frame, e.g. with a magnetometer). Per-sensor heading: for orientations without a common heading (no magnetometer, or an unknown frame): inclination on the segment from gravity (ACCEL), heading from the nominal mounting, and each sensor's frame aligned to the body's.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="ReferenceWindow" command="SetReferenceWindow" number_of_elements="2" default_values="0 1">
+        <Documentation>Start and end in s of the still reference (N-pose) window used by the calibrations.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="ReferenceTolerance" command="SetReferenceTolerance" number_of_elements="1" default_values="3" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="180"/>
+        <Documentation>A sensor rotating by more than this many degrees within ReferenceWindow gives a warning with the angle (the subject was not still).</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="EstimateHeading" command="SetEstimateHeading" number_of_elements="1" default_values="1" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>N-pose calibration: estimate the subject's facing in the reference pose from the sensors (mean heading fitting the nominal mounting); off: use ReferenceHeading.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="ReferenceHeading" command="SetReferenceHeading" number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="-360" max="360"/>
+        <Documentation>Facing in the reference pose in degrees clockwise from North (earth East-North-Up), when not estimated; the per-sensor-heading calibration always uses it.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Root" command="SetRoot" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Pelvis fixed"/>
+          <Entry value="1" text="Lowest point on ground"/>
+        </EnumerationDomain>
+        <Documentation>Pelvis fixed: the mid-hip stays above the origin at the standing hip height (thesis ch. IV). Lowest point on ground: the figure is moved vertically so its lowest joint or end point is on the floor z = 0 (thesis, for gait).</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="ShoulderSequence" command="SetShoulderSequence" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="YXY"/>
+          <Entry value="1" text="XZY"/>
+        </EnumerationDomain>
+        <Documentation>Shoulder (humerus relative to thorax) angles: ISB Euler Y-X-Y (plane_of_elevation, elevation, axial_rotation; Wu et al. 2005) or Cardan X-Z-Y (abduction, flexion, axial_rotation), which avoids the Y-X-Y singularity with the arm hanging.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="IncludeHead" command="SetIncludeHead" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Adds the head segment (the optional 17th sensor) and the neck angle.</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="MaximumTimeSteps" command="SetMaximumTimeSteps" number_of_elements="1" default_values="3000" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="1000000"/>
+        <Documentation>At most this many time steps are advertised (the time column decimated evenly); any time in the range can still be shown. 0 advertises only the time range (small state files for long trials).</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="TimestepValues" information_only="1" repeatable="1">
+        <TimeStepsInformationHelper/>
+        <Documentation>The advertised time steps (s).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="TimeRange" information_only="1">
+        <TimeRangeInformationHelper/>
+        <Documentation>First and last entry of the input's time column (s).</Documentation>
+      </DoubleVectorProperty>
+      <PropertyGroup label="Body">
+        <Property name="BodyHeight"/>
+        <Property name="AnkleHeight"/>
+        <Property name="PelvisWidth"/>
+        <Property name="TrunkLength"/>
+        <Property name="ShoulderLength"/>
+        <Property name="UpperArmLength"/>
+        <Property name="ForearmLength"/>
+        <Property name="HandLength"/>
+        <Property name="ThighLength"/>
+        <Property name="ShankLength"/>
+        <Property name="FootLength"/>
+        <Property name="HeadLength"/>
+        <Property name="SubjectFile"/>
+      </PropertyGroup>
+      <PropertyGroup label="Sensors">
+        <Property name="Mapping"/>
+        <Property name="MappingFile"/>
+        <Property name="Mounting"/>
+        <Property name="ReferenceWindow"/>
+        <Property name="ReferenceTolerance"/>
+        <Property name="EstimateHeading"/>
+        <Property name="ReferenceHeading"/>
+      </PropertyGroup>
+      <Hints>
+        <ShowInMenu category="IMU Motion Capture"/>
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>

@@ -1,0 +1,238 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   vtkIMUSkeleton
+ * @brief   Stick figure and joint angles from tracked-point orientations.
+ *
+ * A thin adapter over imu::skeleton (Core/include/imu/Skeleton.h documents
+ * the body model, mounting and N-pose calibration, chain assembly and the
+ * joint-angle conventions).
+ *
+ * Input: a table of the data contract with `<point>_ORNT` arrays (4 comp.,
+ * w,x,y,z, sensor-to-earth) and, for the per-sensor-heading calibration,
+ * `<point>_ACCEL`.
+ *
+ * Output port 0 (vtkPolyData) at UPDATE_TIME_STEP: one point per valid
+ * joint or end point (point data `name`, `segment_id`, `orientation` (4 comp.,
+ * the quaternion of the segment the point ends), `axis_x`, `axis_y`,
+ * `axis_z` (that segment's axes, for glyphs)), one line per segment with a
+ * valid chain (cell data `segment_id`, `segment_name`, `orientation`,
+ * `axis_x/y/z`, `length`). Time: TIME_RANGE of the time column and at most
+ * MaximumTimeSteps TIME_STEPS. Segment orientations are computed once per
+ * input or property change; a time request then interpolates (slerp) two rows.
+ *
+ * Output port 1 (vtkTable): the joint angles over the whole trial: `time`,
+ * `<joint>_JNTANG` (3 comp., ISB, deg) and `<joint>_included_JNTANG`
+ * (1 comp., thesis eq. 3, deg); field data as the contract.
+ *
+ * Problems: a segment without a mapped sensor gives a warning naming it (its
+ * chain stops); a reference window in which the subject moves a warning with
+ * the rotation; negative lengths, an unreadable subject or mapping file, a
+ * mapped point without ORNT or a bad time column an error (empty outputs).
+ */
+#ifndef vtkIMUSkeleton_h
+#define vtkIMUSkeleton_h
+
+#include "IMUFiltersModule.h" // for export macro
+#include "vtkPolyDataAlgorithm.h"
+
+#include <memory>
+#include <string>
+
+namespace imu
+{
+namespace skeleton
+{
+class Skeleton;
+}
+}
+class vtkTable;
+
+class IMUFILTERS_EXPORT vtkIMUSkeleton : public vtkPolyDataAlgorithm
+{
+public:
+  static vtkIMUSkeleton* New();
+  vtkTypeMacro(vtkIMUSkeleton, vtkPolyDataAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  enum MountingModes
+  {
+    MOUNTING_THESIS = 0,
+    MOUNTING_NPOSE = 1,
+    MOUNTING_NPOSE_PER_SENSOR_HEADING = 2
+  };
+  enum RootModes
+  {
+    ROOT_PELVIS_FIXED = 0,
+    ROOT_LOWEST_POINT_ON_GROUND = 1
+  };
+  enum ShoulderSequences
+  {
+    SHOULDER_YXY = 0,
+    SHOULDER_XZY = 1
+  };
+
+  ///@{
+  /// Body height in m; lengths left at 0 are Winter's fractions of it. Default 1.75.
+  vtkSetMacro(BodyHeight, double);
+  vtkGetMacro(BodyHeight, double);
+  ///@}
+
+  ///@{
+  /// Segment lengths in m (see imu::body::SegmentLengths); 0 = from BodyHeight,
+  /// negative = error. Defaults 0.
+  vtkSetMacro(AnkleHeight, double);
+  vtkGetMacro(AnkleHeight, double);
+  vtkSetMacro(PelvisWidth, double);
+  vtkGetMacro(PelvisWidth, double);
+  vtkSetMacro(TrunkLength, double);
+  vtkGetMacro(TrunkLength, double);
+  vtkSetMacro(ShoulderLength, double);
+  vtkGetMacro(ShoulderLength, double);
+  vtkSetMacro(UpperArmLength, double);
+  vtkGetMacro(UpperArmLength, double);
+  vtkSetMacro(ForearmLength, double);
+  vtkGetMacro(ForearmLength, double);
+  vtkSetMacro(HandLength, double);
+  vtkGetMacro(HandLength, double);
+  vtkSetMacro(ThighLength, double);
+  vtkGetMacro(ThighLength, double);
+  vtkSetMacro(ShankLength, double);
+  vtkGetMacro(ShankLength, double);
+  vtkSetMacro(FootLength, double);
+  vtkGetMacro(FootLength, double);
+  vtkSetMacro(HeadLength, double);
+  vtkGetMacro(HeadLength, double);
+  ///@}
+
+  ///@{
+  /// JSON subject file (imu::skeleton::loadSubjectFile); its values replace
+  /// the properties above. Default empty (none).
+  vtkSetStdStringFromCharMacro(SubjectFile);
+  vtkGetCharFromStdStringMacro(SubjectFile);
+  ///@}
+
+  ///@{
+  /// "segment=point,..." entries applied over the default mapping. Default empty.
+  vtkSetStdStringFromCharMacro(Mapping);
+  vtkGetCharFromStdStringMacro(Mapping);
+  ///@}
+
+  ///@{
+  /// File of "segment=point" lines applied before Mapping. Default empty (none).
+  vtkSetStdStringFromCharMacro(MappingFile);
+  vtkGetCharFromStdStringMacro(MappingFile);
+  ///@}
+
+  ///@{
+  /// 0 Thesis, 1 N-pose calibration, 2 N-pose calibration with per-sensor
+  /// heading (no magnetometer). Default 0.
+  vtkSetClampMacro(Mounting, int, 0, 2);
+  vtkGetMacro(Mounting, int);
+  ///@}
+
+  ///@{
+  /// Reference (N-pose) window, start and end in s. Default 0, 1.
+  vtkSetVector2Macro(ReferenceWindow, double);
+  vtkGetVector2Macro(ReferenceWindow, double);
+  ///@}
+
+  ///@{
+  /// Rotation (deg) of a sensor in the reference window above which a
+  /// warning is given. Default 3.
+  vtkSetClampMacro(ReferenceTolerance, double, 0.0, 180.0);
+  vtkGetMacro(ReferenceTolerance, double);
+  ///@}
+
+  ///@{
+  /// Facing in the reference pose (deg clockwise from North); used when
+  /// EstimateHeading is off (N-pose) or always (per-sensor heading). Default 0.
+  vtkSetMacro(ReferenceHeading, double);
+  vtkGetMacro(ReferenceHeading, double);
+  ///@}
+
+  ///@{
+  /// N-pose: estimate the facing from the sensors. Default on.
+  vtkSetMacro(EstimateHeading, bool);
+  vtkGetMacro(EstimateHeading, bool);
+  vtkBooleanMacro(EstimateHeading, bool);
+  ///@}
+
+  ///@{
+  /// 0 pelvis fixed, 1 lowest point on the ground. Default 0.
+  vtkSetClampMacro(Root, int, 0, 1);
+  vtkGetMacro(Root, int);
+  ///@}
+
+  ///@{
+  /// Shoulder angle sequence: 0 ISB Y-X-Y, 1 X-Z-Y. Default 0.
+  vtkSetClampMacro(ShoulderSequence, int, 0, 1);
+  vtkGetMacro(ShoulderSequence, int);
+  ///@}
+
+  ///@{
+  /// Adds the head segment (and the neck angle). Default off.
+  vtkSetMacro(IncludeHead, bool);
+  vtkGetMacro(IncludeHead, bool);
+  vtkBooleanMacro(IncludeHead, bool);
+  ///@}
+
+  ///@{
+  /// At most this many TIME_STEPS are advertised (0: TIME_RANGE only). Default 3000.
+  vtkSetClampMacro(MaximumTimeSteps, int, 0, 1000000);
+  vtkGetMacro(MaximumTimeSteps, int);
+  ///@}
+
+protected:
+  vtkIMUSkeleton();
+  ~vtkIMUSkeleton() override;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int FillOutputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation* request, vtkInformationVector** inputVector,
+    vtkInformationVector* outputVector) override;
+  int RequestUpdateExtent(vtkInformation* request, vtkInformationVector** inputVector,
+    vtkInformationVector* outputVector) override;
+  int RequestData(vtkInformation* request, vtkInformationVector** inputVector,
+    vtkInformationVector* outputVector) override;
+
+  double BodyHeight = 1.75;
+  double AnkleHeight = 0.0;
+  double PelvisWidth = 0.0;
+  double TrunkLength = 0.0;
+  double ShoulderLength = 0.0;
+  double UpperArmLength = 0.0;
+  double ForearmLength = 0.0;
+  double HandLength = 0.0;
+  double ThighLength = 0.0;
+  double ShankLength = 0.0;
+  double FootLength = 0.0;
+  double HeadLength = 0.0;
+  std::string SubjectFile;
+  std::string Mapping;
+  std::string MappingFile;
+  int Mounting = MOUNTING_THESIS;
+  double ReferenceWindow[2] = { 0.0, 1.0 };
+  double ReferenceTolerance = 3.0;
+  double ReferenceHeading = 0.0;
+  bool EstimateHeading = true;
+  int Root = ROOT_PELVIS_FIXED;
+  int ShoulderSequence = SHOULDER_YXY;
+  bool IncludeHead = false;
+  int MaximumTimeSteps = 3000;
+
+private:
+  vtkIMUSkeleton(const vtkIMUSkeleton&) = delete;
+  void operator=(const vtkIMUSkeleton&) = delete;
+
+  /// Rebuilds the skeleton when the input or a property changed; "" or an error.
+  std::string Build(vtkTable* input);
+
+  std::unique_ptr<imu::skeleton::Skeleton> Model;
+  vtkTable* JointAngles = nullptr;
+  vtkMTimeType BuiltInputMTime = 0;
+  vtkMTimeType BuiltSelfMTime = 0;
+  vtkTable* BuiltInput = nullptr;
+  std::string BuildError;
+};
+
+#endif
