@@ -2,6 +2,9 @@
 # every Testing/Python/pvbatch_*.py in pvbatch; both need an X display (the whole
 # ctest run is wrapped in xvfb-run by Scripts/test.sh). A script exits 0 on
 # success, non-zero on failure, and 77 when a prerequisite is missing (skipped).
+# They share one X server and its GLX context, and two renderers on it at once
+# have aborted (seen here); RESOURCE_LOCK runs them one at a time while the C++
+# tests still run in parallel.
 find_program(IMU_PVPYTHON NAMES pvpython REQUIRED)
 find_program(IMU_PVBATCH NAMES pvbatch REQUIRED)
 
@@ -19,7 +22,8 @@ foreach (_test IN LISTS imu_pvpython_tests)
   get_filename_component(_name "${_test}" NAME_WE)
   add_test(NAME "pvpython.${_name}" COMMAND "${IMU_PVPYTHON}" --force-offscreen-rendering "${_test}")
   set_tests_properties("pvpython.${_name}" PROPERTIES
-    ENVIRONMENT "${imu_test_env}" SKIP_RETURN_CODE 77 LABELS pvpython TIMEOUT 600)
+    ENVIRONMENT "${imu_test_env}" SKIP_RETURN_CODE 77 LABELS pvpython TIMEOUT 600
+    RESOURCE_LOCK imu_x_display)
 endforeach ()
 
 file(GLOB imu_pvbatch_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/Python/pvbatch_*.py")
@@ -27,7 +31,8 @@ foreach (_test IN LISTS imu_pvbatch_tests)
   get_filename_component(_name "${_test}" NAME_WE)
   add_test(NAME "pvbatch.${_name}" COMMAND "${IMU_PVBATCH}" --force-offscreen-rendering "${_test}")
   set_tests_properties("pvbatch.${_name}" PROPERTIES
-    ENVIRONMENT "${imu_test_env}" SKIP_RETURN_CODE 77 LABELS pvbatch TIMEOUT 600)
+    ENVIRONMENT "${imu_test_env}" SKIP_RETURN_CODE 77 LABELS pvbatch TIMEOUT 600
+    RESOURCE_LOCK imu_x_display)
 endforeach ()
 
 add_subdirectory(Cxx)
