@@ -72,24 +72,51 @@ def peak_time(angles_table, joint, component, first_fraction=0.5):
     return float(t[int(np.nanargmax(a[:n]))])
 
 
-def show_skeleton(ns, subject, view, colour=(0.2, 0.45, 0.8)):
-    """Stick figure (tubes and joint spheres) from the subject's joint-centre port."""
-    points = ns["IMUPointsFromTable"](Input=servermanager.OutputPort(subject, PORT_JOINT_CENTRES))
-    points.Segments = SKELETON_SEGMENTS
-    tube = Tube(Input=points)
+#: N-pose reference window of the qmt recording (s): still, after its authors' filter
+#: settled and before the right thigh moves at 2.3 s (see Testing/Python/test_skeleton.py).
+QMT_REFERENCE_WINDOW = [0.5, 2.25]
+
+
+def real_skeleton(ns, motion_tsv, window=QMT_REFERENCE_WINDOW):
+    """The whole pipeline on a recorded session without magnetometer:
+    MotionBIDSReader -> IMUOrientationFusion (VQF offline, 6D) -> IMUSkeleton
+    (N-pose calibration with per-sensor heading, lowest point on the ground).
+    Returns (reader, fusion, skeleton); skeleton port 0 is the figure, port 1 the angles."""
+    reader = ns["MotionBIDSReader"](FileName=motion_tsv)
+    fusion = ns["IMUOrientationFusion"](Input=reader)
+    fusion.Method = 5            # VQF offline: a recorded trial may use the future too
+    fusion.UseMagnetometer = 0   # the recording has none
+    skeleton = ns["IMUSkeleton"](Input=fusion)
+    skeleton.Mounting = 2        # N-pose calibration, per-sensor heading
+    skeleton.ReferenceWindow = list(window)
+    skeleton.Root = 1            # lowest point on the ground (thesis, for gait)
+    return reader, fusion, skeleton
+
+
+def show_figure(figure, view, colour=(0.2, 0.45, 0.8)):
+    """Tubes along the lines and spheres at the points of a stick-figure polydata."""
+    tube = Tube(Input=figure)
     tube.Radius = 0.022
     tube.NumberofSides = 16
     d = Show(tube, view)
+    d.ColorArrayName = ["POINTS", ""]
     d.DiffuseColor = list(colour)
     d.AmbientColor = list(colour)
-    d.ColorArrayName = ["POINTS", ""]
-    joints = Glyph(Input=points, GlyphType="Sphere")
+    joints = Glyph(Input=figure, GlyphType="Sphere")
     joints.ScaleArray = ["POINTS", "No scale array"]
     joints.ScaleFactor = 0.06
     joints.GlyphMode = "All Points"
     dj = Show(joints, view)
     dj.ColorArrayName = ["POINTS", ""]
     dj.DiffuseColor = [0.85, 0.85, 0.9]
+    return tube
+
+
+def show_skeleton(ns, subject, view, colour=(0.2, 0.45, 0.8)):
+    """Stick figure (tubes and joint spheres) from the subject's joint-centre port."""
+    points = ns["IMUPointsFromTable"](Input=servermanager.OutputPort(subject, PORT_JOINT_CENTRES))
+    points.Segments = SKELETON_SEGMENTS
+    show_figure(points, view, colour)
     return points
 
 

@@ -5,6 +5,10 @@ plugin's reader, simulates the thesis's task A with the virtual subject, and wri
 into the output folder:
   imumocap_overview.png   the recording's signals, the virtual subject's skeleton and
                           markers mid-task, and its ground-truth joint angles
+  qmt_skeleton.png        the real recording through the whole pipeline (orientation
+                          fusion, N-pose calibration, chain from the pelvis): the
+                          skeleton while walking and the knee and hip angles
+  qmt-full-body/...       its joint angles as a Motion-BIDS file (type JNTANG)
   virtual-subject/        the simulated session as a Motion-BIDS dataset (IMU and
                           optical tracking systems) plus its ground truth
   qmt_summary.tsv         per sensor of the real recording: duration, rates and ranges
@@ -127,6 +131,50 @@ def build_overview(ns, qmt_path, task=1, size=(1800, 1000)):
     return layout, subject, reader, pose_time, (signals, joint, render)
 
 
+def build_real_skeleton(ns, qmt_path, pose_time=70.0):
+    """The real recording's skeleton and joint angles; returns (layout, skeleton)."""
+    reader, fusion, skeleton = ip.real_skeleton(ns, qmt_path)
+    layout = CreateLayout("Real recording")
+    render = CreateView("RenderView")
+    render.OrientationAxesVisibility = 1
+    render.Background = [1.0, 1.0, 1.0]
+    render.UseColorPaletteForBackground = 0
+    AssignViewToLayout(view=render, layout=layout, hint=0)
+    ip.show_figure(skeleton, render)
+    title = Text(Text="Real recording (qmt full body, 16 IMUs, no magnetometer)\n"
+                      "VQF offline -> N-pose calibration -> chain from the pelvis, t = %.1f s" % pose_time)
+    td = Show(title, render)
+    td.FontSize = 18
+    td.Color = [0.1, 0.1, 0.1]
+    td.WindowLocation = "Upper Left Corner"
+    render.ViewTime = pose_time
+    skeleton.UpdatePipeline(pose_time)
+    bounds = ip.fetch(skeleton).GetBounds()
+    centre = [(bounds[0] + bounds[1]) / 2, (bounds[2] + bounds[3]) / 2, (bounds[4] + bounds[5]) / 2]
+    render.CameraFocalPoint = centre
+    render.CameraPosition = [centre[0] + 2.6, centre[1] - 2.6, centre[2] + 0.9]
+    render.CameraViewUp = [0.0, 0.0, 1.0]
+    render.ResetCamera(False)
+
+    layout.SplitHorizontal(0, 0.42)
+    chart = CreateView("XYChartView")
+    chart.ChartTitle = "Real recording: joint angles (ISB, degrees)"
+    chart.LeftAxisTitle = "angle (deg)"
+    chart.BottomAxisTitle = "time (s)"
+    chart.LegendLocation = "TopLeft"
+    ip.style_chart(chart)
+    layout.AssignView(2, chart)
+    cd = Show(servermanager.OutputPort(skeleton, 1), chart)
+    cd.UseIndexForXAxis = 0
+    cd.XArrayName = "time"
+    series = ["knee_left_JNTANG_flexion", "knee_right_JNTANG_flexion",
+              "hip_left_JNTANG_flexion", "hip_right_JNTANG_flexion"]
+    cd.SeriesVisibility = series
+    cd.SeriesColor = ip.series_colours(series)
+    cd.SeriesLineStyle = [series[1], "2", series[3], "2"]
+    return layout, skeleton
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--output", default=os.path.join(ip.SOURCE_DIR, "output"))
@@ -146,7 +194,16 @@ def main():
     png = os.path.join(args.output, "imumocap_overview.png")
     SaveScreenshot(png, layout, ImageResolution=[1800, 1000], FontScaling="Do not scale fonts")
     written = write_subject_dataset(ns, subject, os.path.join(args.output, "virtual-subject"), "A")
+
+    real_layout, skeleton = build_real_skeleton(ns, args.data)
+    real_png = os.path.join(args.output, "qmt_skeleton.png")
+    SaveScreenshot(real_png, real_layout, ImageResolution=[1800, 900], FontScaling="Do not scale fonts")
+    angles_tsv = os.path.join(args.output, "qmt-full-body", "sub-01", "motion",
+                              "sub-01_task-fullbody_tracksys-imu_desc-jointangles_motion.tsv")
+    ns["MotionBIDSWriter"](Input=servermanager.OutputPort(skeleton, 1), FileName=angles_tsv).UpdatePipeline()
     print("wrote picture:", png)
+    print("wrote picture of the real recording's skeleton and joint angles:", real_png)
+    print("wrote the real recording's joint angles (Motion-BIDS, JNTANG):", angles_tsv)
     print("wrote per-sensor summary of the real recording:", os.path.join(args.output, "qmt_summary.tsv"))
     print("wrote virtual-subject dataset (Motion-BIDS):")
     for path in written:
