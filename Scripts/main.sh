@@ -11,7 +11,9 @@ mkdir -p "$out"
 export PYTHONPATH="$build/lib/python3/dist-packages${PYTHONPATH:+:$PYTHONPATH}"
 export IMU_BUILD_DIR="$build"
 # Debian's ParaView renders through GLX only: give it a virtual display when there is none.
-run=()
-[ -n "${DISPLAY:-}" ] || run=(xvfb-run -a -s "-screen 0 1920x1080x24")
-"${run[@]}" pvbatch --force-offscreen-rendering "$here/Scripts/main_job.py" --output "$out"
+if [ -z "${DISPLAY:-}" ]; then
+  source "$here/Scripts/xvfb.sh"
+  imu_start_xvfb 1920x1080x24
+fi
+pvbatch --force-offscreen-rendering "$here/Scripts/main_job.py" --output "$out"
 echo "[main] results in $out"

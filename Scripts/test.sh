@@ -6,5 +6,8 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$here/Scripts/setup.sh"
 build="${IMU_BUILD_DIR:-$here/build}"
 cd "$build"
-# One X server for the whole run; the image tests need GLX (see the README).
-xvfb-run -a -s "-screen 0 1280x1024x24" ctest --output-on-failure -j 2 "$@"
+# One X server of its own for the whole run; the pvpython/pvbatch tests need GLX
+# (Debian's ParaView has no EGL or OSMesa, see the README).
+source "$here/Scripts/xvfb.sh"
+imu_start_xvfb 1280x1024x24
+ctest --output-on-failure -j 2 "$@"
