@@ -48,13 +48,19 @@ Eigen::Matrix3d fromEulerYXY(const Eigen::Vector3d& abc)
 //   R(1,0) = sin b sin c,  R(1,2) = -sin b cos c.
 // For sin b = 0 (b = 0 or pi) R = rotY(a + c) or rotX(pi) rotY(c - a); both
 // give c from R(0,2) and R(0,0) when a is set to 0.
+// Near the singularity a and c are split from R(0,1), R(2,1), R(1,0), R(1,2),
+// which are then rounding noise of order 1e-16: with R(1,1) one ulp below 1
+// (arm hanging, true elevation 0) acos still gives sin b = sqrt(2 ulp) =
+// 1.5e-8, so a test on sin b alone at 1e-10 split pure noise into a and c.
+// Below sin b = 1e-7 (b < 6e-6 deg) the singular split is used instead; the
+// reconstruction error of setting a = 0 there is below 1e-7 rad.
 Eigen::Vector3d toEulerYXY(const Eigen::Matrix3d& R, double middleSign)
 {
   const double cb = std::clamp(R(1, 1), -1.0, 1.0);
   const double s = middleSign < 0 ? -1.0 : 1.0;
   const double b = s * std::acos(cb);
   const double sinb = std::sqrt(std::max(0.0, 1.0 - cb * cb));
-  if (sinb < 1e-10)
+  if (sinb < 1e-7)
   {
     return { 0.0, b, std::atan2(R(0, 2), R(0, 0)) };
   }

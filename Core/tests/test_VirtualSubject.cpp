@@ -238,6 +238,62 @@ TEST(VirtualSubject, JointAngleDecompositionRoundTrip)
   EXPECT_NEAR(a[2], 50.0, 1e-9);
 }
 
+// Regression: with R(1,1) one ulp below 1 (arm hanging, elevation 0) acos
+// gives sin b = 1.5e-8 and the regular branch used to split the rounding
+// noise in R(0,1), R(2,1), R(1,0), R(1,2) into arbitrary plane and axial
+// angles. Expected values by hand: R = rotY(c) has a = 0, b = 0 and the turn c;
+// R = rotX(pi) rotY(c) has a = 0, b = pi and c.
+TEST(VirtualSubject, EulerYXYOneUlpFromSingularity)
+{
+  const double below1 = std::nextafter(1.0, 0.0);
+  for (double c : { 0.0, 0.7, -2.5 })
+  {
+    for (double sign : { 1.0, -1.0 })
+    {
+      Eigen::Matrix3d R = body::rotY(c);
+      R(1, 1) = below1;
+      // Rounding noise of the size a product of rotations leaves.
+      R(0, 1) = 1e-17;
+      R(2, 1) = -3e-17;
+      R(1, 0) = 2e-17;
+      R(1, 2) = 1e-17;
+      const Eigen::Vector3d e = body::toEulerYXY(R, sign);
+      EXPECT_NEAR(e[0], 0.0, 1e-12) << "c " << c << " sign " << sign;
+      EXPECT_NEAR(e[1], 0.0, 1e-7) << "c " << c << " sign " << sign;
+      EXPECT_NEAR(e[2], c, 1e-12) << "c " << c << " sign " << sign;
+      EXPECT_LT((body::fromEulerYXY(e) - R).norm(), 1e-7);
+    }
+    // The other singularity, b = pi, with R(1,1) one ulp above -1.
+    Eigen::Matrix3d F = body::rotX(M_PI) * body::rotY(c);
+    F(1, 1) = std::nextafter(-1.0, 0.0);
+    F(0, 1) = -2e-17;
+    F(2, 1) = 1e-17;
+    F(1, 0) = 1e-17;
+    F(1, 2) = 3e-17;
+    const Eigen::Vector3d f = body::toEulerYXY(F, 1.0);
+    EXPECT_NEAR(f[0], 0.0, 1e-12) << "c " << c;
+    EXPECT_NEAR(f[1], M_PI, 1e-7) << "c " << c;
+    EXPECT_NEAR(f[2], c, 1e-12) << "c " << c;
+  }
+  // Through the shoulder's clinical angles: identity one ulp off reads zero.
+  const auto& sh = body::jointDefinition("shoulder_left");
+  Eigen::Matrix3d child = Eigen::Matrix3d::Identity();
+  child(1, 1) = below1;
+  child(0, 1) = 1e-17;
+  child(2, 1) = -1e-17;
+  child(1, 0) = -1e-17;
+  child(1, 2) = 2e-17;
+  const Eigen::Vector3d a = body::jointAnglesDeg(sh, Eigen::Matrix3d::Identity(), child);
+  EXPECT_LT(a.norm(), 1e-5) << a.transpose();
+  // Just outside the threshold (b = 1e-6 rad) the regular branch still
+  // recovers a known plane and axial rotation.
+  const Eigen::Vector3d abc(0.4, 1e-6, -0.9);
+  const Eigen::Vector3d back = body::toEulerYXY(body::fromEulerYXY(abc), 1.0);
+  EXPECT_NEAR(back[0], abc[0], 1e-8);
+  EXPECT_NEAR(back[1], abc[1], 1e-9);
+  EXPECT_NEAR(back[2], abc[2], 1e-8);
+}
+
 TEST(VirtualSubject, AnatomicalPoseGivesZeroAngles)
 {
   for (Task task : { Task::ShoulderAbduction, Task::ElbowFlexion, Task::HipFlexion })
