@@ -71,6 +71,17 @@ double gyroTrust(const double w[3], double fullScale);
 /// Equation (1): 1 - 1/(1 + |1 - normInG|)^20, normInG = |a| / g.
 double accelTrust(double normInG);
 
+/// slerp from a to b by t (a at t = 0, b at t = 1) along the shorter arc, for
+/// unit a, b and t in [0, 1]: the same result as slerpShortest to rounding, but
+/// without atan2/sin/cos when the arc is short (half-angle below about 11.5 deg,
+/// i.e. A and B less than 23 deg apart, the common case of the Trust method):
+/// then sin(t th)/sin(th) and cos(t th) are the hypergeometric series of
+/// sin(t asin s)/s and cos(t asin s) in s^2 = sin^2(th), truncated where the
+/// rest is below 1e-16 (no sqrt, no division, no branch for a vanishing arc;
+/// the derivation is in FusionTrust.cpp). Longer arcs fall back to
+/// slerpShortest. Tested against Eigen's slerp (tests/test_FusionTrustFast.cpp).
+Eigen::Quaterniond slerpShortArc(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, double t);
+
 /// The Trust method on one sensor: quatOut[4n] (see imu/Fusion.h for the
 /// conventions, gaps and the 6D case). Throws std::invalid_argument for bad
 /// samples (validate) or a non-positive full-scale rate or gravity.
