@@ -48,6 +48,46 @@ inline double lpStep(const double* c, double s[2], double x)
   s[1] = c[2] * x - c[4] * y;
   return y;
 }
+// Coefficients that depend on the step are cached for the step they were
+// computed for and reused while dt stays within this relative distance of it:
+// timestamps t_k = k / fs give steps that differ in the last bits only, and
+// recomputing tan/exp for them each sample would change nothing but the
+// rounding. A uniform step gives exactly the coefficients of that step.
+constexpr double kStepTol = 1e-9;
+inline bool sameStep(double dt, double cached)
+{
+  return std::abs(dt - cached) <= kStepTol * cached;
+}
+
+// Hand-written series (no library offers them fused like this):
+// sin(x)/x and cos(x) for |x| <= kSeriesX by their Taylor polynomials in x^2
+// up to x^12 / x^14; the first omitted terms are below 1e-20 relative, far
+// under one ulp, so these equal std::sin(x)/x and std::cos(x) to rounding.
+constexpr double kSeriesX = 0.25;
+inline void sincHalf(double x2, double& sinc, double& cosx)
+{
+  sinc = 1.0 +
+    x2 * (-1.0 / 6 +
+           x2 * (1.0 / 120 +
+                  x2 * (-1.0 / 5040 +
+                         x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 + x2 * (1.0 / 6227020800.0))))));
+  cosx = 1.0 +
+    x2 * (-1.0 / 2 +
+           x2 * (1.0 / 24 +
+                  x2 * (-1.0 / 720 +
+                         x2 * (1.0 / 40320 +
+                                x2 * (-1.0 / 3628800 + x2 * (1.0 / 479001600.0 + x2 * (-1.0 / 87178291200.0)))))));
+}
+// atan(r)/r for |r| <= kAtanR by its series up to r^12 (first omitted term
+// r^14/15 < 1e-19 relative); equals std::atan(r)/r to rounding.
+constexpr double kAtanR = 0.05;
+inline double atanOverR(double r2)
+{
+  return 1.0 +
+    r2 * (-1.0 / 3 +
+           r2 * (1.0 / 5 + r2 * (-1.0 / 7 + r2 * (1.0 / 9 + r2 * (-1.0 / 11 + r2 * (1.0 / 13))))));
+}
+
 // State of a section that has settled at input x (unit DC gain).
 inline void lpSteady(const double* c, double s[2], double x)
 {
@@ -134,12 +174,26 @@ void VQFStream::update(double dt, const double gyr[3], const double acc[3], cons
   // 1. strapdown integration of the bias-corrected rate over the step
   {
     const double w[3] = { gyr[0] - this->B[0], gyr[1] - this->B[1], gyr[2] - this->B[2] };
-    const double rate = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-    const double angle = rate * dt;
-    if (angle > 1e-300)
+    const double rate2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+    // half the rotation angle over the step, squared
+    const double x2 = 0.25 * rate2 * dt * dt;
+    if (x2 > 0.0)
     {
-      const double s = std::sin(0.5 * angle) / rate;
-      const double dq[4] = { std::cos(0.5 * angle), s * w[0], s * w[1], s * w[2] };
+      double s, c;
+      if (x2 <= kSeriesX * kSeriesX)
+      {
+        // s = sin(x) / rate = (sin(x) / x) dt / 2
+        double sinc;
+        sincHalf(x2, sinc, c);
+        s = sinc * 0.5 * dt;
+      }
+      else
+      {
+        const double rate = std::sqrt(rate2);
+        s = std::sin(0.5 * rate * dt) / rate;
+        c = std::cos(0.5 * rate * dt);
+      }
+      const double dq[4] = { c, s * w[0], s * w[1], s * w[2] };
       double qn[4];
       qmul(this->QGyr, dq, qn);
       qnormalize(qn);
@@ -148,7 +202,7 @@ void VQFStream::update(double dt, const double gyr[3], const double acc[3], cons
   }
 
   // 2. inclination correction from the accelerometer low-passed in I
-  if (dt != this->AccCoef.dt)
+  if (!sameStep(dt, this->AccCoef.dt))
   {
     this->AccCoef.design(dt, p.tauAcc);
     this->RestCoef.design(dt, p.restFilterTau);
@@ -229,24 +283,37 @@ void VQFStream::update(double dt, const double gyr[3], const double acc[3], cons
     const double an = std::sqrt(accE[0] * accE[0] + accE[1] * accE[1] + accE[2] * accE[2]);
     if (an > 1e-9)
     {
-      const double ux = accE[0] / an, uy = accE[1] / an, uz = accE[2] / an;
-      // shortest rotation taking u onto +z: (1 + uz, uy, -ux, 0) normalised
-      double qc[4] = { 1.0 + uz, uy, -ux, 0.0 };
-      if (qc[0] < 1e-9)
+      // shortest rotation taking u = accE / |accE| onto +z: (1 + uz, uy, -ux, 0)
+      // normalised; here scaled by |accE| instead (the product below is
+      // normalised and the correction angle does not depend on the scale)
+      double qc[4] = { an + accE[2], accE[1], -accE[0], 0.0 };
+      if (qc[0] < 1e-9 * an)
       {
         qc[0] = 0.0; qc[1] = 1.0; qc[2] = 0.0; // upside down: half turn about x
       }
-      qnormalize(qc);
       double qn[4];
       qmul(qc, this->QAcc, qn);
       qnormalize(qn);
       std::copy(qn, qn + 4, this->QAcc);
-      const double vn = std::sqrt(qc[1] * qc[1] + qc[2] * qc[2]);
-      if (vn > 1e-300 && !first)
+      const double vn2 = qc[1] * qc[1] + qc[2] * qc[2];
+      if (vn2 > 0.0 && !first)
       {
-        const double angle = 2.0 * std::atan2(vn, qc[0]);
-        corrRate[0] = angle * qc[1] / vn / dt;
-        corrRate[1] = angle * qc[2] / vn / dt;
+        // angle / vn = 2 atan2(vn, qc0) / vn; for short arcs 2 atan(r)/r / qc0
+        // with r = vn / qc0 by the series (no atan2, no sqrt)
+        double angleOverVn;
+        if (qc[0] > 0.0 && vn2 <= kAtanR * kAtanR * qc[0] * qc[0])
+        {
+          const double inv0 = 1.0 / qc[0];
+          angleOverVn = 2.0 * atanOverR(vn2 * inv0 * inv0) * inv0;
+        }
+        else
+        {
+          const double vn = std::sqrt(vn2);
+          angleOverVn = 2.0 * std::atan2(vn, qc[0]) / vn;
+        }
+        const double f = angleOverVn / dt;
+        corrRate[0] = f * qc[1];
+        corrRate[1] = f * qc[2];
       }
     }
   }
@@ -333,11 +400,18 @@ void VQFStream::update(double dt, const double gyr[3], const double acc[3], cons
     qmul(this->QAcc, this->QGyr, q6);
     double mE[3];
     qrotate(q6, mag, mE);
-    const double horiz = std::hypot(mE[0], mE[1]);
-    if (norm > 0.0 && horiz > 1e-6 * norm)
+    // horizontal part |(mE0, mE1)| > 1e-6 |m|, compared squared
+    const double horiz2 = mE[0] * mE[0] + mE[1] * mE[1];
+    if (norm > 0.0 && horiz2 > 1e-12 * (norm * norm))
     {
       const double dip = -std::asin(std::clamp(mE[2] / norm, -1.0, 1.0));
-      const double kCur = 1.0 - std::exp(-dt / p.magCurrentTau);
+      if (!sameStep(dt, this->MagLpDt))
+      {
+        this->MagLpDt = dt;
+        this->MagKCur = 1.0 - std::exp(-dt / p.magCurrentTau);
+        this->MagKRef = 1.0 - std::exp(-dt / p.magRefTau);
+      }
+      const double kCur = this->MagKCur;
       if (!this->MagLpStarted)
       {
         this->MagLpStarted = true;
@@ -354,7 +428,7 @@ void VQFStream::update(double dt, const double gyr[3], const double acc[3], cons
       bool accepted = false;
       if (p.magDistRejectionEnabled)
       {
-        const double kRef = 1.0 - std::exp(-dt / p.magRefTau);
+        const double kRef = this->MagKRef;
         if (this->MagRefNorm > 0.0)
         {
           if (std::abs(nl - this->MagRefNorm) < p.magNormTh * this->MagRefNorm &&
@@ -401,7 +475,7 @@ void VQFStream::update(double dt, const double gyr[3], const double acc[3], cons
           this->MagUndisturbedT = p.magMinUndisturbedTime;
         }
       }
-      if (dt != this->MagKDt)
+      if (!sameStep(dt, this->MagKDt))
       {
         this->MagKDt = dt;
         this->MagK = 1.0 - std::exp(-dt / p.tauMag);

@@ -48,11 +48,11 @@ inline void qmul(const double* a, const double* b, double* c)
 
 inline void qnormalize(double* q)
 {
-  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  q[0] /= n;
-  q[1] /= n;
-  q[2] /= n;
-  q[3] /= n;
+  const double inv = 1.0 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  q[0] *= inv;
+  q[1] *= inv;
+  q[2] *= inv;
+  q[3] *= inv;
 }
 
 /// out = q v q^-1 for a unit quaternion (out may not alias v)

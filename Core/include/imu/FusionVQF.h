@@ -183,6 +183,8 @@ private:
   double Pb[3][3] = {};
   // magnetometer
   double MagK = 0.0; double MagKDt = -1.0;
+  // 1 - exp(-dt/magCurrentTau), 1 - exp(-dt/magRefTau) for the step MagLpDt
+  double MagKCur = 0.0, MagKRef = 0.0; double MagLpDt = -1.0;
   double MagInitN = 0.0;
   bool MagHeadingStarted = false;
   double MagNormLp = 0.0, MagDipLp = 0.0; bool MagLpStarted = false;
