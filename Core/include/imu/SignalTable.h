@@ -15,6 +15,7 @@
 #define imu_SignalTable_h
 
 #include <cstddef>
+#include <deque>
 #include <map>
 #include <string>
 #include <vector>
@@ -42,7 +43,10 @@ struct Signal
 struct SignalTable
 {
   std::vector<double> time; ///< seconds
-  std::vector<Signal> signals;
+  /// A deque, not a vector: the reference addSignal() returns stays valid when
+  /// more signals are added (a vector's reallocation left it dangling; found by
+  /// AddressSanitizer in a test that filled several signals after adding them).
+  std::deque<Signal> signals;
   /// Sampling frequency in Hz (NaN when irregular / unknown).
   double samplingFrequency = 0.0;
   /// Free-form metadata that travels in field data (e.g. TrackingSystemName,
@@ -53,7 +57,8 @@ struct SignalTable
 
   std::size_t rows() const { return time.size(); }
 
-  /// Adds a signal of the given components with rows() rows filled with value.
+  /// Adds a signal of the given components with rows() rows filled with value;
+  /// the returned reference stays valid while the table lives.
   Signal& addSignal(const std::string& point, const std::string& type, const std::string& unit,
     const std::vector<std::string>& componentNames, double value = 0.0)
   {
