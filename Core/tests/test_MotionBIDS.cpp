@@ -631,12 +631,32 @@ imu::SignalTable makeTable(std::size_t rows)
     }
   }
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  acc.at(1, 2) = nan;
-  acc.at(4, 2) = nan;
-  q.at(3, 0) = nan;
+  // NaN cells only inside the table (short tables are made too; AddressSanitizer
+  // caught row 4 of a 3-row table)
+  long long accMissing = 0, qMissing = 0;
+  for (std::size_t row : { std::size_t(1), std::size_t(4) })
+  {
+    if (row < rows)
+    {
+      acc.at(row, 2) = nan;
+      ++accMissing;
+    }
+  }
+  if (rows > 3)
+  {
+    q.at(3, 0) = nan;
+    ++qMissing;
+  }
   knee.at(0, 0) = nan;
-  t.missingPerChannel = { { "upper_arm_left_ACCEL_z", 2 }, { "upper_arm_left_ORNT_quat_w", 1 },
-    { "knee_left_JNTANG", 1 } };
+  t.missingPerChannel = { { "knee_left_JNTANG", 1 } };
+  if (accMissing)
+  {
+    t.missingPerChannel["upper_arm_left_ACCEL_z"] = accMissing;
+  }
+  if (qMissing)
+  {
+    t.missingPerChannel["upper_arm_left_ORNT_quat_w"] = qMissing;
+  }
   t.metadata = { { "Manufacturer", "Xsens" }, { "ManufacturersModelName", "MTw Awinda" },
     { "TrackingSystemName", "Xsens MVN" }, { "DeviceSerialNumber", "00B4\t\"quoted\"" },
     { "SourceFile", "/somewhere/else.tsv" } };
