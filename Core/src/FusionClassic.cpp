@@ -72,14 +72,17 @@ void madgwickGradient(const Eigen::Quaterniond& q, const Eigen::Vector3d& a, con
   grad[3] += (2.0 * bn * w + 2.0 * bu * x) * fb0 + (-4.0 * bn * z + 2.0 * bu * y) * fb1 + 2.0 * bn * y * fb2;
 }
 
-void runMadgwick(const Samples& s, const MadgwickParams& p, double* quatOut)
+namespace
 {
-  validate(s);
-  if (!(p.beta >= 0.0) || !std::isfinite(p.beta))
-  {
-    throw std::invalid_argument("Madgwick: beta must be >= 0");
-  }
-  const bool useInitial = givenInitial(p.initial);
+/// The sample loop Madgwick and Mahony share: lost samples give NaN rows, the
+/// first usable sample (or one after a gap longer than kRestartGap) starts from
+/// `initial` or the accelerometer/magnetometer orientation, every other sample
+/// calls `step(q, w, a, m, dt)` to advance the estimate.
+template <typename Step>
+void runSampleLoop(
+  const Samples& s, const std::array<double, 4>& initial, double* quatOut, Step&& step)
+{
+  const bool useInitial = givenInitial(initial);
   bool started = false;
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
   double tPrev = 0.0;
@@ -101,7 +104,7 @@ void runMadgwick(const Samples& s, const MadgwickParams& p, double* quatOut)
     const double dt = s.time[k] - tPrev;
     if (!started && useInitial)
     {
-      q = Eigen::Quaterniond(p.initial[0], p.initial[1], p.initial[2], p.initial[3]).normalized();
+      q = Eigen::Quaterniond(initial[0], initial[1], initial[2], initial[3]).normalized();
     }
     else if (!started || dt > kRestartGap)
     {
@@ -109,6 +112,25 @@ void runMadgwick(const Samples& s, const MadgwickParams& p, double* quatOut)
     }
     else
     {
+      step(q, w, a, m, dt);
+    }
+    storeQuat(q, out);
+    tPrev = s.time[k];
+    started = true;
+  }
+}
+} // namespace
+
+void runMadgwick(const Samples& s, const MadgwickParams& p, double* quatOut)
+{
+  validate(s);
+  if (!(p.beta >= 0.0) || !std::isfinite(p.beta))
+  {
+    throw std::invalid_argument("Madgwick: beta must be >= 0");
+  }
+  runSampleLoop(s, p.initial, quatOut,
+    [&](Eigen::Quaterniond& q, const Eigen::Map<const Eigen::Vector3d>& w,
+      const Eigen::Map<const Eigen::Vector3d>& a, const Eigen::Vector3d& m, double dt) {
       // Rate of change from the gyroscope: 1/2 q (x) (0, w).
       Eigen::Quaterniond dq = q * Eigen::Quaterniond(0.0, w.x(), w.y(), w.z());
       Eigen::Vector4d qdot = 0.5 * dq.coeffs(); // Eigen order x, y, z, w
@@ -132,11 +154,7 @@ void runMadgwick(const Samples& s, const MadgwickParams& p, double* quatOut)
       }
       q.coeffs() += dt * qdot;
       q.normalize();
-    }
-    storeQuat(q, out);
-    tPrev = s.time[k];
-    started = true;
-  }
+    });
 }
 
 void runMahony(const Samples& s, const MahonyParams& p, double* quatOut)
@@ -146,37 +164,10 @@ void runMahony(const Samples& s, const MahonyParams& p, double* quatOut)
   {
     throw std::invalid_argument("Mahony: Kp and Ki must be >= 0");
   }
-  const bool useInitial = givenInitial(p.initial);
-  bool started = false;
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
   Eigen::Vector3d bias = Eigen::Vector3d::Zero();
-  double tPrev = 0.0;
-  for (std::size_t k = 0; k < s.n; ++k)
-  {
-    double* out = quatOut + 4 * k;
-    if (!sampleUsable(s, k))
-    {
-      storeNaN(out);
-      continue;
-    }
-    const Eigen::Map<const Eigen::Vector3d> w(s.gyr + 3 * k);
-    const Eigen::Map<const Eigen::Vector3d> a(s.acc + 3 * k);
-    Eigen::Vector3d m = Eigen::Vector3d::Zero();
-    if (s.mag)
-    {
-      m = Eigen::Map<const Eigen::Vector3d>(s.mag + 3 * k);
-    }
-    const double dt = s.time[k] - tPrev;
-    if (!started && useInitial)
-    {
-      q = Eigen::Quaterniond(p.initial[0], p.initial[1], p.initial[2], p.initial[3]).normalized();
-    }
-    else if (!started || dt > kRestartGap)
-    {
-      q = initialOrientation(a, s.mag ? &m : nullptr, q);
-    }
-    else
-    {
+  runSampleLoop(s, p.initial, quatOut,
+    [&](Eigen::Quaterniond& q, const Eigen::Map<const Eigen::Vector3d>& w,
+      const Eigen::Map<const Eigen::Vector3d>& a, const Eigen::Vector3d& m, double dt) {
       // w_mes = sum of measured x estimated directions (sensor axes).
       Eigen::Vector3d e = Eigen::Vector3d::Zero();
       const double an = a.norm();
@@ -197,11 +188,7 @@ void runMahony(const Samples& s, const MahonyParams& p, double* quatOut)
       }
       const Eigen::Vector3d omega = w - bias + p.kp * e;
       q = (q * quatFromRotationVector(dt * omega)).normalized();
-    }
-    storeQuat(q, out);
-    tPrev = s.time[k];
-    started = true;
-  }
+    });
 }
 
 } // namespace fusion
