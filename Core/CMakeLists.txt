@@ -9,7 +9,9 @@ list(FILTER imu_core_sources INCLUDE REGEX "${IMU_CORE_FILTER}")
 add_library(imu_core STATIC ${imu_core_sources})
 target_include_directories(imu_core PUBLIC
   "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")
-target_link_libraries(imu_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+find_package(Threads REQUIRED)
+# Threads: the live drivers (imu/Live.h) stream from worker threads.
+target_link_libraries(imu_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(imu_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 set_target_properties(imu_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 install(TARGETS imu_core EXPORT IMUMotionCapture ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
@@ -28,4 +30,11 @@ if (BUILD_TESTING)
     WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
     PROPERTIES LABELS core
     DISCOVERY_TIMEOUT 60)
+endif ()
+
+# imu_usb: the libusb-1.0 driver of the live base station (imu/UsbXBus.h),
+# kept apart so the rest of Core does not depend on libusb; its tests run the
+# unchanged libusb code path against devices emulated by umockdev.
+if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/usb/CMakeLists.txt")
+  add_subdirectory(usb)
 endif ()
