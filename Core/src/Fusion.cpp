@@ -87,6 +87,37 @@ void validate(const Samples& s)
   }
 }
 
+void validateContinuation(const Samples& chunk, double lastTime, std::size_t offset)
+{
+  if (chunk.n == 0)
+  {
+    return;
+  }
+  if (!chunk.time || !chunk.gyr || !chunk.acc)
+  {
+    throw std::invalid_argument("orientation fusion: time, gyroscope and accelerometer samples are required");
+  }
+  for (std::size_t k = 0; k < chunk.n; ++k)
+  {
+    const double previous = k > 0 ? chunk.time[k - 1] : lastTime;
+    if (!std::isfinite(chunk.time[k]))
+    {
+      std::ostringstream msg;
+      msg << "orientation fusion: time stamp " << offset + k << " is not finite";
+      throw std::invalid_argument(msg.str());
+    }
+    if ((k > 0 || std::isfinite(lastTime)) && !(chunk.time[k] > previous))
+    {
+      std::ostringstream msg;
+      msg.precision(17);
+      msg << "orientation fusion: time stamps must increase, but sample " << offset + k
+          << " (t = " << chunk.time[k] << " s) does not come after sample " << offset + k - 1
+          << " (t = " << previous << " s)";
+      throw std::invalid_argument(msg.str());
+    }
+  }
+}
+
 Eigen::Quaterniond tiltCorrected(const Eigen::Quaterniond& q, const Eigen::Vector3d& acc)
 {
   const double an = acc.norm();

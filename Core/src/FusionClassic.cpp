@@ -77,15 +77,17 @@ namespace
 /// The sample loop Madgwick and Mahony share: lost samples give NaN rows, the
 /// first usable sample (or one after a gap longer than kRestartGap) starts from
 /// `initial` or the accelerometer/magnetometer orientation, every other sample
-/// calls `step(q, w, a, m, dt)` to advance the estimate.
+/// calls `step(q, w, a, m, dt)` to advance the estimate. `state` carries the
+/// loop's variables from one chunk of a stream to the next (the batch run is
+/// one chunk from a fresh state); they are worked on as locals and stored back.
 template <typename Step>
-void runSampleLoop(
-  const Samples& s, const std::array<double, 4>& initial, double* quatOut, Step&& step)
+void runSampleLoop(const Samples& s, const std::array<double, 4>& initial, ClassicLoopState& state,
+  double* quatOut, Step&& step)
 {
   const bool useInitial = givenInitial(initial);
-  bool started = false;
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-  double tPrev = 0.0;
+  bool started = state.started;
+  Eigen::Quaterniond q = state.q;
+  double tPrev = state.tPrev;
   for (std::size_t k = 0; k < s.n; ++k)
   {
     double* out = quatOut + 4 * k;
@@ -118,17 +120,31 @@ void runSampleLoop(
     tPrev = s.time[k];
     started = true;
   }
+  state.started = started;
+  state.q = q;
+  state.tPrev = tPrev;
 }
-} // namespace
 
-void runMadgwick(const Samples& s, const MadgwickParams& p, double* quatOut)
+void checkMadgwick(const MadgwickParams& p)
 {
-  validate(s);
   if (!(p.beta >= 0.0) || !std::isfinite(p.beta))
   {
     throw std::invalid_argument("Madgwick: beta must be >= 0");
   }
-  runSampleLoop(s, p.initial, quatOut,
+}
+
+void checkMahony(const MahonyParams& p)
+{
+  if (!(p.kp >= 0.0) || !(p.ki >= 0.0) || !std::isfinite(p.kp) || !std::isfinite(p.ki))
+  {
+    throw std::invalid_argument("Mahony: Kp and Ki must be >= 0");
+  }
+}
+
+/// Madgwick over already validated samples, continuing `state`.
+void madgwickChunk(const Samples& s, const MadgwickParams& p, ClassicLoopState& state, double* quatOut)
+{
+  runSampleLoop(s, p.initial, state, quatOut,
     [&](Eigen::Quaterniond& q, const Eigen::Map<const Eigen::Vector3d>& w,
       const Eigen::Map<const Eigen::Vector3d>& a, const Eigen::Vector3d& m, double dt) {
       // Rate of change from the gyroscope: 1/2 q (x) (0, w).
@@ -157,15 +173,11 @@ void runMadgwick(const Samples& s, const MadgwickParams& p, double* quatOut)
     });
 }
 
-void runMahony(const Samples& s, const MahonyParams& p, double* quatOut)
+/// Mahony over already validated samples, continuing `state` and the bias estimate.
+void mahonyChunk(
+  const Samples& s, const MahonyParams& p, ClassicLoopState& state, Eigen::Vector3d& bias, double* quatOut)
 {
-  validate(s);
-  if (!(p.kp >= 0.0) || !(p.ki >= 0.0) || !std::isfinite(p.kp) || !std::isfinite(p.ki))
-  {
-    throw std::invalid_argument("Mahony: Kp and Ki must be >= 0");
-  }
-  Eigen::Vector3d bias = Eigen::Vector3d::Zero();
-  runSampleLoop(s, p.initial, quatOut,
+  runSampleLoop(s, p.initial, state, quatOut,
     [&](Eigen::Quaterniond& q, const Eigen::Map<const Eigen::Vector3d>& w,
       const Eigen::Map<const Eigen::Vector3d>& a, const Eigen::Vector3d& m, double dt) {
       // w_mes = sum of measured x estimated directions (sensor axes).
@@ -189,6 +201,58 @@ void runMahony(const Samples& s, const MahonyParams& p, double* quatOut)
       const Eigen::Vector3d omega = w - bias + p.kp * e;
       q = (q * quatFromRotationVector(dt * omega)).normalized();
     });
+}
+} // namespace
+
+void runMadgwick(const Samples& s, const MadgwickParams& p, double* quatOut)
+{
+  validate(s);
+  checkMadgwick(p);
+  ClassicLoopState state;
+  madgwickChunk(s, p, state, quatOut);
+}
+
+void runMahony(const Samples& s, const MahonyParams& p, double* quatOut)
+{
+  validate(s);
+  checkMahony(p);
+  ClassicLoopState state;
+  Eigen::Vector3d bias = Eigen::Vector3d::Zero();
+  mahonyChunk(s, p, state, bias, quatOut);
+}
+
+MadgwickStream::MadgwickStream(const MadgwickParams& p)
+  : P(p)
+{
+  checkMadgwick(this->P);
+}
+
+void MadgwickStream::process(const Samples& chunk, double* quatOut)
+{
+  validateContinuation(chunk, this->LastTime, this->Count);
+  madgwickChunk(chunk, this->P, this->State, quatOut);
+  this->Count += chunk.n;
+  if (chunk.n > 0)
+  {
+    this->LastTime = chunk.time[chunk.n - 1];
+  }
+}
+
+MahonyStream::MahonyStream(const MahonyParams& p)
+  : P(p)
+{
+  checkMahony(this->P);
+}
+
+void MahonyStream::process(const Samples& chunk, double* quatOut)
+{
+  validateContinuation(chunk, this->LastTime, this->Count);
+  mahonyChunk(chunk, this->P, this->State, this->Bias, quatOut);
+  this->Count += chunk.n;
+  if (chunk.n > 0)
+  {
+    this->LastTime = chunk.time[chunk.n - 1];
+  }
 }
 
 } // namespace fusion

@@ -97,9 +97,10 @@ Eigen::Quaterniond slerpShortArc(const Eigen::Quaterniond& a, const Eigen::Quate
   return r;
 }
 
-void runTrust(const Samples& s, const TrustParams& p, double* quatOut)
+namespace
 {
-  validate(s);
+void checkTrust(const TrustParams& p)
+{
   if (!(p.gyroFullScale > 0.0) || !std::isfinite(p.gyroFullScale))
   {
     throw std::invalid_argument("Trust: the gyroscope full-scale rate must be positive");
@@ -108,14 +109,21 @@ void runTrust(const Samples& s, const TrustParams& p, double* quatOut)
   {
     throw std::invalid_argument("Trust: gravity must be positive");
   }
+}
+
+/// The Trust loop over already validated samples, continuing `state` (the batch
+/// run is one chunk from a fresh state; a stream runs its chunks through the
+/// same loop). The state is worked on as locals and stored back at the end.
+void trustChunk(const Samples& s, const TrustParams& p, TrustLoopState& state, double* quatOut)
+{
   // Constants of the loop (the formulas of gyroTrustAxis and accelTrust, with
   // the divisions by the full scale and by g turned into multiplications).
   const double invG = 1.0 / p.gravity;
   const double invFs = 1.0 / p.gyroFullScale;
-  bool started = false;
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d wPrev = Eigen::Vector3d::Zero();
-  double tPrev = 0.0;
+  bool started = state.started;
+  Eigen::Quaterniond q = state.q;
+  Eigen::Vector3d wPrev = state.wPrev;
+  double tPrev = state.tPrev;
   for (std::size_t k = 0; k < s.n; ++k)
   {
     double* out = quatOut + 4 * k;
@@ -200,6 +208,36 @@ void runTrust(const Samples& s, const TrustParams& p, double* quatOut)
     wPrev = w;
     tPrev = s.time[k];
     started = true;
+  }
+  state.started = started;
+  state.q = q;
+  state.wPrev = wPrev;
+  state.tPrev = tPrev;
+}
+} // namespace
+
+void runTrust(const Samples& s, const TrustParams& p, double* quatOut)
+{
+  validate(s);
+  checkTrust(p);
+  TrustLoopState state;
+  trustChunk(s, p, state, quatOut);
+}
+
+TrustStream::TrustStream(const TrustParams& p)
+  : P(p)
+{
+  checkTrust(this->P);
+}
+
+void TrustStream::process(const Samples& chunk, double* quatOut)
+{
+  validateContinuation(chunk, this->LastTime, this->Count);
+  trustChunk(chunk, this->P, this->State, quatOut);
+  this->Count += chunk.n;
+  if (chunk.n > 0)
+  {
+    this->LastTime = chunk.time[chunk.n - 1];
   }
 }
 

@@ -556,10 +556,18 @@ void checkSamples(const Samples& in, const double* quatOut)
 
 void runStream(VQFStream& f, const Samples& in, double* quatOut, PassRecord* rec)
 {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
   const double dt0 = firstStep(in);
-  double tPrev = nan;
-  double dtPrev = std::isfinite(dt0) ? dt0 : 0.01;
+  StreamCursor cursor;
+  cursor.tPrev = std::numeric_limits<double>::quiet_NaN();
+  cursor.dtPrev = std::isfinite(dt0) ? dt0 : 0.01;
+  runStreamFrom(f, in, quatOut, rec, cursor);
+}
+
+void runStreamFrom(VQFStream& f, const Samples& in, double* quatOut, PassRecord* rec, StreamCursor& cursor)
+{
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double tPrev = cursor.tPrev;
+  double dtPrev = cursor.dtPrev;
   for (std::size_t i = 0; i < in.n; ++i)
   {
     const double t = in.time[i];
@@ -604,6 +612,8 @@ void runStream(VQFStream& f, const Samples& in, double* quatOut, PassRecord* rec
       rec->store(i, f, rowValid && f.lastValid());
     }
   }
+  cursor.tPrev = tPrev;
+  cursor.dtPrev = dtPrev;
 }
 } // namespace vqfdetail
 

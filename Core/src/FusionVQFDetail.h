@@ -106,6 +106,18 @@ double firstStep(const Samples& in);
 void checkSamples(const Samples& in, const double* quatOut);
 void runStream(VQFStream& f, const Samples& in, double* quatOut, PassRecord* rec);
 
+/// What runStream carries from one sample to the next: the time of the last
+/// used sample (NaN at the start and after a gap) and the last step.
+struct StreamCursor
+{
+  double tPrev;
+  double dtPrev;
+};
+/// runStream continuing from `cursor` (updated): runStream is this with the
+/// cursor {NaN, firstStep(in) or 0.01}; a live stream calls it chunk by chunk.
+/// `rec` indices are chunk-relative.
+void runStreamFrom(VQFStream& f, const Samples& in, double* quatOut, PassRecord* rec, StreamCursor& cursor);
+
 } // namespace vqfdetail
 } // namespace fusion
 } // namespace imu

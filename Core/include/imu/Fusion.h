@@ -64,6 +64,12 @@ constexpr double kRestartGap = 0.5;
 /// n > 0, a non-finite time stamp or time stamps that do not increase.
 void validate(const Samples& s);
 
+/// validate() for one chunk of a stream: also requires the chunk's first time
+/// stamp to come after `lastTime` (the last time stamp of the previous chunk;
+/// NaN before the first chunk). `offset` (samples before this chunk) makes the
+/// messages name the sample's index in the whole stream.
+void validateContinuation(const Samples& chunk, double lastTime, std::size_t offset);
+
 /// True when row k is usable: its time, gyr, acc (and mag when given) are
 /// all finite. Any NaN/Inf makes the row a lost sample.
 inline bool sampleUsable(const Samples& s, std::size_t k)

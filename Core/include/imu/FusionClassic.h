@@ -78,6 +78,60 @@ void runMadgwick(const Samples& s, const MadgwickParams& p, double* quatOut);
 /// (validate) or a negative gain.
 void runMahony(const Samples& s, const MahonyParams& p, double* quatOut);
 
+/// The variables Madgwick's and Mahony's sample loop carries from one sample
+/// to the next (and, in a stream, from one chunk to the next).
+struct ClassicLoopState
+{
+  bool started = false; ///< a usable sample has been seen
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  double tPrev = 0.0;   ///< time of the last usable sample
+};
+
+/**
+ * Madgwick's filter fed chunk by chunk (a live stream): the state is carried,
+ * so the chunks' outputs concatenated are identical (bit for bit) to
+ * runMadgwick over the concatenated samples — both run the same loop.
+ * The constructor throws std::invalid_argument for a bad beta; process()
+ * throws it for bad samples (validateContinuation: time stamps must also
+ * increase across chunks).
+ */
+class MadgwickStream
+{
+public:
+  explicit MadgwickStream(const MadgwickParams& p = {});
+  /// The next chunk.n samples; writes quatOut[4 chunk.n].
+  void process(const Samples& chunk, double* quatOut);
+  /// Samples processed so far.
+  std::size_t samples() const { return this->Count; }
+  const ClassicLoopState& state() const { return this->State; }
+
+private:
+  MadgwickParams P;
+  ClassicLoopState State;
+  double LastTime = NAN;
+  std::size_t Count = 0;
+};
+
+/// Mahony's filter fed chunk by chunk; as MadgwickStream (identical to
+/// runMahony over the concatenated samples), the bias estimate carried too.
+class MahonyStream
+{
+public:
+  explicit MahonyStream(const MahonyParams& p = {});
+  void process(const Samples& chunk, double* quatOut);
+  std::size_t samples() const { return this->Count; }
+  const ClassicLoopState& state() const { return this->State; }
+  /// Current gyroscope-bias estimate (rad/s, sensor axes).
+  const Eigen::Vector3d& bias() const { return this->Bias; }
+
+private:
+  MahonyParams P;
+  ClassicLoopState State;
+  Eigen::Vector3d Bias = Eigen::Vector3d::Zero();
+  double LastTime = NAN;
+  std::size_t Count = 0;
+};
+
 } // namespace fusion
 } // namespace imu
 

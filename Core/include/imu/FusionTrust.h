@@ -87,6 +87,40 @@ Eigen::Quaterniond slerpShortArc(const Eigen::Quaterniond& a, const Eigen::Quate
 /// samples (validate) or a non-positive full-scale rate or gravity.
 void runTrust(const Samples& s, const TrustParams& p, double* quatOut);
 
+/// The variables the Trust loop carries from one sample to the next (and, in
+/// a stream, from one chunk to the next).
+struct TrustLoopState
+{
+  bool started = false; ///< a usable sample has been seen
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d wPrev = Eigen::Vector3d::Zero(); ///< rate of the last usable sample
+  double tPrev = 0.0;                              ///< its time
+};
+
+/**
+ * The Trust method fed chunk by chunk (a live stream): the chunks' outputs
+ * concatenated are identical (bit for bit) to runTrust over the concatenated
+ * samples, both running the same loop. The constructor throws
+ * std::invalid_argument for bad parameters, process() for bad samples
+ * (validateContinuation: time stamps must also increase across chunks).
+ */
+class TrustStream
+{
+public:
+  explicit TrustStream(const TrustParams& p = {});
+  /// The next chunk.n samples; writes quatOut[4 chunk.n].
+  void process(const Samples& chunk, double* quatOut);
+  /// Samples processed so far.
+  std::size_t samples() const { return this->Count; }
+  const TrustLoopState& state() const { return this->State; }
+
+private:
+  TrustParams P;
+  TrustLoopState State;
+  double LastTime = NAN;
+  std::size_t Count = 0;
+};
+
 } // namespace fusion
 } // namespace imu
 

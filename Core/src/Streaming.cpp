@@ -1,0 +1,233 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Incremental processing of a live stream (see imu/Streaming.h).
+#include "imu/Streaming.h"
+
+#include "imu/FusionClassic.h"
+#include "imu/FusionTrust.h"
+#include "imu/FusionVQF.h"
+
+#include "FusionVQFDetail.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace imu
+{
+namespace stream
+{
+
+bool parseSampleIndex(const std::string& text, long long& value)
+{
+  std::size_t b = 0, e = text.size();
+  while (b < e && text[b] == ' ')
+  {
+    ++b;
+  }
+  while (e > b && text[e - 1] == ' ')
+  {
+    --e;
+  }
+  if (b == e || e - b > 18)
+  {
+    return false;
+  }
+  long long v = 0;
+  for (std::size_t i = b; i < e; ++i)
+  {
+    const char c = text[i];
+    if (c < '0' || c > '9')
+    {
+      return false;
+    }
+    v = v * 10 + (c - '0'); // at most 18 digits: no overflow
+  }
+  value = v;
+  return true;
+}
+
+namespace
+{
+/// Same time stamp (NaN equal to NaN: a row that had none still has none).
+bool sameTime(double a, double b)
+{
+  return a == b || (std::isnan(a) && std::isnan(b));
+}
+} // namespace
+
+UpdatePlan IncrementalTracker::plan(
+  const LiveWindow& window, const std::string& configKey, const double* time) const
+{
+  UpdatePlan p;
+  p.reset = true;
+  p.newRows = window.rows;
+  const long long first = window.firstSample;
+  const long long end = first + static_cast<long long>(window.rows);
+  std::ostringstream why;
+  if (!this->Active)
+  {
+    why << "first update";
+  }
+  else if (window.sessionId != this->Session)
+  {
+    why << "new session '" << window.sessionId << "' (was '" << this->Session << "')";
+  }
+  else if (configKey != this->Config)
+  {
+    why << "parameters or channels changed";
+  }
+  else if (first < this->PreviousFirst || end < this->PreviousEnd)
+  {
+    why << "the window moved backwards (samples " << first << " to " << end << ", before "
+        << this->PreviousFirst << " to " << this->PreviousEnd << ")";
+  }
+  else if (this->Next < first)
+  {
+    why << "samples " << this->Next << " to " << first - 1
+        << " left the window before they were processed (a gap beyond the window)";
+  }
+  else if (this->Next > end)
+  {
+    why << "the window ends at sample " << end << ", before the last processed sample "
+        << this->Next - 1;
+  }
+  else if (time && this->HaveLastTime && this->Next > first &&
+    !sameTime(time[static_cast<std::size_t>(this->Next - 1 - first)], this->LastTime))
+  {
+    why.precision(17);
+    why << "the time of sample " << this->Next - 1 << " changed (" << this->LastTime << " s, now "
+        << time[static_cast<std::size_t>(this->Next - 1 - first)] << " s): not the same stream";
+  }
+  else
+  {
+    p.reset = false;
+    p.cachedRows = static_cast<std::size_t>(this->Next - first);
+    p.cacheOffset = static_cast<std::size_t>(first - this->PreviousFirst);
+    p.newRows = window.rows - p.cachedRows;
+    return p;
+  }
+  p.reason = why.str();
+  return p;
+}
+
+void IncrementalTracker::commit(
+  const LiveWindow& window, const std::string& configKey, std::size_t finalRows, const double* time)
+{
+  if (finalRows > window.rows)
+  {
+    throw std::invalid_argument("IncrementalTracker::commit: more final rows than the window has");
+  }
+  const bool continued = this->Active && window.sessionId == this->Session && configKey == this->Config;
+  this->Updates = continued ? this->Updates + 1 : 1;
+  this->Active = true;
+  this->Session = window.sessionId;
+  this->Config = configKey;
+  this->PreviousFirst = window.firstSample;
+  this->PreviousEnd = window.firstSample + static_cast<long long>(window.rows);
+  this->Next = window.firstSample + static_cast<long long>(finalRows);
+  this->HaveLastTime = time && finalRows > 0;
+  this->LastTime = this->HaveLastTime ? time[finalRows - 1] : 0.0;
+}
+
+void IncrementalTracker::clear()
+{
+  *this = IncrementalTracker();
+}
+
+} // namespace stream
+
+namespace fusion
+{
+namespace
+{
+/// The polymorphic face of the per-method streams (same loops as the batch runs).
+template <typename Stream, Method M>
+class Adapter : public OrientationStream
+{
+public:
+  template <typename Params>
+  explicit Adapter(const Params& p)
+    : S(p)
+  {
+  }
+  std::size_t process(const Samples& chunk, double* quatOut) override
+  {
+    this->S.process(chunk, quatOut);
+    return chunk.n;
+  }
+  Method method() const override { return M; }
+  std::size_t samples() const override { return this->S.samples(); }
+
+private:
+  Stream S;
+};
+} // namespace
+
+struct VQFChunkStream::Impl
+{
+  explicit Impl(const VQFParams& p)
+    : F(p)
+  {
+  }
+  VQFStream F;
+  vqfdetail::StreamCursor Cursor{ std::numeric_limits<double>::quiet_NaN(), 0.01 };
+  bool Started = false;
+};
+
+VQFChunkStream::VQFChunkStream(const VQFParams& p)
+  : P(new Impl(p))
+{
+}
+
+VQFChunkStream::~VQFChunkStream() = default;
+
+std::size_t VQFChunkStream::process(const Samples& chunk, double* quatOut)
+{
+  vqfdetail::checkSamples(chunk, quatOut);
+  if (chunk.n == 0)
+  {
+    return 0;
+  }
+  if (!this->P->Started)
+  {
+    // runVQF's step for sample 0: the first positive time difference of the
+    // whole input. It lies in this chunk when the chunk has one; if not, wait
+    // (the samples come again with the next chunk).
+    const double dt0 = vqfdetail::firstStep(chunk);
+    if (!std::isfinite(dt0))
+    {
+      return 0;
+    }
+    this->P->Cursor.dtPrev = dt0;
+    this->P->Started = true;
+  }
+  vqfdetail::runStreamFrom(this->P->F, chunk, quatOut, nullptr, this->P->Cursor);
+  this->Count += chunk.n;
+  return chunk.n;
+}
+
+std::unique_ptr<OrientationStream> makeOrientationStream(Method method, const MethodParams& params)
+{
+  switch (method)
+  {
+    case Method::Trust:
+      return std::unique_ptr<OrientationStream>(
+        new Adapter<TrustStream, Method::Trust>(params.trust ? *params.trust : TrustParams()));
+    case Method::Madgwick:
+      return std::unique_ptr<OrientationStream>(
+        new Adapter<MadgwickStream, Method::Madgwick>(params.madgwick ? *params.madgwick : MadgwickParams()));
+    case Method::Mahony:
+      return std::unique_ptr<OrientationStream>(
+        new Adapter<MahonyStream, Method::Mahony>(params.mahony ? *params.mahony : MahonyParams()));
+    case Method::VQF:
+      return std::unique_ptr<OrientationStream>(new VQFChunkStream(params.vqf ? *params.vqf : VQFParams()));
+    case Method::VQFOffline:
+      throw std::invalid_argument(
+        "orientation fusion: VQFOffline needs the whole recording and has no stream form (use VQF)");
+  }
+  throw std::invalid_argument("orientation fusion: unknown method");
+}
+
+} // namespace fusion
+} // namespace imu
