@@ -1,0 +1,48 @@
+# imu_usb: the live base station over native USB (imu/UsbXBus.h), with
+# libusb-1.0; its tests emulate Xsens MTi devices with umockdev so the
+# unchanged libusb code path runs without hardware (and without root).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+
+add_library(imu_usb STATIC UsbXBus.cpp)
+target_link_libraries(imu_usb PUBLIC imu_core PRIVATE PkgConfig::LIBUSB)
+target_compile_options(imu_usb PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+set_target_properties(imu_usb PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# imu_usb_probe: lists the matching devices and streams for N seconds.
+add_executable(imu_usb_probe imu_usb_probe.cpp)
+target_link_libraries(imu_usb_probe PRIVATE imu_usb)
+target_compile_options(imu_usb_probe PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+
+pkg_check_modules(UMOCKDEV IMPORTED_TARGET umockdev-1.0)
+if (UMOCKDEV_FOUND)
+  # The emulated MTi (also used by the live-session benchmark).
+  add_library(imu_usb_emulator STATIC tests/XBusEmulator.cpp)
+  target_include_directories(imu_usb_emulator PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/tests")
+  target_link_libraries(imu_usb_emulator PUBLIC PkgConfig::UMOCKDEV)
+  target_compile_options(imu_usb_emulator PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+  find_library(IMU_UMOCKDEV_PRELOAD NAMES libumockdev-preload.so.0 libumockdev-preload.so
+    DOC "umockdev's preload library (the tests run with it in LD_PRELOAD)")
+endif ()
+
+if (BUILD_TESTING)
+  if (UMOCKDEV_FOUND AND IMU_UMOCKDEV_PRELOAD)
+    add_executable(imu_usb_tests tests/test_UsbXBus.cpp)
+    target_link_libraries(imu_usb_tests PRIVATE imu_usb imu_usb_emulator PkgConfig::LIBUSB GTest::gtest)
+    target_compile_options(imu_usb_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+    # Each test runs in its own process with umockdev's preload library, which
+    # redirects /sys, /dev and the usbfs ioctls of libusb to the emulator (the
+    # same as running under umockdev-wrapper). Without it the binary exits 77.
+    gtest_discover_tests(imu_usb_tests
+      WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
+      PROPERTIES LABELS usb
+                 ENVIRONMENT "LD_PRELOAD=${IMU_UMOCKDEV_PRELOAD}"
+                 SKIP_RETURN_CODE 77
+                 TIMEOUT 30
+      DISCOVERY_TIMEOUT 60)
+  else ()
+    add_test(NAME imu_usb_tests_need_umockdev
+      COMMAND "${CMAKE_COMMAND}" -E echo "umockdev-1.0 not found: the USB tests are skipped")
+    set_tests_properties(imu_usb_tests_need_umockdev PROPERTIES LABELS usb SKIP_REGULAR_EXPRESSION "skipped")
+  endif ()
+endif ()
