@@ -120,6 +120,7 @@ struct UsbXBusDriver::Impl
     xbus::ParserStats previousParsers; ///< parser counts of earlier connections
     UsbXBusDeviceStats work;           ///< counters updated on the worker thread
     bool everConnected = false;
+    bool lost = false; ///< lost during the session and not back (not: closed by stop)
   };
 
   UsbXBusOptions Options;
@@ -184,7 +185,7 @@ struct UsbXBusDriver::Impl
   {
     UsbXBusDeviceStats s = d.work;
     s.parser = this->parserTotals(d);
-    s.lost = d.state == State::Losing || d.state == State::Closed;
+    s.lost = d.lost;
     std::lock_guard<std::mutex> lock(this->StatsMutex);
     if (d.index < static_cast<int>(this->Snapshot.size()))
     {
@@ -613,7 +614,6 @@ struct UsbXBusDriver::Impl
     {
       return;
     }
-    const bool wasStreaming = d.state == State::Streaming;
     d.state = State::Losing;
     for (auto& tr : d.transfers)
     {
@@ -622,8 +622,9 @@ struct UsbXBusDriver::Impl
         libusb_cancel_transfer(tr->usb);
       }
     }
-    if (wasStreaming && !this->StopRequested)
+    if (!this->StopRequested)
     {
+      d.lost = true;
       ++d.work.losses;
       this->emit(Event::Kind::DeviceLost, d.index, this->label(d) + " " + why);
     }
@@ -752,12 +753,18 @@ struct UsbXBusDriver::Impl
         }
         this->adopt(*target, probe);
         this->configure(*target);
-        this->goToMeasurement(*target);
-        this->startTransfers(*target);
-        if (target->state == State::Streaming)
+        // Announced before its first sample (which may come with the ack).
+        ++target->work.rejoins;
+        target->lost = false;
+        this->emit(Event::Kind::DeviceRejoined, target->index, this->label(*target) + " is back");
+        try
         {
-          ++target->work.rejoins;
-          this->emit(Event::Kind::DeviceRejoined, target->index, this->label(*target) + " is back");
+          this->goToMeasurement(*target);
+          this->startTransfers(*target);
+        }
+        catch (const DriverError& e)
+        {
+          this->lose(*target, std::string("failed to restart: ") + e.what());
         }
         this->publish(*target);
       }

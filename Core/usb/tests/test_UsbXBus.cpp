@@ -20,6 +20,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -158,12 +159,13 @@ void expectSample(const Sample& s, int emu, std::uint64_t n, const imu::live::Us
 std::vector<std::uint8_t> expectedConfiguration(int hz, bool quat)
 {
   const std::uint8_t hi = static_cast<std::uint8_t>(hz >> 8), lo = static_cast<std::uint8_t>(hz & 0xFF);
-  std::vector<std::uint8_t> p = { 0x10, 0x20, 0xFF, 0xFF, 0x10, 0x60, 0xFF, 0xFF };
   if (quat)
   {
-    p.insert(p.end(), { 0x20, 0x10, hi, lo });
+    return { 0x10, 0x20, 0xFF, 0xFF, 0x10, 0x60, 0xFF, 0xFF, 0x20, 0x10, hi, lo, 0x40, 0x20, hi, lo, 0x80,
+      0x20, hi, lo, 0xC0, 0x20, hi, lo };
   }
-  p.insert(p.end(), { 0x40, 0x20, hi, lo, 0x80, 0x20, hi, lo, 0xC0, 0x20, hi, lo });
+  std::vector<std::uint8_t> p = { 0x10, 0x20, 0xFF, 0xFF, 0x10, 0x60, 0xFF, 0xFF, 0x40, 0x20, hi, lo,
+    0x80, 0x20, hi, lo, 0xC0, 0x20, hi, lo };
   return p;
 }
 
@@ -276,6 +278,375 @@ TEST_F(UsbXBus, OneDeviceStreamsWhatTheEmulatorSent)
 TEST_F(UsbXBus, ThreeDevicesStreamWhatTheEmulatorSent)
 {
   streamAndCheck(this->Testbed, 3);
+}
+
+namespace
+{
+
+/// Samples of one driver device, in arrival order (under the sink's lock).
+std::vector<Sample> samplesOf(const CollectingSink& sink, int device)
+{
+  std::vector<Sample> out;
+  for (const auto& s : sink.Samples)
+  {
+    if (s.device == device)
+    {
+      out.push_back(s);
+    }
+  }
+  return out;
+}
+
+bool reachedCounter(const CollectingSink& sink, int device, std::uint32_t counter)
+{
+  for (const auto& s : sink.Samples)
+  {
+    if (s.device == device && s.hasCounter && s.counter >= counter)
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+/// Checks that one device's samples are exactly the counters 0..last minus
+/// `lost`, in order, each with the values the emulator sent.
+void expectCounters(const std::vector<Sample>& samples, int emu, const std::set<std::uint32_t>& lost,
+  const imu::live::UsbXBusOptions& opt)
+{
+  ASSERT_FALSE(samples.empty());
+  std::uint32_t expected = 0;
+  for (const auto& s : samples)
+  {
+    while (lost.count(expected))
+    {
+      ++expected;
+    }
+    ASSERT_EQ(s.counter, expected) << "a sample is missing, duplicated or invented";
+    expectSample(s, emu, s.counter, opt);
+    ++expected;
+  }
+  for (auto c : lost)
+  {
+    ASSERT_LT(c, samples.back().counter) << "the test must stream past every fault";
+  }
+}
+
+} // namespace
+
+// (b) A device unplugged mid-stream is reported lost, the others go on; when
+// it is plugged in again it is configured again and rejoins under its index.
+TEST_F(UsbXBus, UnpluggedDeviceIsLostAndRejoins)
+{
+  XBusEmulator emu(this->Testbed, 3);
+  emu.start();
+  imu::live::UsbXBusOptions opt;
+  opt.hotplugInterval = 0.1;
+  CollectingSink sink;
+  imu::live::UsbXBusDriver driver(opt);
+  driver.start(sink);
+  const auto map = emulatorIndex(driver, emu);
+  int victim = -1;
+  for (int i = 0; i < 3; ++i)
+  {
+    victim = map[i] == 1 ? i : victim;
+  }
+  ASSERT_GE(victim, 0);
+  ASSERT_TRUE(sink.waitFor([&] {
+    return sink.countSamples(0) >= 20 && sink.countSamples(1) >= 20 && sink.countSamples(2) >= 20;
+  }));
+
+  const auto opensBefore = emu.log(1).connections;
+  emu.unplug(1);
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countEvents(Event::Kind::DeviceLost, victim) == 1; }))
+    << "no DeviceLost event";
+  std::size_t before[3], victimBefore = 0;
+  {
+    std::lock_guard<std::mutex> lock(sink.Mutex);
+    for (int i = 0; i < 3; ++i)
+    {
+      before[i] = sink.countSamples(i);
+    }
+    victimBefore = before[victim];
+  }
+  // The other devices go on streaming while it is away.
+  ASSERT_TRUE(sink.waitFor([&] {
+    for (int i = 0; i < 3; ++i)
+    {
+      if (i != victim && sink.countSamples(i) < before[i] + 30)
+      {
+        return false;
+      }
+    }
+    return true;
+  }));
+  EXPECT_EQ(sink.lockedCountSamples(victim), victimBefore) << "samples from an unplugged device";
+  EXPECT_TRUE(driver.deviceStats()[victim].lost);
+
+  emu.replug(1);
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countEvents(Event::Kind::DeviceRejoined, victim) == 1; }))
+    << "no DeviceRejoined event";
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countSamples(victim) >= victimBefore + 20; }));
+  driver.stop();
+
+  const auto st = driver.stats();
+  EXPECT_EQ(st.deviceLosses, 1u);
+  EXPECT_EQ(st.packetErrors, 0u);
+  EXPECT_EQ(st.counterGaps, 0u) << "a re-plugged device restarts its counter: not a gap";
+  const auto ds = driver.deviceStats();
+  EXPECT_EQ(ds[victim].losses, 1u);
+  EXPECT_EQ(ds[victim].rejoins, 1u);
+  EXPECT_FALSE(ds[victim].lost);
+  const auto log = emu.log(1);
+  EXPECT_GT(log.connections, opensBefore) << "the device node was opened again after re-plugging";
+  std::size_t configurations = 0;
+  for (const auto& c : log.commands)
+  {
+    configurations += c.mid == 0xC0;
+  }
+  EXPECT_EQ(configurations, 2u);
+  EXPECT_EQ(log.outputConfiguration, expectedConfiguration(100, false));
+  EXPECT_EQ(driver.devices().size(), 3u);
+
+  std::lock_guard<std::mutex> lock(sink.Mutex);
+  // Before the loss and after the return: counters from 0, values as sent.
+  const auto all = samplesOf(sink, victim);
+  std::size_t rejoinedAt = all.size();
+  for (std::size_t i = 1; i < all.size(); ++i)
+  {
+    if (all[i].counter < all[i - 1].counter)
+    {
+      rejoinedAt = i;
+      break;
+    }
+  }
+  ASSERT_EQ(rejoinedAt, victimBefore);
+  const std::vector<Sample> first(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(rejoinedAt));
+  const std::vector<Sample> second(all.begin() + static_cast<std::ptrdiff_t>(rejoinedAt), all.end());
+  expectCounters(first, 1, {}, opt);
+  expectCounters(second, 1, {}, opt);
+  // The DeviceRejoined event came before the first sample after the return.
+  for (int i = 0; i < 3; ++i)
+  {
+    if (i != victim)
+    {
+      expectCounters(samplesOf(sink, i), map[i], {}, opt);
+    }
+  }
+  emu.stop();
+}
+
+// (c) Frames with a wrong checksum are dropped and counted; the rest decode.
+TEST_F(UsbXBus, BadChecksumsAreDroppedAndCounted)
+{
+  XBusEmulator emu(this->Testbed, 1);
+  for (std::uint64_t n : { 10, 20, 21, 35 })
+  {
+    emu.injectFault(0, n, Fault::BadChecksum);
+  }
+  emu.start();
+  imu::live::UsbXBusOptions opt;
+  CollectingSink sink;
+  imu::live::UsbXBusDriver driver(opt);
+  driver.start(sink);
+  ASSERT_TRUE(sink.waitFor([&] { return reachedCounter(sink, 0, 50); }));
+  driver.stop();
+  const auto ds = driver.deviceStats();
+  ASSERT_EQ(ds.size(), 1u);
+  EXPECT_EQ(ds[0].parser.badChecksum, 4u);
+  EXPECT_EQ(ds[0].counterGaps, 4u) << "each dropped frame leaves a one-sample gap";
+  EXPECT_EQ(driver.stats().packetErrors, ds[0].parser.errors());
+  EXPECT_GE(ds[0].parser.errors(), 4u);
+  EXPECT_EQ(emu.log(0).faultsInjected, 4u);
+  std::lock_guard<std::mutex> lock(sink.Mutex);
+  expectCounters(samplesOf(sink, 0), 0, { 10, 20, 21, 35 }, opt);
+  EXPECT_GE(sink.countEvents(Event::Kind::PacketError, 0), 1u);
+  emu.stop();
+}
+
+// (d) Counter gaps are counted; the missing samples are not invented.
+TEST_F(UsbXBus, CounterGapsAreCountedNotInvented)
+{
+  XBusEmulator emu(this->Testbed, 1);
+  for (std::uint64_t n : { 5, 6, 7, 30 })
+  {
+    emu.injectFault(0, n, Fault::SkipCounter);
+  }
+  emu.start();
+  imu::live::UsbXBusOptions opt;
+  CollectingSink sink;
+  imu::live::UsbXBusDriver driver(opt);
+  driver.start(sink);
+  ASSERT_TRUE(sink.waitFor([&] { return reachedCounter(sink, 0, 45); }));
+  driver.stop();
+  const auto st = driver.stats();
+  EXPECT_EQ(st.counterGaps, 4u);
+  EXPECT_EQ(st.packetErrors, 0u) << "a gap is not a malformed packet";
+  std::lock_guard<std::mutex> lock(sink.Mutex);
+  EXPECT_EQ(st.samples, sink.Samples.size());
+  expectCounters(samplesOf(sink, 0), 0, { 5, 6, 7, 30 }, opt);
+  emu.stop();
+}
+
+// (e) A device that stops sending raises one Timeout (again only after it
+// recovered); stop() returns while it is stalled.
+TEST_F(UsbXBus, StalledDeviceTimesOutOnce)
+{
+  XBusEmulator emu(this->Testbed, 1);
+  emu.start();
+  imu::live::UsbXBusOptions opt;
+  opt.stallTimeout = 0.25;
+  CollectingSink sink;
+  imu::live::UsbXBusDriver driver(opt);
+  driver.start(sink);
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countSamples(0) >= 10; }));
+  emu.setStalled(0, true);
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countEvents(Event::Kind::Timeout, 0) >= 1; }))
+    << "no Timeout event";
+  // Four more stall timeouts of silence: still one event.
+  EXPECT_FALSE(sink.waitFor([&] { return sink.countEvents(Event::Kind::Timeout, 0) >= 2; }, 1.0));
+  EXPECT_EQ(sink.lockedCountEvents(Event::Kind::Timeout, 0), 1u);
+  const std::size_t atRecovery = sink.lockedCountSamples(0);
+  emu.setStalled(0, false);
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countSamples(0) >= atRecovery + 10; }));
+  EXPECT_GE(sink.lockedCountEvents(Event::Kind::Info, 0), 1u) << "recovery is reported";
+  emu.setStalled(0, true);
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countEvents(Event::Kind::Timeout, 0) >= 2; }))
+    << "a second stall after recovering is reported again";
+  driver.stop(); // with the device stalled and URBs pending: must return
+  EXPECT_FALSE(driver.running());
+  driver.stop(); // idempotent
+  const auto st = driver.stats();
+  EXPECT_EQ(st.timeouts, 2u);
+  EXPECT_EQ(st.counterGaps, 0u) << "a stalled emulator resumes with the next counter";
+  EXPECT_EQ(st.deviceLosses, 0u);
+  EXPECT_GE(emu.log(0).urbsDiscarded, 1u) << "stop() cancelled the pending transfers";
+  emu.stop();
+}
+
+// (f) Malformed length, unknown MID, truncated frame, unknown data id and a
+// device Error message, delivered in 7-byte pieces: counted and skipped, the
+// stream goes on and every sample is decoded.
+TEST_F(UsbXBus, MalformedPacketsAreCountedAndSkipped)
+{
+  imu::usbemu::XBusEmulatorOptions eo;
+  eo.maxBytesPerTransfer = 7;
+  XBusEmulator emu(this->Testbed, 1, eo);
+  emu.injectFault(0, 10, Fault::BadLength);
+  emu.injectFault(0, 15, Fault::UnknownMid);
+  emu.injectFault(0, 20, Fault::Truncated);
+  emu.injectFault(0, 25, Fault::UnknownDataId);
+  emu.injectFault(0, 30, Fault::DeviceError);
+  emu.start();
+  imu::live::UsbXBusOptions opt;
+  opt.errorReportInterval = 30.0; // one report for the whole test
+  CollectingSink sink;
+  imu::live::UsbXBusDriver driver(opt);
+  driver.start(sink);
+  ASSERT_TRUE(sink.waitFor([&] { return reachedCounter(sink, 0, 45); }));
+  driver.stop();
+  const auto ds = driver.deviceStats();
+  ASSERT_EQ(ds.size(), 1u);
+  const auto& p = ds[0].parser;
+  EXPECT_EQ(p.badLength, 1u);
+  EXPECT_EQ(p.unknownMid, 1u);
+  EXPECT_EQ(p.truncated, 1u);
+  EXPECT_EQ(p.unknownDataId, 1u);
+  EXPECT_EQ(p.malformedData, 0u);
+  EXPECT_EQ(p.badChecksum, 0u);
+  EXPECT_EQ(ds[0].deviceErrors, 1u);
+  EXPECT_EQ(ds[0].otherMessages, 1u);
+  EXPECT_EQ(ds[0].counterGaps, 0u);
+  EXPECT_EQ(driver.stats().packetErrors, 5u);
+  std::lock_guard<std::mutex> lock(sink.Mutex);
+  expectCounters(samplesOf(sink, 0), 0, {}, opt);
+  EXPECT_EQ(sink.countEvents(Event::Kind::PacketError, 0), 1u) << "rate-limited to one report";
+  emu.stop();
+}
+
+// Handshake faults give a DriverError naming the device and the step.
+TEST_F(UsbXBus, SilentDeviceFailsTheHandshakeWithAClearError)
+{
+  imu::usbemu::XBusEmulatorOptions eo;
+  eo.silent = true;
+  XBusEmulator emu(this->Testbed, 1, eo);
+  emu.start();
+  imu::live::UsbXBusOptions opt;
+  opt.commandTimeout = 0.3;
+  CollectingSink sink;
+  imu::live::UsbXBusDriver driver(opt);
+  try
+  {
+    driver.start(sink);
+    FAIL() << "start() succeeded with a device that never answers";
+  }
+  catch (const imu::live::DriverError& e)
+  {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("did not answer GoToConfig"), std::string::npos) << what;
+    EXPECT_NE(what.find("bus 1 address 2"), std::string::npos) << what;
+  }
+  EXPECT_FALSE(driver.running());
+  EXPECT_EQ(emu.log(0).commands.size(), 1u);
+  emu.stop();
+}
+
+TEST_F(UsbXBus, NoMatchingDeviceIsAnError)
+{
+  imu::usbemu::XBusEmulatorOptions eo;
+  eo.vendor = 0x1234; // not an Xsens device: never opened
+  XBusEmulator emu(this->Testbed, 1, eo);
+  emu.start();
+  CollectingSink sink;
+  imu::live::UsbXBusDriver driver;
+  try
+  {
+    driver.start(sink);
+    FAIL() << "start() succeeded without an Xsens device";
+  }
+  catch (const imu::live::DriverError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("no Xsens device found"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(emu.log(0).connections, 0u);
+  EXPECT_TRUE(imu::live::listUsbXBusDevices().empty());
+  emu.stop();
+}
+
+TEST_F(UsbXBus, MappingNamesTrackedPoints)
+{
+  XBusEmulator emu(this->Testbed, 3);
+  emu.start();
+  const auto listed = imu::live::listUsbXBusDevices();
+  ASSERT_EQ(listed.size(), 3u);
+  EXPECT_EQ(listed[0].bus, 1);
+  EXPECT_EQ(listed[0].address, 2);
+  EXPECT_EQ(listed[2].address, 4);
+  EXPECT_EQ(listed[1].vendor, 0x2639);
+  EXPECT_EQ(listed[1].product, 0x0003);
+  imu::live::UsbXBusOptions opt;
+  opt.mapping = { { emu.deviceIdHex(1), "foot_left" }, { "FFFFFFFF", "head" } };
+  opt.acceleration = false; // gyroscope and magnetometer only
+  CollectingSink sink;
+  imu::live::UsbXBusDriver driver(opt);
+  driver.start(sink);
+  const auto infos = driver.devices();
+  ASSERT_EQ(infos.size(), 3u);
+  EXPECT_EQ(infos[0].id, emu.deviceIdHex(0)); // enumeration order: bus, address
+  EXPECT_EQ(infos[0].point, "pelvis");
+  EXPECT_EQ(infos[1].point, "foot_left");
+  EXPECT_EQ(infos[2].point, "sternum");
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countSamples(2) >= 5; }));
+  driver.stop();
+  EXPECT_EQ(emu.log(0).outputConfiguration,
+    std::vector<std::uint8_t>({ 0x10, 0x20, 0xFF, 0xFF, 0x10, 0x60, 0xFF, 0xFF, 0x80, 0x20, 0x00, 0x64,
+      0xC0, 0x20, 0x00, 0x64 }));
+  std::lock_guard<std::mutex> lock(sink.Mutex);
+  for (int i = 0; i < 3; ++i)
+  {
+    expectCounters(samplesOf(sink, i), i, {}, opt);
+  }
+  emu.stop();
 }
 
 int main(int argc, char** argv)
