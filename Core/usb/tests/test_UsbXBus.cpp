@@ -649,6 +649,44 @@ TEST_F(UsbXBus, MappingNamesTrackedPoints)
   emu.stop();
 }
 
+// The benchmark's configuration (16 devices at 1000 Hz) streams without a
+// lost or invented sample: every counter of every device arrives once, in
+// order, with its values.
+TEST_F(UsbXBus, SixteenDevicesAt1000HzLoseNothing)
+{
+  XBusEmulator emu(this->Testbed, 16);
+  emu.start();
+  imu::live::UsbXBusOptions opt;
+  opt.rate = 1000;
+  CollectingSink sink;
+  imu::live::UsbXBusDriver driver(opt);
+  driver.start(sink);
+  ASSERT_EQ(driver.devices().size(), 16u);
+  ASSERT_TRUE(sink.waitFor([&] {
+    for (int i = 0; i < 16; ++i)
+    {
+      if (!reachedCounter(sink, i, 1000))
+      {
+        return false;
+      }
+    }
+    return true;
+  }, 15.0));
+  driver.stop();
+  const auto st = driver.stats();
+  EXPECT_EQ(st.counterGaps, 0u);
+  EXPECT_EQ(st.packetErrors, 0u);
+  EXPECT_EQ(st.deviceLosses, 0u);
+  const auto map = emulatorIndex(driver, emu);
+  std::lock_guard<std::mutex> lock(sink.Mutex);
+  EXPECT_EQ(st.samples, sink.Samples.size());
+  for (int i = 0; i < 16; ++i)
+  {
+    expectCounters(samplesOf(sink, i), map[i], {}, opt);
+  }
+  emu.stop();
+}
+
 int main(int argc, char** argv)
 {
   bool listing = false; // test discovery lists the tests without umockdev
