@@ -1,5 +1,6 @@
 set(classes
   vtkMotionBIDSReader
+  vtkXBusCaptureReader
   vtkMotionBIDSWriter)
 vtk_module_add_module(IMU::Readers
   CLASSES ${classes})

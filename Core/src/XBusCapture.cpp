@@ -662,15 +662,20 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
       Signal& s = table.addSignal(report.devices[d].point, types[k], unit,
         contractComponents(types[k], k == 3 ? 4 : 3));
       s.values = std::move(c.values[k]);
-      long long missing = 0;
+      // Missing counts per channel, named like Motion-BIDS channels
+      // ("<point>_<TYPE>_<component>").
       const std::size_t n = static_cast<std::size_t>(s.components());
-      for (std::size_t r = 0; r < table.rows(); ++r)
+      for (std::size_t j = 0; j < n; ++j)
       {
-        missing += std::isnan(s.values[r * n]) ? 1 : 0;
-      }
-      if (missing > 0)
-      {
-        table.missingPerChannel[s.name()] = missing;
+        long long missing = 0;
+        for (std::size_t r = 0; r < table.rows(); ++r)
+        {
+          missing += std::isnan(s.values[r * n + j]) ? 1 : 0;
+        }
+        if (missing > 0)
+        {
+          table.missingPerChannel[s.name() + "_" + s.componentNames[j]] = missing;
+        }
       }
     }
   }

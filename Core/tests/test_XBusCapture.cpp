@@ -183,8 +183,9 @@ TEST(XBusCapture, RoundTripThroughTheLiveDecoder)
   EXPECT_EQ(q->at(10, 0), 0.5);
   EXPECT_EQ(q->at(10, 2), -0.5);
   EXPECT_EQ(table.find("00B40003_ORNT"), nullptr); // never sent
-  EXPECT_EQ(table.missingPerChannel.at("sternum_ACCEL"), 3);
-  EXPECT_EQ(table.missingPerChannel.count("pelvis_ACCEL"), 0u);
+  EXPECT_EQ(table.missingPerChannel.at("sternum_ACCEL_x"), 3);
+  EXPECT_EQ(table.missingPerChannel.at("sternum_MAGN_z"), 3);
+  EXPECT_EQ(table.missingPerChannel.count("pelvis_ACCEL_x"), 0u);
   EXPECT_EQ(table.metadata.at("DeviceIds"), "00B40001=pelvis,00B40002=sternum,00B40003=00B40003");
   ASSERT_FALSE(progress.empty());
   EXPECT_EQ(progress.back(), 1.0);
