@@ -38,6 +38,45 @@
 //   nominal mounting (so a sensor worn with x up instead of down is fine). G_s = B A_s R_s0^T makes the
 //   segment equal the body frame B (heading referenceHeadingDeg, NaN: 0) in
 //   the reference pose, whatever the sensor's earth frame.
+// FUNCTIONAL KNEE AXIS (Options::functionalKneeAxis, default off). The
+// per-sensor-heading mounting cannot see how a sensor is turned about the
+// vertical; for a shank sensor worn off its nominal side (the qmt
+// recording's are about 115 deg around the shank) flexion then leaks into
+// ab/adduction. Per leg, the knee hinge axis is fitted from the thigh and
+// shank gyroscopes (`<point>_GYRO`, sensor axes; imu/KneeAxis.h: Seel,
+// Raisch, Schauer 2012/2014, least squares of |w1 x j1| - |w2 x j2|) over
+// [kneeAxisStart, kneeAxisEnd] (NaN: every row outside the reference
+// window). Then
+//  - j1 is signed so that A_thigh j1 . e_Z > 0 (the thigh's own mounting,
+//    trusted: segment Z points to the subject's right on both sides);
+//  - the shank's mounting is turned about the segment's long axis,
+//        A_shank' = rotY(alpha) A_shank,   alpha: A_shank' j2 || +Z,
+//    which keeps the gravity alignment (A' u = A u = e_Y). With per-sensor
+//    heading G_shank is recomputed as B A' R_s0^T (the shank still equals
+//    the body frame in the reference pose); Thesis and NPose keep G (the
+//    earth frame is shared; the shank's functional axis then differs from
+//    the reference pose's Z by the rotation, read as knee axial rotation).
+//  - the sign of j2 (alpha or alpha + 180 deg). With a common earth frame
+//    (Thesis, NPose) it is observable directly: the earth-frame axes
+//    R_thigh(t) j1 and R_shank(t) j2 must agree (mean dot product > 0).
+//    Without one (per-sensor heading) it is NOT observable from gyroscopes
+//    and inclinations alone: for a knee axis that stays horizontal, the
+//    wrong sign is again an exact hinge whose flexion reads 2 phi - f
+//    (phi: the thigh's sagittal rotation from the reference pose, f the
+//    true flexion), equal to the truth when standing or sitting and
+//    wrong in gait. The candidates then differ in how the shank's earth
+//    frame is turned: 180 deg about the vertical, which negates the shank
+//    sensor's horizontal linear acceleration. So the sign is the one whose
+//    horizontal accelerations, (G R_s f_s)_xy of thigh and shank, correlate
+//    positively (both sensors move forward together; correlation rho,
+//    needs `<point>_ACCEL`); when |rho| < 0.1 or no ACCEL, the anatomical
+//    prior decides: the sign with less hyperextension (the larger 5th
+//    percentile of flexion over the window).
+//  - when the fit has too few moving samples, or the chosen flexion spans
+//    less than kneeAxisMinRangeDeg (5th to 95th percentile) over the
+//    window, the leg keeps its mounting with a warning.
+// kneeAxes() reports per leg the axes, residual, rotation and the decision
+// (also as a line in notes()).
 // The reference pose is the model's anatomical pose: standing, arms hanging,
 // palms FORWARD, feet flat. An N-pose with the palms facing the thighs makes
 // the forearm and hand frames 90 deg off about their long axes (pronation and
@@ -169,6 +208,31 @@ struct Options
   Root root = Root::PelvisFixed;
   ShoulderSequence shoulder = ShoulderSequence::YXY;
   bool includeHead = false;
+  bool functionalKneeAxis = false; ///< fit the knee hinge axes (see header)
+  double kneeAxisStart = std::numeric_limits<double>::quiet_NaN(); ///< s; NaN: all rows outside the reference window
+  double kneeAxisEnd = std::numeric_limits<double>::quiet_NaN();   ///< s
+  double kneeAxisMinRangeDeg = 20.0; ///< less knee flexion range (5th-95th percentile) in the window: no correction
+};
+
+/// What the functional knee-axis calibration did for one leg.
+struct KneeAxisCalibration
+{
+  int side = 0;          ///< -1 left, +1 right
+  bool applied = false;  ///< false: the shank kept its mounting (see message)
+  Eigen::Vector3d thighAxis = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()); ///< j1, thigh sensor axes
+  Eigen::Vector3d shankAxis = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()); ///< j2, shank sensor axes (signed)
+  Eigen::Vector3d thighAxisInSegment = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()); ///< A_thigh j1
+  double rmsResidualRadS = std::numeric_limits<double>::quiet_NaN(); ///< fit residual
+  double rmsRateRadS = std::numeric_limits<double>::quiet_NaN();     ///< RMS angular rate of the used samples
+  std::size_t samples = 0;     ///< samples in the fit
+  double rotationDeg = 0.0;    ///< rotation of the shank mounting about its Y axis
+  double accelCorrelation = std::numeric_limits<double>::quiet_NaN(); ///< rho of the sign choice (per-sensor heading)
+  std::string signRule;        ///< "earth-frame axes", "acceleration", "hyperextension prior"
+  double flexionP5 = std::numeric_limits<double>::quiet_NaN();  ///< deg, chosen sign, over the window
+  double flexionP95 = std::numeric_limits<double>::quiet_NaN(); ///< deg
+  double otherSignP5 = std::numeric_limits<double>::quiet_NaN(); ///< deg, the rejected sign
+  double otherSignP95 = std::numeric_limits<double>::quiet_NaN(); ///< deg
+  std::string message;         ///< one line for a person
 };
 
 /// What the calibration found for one mapped segment.
@@ -232,6 +296,10 @@ public:
   const Options& options() const { return Opt; }
   const std::vector<std::string>& warnings() const { return Warnings; }
   const std::vector<SegmentCalibration>& calibration() const { return Calibration; }
+  /// Functional knee-axis results, left then right (empty when the option is off).
+  const std::vector<KneeAxisCalibration>& kneeAxes() const { return KneeAxes; }
+  /// Informational lines (what a calibration did); problems are in warnings().
+  const std::vector<std::string>& notes() const { return Notes; }
   /// Facing used for the reference body frame (deg clockwise from North; NaN in Thesis mode).
   double referenceHeadingDeg() const { return HeadingDeg; }
   const std::vector<double>& time() const { return Time; }
@@ -256,9 +324,15 @@ private:
   std::vector<double> Q;
   std::vector<std::string> Warnings;
   std::vector<SegmentCalibration> Calibration;
+  std::vector<KneeAxisCalibration> KneeAxes;
+  std::vector<std::string> Notes;
   double HeadingDeg = std::numeric_limits<double>::quiet_NaN();
 
   bool rowQuaternion(std::size_t row, int s, Eigen::Quaterniond& q) const;
+  /// The functional knee-axis step (header comment); R0: window-mean sensor orientations.
+  void calibrateKneeAxes(const SignalTable& table, const std::array<const Signal*, body::SegmentCount>& ornt,
+    const std::array<Eigen::Matrix3d, body::SegmentCount>& R0, const Eigen::Matrix3d& B, std::size_t r0,
+    std::size_t r1);
 };
 
 } // namespace skeleton

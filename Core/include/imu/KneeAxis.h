@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Functional knee (hinge) axis from two gyroscopes, used by the skeleton's
+// functional knee-axis calibration (imu/Skeleton.h, Options::functionalKneeAxis).
+//
+// THE FIT (Seel, Schauer, Raisch, "Joint axis and position estimation from
+// inertial measurement data by exploiting kinematic constraints", IEEE CCA
+// 2012; Seel, Raisch, Schauer, "IMU-based joint angle measurement for gait
+// analysis", Sensors 14(4), 6891-6909, 2014, section 3.1). Sensor 1 on the
+// thigh, sensor 2 on the shank, angular rates w1(t), w2(t) in their own axes.
+// For a hinge with axis j1 (sensor-1 axes) = j2 (sensor-2 axes) the two
+// rates differ only along the axis: w2 = R21 w1 + j2 dtheta/dt, so their
+// components PERPENDICULAR to the axis have equal length at every instant:
+//     |w1(t) x j1| = |w2(t) x j2|.
+// The unit axes minimise
+//     C(j1, j2) = sum_t e_t^2,  e_t = |w1(t) x j1| - |w2(t) x j2|,
+// over j_i = (cos p_i cos a_i, cos p_i sin a_i, sin p_i) (spherical
+// coordinates, so the unit norm needs no constraint). Hand-written here:
+// Levenberg-Marquardt (no packaged least-squares solver in the project) with
+// the analytic gradient d|w x j|/dj = (|w|^2 j - (w.j) w) / |w x j| chained
+// through dj/dp, dj/da; sixteen starts (four directions per sensor) and the
+// lowest cost kept, as C has local minima. Samples where both rates are
+// below `minRate` carry no axis information and are skipped; the rest is
+// thinned evenly to at most `maxSamples`.
+//
+// SIGN. C is even in j1 and in j2 separately: the fit gives +-j1, +-j2. The
+// skeleton fixes the signs (see imu/Skeleton.h); here j1 and j2 are returned
+// as the solver ends.
+#ifndef imu_KneeAxis_h
+#define imu_KneeAxis_h
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <limits>
+#include <vector>
+
+namespace imu
+{
+namespace skeleton
+{
+
+/// Result of fitHingeAxes.
+struct HingeAxisFit
+{
+  Eigen::Vector3d j1 = Eigen::Vector3d::UnitZ(); ///< unit axis in sensor-1 axes (sign arbitrary)
+  Eigen::Vector3d j2 = Eigen::Vector3d::UnitZ(); ///< unit axis in sensor-2 axes (sign arbitrary)
+  double rmsResidual = std::numeric_limits<double>::quiet_NaN(); ///< sqrt(C / samples), rad/s
+  double rmsRate = std::numeric_limits<double>::quiet_NaN(); ///< RMS of |w1| and |w2| over the used samples, rad/s
+  std::size_t samples = 0; ///< samples used (after skipping and thinning)
+  bool ok = false;         ///< false: fewer than 20 usable samples (axes left at z)
+};
+
+/// Least-squares hinge axes from paired angular rates (rad/s, each in its
+/// sensor's axes); pairs with a non-finite component are skipped.
+HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1, const std::vector<Eigen::Vector3d>& gyro2,
+  double minRate = 0.2, std::size_t maxSamples = 20000);
+
+/// The rotation about e_Y (radians, `angle`) that turns the horizontal part
+/// (X, Z) of v onto +Z; v must not be parallel to Y (then the identity).
+Eigen::Matrix3d rotationAboutYOntoZ(const Eigen::Vector3d& v, double* angle = nullptr);
+
+} // namespace skeleton
+} // namespace imu
+
+#endif
