@@ -1,0 +1,222 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// A live session: the Sink a driver (imu/Live.h) streams into, and what the
+// ParaView live source (Sources/vtkIMUBaseStation) reads its output from.
+//
+//   driver threads --onSample/onEvent--> bounded queue (mutex, never blocks
+//   longer than the push itself; when full the sample is dropped and counted)
+//   consumer (poll) --> Assembler (rows by packet counter) --> rolling window
+//   (a ring of rows: O(1) append, memory bounded by WindowLength; the session
+//   itself is never held in memory) and --> recorder thread (Motion-BIDS).
+//
+// THE WINDOW is the data contract (imu/SignalTable.h): time = index / rate,
+// `<point>_ACCEL` (m/s^2), `_GYRO` (rad/s), `_MAGN` (uT or the driver's unit)
+// for every device and `<point>_ORNT` (w, x, y, z) for devices that sent an
+// orientation; NaN for missing cells; metadata LiveStream "1",
+// LiveSessionId (unique per start()), LiveFirstSample (session index of row
+// 0), LiveSessionSamples (rows produced so far), the counters (Live*) and
+// LiveEvents (the events since the previous window() call, one per line).
+// Row k is session sample LiveFirstSample + k; the window only moves forward.
+//
+// THE RECORDING (when a directory is given) is a Motion-BIDS dataset
+//   <dir>/dataset_description.json, participants.tsv,
+//   <dir>/sub-<s>/[ses-<e>/]sub-<s>[_ses-<e>]_scans.tsv,
+//   <dir>/sub-<s>/[ses-<e>/]motion/sub-<s>[_ses-<e>]_task-<t>_run-<r>_tracksys-<y>_{motion.tsv,
+//   channels.tsv, motion.json}
+// written by imu::bids::write for the first rows (so names, channels and the
+// sidecar are exactly what the reader expects), then rows appended to
+// motion.tsv by a recorder thread that writes whole lines with write(2) and
+// fdatasync(2)s at least once a second (FlushInterval). A kill therefore
+// loses at most the last interval and leaves a dataset imu::bids::read reads.
+// While recording, motion.json has no RecordingDuration (it is optional and
+// would be stale); stop() adds it and the row count. Without a Run label the
+// first run number not yet used is taken.
+//
+// THREADS: onSample/onEvent/onRawBytes may be called from any thread; start,
+// stop, poll, window and the getters from one consumer thread at a time
+// (they are serialised by a mutex anyway). stop() and the destructor join
+// the driver's and the recorder's threads.
+#ifndef imu_LiveSession_h
+#define imu_LiveSession_h
+
+#include "imu/Live.h"
+#include "imu/SignalTable.h"
+
+#include <condition_variable>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace imu
+{
+namespace live
+{
+
+struct SessionOptions
+{
+  double windowLength = 10.0; ///< s of rows in window() (> 0)
+  /// Rows per second of the session; 0 = the driver's nominal rate.
+  double rate = 0.0;
+  /// s: a row is given up on (laggards' cells missing) once the newest
+  /// device is this far ahead of it.
+  double maxLag = 0.25;
+  /// "deviceId=point" entries separated by ';', ',' or new lines. Devices
+  /// not listed keep the driver's point name, else take the thesis's 16
+  /// tracked points (imu/TrackedPoints.h) by order, else their id.
+  std::string mapping;
+  /// Root of the Motion-BIDS dataset to record into; empty = no recording.
+  std::string recordingDirectory;
+  std::string subject = "01"; ///< BIDS sub label (letters and digits)
+  std::string session;        ///< BIDS ses label, may be empty
+  std::string task = "live";  ///< BIDS task label
+  std::string run;            ///< BIDS run index (digits); empty = first free
+  std::string trackingSystem = "imu"; ///< tracksys label
+  /// Also write the raw device bytes beside the recording (imu/XBusCapture.h).
+  bool rawCapture = false;
+  /// Samples the queue holds between two polls; 0 = 2 s of every device at
+  /// the rate (at least 65536). When full, samples are dropped and counted.
+  std::size_t queueCapacity = 0;
+  /// Seconds between two flushes of the recording (<= 1).
+  double flushInterval = 0.25;
+};
+
+/// Counters of a session (since start()).
+struct SessionStats
+{
+  std::uint64_t samplesReceived = 0; ///< onSample calls accepted into the queue
+  std::uint64_t samplesDropped = 0;  ///< onSample calls refused: queue full
+  std::uint64_t eventsDropped = 0;   ///< events refused: event queue full
+  std::uint64_t rows = 0;            ///< rows produced (LiveSessionSamples)
+  std::uint64_t rowsRecorded = 0;    ///< rows written to motion.tsv so far
+  std::uint64_t rowsNotRecorded = 0; ///< rows the recorder could not keep up with / write
+  std::uint64_t missingCells = 0;    ///< Assembler: device cells left missing
+  std::uint64_t lateSamples = 0;     ///< Assembler: samples for rows already given up on
+  std::uint64_t gapSamples = 0;      ///< Assembler: samples missing by the counters
+  std::uint64_t rawBytes = 0;        ///< bytes written to the raw capture
+  DriverStats driver;                ///< the driver's own counters
+};
+
+class LiveSession : public Sink
+{
+public:
+  explicit LiveSession(const SessionOptions& options = SessionOptions());
+  ~LiveSession() override;
+  LiveSession(const LiveSession&) = delete;
+  LiveSession& operator=(const LiveSession&) = delete;
+
+  /// Options for the next start() (the current session keeps its own).
+  void setOptions(const SessionOptions& options);
+  const SessionOptions& options() const { return this->Options; }
+
+  /// Starts the driver streaming into this session (stopping a previous
+  /// session first). Throws DriverError with a user-facing sentence (bad
+  /// mapping, unusable recording folder, or the driver's own error); the
+  /// session is then stopped.
+  void start(std::unique_ptr<Driver> driver);
+  /// Stops the driver, takes the last samples in, completes the pending
+  /// rows, finalises the recording. Idempotent. The last window stays readable.
+  void stop();
+  /// True between start() and stop() (also after a finite driver ended:
+  /// call stop() to finalise).
+  bool streaming() const;
+  /// False once a finite driver (e.g. a replay) has delivered everything.
+  bool driverRunning() const;
+
+  /// Moves the queued samples through the Assembler into the window and
+  /// the recorder; true when new rows arrived.
+  bool poll();
+  /// The contract table of the current window (see top of file). `events`
+  /// receives the events since the previous call (also in LiveEvents).
+  void window(SignalTable& out, std::vector<Event>* events = nullptr);
+  /// The events since the previous window()/takeEvents() call.
+  std::vector<Event> takeEvents();
+
+  std::string sessionId() const;
+  /// Session index of the window's first row and number of rows produced.
+  std::int64_t firstSample() const;
+  std::int64_t sessionSamples() const;
+  std::size_t windowRows() const;
+  double rate() const;
+  /// The devices of the session with their tracked points (after mapping).
+  std::vector<DeviceInfo> devices() const;
+  SessionStats stats() const;
+  /// The _motion.tsv being recorded (empty without recording).
+  std::string motionPath() const;
+  /// The raw capture file (empty without one).
+  std::string capturePath() const;
+  /// Latency instrumentation: for the row of session index `index` (still in
+  /// the window), the hostTime (imu::live::hostNow) of the arrival that made it
+  /// complete (the newest sample it waited for) and the hostTime at which
+  /// poll() put it into the window. False when the row is not in the window.
+  bool rowTimes(std::int64_t index, double& arrival, double& inWindow) const;
+
+  /// Parses a mapping text; throws DriverError naming the bad entry.
+  static std::map<std::string, std::string> parseMapping(const std::string& text);
+
+  // Sink (driver threads)
+  void onSample(const Sample& sample) override;
+  void onEvent(const Event& event) override;
+  void onRawBytes(int device, const std::uint8_t* data, std::size_t n) override;
+
+private:
+  struct Recorder;
+  struct Capture;
+  static constexpr int Fields = 13; ///< acc 3, gyr 3, mag 3, quat 4 per device
+
+  SessionOptions Options; ///< for the next start()
+  SessionOptions Active;  ///< of the running session
+
+  // --- Queue (driver threads -> consumer), under QueueMutex.
+  mutable std::mutex QueueMutex;
+  std::vector<Sample> Queue;
+  std::vector<std::pair<std::size_t, Event>> QueuedEvents; ///< (position in Queue, event)
+  std::size_t QueueCapacity = 65536;
+  bool Accepting = false;
+  std::uint64_t Received = 0, Dropped = 0, EventsDropped = 0;
+
+  // --- Consumer state, under ConsumerMutex.
+  mutable std::recursive_mutex ConsumerMutex;
+  std::unique_ptr<Driver> TheDriver;
+  bool Streaming = false;
+  std::string SessionId;
+  std::vector<DeviceInfo> Devices;
+  std::vector<bool> SentQuat; ///< device has sent an orientation (its ORNT column exists)
+  std::string MagUnit = "uT";
+  double Rate = 0.0;
+  std::unique_ptr<Assembler> TheAssembler;
+  std::vector<Sample> Draining; ///< swapped with Queue in poll()
+  std::vector<std::pair<std::size_t, Event>> DrainingEvents;
+  std::vector<Assembler::Row> Completed;
+  std::vector<Event> PendingEvents; ///< for the next window()
+  std::size_t MaxPendingEvents = 1000;
+  std::uint64_t PendingEventsDropped = 0;
+  // Ring of rows: capacity RingRows; row i (session index) at slot i % RingRows.
+  std::size_t RingRows = 0;
+  std::vector<double> Ring;         ///< RingRows x devices x Fields
+  std::vector<double> RingArrival;  ///< per slot
+  std::vector<double> RingInWindow; ///< per slot
+  std::int64_t NextIndex = 0;       ///< session index of the next row (= rows produced)
+  std::int64_t FirstIndex = 0;      ///< session index of the window's first row
+  SessionStats Counters;
+  std::unique_ptr<Recorder> Rec;
+  std::unique_ptr<Capture> Cap;
+  std::string MotionPath;
+  std::string CapturePath;
+
+  void addRow(std::int64_t index, const double* cells, double arrival, double now);
+  void addMissingRow(std::int64_t index, double now);
+  void processDrained();
+  void handleEvent(const Event& e);
+  void addCompleted(const std::vector<Assembler::Row>& rows, double arrival, double now);
+  void finishSession();
+  void openRecording();
+  void recordRows(std::int64_t from, std::int64_t to);
+};
+
+} // namespace live
+} // namespace imu
+
+#endif

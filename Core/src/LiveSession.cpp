@@ -1,0 +1,1333 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "imu/LiveSession.h"
+
+#include "imu/MotionBIDS.h"
+#include "imu/TrackedPoints.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+
+namespace imu
+{
+namespace live
+{
+
+namespace
+{
+constexpr double NaN = std::numeric_limits<double>::quiet_NaN();
+
+bool isLabel(const std::string& s)
+{
+  return !s.empty() &&
+    std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0; });
+}
+
+bool isDigits(const std::string& s)
+{
+  return !s.empty() &&
+    std::all_of(s.begin(), s.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; });
+}
+
+std::string trim(const std::string& s)
+{
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos)
+  {
+    return std::string();
+  }
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+std::string utcNow(const char* format)
+{
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof(buf), format, &tm);
+  return buf;
+}
+
+/// Writes all of [data, data + n) to fd (retrying short writes and EINTR).
+bool writeAll(int fd, const char* data, std::size_t n)
+{
+  while (n > 0)
+  {
+    const ssize_t w = ::write(fd, data, n);
+    if (w < 0)
+    {
+      if (errno == EINTR)
+      {
+        continue;
+      }
+      return false;
+    }
+    data += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+/// Appends the shortest round-trip form of v ("n/a" for NaN), the format
+/// imu::bids::write uses, so appended rows read back like written ones.
+void appendNumber(std::string& line, double v)
+{
+  if (std::isnan(v))
+  {
+    line += "n/a";
+    return;
+  }
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  line.append(buf, r.ptr);
+}
+
+const char* const FieldSignal[4] = { "ACCEL", "GYRO", "MAGN", "ORNT" };
+} // namespace
+
+// ---------------------------------------------------------------------------
+// The recorder: a thread that appends rows to motion.tsv.
+
+struct LiveSession::Recorder
+{
+  // Fixed at open.
+  std::string motionPath;
+  std::string jsonPath;
+  double rate = 0.0;
+  std::vector<std::string> points;
+  std::vector<bool> withQuat;
+  bool layoutFixed = false; ///< withQuat set (consumer thread, before the first push)
+  std::string magUnit;
+  std::map<std::string, std::string> metadata;
+  double flushInterval = 0.25;
+  std::size_t maxPendingRows = 0;
+  std::string scansPath, scansName, participantsPath, subject;
+
+  // Shared with the consumer, under mutex.
+  std::mutex mutex;
+  std::condition_variable wake;
+  std::vector<double> pending; ///< rows: index, then devices x Fields cells
+  std::size_t pendingRows = 0;
+  bool stopRequested = false;
+  std::uint64_t written = 0;
+  std::uint64_t lost = 0;
+  std::string error; ///< first failure (the recorder then only counts rows as lost)
+  bool errorReported = false;
+
+  // Recorder thread only.
+  int fd = -1;
+  bool opened = false;
+  std::thread thread;
+  std::size_t devices() const { return this->points.size(); }
+  std::size_t stride() const { return 1 + this->devices() * static_cast<std::size_t>(Fields); }
+
+  void push(std::int64_t index, const double* cells)
+  {
+    std::lock_guard<std::mutex> lock(this->mutex);
+    if (!this->error.empty() || this->pendingRows >= this->maxPendingRows)
+    {
+      ++this->lost;
+      return;
+    }
+    this->pending.push_back(static_cast<double>(index));
+    this->pending.insert(this->pending.end(), cells, cells + this->devices() * Fields);
+    ++this->pendingRows;
+  }
+
+  void run()
+  {
+    std::vector<double> batch;
+    for (;;)
+    {
+      bool stopping = false;
+      std::size_t rows = 0;
+      {
+        std::unique_lock<std::mutex> lock(this->mutex);
+        this->wake.wait_for(lock, std::chrono::duration<double>(this->flushInterval),
+          [this] { return this->stopRequested; });
+        stopping = this->stopRequested;
+        batch.swap(this->pending);
+        this->pending.clear();
+        rows = this->pendingRows;
+        this->pendingRows = 0;
+        if (!this->error.empty())
+        {
+          this->lost += rows;
+          rows = 0;
+        }
+      }
+      if (rows > 0)
+      {
+        std::string failure;
+        try
+        {
+          this->write(batch, rows);
+        }
+        catch (const std::exception& ex)
+        {
+          failure = ex.what();
+        }
+        std::lock_guard<std::mutex> lock(this->mutex);
+        if (failure.empty())
+        {
+          this->written += rows;
+        }
+        else
+        {
+          this->lost += rows;
+          this->error = failure;
+        }
+      }
+      batch.clear();
+      if (stopping)
+      {
+        break;
+      }
+    }
+  }
+
+  /// Table of `rows` rows of the batch, in the column order of write().
+  SignalTable table(const std::vector<double>& batch, std::size_t rows) const
+  {
+    SignalTable t;
+    t.samplingFrequency = this->rate;
+    t.metadata = this->metadata;
+    t.time.resize(rows);
+    for (std::size_t r = 0; r < rows; ++r)
+    {
+      t.time[r] = batch[r * this->stride()] / this->rate;
+    }
+    for (std::size_t d = 0; d < this->devices(); ++d)
+    {
+      for (int f = 0; f < 4; ++f)
+      {
+        if (f == 3 && !this->withQuat[d])
+        {
+          continue;
+        }
+        const int n = f == 3 ? 4 : 3;
+        const char* unit = f == 0 ? "m/s^2" : f == 1 ? "rad/s" : f == 2 ? this->magUnit.c_str() : "n/a";
+        Signal& s = t.addSignal(this->points[d], FieldSignal[f], unit, contractComponents(FieldSignal[f], n));
+        for (std::size_t r = 0; r < rows; ++r)
+        {
+          const double* cells = &batch[r * this->stride() + 1 + d * Fields + 3 * f];
+          for (int c = 0; c < n; ++c)
+          {
+            s.at(r, c) = cells[c];
+          }
+        }
+      }
+    }
+    return t;
+  }
+
+  void write(const std::vector<double>& batch, std::size_t rows)
+  {
+    if (!this->opened)
+    {
+      // The first rows: the dataset through imu::bids::write (names,
+      // channels.tsv and the sidecar exactly as the reader expects them).
+      bids::WriteOptions wo;
+      wo.datasetName = "IMUMotionCapture live recording";
+      bids::write(this->motionPath, this->table(batch, rows), wo);
+      this->rewriteJson(false, 0);
+      this->writeScans();
+      this->fd = ::open(this->motionPath.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+      if (this->fd < 0)
+      {
+        throw bids::Error(this->motionPath, 0, 0, std::string("cannot reopen for appending: ") + std::strerror(errno));
+      }
+      this->opened = true;
+      ::fdatasync(this->fd);
+      return;
+    }
+    // Whole lines only, in one buffer, so a kill can cut the file only
+    // between two flushes (write(2) of a regular file is not split by a signal).
+    std::string text;
+    text.reserve(rows * this->stride() * 12);
+    for (std::size_t r = 0; r < rows; ++r)
+    {
+      const double* row = &batch[r * this->stride()];
+      appendNumber(text, row[0] / this->rate);
+      for (std::size_t d = 0; d < this->devices(); ++d)
+      {
+        const int cells = this->withQuat[d] ? Fields : 9;
+        for (int c = 0; c < cells; ++c)
+        {
+          text.push_back('\t');
+          appendNumber(text, row[1 + d * Fields + c]);
+        }
+      }
+      text.push_back('\n');
+    }
+    if (!writeAll(this->fd, text.data(), text.size()))
+    {
+      throw bids::Error(this->motionPath, 0, 0, std::string("write error: ") + std::strerror(errno));
+    }
+    ::fdatasync(this->fd);
+  }
+
+  /// motion.json without RecordingDuration while streaming (final = false)
+  /// or with the duration of `rows` rows (final = true); atomic replace.
+  void rewriteJson(bool final, std::uint64_t rows)
+  {
+    nlohmann::ordered_json j;
+    {
+      std::ifstream in(this->jsonPath);
+      if (!in)
+      {
+        throw bids::Error(this->jsonPath, 0, 0, "cannot read back the sidecar");
+      }
+      j = nlohmann::ordered_json::parse(in, nullptr, false);
+      if (j.is_discarded() || !j.is_object())
+      {
+        throw bids::Error(this->jsonPath, 0, 0, "cannot parse back the sidecar");
+      }
+    }
+    j.erase("RecordingDuration");
+    if (final)
+    {
+      j["RecordingDuration"] = static_cast<double>(rows) / this->rate;
+    }
+    const std::string tmp = this->jsonPath + ".tmp";
+    {
+      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+      out << j.dump(2) << '\n';
+      out.flush();
+      if (!out)
+      {
+        throw bids::Error(tmp, 0, 0, "write error");
+      }
+    }
+    std::error_code ec;
+    fs::rename(tmp, this->jsonPath, ec);
+    if (ec)
+    {
+      throw bids::Error(this->jsonPath, 0, 0, "cannot replace the sidecar: " + ec.message());
+    }
+  }
+
+  /// scans.tsv of the subject (session) folder and participants.tsv at the
+  /// root: one line each, added to files that may exist already.
+  void writeScans()
+  {
+    auto appendLine = [](const std::string& path, const std::string& header, const std::string& line,
+                        const std::string& unlessContains) {
+      std::string old;
+      {
+        std::ifstream in(path, std::ios::binary);
+        if (in)
+        {
+          std::ostringstream ss;
+          ss << in.rdbuf();
+          old = ss.str();
+        }
+      }
+      if (!unlessContains.empty() && old.find(unlessContains) != std::string::npos)
+      {
+        return;
+      }
+      std::ofstream out(path, std::ios::binary | std::ios::app);
+      if (old.empty())
+      {
+        out << header << '\n';
+      }
+      else if (old.back() != '\n')
+      {
+        out << '\n';
+      }
+      out << line << '\n';
+      out.flush();
+      if (!out)
+      {
+        throw bids::Error(path, 0, 0, "write error");
+      }
+    };
+    appendLine(this->scansPath, "filename\tacq_time", this->scansName + "\t" + utcNow("%Y-%m-%dT%H:%M:%S"),
+      this->scansName + "\t");
+    appendLine(this->participantsPath, "participant_id", "sub-" + this->subject, "sub-" + this->subject + "\n");
+  }
+
+  ~Recorder()
+  {
+    {
+      std::lock_guard<std::mutex> lock(this->mutex);
+      this->stopRequested = true;
+    }
+    this->wake.notify_all();
+    if (this->thread.joinable())
+    {
+      this->thread.join();
+    }
+    if (this->fd >= 0)
+    {
+      ::close(this->fd);
+    }
+  }
+
+  /// Writes what is pending, joins the thread, completes the sidecar.
+  void finish(std::uint64_t rowsInSession)
+  {
+    {
+      std::lock_guard<std::mutex> lock(this->mutex);
+      this->stopRequested = true;
+    }
+    this->wake.notify_all();
+    if (this->thread.joinable())
+    {
+      this->thread.join();
+    }
+    if (this->fd >= 0)
+    {
+      ::fdatasync(this->fd);
+      ::close(this->fd);
+      this->fd = -1;
+    }
+    if (this->opened)
+    {
+      try
+      {
+        std::uint64_t written = 0;
+        {
+          std::lock_guard<std::mutex> lock(this->mutex);
+          written = this->written;
+        }
+        this->rewriteJson(true, written);
+      }
+      catch (const std::exception& ex)
+      {
+        std::lock_guard<std::mutex> lock(this->mutex);
+        if (this->error.empty())
+        {
+          this->error = ex.what();
+        }
+      }
+    }
+    (void)rowsInSession;
+  }
+};
+
+// ---------------------------------------------------------------------------
+// The raw capture: every byte a device sent, in arrival order, one file per
+// device beside the recording (the live session writes, the capture reader
+// decodes them again through the same parser).
+struct LiveSession::Capture
+{
+  std::mutex mutex;
+  std::string base; ///< files are <base><device>_raw.bin
+  std::vector<int> fds;
+  std::uint64_t bytes = 0;
+  std::string error;
+
+  std::string pathOf(int device) const { return this->base + std::to_string(device) + "_raw.bin"; }
+  void write(int device, const std::uint8_t* data, std::size_t n)
+  {
+    std::lock_guard<std::mutex> lock(this->mutex);
+    if (device < 0 || device >= 65536 || !this->error.empty())
+    {
+      return;
+    }
+    if (static_cast<std::size_t>(device) >= this->fds.size())
+    {
+      this->fds.resize(static_cast<std::size_t>(device) + 1, -1);
+    }
+    int& fd = this->fds[static_cast<std::size_t>(device)];
+    if (fd < 0)
+    {
+      // Opened at the device's first bytes (they may come before start() returns).
+      fd = ::open(this->pathOf(device).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+      if (fd < 0)
+      {
+        this->error = this->pathOf(device) + ": cannot create: " + std::strerror(errno);
+        return;
+      }
+    }
+    if (!writeAll(fd, reinterpret_cast<const char*>(data), n))
+    {
+      this->error = this->pathOf(device) + ": write error: " + std::strerror(errno);
+      return;
+    }
+    this->bytes += n;
+  }
+  ~Capture()
+  {
+    for (int fd : this->fds)
+    {
+      if (fd >= 0)
+      {
+        ::close(fd);
+      }
+    }
+  }
+};
+
+// ---------------------------------------------------------------------------
+
+LiveSession::LiveSession(const SessionOptions& options)
+  : Options(options)
+  , Active(options)
+{
+}
+
+LiveSession::~LiveSession()
+{
+  try
+  {
+    this->stop();
+  }
+  catch (...)
+  {
+    // A destructor must not throw; stop() itself reports through events.
+  }
+}
+
+void LiveSession::setOptions(const SessionOptions& options)
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  this->Options = options;
+}
+
+std::map<std::string, std::string> LiveSession::parseMapping(const std::string& text)
+{
+  std::map<std::string, std::string> m;
+  std::string entry;
+  std::size_t number = 0;
+  auto finishEntry = [&]() {
+    const std::string e = trim(entry);
+    entry.clear();
+    if (e.empty())
+    {
+      return;
+    }
+    ++number;
+    const auto eq = e.find('=');
+    if (eq == std::string::npos)
+    {
+      throw DriverError("Mapping entry " + std::to_string(number) + " \"" + e +
+        "\" is not of the form deviceId=point");
+    }
+    const std::string id = trim(e.substr(0, eq));
+    const std::string point = trim(e.substr(eq + 1));
+    if (id.empty() || point.empty())
+    {
+      throw DriverError("Mapping entry " + std::to_string(number) + " \"" + e +
+        "\" needs both a device id and a point name");
+    }
+    for (char c : point)
+    {
+      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_'))
+      {
+        throw DriverError("Mapping entry " + std::to_string(number) + ": point name \"" + point +
+          "\" may hold only letters, digits and '_'");
+      }
+    }
+    if (!m.emplace(id, point).second)
+    {
+      throw DriverError("Mapping entry " + std::to_string(number) + ": device " + id + " is mapped twice");
+    }
+  };
+  for (char c : text)
+  {
+    if (c == ';' || c == ',' || c == '\n')
+    {
+      finishEntry();
+    }
+    else
+    {
+      entry.push_back(c);
+    }
+  }
+  finishEntry();
+  return m;
+}
+
+void LiveSession::start(std::unique_ptr<Driver> driver)
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  this->stop();
+  if (!driver)
+  {
+    throw DriverError("no driver given");
+  }
+  SessionOptions o = this->Options;
+  if (!(o.windowLength > 0.0) || !std::isfinite(o.windowLength))
+  {
+    throw DriverError("the window length must be a positive number of seconds");
+  }
+  if (!(o.maxLag >= 0.0) || !std::isfinite(o.maxLag))
+  {
+    throw DriverError("the maximum lag must be zero or a positive number of seconds");
+  }
+  o.flushInterval = std::isfinite(o.flushInterval) ? std::clamp(o.flushInterval, 0.01, 1.0) : 0.25;
+  const auto mapping = parseMapping(o.mapping);
+
+  // The recording's names, checked before anything streams.
+  std::string motionPath, scansPath, scansName, participantsPath;
+  if (!o.recordingDirectory.empty())
+  {
+    if (!isLabel(o.subject))
+    {
+      throw DriverError("the subject label \"" + o.subject + "\" must be letters and digits only (BIDS)");
+    }
+    if (!o.session.empty() && !isLabel(o.session))
+    {
+      throw DriverError("the session label \"" + o.session + "\" must be letters and digits only (BIDS)");
+    }
+    if (!isLabel(o.task))
+    {
+      throw DriverError("the task label \"" + o.task + "\" must be letters and digits only (BIDS)");
+    }
+    if (!o.run.empty() && !isDigits(o.run))
+    {
+      throw DriverError("the run \"" + o.run + "\" must be a number (BIDS run index)");
+    }
+    if (!isLabel(o.trackingSystem))
+    {
+      throw DriverError(
+        "the tracking system label \"" + o.trackingSystem + "\" must be letters and digits only (BIDS)");
+    }
+    fs::path subDir = fs::path(o.recordingDirectory) / ("sub-" + o.subject);
+    std::string stem = "sub-" + o.subject;
+    if (!o.session.empty())
+    {
+      subDir /= "ses-" + o.session;
+      stem += "_ses-" + o.session;
+    }
+    const fs::path motionDir = subDir / "motion";
+    auto nameFor = [&](const std::string& run) {
+      return stem + "_task-" + o.task + "_run-" + run + "_tracksys-" + o.trackingSystem + "_motion.tsv";
+    };
+    std::string run = o.run;
+    if (run.empty())
+    {
+      for (int r = 1; r < 100000; ++r)
+      {
+        if (!fs::exists(motionDir / nameFor(std::to_string(r))))
+        {
+          run = std::to_string(r);
+          break;
+        }
+      }
+    }
+    else if (fs::exists(motionDir / nameFor(run)))
+    {
+      throw DriverError("the recording " + (motionDir / nameFor(run)).string() +
+        " exists already: choose another Run (or leave it empty for the next free one)");
+    }
+    std::error_code ec;
+    fs::create_directories(motionDir, ec);
+    if (ec)
+    {
+      throw DriverError("cannot create the recording folder " + motionDir.string() + ": " + ec.message());
+    }
+    motionPath = (motionDir / nameFor(run)).string();
+    scansPath = (subDir / (stem + "_scans.tsv")).string();
+    scansName = "motion/" + nameFor(run);
+    participantsPath = (fs::path(o.recordingDirectory) / "participants.tsv").string();
+  }
+
+  // Fresh session state.
+  {
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    this->Queue.clear();
+    this->QueuedEvents.clear();
+    this->Received = this->Dropped = this->EventsDropped = 0;
+    this->QueueCapacity = o.queueCapacity > 0 ? o.queueCapacity : 65536;
+    this->Accepting = true;
+  }
+  this->Active = o;
+  this->Counters = SessionStats();
+  this->PendingEvents.clear();
+  this->PendingEventsDropped = 0;
+  this->TheAssembler.reset();
+  this->NextIndex = this->FirstIndex = 0;
+  this->MotionPath = motionPath;
+  this->CapturePath.clear();
+  {
+    std::random_device rd;
+    char buf[24];
+    std::snprintf(buf, sizeof(buf), "%08x", static_cast<unsigned>(rd()));
+    this->SessionId = utcNow("%Y%m%dT%H%M%SZ") + "-" + buf;
+  }
+
+  if (o.rawCapture)
+  {
+    if (motionPath.empty())
+    {
+      throw DriverError("a raw capture needs a recording directory");
+    }
+    auto cap = std::make_unique<Capture>();
+    cap->base = motionPath.substr(0, motionPath.size() - std::string("_motion.tsv").size()) + "_device-";
+    this->CapturePath = cap->pathOf(0);
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    this->Cap = std::move(cap);
+  }
+  try
+  {
+    driver->start(*this);
+  }
+  catch (const DriverError&)
+  {
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    this->Accepting = false;
+    this->Cap.reset();
+    throw;
+  }
+  catch (const std::exception& ex)
+  {
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    this->Accepting = false;
+    this->Cap.reset();
+    throw DriverError(driver->name() + " driver: " + ex.what());
+  }
+  auto fail = [&](const std::string& sentence) {
+    driver->stop();
+    std::unique_ptr<Capture> cap;
+    {
+      std::lock_guard<std::mutex> q(this->QueueMutex);
+      this->Accepting = false;
+      cap = std::move(this->Cap);
+    }
+    this->Rec.reset();
+    throw DriverError(sentence);
+  };
+
+  // Devices and their tracked points.
+  this->Devices = driver->devices();
+  if (this->Devices.empty())
+  {
+    fail(driver->name() + " driver: no device found");
+  }
+  {
+    std::set<std::string> used;
+    const auto& sixteen = trackedPointNames(false);
+    for (std::size_t i = 0; i < this->Devices.size(); ++i)
+    {
+      DeviceInfo& d = this->Devices[i];
+      auto it = mapping.find(d.id);
+      if (it != mapping.end())
+      {
+        d.point = it->second;
+      }
+      else if (d.point.empty())
+      {
+        d.point = i < sixteen.size() ? sixteen[i] : d.id;
+      }
+      if (!used.insert(d.point).second)
+      {
+        fail("two devices would be tracked point \"" + d.point + "\" (check the Mapping)");
+      }
+    }
+  }
+  this->SentQuat.assign(this->Devices.size(), false);
+  this->MagUnit = driver->magUnit();
+  this->Rate = o.rate > 0.0 ? o.rate : driver->rate();
+  if (!(this->Rate > 0.0) || !std::isfinite(this->Rate))
+  {
+    fail(driver->name() + " driver: no sampling rate");
+  }
+  {
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    if (o.queueCapacity == 0)
+    {
+      const double twoSeconds = 2.0 * this->Rate * static_cast<double>(this->Devices.size());
+      this->QueueCapacity = static_cast<std::size_t>(std::max(65536.0, std::min(twoSeconds, 1e8)));
+    }
+  }
+  const double ringRows = std::ceil(o.windowLength * this->Rate - 1e-9);
+  if (ringRows > 5e8 / (static_cast<double>(this->Devices.size()) * Fields))
+  {
+    fail("the window (" + std::to_string(o.windowLength) + " s at " + std::to_string(this->Rate) +
+      " Hz) would not fit in memory");
+  }
+  this->RingRows = static_cast<std::size_t>(std::max(1.0, ringRows));
+  this->Ring.assign(this->RingRows * this->Devices.size() * Fields, NaN);
+  this->RingArrival.assign(this->RingRows, NaN);
+  this->RingInWindow.assign(this->RingRows, NaN);
+
+  if (!motionPath.empty())
+  {
+    auto rec = std::make_unique<Recorder>();
+    rec->motionPath = motionPath;
+    rec->jsonPath = motionPath.substr(0, motionPath.size() - 4) + ".json";
+    rec->rate = this->Rate;
+    for (const auto& d : this->Devices)
+    {
+      rec->points.push_back(d.point);
+    }
+    rec->magUnit = this->MagUnit == "uT" ? "uT" : "n/a";
+    rec->metadata["TaskName"] = o.task;
+    rec->metadata["TrackingSystemName"] = o.trackingSystem;
+    rec->metadata["Manufacturer"] = driver->name();
+    rec->metadata["LiveSessionId"] = this->SessionId;
+    rec->flushInterval = o.flushInterval;
+    rec->maxPendingRows = static_cast<std::size_t>(std::max(1000.0, 60.0 * this->Rate));
+    rec->scansPath = scansPath;
+    rec->scansName = scansName;
+    rec->participantsPath = participantsPath;
+    rec->subject = o.subject;
+    rec->thread = std::thread(&Recorder::run, rec.get());
+    this->Rec = std::move(rec);
+  }
+
+  this->TheDriver = std::move(driver);
+  this->Streaming = true;
+}
+
+void LiveSession::onSample(const Sample& sample)
+{
+  std::lock_guard<std::mutex> lock(this->QueueMutex);
+  if (!this->Accepting)
+  {
+    return;
+  }
+  if (this->Queue.size() >= this->QueueCapacity)
+  {
+    ++this->Dropped;
+    return;
+  }
+  this->Queue.push_back(sample);
+  ++this->Received;
+}
+
+void LiveSession::onEvent(const Event& event)
+{
+  std::lock_guard<std::mutex> lock(this->QueueMutex);
+  if (!this->Accepting)
+  {
+    return;
+  }
+  if (this->QueuedEvents.size() >= 4096)
+  {
+    ++this->EventsDropped;
+    return;
+  }
+  this->QueuedEvents.emplace_back(this->Queue.size(), event);
+}
+
+void LiveSession::onRawBytes(int device, const std::uint8_t* data, std::size_t n)
+{
+  Capture* cap = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(this->QueueMutex);
+    if (!this->Accepting)
+    {
+      return;
+    }
+    cap = this->Cap.get();
+  }
+  if (cap)
+  {
+    cap->write(device, data, n); // Cap lives until the driver is stopped
+  }
+}
+
+bool LiveSession::streaming() const
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  return this->Streaming;
+}
+
+bool LiveSession::driverRunning() const
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  return this->TheDriver && this->TheDriver->running();
+}
+
+void LiveSession::handleEvent(const Event& e)
+{
+  if (this->TheAssembler && e.device >= 0 && e.device < static_cast<int>(this->Devices.size()))
+  {
+    if (e.kind == Event::Kind::DeviceLost)
+    {
+      this->TheAssembler->setLost(e.device, true);
+    }
+    else if (e.kind == Event::Kind::DeviceRejoined)
+    {
+      this->TheAssembler->setLost(e.device, false);
+    }
+  }
+  if (this->PendingEvents.size() < this->MaxPendingEvents)
+  {
+    this->PendingEvents.push_back(e);
+  }
+  else
+  {
+    ++this->PendingEventsDropped;
+  }
+}
+
+void LiveSession::addRow(std::int64_t index, const double* cells, double arrival, double now)
+{
+  const std::size_t stride = this->Devices.size() * Fields;
+  const std::size_t slot = static_cast<std::size_t>(index % static_cast<std::int64_t>(this->RingRows));
+  std::copy(cells, cells + stride, this->Ring.begin() + static_cast<std::ptrdiff_t>(slot * stride));
+  this->RingArrival[slot] = arrival;
+  this->RingInWindow[slot] = now;
+  this->NextIndex = index + 1;
+  if (this->NextIndex - this->FirstIndex > static_cast<std::int64_t>(this->RingRows))
+  {
+    this->FirstIndex = this->NextIndex - static_cast<std::int64_t>(this->RingRows);
+  }
+  ++this->Counters.rows;
+  if (this->Rec)
+  {
+    if (!this->Rec->layoutFixed)
+    {
+      // The recording's columns: ORNT for the devices that have sent one by now.
+      std::lock_guard<std::mutex> r(this->Rec->mutex);
+      this->Rec->withQuat = this->SentQuat;
+      this->Rec->layoutFixed = true;
+    }
+    this->Rec->push(index, cells);
+  }
+}
+
+void LiveSession::addMissingRow(std::int64_t index, double now)
+{
+  std::vector<double> cells(this->Devices.size() * Fields, NaN);
+  this->addRow(index, cells.data(), NaN, now);
+}
+
+void LiveSession::addCompleted(const std::vector<Assembler::Row>& rows, double arrival, double now)
+{
+  const std::size_t nd = this->Devices.size();
+  std::vector<double> cells(nd * Fields);
+  for (const Assembler::Row& row : rows)
+  {
+    if (row.index < this->NextIndex)
+    {
+      continue; // the window never moves backwards
+    }
+    if (row.index - this->NextIndex > static_cast<std::int64_t>(this->RingRows))
+    {
+      // A jump longer than the window (e.g. every device was gone): start the
+      // window afresh at the new row instead of filling it with missing rows.
+      this->NextIndex = this->FirstIndex = row.index;
+    }
+    while (this->NextIndex < row.index)
+    {
+      this->addMissingRow(this->NextIndex, now);
+    }
+    for (std::size_t d = 0; d < nd; ++d)
+    {
+      const double* a = d < row.data.size() ? row.data[d].data() : nullptr;
+      const double* q = d < row.quat.size() ? row.quat[d].data() : nullptr;
+      for (int c = 0; c < 9; ++c)
+      {
+        cells[d * Fields + c] = a ? a[c] : NaN;
+      }
+      for (int c = 0; c < 4; ++c)
+      {
+        cells[d * Fields + 9 + c] = q ? q[c] : NaN;
+      }
+    }
+    this->addRow(row.index, cells.data(), arrival, now);
+  }
+}
+
+void LiveSession::processDrained()
+{
+  std::size_t e = 0;
+  const double now = hostNow();
+  for (std::size_t i = 0; i <= this->Draining.size(); ++i)
+  {
+    while (e < this->DrainingEvents.size() && this->DrainingEvents[e].first <= i)
+    {
+      this->handleEvent(this->DrainingEvents[e].second);
+      ++e;
+    }
+    if (i == this->Draining.size())
+    {
+      break;
+    }
+    const Sample& s = this->Draining[i];
+    if (s.device < 0 || s.device >= static_cast<int>(this->Devices.size()))
+    {
+      continue; // not a device of this session
+    }
+    if (!this->TheAssembler)
+    {
+      // The session's time zero is the arrival of its first sample.
+      const std::int64_t maxLagRows = static_cast<std::int64_t>(std::ceil(this->Active.maxLag * this->Rate));
+      this->TheAssembler = std::make_unique<Assembler>(
+        static_cast<int>(this->Devices.size()), this->Rate, s.hostTime, std::max<std::int64_t>(1, maxLagRows));
+    }
+    if (s.hasQuat)
+    {
+      this->SentQuat[s.device] = true;
+    }
+    this->TheAssembler->add(s);
+    // Rows completed by this sample: its arrival is what they waited for.
+    this->Completed.clear();
+    if (this->TheAssembler->takeCompleted(this->Completed) > 0)
+    {
+      this->addCompleted(this->Completed, s.hostTime, now);
+    }
+  }
+  this->Draining.clear();
+  this->DrainingEvents.clear();
+}
+
+bool LiveSession::poll()
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  if (!this->Streaming)
+  {
+    return false;
+  }
+  const std::int64_t before = this->Counters.rows;
+  {
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    this->Draining.swap(this->Queue);
+    this->DrainingEvents.swap(this->QueuedEvents);
+  }
+  this->processDrained();
+  // A finite driver that has ended: complete the rows still pending.
+  if (this->TheAssembler && this->TheDriver && !this->TheDriver->running())
+  {
+    bool empty = false;
+    {
+      std::lock_guard<std::mutex> q(this->QueueMutex);
+      empty = this->Queue.empty();
+    }
+    if (empty)
+    {
+      this->Completed.clear();
+      this->TheAssembler->flush(this->Completed);
+      const double now = hostNow();
+      this->addCompleted(this->Completed, now, now);
+    }
+  }
+  if (this->Rec)
+  {
+    std::lock_guard<std::mutex> r(this->Rec->mutex);
+    if (!this->Rec->error.empty() && !this->Rec->errorReported)
+    {
+      this->Rec->errorReported = true;
+      Event ev;
+      ev.kind = Event::Kind::Error;
+      ev.hostTime = hostNow();
+      ev.message = "recording stopped: " + this->Rec->error;
+      this->PendingEvents.push_back(ev);
+    }
+  }
+  return static_cast<std::int64_t>(this->Counters.rows) > before;
+}
+
+void LiveSession::finishSession()
+{
+  // Called with the driver stopped: everything it sent is in the queue.
+  {
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    this->Draining.swap(this->Queue);
+    this->DrainingEvents.swap(this->QueuedEvents);
+  }
+  this->processDrained();
+  if (this->TheAssembler)
+  {
+    this->Completed.clear();
+    this->TheAssembler->flush(this->Completed);
+    const double now = hostNow();
+    this->addCompleted(this->Completed, now, now);
+    this->Counters.missingCells = this->TheAssembler->missingCells();
+    this->Counters.lateSamples = this->TheAssembler->lateSamples();
+    this->Counters.gapSamples = this->TheAssembler->gapSamples();
+  }
+}
+
+void LiveSession::stop()
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  if (!this->Streaming)
+  {
+    return;
+  }
+  if (this->TheDriver)
+  {
+    this->TheDriver->stop();
+    this->Counters.driver = this->TheDriver->stats();
+  }
+  {
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    this->Accepting = false;
+  }
+  this->finishSession();
+  if (this->Rec)
+  {
+    this->Rec->finish(this->Counters.rows);
+    std::lock_guard<std::mutex> r(this->Rec->mutex);
+    this->Counters.rowsRecorded = this->Rec->written;
+    this->Counters.rowsNotRecorded = this->Rec->lost;
+    if (!this->Rec->error.empty() && !this->Rec->errorReported)
+    {
+      Event ev;
+      ev.kind = Event::Kind::Error;
+      ev.hostTime = hostNow();
+      ev.message = "recording incomplete: " + this->Rec->error;
+      this->PendingEvents.push_back(ev);
+    }
+  }
+  {
+    std::unique_ptr<Capture> cap;
+    {
+      std::lock_guard<std::mutex> q(this->QueueMutex);
+      cap = std::move(this->Cap);
+    }
+    if (cap)
+    {
+      this->Counters.rawBytes = cap->bytes;
+    }
+  }
+  this->Rec.reset();
+  this->TheDriver.reset();
+  this->Streaming = false;
+}
+
+void LiveSession::window(SignalTable& out, std::vector<Event>* events)
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  const std::size_t nd = this->Devices.size();
+  const std::size_t rows = static_cast<std::size_t>(this->NextIndex - this->FirstIndex);
+  // The signal layout; reuse `out`'s buffers when it already has it.
+  std::vector<std::pair<std::size_t, int>> layout; // (device, field group)
+  for (std::size_t d = 0; d < nd; ++d)
+  {
+    for (int f = 0; f < 4; ++f)
+    {
+      if (f < 3 || this->SentQuat[d])
+      {
+        layout.emplace_back(d, f);
+      }
+    }
+  }
+  bool same = out.signals.size() == layout.size();
+  for (std::size_t i = 0; same && i < layout.size(); ++i)
+  {
+    const Signal& s = out.signals[i];
+    same = s.point == this->Devices[layout[i].first].point && s.type == FieldSignal[layout[i].second];
+  }
+  if (!same)
+  {
+    out.signals.clear();
+    for (const auto& l : layout)
+    {
+      const int f = l.second;
+      const int n = f == 3 ? 4 : 3;
+      const std::string unit = f == 0 ? "m/s^2" : f == 1 ? "rad/s" : f == 2 ? this->MagUnit : "n/a";
+      out.addSignal(this->Devices[l.first].point, FieldSignal[f], unit, contractComponents(FieldSignal[f], n));
+    }
+  }
+  out.samplingFrequency = this->Rate;
+  out.time.resize(rows);
+  for (std::size_t r = 0; r < rows; ++r)
+  {
+    out.time[r] = static_cast<double>(this->FirstIndex + static_cast<std::int64_t>(r)) / this->Rate;
+  }
+  out.missingPerChannel.clear();
+  const std::size_t stride = nd * Fields;
+  for (std::size_t i = 0; i < layout.size(); ++i)
+  {
+    Signal& s = out.signals[i];
+    const std::size_t d = layout[i].first;
+    const int f = layout[i].second;
+    const int n = f == 3 ? 4 : 3;
+    s.values.resize(rows * static_cast<std::size_t>(n));
+    long long missing[4] = { 0, 0, 0, 0 };
+    for (std::size_t r = 0; r < rows; ++r)
+    {
+      const std::size_t slot = static_cast<std::size_t>(
+        (this->FirstIndex + static_cast<std::int64_t>(r)) % static_cast<std::int64_t>(this->RingRows));
+      const double* cells = &this->Ring[slot * stride + d * Fields + 3 * f];
+      for (int c = 0; c < n; ++c)
+      {
+        s.values[r * n + c] = cells[c];
+        missing[c] += std::isnan(cells[c]) ? 1 : 0;
+      }
+    }
+    for (int c = 0; c < n; ++c)
+    {
+      if (missing[c] > 0)
+      {
+        const std::string comp = f == 3 ? "quat_" + s.componentNames[c] : s.componentNames[c];
+        out.missingPerChannel[s.name() + "_" + comp] = missing[c];
+      }
+    }
+  }
+  // Metadata.
+  const SessionStats st = this->stats();
+  std::vector<Event> ev = this->takeEvents();
+  auto& m = out.metadata;
+  m.clear();
+  m["LiveStream"] = "1";
+  m["LiveSessionId"] = this->SessionId;
+  m["LiveFirstSample"] = std::to_string(this->FirstIndex);
+  m["LiveSessionSamples"] = std::to_string(this->NextIndex);
+  m["LiveDriver"] = this->TheDriver ? this->TheDriver->name() : std::string();
+  m["LiveStreaming"] = this->Streaming ? "1" : "0";
+  m["TrackingSystemName"] = this->Active.trackingSystem;
+  m["LiveSamplesReceived"] = std::to_string(st.samplesReceived);
+  m["LiveSamplesDropped"] = std::to_string(st.samplesDropped);
+  m["LiveEventsDropped"] = std::to_string(st.eventsDropped);
+  m["LiveMissingCells"] = std::to_string(st.missingCells);
+  m["LiveLateSamples"] = std::to_string(st.lateSamples);
+  m["LiveGapSamples"] = std::to_string(st.gapSamples);
+  m["LivePacketErrors"] = std::to_string(st.driver.packetErrors);
+  m["LiveCounterGaps"] = std::to_string(st.driver.counterGaps);
+  m["LiveTimeouts"] = std::to_string(st.driver.timeouts);
+  m["LiveDeviceLosses"] = std::to_string(st.driver.deviceLosses);
+  m["LiveRowsRecorded"] = std::to_string(st.rowsRecorded);
+  m["LiveRecording"] = this->MotionPath;
+  std::string devs;
+  for (const auto& d : this->Devices)
+  {
+    devs += (devs.empty() ? "" : ";") + d.id + "=" + d.point;
+  }
+  m["LiveDevices"] = devs;
+  std::string lines;
+  for (const auto& e : ev)
+  {
+    lines += std::string(eventKindName(e.kind)) + (e.device >= 0 ? " device " + std::to_string(e.device) : "") +
+      ": " + e.message + "\n";
+  }
+  m["LiveEvents"] = lines;
+  if (events)
+  {
+    *events = std::move(ev);
+  }
+}
+
+std::vector<Event> LiveSession::takeEvents()
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  std::vector<Event> ev;
+  ev.swap(this->PendingEvents);
+  if (this->PendingEventsDropped > 0)
+  {
+    Event e;
+    e.kind = Event::Kind::Info;
+    e.hostTime = hostNow();
+    e.message = std::to_string(this->PendingEventsDropped) + " more events were dropped";
+    ev.push_back(e);
+    this->PendingEventsDropped = 0;
+  }
+  return ev;
+}
+
+std::string LiveSession::sessionId() const
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  return this->SessionId;
+}
+
+std::int64_t LiveSession::firstSample() const
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  return this->FirstIndex;
+}
+
+std::int64_t LiveSession::sessionSamples() const
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  return this->NextIndex;
+}
+
+std::size_t LiveSession::windowRows() const
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  return static_cast<std::size_t>(this->NextIndex - this->FirstIndex);
+}
+
+double LiveSession::rate() const
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  return this->Rate;
+}
+
+std::vector<DeviceInfo> LiveSession::devices() const
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  return this->Devices;
+}
+
+SessionStats LiveSession::stats() const
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  SessionStats s = this->Counters;
+  {
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    s.samplesReceived = this->Received;
+    s.samplesDropped = this->Dropped;
+    s.eventsDropped = this->EventsDropped;
+    if (this->Cap)
+    {
+      std::lock_guard<std::mutex> c(this->Cap->mutex);
+      s.rawBytes = this->Cap->bytes;
+    }
+  }
+  if (this->TheAssembler)
+  {
+    s.missingCells = this->TheAssembler->missingCells();
+    s.lateSamples = this->TheAssembler->lateSamples();
+    s.gapSamples = this->TheAssembler->gapSamples();
+  }
+  if (this->TheDriver)
+  {
+    s.driver = this->TheDriver->stats();
+  }
+  if (this->Rec)
+  {
+    std::lock_guard<std::mutex> r(this->Rec->mutex);
+    s.rowsRecorded = this->Rec->written;
+    s.rowsNotRecorded = this->Rec->lost;
+  }
+  return s;
+}
+
+std::string LiveSession::motionPath() const
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  return this->MotionPath;
+}
+
+std::string LiveSession::capturePath() const
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  return this->CapturePath;
+}
+
+bool LiveSession::rowTimes(std::int64_t index, double& arrival, double& inWindow) const
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  if (index < this->FirstIndex || index >= this->NextIndex || this->RingRows == 0)
+  {
+    return false;
+  }
+  const std::size_t slot = static_cast<std::size_t>(index % static_cast<std::int64_t>(this->RingRows));
+  arrival = this->RingArrival[slot];
+  inWindow = this->RingInWindow[slot];
+  return true;
+}
+
+} // namespace live
+} // namespace imu
