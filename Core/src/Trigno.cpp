@@ -869,6 +869,7 @@ void TrignoDriver::worker()
   catch (const std::exception& e)
   {
     // A sink that throws ends the stream; report it once (best effort).
+    this->Running = false;
     try
     {
       this->emit(Event::Kind::Error, std::string("Delsys Trigno: stream ended: ") + e.what());
@@ -879,6 +880,7 @@ void TrignoDriver::worker()
   }
   catch (...)
   {
+    this->Running = false;
   }
 }
 

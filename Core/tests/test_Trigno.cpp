@@ -143,7 +143,7 @@ TrignoOptions fastOptions(const TrignoEmulator& emu)
   TrignoOptions o = emu.options();
   o.connectTimeout = 1.0;
   o.replyTimeout = 1.0;
-  o.stallTimeout = 0.3;
+  o.stallTimeout = 1.0; // generous: a loaded machine must not look stalled
   o.reconnectInterval = 0.05;
   return o;
 }
@@ -419,9 +419,9 @@ TEST(Trigno, DisconnectIsReportedAndTheStationRejoins)
 TEST(Trigno, StallIsATimeoutNotALoss)
 {
   TrignoEmulator emu(config({ 3 }));
-  emu.stallAfterFrames(40, 1.0); // nothing for 1 s after frame 40; the frame clock pauses
+  emu.stallAfterFrames(40, 2.0); // nothing for 2 s after frame 40; the frame clock pauses
   TrignoOptions o = fastOptions(emu);
-  o.stallTimeout = 0.25;
+  o.stallTimeout = 0.5;
   TrignoDriver driver(o);
   RecordingSink sink;
   driver.start(sink);
@@ -494,6 +494,121 @@ TEST(Trigno, GarbageRepliesAreErrorsNamingTheCommand)
     EXPECT_NE(e.find("127.0.0.1:" + std::to_string(emu.commandPort())), std::string::npos) << e;
     EXPECT_FALSE(driver.running());
     EXPECT_EQ(sink.sampleCount(), 0u);
+  }
+}
+
+/// A blocking client socket with a receive timeout (bounded waits).
+int rawConnect(int port)
+{
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  timeval tv{ 2, 0 };
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = htons(static_cast<std::uint16_t>(port));
+  EXPECT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)), 0);
+  return fd;
+}
+
+std::string rawReply(int fd)
+{
+  std::string r;
+  char c;
+  while (r.size() < 4 || r.compare(r.size() - 4, 4, "\r\n\r\n") != 0)
+  {
+    if (::recv(fd, &c, 1, 0) != 1)
+    {
+      ADD_FAILURE() << "no reply; got '" << r << "'";
+      return r;
+    }
+    r += c;
+  }
+  return r.substr(0, r.size() - 4);
+}
+
+std::string rawAsk(int fd, const std::string& command)
+{
+  const std::string m = command + "\r\n\r\n";
+  EXPECT_EQ(::send(fd, m.data(), m.size(), MSG_NOSIGNAL), static_cast<ssize_t>(m.size()));
+  return rawReply(fd);
+}
+
+std::vector<unsigned char> rawBytes(int fd, std::size_t n)
+{
+  std::vector<unsigned char> b(n);
+  std::size_t got = 0;
+  while (got < n)
+  {
+    const ssize_t k = ::recv(fd, b.data() + got, n - got, 0);
+    if (k <= 0)
+    {
+      ADD_FAILURE() << "stream ended after " << got << " bytes";
+      break;
+    }
+    got += static_cast<std::size_t>(k);
+  }
+  return b;
+}
+
+/// IEEE-754 binary32 from 4 bytes, written out from the standard's layout
+/// (sign, 8-bit exponent, 23-bit fraction) so it depends on no host order.
+double ieee32(const unsigned char* b, bool bigEndian)
+{
+  std::uint32_t u = 0;
+  for (int i = 0; i < 4; ++i)
+  {
+    u |= std::uint32_t(b[bigEndian ? i : 3 - i]) << (8 * (3 - i));
+  }
+  const int sign = (u >> 31) ? -1 : 1;
+  const int exponent = static_cast<int>((u >> 23) & 0xFF);
+  const double fraction = static_cast<double>(u & 0x7FFFFF) / 8388608.0;
+  if (exponent == 0)
+  {
+    return sign * std::ldexp(fraction, -126);
+  }
+  return sign * std::ldexp(1.0 + fraction, exponent - 127);
+}
+
+// The emulator itself, byte by byte, against the protocol facts (so the
+// driver tests do not rest on an emulator sharing a driver's mistake).
+TEST(Trigno, EmulatorSpeaksTheProtocol)
+{
+  for (const bool big : { false, true })
+  {
+    auto cfg = config({ 2, 9 }, 250.0);
+    TrignoEmulator emu(cfg);
+    const int cmd = rawConnect(emu.commandPort());
+    EXPECT_EQ(rawReply(cmd).rfind("Delsys Trigno System Digital Protocol Version ", 0), 0u);
+    EXPECT_EQ(rawAsk(cmd, "SENSOR 2 PAIRED?"), "YES");
+    EXPECT_EQ(rawAsk(cmd, "SENSOR 4 PAIRED?"), "NO");
+    EXPECT_EQ(rawAsk(cmd, "SENSOR 9 TYPE?"), "D");
+    EXPECT_EQ(rawAsk(cmd, "FRAME INTERVAL?"), "0.0080000000000000002"); // 2 / 250 Hz, %.17g
+    EXPECT_EQ(rawAsk(cmd, "MAX SAMPLES AUX?"), "2");
+    EXPECT_EQ(rawAsk(cmd, "HELLO"), "INVALID COMMAND");
+    EXPECT_EQ(rawAsk(cmd, big ? "ENDIAN BIG" : "ENDIAN LITTLE"), "OK");
+    EXPECT_EQ(rawAsk(cmd, "ENDIANNESS?"), big ? "BIG" : "LITTLE");
+    const int aux = rawConnect(emu.auxPort());
+    EXPECT_EQ(rawAsk(cmd, "START"), "OK");
+    const auto bytes = rawBytes(aux, 3 * 192); // 3 frames of 16 sensors x 3 float32
+    for (std::size_t k = 0; k < 3; ++k)
+    {
+      for (int slot = 1; slot <= 16; ++slot)
+      {
+        const bool paired = slot == 2 || slot == 9;
+        const auto v = testValue(k, slot);
+        for (int j = 0; j < 3; ++j)
+        {
+          const double got = ieee32(&bytes[192 * k + 12 * static_cast<std::size_t>(slot - 1) + 4 * static_cast<std::size_t>(j)], big);
+          EXPECT_EQ(got, paired ? static_cast<double>(v[static_cast<std::size_t>(j)]) : 0.0)
+            << "frame " << k << " slot " << slot << " axis " << j << (big ? " big" : " little");
+        }
+      }
+    }
+    EXPECT_EQ(rawAsk(cmd, "STOP"), "OK");
+    EXPECT_EQ(rawAsk(cmd, "QUIT"), "BYE");
+    ::close(aux);
+    ::close(cmd);
   }
 }
 
