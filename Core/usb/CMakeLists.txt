@@ -30,6 +30,7 @@ if (BUILD_TESTING)
     add_executable(imu_usb_tests tests/test_UsbXBus.cpp)
     target_link_libraries(imu_usb_tests PRIVATE imu_usb imu_usb_emulator PkgConfig::LIBUSB GTest::gtest)
     target_compile_options(imu_usb_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+    target_compile_definitions(imu_usb_tests PRIVATE "IMU_USB_TEST_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/tests\"")
     # Each test runs in its own process with umockdev's preload library, which
     # redirects /sys, /dev and the usbfs ioctls of libusb to the emulator (the
     # same as running under umockdev-wrapper). Without it the binary exits 77.
@@ -40,6 +41,19 @@ if (BUILD_TESTING)
                  SKIP_RETURN_CODE 77
                  TIMEOUT 30
       DISCOVERY_TIMEOUT 60)
+    # The probe tool against the committed device description under
+    # umockdev-run: it lists the device, and the handshake fails cleanly
+    # (no ioctl emulation behind it: the first bulk OUT transfer errors).
+    find_program(IMU_UMOCKDEV_RUN umockdev-run)
+    if (IMU_UMOCKDEV_RUN)
+      add_test(NAME imu_usb_probe_lists_and_reports
+        COMMAND sh -c "out=$(\"$0\" -d \"$1\" -- \"$2\" 0.1 2>&1); echo \"$out\"; \
+echo \"$out\" | grep -q '^1 matching device' && \
+echo \"$out\" | grep -q 'bus 001 address 002  2639:0003' && \
+echo \"$out\" | grep -q 'USB XBus device (bus 1 address 2): sending GoToConfig failed'"
+          "${IMU_UMOCKDEV_RUN}" "${CMAKE_CURRENT_SOURCE_DIR}/tests/mti30.umockdev" $<TARGET_FILE:imu_usb_probe>)
+      set_tests_properties(imu_usb_probe_lists_and_reports PROPERTIES LABELS usb TIMEOUT 30)
+    endif ()
   else ()
     add_test(NAME imu_usb_tests_need_umockdev
       COMMAND "${CMAKE_COMMAND}" -E echo "umockdev-1.0 not found: the USB tests are skipped")

@@ -1001,6 +1001,17 @@ void UsbXBusDriver::start(Sink& sink)
     throw DriverError("USB XBus: the rate must be between 1 and 2000 Hz (got " +
       std::to_string(this->Options.rate) + ")");
   }
+  const auto& o = this->Options;
+  if (!(o.stallTimeout > 0) || !(o.commandTimeout > 0) || !(o.hotplugInterval > 0) ||
+    !(o.errorReportInterval >= 0) || !(o.stopTimeout > 0))
+  {
+    throw DriverError("USB XBus: stall timeout, command timeout, hot-plug interval and stop timeout "
+                      "must be positive (and the error report interval not negative)");
+  }
+  if (!o.acceleration && !o.rateOfTurn && !o.magneticField && !o.quaternion)
+  {
+    throw DriverError("USB XBus: no signal selected (acceleration, rate of turn, magnetic field, quaternion)");
+  }
   auto p = std::make_unique<Impl>();
   p->Options = this->Options;
   p->SinkPtr = &sink;

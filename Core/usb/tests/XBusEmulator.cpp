@@ -102,7 +102,7 @@ std::string descriptorsHex(std::uint16_t vendor, std::uint16_t product)
 /// The .umockdev description of one MTi-30 style device (umockdev-record's
 /// format: P: sysfs path, N: device node with its contents, E: udev
 /// properties, A: sysfs attributes, H: binary attributes in hex).
-std::string description(const XBusEmulatorOptions& o, int k, std::uint32_t id)
+std::string describeDevice(const XBusEmulatorOptions& o, int k, std::uint32_t id)
 {
   const int devnum = o.firstAddress + k;
   char node[32], idHex[16], vid[8], pid[8];
@@ -118,7 +118,9 @@ std::string description(const XBusEmulatorOptions& o, int k, std::uint32_t id)
   s += std::string("N: ") + node + "=" + hex + "\n";
   s += std::string("E: DEVNAME=/dev/") + node + "\n";
   s += "E: DEVTYPE=usb_device\nE: DRIVER=usb\n";
-  s += std::string("E: PRODUCT=") + std::to_string(o.vendor) + "/" + std::to_string(o.product) + "/100\n";
+  char productProperty[32]; // the kernel's PRODUCT=%x/%x/%x (vendor, product, bcdDevice)
+  std::snprintf(productProperty, sizeof(productProperty), "%x/%x/100", o.vendor, o.product);
+  s += std::string("E: PRODUCT=") + productProperty + "\n";
   s += "E: TYPE=0/0/0\n";
   char num[16];
   std::snprintf(num, sizeof(num), "%03d", o.bus);
@@ -707,7 +709,7 @@ void XBusEmulator::add(int k)
 {
   DeviceState& d = *this->Devices[k];
   GError* error = nullptr;
-  const std::string desc = description(this->Options, k, d.id);
+  const std::string desc = describeDevice(this->Options, k, d.id);
   if (!umockdev_testbed_add_from_string(this->Testbed, desc.c_str(), &error))
   {
     const std::string msg = error ? error->message : "unknown error";
@@ -792,6 +794,11 @@ std::string XBusEmulator::deviceIdHex(int device) const
 std::string XBusEmulator::sysfsPath(int device) const
 {
   return this->Devices.at(device)->sysfs;
+}
+
+std::string XBusEmulator::description(int device) const
+{
+  return describeDevice(this->Options, device, this->deviceId(device));
 }
 
 void XBusEmulator::unplug(int device)

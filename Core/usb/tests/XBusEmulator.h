@@ -113,6 +113,8 @@ public:
   std::string deviceIdHex(int device) const;
   /// The sysfs path of the device (for umockdev_testbed_* calls).
   std::string sysfsPath(int device) const;
+  /// The device's .umockdev description (what start() and replug() add).
+  std::string description(int device) const;
 
   void unplug(int device);
   void replug(int device);

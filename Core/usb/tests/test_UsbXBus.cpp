@@ -14,7 +14,9 @@
 #include <umockdev.h>
 
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
@@ -685,6 +687,45 @@ TEST_F(UsbXBus, SixteenDevicesAt1000HzLoseNothing)
     expectCounters(samplesOf(sink, i), map[i], {}, opt);
   }
   emu.stop();
+}
+
+// Options that cannot work are refused before any device is touched.
+TEST_F(UsbXBus, InvalidOptionsAreRefused)
+{
+  XBusEmulator emu(this->Testbed, 1);
+  emu.start();
+  CollectingSink sink;
+  std::vector<imu::live::UsbXBusOptions> bad(4);
+  bad[0].rate = 0;
+  bad[1].rate = std::nan("");
+  bad[2].stallTimeout = -1;
+  bad[3].acceleration = bad[3].rateOfTurn = bad[3].magneticField = bad[3].quaternion = false;
+  for (const auto& o : bad)
+  {
+    imu::live::UsbXBusDriver driver(o);
+    EXPECT_THROW(driver.start(sink), imu::live::DriverError);
+    EXPECT_FALSE(driver.running());
+  }
+  EXPECT_EQ(emu.log(0).connections, 0u);
+  emu.stop();
+}
+
+// The committed description (usable with umockdev-run) is what the emulator adds.
+TEST_F(UsbXBus, CommittedDescriptionMatchesTheEmulator)
+{
+  XBusEmulator emu(this->Testbed, 1);
+  std::FILE* f = std::fopen(IMU_USB_TEST_DIR "/mti30.umockdev", "rb");
+  ASSERT_NE(f, nullptr) << IMU_USB_TEST_DIR "/mti30.umockdev";
+  std::string text;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof(buf), f)) > 0;)
+  {
+    text.append(buf, n);
+  }
+  std::fclose(f);
+  EXPECT_EQ(text, emu.description(0));
+  EXPECT_NE(text.find("A: idVendor=2639\n"), std::string::npos);
+  EXPECT_NE(text.find("E: PRODUCT=2639/3/100\n"), std::string::npos);
 }
 
 int main(int argc, char** argv)
