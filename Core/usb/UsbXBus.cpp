@@ -121,6 +121,9 @@ struct UsbXBusDriver::Impl
     UsbXBusDeviceStats work;           ///< counters updated on the worker thread
     bool everConnected = false;
     bool lost = false; ///< lost during the session and not back (not: closed by stop)
+    /// Raw bytes go to Sink::onRawBytes from the GoToMeasurement reply on
+    /// (the chunk holding the ack may hold the first samples too).
+    bool forwardRaw = false;
   };
 
   UsbXBusOptions Options;
@@ -288,7 +291,8 @@ struct UsbXBusDriver::Impl
     {
       return;
     }
-    if (this->SinkPtr && d.state == State::Streaming)
+    if (this->SinkPtr && d.forwardRaw && d.index >= 0 &&
+      (d.state == State::Streaming || d.state == State::Handshake))
     {
       this->SinkPtr->onRawBytes(d.index, data, n);
     }
@@ -435,6 +439,7 @@ struct UsbXBusDriver::Impl
     }
     this->newParser(d);
     d.state = State::Handshake;
+    d.forwardRaw = false;
   }
 
   /// GoToConfig and ReqDID; returns the device id as 8 (or 16) hex digits.
@@ -505,6 +510,7 @@ struct UsbXBusDriver::Impl
 
   void goToMeasurement(Device& d)
   {
+    d.forwardRaw = true;
     this->command(d, xbus::mid::GoToMeasurement, {}, xbus::mid::GoToMeasurementAck);
     d.state = State::Streaming;
     d.lastData = hostNow();
@@ -816,6 +822,7 @@ struct UsbXBusDriver::Impl
     // The probe's parser consumed the GoToConfig and DeviceID replies only.
     target.state = State::Handshake;
     target.hasLastCounter = false;
+    target.forwardRaw = false;
   }
 
   void run()

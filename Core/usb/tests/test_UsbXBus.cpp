@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <umockdev.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -52,10 +53,11 @@ public:
     this->Events.push_back(e);
     this->Changed.notify_all();
   }
-  void onRawBytes(int device, const std::uint8_t*, std::size_t n) override
+  void onRawBytes(int device, const std::uint8_t* data, std::size_t n) override
   {
     std::lock_guard<std::mutex> lock(this->Mutex);
     this->RawBytes[device] += n;
+    this->Raw[device].insert(this->Raw[device].end(), data, data + n);
   }
   /// Waits until pred() holds (checked under the lock) or the limit passes.
   bool waitFor(const std::function<bool()>& pred, double limit = WaitLimit)
@@ -98,7 +100,44 @@ public:
   std::vector<Sample> Samples;
   std::vector<Event> Events;
   std::map<int, std::size_t> RawBytes;
+  std::map<int, std::vector<std::uint8_t>> Raw;
 };
+
+/// Walks a raw byte stream of well-formed frames (an independent scan, not
+/// the codec under test): the MIDs in order and the packet counters of the
+/// MTData2 frames (their first item, 0x1020).
+void scanFrames(const std::vector<std::uint8_t>& b, std::vector<std::uint8_t>& mids,
+  std::vector<std::uint32_t>& counters)
+{
+  std::size_t i = 0;
+  while (i + 4 < b.size())
+  {
+    ASSERT_EQ(b[i], 0xFA) << "offset " << i;
+    std::size_t len = b[i + 3], header = 4;
+    if (len == 0xFF)
+    {
+      len = (static_cast<std::size_t>(b[i + 4]) << 8) | b[i + 5];
+      header = 6;
+    }
+    ASSERT_LE(i + header + len + 1, b.size()) << "a frame cut off in the raw bytes";
+    unsigned sum = 0;
+    for (std::size_t k = i + 1; k < i + header + len + 1; ++k)
+    {
+      sum += b[k];
+    }
+    ASSERT_EQ(sum & 0xFF, 0u) << "checksum at offset " << i;
+    mids.push_back(b[i + 2]);
+    if (b[i + 2] == 0x36)
+    {
+      const std::uint8_t* p = &b[i + header];
+      ASSERT_GE(len, 5u);
+      ASSERT_EQ((p[0] << 8) | p[1], 0x1020);
+      counters.push_back(static_cast<std::uint32_t>((p[3] << 8) | p[4]));
+    }
+    i += header + len + 1;
+  }
+  ASSERT_EQ(i, b.size());
+}
 
 /// A testbed per test (each gtest case runs in its own process under ctest).
 class UsbXBus : public ::testing::Test
@@ -265,7 +304,23 @@ void streamAndCheck(UMockdevTestbed* testbed, int devices)
   EXPECT_EQ(st.deviceLosses, 0u);
   for (int i = 0; i < devices; ++i)
   {
-    EXPECT_GT(sink.RawBytes[i], 0u);
+    // The raw bytes (for captures) hold the GoToMeasurement ack and exactly
+    // the frames of the delivered samples.
+    std::vector<std::uint8_t> mids;
+    std::vector<std::uint32_t> rawCounters, sampleCounters;
+    scanFrames(sink.Raw[i], mids, rawCounters);
+    ASSERT_FALSE(mids.empty());
+    EXPECT_EQ(mids[0], 0x11) << "GoToMeasurementAck first";
+    EXPECT_EQ(static_cast<std::size_t>(std::count(mids.begin(), mids.end(), 0x36)), mids.size() - 1);
+    for (const auto& s : sink.Samples)
+    {
+      if (s.device == i)
+      {
+        sampleCounters.push_back(s.counter);
+      }
+    }
+    EXPECT_EQ(rawCounters, sampleCounters);
+    EXPECT_EQ(sampleCounters.front(), 0u) << "nothing lost at the start of the measurement";
   }
   emu.stop();
 }
