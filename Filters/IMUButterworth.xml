@@ -22,7 +22,16 @@
         ZeroPhase mode a run not longer than the padding is filtered with padlen = run
         length - 1. Other columns pass unchanged. Field data added: ButterworthFilter (what
         was done), ButterworthSOS (the sections) and FilterGaps_&lt;array&gt; (runs, gap samples,
-        short runs per component).
+        short runs per component). On a live stream (a window of a session: field data
+        LiveStream = 1, LiveSessionId, LiveFirstSample, LiveSessionSamples) the filter is
+        causal and incremental: the state of every channel is carried between updates, only
+        the samples new since the last update are filtered and the earlier rows of the window
+        come from the previous output, so every row equals filtering the whole session at
+        once (scipy sosfilt). ZeroPhase needs the whole recording: on a live stream a warning
+        is given once per session and the causal filter is used. The state restarts from the
+        window's first row on a new session, changed parameters or arrays, a window that moved
+        backwards or skipped unprocessed samples. LiveProcessedSamples in the output's field
+        data counts the rows filtered in the update.
       </Documentation>
       <InputProperty name="Input" command="SetInputConnection">
         <ProxyGroupDomain name="groups">

@@ -29,7 +29,15 @@
         orientation rows; the estimate holds through the gap and recovers after it.
         Non-uniform time stamps use the actual time step. A point without GYRO is skipped
         with a warning; a point without ACCEL is an error. The method used is in the
-        field data (OrientationMethod).
+        field data (OrientationMethod). On a live stream (a window of a session: field data
+        LiveStream = 1, LiveSessionId, LiveFirstSample, LiveSessionSamples) the fusion is
+        incremental: each point's estimate is carried between updates, only the samples new
+        since the last update are fused, the earlier rows of the window come from the
+        previous output, so every row equals fusing the whole session at once. VQF offline
+        is replaced by online VQF there (with a warning). The state restarts from the
+        window's first row on a new session, changed parameters or points, a window that
+        moved backwards or skipped unprocessed samples. LiveProcessedSamples in the output's
+        field data counts the rows fused in the update.
       </Documentation>
       <InputProperty name="Input" command="SetInputConnection">
         <ProxyGroupDomain name="groups">

@@ -4,6 +4,7 @@
 #include "vtkIMUTableConversion.h"
 
 #include "imu/Butterworth.h"
+#include "imu/Streaming.h"
 
 #include "vtkDataArray.h"
 #include "vtkDataSetAttributes.h"
@@ -14,12 +15,14 @@
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkSmartPointer.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -84,6 +87,39 @@ std::set<std::string> SplitWords(const std::string& text)
   return words;
 }
 
+/// The value of a 1-value field-data string array (empty if absent).
+std::string FieldString(vtkFieldData* fd, const char* name)
+{
+  auto* a = vtkStringArray::SafeDownCast(fd ? fd->GetAbstractArray(name) : nullptr);
+  return a && a->GetNumberOfValues() > 0 ? a->GetValue(0) : std::string();
+}
+
+void SetFieldString(vtkFieldData* fd, const char* name, const std::string& value)
+{
+  vtkNew<vtkStringArray> a;
+  a->SetName(name);
+  a->InsertNextValue(value);
+  fd->AddArray(a);
+}
+
+/// The ButterworthSOS field array: one tuple b0 b1 b2 a0 a1 a2 per section.
+void AddSosArray(vtkFieldData* fd, const imu::SosMatrix& sos)
+{
+  vtkNew<vtkDoubleArray> sosArray;
+  sosArray->SetName("ButterworthSOS");
+  sosArray->SetNumberOfComponents(6);
+  const char* coefficientNames[6] = { "b0", "b1", "b2", "a0", "a1", "a2" };
+  for (int k = 0; k < 6; ++k)
+  {
+    sosArray->SetComponentName(k, coefficientNames[k]);
+  }
+  for (const auto& s : sos)
+  {
+    sosArray->InsertNextTuple(s.data());
+  }
+  fd->AddArray(sosArray);
+}
+
 const char* ModeName(int mode)
 {
   return mode == vtkIMUButterworthFilter::ZERO_PHASE ? "ZeroPhase" : "Causal";
@@ -141,8 +177,34 @@ double RateFromTime(vtkTable* table, std::string& error)
 }
 }
 
-vtkIMUButterworthFilter::vtkIMUButterworthFilter() = default;
-vtkIMUButterworthFilter::~vtkIMUButterworthFilter() = default;
+/// The state of the live path (see the class documentation).
+struct vtkIMUButterworthFilter::vtkInternals
+{
+  imu::stream::IncrementalTracker Tracker;
+  imu::stream::LiveWindow Window;
+  imu::SosMatrix Sos;
+  /// One causal filter per component of every filtered array of the session.
+  std::map<std::string, std::vector<imu::CausalSosFilter>> Filters;
+  /// The previous output's filtered arrays: the cache of the rows processed before.
+  std::map<std::string, vtkSmartPointer<vtkDoubleArray>> Previous;
+  std::string WarnedSession; ///< session already warned that zero-phase is not live
+  void Clear()
+  {
+    this->Tracker.clear();
+    this->Filters.clear();
+    this->Previous.clear();
+  }
+};
+
+vtkIMUButterworthFilter::vtkIMUButterworthFilter()
+  : Internals(new vtkInternals)
+{
+}
+
+vtkIMUButterworthFilter::~vtkIMUButterworthFilter()
+{
+  delete this->Internals;
+}
 
 void vtkIMUButterworthFilter::AddSelectedArray(const char* name)
 {
@@ -206,6 +268,28 @@ int vtkIMUButterworthFilter::RequestData(
     fieldData->ShallowCopy(input->GetFieldData());
   }
   output->SetFieldData(fieldData);
+
+  // A live window (the live table contract) is filtered incrementally.
+  bool live = false;
+  try
+  {
+    vtkFieldData* inFd = input->GetFieldData();
+    live = imu::stream::liveWindowFromFields(FieldString(inFd, "LiveStream"),
+      FieldString(inFd, "LiveSessionId"), FieldString(inFd, "LiveFirstSample"),
+      FieldString(inFd, "LiveSessionSamples"), static_cast<std::size_t>(input->GetNumberOfRows()),
+      this->Internals->Window);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    output->Initialize();
+    this->Internals->Clear();
+    vtkErrorMacro(<< e.what());
+    return 0;
+  }
+  if (!live)
+  {
+    this->Internals->Clear(); // a recorded table: no state kept
+  }
 
   // The sampling rate: property, field data, or a uniform time column.
   double fs = this->SamplingFrequency;
@@ -296,6 +380,11 @@ int vtkIMUButterworthFilter::RequestData(
     ? imu::InitialState::SteadyState
     : imu::InitialState::Zero;
   const std::size_t padding = imu::sosfiltfiltDefaultPadding(sos);
+  if (live)
+  {
+    this->Internals->Sos = sos;
+    return this->RequestLive(input, output, fieldData, fs, rateSource, names);
+  }
 
   std::size_t done = 0;
   std::size_t totalGaps = 0, totalShort = 0;
@@ -449,18 +538,157 @@ int vtkIMUButterworthFilter::RequestData(
   description->InsertNextValue(what.str());
   fieldData->AddArray(description);
 
-  vtkNew<vtkDoubleArray> sosArray;
-  sosArray->SetName("ButterworthSOS");
-  sosArray->SetNumberOfComponents(6);
-  const char* coefficientNames[6] = { "b0", "b1", "b2", "a0", "a1", "a2" };
-  for (int k = 0; k < 6; ++k)
+  AddSosArray(fieldData, sos);
+  return 1;
+}
+
+int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkFieldData* fieldData,
+  double fs, const std::string& rateSource, const std::vector<std::string>& names)
+{
+  vtkInternals& in = *this->Internals;
+  const imu::stream::LiveWindow& window = in.Window;
+  if (this->Mode == ZERO_PHASE && in.WarnedSession != window.sessionId)
   {
-    sosArray->SetComponentName(k, coefficientNames[k]);
+    vtkWarningMacro(<< "Mode ZeroPhase needs the whole recording: on the live stream (session '"
+                    << window.sessionId << "') the causal filter is used");
+    in.WarnedSession = window.sessionId;
   }
-  for (const auto& s : sos)
+  const imu::InitialState initial =
+    this->InitialState == STEADY_STATE ? imu::InitialState::SteadyState : imu::InitialState::Zero;
+
+  // What the state depends on: the design, the start rule and the channels.
+  // The rate is compared to 12 digits so that a rate derived from the time
+  // column of each window does not reset the state for a last-digit change.
+  std::ostringstream key;
+  key.precision(12);
+  key << this->FilterType << "/" << this->Order << "/" << this->CutoffFrequency << "/"
+      << this->CutoffFrequency2 << "/" << this->InitialState << "/" << fs;
+  for (const auto& name : names)
   {
-    sosArray->InsertNextTuple(s.data());
+    key << "/" << name << ":"
+        << vtkDataArray::SafeDownCast(input->GetColumnByName(name.c_str()))->GetNumberOfComponents();
   }
-  fieldData->AddArray(sosArray);
+  const std::size_t rows = window.rows;
+  std::vector<double> time;
+  if (auto* t = vtkDataArray::SafeDownCast(
+        input->GetColumnByName(vtkIMUTableConversion::TimeColumnName())))
+  {
+    time.resize(rows);
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      time[i] = t->GetComponent(static_cast<vtkIdType>(i), 0);
+    }
+  }
+  const double* timePtr = time.empty() ? nullptr : time.data();
+  const imu::stream::UpdatePlan plan = in.Tracker.plan(window, key.str(), timePtr);
+  if (plan.reset)
+  {
+    in.Filters.clear();
+    in.Previous.clear();
+    for (const auto& name : names)
+    {
+      const int comps =
+        vtkDataArray::SafeDownCast(input->GetColumnByName(name.c_str()))->GetNumberOfComponents();
+      in.Filters[name].assign(static_cast<std::size_t>(comps), imu::CausalSosFilter(in.Sos, initial));
+    }
+  }
+
+  std::map<std::string, vtkSmartPointer<vtkDoubleArray>> current;
+  std::size_t done = 0;
+  std::vector<double> buffer;
+  for (const auto& name : names)
+  {
+    auto* src = vtkDataArray::SafeDownCast(input->GetColumnByName(name.c_str()));
+    const int comps = src->GetNumberOfComponents();
+    const std::size_t nc = static_cast<std::size_t>(comps);
+    auto out = vtkSmartPointer<vtkDoubleArray>::New();
+    out->SetName(name.c_str());
+    out->SetNumberOfComponents(comps);
+    for (int k = 0; k < comps; ++k)
+    {
+      if (src->GetComponentName(k))
+      {
+        out->SetComponentName(k, src->GetComponentName(k));
+      }
+    }
+    out->SetNumberOfTuples(static_cast<vtkIdType>(rows));
+    double* dst = out->GetPointer(0);
+    // Rows processed before: from the previous output.
+    if (plan.cachedRows > 0)
+    {
+      const double* cached = in.Previous.at(name)->GetPointer(0);
+      std::copy(cached + plan.cacheOffset * nc, cached + (plan.cacheOffset + plan.cachedRows) * nc, dst);
+    }
+    // New rows: the filters continue.
+    buffer.resize(plan.newRows * nc);
+    auto* doubles = vtkDoubleArray::SafeDownCast(src);
+    for (std::size_t i = 0; i < plan.newRows; ++i)
+    {
+      for (int k = 0; k < comps; ++k)
+      {
+        buffer[i * nc + static_cast<std::size_t>(k)] = doubles
+          ? doubles->GetPointer(0)[(plan.cachedRows + i) * nc + static_cast<std::size_t>(k)]
+          : src->GetComponent(static_cast<vtkIdType>(plan.cachedRows + i), k);
+      }
+    }
+    std::vector<imu::CausalSosFilter>& filters = in.Filters.at(name);
+    vtkNew<vtkIdTypeArray> gaps;
+    gaps->SetName(("FilterGaps_" + name).c_str());
+    gaps->SetNumberOfComponents(3);
+    gaps->SetComponentName(0, "runs");
+    gaps->SetComponentName(1, "gap_samples");
+    gaps->SetComponentName(2, "short_runs");
+    gaps->SetNumberOfTuples(comps);
+    for (int k = 0; k < comps; ++k)
+    {
+      imu::CausalSosFilter& f = filters[static_cast<std::size_t>(k)];
+      f.process(buffer.data() + k, dst + plan.cachedRows * nc + static_cast<std::size_t>(k),
+        plan.newRows, nc, nc);
+      const vtkIdType tuple[3] = { static_cast<vtkIdType>(f.runs()),
+        static_cast<vtkIdType>(f.gapSamples()), 0 };
+      gaps->SetTypedTuple(k, tuple);
+    }
+    output->GetRowData()->AddArray(out); // same name: replaces the column in place
+    fieldData->AddArray(gaps);
+    current[name] = out;
+    ++done;
+    this->UpdateProgress(static_cast<double>(done) / static_cast<double>(names.size()));
+  }
+  in.Previous.swap(current);
+  in.Tracker.commit(window, key.str(), rows, timePtr);
+
+  std::ostringstream what;
+  what.precision(10);
+  what << imu::filterBandName(Band(this->FilterType)) << " Butterworth, order " << this->Order;
+  if (this->FilterType == BAND_PASS || this->FilterType == BAND_STOP)
+  {
+    what << ", band " << this->CutoffFrequency << " - " << this->CutoffFrequency2 << " Hz";
+  }
+  else
+  {
+    what << ", cutoff " << this->CutoffFrequency << " Hz";
+  }
+  what << ", sampling rate " << fs << " Hz (" << rateSource << "), " << in.Sos.size()
+       << " second-order sections; live stream (session '" << window.sessionId
+       << "'): causal one pass (scipy sosfilt, "
+       << (initial == imu::InitialState::SteadyState ? "steady-state start" : "zero start")
+       << "), state carried between updates; " << plan.newRows << " new rows filtered, "
+       << plan.cachedRows << " from the previous update";
+  if (plan.reset)
+  {
+    what << "; state reset: " << plan.reason;
+  }
+  if (this->Mode == ZERO_PHASE)
+  {
+    what << "; ZeroPhase requested, causal used (live stream)";
+  }
+  what << "; arrays:";
+  for (const auto& name : names)
+  {
+    what << " " << name;
+  }
+  SetFieldString(fieldData, "ButterworthFilter", what.str());
+  AddSosArray(fieldData, in.Sos);
+  SetFieldString(fieldData, "LiveProcessedSamples", std::to_string(plan.newRows));
   return 1;
 }

@@ -40,6 +40,26 @@
  * one tuple per section) and per filtered array `FilterGaps_<array>`
  * (vtkIdTypeArray, components runs / gap_samples / short_runs, one tuple per
  * array component). Progress is reported per channel.
+ *
+ * Live stream (field-data string `LiveStream` = "1", the live table contract
+ * with LiveSessionId, LiveFirstSample, LiveSessionSamples): the table is a
+ * window of the session that moves forward. The filter is then always causal
+ * (ZeroPhase needs the whole recording: a warning once per session, and the
+ * causal filter is used) and incremental: the second-order-section state of
+ * every channel is kept between updates (keyed by the session and the
+ * channel), only the rows whose session sample index is beyond the last one
+ * processed are filtered, and the rows processed before are copied from the
+ * previous output (the cache, which holds one window). Every output row thus
+ * equals filtering the whole session at once causally. The state restarts
+ * from row 0 of the window (a reset) on a new LiveSessionId, changed
+ * parameters or set of filtered arrays, a window that moved backwards, a gap
+ * (samples that left the window unprocessed) or an input whose last processed
+ * time stamp changed (imu::stream::IncrementalTracker). Live outputs carry the
+ * field-data string `LiveProcessedSamples` (rows filtered in this update) and
+ * FilterGaps_<array> counts over the session since the last reset (short_runs
+ * is 0). Malformed live fields are an error naming the field; a table
+ * flagged LiveStream without any of the three window fields has no place in a
+ * session and is filtered as a whole, as a recorded one.
  */
 #ifndef vtkIMUButterworthFilter_h
 #define vtkIMUButterworthFilter_h
@@ -49,6 +69,8 @@
 
 #include <string>
 #include <vector>
+
+class vtkFieldData;
 
 class IMUFILTERS_EXPORT vtkIMUButterworthFilter : public vtkTableAlgorithm
 {
@@ -175,6 +197,11 @@ protected:
 
 private:
   vtkIMUButterworthFilter(const vtkIMUButterworthFilter&) = delete;
+  /// The live (incremental) path of RequestData; the state is in Internals.
+  int RequestLive(vtkTable* input, vtkTable* output, vtkFieldData* fieldData, double fs,
+    const std::string& rateSource, const std::vector<std::string>& names);
+  struct vtkInternals;
+  vtkInternals* Internals;
   void operator=(const vtkIMUButterworthFilter&) = delete;
 };
 

@@ -7,6 +7,7 @@
 #include "imu/FusionClassic.h"
 #include "imu/FusionTrust.h"
 #include "imu/FusionVQF.h"
+#include "imu/Streaming.h"
 
 #include "vtkDataArray.h"
 #include "vtkDataSetAttributes.h"
@@ -16,11 +17,14 @@
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkSmartPointer.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
 #include <cmath>
+#include <limits>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -77,6 +81,17 @@ std::vector<double> Rows3(vtkDataArray* a)
   return v;
 }
 
+/// The row-major double copy of rows [from, from + n) of a 3-component column.
+std::vector<double> Rows3(vtkDataArray* a, std::size_t from, std::size_t n)
+{
+  std::vector<double> v(3 * n);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    a->GetTuple(static_cast<vtkIdType>(from + i), v.data() + 3 * i);
+  }
+  return v;
+}
+
 struct PointColumns
 {
   vtkDataArray* acc = nullptr;
@@ -84,6 +99,32 @@ struct PointColumns
   vtkDataArray* mag = nullptr;
 };
 } // namespace
+
+struct vtkIMUOrientationFusion::vtkInternals
+{
+  imu::stream::IncrementalTracker Tracker;
+  /// One estimate per fused point of the session.
+  std::map<std::string, std::unique_ptr<imu::fusion::OrientationStream>> Streams;
+  /// The previous output's ORNT arrays: the cache of the rows fused before.
+  std::map<std::string, vtkSmartPointer<vtkDoubleArray>> Previous;
+  std::string WarnedSession; ///< session already warned that VQF offline is not live
+  void Clear()
+  {
+    this->Tracker.clear();
+    this->Streams.clear();
+    this->Previous.clear();
+  }
+};
+
+vtkIMUOrientationFusion::vtkIMUOrientationFusion()
+  : Internals(new vtkInternals)
+{
+}
+
+vtkIMUOrientationFusion::~vtkIMUOrientationFusion()
+{
+  delete this->Internals;
+}
 
 void vtkIMUOrientationFusion::PrintSelf(ostream& os, vtkIndent indent)
 {
@@ -127,6 +168,27 @@ int vtkIMUOrientationFusion::RequestData(
   for (vtkIdType i = 0; i < rows; ++i)
   {
     time[i] = timeArray->GetComponent(i, 0);
+  }
+
+  // A live window (the live table contract) is fused incrementally.
+  vtkInternals& live = *this->Internals;
+  imu::stream::LiveWindow window;
+  bool isLive = false;
+  try
+  {
+    isLive = imu::stream::liveWindowFromFields(FieldString(inFd, "LiveStream"),
+      FieldString(inFd, "LiveSessionId"), FieldString(inFd, "LiveFirstSample"),
+      FieldString(inFd, "LiveSessionSamples"), static_cast<std::size_t>(rows), window);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    live.Clear();
+    vtkErrorMacro(<< e.what());
+    return 0;
+  }
+  if (!isLive)
+  {
+    live.Clear(); // a recorded table: no state kept
   }
 
   // Signals per tracked point, in column order.
@@ -189,6 +251,16 @@ int vtkIMUOrientationFusion::RequestData(
       method = imu::fusion::Method::VQFOffline;
       break;
   }
+  if (isLive && method == imu::fusion::Method::VQFOffline)
+  {
+    if (live.WarnedSession != window.sessionId)
+    {
+      vtkWarningMacro("VQF offline needs the whole recording: on the live stream (session '"
+        << window.sessionId << "') online VQF is used.");
+      live.WarnedSession = window.sessionId;
+    }
+    method = imu::fusion::Method::VQF;
+  }
   imu::fusion::TrustParams trust;
   trust.gyroFullScale = this->GyroFullScale * M_PI / 180.0;
   imu::fusion::MadgwickParams madgwick;
@@ -240,12 +312,116 @@ int vtkIMUOrientationFusion::RequestData(
   replaced->SetName("OrientationReplaced");
   std::vector<std::string> outNames;
 
+  // Live: what the state depends on, and what this update has to do.
+  imu::stream::UpdatePlan plan;
+  std::string key;
+  if (isLive)
+  {
+    std::ostringstream k;
+    k.precision(17);
+    k << imu::fusion::methodName(method) << "/" << this->UseMagnetometer << "/" << this->GyroFullScale << "/"
+      << this->MadgwickBeta << "/" << this->MahonyKp << "/" << this->MahonyKi << "/" << this->VQFTauAcc << "/"
+      << this->VQFTauMag << "/" << this->VQFRestBiasEstimation << this->VQFMotionBiasEstimation
+      << this->VQFMagDisturbanceRejection;
+    for (const auto& p : fused)
+    {
+      k << "/" << p << (this->UseMagnetometer && points[p].mag ? ":9D" : ":6D");
+    }
+    key = k.str();
+    plan = live.Tracker.plan(window, key, time.data());
+    if (plan.reset)
+    {
+      live.Streams.clear();
+      live.Previous.clear();
+      try
+      {
+        for (const auto& p : fused)
+        {
+          live.Streams[p] = imu::fusion::makeOrientationStream(method, params);
+        }
+      }
+      catch (const std::exception& e)
+      {
+        live.Clear();
+        output->Initialize();
+        vtkErrorMacro("Live orientation fusion: " << e.what());
+        return 0;
+      }
+    }
+  }
+  std::map<std::string, vtkSmartPointer<vtkDoubleArray>> current;
+  std::size_t liveFinal = plan.cachedRows + plan.newRows; // rows with their final ORNT
+
   for (std::size_t i = 0; i < fused.size(); ++i)
   {
     const std::string& p = fused[i];
     const PointColumns& pc = points[p];
-    const std::vector<double> gyr = Rows3(pc.gyr), acc = Rows3(pc.acc);
     const bool useMag = this->UseMagnetometer && pc.mag;
+    if (isLive)
+    {
+      // Cached rows from the previous output, new rows from the carried state.
+      auto q = vtkSmartPointer<vtkDoubleArray>::New();
+      const std::string name = p + "_ORNT";
+      q->SetName(name.c_str());
+      q->SetNumberOfComponents(4);
+      q->SetNumberOfTuples(rows);
+      const char* comps[] = { "w", "x", "y", "z" };
+      for (int c = 0; c < 4; ++c)
+      {
+        q->SetComponentName(c, comps[c]);
+      }
+      double* dst = q->GetPointer(0);
+      if (plan.cachedRows > 0)
+      {
+        const double* cached = live.Previous.at(name)->GetPointer(0);
+        std::copy(cached + 4 * plan.cacheOffset, cached + 4 * (plan.cacheOffset + plan.cachedRows), dst);
+      }
+      const std::vector<double> gyr = Rows3(pc.gyr, plan.cachedRows, plan.newRows);
+      const std::vector<double> acc = Rows3(pc.acc, plan.cachedRows, plan.newRows);
+      const std::vector<double> mag =
+        useMag ? Rows3(pc.mag, plan.cachedRows, plan.newRows) : std::vector<double>();
+      imu::fusion::Samples s;
+      s.n = plan.newRows;
+      s.time = time.data() + plan.cachedRows;
+      s.gyr = gyr.data();
+      s.acc = acc.data();
+      s.mag = useMag ? mag.data() : nullptr;
+      std::size_t used = 0;
+      try
+      {
+        used = live.Streams.at(p)->process(s, dst + 4 * plan.cachedRows);
+      }
+      catch (const std::exception& e)
+      {
+        live.Clear();
+        output->Initialize();
+        vtkErrorMacro("Tracked point '" << p << "': " << e.what() << " (live window from session sample "
+                                        << window.firstSample << ")");
+        return 0;
+      }
+      if (i > 0 && plan.cachedRows + used != liveFinal)
+      {
+        live.Clear();
+        output->Initialize();
+        vtkErrorMacro("Live orientation fusion: the points consumed different numbers of samples");
+        return 0;
+      }
+      liveFinal = plan.cachedRows + used;
+      // Rows the stream holds back (VQF before its first step) are NaN for now.
+      std::fill(dst + 4 * liveFinal, dst + 4 * static_cast<std::size_t>(rows),
+        std::numeric_limits<double>::quiet_NaN());
+      output->GetRowData()->AddArray(q); // replaces a column of the same name
+      current[name] = q;
+      if (hadOrientation.count(p))
+      {
+        replaced->InsertNextValue(name);
+      }
+      outNames.push_back(name);
+      SetFieldString(fd, name + "_MODE", useMag ? "9D" : "6D");
+      this->UpdateProgress(static_cast<double>(i + 1) / fused.size());
+      continue;
+    }
+    const std::vector<double> gyr = Rows3(pc.gyr), acc = Rows3(pc.acc);
     const std::vector<double> mag = useMag ? Rows3(pc.mag) : std::vector<double>();
     imu::fusion::Samples s;
     s.n = time.size();
@@ -284,6 +460,14 @@ int vtkIMUOrientationFusion::RequestData(
     this->UpdateProgress(static_cast<double>(i + 1) / fused.size());
   }
 
+  if (isLive)
+  {
+    live.Previous.swap(current);
+    live.Tracker.commit(window, key, liveFinal, time.data());
+    SetFieldString(fd, "LiveProcessedSamples", std::to_string(liveFinal - plan.cachedRows));
+    SetFieldString(fd, "OrientationLiveUpdate",
+      plan.reset ? "state reset: " + plan.reason : std::string("continued"));
+  }
   SetFieldString(fd, "OrientationMethod", imu::fusion::methodName(method));
   if (replaced->GetNumberOfValues() > 0)
   {

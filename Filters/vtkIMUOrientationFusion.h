@@ -29,6 +29,28 @@
  * or non-increasing time column are errors naming the array or row (empty
  * output). Lost samples (NaN in any channel of a row) give NaN rows of ORNT;
  * the estimate holds through the gap and recovers after it.
+ *
+ * Live stream (field-data string `LiveStream` = "1" with the live table
+ * contract's LiveSessionId, LiveFirstSample, LiveSessionSamples): the table
+ * is a window of the session that moves forward, and the fusion is
+ * incremental. Only online methods run (VQF offline needs the future: asked
+ * for explicitly, a warning once per session and online VQF is used). Each
+ * point's estimate is a state object carried between updates
+ * (imu::fusion::OrientationStream: the batch loops themselves), only the rows
+ * whose session sample index is beyond the last processed one are fused, and
+ * the ORNT of the rows fused before are copied from the previous output (the
+ * cache, one window). So every row equals the batch run over the whole session
+ * (bit for bit). The state restarts from row 0 of the window on a new
+ * LiveSessionId, changed parameters or points, a window that moved backwards,
+ * a gap (samples that left the window unprocessed) or a changed time stamp of
+ * the last processed sample (imu::stream::IncrementalTracker). Online VQF
+ * waits until the window has two samples with increasing times (its first
+ * step); rows not fused yet are NaN and are fused with the next update. Live
+ * outputs carry the field-data string `LiveProcessedSamples` (rows fused in
+ * this update, per point) and `OrientationLiveUpdate` ("continued" or the
+ * reason of the reset). Malformed live fields are an error naming the field; a
+ * table flagged LiveStream without any of the three window fields has no place
+ * in a session and is fused as a whole (Default: online VQF).
  */
 #ifndef vtkIMUOrientationFusion_h
 #define vtkIMUOrientationFusion_h
@@ -126,8 +148,8 @@ public:
   ///@}
 
 protected:
-  vtkIMUOrientationFusion() = default;
-  ~vtkIMUOrientationFusion() override = default;
+  vtkIMUOrientationFusion();
+  ~vtkIMUOrientationFusion() override;
 
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
@@ -146,6 +168,9 @@ protected:
 private:
   vtkIMUOrientationFusion(const vtkIMUOrientationFusion&) = delete;
   void operator=(const vtkIMUOrientationFusion&) = delete;
+  /// The live (incremental) state, see the class documentation.
+  struct vtkInternals;
+  vtkInternals* Internals;
 };
 
 #endif

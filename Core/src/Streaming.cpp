@@ -47,6 +47,39 @@ bool parseSampleIndex(const std::string& text, long long& value)
   return true;
 }
 
+bool liveWindowFromFields(const std::string& liveStream, const std::string& sessionId,
+  const std::string& firstSample, const std::string& sessionSamples, std::size_t rows, LiveWindow& window)
+{
+  if (liveStream != "1" || (sessionId.empty() && firstSample.empty() && sessionSamples.empty()))
+  {
+    return false;
+  }
+  if (sessionId.empty())
+  {
+    throw std::invalid_argument("live table: field LiveSessionId is missing or empty");
+  }
+  long long first = 0, total = 0;
+  if (!parseSampleIndex(firstSample, first))
+  {
+    throw std::invalid_argument(
+      "live table: field LiveFirstSample '" + firstSample + "' is not a decimal sample index");
+  }
+  if (!parseSampleIndex(sessionSamples, total))
+  {
+    throw std::invalid_argument(
+      "live table: field LiveSessionSamples '" + sessionSamples + "' is not a decimal sample count");
+  }
+  if (static_cast<long long>(rows) > total || first > total - static_cast<long long>(rows))
+  {
+    throw std::invalid_argument("live table: the window (LiveFirstSample " + firstSample + ", " +
+      std::to_string(rows) + " rows) ends after the session's LiveSessionSamples " + sessionSamples);
+  }
+  window.sessionId = sessionId;
+  window.firstSample = first;
+  window.rows = rows;
+  return true;
+}
+
 namespace
 {
 /// Same time stamp (NaN equal to NaN: a row that had none still has none).

@@ -172,6 +172,36 @@ TEST(Streaming, ParseSampleIndex)
   }
 }
 
+TEST(Streaming, LiveWindowFromFields)
+{
+  LiveWindow w;
+  EXPECT_FALSE(stream::liveWindowFromFields("", "", "", "", 10, w));
+  EXPECT_FALSE(stream::liveWindowFromFields("0", "s", "0", "10", 10, w));
+  EXPECT_FALSE(stream::liveWindowFromFields("1", "", "", "", 10, w)); // flagged live, no window
+  ASSERT_TRUE(stream::liveWindowFromFields("1", "s-7", "250", "1250", 1000, w));
+  EXPECT_EQ(w.sessionId, "s-7");
+  EXPECT_EQ(w.firstSample, 250);
+  EXPECT_EQ(w.rows, 1000u);
+  auto message = [](const char* id, const char* first, const char* total, std::size_t rows) {
+    LiveWindow x;
+    try
+    {
+      stream::liveWindowFromFields("1", id, first, total, rows, x);
+    }
+    catch (const std::invalid_argument& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("", "0", "10", 10).find("LiveSessionId"), std::string::npos);
+  EXPECT_NE(message("s", "x1", "10", 10).find("LiveFirstSample 'x1'"), std::string::npos);
+  EXPECT_NE(message("s", "0", "-3", 0).find("LiveSessionSamples '-3'"), std::string::npos);
+  EXPECT_NE(message("s", "5", "10", 6).find("ends after"), std::string::npos);
+  EXPECT_NE(message("s", "999999999999999999", "10", 1).find("ends after"), std::string::npos);
+  EXPECT_EQ(message("s", "4", "10", 6), "no error");
+}
+
 TEST(Streaming, TrackerDecisions)
 {
   IncrementalTracker tr;

@@ -50,6 +50,20 @@ struct LiveWindow
  */
 bool parseSampleIndex(const std::string& text, long long& value);
 
+/**
+ * The live window of a table from its field-data strings (the live contract:
+ * LiveStream, LiveSessionId, LiveFirstSample, LiveSessionSamples; empty
+ * strings for absent ones) and its number of rows. Returns false when the
+ * table is not a live window: LiveStream is not "1", or it is but none of the
+ * three window fields is there (a table only flagged live, with no place in a
+ * session: it can only be processed as a whole). Throws std::invalid_argument
+ * naming the field and its value when a live table's fields are malformed:
+ * empty session id, an index that is not a decimal number, or a window that
+ * ends after the samples the session has produced.
+ */
+bool liveWindowFromFields(const std::string& liveStream, const std::string& sessionId,
+  const std::string& firstSample, const std::string& sessionSamples, std::size_t rows, LiveWindow& window);
+
 /// What one update of an incremental stage has to do.
 struct UpdatePlan
 {
@@ -90,7 +104,7 @@ public:
   /// Session index of the next sample to process (valid while active()).
   long long nextSample() const { return this->Next; }
   const std::string& sessionId() const { return this->Session; }
-  /// Updates committed since the last reset, and resets so far.
+  /// Updates committed since the last reset (1 right after a reset).
   std::size_t updates() const { return this->Updates; }
 
 private:

@@ -1,0 +1,352 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""Downstream stages on a live stream process only the new samples.
+
+Live-like tables are built here (the live table contract: a `time` column, the
+signal arrays, field data SamplingFrequency and the strings LiveStream = "1",
+LiveSessionId, LiveFirstSample, LiveSessionSamples; a 10 s window that moves
+forward by uneven hops and grows at the start) and fed to the filter objects
+one update after the other, as the live source's updates would.
+
+Checks:
+1. IMUButterworthFilter (causal) on the windows equals scipy.signal.sosfilt
+   over the whole session (the independent reference; steady-state start per
+   run of finite samples, as the filter documents) and the filter's own batch
+   run over the whole recorded (non-live) session, to 1e-12; every update
+   filters exactly the new rows (LiveProcessedSamples); ZeroPhase on a live
+   stream warns once and filters causally; a new session, a gap beyond the
+   window, a window moving backwards and a changed cutoff reset the state
+   (then the window is filtered from its first row, checked against scipy on
+   the window); malformed live fields are errors naming the field.
+2. IMUOrientationFusion, every online method (Trust, Madgwick, Mahony, VQF),
+   9D and 6D: the windows' ORNT equal the batch run over the concatenated
+   session to 1e-12 (NaN rows where samples were lost); VQF offline asked for
+   on a live stream warns once and gives online VQF.
+3. Work per update: sessions of 10 s, 100 s and 1000 s streamed with the same
+   hop through the Butterworth filter and the fusion; each update computes
+   exactly the new rows, every session sample is computed once, and the rows
+   computed per update do not grow with the session length. Counts, not times.
+"""
+import imutest
+
+chk = imutest.Checker("test_live_incremental")
+try:
+    import numpy as np
+    from scipy import signal
+except ImportError as exc:  # pragma: no cover
+    imutest.skip("numpy/scipy not importable in pvpython: %s" % exc)
+
+import imumocap  # noqa: E402
+from vtkmodules.vtkCommonCore import vtkCommand, vtkDoubleArray, vtkStringArray  # noqa: E402
+from vtkmodules.vtkCommonDataModel import vtkTable  # noqa: E402
+from vtkmodules.util.misc import calldata_type  # noqa: E402
+from vtkmodules.util.vtkConstants import VTK_STRING  # noqa: E402
+from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy  # noqa: E402
+
+FS = 100.0
+WINDOW = 1000  # rows: 10 s
+POINTS = ["pelvis", "thigh_left"]
+rng = np.random.default_rng(6)
+
+
+def make_session(n, seed):
+    """Two sensors turning about fixed axes by angle(t): the body rate is
+    angle'(t) * axis exactly, the accelerometer reads gravity plus a linear
+    acceleration in sensor axes, the magnetometer the ENU field (Rodrigues'
+    rotation, vectorised). Noise on every channel; a few lost samples."""
+    r = np.random.default_rng(seed)
+    t = np.arange(n) / FS
+    data = {}
+    for i, p in enumerate(POINTS):
+        axis = np.array([1.0, 2.0 + i, 3.0 - 2 * i])
+        axis /= np.linalg.norm(axis)
+        ang = 0.8 * np.sin(0.9 * t + i) + 0.4 * np.sin(2.3 * t)
+        rate = 0.8 * 0.9 * np.cos(0.9 * t + i) + 0.4 * 2.3 * np.cos(2.3 * t)
+
+        def to_sensor(v):
+            # R(ang)^T v for the rotation by ang about axis (Rodrigues with -ang).
+            c, s = np.cos(-ang)[:, None], np.sin(-ang)[:, None]
+            k = axis[None, :]
+            return v * c + np.cross(k, v) * s + k * (k @ v.T).T * (1 - c)
+
+        g = np.tile([0.0, 0.0, 9.81], (n, 1)) + 0.3 * np.column_stack(
+            [np.sin(3 * t), np.zeros(n), np.cos(2 * t)])
+        data[p + "_GYRO"] = rate[:, None] * axis[None, :] + 0.01 * r.standard_normal((n, 3)) + [0.01, -0.02, 0.0]
+        data[p + "_ACCEL"] = to_sensor(g) + 0.05 * r.standard_normal((n, 3))
+        data[p + "_MAGN"] = to_sensor(np.tile([0.0, 22.0, -42.0], (n, 1))) + 0.5 * r.standard_normal((n, 3))
+    for k in (123, 124, 2000):
+        if k < n:
+            data["thigh_left_GYRO"][k] = np.nan
+            data["thigh_left_ACCEL"][k] = np.nan
+    return t, data
+
+
+def vtk_array(name, values):
+    a = numpy_to_vtk(np.ascontiguousarray(values, dtype=np.float64), deep=1)
+    a.SetName(name)
+    return a
+
+
+def field_string(fd, name, value):
+    s = vtkStringArray()
+    s.SetName(name)
+    s.InsertNextValue(value)
+    fd.AddArray(s)
+
+
+def table(t, data, first, end, session=None, produced=None):
+    """Rows [first, end) of the session; live fields when `session` is given."""
+    tab = vtkTable()
+    tab.AddColumn(vtk_array("time", t[first:end]))
+    for name, v in data.items():
+        tab.AddColumn(vtk_array(name, v[first:end]))
+    fd = tab.GetFieldData()
+    f = vtkDoubleArray()
+    f.SetName("SamplingFrequency")
+    f.InsertNextValue(FS)
+    fd.AddArray(f)
+    if session is not None:
+        field_string(fd, "LiveStream", "1")
+        field_string(fd, "LiveSessionId", session)
+        field_string(fd, "LiveFirstSample", str(first))
+        field_string(fd, "LiveSessionSamples", str(end if produced is None else produced))
+    return tab
+
+
+def windows(n, hops):
+    """(first, end) of the live windows as the session grows by the given hops."""
+    end, out, i = 0, [], 0
+    while end < n:
+        end = min(n, end + hops[i % len(hops)])
+        out.append((max(0, end - WINDOW), end))
+        i += 1
+    return out
+
+
+class Events:
+    def __init__(self, obj):
+        self.errors, self.warnings = [], []
+
+        @calldata_type(VTK_STRING)
+        def on_error(o, e, msg):
+            self.errors.append(str(msg))
+
+        @calldata_type(VTK_STRING)
+        def on_warning(o, e, msg):
+            self.warnings.append(str(msg))
+
+        obj.AddObserver(vtkCommand.ErrorEvent, on_error)
+        obj.AddObserver(vtkCommand.WarningEvent, on_warning)
+        obj.GetExecutive().AddObserver(vtkCommand.ErrorEvent, lambda *a: None)
+
+
+def run(flt, tab):
+    flt.SetInputData(tab)
+    flt.Update()
+    return flt.GetOutput()
+
+
+def column(out, name):
+    a = out.GetColumnByName(name)
+    return None if a is None else vtk_to_numpy(a).reshape(out.GetNumberOfRows(), -1)
+
+
+def fd_string(out, name):
+    a = out.GetFieldData().GetAbstractArray(name)
+    return a.GetValue(0) if a is not None and a.GetNumberOfValues() > 0 else None
+
+
+def processed(out):
+    v = fd_string(out, "LiveProcessedSamples")
+    return int(v) if v is not None else -1
+
+
+def scipy_causal(sos, x):
+    """sosfilt per run of finite samples from the steady state of its first
+    sample (the filter's documented causal rule); NaN stays NaN."""
+    y = np.full_like(x, np.nan)
+    finite = np.isfinite(x)
+    i = 0
+    while i < len(x):
+        if not finite[i]:
+            i += 1
+            continue
+        j = i
+        while j < len(x) and finite[j]:
+            j += 1
+        y[i:j], _ = signal.sosfilt(sos, x[i:j], zi=signal.sosfilt_zi(sos) * x[i])
+        i = j
+    return y
+
+
+def max_diff(a, b):
+    """Largest |a - b|; inf when the NaN patterns differ."""
+    if a.shape != b.shape or not np.array_equal(np.isnan(a), np.isnan(b)):
+        return float("inf")
+    m = np.isfinite(a)
+    return float(np.max(np.abs(a[m] - b[m]))) if m.any() else 0.0
+
+
+# --- 1. Butterworth -----------------------------------------------------------
+N = 6000
+t, data = make_session(N, 1)
+sos = signal.butter(3, 5.0, btype="lowpass", fs=FS, output="sos")
+reference = {name: np.column_stack([scipy_causal(sos, v[:, k]) for k in range(3)]) for name, v in data.items()}
+batch_flt = imumocap.vtkIMUButterworthFilter()
+batch_out = run(batch_flt, table(t, data, 0, N))
+chk.check(fd_string(batch_out, "LiveProcessedSamples") is None, "recorded table: no LiveProcessedSamples")
+batch = {name: column(batch_out, name).copy() for name in data}
+chk.check(all(max_diff(batch[n], reference[n]) <= 1e-12 for n in data), "batch run equals scipy")
+
+flt = imumocap.vtkIMUButterworthFilter()
+ev = Events(flt)
+worst_scipy = worst_batch = 0.0
+counts_ok = True
+prev_end = 0
+for first, end in windows(N, [37, 250, 1, 500, 120, 0, 999]):
+    out = run(flt, table(t, data, first, end, "bw-1"))
+    counts_ok &= processed(out) == end - prev_end
+    prev_end = end
+    for name in data:
+        y = column(out, name)
+        worst_scipy = max(worst_scipy, max_diff(y, reference[name][first:end]))
+        worst_batch = max(worst_batch, max_diff(y, batch[name][first:end]))
+print("Butterworth live windows: worst |difference| to scipy %.3g, to the batch run %.3g" % (worst_scipy, worst_batch))
+chk.check(worst_scipy <= 1e-12, "live Butterworth equals scipy sosfilt over the session (%.3g)" % worst_scipy)
+chk.check(worst_batch <= 1e-12, "live Butterworth equals the batch filter over the session (%.3g)" % worst_batch)
+chk.check(counts_ok, "each update filters exactly the new rows")
+chk.check(not ev.errors and not ev.warnings, "no error or warning: %s %s" % (ev.errors, ev.warnings))
+gaps = vtk_to_numpy(out.GetFieldData().GetArray("FilterGaps_thigh_left_GYRO"))
+chk.check(gaps.shape == (3, 3) and list(gaps[0]) == [3, 3, 0], "session gap counts of thigh_left_GYRO: %s" % gaps)
+
+# Zero-phase asked for: a warning once per session, causal used, state kept.
+flt.SetMode(1)
+out = run(flt, table(t, data, N - 900, N, "bw-1"))
+out = run(flt, table(t, data, N - 800, N, "bw-1"))  # a second update: no second warning
+chk.check(len(ev.warnings) == 1 and "causal" in ev.warnings[0], "one warning for ZeroPhase: %s" % ev.warnings)
+chk.check(max_diff(column(out, "pelvis_ACCEL"), reference["pelvis_ACCEL"][N - 800:N]) <= 1e-12,
+          "ZeroPhase on the live stream filters causally (state kept)")
+chk.check("ZeroPhase requested, causal used" in fd_string(out, "ButterworthFilter"), "description says causal used")
+flt.SetMode(0)
+
+# Resets: each filters the window from its first row (scipy on the window).
+def check_reset(what, tab, first, end, flt=flt):
+    out = run(flt, tab)
+    desc = fd_string(out, "ButterworthFilter") or ""
+    y = column(out, "pelvis_GYRO")
+    ref = np.column_stack([scipy_causal(sos, data["pelvis_GYRO"][first:end, k]) for k in range(3)])
+    chk.check(processed(out) == end - first and "state reset" in desc,
+              "%s: reset, the whole window filtered (%d rows; %s)" % (what, processed(out), desc[-120:]))
+    chk.check(max_diff(y, ref) <= 1e-12, "%s: the window filtered from its first row" % what)
+
+
+check_reset("new session", table(t, data, 3000, 4000, "bw-2"), 3000, 4000)
+check_reset("gap beyond the window", table(t, data, 5001, 5500, "bw-2"), 5001, 5500)
+check_reset("window moved backwards", table(t, data, 4800, 5400, "bw-2"), 4800, 5400)
+flt.SetCutoffFrequency(4.0)
+sos4 = signal.butter(3, 4.0, btype="lowpass", fs=FS, output="sos")
+out = run(flt, table(t, data, 4800, 5450, "bw-2"))
+ref4 = signal.sosfilt(sos4, data["pelvis_GYRO"][4800:5450, 1], zi=signal.sosfilt_zi(sos4) * data["pelvis_GYRO"][4800, 1])[0]
+chk.check(processed(out) == 650 and max_diff(column(out, "pelvis_GYRO")[:, 1], ref4) <= 1e-12,
+          "changed cutoff: reset and refiltered (%d rows)" % processed(out))
+flt.SetCutoffFrequency(5.0)
+
+# Malformed live fields: an error naming the field, empty output.
+for field, value in (("LiveFirstSample", "12x"), ("LiveSessionSamples", ""), ("LiveSessionId", "")):
+    bad = table(t, data, 100, 200, "bw-3")
+    field_string(bad.GetFieldData(), field, value)  # replaces the good one
+    bad_flt = imumocap.vtkIMUButterworthFilter()
+    bev = Events(bad_flt)
+    out = run(bad_flt, bad)
+    chk.check(any(field in e for e in bev.errors) and out.GetNumberOfRows() == 0,
+              "malformed %s: error naming it (%s)" % (field, bev.errors))
+
+# Flagged live but without window fields: filtered as a whole, no state.
+flagged = table(t, data, 0, 700)
+field_string(flagged.GetFieldData(), "LiveStream", "1")
+out = run(imumocap.vtkIMUButterworthFilter(), flagged)
+chk.check(processed(out) == -1 and max_diff(column(out, "pelvis_ACCEL"), reference["pelvis_ACCEL"][:700]) <= 1e-12,
+          "LiveStream without window fields: filtered as a whole")
+
+# --- 2. Orientation fusion, every online method --------------------------------
+N = 3000
+t, data = make_session(N, 2)
+hops = [400, 1, 73, 0, 250, 600]
+for method, label in ((1, "Trust"), (2, "Madgwick"), (3, "Mahony"), (4, "VQF")):
+    for use_mag in (True, False):
+        b = imumocap.vtkIMUOrientationFusion()
+        b.SetMethod(method)
+        b.SetUseMagnetometer(use_mag)
+        bout = run(b, table(t, data, 0, N))
+        ref = {p: column(bout, p + "_ORNT").copy() for p in POINTS}
+        norms = np.linalg.norm(ref["pelvis"], axis=1)
+        chk.check(np.all(np.abs(norms - 1) < 1e-9), "%s batch: unit quaternions" % label)
+        f = imumocap.vtkIMUOrientationFusion()
+        f.SetMethod(method)
+        f.SetUseMagnetometer(use_mag)
+        fev = Events(f)
+        worst, counts_ok, prev_end = 0.0, True, 0
+        for first, end in windows(N, hops):
+            out = run(f, table(t, data, first, end, "fusion-%d" % method))
+            counts_ok &= processed(out) == end - prev_end
+            prev_end = end
+            for p in POINTS:
+                worst = max(worst, max_diff(column(out, p + "_ORNT"), ref[p][first:end]))
+        mode = "9D" if use_mag else "6D"
+        chk.check(worst <= 1e-12, "%s %s: live windows equal the batch run over the session (%.3g)" % (label, mode, worst))
+        chk.check(counts_ok, "%s %s: each update fuses exactly the new rows" % (label, mode))
+        chk.check(np.isnan(column(out, "thigh_left_ORNT")[2000 - (N - WINDOW)]).all(), "%s: lost sample is NaN" % label)
+        chk.check(not fev.errors and not fev.warnings, "%s: no error or warning %s %s" % (label, fev.errors, fev.warnings))
+        chk.check(fd_string(out, "OrientationMethod") == label, "%s: OrientationMethod" % label)
+
+# VQF offline asked for on a live stream: one warning, online VQF.
+b = imumocap.vtkIMUOrientationFusion()
+b.SetMethod(4)
+vqf_ref = column(run(b, table(t, data, 0, N)), "pelvis_ORNT").copy()
+f = imumocap.vtkIMUOrientationFusion()
+f.SetMethod(5)
+fev = Events(f)
+worst = 0.0
+for first, end in windows(N, [700, 333]):
+    out = run(f, table(t, data, first, end, "fusion-offline"))
+    worst = max(worst, max_diff(column(out, "pelvis_ORNT"), vqf_ref[first:end]))
+chk.check(worst <= 1e-12 and fd_string(out, "OrientationMethod") == "VQF", "VQF offline on live: online VQF (%.3g)" % worst)
+chk.check(len(fev.warnings) == 1 and "online VQF" in fev.warnings[0], "one warning for VQF offline: %s" % fev.warnings)
+# VQF waits for its first step: a one-row first window is not fused yet, then is.
+f = imumocap.vtkIMUOrientationFusion()
+f.SetMethod(4)
+out = run(f, table(t, data, 0, 1, "fusion-one"))
+chk.check(processed(out) == 0 and np.isnan(column(out, "pelvis_ORNT")).all(), "VQF: one row, no step yet: NaN, 0 fused")
+out = run(f, table(t, data, 0, 300, "fusion-one"))
+chk.check(processed(out) == 300 and max_diff(column(out, "pelvis_ORNT"), vqf_ref[:300]) <= 1e-12,
+          "VQF: the held-back row fused with the next update")
+
+# --- 3. Work per update does not grow with the session length -----------------
+HOP = 200
+last_counts = {}
+for seconds in (10, 100, 1000):
+    n = int(seconds * FS)
+    t, data = make_session(n, 3)
+    bw = imumocap.vtkIMUButterworthFilter()
+    fu = imumocap.vtkIMUOrientationFusion()
+    fu.SetMethod(1)
+    fu.SetInputConnection(bw.GetOutputPort())
+    per_update, totals, ok, prev_end = [], [0, 0], True, 0
+    for first, end in windows(n, [HOP]):
+        bw.SetInputData(table(t, data, first, end, "length-%d" % seconds))
+        fu.Update()
+        counts = (processed(bw.GetOutput()), processed(fu.GetOutput()))
+        ok &= counts == (end - prev_end, end - prev_end)
+        totals[0] += counts[0]
+        totals[1] += counts[1]
+        per_update.append(counts)
+        prev_end = end
+    last_counts[seconds] = per_update[-1]
+    print("session %4d s: %d updates, rows computed per update (Butterworth, fusion): first %s, last %s; "
+          "output rows %d" % (seconds, len(per_update), per_update[0], per_update[-1], fu.GetOutput().GetNumberOfRows()))
+    chk.check(ok, "%d s session: every update computes exactly the new rows" % seconds)
+    chk.check(totals == [n, n], "%d s session: each sample computed once (%s of %d)" % (seconds, totals, n))
+    chk.check(fu.GetOutput().GetNumberOfRows() == min(n, WINDOW), "%d s session: output is the window" % seconds)
+chk.check(last_counts[10] == last_counts[100] == last_counts[1000] == (HOP, HOP),
+          "rows computed per update independent of the session length: %s" % last_counts)
+
+chk.done()
