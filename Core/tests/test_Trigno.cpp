@@ -414,6 +414,41 @@ TEST(Trigno, DisconnectIsReportedAndTheStationRejoins)
     EXPECT_GE(frameOf(s[61]), s[60].counter + 1); // frames due while nobody streamed are lost
   }
   EXPECT_EQ(driver.stats().counterGaps, gaps);
+
+  // Through the session's Assembler: rows 0..60 full, the time away as rows
+  // whose cells are missing (NaN) for both devices, then full rows again.
+  const auto s0 = sink.samplesOf(0), s1 = sink.samplesOf(1);
+  const std::uint32_t rejoinRow = s0[61].counter;
+  ASSERT_EQ(s1[61].counter, rejoinRow); // one station: both devices jump together
+  imu::live::Assembler assembler(2, driver.rate(), s0[0].hostTime, 1000);
+  for (std::size_t i = 0; i < s0.size(); ++i)
+  {
+    assembler.add(s0[i]);
+    if (i < s1.size())
+      assembler.add(s1[i]);
+  }
+  std::vector<imu::live::Assembler::Row> rows;
+  assembler.flush(rows);
+  ASSERT_GE(rows.size(), static_cast<std::size_t>(rejoinRow) + 1);
+  for (std::size_t r = 0; r < rows.size(); ++r)
+  {
+    ASSERT_EQ(rows[r].index, static_cast<std::int64_t>(r));
+    const bool inGap = r > 60 && r < rejoinRow;
+    for (int d = 0; d < 2; ++d)
+    {
+      const auto& cell = rows[r].data[static_cast<std::size_t>(d)];
+      if (inGap)
+      {
+        EXPECT_TRUE(std::isnan(cell[0]) && std::isnan(cell[1]) && std::isnan(cell[2])) << "row " << r;
+      }
+      else if (r < std::min(s0.size(), s1.size()) + (rejoinRow - 61))
+      {
+        EXPECT_FALSE(std::isnan(cell[0])) << "row " << r << " device " << d;
+        EXPECT_TRUE(std::isnan(cell[3])); // no gyroscope from a Trigno
+      }
+    }
+  }
+  EXPECT_EQ(assembler.gapSamples(), gaps);
 }
 
 TEST(Trigno, StallIsATimeoutNotALoss)

@@ -171,6 +171,14 @@ private:
 /// ENDIANNESS?, BACKWARDS COMPATIBILITY ON / OFF, UPSAMPLE ON / OFF, MASTER,
 /// MASTER?; anything else: INVALID COMMAND. A new connection on a port
 /// replaces the previous one; dropping closes all three.
+///
+/// Use (a demo or benchmark without hardware):
+///   imu::live::TrignoEmulator::Config cfg;
+///   cfg.paired = { 1, 2, 3, 4 };
+///   cfg.rate = 1000.0;                        // any rate; 148.148 Hz by default
+///   imu::live::TrignoEmulator emulator(cfg);  // serving from here on
+///   imu::live::TrignoDriver driver(emulator.options());
+///   driver.start(sink);                       // ... driver.stop();
 class TrignoEmulator
 {
 public:
