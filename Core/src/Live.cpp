@@ -51,9 +51,13 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// loss) and is re-anchored by arrival time instead of dropping for ever.
 constexpr int RestartAfterBackwards = 8;
 /// Bound on how far ahead of the first open row an arrival time may place a
-/// device (about 4.6 hours at 1 kHz): a corrupt clock cannot allocate
-/// unbounded rows.
-constexpr std::int64_t MaxArrivalAhead = std::int64_t(1) << 24;
+/// device (262144 rows, 4.4 min at 1 kHz): a corrupt clock cannot make the
+/// assembler allocate unbounded rows.
+constexpr std::int64_t MaxArrivalAhead = std::int64_t(1) << 18;
+/// A counter step larger than this (possible only with counterModulo above
+/// 2^17) is taken as a restart of the device, re-anchored by arrival, rather
+/// than as that many lost samples.
+constexpr std::uint64_t MaxCounterStep = std::uint64_t(1) << 16;
 }
 
 /// Per device: where its last sample went and which counter it had.
@@ -122,6 +126,15 @@ void Assembler::add(const Sample& sample)
   const std::uint64_t counter = std::uint64_t(sample.counter) % modulo;
 
   std::int64_t row = 0;
+  if (s.started && sample.hasCounter && s.hadCounter)
+  {
+    const std::uint64_t last = std::uint64_t(s.lastCounter) % modulo;
+    const std::uint64_t delta = (counter + modulo - last) % modulo;
+    if (delta != 0 && delta <= modulo / 2 && delta > MaxCounterStep)
+    {
+      s.started = false; // an implausible jump: anchor again by arrival
+    }
+  }
   if (!s.started)
   {
     // First sample (since the start or a rejoin): the row of its arrival,
@@ -134,6 +147,8 @@ void Assembler::add(const Sample& sample)
     }
     row = std::max(arrival, this->NextRow);
     row = std::min(row, this->NextRow + MaxArrivalAhead);
+    // Never onto (or before) a row this device already filled.
+    row = std::max(row, s.lastRow + 1);
     s.started = true;
     s.backwards = 0;
   }

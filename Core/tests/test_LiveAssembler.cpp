@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <map>
+#include <random>
 #include <vector>
 
 using imu::live::Assembler;
@@ -320,4 +321,94 @@ TEST(LiveAssembler, EventKindNamesAndClock)
   const double t0 = imu::live::hostNow();
   const double t1 = imu::live::hostNow();
   EXPECT_GE(t1, t0); // steady clock never goes back
+}
+
+TEST(LiveAssembler, RandomSessionsKeepEverySampleAtMostOnce)
+{
+  // Random counters (steps, gaps, repeats, restarts, wraps at small moduli),
+  // losses and rejoins, completion at random moments. Whatever happens: the
+  // rows handed out are consecutive from 0, every sample lands at most once
+  // and only in its own device's cells, and every sample not placed was
+  // counted late.
+  std::mt19937 rng(99);
+  for (int session = 0; session < 200; ++session)
+  {
+    const int devices = 1 + static_cast<int>(rng() % 5);
+    const std::int64_t lags[] = { -1, 0, 5, 50 };
+    const std::int64_t lag = lags[rng() % 4];
+    const std::uint32_t moduli[] = { 65536, 256, 0 };
+    const std::uint32_t modulo = moduli[rng() % 3];
+    Assembler a(devices, 100.0, 10.0, lag);
+    std::vector<std::uint32_t> counter(static_cast<std::size_t>(devices));
+    std::vector<bool> lost(static_cast<std::size_t>(devices), false);
+    for (auto& c : counter)
+    {
+      c = static_cast<std::uint32_t>(rng());
+    }
+    std::vector<Assembler::Row> rows;
+    std::uint64_t added = 0;
+    double t = 10.0 + (rng() % 100) * 0.01;
+    for (int step = 0; step < 600; ++step)
+    {
+      const int d = static_cast<int>(rng() % static_cast<unsigned>(devices));
+      const unsigned what = rng() % 100;
+      if (what < 2)
+      {
+        lost[d] = !lost[d];
+        a.setLost(d, lost[d]);
+        continue;
+      }
+      std::uint32_t& c = counter[static_cast<std::size_t>(d)];
+      if (what < 8)
+      {
+        c += 2 + rng() % 20; // a gap
+      }
+      else if (what < 11)
+      {
+        c -= rng() % 3; // a repeat or an older packet
+      }
+      else if (what < 12)
+      {
+        c = rng() % 5; // a restart
+      }
+      else
+      {
+        c += 1;
+      }
+      if (modulo != 0)
+      {
+        c %= modulo;
+      }
+      Sample s = makeSample(d, t, c, static_cast<double>(added), rng() % 10 != 0);
+      s.counterModulo = modulo;
+      a.add(s);
+      ++added;
+      t += (rng() % 3) * 0.005;
+      if (rng() % 10 == 0)
+      {
+        a.takeCompleted(rows);
+      }
+    }
+    a.flush(rows);
+    ASSERT_NO_FATAL_FAILURE(expectConsecutive(rows, 0));
+    std::vector<int> seen(added, 0);
+    std::uint64_t placed = 0;
+    for (const auto& row : rows)
+    {
+      for (int d = 0; d < devices; ++d)
+      {
+        if (missing(row, d))
+        {
+          continue;
+        }
+        const double tag = tagOf(row, d);
+        ASSERT_GE(tag, 0.0);
+        ASSERT_LT(tag, static_cast<double>(added));
+        ASSERT_EQ(row.data[d][1], d); // in its own device's cells
+        ASSERT_EQ(++seen[static_cast<std::size_t>(tag)], 1) << "sample placed twice";
+        ++placed;
+      }
+    }
+    EXPECT_EQ(placed + a.lateSamples(), added) << "session " << session;
+  }
 }
