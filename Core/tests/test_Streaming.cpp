@@ -12,6 +12,7 @@
 #include "imu/FusionTrust.h"
 #include "imu/FusionVQF.h"
 #include "imu/Streaming.h"
+#include "imu/VirtualSubject.h"
 
 #include <gtest/gtest.h>
 
@@ -497,4 +498,143 @@ TEST(Streaming, RollingWindowComputesEachSampleOnce)
   }
   EXPECT_EQ(s->samples(), r.n());
   EXPECT_GT(updates, 50u);
+}
+
+namespace
+{
+/// Rows [from, from + n) of a table (time and every signal).
+SignalTable sliceRows(const SignalTable& t, std::size_t from, std::size_t n)
+{
+  SignalTable out;
+  out.samplingFrequency = t.samplingFrequency;
+  out.time.assign(t.time.begin() + from, t.time.begin() + from + n);
+  for (const auto& sig : t.signals)
+  {
+    Signal c = sig;
+    const std::size_t w = sig.componentNames.size();
+    c.values.assign(sig.values.begin() + from * w, sig.values.begin() + (from + n) * w);
+    out.signals.push_back(std::move(c));
+  }
+  return out;
+}
+} // namespace
+
+TEST(Streaming, SkeletonChunksEqualBatch)
+{
+  // The virtual subject's true orientations, with a sensor lost for a while:
+  // the skeleton calibrated once from the first 3 s (holding the N-pose
+  // reference window 0-1 s), then fed in chunks of live windows, gives the
+  // joint angles and figures of Skeleton over the whole session, bit for bit.
+  sim::Options so;
+  so.task = sim::Task::ElbowFlexion;
+  so.repetitions = 2;
+  so.samplingRate = 50.0;
+  so.errors.ideal = true;
+  so.headingDeg = 20.0;
+  const sim::Result r = sim::simulate(so);
+  SignalTable session = r.orientation;
+  const std::size_t n = session.rows();
+  ASSERT_GT(n, 300u);
+  Signal* lost = session.find(session.signals[3].point + "_ORNT");
+  for (std::size_t i = 200; i < 230; ++i)
+  {
+    for (int c = 0; c < 4; ++c)
+    {
+      lost->at(i, c) = kNaN;
+    }
+  }
+  for (skeleton::Mounting mounting : { skeleton::Mounting::NPose, skeleton::Mounting::Thesis })
+  {
+    skeleton::Options o;
+    o.lengths = sim::resolveLengths(so.body);
+    std::vector<std::string> pts;
+    for (const auto& sig : session.signals)
+    {
+      pts.push_back(sig.point);
+    }
+    o.mapping = skeleton::defaultMapping(pts, false);
+    o.mounting = mounting;
+    o.referenceStart = 0.0;
+    o.referenceEnd = 1.0;
+    const skeleton::Skeleton batchSk(o, session);
+    const SignalTable ref = batchSk.jointAngles();
+
+    stream::SkeletonStream live(o, sliceRows(session, 0, 150));
+    ASSERT_EQ(live.angleChannels().size(), ref.signals.size());
+    for (std::size_t c = 0; c < ref.signals.size(); ++c)
+    {
+      EXPECT_EQ(live.angleChannels()[c].point, ref.signals[c].point);
+      EXPECT_EQ(live.angleChannels()[c].componentNames, ref.signals[c].componentNames);
+    }
+    for (std::size_t k = 0; k < live.calibrated().calibration().size(); ++k)
+    {
+      EXPECT_EQ(live.calibrated().calibration()[k].sensorToSegment, batchSk.calibration()[k].sensorToSegment);
+    }
+    const std::size_t width = live.angleWidth();
+    std::vector<double> angles(n * width), quats(n * body::SegmentCount * 4);
+    std::size_t done = 0, chunk = 1;
+    while (done < n)
+    {
+      // Each chunk processed from the window it arrived in (rows of a table
+      // that starts before it), as the VTK filter does.
+      const std::size_t count = std::min(n - done, chunk);
+      const std::size_t first = done > 400 ? done - 400 : 0;
+      const SignalTable window = sliceRows(session, first, done + count - first);
+      live.process(window, done - first, count, quats.data() + done * body::SegmentCount * 4,
+        angles.data() + done * width);
+      done += count;
+      chunk = chunk * 3 % 97 + 1;
+    }
+    EXPECT_EQ(live.samples(), n);
+    std::size_t differing = 0, finite = 0;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      std::size_t col = 0;
+      for (const auto& sig : ref.signals)
+      {
+        for (int c = 0; c < sig.components(); ++c, ++col)
+        {
+          differing += same(sig.at(i, c), angles[i * width + col]) ? 0 : 1;
+          finite += std::isfinite(sig.at(i, c)) ? 1 : 0;
+        }
+      }
+    }
+    EXPECT_EQ(differing, 0u);
+    EXPECT_GT(finite, n * width / 2); // real angles, not all NaN
+    for (std::size_t i : { std::size_t(0), std::size_t(210), n / 2, n - 1 })
+    {
+      const skeleton::Figure a = batchSk.figureAtRow(i);
+      const skeleton::Figure b = live.figure(quats.data() + i * body::SegmentCount * 4);
+      for (int l = 0; l < body::LandmarkCount; ++l)
+      {
+        ASSERT_EQ(a.landmarkValid[l], b.landmarkValid[l]) << "row " << i << " landmark " << l;
+        if (a.landmarkValid[l])
+        {
+          EXPECT_EQ((a.landmark[l] - b.landmark[l]).norm(), 0.0) << "row " << i;
+        }
+      }
+    }
+  }
+  // A live table without a mapped sensor's ORNT: an error naming it.
+  skeleton::Options o;
+  std::vector<std::string> pts;
+  for (const auto& sig : session.signals)
+  {
+    pts.push_back(sig.point);
+  }
+  o.mapping = skeleton::defaultMapping(pts, false);
+  stream::SkeletonStream live(o, sliceRows(session, 0, 100));
+  SignalTable missing = sliceRows(session, 0, 100);
+  const std::string name = missing.signals[0].name();
+  missing.signals.pop_front();
+  std::vector<double> q(100 * body::SegmentCount * 4), a(100 * live.angleWidth());
+  try
+  {
+    live.process(missing, 0, 100, q.data(), a.data());
+    ADD_FAILURE() << "no error for a missing ORNT";
+  }
+  catch (const skeleton::SkeletonError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+  }
 }
