@@ -298,6 +298,9 @@ struct DeviceColumns
 };
 
 constexpr std::size_t MaxWarnings = 50;
+/// Arrival times further than this from the session start (seconds, about
+/// 11 days) cannot come from one session: the record is damaged.
+constexpr double MaxArrivalSpread = 1.0e6;
 
 } // namespace
 
@@ -555,6 +558,11 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
     if (!std::isfinite(hostTime))
     {
       throw error(offset + 2, "record arrival time is not a finite number");
+    }
+    if (std::fabs(hostTime - report.sessionStart) > MaxArrivalSpread)
+    {
+      throw error(offset + 2, "record arrival time " + std::to_string(hostTime) +
+          " s is implausibly far from the session start " + std::to_string(report.sessionStart) + " s");
     }
     if (length > MaxRecordBytes)
     {

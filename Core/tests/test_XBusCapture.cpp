@@ -311,6 +311,8 @@ TEST(XBusCapture, DamagedFilesGiveErrorsNamingTheOffset)
   expectReadError(path, { "byte " + std::to_string(recordsAt), "device 3" });
   writeFile(path, withRecord(0, std::nan(""), 2, 2));
   expectReadError(path, { "byte " + std::to_string(recordsAt + 2), "not a finite" });
+  writeFile(path, withRecord(0, 5.0e6, 2, 2));
+  expectReadError(path, { "byte " + std::to_string(recordsAt + 2), "implausibly far" });
   writeFile(path, withRecord(imu::xbus::ControlDevice, 0.0, 5, 5));
   expectReadError(path, { "control record" });
 
@@ -460,4 +462,59 @@ TEST(XBusCapture, WriterRejectsBadArguments)
   EXPECT_THROW(writer.write(0, 0.0, f.data(), f.size()), std::runtime_error);
   writer.close(); // idempotent
   std::remove(path.c_str());
+}
+
+TEST(XBusCapture, MutatedCapturesNeverCrash)
+{
+  // Random damage to a valid capture: reading either succeeds (decoder
+  // counters and warnings tell what was skipped) or throws runtime_error
+  // naming the file; nothing else, never a crash or a hang.
+  const std::string path = tempPath("fuzz_source");
+  writeSession(path, 40, 3);
+  const Bytes clean = readFile(path);
+  const std::string damaged = tempPath("fuzz");
+  std::mt19937 rng(17);
+  int errors = 0, reads = 0;
+  for (int iter = 0; iter < 300; ++iter)
+  {
+    Bytes b = clean;
+    const int mutations = 1 + static_cast<int>(rng() % 8);
+    for (int m = 0; m < mutations; ++m)
+    {
+      const std::size_t at = rng() % b.size();
+      switch (rng() % 4)
+      {
+        case 0:
+          b[at] ^= static_cast<std::uint8_t>(1u << (rng() % 8));
+          break;
+        case 1:
+          b[at] = static_cast<std::uint8_t>(rng());
+          break;
+        case 2:
+          b.erase(b.begin() + static_cast<std::ptrdiff_t>(at));
+          break;
+        default:
+          b.resize(std::max<std::size_t>(at, 1));
+          break;
+      }
+    }
+    writeFile(damaged, b);
+    CaptureReport report;
+    try
+    {
+      const imu::SignalTable table = imu::xbus::readCapture(damaged, report);
+      ++reads;
+      EXPECT_LE(table.rows(), 40u + (1u << 18));
+    }
+    catch (const std::runtime_error& e)
+    {
+      ++errors;
+      EXPECT_NE(std::string(e.what()).find(damaged), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(errors + reads, 300);
+  EXPECT_GT(reads, 0);
+  EXPECT_GT(errors, 0);
+  std::remove(path.c_str());
+  std::remove(damaged.c_str());
 }
