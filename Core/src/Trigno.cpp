@@ -90,7 +90,7 @@ bool makePipe(int fds[2])
 
 /// Connects to host:port within timeout seconds; returns the (non-blocking)
 /// socket or -1 with the reason in error.
-int connectTcp(const std::string& host, int port, double timeout, std::string& error)
+int connectTcp(const std::string& host, int port, double timeout, std::string& error, int wakeFd = -1)
 {
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
@@ -117,8 +117,14 @@ int connectTcp(const std::string& host, int port, double timeout, std::string& e
     int r = ::connect(fd, a->ai_addr, a->ai_addrlen);
     if (r != 0 && errno == EINPROGRESS)
     {
-      pollfd p{ fd, POLLOUT, 0 };
-      r = ::poll(&p, 1, pollMs(timeout));
+      pollfd p[2] = { { fd, POLLOUT, 0 }, { wakeFd, POLLIN, 0 } };
+      r = ::poll(p, wakeFd >= 0 ? 2 : 1, pollMs(timeout));
+      if (wakeFd >= 0 && (p[1].revents & POLLIN))
+      {
+        closeFd(fd);
+        ::freeaddrinfo(found);
+        throw Interrupted();
+      }
       if (r == 0)
       {
         error = "timed out after " + std::to_string(timeout).substr(0, 4) + " s";
@@ -520,7 +526,7 @@ void TrignoDriver::handshake(Connection& c, bool first)
   const int wake = first ? -1 : this->WakePipe[0];
   std::string error;
   this->closeAll(c);
-  c.cmd = connectTcp(o.host, o.commandPort, o.connectTimeout, error);
+  c.cmd = connectTcp(o.host, o.commandPort, o.connectTimeout, error, wake);
   if (c.cmd < 0)
   {
     throw DriverError("Delsys Trigno: cannot connect to the command port " + where + ": " + error);
@@ -625,17 +631,27 @@ void TrignoDriver::handshake(Connection& c, bool first)
       throw bad(command, r, "OK");
     }
   }
-  double interval = 0, perFrame = 0;
+  // The legacy frame: 13.5 ms holding 2 auxiliary samples (148.148 Hz),
+  // assumed when the server does not know the queries (older versions).
+  double interval = 0.0135, perFrame = 2;
   {
     const std::string r = ask("FRAME INTERVAL?");
-    if (!parseNumber(r, interval) || !(interval > 0.0) || interval > 10.0)
+    if (r.find("INVALID") != std::string::npos)
+    {
+      notes.push_back("the server does not know 'FRAME INTERVAL?': the legacy 13.5 ms frame is assumed");
+    }
+    else if (!parseNumber(r, interval) || !(interval > 0.0) || interval > 10.0)
     {
       throw bad("FRAME INTERVAL?", r, "a frame interval in seconds");
     }
   }
   {
     const std::string r = ask("MAX SAMPLES AUX?");
-    if (!parseNumber(r, perFrame) || perFrame < 1 || perFrame > 1000 || perFrame != std::floor(perFrame))
+    if (r.find("INVALID") != std::string::npos)
+    {
+      notes.push_back("the server does not know 'MAX SAMPLES AUX?': the legacy 2 samples per frame are assumed");
+    }
+    else if (!parseNumber(r, perFrame) || perFrame < 1 || perFrame > 1000 || perFrame != std::floor(perFrame))
     {
       throw bad("MAX SAMPLES AUX?", r, "a number of samples per frame");
     }
@@ -655,14 +671,14 @@ void TrignoDriver::handshake(Connection& c, bool first)
         std::to_string(before) + " to " + std::to_string(rate) + " Hz");
     }
   }
-  c.aux = connectTcp(o.host, o.auxPort, o.connectTimeout, error);
+  c.aux = connectTcp(o.host, o.auxPort, o.connectTimeout, error, wake);
   if (c.aux < 0)
   {
     throw DriverError("Delsys Trigno: cannot connect to the auxiliary data port " + this->endpoint(o.auxPort) + ": " + error);
   }
   if (o.emgPort > 0)
   {
-    c.emg = connectTcp(o.host, o.emgPort, o.connectTimeout, error);
+    c.emg = connectTcp(o.host, o.emgPort, o.connectTimeout, error, wake);
     if (c.emg < 0)
     {
       throw DriverError("Delsys Trigno: cannot connect to the EMG data port " + this->endpoint(o.emgPort) + ": " + error);
@@ -1319,6 +1335,12 @@ void TrignoEmulator::serve()
     if (command == "ENDIANNESS?")
     {
       return bigEndian ? "BIG" : "LITTLE";
+    }
+    const bool newer = command.rfind("BACKWARDS COMPATIBILITY", 0) == 0 ||
+      command.rfind("UPSAMPLE", 0) == 0 || command == "FRAME INTERVAL?" || command == "MAX SAMPLES AUX?";
+    if (newer && this->Cfg.legacy)
+    {
+      return "INVALID COMMAND";
     }
     if (command == "BACKWARDS COMPATIBILITY ON" || command == "BACKWARDS COMPATIBILITY OFF" ||
       command == "UPSAMPLE ON" || command == "UPSAMPLE OFF")

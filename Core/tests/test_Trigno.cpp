@@ -532,6 +532,33 @@ TEST(Trigno, GarbageRepliesAreErrorsNamingTheCommand)
   }
 }
 
+TEST(Trigno, OlderServerFallsBackToTheLegacyFrame)
+{
+  auto cfg = config({ 6 }, 2.0 / 0.0135);
+  cfg.legacy = true; // INVALID COMMAND to the newer commands
+  TrignoEmulator emu(cfg);
+  TrignoDriver driver(fastOptions(emu));
+  RecordingSink sink;
+  driver.start(sink);
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countOf(0) >= 30; }));
+  driver.stop();
+  EXPECT_DOUBLE_EQ(driver.rate(), 2.0 / 0.0135); // 148.148 Hz: 2 samples per 13.5 ms frame
+  const auto events = sink.events();
+  std::size_t notes = 0;
+  for (const auto& e : events)
+  {
+    if (e.kind == Event::Kind::Info && e.message.find("does not know") != std::string::npos)
+      ++notes;
+  }
+  EXPECT_EQ(notes, 4u); // BACKWARDS COMPATIBILITY, UPSAMPLE, FRAME INTERVAL?, MAX SAMPLES AUX?
+  const auto s = sink.samplesOf(0);
+  for (std::size_t i = 0; i < s.size(); ++i)
+  {
+    ASSERT_EQ(s[i].counter, i);
+    expectValues(s[i], i, 6);
+  }
+}
+
 /// A blocking client socket with a receive timeout (bounded waits).
 int rawConnect(int port)
 {

@@ -28,8 +28,10 @@
 //   used here: the driver pins the legacy layout).
 // Decided here where the facts stop: the driver sends ENDIAN LITTLE and
 // requires OK; it tolerates an "INVALID" answer to BACKWARDS COMPATIBILITY /
-// UPSAMPLE (servers older than those commands are always legacy); any other
-// unexpected answer is a DriverError naming the command and the answer.
+// UPSAMPLE (servers older than those commands are always legacy) and to
+// FRAME INTERVAL? / MAX SAMPLES AUX? (then the legacy 2 / 13.5 ms is assumed),
+// each reported as Event::Info; any other unexpected answer is a DriverError
+// naming the command and the answer.
 // Trigno frames carry no counter: the driver numbers frames consecutively on
 // a connection (TCP loses nothing), and after a reconnection it advances the
 // frame number by the frames the elapsed host time accounts for, so the time
@@ -191,6 +193,9 @@ public:
     double rate = 148.148148148148;  ///< aux frames per second
     char sensorType = 'D';           ///< answer to SENSOR n TYPE?
     bool bigEndian = false;          ///< initial byte order (ENDIAN changes it)
+    /// An older server: INVALID COMMAND to FRAME INTERVAL?, MAX SAMPLES AUX?,
+    /// BACKWARDS COMPATIBILITY and UPSAMPLE (streams at `rate` all the same).
+    bool legacy = false;
     /// Default: x = (k mod 4096) / 64, y = sensor / 16, z = -1 (all exact in float).
     Generator generator;
   };
