@@ -102,9 +102,8 @@ std::string descriptorsHex(std::uint16_t vendor, std::uint16_t product)
 /// The .umockdev description of one MTi-30 style device (umockdev-record's
 /// format: P: sysfs path, N: device node with its contents, E: udev
 /// properties, A: sysfs attributes, H: binary attributes in hex).
-std::string describeDevice(const XBusEmulatorOptions& o, int k, std::uint32_t id)
+std::string describeDevice(const XBusEmulatorOptions& o, int k, std::uint32_t id, int devnum)
 {
-  const int devnum = o.firstAddress + k;
   char node[32], idHex[16], vid[8], pid[8];
   std::snprintf(node, sizeof(node), "bus/usb/%03d/%03d", o.bus, devnum);
   std::snprintf(idHex, sizeof(idHex), "%08X", id);
@@ -151,6 +150,7 @@ struct XBusEmulator::DeviceState
   std::uint32_t id = 0;
   std::string sysfs;
   std::string devnode; ///< "/dev/bus/usb/001/002"
+  int address = 0;
   UMockdevIoctlBase* handler = nullptr;
   bool attached = false;
   bool present = false;
@@ -692,10 +692,8 @@ XBusEmulator::XBusEmulator(UMockdevTestbed* testbed, int devices, XBusEmulatorOp
     d->id = this->Options.firstDeviceId + static_cast<std::uint32_t>(k);
     d->sysfs = "/sys/devices/pci0000:00/0000:00:14.0/usb" + std::to_string(this->Options.bus) + "/" +
       std::to_string(this->Options.bus) + "-" + std::to_string(k + 1);
-    char node[48];
-    std::snprintf(node, sizeof(node), "/dev/bus/usb/%03d/%03d", this->Options.bus,
-      this->Options.firstAddress + k);
-    d->devnode = node;
+    d->address = this->Options.firstAddress + k;
+    d->devnode = this->nodePath(d->address);
     this->Devices.push_back(std::move(d));
   }
 }
@@ -709,7 +707,7 @@ void XBusEmulator::add(int k)
 {
   DeviceState& d = *this->Devices[k];
   GError* error = nullptr;
-  const std::string desc = describeDevice(this->Options, k, d.id);
+  const std::string desc = describeDevice(this->Options, k, d.id, d.address);
   if (!umockdev_testbed_add_from_string(this->Testbed, desc.c_str(), &error))
   {
     const std::string msg = error ? error->message : "unknown error";
@@ -731,24 +729,44 @@ void XBusEmulator::start()
   for (int k = 0; k < this->devices(); ++k)
   {
     DeviceState& d = *this->Devices[k];
-    this->add(k);
     d.handler = umockdev_ioctl_base_new();
     g_signal_connect(d.handler, "handle-ioctl", G_CALLBACK(&DeviceState::onIoctl), &d);
     g_signal_connect(d.handler, "client-connected", G_CALLBACK(&DeviceState::onConnected), &d);
     g_signal_connect(d.handler, "client-vanished", G_CALLBACK(&DeviceState::onVanished), &d);
-    GError* error = nullptr;
-    if (!umockdev_testbed_attach_ioctl(this->Testbed, d.devnode.c_str(), d.handler, &error))
+    this->attach(k);
+    const auto& later = this->Options.unpluggedAtStart;
+    if (std::find(later.begin(), later.end(), k) != later.end())
     {
-      const std::string msg = error ? error->message : "unknown error";
-      if (error)
-      {
-        g_error_free(error);
-      }
-      throw std::runtime_error("XBusEmulator: cannot attach the ioctl handler: " + msg);
+      std::lock_guard<std::mutex> lock(d.mutex);
+      d.log.unplugged = true;
+      continue;
     }
-    d.attached = true;
+    this->add(k);
   }
   this->Started = true;
+}
+
+std::string XBusEmulator::nodePath(int address) const
+{
+  char node[48];
+  std::snprintf(node, sizeof(node), "/dev/bus/usb/%03d/%03d", this->Options.bus, address);
+  return node;
+}
+
+void XBusEmulator::attach(int k)
+{
+  DeviceState& d = *this->Devices[k];
+  GError* error = nullptr;
+  if (!umockdev_testbed_attach_ioctl(this->Testbed, d.devnode.c_str(), d.handler, &error))
+  {
+    const std::string msg = error ? error->message : "unknown error";
+    if (error)
+    {
+      g_error_free(error);
+    }
+    throw std::runtime_error("XBusEmulator: cannot attach the ioctl handler to " + d.devnode + ": " + msg);
+  }
+  d.attached = true;
 }
 
 void XBusEmulator::stop()
@@ -791,6 +809,11 @@ std::string XBusEmulator::deviceIdHex(int device) const
   return buf;
 }
 
+int XBusEmulator::address(int device) const
+{
+  return this->Devices.at(device)->address;
+}
+
 std::string XBusEmulator::sysfsPath(int device) const
 {
   return this->Devices.at(device)->sysfs;
@@ -798,7 +821,7 @@ std::string XBusEmulator::sysfsPath(int device) const
 
 std::string XBusEmulator::description(int device) const
 {
-  return describeDevice(this->Options, device, this->deviceId(device));
+  return describeDevice(this->Options, device, this->deviceId(device), this->Devices.at(device)->address);
 }
 
 void XBusEmulator::unplug(int device)
@@ -817,9 +840,24 @@ void XBusEmulator::unplug(int device)
   }
 }
 
-void XBusEmulator::replug(int device)
+void XBusEmulator::replug(int device, int address)
 {
   DeviceState& d = *this->Devices.at(device);
+  if (address > 0 && address != d.address)
+  {
+    if (d.present)
+    {
+      throw std::logic_error("XBusEmulator: unplug a device before re-plugging it elsewhere");
+    }
+    if (d.attached)
+    {
+      umockdev_testbed_detach_ioctl(this->Testbed, d.devnode.c_str(), nullptr);
+      d.attached = false;
+    }
+    d.address = address;
+    d.devnode = this->nodePath(address);
+    this->attach(device);
+  }
   {
     std::lock_guard<std::mutex> lock(d.mutex);
     // Power-on state: configuration mode, counter from 0, nothing queued.

@@ -91,6 +91,8 @@ struct XBusEmulatorOptions
   int maxBytesPerTransfer = 0;
   /// When true the device never answers commands (handshake timeout tests).
   bool silent = false;
+  /// Devices not plugged in by start() (plug them later with replug()).
+  std::vector<int> unpluggedAtStart;
 };
 
 class XBusEmulator
@@ -117,7 +119,10 @@ public:
   std::string description(int device) const;
 
   void unplug(int device);
-  void replug(int device);
+  /// Plugs the device (back) in, in its power-on state; `address` > 0 puts it
+  /// at another bus address (as a real re-plug does), else the same one.
+  void replug(int device, int address = 0);
+  int address(int device) const;
   void setStalled(int device, bool stalled);
   void injectFault(int device, std::uint64_t frame, Fault fault);
 
@@ -143,6 +148,8 @@ private:
   std::vector<std::unique_ptr<DeviceState>> Devices;
   bool Started = false;
   void add(int device);
+  void attach(int device);
+  std::string nodePath(int address) const;
 };
 
 } // namespace usbemu

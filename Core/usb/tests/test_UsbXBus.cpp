@@ -25,6 +25,7 @@
 #include <mutex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 using imu::live::Event;
@@ -490,6 +491,81 @@ TEST_F(UsbXBus, UnpluggedDeviceIsLostAndRejoins)
       expectCounters(samplesOf(sink, i), map[i], {}, opt);
     }
   }
+  emu.stop();
+}
+
+/// Polls pred() every 10 ms until it holds or the limit passes (for state
+/// the sink is not told about, e.g. the emulator's log).
+bool eventually(const std::function<bool()>& pred, double limit = WaitLimit)
+{
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit);
+  while (!pred())
+  {
+    if (std::chrono::steady_clock::now() > end)
+    {
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
+std::vector<std::uint8_t> commandMids(const imu::usbemu::EmulatedDeviceLog& log)
+{
+  std::vector<std::uint8_t> mids;
+  for (const auto& c : log.commands)
+  {
+    mids.push_back(c.mid);
+  }
+  return mids;
+}
+
+// A lost device is recognised by its device id, not its bus address: another
+// MTi plugged in meanwhile is probed once and left alone; the lost one,
+// back at a new address, rejoins under its index.
+TEST_F(UsbXBus, RejoinGoesByDeviceIdNotAddress)
+{
+  imu::usbemu::XBusEmulatorOptions eo;
+  eo.unpluggedAtStart = { 1 };
+  XBusEmulator emu(this->Testbed, 2, eo);
+  emu.start();
+  imu::live::UsbXBusOptions opt;
+  opt.hotplugInterval = 0.1;
+  CollectingSink sink;
+  imu::live::UsbXBusDriver driver(opt);
+  driver.start(sink);
+  ASSERT_EQ(driver.devices().size(), 1u);
+  EXPECT_EQ(driver.devices()[0].id, emu.deviceIdHex(0));
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countSamples(0) >= 10; }));
+  emu.unplug(0);
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countEvents(Event::Kind::DeviceLost, 0) == 1; }));
+  const std::size_t before = sink.lockedCountSamples(0);
+
+  emu.replug(1); // a stranger
+  const std::vector<std::uint8_t> probed = { 0x30, 0x00 };
+  ASSERT_TRUE(eventually([&] { return commandMids(emu.log(1)) == probed; }))
+    << "the new device was not asked for its id";
+  std::this_thread::sleep_for(std::chrono::milliseconds(500)); // five more hot-plug polls
+  EXPECT_EQ(commandMids(emu.log(1)), probed) << "a foreign device is probed once, never configured";
+  EXPECT_EQ(sink.lockedCountEvents(Event::Kind::DeviceRejoined, 0), 0u);
+
+  emu.replug(0, 9);
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countEvents(Event::Kind::DeviceRejoined, 0) == 1; }));
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countSamples(0) >= before + 10; }));
+  driver.stop();
+  EXPECT_EQ(driver.devices().size(), 1u);
+  EXPECT_EQ(emu.address(0), 9);
+  const auto mids0 = commandMids(emu.log(0));
+  EXPECT_EQ(std::count(mids0.begin(), mids0.end(), 0xC0), 2) << "configured at start and after the return";
+  EXPECT_EQ(commandMids(emu.log(1)), probed);
+  std::lock_guard<std::mutex> lock(sink.Mutex);
+  for (const auto& smp : sink.Samples)
+  {
+    EXPECT_EQ(smp.device, 0);
+  }
+  const auto all = samplesOf(sink, 0);
+  expectCounters(std::vector<Sample>(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(before)), 0, {}, opt);
+  expectCounters(std::vector<Sample>(all.begin() + static_cast<std::ptrdiff_t>(before), all.end()), 0, {}, opt);
   emu.stop();
 }
 
