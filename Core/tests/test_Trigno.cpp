@@ -532,6 +532,33 @@ TEST(Trigno, GarbageRepliesAreErrorsNamingTheCommand)
   }
 }
 
+TEST(Trigno, SixteenSensorsAtAHighRateLoseNothing)
+{
+  std::set<int> all;
+  for (int n = 1; n <= 16; ++n)
+    all.insert(n);
+  TrignoEmulator emu(config(all, 2000.0));
+  TrignoDriver driver(fastOptions(emu));
+  RecordingSink sink;
+  driver.start(sink);
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countOf(15) >= 1500; }, 15.0));
+  driver.stop();
+  ASSERT_EQ(driver.devices().size(), 16u);
+  EXPECT_EQ(driver.devices()[15].point, "foot_right");
+  for (int d = 0; d < 16; ++d)
+  {
+    const auto s = sink.samplesOf(d);
+    ASSERT_GE(s.size(), 1500u);
+    for (std::size_t i = 0; i < s.size(); ++i)
+    {
+      ASSERT_EQ(s[i].counter, i) << "device " << d;
+      expectValues(s[i], i, d + 1);
+    }
+  }
+  EXPECT_EQ(driver.stats().packetErrors, 0u);
+  EXPECT_EQ(driver.stats().deviceLosses, 0u);
+}
+
 TEST(Trigno, OlderServerFallsBackToTheLegacyFrame)
 {
   auto cfg = config({ 6 }, 2.0 / 0.0135);
