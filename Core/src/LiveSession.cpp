@@ -775,7 +775,7 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
     {
       rec->points.push_back(d.point);
     }
-    rec->magUnit = this->MagUnit == "uT" ? "uT" : "n/a";
+    rec->magUnit = this->MagUnit;
     rec->metadata["TaskName"] = o.task;
     rec->metadata["TrackingSystemName"] = o.trackingSystem;
     rec->metadata["Manufacturer"] = driver->name();
@@ -1232,6 +1232,12 @@ std::vector<Event> LiveSession::takeEvents()
     this->PendingEventsDropped = 0;
   }
   return ev;
+}
+
+std::size_t LiveSession::pendingEvents() const
+{
+  std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  return this->PendingEvents.size() + (this->PendingEventsDropped > 0 ? 1 : 0);
 }
 
 std::string LiveSession::sessionId() const

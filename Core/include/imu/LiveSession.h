@@ -133,6 +133,8 @@ public:
   void window(SignalTable& out, std::vector<Event>* events = nullptr);
   /// The events since the previous window()/takeEvents() call.
   std::vector<Event> takeEvents();
+  /// How many events the next window()/takeEvents() would hand out.
+  std::size_t pendingEvents() const;
 
   std::string sessionId() const;
   /// Session index of the window's first row and number of rows produced.
