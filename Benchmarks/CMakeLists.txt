@@ -1,4 +1,11 @@
 # Benchmarks (not tests): Google Benchmark executables over the Core algorithms.
+
+# The live path (a plain executable, not Google Benchmark): 16 sensors at
+# 1000 Hz through the simulated XBus driver, session and window.
+add_executable(imu_bench_live bench_live.cpp)
+target_link_libraries(imu_bench_live PRIVATE imu_core)
+target_compile_options(imu_bench_live PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+
 find_package(benchmark QUIET)
 if (NOT benchmark_FOUND)
   message(STATUS "Google Benchmark not found: Benchmarks/ not built")

@@ -1145,32 +1145,51 @@ void LiveSession::window(SignalTable& out, std::vector<Event>* events)
     out.time[r] = static_cast<double>(this->FirstIndex + static_cast<std::int64_t>(r)) / this->Rate;
   }
   out.missingPerChannel.clear();
+  // Row by row through the ring (each ring row is contiguous), scattering
+  // into the signals' arrays (each written sequentially).
   const std::size_t stride = nd * Fields;
+  std::vector<double*> dst(layout.size());
+  std::vector<std::size_t> srcOffset(layout.size());
+  std::vector<int> comps(layout.size());
   for (std::size_t i = 0; i < layout.size(); ++i)
   {
-    Signal& s = out.signals[i];
-    const std::size_t d = layout[i].first;
-    const int f = layout[i].second;
-    const int n = f == 3 ? 4 : 3;
-    s.values.resize(rows * static_cast<std::size_t>(n));
-    long long missing[4] = { 0, 0, 0, 0 };
-    for (std::size_t r = 0; r < rows; ++r)
+    comps[i] = layout[i].second == 3 ? 4 : 3;
+    out.signals[i].values.resize(rows * static_cast<std::size_t>(comps[i]));
+    dst[i] = out.signals[i].values.data();
+    srcOffset[i] = layout[i].first * Fields + 3 * static_cast<std::size_t>(layout[i].second);
+  }
+  std::vector<long long> missing(layout.size() * 4, 0);
+  std::size_t slot =
+    rows ? static_cast<std::size_t>(this->FirstIndex % static_cast<std::int64_t>(this->RingRows)) : 0;
+  for (std::size_t r = 0; r < rows; ++r)
+  {
+    const double* row = &this->Ring[slot * stride];
+    for (std::size_t i = 0; i < layout.size(); ++i)
     {
-      const std::size_t slot = static_cast<std::size_t>(
-        (this->FirstIndex + static_cast<std::int64_t>(r)) % static_cast<std::int64_t>(this->RingRows));
-      const double* cells = &this->Ring[slot * stride + d * Fields + 3 * f];
+      const double* cells = row + srcOffset[i];
+      const int n = comps[i];
+      double* d = dst[i] + r * static_cast<std::size_t>(n);
       for (int c = 0; c < n; ++c)
       {
-        s.values[r * n + c] = cells[c];
-        missing[c] += std::isnan(cells[c]) ? 1 : 0;
+        d[c] = cells[c];
+        missing[i * 4 + static_cast<std::size_t>(c)] += std::isnan(cells[c]) ? 1 : 0;
       }
     }
-    for (int c = 0; c < n; ++c)
+    if (++slot == this->RingRows)
     {
-      if (missing[c] > 0)
+      slot = 0;
+    }
+  }
+  for (std::size_t i = 0; i < layout.size(); ++i)
+  {
+    const Signal& s = out.signals[i];
+    for (int c = 0; c < comps[i]; ++c)
+    {
+      const long long m = missing[i * 4 + static_cast<std::size_t>(c)];
+      if (m > 0)
       {
-        const std::string comp = f == 3 ? "quat_" + s.componentNames[c] : s.componentNames[c];
-        out.missingPerChannel[s.name() + "_" + comp] = missing[c];
+        const std::string comp = layout[i].second == 3 ? "quat_" + s.componentNames[c] : s.componentNames[c];
+        out.missingPerChannel[s.name() + "_" + comp] = m;
       }
     }
   }
