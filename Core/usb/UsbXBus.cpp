@@ -352,8 +352,14 @@ struct UsbXBusDriver::Impl
         throw DriverError(this->label(d) + " did not answer " + xbus::midName(mid) + " within " +
           formatSeconds(this->Options.commandTimeout));
       }
+      if (this->StopRequested)
+      {
+        throw DriverError(this->label(d) + ": stopped while waiting for the reply to " + xbus::midName(mid));
+      }
       int got = 0;
-      const unsigned ms = static_cast<unsigned>(std::max(1.0, std::ceil(left * 1000)));
+      // Read in slices of at most 100 ms so that stop() is never kept waiting
+      // by a handshake (a rejoin runs on the worker thread).
+      const unsigned ms = static_cast<unsigned>(std::max(1.0, std::ceil(std::min(left, 0.1) * 1000)));
       const int r = libusb_bulk_transfer(d.handle, d.epIn, buf.data(), static_cast<int>(buf.size()),
         &got, ms);
       if (got > 0)

@@ -173,6 +173,7 @@ struct XBusEmulator::DeviceState
   std::uint64_t nextFrame = 0;
   std::uint64_t dueBase = 0; ///< frames already due when the clock restarted
   bool stalled = false;
+  bool silent = false;
   std::map<std::uint64_t, std::vector<Fault>> faults;
 
   // Everything below runs with `mutex` held.
@@ -185,7 +186,7 @@ struct XBusEmulator::DeviceState
   void command(std::uint8_t mid, const std::vector<std::uint8_t>& payload)
   {
     this->log.commands.push_back({ mid, payload });
-    if (this->owner->Options.silent)
+    if (this->owner->Options.silent || this->silent)
     {
       return;
     }
@@ -886,6 +887,13 @@ void XBusEmulator::setStalled(int device, bool stalled)
     d.dueBase = d.nextFrame;
   }
   d.stalled = stalled;
+}
+
+void XBusEmulator::setSilent(int device, bool silent)
+{
+  DeviceState& d = *this->Devices.at(device);
+  std::lock_guard<std::mutex> lock(d.mutex);
+  d.silent = silent;
 }
 
 void XBusEmulator::injectFault(int device, std::uint64_t frameNumber, Fault fault)

@@ -124,6 +124,8 @@ public:
   void replug(int device, int address = 0);
   int address(int device) const;
   void setStalled(int device, bool stalled);
+  /// A silent device receives commands but never answers them.
+  void setSilent(int device, bool silent);
   void injectFault(int device, std::uint64_t frame, Fault fault);
 
   EmulatedDeviceLog log(int device) const;

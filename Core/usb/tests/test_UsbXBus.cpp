@@ -535,6 +535,33 @@ TEST_F(UsbXBus, RejoinGoesByDeviceIdNotAddress)
   emu.stop();
 }
 
+// stop() does not wait for a rejoin handshake in progress: with a 60 s reply
+// timeout a waiting stop() would exceed the test's 30 s limit.
+TEST_F(UsbXBus, StopInterruptsARejoinHandshake)
+{
+  XBusEmulator emu(this->Testbed, 1);
+  emu.start();
+  imu::live::UsbXBusOptions opt;
+  opt.hotplugInterval = 0.1;
+  opt.commandTimeout = 60.0;
+  CollectingSink sink;
+  imu::live::UsbXBusDriver driver(opt);
+  driver.start(sink);
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countSamples(0) >= 5; }));
+  emu.unplug(0);
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countEvents(Event::Kind::DeviceLost, 0) == 1; }));
+  const std::size_t before = emu.log(0).commands.size();
+  emu.setSilent(0, true);
+  emu.replug(0);
+  ASSERT_TRUE(eventually([&] { return emu.log(0).commands.size() > before; }))
+    << "the driver did not try to bring the device back";
+  driver.stop();
+  EXPECT_FALSE(driver.running());
+  EXPECT_EQ(sink.lockedCountEvents(Event::Kind::DeviceRejoined, 0), 0u);
+  EXPECT_EQ(emu.log(0).commands.back().mid, 0x30) << "it was waiting for the GoToConfig ack";
+  emu.stop();
+}
+
 // (c) Frames with a wrong checksum are dropped and counted; the rest decode.
 TEST_F(UsbXBus, BadChecksumsAreDroppedAndCounted)
 {
