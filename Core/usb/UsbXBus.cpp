@@ -100,7 +100,6 @@ struct UsbXBusDriver::Impl
   {
     int index = 0;
     DeviceInfo info;
-    std::uint32_t numericId = 0;
     int bus = 0, address = 0;
     libusb_device_handle* handle = nullptr;
     int interfaceNumber = -1;
@@ -119,7 +118,6 @@ struct UsbXBusDriver::Impl
     std::uint64_t reportedErrors = 0;
     xbus::ParserStats previousParsers; ///< parser counts of earlier connections
     UsbXBusDeviceStats work;           ///< counters updated on the worker thread
-    bool everConnected = false;
     bool lost = false; ///< lost during the session and not back (not: closed by stop)
     /// Raw bytes go to Sink::onRawBytes from the GoToMeasurement reply on
     /// (the chunk holding the ack may hold the first samples too).
@@ -460,14 +458,11 @@ struct UsbXBusDriver::Impl
     }
     std::string s;
     char buf[4];
-    std::uint32_t numeric = 0;
     for (auto b : id)
     {
       std::snprintf(buf, sizeof(buf), "%02X", static_cast<unsigned>(b));
       s += buf;
-      numeric = (numeric << 8) | b;
     }
-    d.numericId = numeric;
     return s;
   }
 
@@ -1127,7 +1122,6 @@ void UsbXBusDriver::start(Sink& sink)
     {
       p->goToMeasurement(*d);
       p->startTransfers(*d);
-      d->everConnected = true;
       p->publish(*d);
     }
   }
