@@ -3,6 +3,7 @@
 
 #include "imu/MotionBIDS.h"
 #include "imu/TrackedPoints.h"
+#include "imu/XBusCapture.h"
 
 #include <nlohmann/json.hpp>
 
@@ -428,54 +429,146 @@ struct LiveSession::Recorder
 };
 
 // ---------------------------------------------------------------------------
-// The raw capture: every byte a device sent, in arrival order, one file per
-// device beside the recording (the live session writes, the capture reader
-// decodes them again through the same parser).
+// The raw capture: every byte the devices sent with its arrival time, in the
+// XBus capture format (imu/XBusCapture.h), so the session can be decoded
+// again through the same Parser and Assembler. The capture's header needs the
+// devices and the session start (the first sample's arrival, known at the
+// first poll); bytes arriving before that are held in memory (bounded) and
+// written when the file is opened.
 struct LiveSession::Capture
 {
-  std::mutex mutex;
-  std::string base; ///< files are <base><device>_raw.bin
-  std::vector<int> fds;
-  std::uint64_t bytes = 0;
-  std::string error;
+  struct Held
+  {
+    int device;
+    double hostTime;
+    std::vector<std::uint8_t> bytes;
+  };
+  static constexpr std::size_t MaxHeldBytes = std::size_t(64) << 20;
 
-  std::string pathOf(int device) const { return this->base + std::to_string(device) + "_raw.bin"; }
+  std::mutex mutex;
+  std::string path;
+  std::unique_ptr<xbus::CaptureWriter> writer;
+  std::vector<Held> held;
+  std::size_t heldBytes = 0;
+  std::uint64_t bytes = 0;   ///< device bytes captured
+  std::uint64_t dropped = 0; ///< device bytes not captured (hold buffer full, after an error)
+  std::string error;
+  double lastFlush = 0.0;
+
   void write(int device, const std::uint8_t* data, std::size_t n)
   {
+    const double t = hostNow();
     std::lock_guard<std::mutex> lock(this->mutex);
-    if (device < 0 || device >= 65536 || !this->error.empty())
+    if (!this->error.empty())
     {
+      this->dropped += n;
       return;
     }
-    if (static_cast<std::size_t>(device) >= this->fds.size())
+    if (!this->writer)
     {
-      this->fds.resize(static_cast<std::size_t>(device) + 1, -1);
-    }
-    int& fd = this->fds[static_cast<std::size_t>(device)];
-    if (fd < 0)
-    {
-      // Opened at the device's first bytes (they may come before start() returns).
-      fd = ::open(this->pathOf(device).c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-      if (fd < 0)
+      if (this->heldBytes + n > MaxHeldBytes)
       {
-        this->error = this->pathOf(device) + ": cannot create: " + std::strerror(errno);
+        this->dropped += n;
         return;
       }
-    }
-    if (!writeAll(fd, reinterpret_cast<const char*>(data), n))
-    {
-      this->error = this->pathOf(device) + ": write error: " + std::strerror(errno);
+      this->held.push_back(Held{ device, t, std::vector<std::uint8_t>(data, data + n) });
+      this->heldBytes += n;
       return;
     }
-    this->bytes += n;
-  }
-  ~Capture()
-  {
-    for (int fd : this->fds)
+    try
     {
-      if (fd >= 0)
+      this->writer->write(device, t, data, n);
+      this->bytes += n;
+    }
+    catch (const std::exception& ex)
+    {
+      this->error = ex.what();
+      this->dropped += n;
+    }
+  }
+
+  /// Creates the file and writes what was held (consumer thread).
+  void open(const std::vector<DeviceInfo>& devices, double rate, const std::string& magUnit, double start)
+  {
+    std::lock_guard<std::mutex> lock(this->mutex);
+    if (this->writer || !this->error.empty())
+    {
+      return;
+    }
+    try
+    {
+      this->writer = std::make_unique<xbus::CaptureWriter>(this->path, devices, rate, magUnit, start);
+      for (const Held& h : this->held)
       {
-        ::close(fd);
+        this->writer->write(h.device, h.hostTime, h.bytes.data(), h.bytes.size());
+        this->bytes += h.bytes.size();
+      }
+      this->writer->flush();
+      this->lastFlush = hostNow();
+    }
+    catch (const std::exception& ex)
+    {
+      this->error = ex.what();
+      for (const Held& h : this->held)
+      {
+        this->dropped += h.bytes.size();
+      }
+    }
+    this->held.clear();
+    this->held.shrink_to_fit();
+    this->heldBytes = 0;
+  }
+
+  void mark(int device, double hostTime, bool lost)
+  {
+    std::lock_guard<std::mutex> lock(this->mutex);
+    if (this->writer && this->error.empty())
+    {
+      try
+      {
+        this->writer->mark(device, hostTime, lost);
+      }
+      catch (const std::exception& ex)
+      {
+        this->error = ex.what();
+      }
+    }
+  }
+
+  /// Hands the buffered bytes to the kernel at most every `interval` s.
+  void flush(double interval)
+  {
+    std::lock_guard<std::mutex> lock(this->mutex);
+    const double now = hostNow();
+    if (this->writer && this->error.empty() && now - this->lastFlush >= interval)
+    {
+      try
+      {
+        this->writer->flush();
+      }
+      catch (const std::exception& ex)
+      {
+        this->error = ex.what();
+      }
+      this->lastFlush = now;
+    }
+  }
+
+  void close()
+  {
+    std::lock_guard<std::mutex> lock(this->mutex);
+    if (this->writer)
+    {
+      try
+      {
+        this->writer->close();
+      }
+      catch (const std::exception& ex)
+      {
+        if (this->error.empty())
+        {
+          this->error = ex.what();
+        }
       }
     }
   }
@@ -677,8 +770,8 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
       throw DriverError("a raw capture needs a recording directory");
     }
     auto cap = std::make_unique<Capture>();
-    cap->base = motionPath.substr(0, motionPath.size() - std::string("_motion.tsv").size()) + "_device-";
-    this->CapturePath = cap->pathOf(0);
+    cap->path = motionPath.substr(0, motionPath.size() - std::string("_motion.tsv").size()) + "_raw.xbuscap";
+    this->CapturePath = cap->path;
     std::lock_guard<std::mutex> q(this->QueueMutex);
     this->Cap = std::move(cap);
   }
@@ -858,13 +951,14 @@ void LiveSession::handleEvent(const Event& e)
 {
   if (this->TheAssembler && e.device >= 0 && e.device < static_cast<int>(this->Devices.size()))
   {
-    if (e.kind == Event::Kind::DeviceLost)
+    if (e.kind == Event::Kind::DeviceLost || e.kind == Event::Kind::DeviceRejoined)
     {
-      this->TheAssembler->setLost(e.device, true);
-    }
-    else if (e.kind == Event::Kind::DeviceRejoined)
-    {
-      this->TheAssembler->setLost(e.device, false);
+      const bool lost = e.kind == Event::Kind::DeviceLost;
+      this->TheAssembler->setLost(e.device, lost);
+      if (this->Cap)
+      {
+        this->Cap->mark(e.device, e.hostTime, lost); // the capture replays it likewise
+      }
     }
   }
   if (this->PendingEvents.size() < this->MaxPendingEvents)
@@ -972,6 +1066,10 @@ void LiveSession::processDrained()
       const std::int64_t maxLagRows = static_cast<std::int64_t>(std::ceil(this->Active.maxLag * this->Rate));
       this->TheAssembler = std::make_unique<Assembler>(
         static_cast<int>(this->Devices.size()), this->Rate, s.hostTime, std::max<std::int64_t>(1, maxLagRows));
+      if (this->Cap)
+      {
+        this->Cap->open(this->Devices, this->Rate, this->MagUnit, s.hostTime);
+      }
     }
     if (s.hasQuat)
     {
@@ -1018,6 +1116,10 @@ bool LiveSession::poll()
       const double now = hostNow();
       this->addCompleted(this->Completed, now, now);
     }
+  }
+  if (this->Cap)
+  {
+    this->Cap->flush(this->Active.flushInterval);
   }
   if (this->Rec)
   {
@@ -1096,7 +1198,17 @@ void LiveSession::stop()
     }
     if (cap)
     {
+      cap->close();
       this->Counters.rawBytes = cap->bytes;
+      if (!cap->error.empty() || cap->dropped > 0)
+      {
+        Event ev;
+        ev.kind = Event::Kind::Error;
+        ev.hostTime = hostNow();
+        ev.message = "raw capture incomplete (" + std::to_string(cap->dropped) + " bytes not captured)" +
+          (cap->error.empty() ? std::string() : ": " + cap->error);
+        this->PendingEvents.push_back(ev);
+      }
     }
   }
   this->Rec.reset();

@@ -9,6 +9,7 @@
 #include "imu/LiveDrivers.h"
 #include "imu/LiveSession.h"
 #include "imu/MotionBIDS.h"
+#include "imu/XBusCapture.h"
 
 #include <gtest/gtest.h>
 
@@ -560,27 +561,19 @@ TEST(LiveSession, RawCaptureKeepsEveryDeviceByte)
   const std::uint64_t bytes = drv->decoderStats().bytes;
   session.stop();
   EXPECT_EQ(session.stats().rawBytes, bytes);
-  // Device 3's file decodes, through the same parser, to its trial rows.
+  // The capture decodes, through the same parser and assembler, to the trial.
   const std::string cap = session.capturePath();
   ASSERT_FALSE(cap.empty());
-  const std::string dev3 = cap.substr(0, cap.size() - std::string("0_raw.bin").size()) + "3_raw.bin";
-  std::ifstream in(dev3, std::ios::binary);
-  const std::vector<std::uint8_t> raw((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::size_t frames = 0, bad = 0;
-  const Signal* gyr = trial->imu.find(trial->imu.signals[9].point + "_GYRO");
-  xbus::Parser parser([&](const xbus::Frame& f) {
-    xbus::MTData2 m;
-    xbus::ParserStats ps;
-    if (!xbus::decodeMTData2(f.payload, m, ps) || m.packetCounter != frames ||
-      m.rateOfTurn[2] != asFloat(gyr->at(frames, 2)))
-    {
-      ++bad;
-    }
-    ++frames;
-  });
-  parser.feed(raw.data(), raw.size());
-  EXPECT_EQ(frames, trial->imu.rows());
-  EXPECT_EQ(bad, 0u);
+  EXPECT_EQ(fs::path(cap).filename().string(), "sub-01_task-live_run-1_tracksys-imu_raw.xbuscap");
+  xbus::CaptureReport report;
+  const SignalTable t = xbus::readCapture(cap, report);
+  EXPECT_EQ(report.errors(), 0u);
+  EXPECT_FALSE(report.cutOff);
+  ASSERT_EQ(report.devices.size(), 16u);
+  EXPECT_EQ(report.devices[3].point, trial->imu.signals[9].point);
+  EXPECT_DOUBLE_EQ(report.rate, 20.0);
+  ASSERT_EQ(t.rows(), trial->imu.rows());
+  EXPECT_EQ(mismatches(t, 0, *trial, true), 0u);
   fs::remove_all(dir);
 }
 

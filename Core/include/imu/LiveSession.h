@@ -74,7 +74,9 @@ struct SessionOptions
   std::string task = "live";  ///< BIDS task label
   std::string run;            ///< BIDS run index (digits); empty = first free
   std::string trackingSystem = "imu"; ///< tracksys label
-  /// Also write the raw device bytes beside the recording (imu/XBusCapture.h).
+  /// Also write every device byte with its arrival time beside the recording
+  /// (..._raw.xbuscap, the format of imu/XBusCapture.h, flushed like the
+  /// recording), so the session can be decoded again later.
   bool rawCapture = false;
   /// Samples the queue holds between two polls; 0 = 2 s of every device at
   /// the rate (at least 65536). When full, samples are dropped and counted.
@@ -147,7 +149,7 @@ public:
   SessionStats stats() const;
   /// The _motion.tsv being recorded (empty without recording).
   std::string motionPath() const;
-  /// The raw capture file (empty without one).
+  /// The raw capture file, ..._raw.xbuscap (empty without one).
   std::string capturePath() const;
   /// Latency instrumentation: for the row of session index `index` (still in
   /// the window), the hostTime (imu::live::hostNow) of the arrival that made it
