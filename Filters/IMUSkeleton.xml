@@ -130,6 +130,21 @@
         <BooleanDomain name="bool"/>
         <Documentation>Adds the head segment (the optional 17th sensor) and the neck angle.</Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="FunctionalKneeAxis" command="SetFunctionalKneeAxis" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Functional knee-axis calibration: per leg the knee hinge axis is fitted by least squares from the thigh and shank gyroscopes (point_GYRO; Seel, Raisch and Schauer, Sensors 14(4), 2014) over KneeAxisWindow, and the shank sensor's mounting is turned about the shank's long axis so that this axis is the segment's flexion axis (ISB Z, to the subject's right); the thigh's mounting is trusted. For sensors worn turned around the shank, which the N-pose with per-sensor heading cannot see. The axis sign comes from the shared earth frame, or without one from the correlation of the thigh's and shank's horizontal accelerations (point_ACCEL), else from the knee not hyperextending. Too little knee motion in the window keeps the mounting with a warning; the JointAngles field data KneeAxisLeft/KneeAxisRight say what was done.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="KneeAxisWindow" command="SetKneeAxisWindow" number_of_elements="2" default_values="0 0">
+        <Documentation>Start and end in s of the knee-axis fit (a part of the trial where the knees flex, e.g. walking); an end not after the start (default 0 0) uses every sample outside ReferenceWindow.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="KneeAxisMinimumRange" command="SetKneeAxisMinimumRange" number_of_elements="1" default_values="20" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="180"/>
+        <Documentation>Knee flexion range in degrees (5th to 95th percentile over KneeAxisWindow) below which the knee-axis calibration keeps the shank's mounting, with a warning (too little knee motion to fit the axis).</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="KneeAxisLowPass" command="SetKneeAxisLowPass" number_of_elements="1" default_values="3" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="1000"/>
+        <Documentation>Cutoff in Hz of the zero-phase Butterworth low-pass applied to the gyroscopes before the knee-axis fit (0: none). Sensors on soft tissue wobble about the segment's long axis at heel strike (the qmt recording's thighs: up to 26 rad/s), which on raw rates pulls the fit onto the long axis; the segments' gait motion lies mostly below 3 Hz.</Documentation>
+      </DoubleVectorProperty>
       <IntVectorProperty name="MaximumTimeSteps" command="SetMaximumTimeSteps" number_of_elements="1" default_values="3000" panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="1000000"/>
         <Documentation>At most this many time steps are advertised (the time column decimated evenly); any time in the range can still be shown. 0 advertises only the time range (small state files for long trials).</Documentation>
@@ -165,6 +180,10 @@
         <Property name="ReferenceTolerance"/>
         <Property name="EstimateHeading"/>
         <Property name="ReferenceHeading"/>
+        <Property name="FunctionalKneeAxis"/>
+        <Property name="KneeAxisWindow"/>
+        <Property name="KneeAxisMinimumRange"/>
+        <Property name="KneeAxisLowPass"/>
       </PropertyGroup>
       <Hints>
         <ShowInMenu category="IMU Motion Capture"/>

@@ -90,6 +90,10 @@ void vtkIMUSkeleton::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ShoulderSequence: " << this->ShoulderSequence << "\n";
   os << indent << "IncludeHead: " << this->IncludeHead << "\n";
   os << indent << "MaximumTimeSteps: " << this->MaximumTimeSteps << "\n";
+  os << indent << "FunctionalKneeAxis: " << this->FunctionalKneeAxis << "\n";
+  os << indent << "KneeAxisWindow: " << this->KneeAxisWindow[0] << ", " << this->KneeAxisWindow[1] << "\n";
+  os << indent << "KneeAxisMinimumRange: " << this->KneeAxisMinimumRange << "\n";
+  os << indent << "KneeAxisLowPass: " << this->KneeAxisLowPass << "\n";
 }
 
 int vtkIMUSkeleton::FillInputPortInformation(int, vtkInformation* info)
@@ -170,6 +174,14 @@ std::string vtkIMUSkeleton::Build(vtkTable* input)
                                                                  : this->ReferenceHeading;
     o.root = static_cast<sk::Root>(this->Root);
     o.shoulder = static_cast<sk::ShoulderSequence>(this->ShoulderSequence);
+    o.functionalKneeAxis = this->FunctionalKneeAxis;
+    if (this->KneeAxisWindow[1] > this->KneeAxisWindow[0])
+    {
+      o.kneeAxisStart = this->KneeAxisWindow[0];
+      o.kneeAxisEnd = this->KneeAxisWindow[1];
+    }
+    o.kneeAxisMinRangeDeg = this->KneeAxisMinimumRange;
+    o.kneeAxisLowPassHz = this->KneeAxisLowPass;
     this->Model = std::make_unique<sk::Skeleton>(o, table, [this](double f) { this->UpdateProgress(0.7 * f); });
     for (const auto& w : this->Model->warnings())
     {
@@ -177,6 +189,10 @@ std::string vtkIMUSkeleton::Build(vtkTable* input)
     }
     imu::SignalTable angles = this->Model->jointAngles();
     angles.metadata["TrackingSystemName"] = "IMUSkeleton";
+    for (const auto& k : this->Model->kneeAxes())
+    {
+      angles.metadata[k.side < 0 ? "KneeAxisLeft" : "KneeAxisRight"] = k.message;
+    }
     vtkIMUTableConversion::ToVTK(angles, this->JointAngles);
     this->UpdateProgress(0.9);
     vtkFieldData* fd = this->JointAngles->GetFieldData();

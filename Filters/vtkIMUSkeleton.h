@@ -24,6 +24,11 @@
  * `<joint>_JNTANG` (3 comp., ISB, deg) and `<joint>_included_JNTANG`
  * (1 comp., thesis eq. 3, deg); field data as the contract.
  *
+ * With FunctionalKneeAxis the JointAngles field data also holds, per leg,
+ * `KneeAxisLeft` / `KneeAxisRight`: what the knee-axis calibration did (axes,
+ * residual, rotation applied, sign rule), and the `*_SENSOR_TO_SEGMENT`
+ * matrices are the corrected ones.
+ *
  * Problems: a segment without a mapped sensor gives a warning naming it (its
  * chain stops); a reference window in which the subject moves a warning with
  * the rotation; negative lengths, an unreadable subject or mapping file, a
@@ -177,6 +182,37 @@ public:
   ///@}
 
   ///@{
+  /// Functional knee-axis calibration (imu/Skeleton.h): per leg the knee
+  /// hinge axis is fitted from the thigh and shank gyroscopes (Seel et al.)
+  /// and the shank's mounting turned about its long axis so that the axis is
+  /// the segment's Z (flexion axis). Needs `<point>_GYRO`. Default off.
+  vtkSetMacro(FunctionalKneeAxis, bool);
+  vtkGetMacro(FunctionalKneeAxis, bool);
+  vtkBooleanMacro(FunctionalKneeAxis, bool);
+  ///@}
+
+  ///@{
+  /// Time window (s) of the knee-axis fit; an end not after the start
+  /// (default 0, 0) means every row outside the ReferenceWindow.
+  vtkSetVector2Macro(KneeAxisWindow, double);
+  vtkGetVector2Macro(KneeAxisWindow, double);
+  ///@}
+
+  ///@{
+  /// Less knee flexion range (deg, 5th to 95th percentile) in the window
+  /// keeps the shank's mounting with a warning. Default 20.
+  vtkSetClampMacro(KneeAxisMinimumRange, double, 0.0, 180.0);
+  vtkGetMacro(KneeAxisMinimumRange, double);
+  ///@}
+
+  ///@{
+  /// Zero-phase low-pass cutoff (Hz) of the gyroscopes before the knee-axis
+  /// fit (0: none); removes the soft-tissue wobble at heel strike. Default 3.
+  vtkSetClampMacro(KneeAxisLowPass, double, 0.0, 1000.0);
+  vtkGetMacro(KneeAxisLowPass, double);
+  ///@}
+
+  ///@{
   /// At most this many TIME_STEPS are advertised (0: TIME_RANGE only). Default 3000.
   vtkSetClampMacro(MaximumTimeSteps, int, 0, 1000000);
   vtkGetMacro(MaximumTimeSteps, int);
@@ -219,6 +255,10 @@ protected:
   int ShoulderSequence = SHOULDER_YXY;
   bool IncludeHead = false;
   int MaximumTimeSteps = 3000;
+  bool FunctionalKneeAxis = false;
+  double KneeAxisWindow[2] = { 0.0, 0.0 };
+  double KneeAxisMinimumRange = 20.0;
+  double KneeAxisLowPass = 3.0;
 
 private:
   vtkIMUSkeleton(const vtkIMUSkeleton&) = delete;

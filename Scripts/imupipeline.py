@@ -76,11 +76,22 @@ def peak_time(angles_table, joint, component, first_fraction=0.5):
 #: settled and before the right thigh moves at 2.3 s (see Testing/Python/test_skeleton.py).
 QMT_REFERENCE_WINDOW = [0.5, 2.25]
 
+#: Phases of the qmt recording (s), read off its signals (the recording has no events
+#: file): standing still 0-4, sitting down 8-12, sitting still 14-36 (thigh accelerometers
+#: horizontal), standing up 38-42, standing 42-55 (a step at 43-44 s and at 49 s),
+#: walking 55-100 (leg gyroscopes 4-6 rad/s). The windows below stay clear of them.
+QMT_WALKING = [58.0, 98.0]
+QMT_SITTING = [16.0, 34.0]
+QMT_STANDING = [45.0, 48.5]
 
-def real_skeleton(ns, motion_tsv, window=QMT_REFERENCE_WINDOW):
+
+def real_skeleton(ns, motion_tsv, window=QMT_REFERENCE_WINDOW, functional_knee_axis=True, knee_window=None):
     """The whole pipeline on a recorded session without magnetometer:
     MotionBIDSReader -> IMUOrientationFusion (VQF offline, 6D) -> IMUSkeleton
-    (N-pose calibration with per-sensor heading, lowest point on the ground).
+    (N-pose calibration with per-sensor heading, lowest point on the ground, and by
+    default the functional knee axis fitted over knee_window, None: the whole trial
+    outside the reference window; the qmt shank sensors are worn turned about 115 deg
+    around the shank, which the N-pose alone cannot see).
     Returns (reader, fusion, skeleton); skeleton port 0 is the figure, port 1 the angles."""
     reader = ns["MotionBIDSReader"](FileName=motion_tsv)
     fusion = ns["IMUOrientationFusion"](Input=reader)
@@ -90,6 +101,9 @@ def real_skeleton(ns, motion_tsv, window=QMT_REFERENCE_WINDOW):
     skeleton.Mounting = 2        # N-pose calibration, per-sensor heading
     skeleton.ReferenceWindow = list(window)
     skeleton.Root = 1            # lowest point on the ground (thesis, for gait)
+    skeleton.FunctionalKneeAxis = 1 if functional_knee_axis else 0
+    if knee_window is not None:
+        skeleton.KneeAxisWindow = list(knee_window)
     return reader, fusion, skeleton
 
 

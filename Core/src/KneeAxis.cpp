@@ -2,6 +2,7 @@
 #include "imu/KneeAxis.h"
 
 #include "imu/BodyRotation.h"
+#include "imu/Butterworth.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
@@ -176,6 +177,53 @@ HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1, const std::
   out.rmsResidual = std::sqrt(best / static_cast<double>(m));
   out.rmsRate = std::sqrt(rate2 / static_cast<double>(m));
   out.ok = true;
+  return out;
+}
+
+std::vector<Eigen::Vector3d> lowPassVectors(
+  const std::vector<Eigen::Vector3d>& v, double samplingFrequencyHz, double cutoffHz)
+{
+  if (!(cutoffHz > 0.0) || !(cutoffHz < 0.5 * samplingFrequencyHz))
+  {
+    return v;
+  }
+  const SosMatrix sos = butterworthSos(2, FilterBand::LowPass, cutoffHz, 0.0, samplingFrequencyHz);
+  const std::size_t pad = sosfiltfiltDefaultPadding(sos);
+  std::vector<Eigen::Vector3d> out(v.size(), Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  std::vector<double> x, y;
+  std::size_t i = 0;
+  while (i < v.size())
+  {
+    if (!v[i].allFinite())
+    {
+      ++i;
+      continue;
+    }
+    std::size_t e = i;
+    while (e < v.size() && v[e].allFinite())
+    {
+      ++e;
+    }
+    const std::size_t n = e - i;
+    if (n > pad)
+    {
+      x.resize(n);
+      y.resize(n);
+      for (int c = 0; c < 3; ++c)
+      {
+        for (std::size_t k = 0; k < n; ++k)
+        {
+          x[k] = v[i + k][c];
+        }
+        sosfiltfilt(sos, x.data(), y.data(), n);
+        for (std::size_t k = 0; k < n; ++k)
+        {
+          out[i + k][c] = y[k];
+        }
+      }
+    }
+    i = e;
+  }
   return out;
 }
 

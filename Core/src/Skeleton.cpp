@@ -821,6 +821,10 @@ void Skeleton::calibrateKneeAxes(const SignalTable& table, const std::array<cons
     throw SkeletonError("KneeAxisWindow [" + num(Opt.kneeAxisStart) + ", " + num(Opt.kneeAxisEnd) +
       "] s: give both ends, end after start (or neither: every row outside the reference window)");
   }
+  if (!(Opt.kneeAxisLowPassHz >= 0.0))
+  {
+    throw SkeletonError("knee-axis low-pass cutoff must be >= 0 Hz, got " + num(Opt.kneeAxisLowPassHz));
+  }
   if (!(Opt.kneeAxisMinRangeDeg >= 0.0))
   {
     throw SkeletonError("knee-axis minimum flexion range must be >= 0 deg, got " + num(Opt.kneeAxisMinRangeDeg));
@@ -879,13 +883,23 @@ void Skeleton::calibrateKneeAxes(const SignalTable& table, const std::array<cons
       finish(true, "no 3-component '" + (g1 ? c2->point : c1->point) + "_GYRO' array: mounting kept");
       continue;
     }
+    // Low-passed over the whole trial (runs of finite samples), then the window's rows.
+    std::vector<Eigen::Vector3d> all1(rows), all2(rows);
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      all1[i] = row3(*g1, i);
+      all2[i] = row3(*g2, i);
+    }
+    const double fs = rows > 1 ? static_cast<double>(rows - 1) / (Time.back() - Time.front()) : 0.0;
+    all1 = lowPassVectors(all1, fs, Opt.kneeAxisLowPassHz);
+    all2 = lowPassVectors(all2, fs, Opt.kneeAxisLowPassHz);
     std::vector<Eigen::Vector3d> w1, w2;
     w1.reserve(win.size());
     w2.reserve(win.size());
     for (std::size_t i : win)
     {
-      w1.push_back(row3(*g1, i));
-      w2.push_back(row3(*g2, i));
+      w1.push_back(all1[i]);
+      w2.push_back(all2[i]);
     }
     const HingeAxisFit fit = fitHingeAxes(w1, w2);
     kc.samples = fit.samples;

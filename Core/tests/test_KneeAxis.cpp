@@ -459,3 +459,56 @@ TEST(KneeAxis, VirtualSubjectTaskCWithShanksTurned115Degrees)
     std::printf("%s\n", kc.message.c_str());
   }
 }
+
+TEST(KneeAxis, LowPassRemovesSoftTissueWobbleBeforeTheFit)
+{
+  // Wobble about the thigh's and shank's long axes (12 Hz, 8 and 4 rad/s),
+  // as the qmt recording's sensors show at heel strike.
+  const Synthetic syn = makeSynthetic(70.0, 11);
+  const int leg = 1;
+  std::vector<Eigen::Vector3d> w1 = syn.gyro[leg][0], w2 = syn.gyro[leg][1];
+  for (std::size_t k = 0; k < w1.size(); ++k)
+  {
+    const double t = syn.table.time[k];
+    const double s = std::sin(2.0 * M_PI * 12.0 * t) * ramp(t);
+    w1[k] += syn.thighA[leg].transpose() * Eigen::Vector3d(0.0, 8.0 * s, 0.0);
+    w2[k] += syn.shankA[leg].transpose() * Eigen::Vector3d(0.0, 4.0 * s, 0.0);
+  }
+  const Eigen::Vector3d j1 = syn.thighA[leg].transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d j2 = syn.shankA[leg].transpose() * Eigen::Vector3d::UnitZ();
+  const HingeAxisFit raw = fitHingeAxes(w1, w2);
+  const HingeAxisFit filtered = fitHingeAxes(lowPassVectors(w1, 100.0, 3.0), lowPassVectors(w2, 100.0, 3.0));
+  std::printf("thigh axis error: raw %.1f deg, low-passed %.2f deg\n", axisErrorDeg(raw.j1, j1),
+    axisErrorDeg(filtered.j1, j1));
+  EXPECT_GT(axisErrorDeg(raw.j1, j1), 5.0);
+  EXPECT_LT(axisErrorDeg(filtered.j1, j1), 2.0);
+  EXPECT_LT(axisErrorDeg(filtered.j2, j2), 2.0);
+  // The filter itself, against the digital Butterworth magnitude (bilinear
+  // transform): forward and backward, the gain at f is |H|^2 =
+  // 1 / (1 + (tan(pi f / fs) / tan(pi fc / fs))^4) for order 2, phase zero.
+  auto gain = [](double f) {
+    const double r = std::tan(M_PI * f / 100.0) / std::tan(M_PI * 3.0 / 100.0);
+    return 1.0 / (1.0 + std::pow(r, 4));
+  };
+  std::vector<Eigen::Vector3d> v(2000);
+  for (std::size_t k = 0; k < v.size(); ++k)
+  {
+    const double t = static_cast<double>(k) / 100.0;
+    v[k] = Eigen::Vector3d(std::sin(2.0 * M_PI * 0.5 * t), std::sin(2.0 * M_PI * 12.0 * t), 1.0);
+  }
+  const auto f = lowPassVectors(v, 100.0, 3.0);
+  for (std::size_t k = 300; k < 1700; ++k)
+  {
+    EXPECT_NEAR(f[k].x(), gain(0.5) * v[k].x(), 1e-5);
+    EXPECT_NEAR(f[k].y(), gain(12.0) * v[k].y(), 1e-5);
+    EXPECT_NEAR(f[k].z(), 1.0, 1e-9);
+  }
+  // A NaN splits the runs; a run shorter than the padding becomes NaN.
+  v[1000] = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  v[1005] = v[1000];
+  const auto g = lowPassVectors(v, 100.0, 3.0);
+  EXPECT_FALSE(g[1000].allFinite());
+  EXPECT_FALSE(g[1002].allFinite());
+  EXPECT_TRUE(g[999].allFinite());
+  EXPECT_TRUE(g[1006].allFinite());
+}

@@ -22,6 +22,15 @@
 // below `minRate` carry no axis information and are skipped; the rest is
 // thinned evenly to at most `maxSamples`.
 //
+// PREFILTER. Sensors strapped to soft tissue wobble at heel strike: the qmt
+// recording's thigh gyroscopes read up to 26 rad/s about the thigh's long
+// axis (RMS 5.3 rad/s in walking, sign changing every few samples), and on
+// the raw rates the least-squares optimum is the thigh's long axis (residual
+// 2.4 of 6 rad/s RMS; scipy.optimize.least_squares from 40 random starts
+// agrees). lowPassVectors (zero-phase Butterworth, imu/Butterworth.h) before
+// the fit keeps the segments' motion (gait: fundamental about 1 Hz) and drops
+// the wobble; at 3 Hz the optimum is the lateral axis (residual 0.41 rad/s).
+//
 // SIGN. C is even in j1 and in j2 separately: the fit gives +-j1, +-j2. The
 // skeleton fixes the signs (see imu/Skeleton.h); here j1 and j2 are returned
 // as the solver ends.
@@ -54,6 +63,13 @@ struct HingeAxisFit
 /// sensor's axes); pairs with a non-finite component are skipped.
 HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1, const std::vector<Eigen::Vector3d>& gyro2,
   double minRate = 0.2, std::size_t maxSamples = 20000);
+
+/// Zero-phase low-pass (2nd-order Butterworth forward and backward, so 4th
+/// order in magnitude) of each component, per run of finite samples (a run
+/// too short for the filter's padding becomes NaN); cutoffHz <= 0 or not
+/// below the Nyquist frequency returns the input.
+std::vector<Eigen::Vector3d> lowPassVectors(
+  const std::vector<Eigen::Vector3d>& v, double samplingFrequencyHz, double cutoffHz);
 
 /// The rotation about e_Y (radians, `angle`) that turns the horizontal part
 /// (X, Z) of v onto +Z; v must not be parallel to Y (then the identity).

@@ -43,8 +43,9 @@
 // vertical; for a shank sensor worn off its nominal side (the qmt
 // recording's are about 115 deg around the shank) flexion then leaks into
 // ab/adduction. Per leg, the knee hinge axis is fitted from the thigh and
-// shank gyroscopes (`<point>_GYRO`, sensor axes; imu/KneeAxis.h: Seel,
-// Raisch, Schauer 2012/2014, least squares of |w1 x j1| - |w2 x j2|) over
+// shank gyroscopes (`<point>_GYRO`, sensor axes, low-passed at
+// kneeAxisLowPassHz; imu/KneeAxis.h: Seel, Raisch, Schauer 2012/2014, least
+// squares of |w1 x j1| - |w2 x j2|) over
 // [kneeAxisStart, kneeAxisEnd] (NaN: every row outside the reference
 // window). Then
 //  - j1 is signed so that A_thigh j1 . e_Z > 0 (the thigh's own mounting,
@@ -212,6 +213,7 @@ struct Options
   double kneeAxisStart = std::numeric_limits<double>::quiet_NaN(); ///< s; NaN: all rows outside the reference window
   double kneeAxisEnd = std::numeric_limits<double>::quiet_NaN();   ///< s
   double kneeAxisMinRangeDeg = 20.0; ///< less knee flexion range (5th-95th percentile) in the window: no correction
+  double kneeAxisLowPassHz = 3.0;    ///< zero-phase low-pass of the gyroscopes before the fit (0: none; imu/KneeAxis.h)
 };
 
 /// What the functional knee-axis calibration did for one leg.
