@@ -6,8 +6,9 @@ into the output folder:
   imumocap_overview.png   the recording's signals, the virtual subject's skeleton and
                           markers mid-task, and its ground-truth joint angles
   qmt_skeleton.png        the real recording through the whole pipeline (orientation
-                          fusion, N-pose calibration, chain from the pelvis): the
-                          skeleton while walking and the knee and hip angles
+                          fusion, N-pose calibration, functional knee axis, chain from
+                          the pelvis): the skeleton while walking and the knee and hip
+                          angles
   qmt-full-body/...       its joint angles as a Motion-BIDS file (type JNTANG)
   virtual-subject/        the simulated session as a Motion-BIDS dataset (IMU and
                           optical tracking systems) plus its ground truth
@@ -142,13 +143,19 @@ def build_real_skeleton(ns, qmt_path, pose_time=70.0):
     AssignViewToLayout(view=render, layout=layout, hint=0)
     ip.show_figure(skeleton, render)
     title = Text(Text="Real recording (qmt full body, 16 IMUs, no magnetometer)\n"
-                      "VQF offline -> N-pose calibration -> chain from the pelvis, t = %.1f s" % pose_time)
+                      "VQF offline -> N-pose calibration -> functional knee axis\n"
+                      "-> chain from the pelvis, t = %.1f s" % pose_time)
     td = Show(title, render)
     td.FontSize = 18
     td.Color = [0.1, 0.1, 0.1]
     td.WindowLocation = "Upper Left Corner"
     render.ViewTime = pose_time
     skeleton.UpdatePipeline(pose_time)
+    report = ip.fetch(skeleton, 1).GetFieldData()
+    for name in ("KneeAxisLeft", "KneeAxisRight"):
+        arr = report.GetAbstractArray(name)
+        if arr is not None:
+            print(arr.GetValue(0))
     bounds = ip.fetch(skeleton).GetBounds()
     centre = [(bounds[0] + bounds[1]) / 2, (bounds[2] + bounds[3]) / 2, (bounds[4] + bounds[5]) / 2]
     render.CameraFocalPoint = centre
