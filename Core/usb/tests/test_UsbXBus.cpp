@@ -47,6 +47,12 @@ public:
   {
     std::lock_guard<std::mutex> lock(this->Mutex);
     this->Samples.push_back(s);
+    ++this->Count[s.device];
+    if (s.hasCounter)
+    {
+      auto& m = this->MaxCounter[s.device];
+      m = std::max(m, static_cast<std::int64_t>(s.counter));
+    }
     this->Changed.notify_all();
   }
   void onEvent(const Event& e) override
@@ -70,12 +76,14 @@ public:
   // Under the lock only (inside waitFor predicates or after the driver stopped):
   std::size_t countSamples(int device) const
   {
-    std::size_t n = 0;
-    for (const auto& s : this->Samples)
-    {
-      n += s.device == device;
-    }
-    return n;
+    const auto it = this->Count.find(device);
+    return it == this->Count.end() ? 0 : it->second;
+  }
+  /// Largest packet counter delivered by the device (-1: none).
+  std::int64_t maxCounter(int device) const
+  {
+    const auto it = this->MaxCounter.find(device);
+    return it == this->MaxCounter.end() ? -1 : it->second;
   }
   std::size_t countEvents(Event::Kind kind, int device) const
   {
@@ -103,6 +111,8 @@ public:
   std::vector<Event> Events;
   std::map<int, std::size_t> RawBytes;
   std::map<int, std::vector<std::uint8_t>> Raw;
+  std::map<int, std::size_t> Count;
+  std::map<int, std::int64_t> MaxCounter;
 };
 
 
@@ -323,14 +333,7 @@ std::vector<Sample> samplesOf(const CollectingSink& sink, int device)
 
 bool reachedCounter(const CollectingSink& sink, int device, std::uint32_t counter)
 {
-  for (const auto& s : sink.Samples)
-  {
-    if (s.device == device && s.hasCounter && s.counter >= counter)
-    {
-      return true;
-    }
-  }
-  return false;
+  return sink.maxCounter(device) >= static_cast<std::int64_t>(counter);
 }
 
 /// Checks that one device's samples are exactly the counters 0..last minus
