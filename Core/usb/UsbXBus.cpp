@@ -17,11 +17,14 @@
 #include <libusb.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <mutex>
 #include <set>
 #include <sstream>
+#include <thread>
 
 namespace imu
 {

@@ -30,12 +30,9 @@
 #include "imu/Live.h"
 #include "imu/XBus.h"
 
-#include <atomic>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
@@ -105,6 +102,9 @@ struct UsbXBusDeviceStats
   xbus::ParserStats parser; ///< summed over the device's parsers (one per connection)
 };
 
+/// Threads: start(), stop() and the destructor from one thread at a time;
+/// running(), devices(), stats() and deviceStats() from any thread while
+/// streaming (they copy under a lock), but not concurrently with start()/stop().
 class UsbXBusDriver : public Driver
 {
 public:
