@@ -167,7 +167,7 @@ struct Synthetic
   std::vector<Eigen::Vector3d> gyro[2][2]; // [leg][thigh, shank]
 };
 
-Synthetic makeSynthetic(double kneeAmpDeg, unsigned seed, bool withAccel = true)
+Synthetic makeSynthetic(double kneeAmpDeg, unsigned seed, bool withAccel = true, bool commonEarth = false)
 {
   Synthetic out;
   std::mt19937 rng(seed);
@@ -190,7 +190,11 @@ Synthetic makeSynthetic(double kneeAmpDeg, unsigned seed, bool withAccel = true)
     out.thighA[leg] = rotX(10.0 * kDeg) * sensorMounting(th);
     out.shankA[leg] = randomRotation(rng);
     const Eigen::Matrix3d A[2] = { out.thighA[leg], out.shankA[leg] };
-    const Eigen::Matrix3d earth[2] = { rotZ(heading(rng)), rotZ(heading(rng)) };
+    Eigen::Matrix3d earth[2] = { rotZ(heading(rng)), rotZ(heading(rng)) };
+    if (commonEarth)
+    {
+      earth[0] = earth[1] = Eigen::Matrix3d::Identity(); // one shared ENU frame (magnetometer)
+    }
     Signal* q[2];
     Signal* g[2];
     Signal* a[2] = { nullptr, nullptr };
@@ -327,6 +331,25 @@ TEST(KneeAxis, CorrectedSkeletonReadsTheSyntheticFlexion)
   EXPECT_NEAR(knee->at(50, 0), 0.0, 0.5);
 }
 
+TEST(KneeAxis, SharedEarthFrameSignFromTheEarthFrameAxes)
+{
+  // NPose with one earth frame: the N-pose already gives the true shank
+  // mounting, so the functional axis must turn it by about 0 (not 180) deg.
+  const Synthetic syn = makeSynthetic(70.0, 14, true, true);
+  Options o = legOptions(true);
+  o.mounting = Mounting::NPose;
+  o.referenceHeadingDeg = 0.0;
+  const Skeleton with(o, syn.table);
+  for (int leg = 0; leg < 2; ++leg)
+  {
+    const KneeAxisCalibration& kc = with.kneeAxes()[leg];
+    EXPECT_TRUE(kc.applied) << kc.message;
+    EXPECT_EQ(kc.signRule, "earth-frame axes");
+    EXPECT_LT(std::abs(kc.rotationDeg), 1.0) << kc.message;
+    EXPECT_LT(worstFlexionError(with, syn, leg), 1.0) << kc.message;
+  }
+}
+
 TEST(KneeAxis, WithoutAccelerometersTheHyperextensionPriorDecides)
 {
   const Synthetic syn = makeSynthetic(70.0, 12, false);
@@ -457,6 +480,22 @@ TEST(KneeAxis, VirtualSubjectTaskCWithShanksTurned115Degrees)
   {
     EXPECT_TRUE(kc.applied) << kc.message;
     std::printf("%s\n", kc.message.c_str());
+  }
+  // The corrected shank mountings are near the worn ones, rotY(115 deg) A.
+  // Task C excites the fit poorly: hip and knee flex together, so the shank
+  // hardly rotates (w2 ~ 0 leaves j2 loosely determined; measured 5.2 and
+  // 2.6 deg off), and an error about the shank's own long axis cancels in
+  // its angles here (the frame correction turns with it while the shank
+  // stays vertical). The synthetic hinge above holds the axes to 1 deg.
+  for (const auto& c : with.calibration())
+  {
+    if (c.segment == ShankLeft || c.segment == ShankRight)
+    {
+      const Eigen::Matrix3d worn = rotY(115.0 * kDeg) * sensorMounting(c.segment);
+      const double err = Eigen::AngleAxisd(c.sensorToSegment * worn.transpose()).angle() / kDeg;
+      std::printf("%s: corrected mounting %.2f deg from the worn one\n", c.point.c_str(), err);
+      EXPECT_LT(err, 8.0) << c.point;
+    }
   }
 }
 
