@@ -28,8 +28,10 @@
    swing flexion is about 60 deg) and the eq.-3 knee angle a 99th percentile
    of 40-90 deg; while the subject sits (20-30 s; thighs horizontal by the
    accelerometers) knee flexion is 60-110 deg; in the reference window below
-   15 deg. (Not checked: the minimum in walking - 6D orientations drift in
-   heading per sensor, which shows as spurious hyperextension.)
+   15 deg. (Not checked here: the minimum in walking - without the
+   functional knee axis the shank sensors, worn turned about 115 deg around
+   the shank, read spurious hyperextension; test_skeleton_knee_axis.py checks
+   the walking range with FunctionalKneeAxis.)
 """
 import math
 import os
