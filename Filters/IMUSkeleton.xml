@@ -15,7 +15,14 @@
         Output 1 "JointAngles": time, joint_JNTANG (3 components, ISB: Wu et al. 2002, 2005, degrees) and
         joint_included_JNTANG (the thesis's eq. 3 angle between adjacent segment vectors, degrees) for shoulders,
         elbows, wrists, hips, knees, ankles and the trunk (and neck with the head). A segment without a sensor
-        stops its chain with a warning naming it.
+        stops its chain with a warning naming it. On a live stream (a window of a session: field data
+        LiveStream = 1, LiveSessionId, LiveFirstSample, LiveSessionSamples) the skeleton is incremental: it is
+        calibrated once per session (N-pose mountings as soon as the window holds the ReferenceWindow, in session
+        time; the thesis's mounting with the first window) and the calibration kept; segment orientations and
+        joint angles are computed only for the samples new since the last update, the earlier rows of the
+        JointAngles window come from the previous output (LiveProcessedSamples counts the rows computed), and the
+        Skeleton output shows the newest sample. A ReferenceWindow that left the live window before the
+        calibration is an error.
       </Documentation>
       <InputProperty name="Input" command="SetInputConnection">
         <ProxyGroupDomain name="groups">

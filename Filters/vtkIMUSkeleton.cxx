@@ -4,6 +4,7 @@
 #include "vtkIMUTableConversion.h"
 
 #include "imu/Skeleton.h"
+#include "imu/Streaming.h"
 #include "imu/TimeSeries.h"
 
 #include "vtkCellArray.h"
@@ -24,6 +25,10 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <vector>
 
 vtkStandardNewMacro(vtkIMUSkeleton);
 
@@ -36,6 +41,32 @@ vtkNew<vtkDoubleArray> MakeArray(const char* name, int comps)
   a->SetNumberOfComponents(comps);
   return a;
 }
+
+/// The value of a 1-value field-data string array (empty if absent).
+std::string FieldString(vtkFieldData* fd, const char* name)
+{
+  auto* a = vtkStringArray::SafeDownCast(fd ? fd->GetAbstractArray(name) : nullptr);
+  return a && a->GetNumberOfValues() > 0 ? a->GetValue(0) : std::string();
+}
+
+void SetFieldString(vtkFieldData* fd, const char* name, const std::string& value)
+{
+  vtkNew<vtkStringArray> a;
+  a->SetName(name);
+  a->InsertNextValue(value);
+  fd->AddArray(a);
+}
+
+/// The live window of a table; false when it is not live (throws for malformed live fields).
+bool LiveWindowOf(vtkTable* table, imu::stream::LiveWindow& window)
+{
+  vtkFieldData* fd = table->GetFieldData();
+  return imu::stream::liveWindowFromFields(FieldString(fd, "LiveStream"), FieldString(fd, "LiveSessionId"),
+    FieldString(fd, "LiveFirstSample"), FieldString(fd, "LiveSessionSamples"),
+    static_cast<std::size_t>(table->GetNumberOfRows()), window);
+}
+
+void FillFigure(const imu::skeleton::Figure& f, const imu::body::SegmentLengths& L, vtkPolyData* output);
 
 void AddDoubles(vtkFieldData* fd, const std::string& name, const double* v, int n)
 {
@@ -51,7 +82,30 @@ void AddDoubles(vtkFieldData* fd, const std::string& name, const double* v, int 
 }
 }
 
+/// The state of the live path (see the class documentation).
+struct vtkIMUSkeleton::vtkInternals
+{
+  imu::stream::IncrementalTracker Tracker;
+  imu::stream::LiveWindow Window;
+  std::unique_ptr<imu::stream::SkeletonStream> Stream; ///< the session's calibration
+  std::string CalibratedSession, CalibratedKey;
+  long long CalibratedAt = 0; ///< session sample of the calibrating window's row 0
+  std::map<std::string, std::string> Metadata; ///< of the joint-angle table
+  std::vector<double> PreviousAngles; ///< the previous output: rows x angleWidth
+  std::vector<double> PreviousQuats;  ///< rows x SegmentCount x 4
+  void Clear()
+  {
+    this->Tracker.clear();
+    this->Stream.reset();
+    this->CalibratedSession.clear();
+    this->CalibratedKey.clear();
+    this->PreviousAngles.clear();
+    this->PreviousQuats.clear();
+  }
+};
+
 vtkIMUSkeleton::vtkIMUSkeleton()
+  : Internals(new vtkInternals)
 {
   this->SetNumberOfInputPorts(1);
   this->SetNumberOfOutputPorts(2);
@@ -61,6 +115,7 @@ vtkIMUSkeleton::vtkIMUSkeleton()
 vtkIMUSkeleton::~vtkIMUSkeleton()
 {
   this->JointAngles->Delete();
+  delete this->Internals;
 }
 
 void vtkIMUSkeleton::PrintSelf(ostream& os, vtkIndent indent)
@@ -108,6 +163,76 @@ int vtkIMUSkeleton::FillOutputPortInformation(int port, vtkInformation* info)
   return 1;
 }
 
+void vtkIMUSkeleton::FillOptions(const imu::SignalTable& table, imu::skeleton::Options& o)
+{
+  namespace sk = imu::skeleton;
+  imu::body::SegmentLengths L;
+  L.height = this->BodyHeight;
+  L.ankleHeight = this->AnkleHeight;
+  L.pelvisWidth = this->PelvisWidth;
+  L.trunk = this->TrunkLength;
+  L.shoulder = this->ShoulderLength;
+  L.upperArm = this->UpperArmLength;
+  L.forearm = this->ForearmLength;
+  L.hand = this->HandLength;
+  L.thigh = this->ThighLength;
+  L.shank = this->ShankLength;
+  L.foot = this->FootLength;
+  L.head = this->HeadLength;
+  if (!this->SubjectFile.empty())
+  {
+    L = sk::loadSubjectFile(this->SubjectFile, L);
+  }
+  o.lengths = sk::resolveLengths(L);
+  std::vector<std::string> points;
+  for (const auto& s : table.signals)
+  {
+    if (s.type == "ORNT")
+    {
+      points.push_back(s.point);
+    }
+  }
+  o.includeHead = this->IncludeHead;
+  o.mapping = sk::defaultMapping(points, o.includeHead);
+  if (!this->MappingFile.empty())
+  {
+    o.mapping = sk::loadMappingFile(this->MappingFile, o.mapping);
+  }
+  o.mapping = sk::parseMapping(this->Mapping, o.mapping, "property Mapping");
+  o.mounting = static_cast<sk::Mounting>(this->Mounting);
+  o.referenceStart = this->ReferenceWindow[0];
+  o.referenceEnd = this->ReferenceWindow[1];
+  o.referenceToleranceDeg = this->ReferenceTolerance;
+  o.referenceHeadingDeg =
+    (this->EstimateHeading && this->Mounting == MOUNTING_NPOSE) ? std::numeric_limits<double>::quiet_NaN()
+                                                               : this->ReferenceHeading;
+  o.root = static_cast<sk::Root>(this->Root);
+  o.shoulder = static_cast<sk::ShoulderSequence>(this->ShoulderSequence);
+  o.functionalKneeAxis = this->FunctionalKneeAxis;
+  if (this->KneeAxisWindow[1] > this->KneeAxisWindow[0])
+  {
+    o.kneeAxisStart = this->KneeAxisWindow[0];
+    o.kneeAxisEnd = this->KneeAxisWindow[1];
+  }
+  o.kneeAxisMinRangeDeg = this->KneeAxisMinimumRange;
+  o.kneeAxisLowPassHz = this->KneeAxisLowPass;
+}
+
+std::string vtkIMUSkeleton::PropertyKey()
+{
+  std::ostringstream k;
+  k.precision(17);
+  k << this->BodyHeight << "/" << this->AnkleHeight << "/" << this->PelvisWidth << "/" << this->TrunkLength << "/"
+    << this->ShoulderLength << "/" << this->UpperArmLength << "/" << this->ForearmLength << "/" << this->HandLength
+    << "/" << this->ThighLength << "/" << this->ShankLength << "/" << this->FootLength << "/" << this->HeadLength
+    << "/" << this->SubjectFile << "/" << this->Mapping << "/" << this->MappingFile << "/" << this->Mounting << "/"
+    << this->ReferenceWindow[0] << "/" << this->ReferenceWindow[1] << "/" << this->ReferenceTolerance << "/"
+    << this->ReferenceHeading << "/" << this->EstimateHeading << "/" << this->Root << "/" << this->ShoulderSequence
+    << "/" << this->IncludeHead << "/" << this->FunctionalKneeAxis << "/" << this->KneeAxisWindow[0] << "/"
+    << this->KneeAxisWindow[1] << "/" << this->KneeAxisMinimumRange << "/" << this->KneeAxisLowPass;
+  return k.str();
+}
+
 std::string vtkIMUSkeleton::Build(vtkTable* input)
 {
   if (this->Model && input == this->BuiltInput && input->GetMTime() == this->BuiltInputMTime &&
@@ -132,56 +257,7 @@ std::string vtkIMUSkeleton::Build(vtkTable* input)
   {
     namespace sk = imu::skeleton;
     sk::Options o;
-    imu::body::SegmentLengths L;
-    L.height = this->BodyHeight;
-    L.ankleHeight = this->AnkleHeight;
-    L.pelvisWidth = this->PelvisWidth;
-    L.trunk = this->TrunkLength;
-    L.shoulder = this->ShoulderLength;
-    L.upperArm = this->UpperArmLength;
-    L.forearm = this->ForearmLength;
-    L.hand = this->HandLength;
-    L.thigh = this->ThighLength;
-    L.shank = this->ShankLength;
-    L.foot = this->FootLength;
-    L.head = this->HeadLength;
-    if (!this->SubjectFile.empty())
-    {
-      L = sk::loadSubjectFile(this->SubjectFile, L);
-    }
-    o.lengths = sk::resolveLengths(L);
-    std::vector<std::string> points;
-    for (const auto& s : table.signals)
-    {
-      if (s.type == "ORNT")
-      {
-        points.push_back(s.point);
-      }
-    }
-    o.includeHead = this->IncludeHead;
-    o.mapping = sk::defaultMapping(points, o.includeHead);
-    if (!this->MappingFile.empty())
-    {
-      o.mapping = sk::loadMappingFile(this->MappingFile, o.mapping);
-    }
-    o.mapping = sk::parseMapping(this->Mapping, o.mapping, "property Mapping");
-    o.mounting = static_cast<sk::Mounting>(this->Mounting);
-    o.referenceStart = this->ReferenceWindow[0];
-    o.referenceEnd = this->ReferenceWindow[1];
-    o.referenceToleranceDeg = this->ReferenceTolerance;
-    o.referenceHeadingDeg =
-      (this->EstimateHeading && this->Mounting == MOUNTING_NPOSE) ? std::numeric_limits<double>::quiet_NaN()
-                                                                 : this->ReferenceHeading;
-    o.root = static_cast<sk::Root>(this->Root);
-    o.shoulder = static_cast<sk::ShoulderSequence>(this->ShoulderSequence);
-    o.functionalKneeAxis = this->FunctionalKneeAxis;
-    if (this->KneeAxisWindow[1] > this->KneeAxisWindow[0])
-    {
-      o.kneeAxisStart = this->KneeAxisWindow[0];
-      o.kneeAxisEnd = this->KneeAxisWindow[1];
-    }
-    o.kneeAxisMinRangeDeg = this->KneeAxisMinimumRange;
-    o.kneeAxisLowPassHz = this->KneeAxisLowPass;
+    this->FillOptions(table, o);
     this->Model = std::make_unique<sk::Skeleton>(o, table, [this](double f) { this->UpdateProgress(0.7 * f); });
     for (const auto& w : this->Model->warnings())
     {
@@ -240,6 +316,22 @@ int vtkIMUSkeleton::RequestInformation(
     producer->Update(producerPort);
   }
   vtkTable* table = vtkTable::GetData(inputVector[0]->GetInformationObject(0));
+  if (table)
+  {
+    // A live window: the figure follows the newest row, no time is advertised.
+    imu::stream::LiveWindow window;
+    try
+    {
+      if (LiveWindowOf(table, window))
+      {
+        return 1;
+      }
+    }
+    catch (const std::invalid_argument&)
+    {
+      return 1; // RequestData reports the problem
+    }
+  }
   auto* time = table ? vtkDataArray::SafeDownCast(table->GetColumnByName("time")) : nullptr;
   if (!time || time->GetNumberOfTuples() == 0 || time->GetNumberOfComponents() != 1)
   {
@@ -286,6 +378,22 @@ int vtkIMUSkeleton::RequestData(
     vtkErrorMacro(<< "missing input table or outputs");
     return 0;
   }
+  bool live = false;
+  try
+  {
+    live = LiveWindowOf(input, this->Internals->Window);
+  }
+  catch (const std::invalid_argument& e)
+  {
+    this->Internals->Clear();
+    vtkErrorMacro(<< e.what());
+    return 0;
+  }
+  if (live)
+  {
+    return this->RequestLive(input, output, angles);
+  }
+  this->Internals->Clear(); // a recorded table: no live state kept
   const std::string error = this->Build(input);
   if (!error.empty())
   {
@@ -300,9 +408,18 @@ int vtkIMUSkeleton::RequestData(
   {
     when = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
   }
+  FillFigure(this->Model->figureAt(when), this->Model->options().lengths, output);
+  output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), when);
+  this->UpdateProgress(1.0);
+  return 1;
+}
+
+namespace
+{
+/// The stick figure as polydata (points, lines and their arrays, see the class documentation).
+void FillFigure(const imu::skeleton::Figure& f, const imu::body::SegmentLengths& L, vtkPolyData* output)
+{
   namespace body = imu::body;
-  const imu::skeleton::Figure f = this->Model->figureAt(when);
-  const body::SegmentLengths& L = this->Model->options().lengths;
 
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
@@ -394,7 +511,195 @@ int vtkIMUSkeleton::RequestData(
   cd->AddArray(cy);
   cd->AddArray(cz);
   cd->AddArray(clen);
-  output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), when);
+}
+} // namespace
+
+int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* angles)
+{
+  namespace sk = imu::skeleton;
+  namespace body = imu::body;
+  vtkInternals& in = *this->Internals;
+  const imu::stream::LiveWindow& window = in.Window;
+  imu::SignalTable table;
+  std::string error;
+  if (!vtkIMUTableConversion::FromVTK(input, table, error))
+  {
+    in.Clear();
+    vtkErrorMacro(<< error);
+    return 0;
+  }
+  std::string key = this->PropertyKey();
+  for (const auto& sig : table.signals)
+  {
+    if (sig.type == "ORNT")
+    {
+      key += "/" + sig.point;
+    }
+  }
+  const imu::stream::UpdatePlan plan = in.Tracker.plan(window, key, table.time.data());
+  if (plan.reset)
+  {
+    in.PreviousAngles.clear();
+    in.PreviousQuats.clear();
+    if (window.sessionId != in.CalibratedSession || key != in.CalibratedKey)
+    {
+      in.Stream.reset(); // a new session or other properties: calibrate again
+    }
+  }
+  const std::size_t rows = window.rows;
+  vtkFieldData* inFd = input->GetFieldData();
+  auto copyLiveFields = [&](vtkFieldData* fd, std::size_t computed) {
+    for (const char* name : { "LiveStream", "LiveSessionId", "LiveFirstSample", "LiveSessionSamples" })
+    {
+      SetFieldString(fd, name, FieldString(inFd, name));
+    }
+    SetFieldString(fd, "LiveProcessedSamples", std::to_string(computed));
+  };
+
+  // The calibration, once per session, when the window holds the reference window.
+  const double refStart = this->ReferenceWindow[0], refEnd = this->ReferenceWindow[1];
+  if (!in.Stream)
+  {
+    const double t0 = rows > 0 ? table.time.front() : 0.0;
+    const double t1 = rows > 0 ? table.time.back() : -1.0;
+    // The thesis's mounting uses no data: calibrated with the first window.
+    const bool needsReference = this->Mounting != MOUNTING_THESIS;
+    if (rows == 0 || (needsReference && t1 < refEnd))
+    {
+      // Not yet: nothing is final, every row is computed after the calibration.
+      in.Tracker.commit(window, key, 0, table.time.data());
+      imu::SignalTable empty;
+      empty.time = table.time;
+      empty.samplingFrequency = table.samplingFrequency;
+      vtkIMUTableConversion::ToVTK(empty, angles);
+      copyLiveFields(angles->GetFieldData(), 0);
+      SetFieldString(angles->GetFieldData(), "SkeletonLive",
+        "waiting for the reference window (until " + std::to_string(refEnd) + " s) to calibrate");
+      output->Initialize();
+      return 1;
+    }
+    if (needsReference && t0 > refStart)
+    {
+      in.Clear();
+      std::ostringstream msg;
+      msg << "live session '" << window.sessionId << "': the reference window " << refStart << " - " << refEnd
+          << " s is no longer in the live window (" << t0 << " - " << t1
+          << " s): the skeleton cannot be calibrated (set ReferenceWindow to a time still to come)";
+      vtkErrorMacro(<< msg.str());
+      return 0;
+    }
+    try
+    {
+      sk::Options o;
+      this->FillOptions(table, o);
+      in.Stream = std::make_unique<imu::stream::SkeletonStream>(
+        o, table, [this](double f) { this->UpdateProgress(0.5 * f); });
+      for (const auto& w : in.Stream->calibrated().warnings())
+      {
+        vtkWarningMacro(<< w);
+      }
+      in.Metadata = in.Stream->calibrated().jointAngles().metadata;
+      in.Metadata["TrackingSystemName"] = "IMUSkeleton";
+      for (const auto& k : in.Stream->calibrated().kneeAxes())
+      {
+        in.Metadata[k.side < 0 ? "KneeAxisLeft" : "KneeAxisRight"] = k.message;
+      }
+      in.CalibratedSession = window.sessionId;
+      in.CalibratedKey = key;
+      in.CalibratedAt = window.firstSample;
+    }
+    catch (const std::exception& e)
+    {
+      in.Clear();
+      vtkErrorMacro(<< e.what());
+      return 0;
+    }
+  }
+
+  // Cached rows from the previous output, new rows computed.
+  const std::size_t width = in.Stream->angleWidth();
+  const std::size_t sq = static_cast<std::size_t>(body::SegmentCount) * 4;
+  std::vector<double> A(rows * width), Q(rows * sq);
+  if (plan.cachedRows > 0)
+  {
+    std::copy(in.PreviousAngles.begin() + plan.cacheOffset * width,
+      in.PreviousAngles.begin() + (plan.cacheOffset + plan.cachedRows) * width, A.begin());
+    std::copy(in.PreviousQuats.begin() + plan.cacheOffset * sq,
+      in.PreviousQuats.begin() + (plan.cacheOffset + plan.cachedRows) * sq, Q.begin());
+  }
+  try
+  {
+    in.Stream->process(table, plan.cachedRows, plan.newRows, Q.data() + plan.cachedRows * sq,
+      A.data() + plan.cachedRows * width);
+  }
+  catch (const std::exception& e)
+  {
+    in.Clear();
+    vtkErrorMacro(<< e.what());
+    return 0;
+  }
+  this->UpdateProgress(0.8);
+
+  // Port 1: the joint angles of the window, as the contract.
+  imu::SignalTable out;
+  out.time = table.time;
+  out.samplingFrequency = table.samplingFrequency;
+  out.metadata = in.Metadata;
+  std::size_t col = 0;
+  for (const auto& ch : in.Stream->angleChannels())
+  {
+    imu::Signal& sig = out.addSignal(ch.point, "JNTANG", "deg", ch.componentNames);
+    const std::size_t nc = ch.componentNames.size();
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      for (std::size_t c = 0; c < nc; ++c)
+      {
+        sig.values[i * nc + c] = A[i * width + col + c];
+      }
+    }
+    col += nc;
+  }
+  vtkIMUTableConversion::ToVTK(out, angles);
+  vtkFieldData* fd = angles->GetFieldData();
+  const double heading = in.Stream->calibrated().referenceHeadingDeg();
+  AddDoubles(fd, "ReferenceHeading", &heading, 1);
+  for (const auto& c : in.Stream->calibrated().calibration())
+  {
+    double m9[9];
+    for (int r = 0; r < 3; ++r)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        m9[3 * r + k] = c.sensorToSegment(r, k);
+      }
+    }
+    const std::string p = sk::segmentName(c.segment) + "_";
+    AddDoubles(fd, p + "SENSOR_TO_SEGMENT", m9, 9);
+    AddDoubles(fd, p + "REFERENCE_MOTION", &c.referenceMotionDeg, 1);
+  }
+  copyLiveFields(fd, plan.newRows);
+  std::ostringstream what;
+  what << "calibrated from the live window starting at session sample " << in.CalibratedAt << "; "
+       << plan.newRows << " new rows computed, " << plan.cachedRows << " from the previous update";
+  if (plan.reset)
+  {
+    what << "; rows restarted: " << plan.reason;
+  }
+  SetFieldString(fd, "SkeletonLive", what.str());
+
+  // Port 0: the figure of the newest row.
+  if (rows > 0)
+  {
+    FillFigure(in.Stream->figure(Q.data() + (rows - 1) * sq), in.Stream->calibrated().options().lengths, output);
+    output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), table.time.back());
+  }
+  else
+  {
+    output->Initialize();
+  }
+  in.PreviousAngles.swap(A);
+  in.PreviousQuats.swap(Q);
+  in.Tracker.commit(window, key, rows, table.time.data());
   this->UpdateProgress(1.0);
   return 1;
 }

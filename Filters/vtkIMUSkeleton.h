@@ -29,6 +29,26 @@
  * residual, rotation applied, sign rule), and the `*_SENSOR_TO_SEGMENT`
  * matrices are the corrected ones.
  *
+ * Live stream (field-data string `LiveStream` = "1" with the live table
+ * contract's LiveSessionId, LiveFirstSample, LiveSessionSamples): the input is
+ * a window of a session that moves forward, and the skeleton is incremental
+ * (imu::stream::SkeletonStream). The calibration (mounting, heading, knee
+ * axes) is done once per session and then kept: with an N-pose mounting as
+ * soon as the window holds the whole ReferenceWindow (session time), from the
+ * rows of that window (until then the joint angles are NaN and the figure
+ * empty); with the thesis's mounting (no data needed) at the first update. Segment
+ * orientations and joint angles are computed only for the rows new since the
+ * last update; port 1 is then the joint angles of the window (rows computed
+ * before come from the previous output), with the live fields of the input
+ * and `LiveProcessedSamples` (rows computed in this update); port 0 is the
+ * figure of the newest row (no time steps are advertised for a live input).
+ * The rows are restarted (recomputed for the whole window) on a window that
+ * moved backwards or skipped unprocessed samples; a new session or changed
+ * properties or points also recalibrate. If the ReferenceWindow has left the
+ * live window before the calibration could be done, that is an error. With
+ * FunctionalKneeAxis the knee-axis fit sees the rows of the calibrating window
+ * only.
+ *
  * Problems: a segment without a mapped sensor gives a warning naming it (its
  * chain stops); a reference window in which the subject moves a warning with
  * the rotation; negative lengths, an unreadable subject or mapping file, a
@@ -45,9 +65,11 @@
 
 namespace imu
 {
+struct SignalTable;
 namespace skeleton
 {
 class Skeleton;
+struct Options;
 }
 }
 class vtkTable;
@@ -266,6 +288,14 @@ private:
 
   /// Rebuilds the skeleton when the input or a property changed; "" or an error.
   std::string Build(vtkTable* input);
+  /// The skeleton options from the properties and the table's ORNT points (throws as imu::skeleton does).
+  void FillOptions(const imu::SignalTable& table, imu::skeleton::Options& o);
+  /// The live (incremental) path of RequestData, see the class documentation.
+  int RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* angles);
+  /// What the live state depends on: every property.
+  std::string PropertyKey();
+  struct vtkInternals;
+  vtkInternals* Internals = nullptr;
 
   std::unique_ptr<imu::skeleton::Skeleton> Model;
   vtkTable* JointAngles = nullptr;

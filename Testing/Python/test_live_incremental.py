@@ -21,8 +21,14 @@ Checks:
    9D and 6D: the windows' ORNT equal the batch run over the concatenated
    session to 1e-12 (NaN rows where samples were lost); VQF offline asked for
    on a live stream warns once and gives online VQF.
+4. IMUSkeleton (N-pose and thesis mounting): calibrated once per session when
+   the window holds the reference window (nothing computed before), then only
+   the new rows; the joint angles of every window equal the batch skeleton over
+   the session to 1e-12 and the figure of the newest row equals the batch
+   figure at that time; a reference window that left the live window is an
+   error.
 3. Work per update: sessions of 10 s, 100 s and 1000 s streamed with the same
-   hop through the Butterworth filter and the fusion; each update computes
+   hop through the Butterworth filter, the fusion and the skeleton; each update computes
    exactly the new rows, every session sample is computed once, and the rows
    computed per update do not grow with the session length. Counts, not times.
 """
@@ -44,7 +50,7 @@ from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy  # noqa: E4
 
 FS = 100.0
 WINDOW = 1000  # rows: 10 s
-POINTS = ["pelvis", "thigh_left"]
+POINTS = ["pelvis", "upper_leg_left"]
 rng = np.random.default_rng(6)
 
 
@@ -75,8 +81,8 @@ def make_session(n, seed):
         data[p + "_MAGN"] = to_sensor(np.tile([0.0, 22.0, -42.0], (n, 1))) + 0.5 * r.standard_normal((n, 3))
     for k in (123, 124, 2000):
         if k < n:
-            data["thigh_left_GYRO"][k] = np.nan
-            data["thigh_left_ACCEL"][k] = np.nan
+            data["upper_leg_left_GYRO"][k] = np.nan
+            data["upper_leg_left_ACCEL"][k] = np.nan
     return t, data
 
 
@@ -215,8 +221,8 @@ chk.check(worst_scipy <= 1e-12, "live Butterworth equals scipy sosfilt over the 
 chk.check(worst_batch <= 1e-12, "live Butterworth equals the batch filter over the session (%.3g)" % worst_batch)
 chk.check(counts_ok, "each update filters exactly the new rows")
 chk.check(not ev.errors and not ev.warnings, "no error or warning: %s %s" % (ev.errors, ev.warnings))
-gaps = vtk_to_numpy(out.GetFieldData().GetArray("FilterGaps_thigh_left_GYRO"))
-chk.check(gaps.shape == (3, 3) and list(gaps[0]) == [3, 3, 0], "session gap counts of thigh_left_GYRO: %s" % gaps)
+gaps = vtk_to_numpy(out.GetFieldData().GetArray("FilterGaps_upper_leg_left_GYRO"))
+chk.check(gaps.shape == (3, 3) and list(gaps[0]) == [3, 3, 0], "session gap counts of upper_leg_left_GYRO: %s" % gaps)
 
 # Zero-phase asked for: a warning once per session, causal used, state kept.
 flt.SetMode(1)
@@ -294,7 +300,7 @@ for method, label in ((1, "Trust"), (2, "Madgwick"), (3, "Mahony"), (4, "VQF")):
         mode = "9D" if use_mag else "6D"
         chk.check(worst <= 1e-12, "%s %s: live windows equal the batch run over the session (%.3g)" % (label, mode, worst))
         chk.check(counts_ok, "%s %s: each update fuses exactly the new rows" % (label, mode))
-        chk.check(np.isnan(column(out, "thigh_left_ORNT")[2000 - (N - WINDOW)]).all(), "%s: lost sample is NaN" % label)
+        chk.check(np.isnan(column(out, "upper_leg_left_ORNT")[2000 - (N - WINDOW)]).all(), "%s: lost sample is NaN" % label)
         chk.check(not fev.errors and not fev.warnings, "%s: no error or warning %s %s" % (label, fev.errors, fev.warnings))
         chk.check(fd_string(out, "OrientationMethod") == label, "%s: OrientationMethod" % label)
 
@@ -320,6 +326,90 @@ out = run(f, table(t, data, 0, 300, "fusion-one"))
 chk.check(processed(out) == 300 and max_diff(column(out, "pelvis_ORNT"), vqf_ref[:300]) <= 1e-12,
           "VQF: the held-back row fused with the next update")
 
+# --- 4. Skeleton: calibrated once, new rows only --------------------------------
+SIXTEEN = ["pelvis", "sternum", "shoulder_left", "shoulder_right", "upper_arm_left", "upper_arm_right",
+           "forearm_left", "forearm_right", "hand_left", "hand_right", "upper_leg_left", "upper_leg_right",
+           "lower_leg_left", "lower_leg_right", "foot_left", "foot_right"]
+
+
+def orientation_session(n, seed):
+    """16 sensors turning smoothly (rotation vectors of sines; still in the first
+    second, the N-pose reference), a sensor lost for a while."""
+    r = np.random.default_rng(seed)
+    t = np.arange(n) / FS
+    ramp = np.clip(t - 1.0, 0.0, None)
+    data = {}
+    for p in SIXTEEN:
+        a, w, ph = r.uniform(0.1, 0.8, 3), r.uniform(0.3, 2.0, 3), r.uniform(0, 6, 3)
+        base = r.uniform(-0.3, 0.3, 3)
+        v = base[None, :] + a[None, :] * np.sin(w[None, :] * ramp[:, None] + ph[None, :]) - a * np.sin(ph)
+        ang = np.linalg.norm(v, axis=1)
+        axis = v / np.maximum(ang, 1e-12)[:, None]
+        data[p + "_ORNT"] = np.column_stack([np.cos(ang / 2), axis * np.sin(ang / 2)[:, None]])
+    data["forearm_left_ORNT"][700:760] = np.nan
+    return t, data
+
+
+def skeleton(mounting):
+    s = imumocap.vtkIMUSkeleton()
+    s.SetMounting(mounting)
+    s.SetReferenceWindow(0.0, 1.0)
+    return s
+
+
+N = 2500
+t, data = orientation_session(N, 4)
+for mounting, label in ((1, "N-pose"), (0, "thesis")):
+    b = skeleton(mounting)
+    bev = Events(b)
+    b.SetInputData(table(t, data, 0, N))
+    b.Update()
+    bangles = b.GetOutputDataObject(1)
+    names = [bangles.GetColumnName(i) for i in range(bangles.GetNumberOfColumns()) if bangles.GetColumnName(i) != "time"]
+    ref = {name: column(bangles, name).copy() for name in names}
+    chk.check(len(names) == 26 and not bev.errors, "%s batch: 13 joints x 2 angle arrays (%d) %s" % (label, len(names), bev.errors))
+    chk.check(np.isfinite(ref["knee_left_JNTANG"]).all() and np.isnan(ref["elbow_left_JNTANG"][700:760]).all(),
+              "%s batch: knee angles everywhere, elbow NaN while the forearm sensor is lost" % label)
+    live = skeleton(mounting)
+    lev = Events(live)
+    worst, counts_ok, prev_final, calibrated_at = 0.0, True, 0, None
+    hops = [30, 45, 400, 1, 0, 333]
+    expected_at = 30 if mounting == 0 else next(e for f, e in windows(N, hops) if t[e - 1] >= 1.0)
+    for first, end in windows(N, hops):
+        live.SetInputData(table(t, data, first, end, "skeleton-%d" % mounting))
+        live.Update()
+        out = live.GetOutputDataObject(1)
+        if column(out, "knee_left_JNTANG") is None:  # waiting for the reference window
+            counts_ok &= mounting == 1 and t[end - 1] < 1.0 and processed(out) == 0
+            continue
+        if calibrated_at is None:
+            calibrated_at = end
+            counts_ok &= processed(out) == end - first  # the whole window at the calibration
+        else:
+            counts_ok &= processed(out) == end - prev_final
+        prev_final = end
+        for name in names:
+            worst = max(worst, max_diff(column(out, name), ref[name][first:end]))
+    chk.check(worst <= 1e-12, "%s live: joint angles of every window equal the batch run (%.3g)" % (label, worst))
+    chk.check(counts_ok, "%s live: nothing computed before the calibration, then exactly the new rows" % label)
+    chk.check(calibrated_at == expected_at, "%s live: calibrated with the first window holding the reference "
+              "window (N-pose) or the first window (thesis): at %s, expected %s" % (label, calibrated_at, expected_at))
+    chk.check(not lev.errors, "%s live: no error %s" % (label, lev.errors))
+    # The figure follows the newest row: the batch figure at that time.
+    b.UpdateTimeStep(t[N - 1])
+    fig_b, fig_l = b.GetOutputDataObject(0), live.GetOutputDataObject(0)
+    pts_b = vtk_to_numpy(fig_b.GetPoints().GetData())
+    pts_l = vtk_to_numpy(fig_l.GetPoints().GetData()) if fig_l.GetPoints() else np.zeros((0, 3))
+    chk.check(pts_b.shape == pts_l.shape and pts_b.shape[0] > 10 and np.max(np.abs(pts_b - pts_l)) <= 1e-12,
+              "%s live: the figure of the newest row equals the batch figure at %.2f s" % (label, t[N - 1]))
+
+# The reference window left the live window before it could be used: an error naming it.
+late = skeleton(1)
+lev = Events(late)
+late.SetInputData(table(t, data, 500, 1500, "skeleton-late"))
+late.Update()
+chk.check(any("reference window" in e for e in lev.errors), "N-pose, reference window gone: error %s" % lev.errors)
+
 # --- 3. Work per update does not grow with the session length -----------------
 HOP = 200
 last_counts = {}
@@ -330,23 +420,28 @@ for seconds in (10, 100, 1000):
     fu = imumocap.vtkIMUOrientationFusion()
     fu.SetMethod(1)
     fu.SetInputConnection(bw.GetOutputPort())
-    per_update, totals, ok, prev_end = [], [0, 0], True, 0
+    sk = imumocap.vtkIMUSkeleton()  # the thesis's mounting: calibrated with the first window
+    sk.SetInputConnection(fu.GetOutputPort())
+    Events(sk)  # the segments without a sensor are warned about at the calibration
+    per_update, totals, ok, prev_end = [], [0, 0, 0], True, 0
     for first, end in windows(n, [HOP]):
         bw.SetInputData(table(t, data, first, end, "length-%d" % seconds))
-        fu.Update()
-        counts = (processed(bw.GetOutput()), processed(fu.GetOutput()))
-        ok &= counts == (end - prev_end, end - prev_end)
-        totals[0] += counts[0]
-        totals[1] += counts[1]
+        sk.Update()
+        counts = (processed(bw.GetOutput()), processed(fu.GetOutput()), processed(sk.GetOutputDataObject(1)))
+        ok &= counts == (end - prev_end,) * 3
+        for k in range(3):
+            totals[k] += counts[k]
         per_update.append(counts)
         prev_end = end
+    hip = column(sk.GetOutputDataObject(1), "hip_left_JNTANG")
+    chk.check(hip is not None and np.isfinite(hip).mean() > 0.99, "%d s session: hip angles of the window" % seconds)
     last_counts[seconds] = per_update[-1]
-    print("session %4d s: %d updates, rows computed per update (Butterworth, fusion): first %s, last %s; "
+    print("session %4d s: %d updates, rows computed per update (Butterworth, fusion, skeleton): first %s, last %s; "
           "output rows %d" % (seconds, len(per_update), per_update[0], per_update[-1], fu.GetOutput().GetNumberOfRows()))
     chk.check(ok, "%d s session: every update computes exactly the new rows" % seconds)
-    chk.check(totals == [n, n], "%d s session: each sample computed once (%s of %d)" % (seconds, totals, n))
+    chk.check(totals == [n, n, n], "%d s session: each sample computed once (%s of %d)" % (seconds, totals, n))
     chk.check(fu.GetOutput().GetNumberOfRows() == min(n, WINDOW), "%d s session: output is the window" % seconds)
-chk.check(last_counts[10] == last_counts[100] == last_counts[1000] == (HOP, HOP),
+chk.check(last_counts[10] == last_counts[100] == last_counts[1000] == (HOP, HOP, HOP),
           "rows computed per update independent of the session length: %s" % last_counts)
 
 chk.done()
