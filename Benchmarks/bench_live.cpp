@@ -115,6 +115,9 @@ int main(int argc, char** argv)
   o.windowLength = windowLength;
   o.recordingDirectory = recordDir;
   o.task = "bench";
+  // The queue holds 2 s of wall time, as the session's default does at 1x
+  // (in scaled time 2 s of wall time are `speed` times as many samples).
+  o.queueCapacity = static_cast<std::size_t>(2.0 * rate * speed * 16.0);
   LiveSession session(o);
   // The instrumentation's own buffers are allocated and touched up front, so
   // they do not show up as growth in the memory figures.

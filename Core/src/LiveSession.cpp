@@ -855,6 +855,7 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
   }
   this->RingRows = static_cast<std::size_t>(std::max(1.0, ringRows));
   this->Ring.assign(this->RingRows * this->Devices.size() * Fields, NaN);
+  this->RingMissing.assign(this->Devices.size() * Fields, 0);
   this->RingArrival.assign(this->RingRows, NaN);
   this->RingInWindow.assign(this->RingRows, NaN);
 
@@ -973,15 +974,40 @@ void LiveSession::handleEvent(const Event& e)
 
 void LiveSession::addRow(std::int64_t index, const double* cells, double arrival, double now)
 {
-  const std::size_t stride = this->Devices.size() * Fields;
+  // Called with index == NextIndex. The ring is stored per (device, signal)
+  // block of RingRows x components, so window() copies each signal with at
+  // most two memcpy; NaN counts per channel are kept up to date here (the
+  // evicted row's subtracted), so window() need not scan for them.
+  const std::size_t nd = this->Devices.size();
   const std::size_t slot = static_cast<std::size_t>(index % static_cast<std::int64_t>(this->RingRows));
-  std::copy(cells, cells + stride, this->Ring.begin() + static_cast<std::ptrdiff_t>(slot * stride));
+  const bool evict = this->NextIndex - this->FirstIndex >= static_cast<std::int64_t>(this->RingRows);
+  for (std::size_t d = 0; d < nd; ++d)
+  {
+    for (int g = 0; g < 4; ++g)
+    {
+      const std::size_t n = g == 3 ? 4 : 3;
+      const std::size_t channel = d * Fields + 3 * static_cast<std::size_t>(g);
+      double* cell = &this->Ring[channel * this->RingRows + slot * n];
+      for (std::size_t c = 0; c < n; ++c)
+      {
+        if (evict && std::isnan(cell[c]))
+        {
+          --this->RingMissing[channel + c];
+        }
+        cell[c] = cells[channel + c];
+        if (std::isnan(cell[c]))
+        {
+          ++this->RingMissing[channel + c];
+        }
+      }
+    }
+  }
   this->RingArrival[slot] = arrival;
   this->RingInWindow[slot] = now;
   this->NextIndex = index + 1;
-  if (this->NextIndex - this->FirstIndex > static_cast<std::int64_t>(this->RingRows))
+  if (evict)
   {
-    this->FirstIndex = this->NextIndex - static_cast<std::int64_t>(this->RingRows);
+    ++this->FirstIndex;
   }
   ++this->Counters.rows;
   if (this->Rec)
@@ -1018,6 +1044,7 @@ void LiveSession::addCompleted(const std::vector<Assembler::Row>& rows, double a
       // A jump longer than the window (e.g. every device was gone): start the
       // window afresh at the new row instead of filling it with missing rows.
       this->NextIndex = this->FirstIndex = row.index;
+      std::fill(this->RingMissing.begin(), this->RingMissing.end(), 0);
     }
     while (this->NextIndex < row.index)
     {
@@ -1257,47 +1284,22 @@ void LiveSession::window(SignalTable& out, std::vector<Event>* events)
     out.time[r] = static_cast<double>(this->FirstIndex + static_cast<std::int64_t>(r)) / this->Rate;
   }
   out.missingPerChannel.clear();
-  // Row by row through the ring (each ring row is contiguous), scattering
-  // into the signals' arrays (each written sequentially).
-  const std::size_t stride = nd * Fields;
-  std::vector<double*> dst(layout.size());
-  std::vector<std::size_t> srcOffset(layout.size());
-  std::vector<int> comps(layout.size());
+  // Each signal is one block of the ring: at most two contiguous copies.
+  const std::size_t first =
+    this->RingRows ? static_cast<std::size_t>(this->FirstIndex % static_cast<std::int64_t>(this->RingRows)) : 0;
+  const std::size_t head = std::min(rows, this->RingRows - first);
   for (std::size_t i = 0; i < layout.size(); ++i)
   {
-    comps[i] = layout[i].second == 3 ? 4 : 3;
-    out.signals[i].values.resize(rows * static_cast<std::size_t>(comps[i]));
-    dst[i] = out.signals[i].values.data();
-    srcOffset[i] = layout[i].first * Fields + 3 * static_cast<std::size_t>(layout[i].second);
-  }
-  std::vector<long long> missing(layout.size() * 4, 0);
-  std::size_t slot =
-    rows ? static_cast<std::size_t>(this->FirstIndex % static_cast<std::int64_t>(this->RingRows)) : 0;
-  for (std::size_t r = 0; r < rows; ++r)
-  {
-    const double* row = &this->Ring[slot * stride];
-    for (std::size_t i = 0; i < layout.size(); ++i)
+    Signal& s = out.signals[i];
+    const std::size_t n = layout[i].second == 3 ? 4 : 3;
+    const std::size_t channel = layout[i].first * Fields + 3 * static_cast<std::size_t>(layout[i].second);
+    s.values.resize(rows * n);
+    const double* block = &this->Ring[channel * this->RingRows];
+    std::copy(block + first * n, block + (first + head) * n, s.values.begin());
+    std::copy(block, block + (rows - head) * n, s.values.begin() + static_cast<std::ptrdiff_t>(head * n));
+    for (std::size_t c = 0; c < n; ++c)
     {
-      const double* cells = row + srcOffset[i];
-      const int n = comps[i];
-      double* d = dst[i] + r * static_cast<std::size_t>(n);
-      for (int c = 0; c < n; ++c)
-      {
-        d[c] = cells[c];
-        missing[i * 4 + static_cast<std::size_t>(c)] += std::isnan(cells[c]) ? 1 : 0;
-      }
-    }
-    if (++slot == this->RingRows)
-    {
-      slot = 0;
-    }
-  }
-  for (std::size_t i = 0; i < layout.size(); ++i)
-  {
-    const Signal& s = out.signals[i];
-    for (int c = 0; c < comps[i]; ++c)
-    {
-      const long long m = missing[i * 4 + static_cast<std::size_t>(c)];
+      const long long m = this->RingMissing[channel + c];
       if (m > 0)
       {
         const std::string comp = layout[i].second == 3 ? "quat_" + s.componentNames[c] : s.componentNames[c];

@@ -199,7 +199,10 @@ private:
   std::uint64_t PendingEventsDropped = 0;
   // Ring of rows: capacity RingRows; row i (session index) at slot i % RingRows.
   std::size_t RingRows = 0;
-  std::vector<double> Ring;         ///< RingRows x devices x Fields
+  /// Per device and signal group (acc, gyr, mag, quat) a block of RingRows x
+  /// components, at (device * Fields + 3 * group) * RingRows.
+  std::vector<double> Ring;
+  std::vector<long long> RingMissing; ///< NaN cells in the window per channel (device * Fields + field)
   std::vector<double> RingArrival;  ///< per slot
   std::vector<double> RingInWindow; ///< per slot
   std::int64_t NextIndex = 0;       ///< session index of the next row (= rows produced)
