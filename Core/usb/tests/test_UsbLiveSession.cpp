@@ -44,12 +44,14 @@ long long sampleNumberOf(const imu::Signal& acc, std::size_t row, int emu, doubl
 }
 
 /// Checks a contract table: for each device, from its first filled row on,
-/// every row holds the emulator's next sample (ACCEL, GYRO, MAGN, ORNT),
-/// except at most `maxTrailing` missing rows at the very end (the rows a
-/// stop() completed before every device had delivered them). Returns the
-/// number of device rows checked.
+/// every row holds the emulator's next sample (ACCEL, GYRO, MAGN, ORNT): no
+/// hole, no repeat. At most `maxLeading` rows may be missing at the start
+/// (devices are set streaming one after the other) and `maxTrailing` at the
+/// end (rows stop() completed before every device had delivered them).
+/// Returns the number of device rows checked.
 std::size_t checkTable(const imu::SignalTable& t, const std::vector<std::string>& points,
-  const std::vector<int>& emuOf, double rate, const char* what, std::size_t maxTrailing = 0)
+  const std::vector<int>& emuOf, double rate, const char* what, std::size_t maxLeading,
+  std::size_t maxTrailing)
 {
   std::size_t checked = 0;
   for (std::size_t i = 0; i < points.size(); ++i)
@@ -69,6 +71,7 @@ std::size_t checkTable(const imu::SignalTable& t, const std::vector<std::string>
       ++r0;
     }
     EXPECT_LT(r0, t.rows()) << what << ": no sample of " << points[i];
+    EXPECT_LE(r0, maxLeading) << what << ": missing rows at the start of " << points[i];
     if (r0 >= t.rows())
     {
       continue;
@@ -129,6 +132,7 @@ TEST(UsbLiveSession, WindowRecordingAndCaptureHoldWhatTheEmulatorSent)
     so.windowLength = 2.0;
     so.recordingDirectory = dir.string();
     so.rawCapture = true;
+    so.maxLag = 1.0; // rows wait for every device even on a loaded machine
     imu::live::LiveSession session(so);
     session.start(std::make_unique<imu::live::UsbXBusDriver>(opt));
     const auto devices = session.devices();
@@ -159,7 +163,7 @@ TEST(UsbLiveSession, WindowRecordingAndCaptureHoldWhatTheEmulatorSent)
     EXPECT_EQ(window.metadata["LiveStream"], "1");
     EXPECT_GT(std::stoll(window.metadata["LiveFirstSample"]), 0) << "the window moved forward";
     EXPECT_LE(window.rows(), 201u);
-    EXPECT_EQ(checkTable(window, points, emuOf, opt.rate, "window"), 3 * window.rows());
+    EXPECT_EQ(checkTable(window, points, emuOf, opt.rate, "window", 0, 0), 3 * window.rows());
     session.stop();
 
     const auto st = session.stats();
@@ -171,8 +175,9 @@ TEST(UsbLiveSession, WindowRecordingAndCaptureHoldWhatTheEmulatorSent)
     // The recording holds every row of the session.
     const imu::SignalTable rec = imu::bids::read(session.motionPath());
     EXPECT_EQ(rec.rows(), static_cast<std::size_t>(session.sessionSamples()));
-    const std::size_t recChecked = checkTable(rec, points, emuOf, opt.rate, "recording", 3);
-    EXPECT_GE(recChecked, 3 * (rec.rows() - 8)) << "only a few rows at the start and the end may be missing";
+    // Leading rows: the handshake of the later devices (< 1 s); trailing rows:
+    // less than the lag bound (1 s).
+    EXPECT_GE(checkTable(rec, points, emuOf, opt.rate, "recording", 100, 100), 3 * (rec.rows() - 200));
 
     // The raw capture: an XBus capture file (imu/XBusCapture.h) decodes to
     // the same values; a verbatim per-device byte file holds the
@@ -199,7 +204,7 @@ TEST(UsbLiveSession, WindowRecordingAndCaptureHoldWhatTheEmulatorSent)
         capPoints.push_back(d.point);
       }
       EXPECT_EQ(capPoints, points);
-      EXPECT_GE(checkTable(cap, capPoints, emuOf, opt.rate, "capture", 3), 3 * (rec.rows() - 5));
+      EXPECT_GE(checkTable(cap, capPoints, emuOf, opt.rate, "capture", 100, 100), 3 * (rec.rows() - 200));
     }
     else
     {
@@ -223,7 +228,7 @@ TEST(UsbLiveSession, WindowRecordingAndCaptureHoldWhatTheEmulatorSent)
         scanFrames(bytes, mids, counters);
         ASSERT_FALSE(mids.empty()) << path;
         EXPECT_EQ(mids[0], 0x11) << path;
-        ASSERT_GE(counters.size() + 5, rec.rows()) << path;
+        ASSERT_GE(counters.size() + 200, rec.rows()) << path;
         for (std::size_t k = 0; k < counters.size(); ++k)
         {
           ASSERT_EQ(counters[k], k) << path;
