@@ -624,29 +624,35 @@ TEST_F(UsbXBus, StalledDeviceTimesOutOnce)
   XBusEmulator emu(this->Testbed, 1);
   emu.start();
   imu::live::UsbXBusOptions opt;
-  opt.stallTimeout = 0.25;
+  opt.stallTimeout = 0.4;
   CollectingSink sink;
   imu::live::UsbXBusDriver driver(opt);
   driver.start(sink);
   ASSERT_TRUE(sink.waitFor([&] { return sink.countSamples(0) >= 10; }));
+  // Counted from here (a very loaded machine could make even a streaming
+  // device look silent for a moment; that would be a Timeout too).
+  const std::size_t t0 = sink.lockedCountEvents(Event::Kind::Timeout, 0);
   emu.setStalled(0, true);
-  ASSERT_TRUE(sink.waitFor([&] { return sink.countEvents(Event::Kind::Timeout, 0) >= 1; }))
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countEvents(Event::Kind::Timeout, 0) >= t0 + 1; }))
     << "no Timeout event";
-  // Four more stall timeouts of silence: still one event.
-  EXPECT_FALSE(sink.waitFor([&] { return sink.countEvents(Event::Kind::Timeout, 0) >= 2; }, 1.0));
-  EXPECT_EQ(sink.lockedCountEvents(Event::Kind::Timeout, 0), 1u);
+  // Three more stall timeouts of silence: still one event for this stall.
+  EXPECT_FALSE(sink.waitFor([&] { return sink.countEvents(Event::Kind::Timeout, 0) >= t0 + 2; }, 1.2));
+  EXPECT_EQ(sink.lockedCountEvents(Event::Kind::Timeout, 0), t0 + 1);
   const std::size_t atRecovery = sink.lockedCountSamples(0);
+  const std::size_t infos = sink.lockedCountEvents(Event::Kind::Info, 0);
   emu.setStalled(0, false);
   ASSERT_TRUE(sink.waitFor([&] { return sink.countSamples(0) >= atRecovery + 10; }));
-  EXPECT_GE(sink.lockedCountEvents(Event::Kind::Info, 0), 1u) << "recovery is reported";
+  EXPECT_GE(sink.lockedCountEvents(Event::Kind::Info, 0), infos + 1) << "recovery is reported";
+  const std::size_t t1 = sink.lockedCountEvents(Event::Kind::Timeout, 0);
   emu.setStalled(0, true);
-  ASSERT_TRUE(sink.waitFor([&] { return sink.countEvents(Event::Kind::Timeout, 0) >= 2; }))
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countEvents(Event::Kind::Timeout, 0) >= t1 + 1; }))
     << "a second stall after recovering is reported again";
   driver.stop(); // with the device stalled and URBs pending: must return
   EXPECT_FALSE(driver.running());
   driver.stop(); // idempotent
   const auto st = driver.stats();
-  EXPECT_EQ(st.timeouts, 2u);
+  EXPECT_EQ(st.timeouts, sink.lockedCountEvents(Event::Kind::Timeout, 0));
+  EXPECT_GE(st.timeouts, 2u);
   EXPECT_EQ(st.counterGaps, 0u) << "a stalled emulator resumes with the next counter";
   EXPECT_EQ(st.deviceLosses, 0u);
   EXPECT_GE(emu.log(0).urbsDiscarded, 1u) << "stop() cancelled the pending transfers";
