@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -278,6 +279,10 @@ int vtkIMUButterworthFilter::RequestData(
       FieldString(inFd, "LiveSessionId"), FieldString(inFd, "LiveFirstSample"),
       FieldString(inFd, "LiveSessionSamples"), static_cast<std::size_t>(input->GetNumberOfRows()),
       this->Internals->Window);
+    if (live)
+    {
+      imu::stream::applyFinalSamples(FieldString(inFd, "LiveFinalSamples"), this->Internals->Window);
+    }
   }
   catch (const std::invalid_argument& e)
   {
@@ -631,6 +636,8 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
           : src->GetComponent(static_cast<vtkIdType>(plan.cachedRows + i), k);
       }
     }
+    // Rows whose input is not final yet: NaN now, filtered with a later update.
+    std::fill(dst + (plan.cachedRows + plan.newRows) * nc, dst + rows * nc, std::numeric_limits<double>::quiet_NaN());
     std::vector<imu::CausalSosFilter>& filters = in.Filters.at(name);
     vtkNew<vtkIdTypeArray> gaps;
     gaps->SetName(("FilterGaps_" + name).c_str());
@@ -655,7 +662,8 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
     this->UpdateProgress(static_cast<double>(done) / static_cast<double>(names.size()));
   }
   in.Previous.swap(current);
-  in.Tracker.commit(window, key.str(), rows, timePtr);
+  const std::size_t finalRows = plan.cachedRows + plan.newRows;
+  in.Tracker.commit(window, key.str(), finalRows, timePtr);
 
   std::ostringstream what;
   what.precision(10);
@@ -690,5 +698,6 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
   SetFieldString(fieldData, "ButterworthFilter", what.str());
   AddSosArray(fieldData, in.Sos);
   SetFieldString(fieldData, "LiveProcessedSamples", std::to_string(plan.newRows));
+  SetFieldString(fieldData, "LiveFinalSamples", std::to_string(window.firstSample + static_cast<long long>(finalRows)));
   return 1;
 }

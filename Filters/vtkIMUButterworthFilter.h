@@ -54,7 +54,10 @@
  * from row 0 of the window (a reset) on a new LiveSessionId, changed
  * parameters or set of filtered arrays, a window that moved backwards, a gap
  * (samples that left the window unprocessed) or an input whose last processed
- * time stamp changed (imu::stream::IncrementalTracker). Live outputs carry the
+ * time stamp changed (imu::stream::IncrementalTracker). Rows at or after the
+ * input's `LiveFinalSamples` (an upstream stage has not computed them yet) are
+ * NaN and filtered with a later update; the output's LiveFinalSamples passes
+ * the bound on. Live outputs carry the
  * field-data string `LiveProcessedSamples` (rows filtered in this update) and
  * FilterGaps_<array> counts over the session since the last reset (short_runs
  * is 0). Malformed live fields are an error naming the field; a table

@@ -179,6 +179,10 @@ int vtkIMUOrientationFusion::RequestData(
     isLive = imu::stream::liveWindowFromFields(FieldString(inFd, "LiveStream"),
       FieldString(inFd, "LiveSessionId"), FieldString(inFd, "LiveFirstSample"),
       FieldString(inFd, "LiveSessionSamples"), static_cast<std::size_t>(rows), window);
+    if (isLive)
+    {
+      imu::stream::applyFinalSamples(FieldString(inFd, "LiveFinalSamples"), window);
+    }
   }
   catch (const std::invalid_argument& e)
   {
@@ -465,6 +469,7 @@ int vtkIMUOrientationFusion::RequestData(
     live.Previous.swap(current);
     live.Tracker.commit(window, key, liveFinal, time.data());
     SetFieldString(fd, "LiveProcessedSamples", std::to_string(liveFinal - plan.cachedRows));
+    SetFieldString(fd, "LiveFinalSamples", std::to_string(window.firstSample + static_cast<long long>(liveFinal)));
     SetFieldString(fd, "OrientationLiveUpdate",
       plan.reset ? "state reset: " + plan.reason : std::string("continued"));
   }

@@ -45,7 +45,10 @@
  * a gap (samples that left the window unprocessed) or a changed time stamp of
  * the last processed sample (imu::stream::IncrementalTracker). Online VQF
  * waits until the window has two samples with increasing times (its first
- * step); rows not fused yet are NaN and are fused with the next update. Live
+ * step); rows not fused yet are NaN and are fused with the next update, and
+ * the field-data string `LiveFinalSamples` (session index of the first row
+ * that is not final) tells the stages downstream not to carry state over
+ * them; an input's own LiveFinalSamples is honoured the same way. Live
  * outputs carry the field-data string `LiveProcessedSamples` (rows fused in
  * this update, per point) and `OrientationLiveUpdate` ("continued" or the
  * reason of the reset). Malformed live fields are an error naming the field; a

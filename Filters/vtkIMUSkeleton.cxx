@@ -23,6 +23,7 @@
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -61,9 +62,26 @@ void SetFieldString(vtkFieldData* fd, const char* name, const std::string& value
 bool LiveWindowOf(vtkTable* table, imu::stream::LiveWindow& window)
 {
   vtkFieldData* fd = table->GetFieldData();
-  return imu::stream::liveWindowFromFields(FieldString(fd, "LiveStream"), FieldString(fd, "LiveSessionId"),
-    FieldString(fd, "LiveFirstSample"), FieldString(fd, "LiveSessionSamples"),
-    static_cast<std::size_t>(table->GetNumberOfRows()), window);
+  if (!imu::stream::liveWindowFromFields(FieldString(fd, "LiveStream"), FieldString(fd, "LiveSessionId"),
+        FieldString(fd, "LiveFirstSample"), FieldString(fd, "LiveSessionSamples"),
+        static_cast<std::size_t>(table->GetNumberOfRows()), window))
+  {
+    return false;
+  }
+  imu::stream::applyFinalSamples(FieldString(fd, "LiveFinalSamples"), window);
+  return true;
+}
+
+/// The first `rows` rows of a table (time and every signal).
+imu::SignalTable FirstRows(const imu::SignalTable& t, std::size_t rows)
+{
+  imu::SignalTable out = t;
+  out.time.resize(rows);
+  for (auto& sig : out.signals)
+  {
+    sig.values.resize(rows * sig.componentNames.size());
+  }
+  return out;
 }
 
 void FillFigure(const imu::skeleton::Figure& f, const imu::body::SegmentLengths& L, vtkPolyData* output);
@@ -548,23 +566,26 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
   }
   const std::size_t rows = window.rows;
   vtkFieldData* inFd = input->GetFieldData();
-  auto copyLiveFields = [&](vtkFieldData* fd, std::size_t computed) {
+  auto copyLiveFields = [&](vtkFieldData* fd, std::size_t computed, std::size_t finalRows) {
     for (const char* name : { "LiveStream", "LiveSessionId", "LiveFirstSample", "LiveSessionSamples" })
     {
       SetFieldString(fd, name, FieldString(inFd, name));
     }
     SetFieldString(fd, "LiveProcessedSamples", std::to_string(computed));
+    SetFieldString(fd, "LiveFinalSamples", std::to_string(window.firstSample + static_cast<long long>(finalRows)));
   };
+  // Rows whose input is final (an upstream stage may hold the newest back).
+  const std::size_t finalRows = std::min(window.finalRows, rows);
 
   // The calibration, once per session, when the window holds the reference window.
   const double refStart = this->ReferenceWindow[0], refEnd = this->ReferenceWindow[1];
   if (!in.Stream)
   {
-    const double t0 = rows > 0 ? table.time.front() : 0.0;
-    const double t1 = rows > 0 ? table.time.back() : -1.0;
+    const double t0 = finalRows > 0 ? table.time.front() : 0.0;
+    const double t1 = finalRows > 0 ? table.time[finalRows - 1] : -1.0;
     // The thesis's mounting uses no data: calibrated with the first window.
     const bool needsReference = this->Mounting != MOUNTING_THESIS;
-    if (rows == 0 || (needsReference && t1 < refEnd))
+    if (finalRows == 0 || (needsReference && t1 < refEnd))
     {
       // Not yet: nothing is final, every row is computed after the calibration.
       in.Tracker.commit(window, key, 0, table.time.data());
@@ -572,7 +593,7 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
       empty.time = table.time;
       empty.samplingFrequency = table.samplingFrequency;
       vtkIMUTableConversion::ToVTK(empty, angles);
-      copyLiveFields(angles->GetFieldData(), 0);
+      copyLiveFields(angles->GetFieldData(), 0, 0);
       SetFieldString(angles->GetFieldData(), "SkeletonLive",
         "waiting for the reference window (until " + std::to_string(refEnd) + " s) to calibrate");
       output->Initialize();
@@ -593,7 +614,7 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
       sk::Options o;
       this->FillOptions(table, o);
       in.Stream = std::make_unique<imu::stream::SkeletonStream>(
-        o, table, [this](double f) { this->UpdateProgress(0.5 * f); });
+        o, finalRows < rows ? FirstRows(table, finalRows) : table, [this](double f) { this->UpdateProgress(0.5 * f); });
       for (const auto& w : in.Stream->calibrated().warnings())
       {
         vtkWarningMacro(<< w);
@@ -619,7 +640,9 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
   // Cached rows from the previous output, new rows computed.
   const std::size_t width = in.Stream->angleWidth();
   const std::size_t sq = static_cast<std::size_t>(body::SegmentCount) * 4;
-  std::vector<double> A(rows * width), Q(rows * sq);
+  // Rows beyond the final input stay NaN (computed with a later update).
+  std::vector<double> A(rows * width, std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> Q(rows * sq, std::numeric_limits<double>::quiet_NaN());
   if (plan.cachedRows > 0)
   {
     std::copy(in.PreviousAngles.begin() + plan.cacheOffset * width,
@@ -677,7 +700,7 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
     AddDoubles(fd, p + "SENSOR_TO_SEGMENT", m9, 9);
     AddDoubles(fd, p + "REFERENCE_MOTION", &c.referenceMotionDeg, 1);
   }
-  copyLiveFields(fd, plan.newRows);
+  copyLiveFields(fd, plan.newRows, plan.cachedRows + plan.newRows);
   std::ostringstream what;
   what << "calibrated from the live window starting at session sample " << in.CalibratedAt << "; "
        << plan.newRows << " new rows computed, " << plan.cachedRows << " from the previous update";
@@ -687,11 +710,12 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
   }
   SetFieldString(fd, "SkeletonLive", what.str());
 
-  // Port 0: the figure of the newest row.
-  if (rows > 0)
+  // Port 0: the figure of the newest computed row.
+  const std::size_t done = plan.cachedRows + plan.newRows;
+  if (done > 0)
   {
-    FillFigure(in.Stream->figure(Q.data() + (rows - 1) * sq), in.Stream->calibrated().options().lengths, output);
-    output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), table.time.back());
+    FillFigure(in.Stream->figure(Q.data() + (done - 1) * sq), in.Stream->calibrated().options().lengths, output);
+    output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), table.time[done - 1]);
   }
   else
   {
@@ -699,7 +723,7 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
   }
   in.PreviousAngles.swap(A);
   in.PreviousQuats.swap(Q);
-  in.Tracker.commit(window, key, rows, table.time.data());
+  in.Tracker.commit(window, key, done, table.time.data());
   this->UpdateProgress(1.0);
   return 1;
 }

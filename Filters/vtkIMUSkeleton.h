@@ -42,6 +42,10 @@
  * before come from the previous output), with the live fields of the input
  * and `LiveProcessedSamples` (rows computed in this update); port 0 is the
  * figure of the newest row (no time steps are advertised for a live input).
+ * Rows at or after the input's `LiveFinalSamples` (not computed upstream
+ * yet, e.g. online VQF before its first step) are NaN and computed with a
+ * later update (the output's LiveFinalSamples passes the bound on); the
+ * calibration uses final rows only.
  * The rows are restarted (recomputed for the whole window) on a window that
  * moved backwards or skipped unprocessed samples; a new session or changed
  * properties or points also recalibrate. If the ReferenceWindow has left the

@@ -78,7 +78,24 @@ bool liveWindowFromFields(const std::string& liveStream, const std::string& sess
   window.sessionId = sessionId;
   window.firstSample = first;
   window.rows = rows;
+  window.finalRows = rows;
   return true;
+}
+
+void applyFinalSamples(const std::string& liveFinalSamples, LiveWindow& window)
+{
+  if (liveFinalSamples.empty())
+  {
+    return;
+  }
+  long long v = 0;
+  if (!parseSampleIndex(liveFinalSamples, v))
+  {
+    throw std::invalid_argument(
+      "live table: field LiveFinalSamples '" + liveFinalSamples + "' is not a decimal sample index");
+  }
+  const long long rel = v - window.firstSample;
+  window.finalRows = rel <= 0 ? 0 : std::min(window.rows, static_cast<std::size_t>(rel));
 }
 
 namespace
@@ -95,9 +112,12 @@ UpdatePlan IncrementalTracker::plan(
 {
   UpdatePlan p;
   p.reset = true;
-  p.newRows = window.rows;
+  const std::size_t finalRows = std::min(window.finalRows, window.rows);
+  p.newRows = finalRows;
+  p.pendingRows = window.rows - finalRows;
   const long long first = window.firstSample;
   const long long end = first + static_cast<long long>(window.rows);
+  const long long finalEnd = first + static_cast<long long>(finalRows);
   std::ostringstream why;
   if (!this->Active)
   {
@@ -126,6 +146,11 @@ UpdatePlan IncrementalTracker::plan(
     why << "the window ends at sample " << end << ", before the last processed sample "
         << this->Next - 1;
   }
+  else if (this->Next > finalEnd)
+  {
+    why << "the input is final only up to sample " << finalEnd << ", before the last processed sample "
+        << this->Next - 1;
+  }
   else if (time && this->HaveLastTime && this->Next > first &&
     !sameTime(time[static_cast<std::size_t>(this->Next - 1 - first)], this->LastTime))
   {
@@ -138,7 +163,7 @@ UpdatePlan IncrementalTracker::plan(
     p.reset = false;
     p.cachedRows = static_cast<std::size_t>(this->Next - first);
     p.cacheOffset = static_cast<std::size_t>(first - this->PreviousFirst);
-    p.newRows = window.rows - p.cachedRows;
+    p.newRows = finalRows - p.cachedRows;
     return p;
   }
   p.reason = why.str();

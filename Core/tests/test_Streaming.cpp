@@ -201,6 +201,16 @@ TEST(Streaming, LiveWindowFromFields)
   EXPECT_NE(message("s", "5", "10", 6).find("ends after"), std::string::npos);
   EXPECT_NE(message("s", "999999999999999999", "10", 1).find("ends after"), std::string::npos);
   EXPECT_EQ(message("s", "4", "10", 6), "no error");
+  EXPECT_EQ(w.finalRows, 1000u);
+  stream::applyFinalSamples("", w);
+  EXPECT_EQ(w.finalRows, 1000u);
+  stream::applyFinalSamples("1200", w);
+  EXPECT_EQ(w.finalRows, 950u);
+  stream::applyFinalSamples("9999", w);
+  EXPECT_EQ(w.finalRows, 1000u);
+  stream::applyFinalSamples("3", w);
+  EXPECT_EQ(w.finalRows, 0u);
+  EXPECT_THROW(stream::applyFinalSamples("-1", w), std::invalid_argument);
 }
 
 TEST(Streaming, TrackerDecisions)
@@ -212,7 +222,7 @@ TEST(Streaming, TrackerDecisions)
     time[i] = static_cast<double>(i) / 100.0;
   }
   auto at = [&](long long first) { return time.data() + first; }; // time of session sample `first`
-  LiveWindow w{ "s1", 0, 100 };
+  LiveWindow w{ "s1", 0, 100, 100 };
   UpdatePlan p = tr.plan(w, "cfg", at(0));
   EXPECT_TRUE(p.reset);
   EXPECT_EQ(p.reason, "first update");
@@ -221,7 +231,7 @@ TEST(Streaming, TrackerDecisions)
   EXPECT_EQ(tr.nextSample(), 100);
 
   // The window grows and moves: 50 rows from the cache (offset 50), 30 new.
-  w = { "s1", 50, 80 };
+  w = { "s1", 50, 80, 80 };
   p = tr.plan(w, "cfg", at(50));
   EXPECT_FALSE(p.reset) << p.reason;
   EXPECT_EQ(p.cachedRows, 50u);
@@ -239,38 +249,52 @@ TEST(Streaming, TrackerDecisions)
   EXPECT_EQ(p.newRows, 0u);
 
   // A stage that held back the last 10 rows: they are computed next time.
-  w = { "s1", 60, 100 };
+  w = { "s1", 60, 100, 100 };
   p = tr.plan(w, "cfg", at(60));
   EXPECT_EQ(p.cachedRows, 70u);
   tr.commit(w, "cfg", 90, at(60));
   EXPECT_EQ(tr.nextSample(), 150);
-  p = tr.plan({ "s1", 60, 110 }, "cfg", at(60));
+  p = tr.plan({ "s1", 60, 110, 110 }, "cfg", at(60));
   EXPECT_FALSE(p.reset);
   EXPECT_EQ(p.cachedRows, 90u);
   EXPECT_EQ(p.newRows, 20u);
 
   // Every reset rule.
-  EXPECT_TRUE(tr.plan({ "s2", 60, 110 }, "cfg", at(60)).reset);
-  EXPECT_NE(tr.plan({ "s2", 60, 110 }, "cfg", at(60)).reason.find("new session"), std::string::npos);
-  EXPECT_NE(tr.plan({ "s1", 60, 110 }, "cfg2", at(60)).reason.find("parameters"), std::string::npos);
-  EXPECT_NE(tr.plan({ "s1", 59, 110 }, "cfg", at(59)).reason.find("backwards"), std::string::npos);
-  EXPECT_NE(tr.plan({ "s1", 60, 90 }, "cfg", at(60)).reason.find("backwards"), std::string::npos);
-  const UpdatePlan gap = tr.plan({ "s1", 151, 100 }, "cfg", at(151));
+  EXPECT_TRUE(tr.plan({ "s2", 60, 110, 110 }, "cfg", at(60)).reset);
+  EXPECT_NE(tr.plan({ "s2", 60, 110, 110 }, "cfg", at(60)).reason.find("new session"), std::string::npos);
+  EXPECT_NE(tr.plan({ "s1", 60, 110, 110 }, "cfg2", at(60)).reason.find("parameters"), std::string::npos);
+  EXPECT_NE(tr.plan({ "s1", 59, 110, 110 }, "cfg", at(59)).reason.find("backwards"), std::string::npos);
+  EXPECT_NE(tr.plan({ "s1", 60, 90, 90 }, "cfg", at(60)).reason.find("backwards"), std::string::npos);
+  const UpdatePlan gap = tr.plan({ "s1", 151, 100, 100 }, "cfg", at(151));
   EXPECT_TRUE(gap.reset);
   EXPECT_NE(gap.reason.find("samples 150 to 150 left the window"), std::string::npos) << gap.reason;
-  EXPECT_FALSE(tr.plan({ "s1", 150, 100 }, "cfg", at(150)).reset); // exactly adjacent: no gap
-  EXPECT_EQ(tr.plan({ "s1", 150, 100 }, "cfg", at(150)).cachedRows, 0u);
+  EXPECT_FALSE(tr.plan({ "s1", 150, 100, 100 }, "cfg", at(150)).reset); // exactly adjacent: no gap
+  EXPECT_EQ(tr.plan({ "s1", 150, 100, 100 }, "cfg", at(150)).cachedRows, 0u);
   std::vector<double> shifted(time.begin() + 60, time.begin() + 170);
   shifted[89] += 1e-9; // sample 149 is not what it was
-  const UpdatePlan changed = tr.plan({ "s1", 60, 110 }, "cfg", shifted.data());
+  const UpdatePlan changed = tr.plan({ "s1", 60, 110, 110 }, "cfg", shifted.data());
   EXPECT_TRUE(changed.reset);
   EXPECT_NE(changed.reason.find("time of sample 149 changed"), std::string::npos) << changed.reason;
-  EXPECT_FALSE(tr.plan({ "s1", 60, 110 }, "cfg", nullptr).reset); // no time column: not checked
+  EXPECT_FALSE(tr.plan({ "s1", 60, 110, 110 }, "cfg", nullptr).reset); // no time column: not checked
 
-  EXPECT_THROW(tr.commit({ "s1", 0, 10 }, "cfg", 11, at(0)), std::invalid_argument);
+  // Input rows not final yet (an upstream stage held them back): not computed.
+  LiveWindow partial{ "s1", 60, 110, 100 };
+  p = tr.plan(partial, "cfg", at(60));
+  EXPECT_FALSE(p.reset);
+  EXPECT_EQ(p.cachedRows, 90u);
+  EXPECT_EQ(p.newRows, 10u);
+  EXPECT_EQ(p.pendingRows, 10u);
+  partial.finalRows = 80; // final only before what was already processed
+  p = tr.plan(partial, "cfg", at(60));
+  EXPECT_TRUE(p.reset);
+  EXPECT_NE(p.reason.find("final only up to sample 140"), std::string::npos) << p.reason;
+  EXPECT_EQ(p.newRows, 80u);
+  EXPECT_EQ(p.pendingRows, 30u);
+
+  EXPECT_THROW(tr.commit({ "s1", 0, 10, 10 }, "cfg", 11, at(0)), std::invalid_argument);
   tr.clear();
   EXPECT_FALSE(tr.active());
-  EXPECT_TRUE(tr.plan({ "s1", 60, 110 }, "cfg", at(60)).reset);
+  EXPECT_TRUE(tr.plan({ "s1", 60, 110, 110 }, "cfg", at(60)).reset);
 }
 
 TEST(Streaming, FusionChunksEqualBatch)
@@ -468,7 +492,7 @@ TEST(Streaming, RollingWindowComputesEachSampleOnce)
     const std::size_t before = produced;
     produced = std::min(r.n(), produced + hop(rng));
     const std::size_t first = produced > window ? produced - window : 0;
-    const LiveWindow w{ "session-A", static_cast<long long>(first), produced - first };
+    const LiveWindow w{ "session-A", static_cast<long long>(first), produced - first, produced - first };
     const UpdatePlan p = tr.plan(w, "Mahony", r.t.data() + first);
     ASSERT_EQ(p.reset, updates == 0) << p.reason;
     if (p.reset)

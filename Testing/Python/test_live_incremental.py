@@ -403,6 +403,46 @@ for mounting, label in ((1, "N-pose"), (0, "thesis")):
     chk.check(pts_b.shape == pts_l.shape and pts_b.shape[0] > 10 and np.max(np.abs(pts_b - pts_l)) <= 1e-12,
               "%s live: the figure of the newest row equals the batch figure at %.2f s" % (label, t[N - 1]))
 
+# Online VQF holds its first row back (no step yet): the skeleton downstream does
+# not take that NaN row as final (LiveFinalSamples) and computes it next time.
+tq, dq = make_session(400, 5)
+fb = imumocap.vtkIMUOrientationFusion()
+fb.SetMethod(4)
+sb = skeleton(0)
+sb.SetInputConnection(fb.GetOutputPort())
+Events(sb)
+fb.SetInputData(table(tq, dq, 0, 400))
+sb.Update()
+hip_ref = column(sb.GetOutputDataObject(1), "hip_left_JNTANG").copy()
+fl = imumocap.vtkIMUOrientationFusion()
+fl.SetMethod(4)
+sl = skeleton(0)
+sl.SetInputConnection(fl.GetOutputPort())
+Events(sl)
+fl.SetInputData(table(tq, dq, 0, 1, "vqf-skeleton"))
+sl.Update()
+a1 = sl.GetOutputDataObject(1)
+chk.check(fd_string(fl.GetOutput(), "LiveFinalSamples") == "0" and processed(a1) == 0 and
+          fd_string(a1, "LiveFinalSamples") == "0", "VQF held its first row back: the skeleton computed nothing")
+fl.SetInputData(table(tq, dq, 0, 400, "vqf-skeleton"))
+sl.Update()
+a2 = sl.GetOutputDataObject(1)
+chk.check(processed(a2) == 400 and fd_string(a2, "LiveFinalSamples") == "400" and
+          max_diff(column(a2, "hip_left_JNTANG"), hip_ref) <= 1e-12 and np.isfinite(hip_ref).mean() > 0.99,
+          "then every row, equal to the batch pipeline (processed %d)" % processed(a2))
+# The Butterworth filter honours the bound too: rows after it NaN, filtered next time.
+bwf = imumocap.vtkIMUButterworthFilter()
+held = table(tq, dq, 0, 300, "bw-held")
+field_string(held.GetFieldData(), "LiveFinalSamples", "250")
+out = run(bwf, held)
+g = column(out, "pelvis_GYRO")
+gref = np.column_stack([scipy_causal(sos, dq["pelvis_GYRO"][:, k]) for k in range(3)])
+chk.check(processed(out) == 250 and np.isnan(g[250:]).all() and max_diff(g[:250], gref[:250]) <= 1e-12 and
+          fd_string(out, "LiveFinalSamples") == "250", "Butterworth: rows after LiveFinalSamples not filtered yet")
+out = run(bwf, table(tq, dq, 0, 320, "bw-held"))
+chk.check(processed(out) == 70 and max_diff(column(out, "pelvis_GYRO"), gref[:320]) <= 1e-12,
+          "Butterworth: the held rows filtered with the next update (%d)" % processed(out))
+
 # The reference window left the live window before it could be used: an error naming it.
 late = skeleton(1)
 lev = Events(late)

@@ -44,6 +44,10 @@ struct LiveWindow
   std::string sessionId;    ///< unique per session (LiveSessionId)
   long long firstSample = 0; ///< session index of row 0 (LiveFirstSample)
   std::size_t rows = 0;     ///< rows in the window
+  /// Rows [0, finalRows) hold final input; the rest an upstream stage has not
+  /// computed yet (field LiveFinalSamples, see applyFinalSamples). = rows
+  /// unless told otherwise.
+  std::size_t finalRows = 0;
 };
 
 /**
@@ -67,6 +71,18 @@ bool parseSampleIndex(const std::string& text, long long& value);
 bool liveWindowFromFields(const std::string& liveStream, const std::string& sessionId,
   const std::string& firstSample, const std::string& sessionSamples, std::size_t rows, LiveWindow& window);
 
+/**
+ * An incremental stage that could not compute every row of its window yet
+ * (online VQF before its first step) says so in its output's field-data
+ * string LiveFinalSamples: the session index of its first row that is not
+ * final (its window's first sample + final rows). A stage downstream must not
+ * carry state over such rows: it computes rows [0, finalRows) only, gives NaN
+ * for the rest and passes the bound on. This applies that field (empty: no
+ * limit) to `window` (finalRows = clamp(value - firstSample, 0, rows)).
+ * Throws std::invalid_argument naming the field and value when malformed.
+ */
+void applyFinalSamples(const std::string& liveFinalSamples, LiveWindow& window);
+
 /// What one update of an incremental stage has to do.
 struct UpdatePlan
 {
@@ -74,7 +90,9 @@ struct UpdatePlan
   std::string reason;          ///< why it was reset (empty when it continues)
   std::size_t cachedRows = 0;  ///< rows [0, cachedRows) come from the previous output
   std::size_t cacheOffset = 0; ///< row r of the window is row r + cacheOffset of the previous output
-  std::size_t newRows = 0;     ///< rows [cachedRows, rows) are computed now
+  std::size_t newRows = 0;     ///< rows [cachedRows, cachedRows + newRows) are computed now
+  /// Rows after those (the input is not final there: NaN, computed later).
+  std::size_t pendingRows = 0;
 };
 
 /**
