@@ -290,7 +290,7 @@ struct LiveSession::Recorder
 
   /// motion.json without RecordingDuration while streaming (final = false)
   /// or with the duration of `rows` rows (final = true); atomic replace.
-  void rewriteJson(bool final, std::uint64_t rows)
+  void rewriteJson(bool final, std::uint64_t rows, const std::map<std::string, std::uint64_t>& counts = {})
   {
     nlohmann::ordered_json j;
     {
@@ -309,6 +309,10 @@ struct LiveSession::Recorder
     if (final)
     {
       j["RecordingDuration"] = static_cast<double>(rows) / this->rate;
+      for (const auto& kv : counts)
+      {
+        j[kv.first] = kv.second;
+      }
     }
     const std::string tmp = this->jsonPath + ".tmp";
     {
@@ -387,7 +391,8 @@ struct LiveSession::Recorder
   }
 
   /// Writes what is pending, joins the thread, completes the sidecar.
-  void finish(std::uint64_t rowsInSession)
+  /// `counts`: the session's counters, added to the sidecar.
+  void finish(const std::map<std::string, std::uint64_t>& counts)
   {
     {
       std::lock_guard<std::mutex> lock(this->mutex);
@@ -408,12 +413,16 @@ struct LiveSession::Recorder
     {
       try
       {
-        std::uint64_t written = 0;
+        std::uint64_t written = 0, lost = 0;
         {
           std::lock_guard<std::mutex> lock(this->mutex);
           written = this->written;
+          lost = this->lost;
         }
-        this->rewriteJson(true, written);
+        auto all = counts;
+        all["LiveRowsRecorded"] = written;
+        all["LiveRowsNotRecorded"] = lost;
+        this->rewriteJson(true, written, all);
       }
       catch (const std::exception& ex)
       {
@@ -424,7 +433,6 @@ struct LiveSession::Recorder
         }
       }
     }
-    (void)rowsInSession;
   }
 };
 
@@ -1204,7 +1212,12 @@ void LiveSession::stop()
   this->finishSession();
   if (this->Rec)
   {
-    this->Rec->finish(this->Counters.rows);
+    const SessionStats st = this->stats();
+    this->Rec->finish({ { "LiveSessionSamples", st.rows }, { "LiveSamplesReceived", st.samplesReceived },
+      { "LiveSamplesDropped", st.samplesDropped }, { "LiveMissingCells", st.missingCells },
+      { "LiveLateSamples", st.lateSamples }, { "LiveGapSamples", st.gapSamples },
+      { "LivePacketErrors", st.driver.packetErrors }, { "LiveTimeouts", st.driver.timeouts },
+      { "LiveDeviceLosses", st.driver.deviceLosses } });
     std::lock_guard<std::mutex> r(this->Rec->mutex);
     this->Counters.rowsRecorded = this->Rec->written;
     this->Counters.rowsNotRecorded = this->Rec->lost;

@@ -459,6 +459,9 @@ TEST(LiveSession, SimulatedStationEndToEndWithRecording)
   EXPECT_DOUBLE_EQ(j.at("RecordingDuration").get<double>(), static_cast<double>(rows) / 60.0);
   EXPECT_EQ(j.at("LiveSessionId").get<std::string>(), id);
   EXPECT_EQ(j.at("TaskName").get<std::string>(), "abduction");
+  EXPECT_EQ(j.at("LiveSessionSamples").get<std::int64_t>(), rows);
+  EXPECT_EQ(j.at("LiveRowsRecorded").get<std::int64_t>(), rows);
+  EXPECT_EQ(j.at("LiveSamplesDropped").get<std::int64_t>(), 0);
   std::ifstream scans(dir + "/sub-01/ses-lab/sub-01_ses-lab_scans.tsv");
   std::stringstream ss;
   ss << scans.rdbuf();
