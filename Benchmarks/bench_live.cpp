@@ -13,8 +13,13 @@
 // resident memory at start, middle and end (flat: the window is a ring and
 // the session is not kept in memory).
 //
+// With --usb (built when Core/usb and its umockdev emulator are), the
+// samples come instead from 16 emulated MTi devices through the unchanged
+// libusb driver (imu/UsbXBus.h), the emulator's clock scaled by --speed; run
+// it with umockdev's preload library in LD_PRELOAD (the path is printed).
+//
 //   imu_bench_live [--minutes 10] [--rate 1000] [--speed 10] [--poll 50]
-//                  [--window 10] [--record DIR]
+//                  [--window 10] [--maxlag 0.25] [--record DIR] [--usb 1]
 #include "imu/LiveDrivers.h"
 #include "imu/LiveSession.h"
 
@@ -31,6 +36,12 @@
 #include <vector>
 
 #include <unistd.h>
+
+#ifdef IMU_BENCH_USB
+#include "XBusEmulator.h"
+#include "imu/UsbXBus.h"
+#include <umockdev.h>
+#endif
 
 namespace
 {
@@ -89,6 +100,8 @@ int main(int argc, char** argv)
   const double pollHz = arg(argc, argv, "--poll", 50.0);
   const double windowLength = arg(argc, argv, "--window", 10.0);
   const std::string recordDir = argText(argc, argv, "--record");
+  const bool usb = arg(argc, argv, "--usb", 0.0) != 0.0;
+  const double maxLag = arg(argc, argv, "--maxlag", 0.25);
   if (!(minutes > 0) || !(rate > 0) || !(speed > 0) || !(pollHz > 0) || !(windowLength > 0))
   {
     std::fprintf(stderr, "all options must be positive numbers\n");
@@ -107,12 +120,13 @@ int main(int argc, char** argv)
   const double simSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::int64_t totalRows = static_cast<std::int64_t>(std::llround(minutes * 60.0 * rate));
   std::printf("live benchmark: 16 sensors at %g Hz, %g min of stream time at %gx real time, polled at %g Hz, "
-              "window %g s%s\n",
-    rate, minutes, speed, pollHz, windowLength, recordDir.empty() ? "" : ", recording");
+              "window %g s, max lag %g s%s\n",
+    rate, minutes, speed, pollHz, windowLength, maxLag, recordDir.empty() ? "" : ", recording");
   std::printf("  trial: %zu rows simulated in %.1f s, looped\n", trial->imu.rows(), simSeconds);
 
   SessionOptions o;
   o.windowLength = windowLength;
+  o.maxLag = maxLag;
   o.recordingDirectory = recordDir;
   o.task = "bench";
   // The queue holds 2 s of wall time, as the session's default does at 1x
@@ -130,7 +144,42 @@ int main(int argc, char** argv)
   double rssStart = 0.0; // once the window is full
   double rssMiddle = 0.0;
   const std::int64_t windowRows = static_cast<std::int64_t>(std::ceil(windowLength * rate));
-  session.start(std::make_unique<SimulatedDriver>(trial, so));
+  std::unique_ptr<Driver> driver;
+#ifdef IMU_BENCH_USB
+  UMockdevTestbed* testbed = nullptr;
+  std::unique_ptr<usbemu::XBusEmulator> emulator;
+  if (usb)
+  {
+    testbed = umockdev_testbed_new(); // sets up the mock environment the preload library serves
+    if (!umockdev_in_mock_environment())
+    {
+      std::fprintf(stderr, "--usb needs umockdev: run with LD_PRELOAD=%s\n", IMU_UMOCKDEV_PRELOAD);
+      g_object_unref(testbed);
+      return 77;
+    }
+    usbemu::XBusEmulatorOptions eo;
+    eo.timeScale = speed;
+    emulator = std::make_unique<usbemu::XBusEmulator>(testbed, 16, eo);
+    emulator->start();
+    UsbXBusOptions uo;
+    uo.rate = rate;
+    uo.quaternion = true;
+    driver = std::make_unique<UsbXBusDriver>(uo);
+    std::printf("  source: 16 emulated MTi devices (umockdev) through the libusb driver\n");
+  }
+#else
+  if (usb)
+  {
+    std::fprintf(stderr, "--usb: this build has no USB driver or umockdev emulator\n");
+    return 77;
+  }
+#endif
+  if (!driver)
+  {
+    driver = std::make_unique<SimulatedDriver>(trial, so);
+    std::printf("  source: the simulated base station (XBus frames through the same decoder)\n");
+  }
+  session.start(std::move(driver));
   const double wallStart = hostNow();
   const double period = 1.0 / pollHz;
   std::int64_t seen = 0;
@@ -185,6 +234,13 @@ int main(int argc, char** argv)
   const double wall = hostNow() - wallStart;
   session.stop();
   const SessionStats st = session.stats();
+#ifdef IMU_BENCH_USB
+  if (emulator)
+  {
+    emulator->stop();
+    g_object_unref(testbed);
+  }
+#endif
   const std::uint64_t lost = st.samplesDropped + st.eventsDropped + st.driver.packetErrors + st.lateSamples +
     st.gapSamples + st.missingCells;
   std::printf("  streamed %lld rows (%llu samples) in %.1f s wall (%.1fx real time), %llu window updates\n",
