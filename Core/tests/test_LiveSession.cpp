@@ -9,6 +9,7 @@
 #include "imu/LiveDrivers.h"
 #include "imu/LiveSession.h"
 #include "imu/MotionBIDS.h"
+#include "imu/Trigno.h"
 #include "imu/XBusCapture.h"
 
 #include <gtest/gtest.h>
@@ -578,6 +579,61 @@ TEST(LiveSession, RawCaptureKeepsEveryDeviceByte)
   ASSERT_EQ(t.rows(), trial->imu.rows());
   EXPECT_EQ(mismatches(t, 0, *trial, true), 0u);
   fs::remove_all(dir);
+}
+
+TEST(LiveSession, TrignoStationThroughTheSessionWithoutHoles)
+{
+  // The Delsys driver against its loopback emulator (3 paired slots), mapped
+  // onto points by the session: every row holds the frame after the previous
+  // one, exactly as the emulator generated it (g x 9.80665).
+  TrignoEmulator emulator;
+  SessionOptions o;
+  o.mapping = "trigno1=pelvis;trigno3=hand_left";
+  o.maxLag = 1.0;
+  LiveSession session(o);
+  session.start(std::make_unique<TrignoDriver>(emulator.options()));
+  const auto devs = session.devices();
+  ASSERT_EQ(devs.size(), 3u);
+  EXPECT_EQ(devs[0].point, "pelvis");
+  EXPECT_EQ(devs[1].point, "sternum"); // unmapped: the thesis's points by order
+  EXPECT_EQ(devs[2].point, "hand_left");
+  for (int i = 0; i < 1500 && session.sessionSamples() < 300; ++i)
+  {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    session.poll();
+  }
+  session.stop();
+  SignalTable w;
+  session.window(w);
+  ASSERT_GE(w.rows(), 300u);
+  const double g = 9.80665;
+  const int slot[3] = { 1, 2, 3 };
+  for (int d = 0; d < 3; ++d)
+  {
+    const Signal* acc = w.find(devs[d].point + "_ACCEL");
+    ASSERT_TRUE(acc);
+    long long k0 = -1;
+    std::size_t bad = 0, filled = 0;
+    for (std::size_t r = 0; r < w.rows(); ++r)
+    {
+      if (std::isnan(acc->at(r, 0)))
+      {
+        continue; // only at the very end (rows stop() completed)
+      }
+      const long long k = std::llround(acc->at(r, 0) / g * 64.0);
+      if (k0 < 0)
+      {
+        k0 = k - static_cast<long long>(r);
+      }
+      const auto v = TrignoEmulator::defaultValue(static_cast<std::uint64_t>(k0 + static_cast<long long>(r)), slot[d]);
+      bad += acc->at(r, 0) != static_cast<double>(v[0]) * g || acc->at(r, 1) != static_cast<double>(v[1]) * g ||
+        acc->at(r, 2) != static_cast<double>(v[2]) * g;
+      ++filled;
+    }
+    EXPECT_EQ(bad, 0u) << devs[d].point;
+    EXPECT_GE(filled + 2, w.rows()) << devs[d].point;
+  }
+  EXPECT_EQ(session.stats().samplesDropped, 0u);
 }
 
 } // namespace
