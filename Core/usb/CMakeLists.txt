@@ -54,6 +54,15 @@ if (BUILD_TESTING)
     else ()
       message(STATUS "Core/usb: test_UsbLiveSession skipped (IMU_CORE_FILTER leaves out its Core sources)")
     endif ()
+    # ... and on to the skeleton: the virtual subject streamed by 16 emulated
+    # MTis, joint angles against its ground truth.
+    imu_usb_core_has(_imu_usb_skeleton_ok LiveSession MotionBIDS Units XBusCapture Skeleton KneeAxis Butterworth
+      TimeSeries BodyModel BodyRotation VirtualSubject)
+    if (_imu_usb_skeleton_ok)
+      list(APPEND _imu_usb_tests tests/test_UsbSkeleton.cpp)
+    else ()
+      message(STATUS "Core/usb: test_UsbSkeleton skipped (IMU_CORE_FILTER leaves out its Core sources)")
+    endif ()
     add_executable(imu_usb_tests ${_imu_usb_tests})
     target_link_libraries(imu_usb_tests PRIVATE imu_usb imu_usb_emulator PkgConfig::LIBUSB GTest::gtest)
     target_compile_options(imu_usb_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)

@@ -296,9 +296,15 @@ struct XBusEmulator::DeviceState
     }
   }
 
-  std::vector<std::uint8_t> mtdata2(std::uint64_t n, bool extraItem) const
+  /// The values of frame number n (the caller's source, else the built-in signal).
+  Values values(std::uint64_t n) const
   {
-    const Values v = XBusEmulator::signal(this->index, n, this->rate);
+    const auto& source = this->owner->Options.source;
+    return source ? source(this->index, n) : XBusEmulator::signal(this->index, n, this->rate);
+  }
+
+  std::vector<std::uint8_t> mtdata2(std::uint64_t n, const Values& v, bool extraItem) const
+  {
     std::vector<std::uint8_t> p;
     for (const auto& item : this->config)
     {
@@ -373,6 +379,7 @@ struct XBusEmulator::DeviceState
     {
       const std::uint64_t n = this->nextFrame++;
       ++this->log.framesGenerated;
+      const Values v = this->values(n); // once per frame number, even when a fault skips it
       std::vector<Fault> fs;
       auto it = this->faults.find(n);
       if (it != this->faults.end())
@@ -409,7 +416,7 @@ struct XBusEmulator::DeviceState
           }
           case Fault::Truncated:
           {
-            const auto whole = frame(MidMTData2, this->mtdata2(n, false));
+            const auto whole = frame(MidMTData2, this->mtdata2(n, v, false));
             this->out.insert(this->out.end(), whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(whole.size() / 2));
             break;
           }
@@ -425,7 +432,7 @@ struct XBusEmulator::DeviceState
       {
         continue;
       }
-      auto f = frame(MidMTData2, this->mtdata2(n, extraItem));
+      auto f = frame(MidMTData2, this->mtdata2(n, v, extraItem));
       if (badChecksum)
       {
         f.back() = static_cast<std::uint8_t>(f.back() + 1);

@@ -6,7 +6,8 @@
 // handler (UMockdevIoctlBase "handle-ioctl") that answers SUBMITURB / REAPURB /
 // DISCARDURB: bulk OUT commands get their XBus acknowledgements, and once in
 // measurement bulk IN URBs are filled with MTData2 frames at the configured
-// rate from a known deterministic signal (XBusEmulator::signal).
+// rate from a known deterministic signal (XBusEmulator::signal) or from the
+// caller's XBusEmulatorOptions::source.
 //
 // The process must run with libumockdev-preload (LD_PRELOAD or
 // umockdev-wrapper) and must create the UMockdevTestbed before libusb_init.
@@ -29,6 +30,7 @@
 #define imu_XBusEmulator_h
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -76,6 +78,16 @@ struct EmulatedDeviceLog
   std::uint64_t connections = 0; ///< times the device node was opened
 };
 
+/// One MTData2 sample as sent (float32 exactly as on the wire): acc (m/s^2),
+/// gyr (rad/s), mag (a.u.), quat (w, x, y, z, sensor-to-earth, unit).
+struct EmulatedValues
+{
+  float acc[3];
+  float gyr[3];
+  float mag[3];
+  float quat[4];
+};
+
 struct XBusEmulatorOptions
 {
   std::uint16_t vendor = 0x2639;
@@ -93,6 +105,14 @@ struct XBusEmulatorOptions
   bool silent = false;
   /// Devices not plugged in by start() (plug them later with replug()).
   std::vector<int> unpluggedAtStart;
+  /// The signal to stream instead of the built-in XBusEmulator::signal (empty:
+  /// that one). Called exactly once per MTData2 frame number n of device
+  /// `device` (n = 0 for the first frame after GoToMeasurement, counting the
+  /// frames a fault skips too; a re-plugged device starts again at 0), when
+  /// the frame is generated, in increasing n. It runs on umockdev's worker
+  /// thread with the device's lock held: it must be thread-safe and must not
+  /// call the emulator.
+  std::function<EmulatedValues(int device, std::uint64_t n)> source;
 };
 
 class XBusEmulator
@@ -131,15 +151,8 @@ public:
   EmulatedDeviceLog log(int device) const;
 
   /// The deterministic signal of device `device` at sample number `n`
-  /// (time n / rate), as float32 exactly as sent: acc (m/s^2), gyr (rad/s),
-  /// mag (a.u.), quat (w, x, y, z, unit).
-  struct Values
-  {
-    float acc[3];
-    float gyr[3];
-    float mag[3];
-    float quat[4];
-  };
+  /// (time n / rate), as float32 exactly as sent (the default source).
+  using Values = EmulatedValues;
   static Values signal(int device, std::uint64_t n, double rate);
 
   struct DeviceState; // defined in XBusEmulator.cpp
