@@ -61,6 +61,10 @@ void vtkIMUBaseStation::StartSession()
       o.simulation.samplingRate = this->Rate;
       o.speed = this->SimulatedSpeed;
       o.loop = this->SimulatedLoop;
+      o.progress = [this](double f) {
+        this->UpdateProgress(f); // the trial is simulated when streaming starts
+        return true;
+      };
       driver = std::make_unique<imu::live::SimulatedDriver>(o);
       break;
     }

@@ -194,7 +194,7 @@ void SimulatedDriver::prepare()
   {
     try
     {
-      this->Trial = std::make_shared<const sim::Result>(sim::simulate(this->Options.simulation));
+      this->Trial = std::make_shared<const sim::Result>(sim::simulate(this->Options.simulation, this->Options.progress));
     }
     catch (const std::exception& ex)
     {

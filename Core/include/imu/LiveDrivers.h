@@ -105,6 +105,9 @@ struct SimulatedOptions
   bool sendOrientation = true;
   /// Number format of the MTData2 items (real MTi: float32).
   xbus::Precision precision = xbus::Precision::Float32;
+  /// Progress of the simulation in start() (fraction in [0, 1]; return
+  /// false to abort it, start() then throws DriverError).
+  sim::ProgressFunction progress;
 };
 
 /// The virtual subject streamed through the XBus decoder (see top of file).
