@@ -33,7 +33,14 @@ vtkIMUBaseStation::vtkIMUBaseStation()
 vtkIMUBaseStation::~vtkIMUBaseStation()
 {
   // Joins the driver's and the recorder's threads and finalises the recording.
-  this->Live->stop();
+  try
+  {
+    this->Live->stop();
+  }
+  catch (const std::exception& ex)
+  {
+    vtkErrorMacro(<< "Stopping the stream: " << ex.what());
+  }
 }
 
 void vtkIMUBaseStation::StartSession()
@@ -128,7 +135,6 @@ void vtkIMUBaseStation::SyncStreaming()
   else if (!this->Streaming && this->Live->streaming())
   {
     this->Live->stop();
-    this->Live->poll();
   }
 }
 
