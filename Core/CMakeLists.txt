@@ -38,3 +38,8 @@ endif ()
 if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/usb/CMakeLists.txt")
   add_subdirectory(usb)
 endif ()
+
+# Command-line tools (imu_trigno_emulator: try the Trigno mode without hardware).
+if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt")
+  add_subdirectory(tools)
+endif ()
