@@ -4,12 +4,16 @@
 // ParaView source: SimulatedDriver (virtual subject -> XBus MTData2 frames ->
 // xbus::Parser -> decodeMTData2, on its worker thread) -> LiveSession queue ->
 // Assembler -> rolling window, polled like the GUI's live-source timer, with
-// the window table built on every poll that brought rows.
+// the window table built on every poll that brought rows. With --poll 0 the
+// consumer is event-driven instead: LiveSession::waitForRows() wakes it as
+// soon as rows complete, and the window table is built right then.
 //
 // Prints: samples dropped or in error (must be 0), latency from a row's
 // arrival (the packet that completed it) to the updated window table (median,
 // p99, max; this includes the wait for the next poll, at most one poll
-// interval), the consumer's own cost per update (poll + window), and the
+// interval; event-driven, it is the wake-up plus the consumer's own work),
+// the consumer's own cost per update (poll + window; event-driven: the
+// window table, the drain being inside waitForRows), and the
 // resident memory at start, middle and end (flat: the window is a ring and
 // the session is not kept in memory).
 //
@@ -18,7 +22,7 @@
 // libusb driver (imu/UsbXBus.h), the emulator's clock scaled by --speed; run
 // it with umockdev's preload library in LD_PRELOAD (the path is printed).
 //
-//   imu_bench_live [--minutes 10] [--rate 1000] [--speed 10] [--poll 50]
+//   imu_bench_live [--minutes 10] [--rate 1000] [--speed 10] [--poll 50 | --poll 0]
 //                  [--window 10] [--maxlag 0.25] [--record DIR] [--usb 1]
 #include "imu/LiveDrivers.h"
 #include "imu/LiveSession.h"
@@ -102,11 +106,12 @@ int main(int argc, char** argv)
   const std::string recordDir = argText(argc, argv, "--record");
   const bool usb = arg(argc, argv, "--usb", 0.0) != 0.0;
   const double maxLag = arg(argc, argv, "--maxlag", 0.25);
-  if (!(minutes > 0) || !(rate > 0) || !(speed > 0) || !(pollHz > 0) || !(windowLength > 0))
+  if (!(minutes > 0) || !(rate > 0) || !(speed > 0) || !(pollHz >= 0) || !(windowLength > 0))
   {
-    std::fprintf(stderr, "all options must be positive numbers\n");
+    std::fprintf(stderr, "all options must be positive numbers (--poll 0: event-driven)\n");
     return 2;
   }
+  const bool eventDriven = pollHz == 0.0;
 
   // A short trial (task B, one repetition, ~11.6 s) looped for the whole run.
   SimulatedOptions so;
@@ -119,9 +124,18 @@ int main(int argc, char** argv)
   auto trial = std::make_shared<const sim::Result>(sim::simulate(so.simulation));
   const double simSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::int64_t totalRows = static_cast<std::int64_t>(std::llround(minutes * 60.0 * rate));
-  std::printf("live benchmark: 16 sensors at %g Hz, %g min of stream time at %gx real time, polled at %g Hz, "
+  char consumer[64];
+  if (eventDriven)
+  {
+    std::snprintf(consumer, sizeof(consumer), "event-driven (waitForRows)");
+  }
+  else
+  {
+    std::snprintf(consumer, sizeof(consumer), "polled at %g Hz", pollHz);
+  }
+  std::printf("live benchmark: 16 sensors at %g Hz, %g min of stream time at %gx real time, %s, "
               "window %g s, max lag %g s%s\n",
-    rate, minutes, speed, pollHz, windowLength, maxLag, recordDir.empty() ? "" : ", recording");
+    rate, minutes, speed, consumer, windowLength, maxLag, recordDir.empty() ? "" : ", recording");
   std::printf("  trial: %zu rows simulated in %.1f s, looped\n", trial->imu.rows(), simSeconds);
 
   SessionOptions o;
@@ -137,7 +151,10 @@ int main(int argc, char** argv)
   // they do not show up as growth in the memory figures.
   std::vector<double> latency(static_cast<std::size_t>(totalRows) + 1024, 0.0);
   std::size_t nLatency = 0;
-  std::vector<double> cost(static_cast<std::size_t>(minutes * 60.0 * rate / speed * pollHz / rate * 2.0) + 4096, 0.0);
+  // Updates: at most one per poll, or (event-driven) at most one per row.
+  const std::size_t maxUpdates = eventDriven ? static_cast<std::size_t>(totalRows)
+                                             : static_cast<std::size_t>(minutes * 60.0 / speed * pollHz * 2.0);
+  std::vector<double> cost(maxUpdates + 4096, 0.0);
   std::vector<double> windowCost(cost.size(), 0.0);
   std::size_t nCost = 0;
   SignalTable table;
@@ -181,23 +198,42 @@ int main(int argc, char** argv)
   }
   session.start(std::move(driver));
   const double wallStart = hostNow();
-  const double period = 1.0 / pollHz;
+  const double period = eventDriven ? 0.0 : 1.0 / pollHz;
   std::int64_t seen = 0;
-  std::uint64_t windows = 0;
+  std::uint64_t windows = 0, timeouts = 0;
   double next = hostNow() + period;
   while (seen < totalRows)
   {
-    // The GUI's timer: wake every poll period.
-    const double now = hostNow();
-    if (next > now)
+    double begin = 0.0;
+    if (eventDriven)
     {
-      std::this_thread::sleep_for(std::chrono::duration<double>(next - now));
+      // Woken as soon as rows complete (bounded wait: a stalled source ends the run).
+      if (!session.waitForRows(1.0))
+      {
+        if (++timeouts > 10 || !session.driverRunning())
+        {
+          std::fprintf(stderr, "no rows for 1 s (%llu times): the source stalled\n",
+            static_cast<unsigned long long>(timeouts));
+          break;
+        }
+        continue;
+      }
+      begin = hostNow();
     }
-    next += period;
-    const double begin = hostNow();
-    if (!session.poll())
+    else
     {
-      continue;
+      // The GUI's timer: wake every poll period.
+      const double now = hostNow();
+      if (next > now)
+      {
+        std::this_thread::sleep_for(std::chrono::duration<double>(next - now));
+      }
+      next += period;
+      begin = hostNow();
+      if (!session.poll())
+      {
+        continue;
+      }
     }
     const double polled = hostNow();
     session.window(table);
@@ -230,6 +266,7 @@ int main(int argc, char** argv)
     }
     seen = total;
   }
+  const bool complete = seen >= totalRows;
   const double rssEnd = rssMB();
   const double wall = hostNow() - wallStart;
   session.stop();
@@ -255,7 +292,8 @@ int main(int argc, char** argv)
   std::printf("  latency arrival -> updated window table (%zu rows): median %.2f ms, p99 %.2f ms, max %.2f ms\n",
     l.size(), 1e3 * percentile(l, 0.5), 1e3 * percentile(l, 0.99),
     l.empty() ? 0.0 : 1e3 * *std::max_element(l.begin(), l.end()));
-  std::printf("  consumer cost per update (poll + window of %zu rows): median %.2f ms, p99 %.2f ms\n", table.rows(),
+  std::printf("  consumer cost per update (%s of %zu rows): median %.2f ms, p99 %.2f ms\n",
+    eventDriven ? "window, the drain being in waitForRows," : "poll + window", table.rows(),
     1e3 * percentile(c, 0.5), 1e3 * percentile(c, 0.99));
   std::vector<double> wc(windowCost.begin(), windowCost.begin() + static_cast<std::ptrdiff_t>(nCost));
   std::printf("    of which building the window table: median %.2f ms, p99 %.2f ms\n", 1e3 * percentile(wc, 0.5),
@@ -266,5 +304,10 @@ int main(int argc, char** argv)
     std::printf("  recorded %llu rows (%llu not recorded) to %s\n", static_cast<unsigned long long>(st.rowsRecorded),
       static_cast<unsigned long long>(st.rowsNotRecorded), session.motionPath().c_str());
   }
-  return lost == 0 ? 0 : 1;
+  if (!complete)
+  {
+    std::printf("  INCOMPLETE: %lld of %lld rows before the source stalled\n", static_cast<long long>(seen),
+      static_cast<long long>(totalRows));
+  }
+  return lost == 0 && complete ? 0 : 1;
 }

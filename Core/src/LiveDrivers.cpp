@@ -264,7 +264,7 @@ void SimulatedDriver::prepare()
       }
       Sample s;
       s.device = device;
-      s.hostTime = hostNow();
+      s.hostTime = this->StepTime; // one time for the whole step (see LiveDrivers.h)
       s.hasCounter = m.hasPacketCounter;
       s.counter = m.packetCounter;
       s.counterModulo = 65536;
@@ -286,6 +286,7 @@ void SimulatedDriver::prepare()
 void SimulatedDriver::deliver(std::int64_t k, Sink& sink)
 {
   this->CurrentSink = &sink;
+  this->StepTime = hostNow();
   const std::size_t row = static_cast<std::size_t>(k % this->Rows);
   const double rate = this->Rate;
   for (std::size_t d = 0; d < this->Devices.size(); ++d)
@@ -452,6 +453,7 @@ void ReplayDriver::prepare()
 void ReplayDriver::deliver(std::int64_t k, Sink& sink)
 {
   const std::size_t row = static_cast<std::size_t>(k % static_cast<std::int64_t>(this->Table.rows()));
+  const double stepTime = hostNow(); // one time for the whole step (see LiveDrivers.h)
   std::uint64_t sent = 0;
   for (std::size_t d = 0; d < this->Devices.size(); ++d)
   {
@@ -479,7 +481,7 @@ void ReplayDriver::deliver(std::int64_t k, Sink& sink)
     {
       continue; // nothing in this row for the device: a gap, not a sample
     }
-    s.hostTime = hostNow();
+    s.hostTime = stepTime;
     sink.onSample(s);
     ++sent;
   }

@@ -910,6 +910,13 @@ void LiveSession::onSample(const Sample& sample)
   }
   this->Queue.push_back(sample);
   ++this->Received;
+  if (this->ConsumerWaiting)
+  {
+    // One notification per wait (the waiter sets the flag again), so a
+    // driver thread pays for a notify only when a consumer sleeps on it.
+    this->ConsumerWaiting = false;
+    this->QueueReady.notify_one();
+  }
 }
 
 void LiveSession::onEvent(const Event& event)
@@ -925,6 +932,11 @@ void LiveSession::onEvent(const Event& event)
     return;
   }
   this->QueuedEvents.emplace_back(this->Queue.size(), event);
+  if (this->ConsumerWaiting)
+  {
+    this->ConsumerWaiting = false;
+    this->QueueReady.notify_one();
+  }
 }
 
 void LiveSession::onRawBytes(int device, const std::uint8_t* data, std::size_t n)
@@ -1172,6 +1184,52 @@ bool LiveSession::poll()
   return static_cast<std::int64_t>(this->Counters.rows) > before;
 }
 
+bool LiveSession::waitForRows(double timeoutSeconds)
+{
+  using clock = std::chrono::steady_clock;
+  const double t = std::isnan(timeoutSeconds) ? 0.0 : std::clamp(timeoutSeconds, 0.0, 60.0);
+  const auto deadline = clock::now() + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(t));
+  std::uint64_t stops = 0;
+  {
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    stops = this->StopCount;
+  }
+  const std::size_t eventsBefore = this->pendingEvents();
+  for (;;)
+  {
+    // poll() is false when not streaming (also after a stop meanwhile).
+    if (this->poll() || this->pendingEvents() > eventsBefore)
+    {
+      return true;
+    }
+    std::unique_lock<std::mutex> q(this->QueueMutex);
+    bool timedOut = false;
+    while (this->Queue.empty() && this->QueuedEvents.empty() && this->Accepting && this->StopCount == stops)
+    {
+      this->ConsumerWaiting = true;
+      if (this->QueueReady.wait_until(q, deadline) == std::cv_status::timeout)
+      {
+        timedOut = true;
+        break;
+      }
+    }
+    this->ConsumerWaiting = false;
+    if (!this->Accepting || this->StopCount != stops)
+    {
+      return false; // stopped (or never started): nothing more will come
+    }
+    if (timedOut && this->Queue.empty() && this->QueuedEvents.empty())
+    {
+      return false;
+    }
+    if (timedOut || clock::now() >= deadline)
+    {
+      q.unlock();
+      return this->poll() || this->pendingEvents() > eventsBefore; // what came at the last moment
+    }
+  }
+}
+
 void LiveSession::finishSession()
 {
   // Called with the driver stopped: everything it sent is in the queue.
@@ -1195,6 +1253,14 @@ void LiveSession::finishSession()
 
 void LiveSession::stop()
 {
+  {
+    // Wake a consumer in waitForRows() at once (it need not wait for the
+    // consumer lock this stop() is about to hold while the driver stops).
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    ++this->StopCount;
+    this->ConsumerWaiting = false;
+  }
+  this->QueueReady.notify_all();
   std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
   if (!this->Streaming)
   {

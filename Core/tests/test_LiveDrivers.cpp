@@ -121,7 +121,7 @@ TEST(LiveDrivers, SimulatedDeliversTheTrialThroughTheXBusDecoder)
   ASSERT_EQ(samples.size(), rows * devices.size());
   // Devices interleaved per step; every value is the float32 of the
   // simulation's, as an MTi would send it.
-  std::size_t mismatches = 0;
+  std::size_t mismatches = 0, sameStepTime = 0;
   for (std::size_t i = 0; i < samples.size(); ++i)
   {
     const Sample& s = samples[i];
@@ -150,8 +150,20 @@ TEST(LiveDrivers, SimulatedDeliversTheTrialThroughTheXBusDecoder)
     }
     // Paced: step k is never delivered before start + k / (rate * speed).
     EXPECT_GE(s.hostTime - before, static_cast<double>(k) / (rate * 40.0) - 1e-9);
+    // One host time per step, whatever the decoding of the devices before
+    // took (else the Assembler may put a slow step's last devices one row
+    // off for the whole session), and steps in order.
+    if (d > 0)
+    {
+      sameStepTime += s.hostTime == samples[i - 1].hostTime;
+    }
+    else if (k > 0)
+    {
+      EXPECT_GE(s.hostTime, samples[i - 1].hostTime);
+    }
   }
   EXPECT_EQ(mismatches, 0u);
+  EXPECT_EQ(sameStepTime, rows * (devices.size() - 1));
   const DriverStats st = driver.stats();
   EXPECT_EQ(st.samples, samples.size());
   EXPECT_EQ(st.packetErrors, 0u);
@@ -348,6 +360,7 @@ TEST(LiveDrivers, ReplayDeliversTheFileRowsAndGaps)
     const Sample& sb = samples[i++];
     EXPECT_EQ(sb.device, 1);
     EXPECT_EQ(sb.counter, r);
+    EXPECT_EQ(sb.hostTime, sa.hostTime); // one host time per step (see LiveDrivers.h)
     EXPECT_TRUE(sb.hasQuat);
     EXPECT_EQ(sb.hasMag, r != 5); // one n/a cell: the magnetometer sample is missing
     EXPECT_EQ(sb.quat[1], std::sin(0.01 * static_cast<double>(r)));

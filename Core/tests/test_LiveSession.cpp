@@ -18,6 +18,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -633,6 +634,136 @@ TEST(LiveSession, TrignoStationThroughTheSessionWithoutHoles)
     EXPECT_EQ(bad, 0u) << devs[d].point;
     EXPECT_GE(filled + 2, w.rows()) << devs[d].point;
   }
+  EXPECT_EQ(session.stats().samplesDropped, 0u);
+}
+
+// waitForRows(): the event-driven consumer. Assertions on counts and values
+// only: what came back, how many rows, which values, never how long it took
+// (the one bound, "long before the 60 s timeout", is 6 times generous).
+TEST(LiveSession, WaitForRowsWakesOnRowsTimesOutWithoutDataAndReturnsOnStop)
+{
+  SessionOptions o;
+  o.windowLength = 1.0;
+  LiveSession session(o);
+  EXPECT_FALSE(session.waitForRows(0.01)); // not streaming: false at once
+  auto owned = std::make_unique<ManualDriver>(2, 100.0);
+  ManualDriver* drv = owned.get();
+  session.start(std::move(owned));
+  // No driver data: false after the timeout, nothing in the window.
+  EXPECT_FALSE(session.waitForRows(0.05));
+  EXPECT_FALSE(session.waitForRows(0.0));
+  EXPECT_EQ(session.sessionSamples(), 0);
+
+  // A device thread sends rows 0..10 of both devices while the consumer
+  // waits: every return is true (no timeout can be reached in 20 s) until
+  // the rows complete; rows come in without poll() being called.
+  std::thread device([drv] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20)); // let the consumer sleep first
+    for (std::uint32_t k = 0; k <= 10; ++k)
+    {
+      drv->push(0, k, T0 + k / 100.0);
+      drv->push(1, k, T0 + k / 100.0 + 1e-4);
+    }
+  });
+  int waits = 0;
+  bool allTrue = true;
+  while (session.sessionSamples() < 10 && waits < 1000)
+  {
+    allTrue = session.waitForRows(20.0) && allTrue;
+    ++waits;
+  }
+  device.join();
+  EXPECT_TRUE(allTrue);
+  EXPECT_GE(waits, 1);
+  EXPECT_GE(session.sessionSamples(), 10);
+  EXPECT_LE(session.sessionSamples(), 11); // at most the row of the newest counter
+  SignalTable w;
+  session.window(w);
+  ASSERT_GE(w.rows(), 10u);
+  for (std::size_t r = 0; r < 10; ++r)
+  {
+    EXPECT_EQ(w.find("p0_ACCEL")->at(r, 1), static_cast<double>(r));
+    EXPECT_EQ(w.find("p1_ACCEL")->at(r, 0), 1.0);
+    EXPECT_EQ(w.find("p1_GYRO")->at(r, 2), -1.0);
+  }
+  const std::int64_t rows = session.sessionSamples();
+  // Everything is in: the next wait has no new data and times out.
+  EXPECT_FALSE(session.waitForRows(0.05));
+  EXPECT_EQ(session.sessionSamples(), rows);
+
+  // An event alone wakes the consumer too (true: new data to show).
+  std::thread lost([drv] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    drv->event(Event::Kind::Info, 1, "test event");
+  });
+  const bool woke = session.waitForRows(20.0);
+  lost.join();
+  EXPECT_TRUE(woke);
+  const std::vector<Event> ev = session.takeEvents();
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0].message, "test event");
+
+  // stop() from another thread ends a long wait with false.
+  auto waiter = std::async(std::launch::async, [&session] { return session.waitForRows(60.0); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(50)); // usually asleep by now; either order must work
+  session.stop();
+  ASSERT_EQ(waiter.wait_for(std::chrono::seconds(10)), std::future_status::ready);
+  EXPECT_FALSE(waiter.get());
+  EXPECT_FALSE(session.streaming());
+  EXPECT_EQ(session.sessionSamples(), 11); // stop() completed the last row
+}
+
+// The event-driven consumer on a real driver thread: SimulatedDriver at 4x,
+// every row the consumer sees through waitForRows equals the trial (float32).
+TEST(LiveSession, WaitForRowsFollowsTheSimulatedStation)
+{
+  SimulatedOptions so;
+  so.simulation.task = sim::Task::ElbowFlexion;
+  so.simulation.repetitions = 1;
+  so.simulation.samplingRate = 100.0;
+  so.speed = 4.0;
+  so.loop = false;
+  auto trial = std::make_shared<const sim::Result>(sim::simulate(so.simulation));
+  SessionOptions o;
+  o.windowLength = 2.0;
+  LiveSession session(o);
+  session.start(std::make_unique<SimulatedDriver>(trial, so));
+  const std::int64_t want = 300; // 3 s of stream time, well inside the trial
+  int updates = 0, timeouts = 0;
+  SignalTable w;
+  std::size_t bad = 0, checked = 0;
+  while (session.sessionSamples() < want && updates + timeouts < 100000)
+  {
+    if (!session.waitForRows(5.0))
+    {
+      ++timeouts;
+      if (timeouts > 3)
+      {
+        break;
+      }
+      continue;
+    }
+    ++updates;
+    session.window(w);
+    const std::int64_t first = std::stoll(w.metadata.at("LiveFirstSample"));
+    const Signal* acc = w.find(trial->imu.signals[0].point + "_ACCEL");
+    const Signal* ref = trial->imu.find(trial->imu.signals[0].point + "_ACCEL");
+    ASSERT_TRUE(acc && ref);
+    // The newest row of this update against the trial.
+    const std::size_t r = w.rows() - 1;
+    const std::size_t k = static_cast<std::size_t>(first) + r;
+    for (int c = 0; c < 3; ++c)
+    {
+      bad += acc->at(r, c) != static_cast<double>(static_cast<float>(ref->at(k, c)));
+    }
+    ++checked;
+  }
+  session.stop();
+  EXPECT_EQ(timeouts, 0);
+  EXPECT_GE(session.sessionSamples(), want);
+  EXPECT_GE(updates, 2);
+  EXPECT_EQ(checked, static_cast<std::size_t>(updates));
+  EXPECT_EQ(bad, 0u);
   EXPECT_EQ(session.stats().samplesDropped, 0u);
 }
 

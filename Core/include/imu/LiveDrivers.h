@@ -23,6 +23,16 @@
 // clock; the worker sleeps on a condition variable until the next sample is
 // due (never longer than 20 ms, so stop() is prompt) and then delivers every
 // sample due, devices interleaved per time step.
+//
+// Host time (both): every device's sample of one step carries the same
+// Sample::hostTime, taken when the step begins (before its frames are
+// encoded and decoded), like a base station that receives the packets of
+// one instant together. The Assembler places a device's first sample by its
+// host time, so stamping each device after the previous ones were decoded
+// put late devices one row off whenever step 0 took longer than a row
+// period (seen under ThreadSanitizer and on a loaded machine: the whole
+// session then off by one row for those devices). Latency measured from
+// this time includes the decoding.
 #ifndef imu_LiveDrivers_h
 #define imu_LiveDrivers_h
 
@@ -151,6 +161,7 @@ private:
   // Scratch of the worker thread.
   Sink* CurrentSink = nullptr;
   int CurrentDevice = 0;
+  double StepTime = 0.0; ///< hostTime of the step being delivered (see top of file)
 };
 
 struct ReplayOptions

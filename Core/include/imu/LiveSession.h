@@ -32,9 +32,19 @@
 // first run number not yet used is taken.
 //
 // THREADS: onSample/onEvent/onRawBytes may be called from any thread; start,
-// stop, poll, window and the getters from one consumer thread at a time
-// (they are serialised by a mutex anyway). stop() and the destructor join
-// the driver's and the recorder's threads.
+// stop, poll, waitForRows, window and the getters from one consumer thread at
+// a time (they are serialised by a mutex anyway; stop() may also come from
+// another thread while the consumer sleeps in waitForRows, which it wakes).
+// stop() and the destructor join the driver's and the recorder's threads.
+//
+// CONSUMERS: either poll() on a timer (the GUI's live-source timer), or
+// waitForRows() in a loop, which returns as soon as rows complete, so the
+// latency from a packet to the window is the consumer's own cost instead of
+// up to a timer period. window() rebuilds the whole window table each time
+// (two copies per signal out of the ring): the contract table holds each
+// signal contiguously from row 0, so moving it forward by m rows moves every
+// remaining row anyway (a memmove costs what the copy does); a cheaper
+// update needs a shorter window or a consumer that takes only new rows.
 #ifndef imu_LiveSession_h
 #define imu_LiveSession_h
 
@@ -130,6 +140,19 @@ public:
   /// Moves the queued samples through the Assembler into the window and
   /// the recorder; true when new rows arrived.
   bool poll();
+  /// The event-driven alternative to polling on a timer: waits (at most
+  /// `timeoutSeconds`, clamped to [0, 60]) until a driver thread has queued
+  /// samples or events, moves them in as poll() does, and repeats until new
+  /// rows are in the window or new events are pending (true) or the time is
+  /// up (false). Returns false at once when the session is not streaming,
+  /// and promptly (without waiting out the timeout) when stop() is called
+  /// from another thread meanwhile. A consumer then calls window() as soon as
+  /// rows complete instead of on a timer (latency = the consumer's own cost).
+  /// The drivers' side of it is cheap: onSample/onEvent notify the condition
+  /// variable only while a consumer is waiting, once per wait.
+  /// Not holding the consumer lock while it waits, so the getters, window()
+  /// and stop() stay usable from other threads.
+  bool waitForRows(double timeoutSeconds);
   /// The contract table of the current window (see top of file). `events`
   /// receives the events since the previous call (also in LiveEvents).
   void window(SignalTable& out, std::vector<Event>* events = nullptr);
@@ -180,6 +203,12 @@ private:
   std::size_t QueueCapacity = 65536;
   bool Accepting = false;
   std::uint64_t Received = 0, Dropped = 0, EventsDropped = 0;
+  /// waitForRows(): a consumer waits on QueueReady (with QueueMutex) while
+  /// ConsumerWaiting; the producers notify once and clear it. StopCount
+  /// grows at every stop() so a waiter returns at once.
+  std::condition_variable QueueReady;
+  bool ConsumerWaiting = false;
+  std::uint64_t StopCount = 0;
 
   // --- Consumer state, under ConsumerMutex.
   mutable std::recursive_mutex ConsumerMutex;
