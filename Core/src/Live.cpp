@@ -23,6 +23,25 @@ double hostNow()
   return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
+Sample sampleFromMTData2(const xbus::MTData2& m, int device, double hostTime)
+{
+  Sample s;
+  s.device = device;
+  s.hostTime = hostTime;
+  s.hasCounter = m.hasPacketCounter;
+  s.counter = m.packetCounter;
+  s.counterModulo = 65536;
+  s.hasAcc = m.hasAcceleration;
+  s.acc = m.acceleration;
+  s.hasGyr = m.hasRateOfTurn;
+  s.gyr = m.rateOfTurn;
+  s.hasMag = m.hasMagneticField;
+  s.mag = m.magneticField;
+  s.hasQuat = m.hasQuaternion;
+  s.quat = m.quaternion;
+  return s;
+}
+
 const char* eventKindName(Event::Kind kind)
 {
   switch (kind)

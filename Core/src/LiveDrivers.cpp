@@ -262,20 +262,8 @@ void SimulatedDriver::prepare()
         ++this->Undecodable;
         return;
       }
-      Sample s;
-      s.device = device;
-      s.hostTime = this->StepTime; // one time for the whole step (see LiveDrivers.h)
-      s.hasCounter = m.hasPacketCounter;
-      s.counter = m.packetCounter;
-      s.counterModulo = 65536;
-      s.hasAcc = m.hasAcceleration;
-      s.acc = m.acceleration;
-      s.hasGyr = m.hasRateOfTurn;
-      s.gyr = m.rateOfTurn;
-      s.hasMag = m.hasMagneticField;
-      s.mag = m.magneticField;
-      s.hasQuat = m.hasQuaternion;
-      s.quat = m.quaternion;
+      // One time for the whole step (see LiveDrivers.h), not the hand-over time.
+      const Sample s = sampleFromMTData2(m, device, this->StepTime);
       this->CurrentSink->onSample(s);
       std::lock_guard<std::mutex> lock(this->StatsMutex);
       ++this->Delivered;

@@ -490,20 +490,7 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
           warn(report.devices[d].point + ": " + why + " (message skipped)");
           return;
         }
-        live::Sample s;
-        s.device = static_cast<int>(d);
-        s.hostTime = arrival;
-        s.hasCounter = m.hasPacketCounter;
-        s.counter = m.packetCounter;
-        s.counterModulo = 65536;
-        s.hasAcc = m.hasAcceleration;
-        s.acc = m.acceleration;
-        s.hasGyr = m.hasRateOfTurn;
-        s.gyr = m.rateOfTurn;
-        s.hasMag = m.hasMagneticField;
-        s.mag = m.magneticField;
-        s.hasQuat = m.hasQuaternion;
-        s.quat = m.quaternion;
+        const live::Sample s = live::sampleFromMTData2(m, static_cast<int>(d), arrival);
         DeviceColumns& c = columns[d];
         c.acc = c.acc || s.hasAcc;
         c.gyr = c.gyr || s.hasGyr;

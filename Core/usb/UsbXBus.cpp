@@ -228,14 +228,9 @@ struct UsbXBusDriver::Impl
       {
         return; // counted as malformedData by the decoder
       }
-      Sample s;
-      s.device = d.index;
-      s.hostTime = arrival;
+      const Sample s = sampleFromMTData2(m, d.index, arrival);
       if (m.hasPacketCounter)
       {
-        s.hasCounter = true;
-        s.counter = m.packetCounter;
-        s.counterModulo = 65536;
         if (d.hasLastCounter)
         {
           const std::uint16_t step = static_cast<std::uint16_t>(m.packetCounter - d.lastCounter);
@@ -247,14 +242,6 @@ struct UsbXBusDriver::Impl
         d.hasLastCounter = true;
         d.lastCounter = m.packetCounter;
       }
-      s.hasAcc = m.hasAcceleration;
-      s.acc = m.acceleration;
-      s.hasGyr = m.hasRateOfTurn;
-      s.gyr = m.rateOfTurn;
-      s.hasMag = m.hasMagneticField;
-      s.mag = m.magneticField;
-      s.hasQuat = m.hasQuaternion;
-      s.quat = m.quaternion;
       ++d.work.samples;
       if (this->SinkPtr)
       {

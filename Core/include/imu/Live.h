@@ -18,6 +18,8 @@
 #ifndef imu_Live_h
 #define imu_Live_h
 
+#include "imu/XBus.h"
+
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -75,6 +77,11 @@ struct Event
   std::string message;
 };
 const char* eventKindName(Event::Kind kind);
+
+/// The Sample of one decoded XBus MTData2 message (packet counter modulo
+/// 2^16, the signals it carried); one conversion for the USB driver, the
+/// simulated station and the capture reader.
+Sample sampleFromMTData2(const xbus::MTData2& m, int device, double hostTime);
 
 /// Receives a driver's output; called from driver threads, must be thread-safe.
 class Sink
