@@ -333,16 +333,7 @@ void SimulatedDriver::deliver(std::int64_t k, Sink& sink)
   xbus::ParserStats sum;
   for (const auto& p : this->Parsers)
   {
-    const xbus::ParserStats& s = p->stats();
-    sum.bytes += s.bytes;
-    sum.frames += s.frames;
-    sum.badChecksum += s.badChecksum;
-    sum.badLength += s.badLength;
-    sum.truncated += s.truncated;
-    sum.unknownMid += s.unknownMid;
-    sum.unknownDataId += s.unknownDataId;
-    sum.malformedData += s.malformedData;
-    sum.bytesSkipped += s.bytesSkipped;
+    sum += p->stats();
   }
   this->Decoded = sum;
 }

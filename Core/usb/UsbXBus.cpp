@@ -171,16 +171,7 @@ struct UsbXBusDriver::Impl
     xbus::ParserStats s = d.previousParsers;
     if (d.parser)
     {
-      const auto& p = d.parser->stats();
-      s.bytes += p.bytes;
-      s.frames += p.frames;
-      s.badChecksum += p.badChecksum;
-      s.badLength += p.badLength;
-      s.truncated += p.truncated;
-      s.unknownMid += p.unknownMid;
-      s.unknownDataId += p.unknownDataId;
-      s.malformedData += p.malformedData;
-      s.bytesSkipped += p.bytesSkipped;
+      s += d.parser->stats();
     }
     return s;
   }

@@ -115,6 +115,20 @@ struct ParserStats
   {
     return badChecksum + badLength + truncated + unknownMid + unknownDataId + malformedData;
   }
+  /// Adds another parser's counts (totals over devices or reconnections).
+  ParserStats& operator+=(const ParserStats& o)
+  {
+    bytes += o.bytes;
+    frames += o.frames;
+    badChecksum += o.badChecksum;
+    badLength += o.badLength;
+    truncated += o.truncated;
+    unknownMid += o.unknownMid;
+    unknownDataId += o.unknownDataId;
+    malformedData += o.malformedData;
+    bytesSkipped += o.bytesSkipped;
+    return *this;
+  }
 };
 
 /// Incremental stream parser: feed any chunking of the byte stream (USB
