@@ -391,9 +391,12 @@ TEST(UsbSkeleton, SixteenEmulatedMTisGiveTheVirtualSubjectsJointAngles)
     EXPECT_EQ(bad, 0u) << p;
   }
   // The devices were set streaming one after the other within the handshake
-  // (well under a second); the test's start row follows within a second more.
-  EXPECT_LT(firstComplete, 100u);
-  EXPECT_LT(static_cast<std::size_t>(M), firstComplete + 100u);
+  // (well under a second on a quiet machine, seconds when the CI machine is
+  // busy: 1.25 s was seen under a parallel build), and the test's start row
+  // follows. Loose sanity bounds (10 s), not timing checks: the row-by-row
+  // comparison above is what this test is about.
+  EXPECT_LT(firstComplete, 1000u);
+  EXPECT_LT(static_cast<std::size_t>(M), firstComplete + 1000u);
 
   // The skeleton: Thesis mounting (the emulated quaternions are the sensors'
   // true orientations, mounted nominally), points mapped by name.
