@@ -253,7 +253,9 @@ TEST(UsbSkeleton, SixteenEmulatedMTisGiveTheVirtualSubjectsJointAngles)
     }
     imu::live::SessionOptions sopt;
     sopt.windowLength = 4.0;
-    sopt.maxLag = 1.0; // rows wait for every device even on a loaded machine
+    // Rows wait for every device even on a loaded machine (with 1 s, one
+    // start-up sample came late once while CI built and tested at -j 2).
+    sopt.maxLag = 3.0;
     imu::live::LiveSession session(sopt);
     session.start(std::make_unique<imu::live::UsbXBusDriver>(opt));
     devices = session.devices();
