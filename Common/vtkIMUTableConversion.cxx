@@ -70,6 +70,20 @@ bool vtkIMUTableConversion::SplitName(const std::string& name, std::string& poin
   return true;
 }
 
+void vtkIMUTableConversion::AddFieldDoubles(
+  vtkFieldData* fd, const std::string& name, const double* v, int n)
+{
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(name.c_str());
+  a->SetNumberOfComponents(n);
+  a->SetNumberOfTuples(1);
+  for (int i = 0; i < n; ++i)
+  {
+    a->SetComponent(0, i, v[i]);
+  }
+  fd->AddArray(a);
+}
+
 double vtkIMUTableConversion::GetSamplingFrequency(vtkFieldData* fd)
 {
   if (fd)

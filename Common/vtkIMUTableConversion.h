@@ -59,6 +59,10 @@ public:
   /// Sampling frequency from field data (NaN if absent).
   static double GetSamplingFrequency(vtkFieldData* fd);
 
+  /// Adds a one-tuple vtkDoubleArray of n components named `name` to fd
+  /// (how the stages report fitted values, e.g. calibration offsets).
+  static void AddFieldDoubles(vtkFieldData* fd, const std::string& name, const double* v, int n);
+
 protected:
   vtkIMUTableConversion() = default;
   ~vtkIMUTableConversion() override = default;

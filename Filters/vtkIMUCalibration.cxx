@@ -22,18 +22,6 @@ vtkStandardNewMacro(vtkIMUCalibration);
 
 namespace
 {
-void AddDoubles(vtkFieldData* fd, const std::string& name, const double* v, int n)
-{
-  vtkNew<vtkDoubleArray> a;
-  a->SetName(name.c_str());
-  a->SetNumberOfComponents(n);
-  a->SetNumberOfTuples(1);
-  for (int i = 0; i < n; ++i)
-  {
-    a->SetComponent(0, i, v[i]);
-  }
-  fd->AddArray(a);
-}
 
 void AddString(vtkFieldData* fd, const std::string& name, const std::string& value)
 {
@@ -63,28 +51,28 @@ void AddParameters(vtkFieldData* fd, const imu::calib::SensorCalibration& s)
   AddString(fd, p + "MAGN_METHOD", methodName(s.magn.method));
   if (s.magn.method != MagnetometerMethod::None)
   {
-    AddDoubles(fd, p + "MAGN_OFFSET", s.magn.offset.data(), 3);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "MAGN_OFFSET", s.magn.offset.data(), 3);
     RowMajor(s.magn.matrix, m9);
-    AddDoubles(fd, p + "MAGN_MATRIX", m9, 9);
-    AddDoubles(fd, p + "MAGN_FIELD_MAGNITUDE", &s.magn.fieldMagnitude, 1);
-    AddDoubles(fd, p + "MAGN_FIT_RESIDUAL", &s.magn.residual, 1);
-    AddDoubles(fd, p + "MAGN_COVERAGE", &s.magn.coverage, 1);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "MAGN_MATRIX", m9, 9);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "MAGN_FIELD_MAGNITUDE", &s.magn.fieldMagnitude, 1);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "MAGN_FIT_RESIDUAL", &s.magn.residual, 1);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "MAGN_COVERAGE", &s.magn.coverage, 1);
   }
   AddString(fd, p + "GYRO_METHOD", methodName(s.gyro.method));
   if (s.gyro.method != GyroscopeMethod::None)
   {
-    AddDoubles(fd, p + "GYRO_OFFSET", s.gyro.offset.data(), 3);
-    AddDoubles(fd, p + "GYRO_NOISE_STD", s.gyro.noiseStd.data(), 3);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "GYRO_OFFSET", s.gyro.offset.data(), 3);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "GYRO_NOISE_STD", s.gyro.noiseStd.data(), 3);
     const double w[2] = { s.gyro.windowStart, s.gyro.windowEnd };
-    AddDoubles(fd, p + "GYRO_WINDOW", w, 2);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "GYRO_WINDOW", w, 2);
   }
   AddString(fd, p + "ACCEL_METHOD", methodName(s.accel.method));
   if (s.accel.method != AccelerometerMethod::None)
   {
-    AddDoubles(fd, p + "ACCEL_OFFSET", s.accel.offset.data(), 3);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "ACCEL_OFFSET", s.accel.offset.data(), 3);
     RowMajor(s.accel.matrix, m9);
-    AddDoubles(fd, p + "ACCEL_MATRIX", m9, 9);
-    AddDoubles(fd, p + "ACCEL_FIT_RESIDUAL", &s.accel.residual, 1);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "ACCEL_MATRIX", m9, 9);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "ACCEL_FIT_RESIDUAL", &s.accel.residual, 1);
   }
 }
 }

@@ -86,18 +86,6 @@ imu::SignalTable FirstRows(const imu::SignalTable& t, std::size_t rows)
 
 void FillFigure(const imu::skeleton::Figure& f, const imu::body::SegmentLengths& L, vtkPolyData* output);
 
-void AddDoubles(vtkFieldData* fd, const std::string& name, const double* v, int n)
-{
-  vtkNew<vtkDoubleArray> a;
-  a->SetName(name.c_str());
-  a->SetNumberOfComponents(n);
-  a->SetNumberOfTuples(1);
-  for (int i = 0; i < n; ++i)
-  {
-    a->SetComponent(0, i, v[i]);
-  }
-  fd->AddArray(a);
-}
 }
 
 /// The state of the live path (see the class documentation).
@@ -291,7 +279,7 @@ std::string vtkIMUSkeleton::Build(vtkTable* input)
     this->UpdateProgress(0.9);
     vtkFieldData* fd = this->JointAngles->GetFieldData();
     const double heading = this->Model->referenceHeadingDeg();
-    AddDoubles(fd, "ReferenceHeading", &heading, 1);
+    vtkIMUTableConversion::AddFieldDoubles(fd, "ReferenceHeading", &heading, 1);
     for (const auto& c : this->Model->calibration())
     {
       double m9[9];
@@ -303,8 +291,8 @@ std::string vtkIMUSkeleton::Build(vtkTable* input)
         }
       }
       const std::string p = sk::segmentName(c.segment) + "_";
-      AddDoubles(fd, p + "SENSOR_TO_SEGMENT", m9, 9);
-      AddDoubles(fd, p + "REFERENCE_MOTION", &c.referenceMotionDeg, 1);
+      vtkIMUTableConversion::AddFieldDoubles(fd, p + "SENSOR_TO_SEGMENT", m9, 9);
+      vtkIMUTableConversion::AddFieldDoubles(fd, p + "REFERENCE_MOTION", &c.referenceMotionDeg, 1);
     }
   }
   catch (const std::exception& e)
@@ -685,7 +673,7 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
   vtkIMUTableConversion::ToVTK(out, angles);
   vtkFieldData* fd = angles->GetFieldData();
   const double heading = in.Stream->calibrated().referenceHeadingDeg();
-  AddDoubles(fd, "ReferenceHeading", &heading, 1);
+  vtkIMUTableConversion::AddFieldDoubles(fd, "ReferenceHeading", &heading, 1);
   for (const auto& c : in.Stream->calibrated().calibration())
   {
     double m9[9];
@@ -697,8 +685,8 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
       }
     }
     const std::string p = sk::segmentName(c.segment) + "_";
-    AddDoubles(fd, p + "SENSOR_TO_SEGMENT", m9, 9);
-    AddDoubles(fd, p + "REFERENCE_MOTION", &c.referenceMotionDeg, 1);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "SENSOR_TO_SEGMENT", m9, 9);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "REFERENCE_MOTION", &c.referenceMotionDeg, 1);
   }
   copyLiveFields(fd, plan.newRows, plan.cachedRows + plan.newRows);
   std::ostringstream what;
