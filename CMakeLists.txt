@@ -21,7 +21,10 @@ set(IMU_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
 add_subdirectory(Core)
 
 # 2. The VTK/ParaView layer: thin adapters over Core.
-find_package(ParaView 5.10 REQUIRED COMPONENTS RemotingCore RemotingServerManager)
+# All components: the GUI part (Plugin/Qt) links ParaView's pq* libraries,
+# whose link interfaces reach most of VTK (rendering, IO, Qt), and only a full
+# find_package runs the find-package helpers those targets need.
+find_package(ParaView 5.10 REQUIRED)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}")
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}")
@@ -43,6 +46,18 @@ set(BUILD_SHARED_LIBS ON)
 vtk_module_build(
   MODULES ${imu_vtk_modules}
   INSTALL_EXPORT IMUMotionCapture
+  HEADERS_DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/IMUMotionCapture")
+
+# The plugin's own server-manager proxies (client side; not Python-wrapped).
+vtk_module_scan(
+  MODULE_FILES "${CMAKE_CURRENT_SOURCE_DIR}/Plugin/ServerManager/vtk.module"
+  PROVIDES_MODULES imu_sm_modules
+  WANT_BY_DEFAULT ON
+  HIDE_MODULES_FROM_CACHE ON)
+vtk_module_build(
+  MODULES ${imu_sm_modules}
+  PACKAGE IMUMotionCaptureServerManager
+  INSTALL_EXPORT IMUMotionCaptureServerManager
   HEADERS_DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}/IMUMotionCapture")
 
 # Python wrapping so scripts can `import imumocap` (the plugin's classes).

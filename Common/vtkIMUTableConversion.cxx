@@ -2,6 +2,7 @@
 #include "vtkIMUTableConversion.h"
 
 #include "imu/SignalTable.h"
+#include "imu/Streaming.h"
 
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
@@ -82,6 +83,23 @@ void vtkIMUTableConversion::AddFieldDoubles(
     a->SetComponent(0, i, v[i]);
   }
   fd->AddArray(a);
+}
+
+std::string vtkIMUTableConversion::FieldString(vtkFieldData* fd, const char* name)
+{
+  auto* a = vtkStringArray::SafeDownCast(fd ? fd->GetAbstractArray(name) : nullptr);
+  return a && a->GetNumberOfValues() > 0 ? a->GetValue(0) : std::string();
+}
+
+bool vtkIMUTableConversion::IsIdleLiveTable(vtkTable* table)
+{
+  if (!table)
+  {
+    return false;
+  }
+  vtkFieldData* fd = table->GetFieldData();
+  return imu::stream::isIdleLiveTable(FieldString(fd, "LiveStream"), FieldString(fd, "LiveSessionId"),
+    static_cast<std::size_t>(table->GetNumberOfRows()));
 }
 
 double vtkIMUTableConversion::GetSamplingFrequency(vtkFieldData* fd)

@@ -63,6 +63,17 @@ public:
   /// (how the stages report fitted values, e.g. calibration offsets).
   static void AddFieldDoubles(vtkFieldData* fd, const std::string& name, const double* v, int n);
 
+  /// The value of a one-value field-data string array (empty when absent).
+  static std::string FieldString(vtkFieldData* fd, const char* name);
+
+  /**
+   * True for a live station's table without a session (not streaming yet, or
+   * its start failed): no rows, field data LiveStream "1" and no
+   * LiveSessionId (imu::stream::isIdleLiveTable). Every stage passes it on
+   * unchanged and quietly (PassIdleLiveTable).
+   */
+  static bool IsIdleLiveTable(vtkTable* table);
+
 protected:
   vtkIMUTableConversion() = default;
   ~vtkIMUTableConversion() override = default;

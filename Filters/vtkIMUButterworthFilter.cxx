@@ -269,6 +269,11 @@ int vtkIMUButterworthFilter::RequestData(
     fieldData->ShallowCopy(input->GetFieldData());
   }
   output->SetFieldData(fieldData);
+  if (vtkIMUTableConversion::IsIdleLiveTable(input))
+  {
+    this->Internals->Clear();
+    return 1; // a station without a session: nothing to filter, passed on as it is
+  }
 
   // A live window (the live table contract) is filtered incrementally.
   bool live = false;

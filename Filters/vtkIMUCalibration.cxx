@@ -125,6 +125,11 @@ int vtkIMUCalibration::RequestData(
     vtkErrorMacro("No input table.");
     return 0;
   }
+  if (vtkIMUTableConversion::IsIdleLiveTable(input))
+  {
+    output->ShallowCopy(input); // a station without a session: nothing to correct
+    return 1;
+  }
 
   imu::SignalTable trial;
   std::string error;

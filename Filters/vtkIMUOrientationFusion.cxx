@@ -152,6 +152,12 @@ int vtkIMUOrientationFusion::RequestData(
     vtkErrorMacro("No input table.");
     return 0;
   }
+  if (vtkIMUTableConversion::IsIdleLiveTable(input))
+  {
+    this->Internals->Clear();
+    output->ShallowCopy(input); // a station without a session: nothing to fuse
+    return 1;
+  }
   vtkFieldData* inFd = input->GetFieldData();
 
   // The time column.

@@ -187,6 +187,11 @@ int vtkIMUPointsFromTable::RequestData(
     vtkErrorMacro(<< "missing input table or output poly data");
     return 0;
   }
+  if (vtkIMUTableConversion::IsIdleLiveTable(table))
+  {
+    output->Initialize(); // a station without a session: no points yet
+    return 1;
+  }
   const std::string timeProblem = this->UpdateTimeCache(table);
   if (!timeProblem.empty())
   {

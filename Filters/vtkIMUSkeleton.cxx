@@ -384,6 +384,15 @@ int vtkIMUSkeleton::RequestData(
     vtkErrorMacro(<< "missing input table or outputs");
     return 0;
   }
+  if (vtkIMUTableConversion::IsIdleLiveTable(input))
+  {
+    // A station without a session: no figure, and an idle angle table that
+    // the stages after this one pass on in turn.
+    this->Internals->Clear();
+    output->Initialize();
+    angles->ShallowCopy(input);
+    return 1;
+  }
   bool live = false;
   try
   {

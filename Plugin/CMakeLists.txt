@@ -1,13 +1,38 @@
 # The IMUMotionCapture ParaView plugin: the VTK modules built at the top level plus
-# one server-manager XML per stage, kept beside the classes they describe.
+# one server-manager XML per stage, kept beside the classes they describe, the
+# plugin's own server-manager proxy (ServerManager/) and, where ParaView has a
+# GUI, its Qt component (Qt/).
 set(imu_sm_xmls)
 foreach (_dir IN LISTS IMU_MODULE_DIRS)
   file(GLOB _xml "${PROJECT_SOURCE_DIR}/${_dir}/IMU*.xml")
   list(APPEND imu_sm_xmls ${_xml})
 endforeach ()
 
+set(imu_ui_interfaces)
+set(imu_ui_sources)
+if (PARAVIEW_USE_QT)
+  # Views downstream of a live source follow it (see Qt/pqIMULiveFollower.h).
+  paraview_plugin_add_auto_start(
+    CLASS_NAME pqIMULiveFollower
+    STARTUP onStartup
+    SHUTDOWN onShutdown
+    INTERFACES _imu_follower_interface
+    SOURCES _imu_follower_sources)
+  list(APPEND imu_ui_interfaces ${_imu_follower_interface})
+  list(APPEND imu_ui_sources
+    ${_imu_follower_sources}
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMULiveFollower.cxx"
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMULiveFollower.h")
+endif ()
+
 paraview_add_plugin(IMUMotionCapture
   VERSION "${PROJECT_VERSION}"
-  MODULES ${imu_vtk_modules}
+  MODULES ${imu_vtk_modules} ${imu_sm_modules}
   SERVER_MANAGER_XML ${imu_sm_xmls}
+  UI_INTERFACES ${imu_ui_interfaces}
+  SOURCES ${imu_ui_sources}
   XML_DOCUMENTATION OFF)
+if (PARAVIEW_USE_QT)
+  target_include_directories(IMUMotionCapture PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Qt")
+  target_link_libraries(IMUMotionCapture PRIVATE VTK::GUISupportQt)
+endif ()

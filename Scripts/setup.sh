@@ -17,7 +17,7 @@ packages=(
   libgl2ps-dev libx11-dev libgl-dev libxt-dev
   libeigen3-dev nlohmann-json3-dev libusb-1.0-0-dev umockdev libumockdev-dev
   libgtest-dev libbenchmark-dev
-  xvfb xauth python3-numpy python3-scipy python3-h5py python3-matplotlib
+  xvfb xauth python3-numpy python3-scipy python3-h5py python3-matplotlib python3-pil
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,6 +1,6 @@
 <ServerManagerConfiguration>
   <ProxyGroup name="sources">
-    <SourceProxy name="IMUBaseStation" class="vtkIMUBaseStation" label="IMU Base Station">
+    <IMUBaseStationProxy name="IMUBaseStation" class="vtkIMUBaseStation" label="IMU Base Station">
       <Documentation
         short_help="Live source: a base station's IMUs streaming into the pipeline (simulated, USB XBus, Delsys Trigno, replay)."
         long_help="Streams a base station's sensors live into the pipeline as the project's data contract over a rolling window, optionally recording the session as a Motion-BIDS dataset.">
@@ -163,7 +163,9 @@
       <Hints>
         <ShowInMenu category="IMU Motion Capture"/>
         <LiveSource interval="50"/>
+        <!-- The plugin's GUI part redraws every view downstream (Plugin/Qt/pqIMULiveFollower.h). -->
+        <LiveSourceRendersConsumers/>
       </Hints>
-    </SourceProxy>
+    </IMUBaseStationProxy>
   </ProxyGroup>
 </ServerManagerConfiguration>

@@ -14,7 +14,11 @@
 
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkFieldData.h"
+#include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkOutputWindow.h"
+#include "vtkStringArray.h"
 #include "vtkTable.h"
 
 #include <exception>
@@ -124,12 +128,15 @@ void vtkIMUBaseStation::SyncStreaming()
   {
     try
     {
+      this->StartFailure.clear();
       this->StartSession();
     }
     catch (const std::exception& ex)
     {
+      // Streaming stays requested, as the panel shows it: the next Apply
+      // (with the settings corrected) tries again.
+      this->StartFailure = ex.what();
       vtkErrorMacro(<< "Cannot start streaming: " << ex.what());
-      this->Streaming = false; // without Modified(): nothing else changed
     }
   }
   else if (!this->Streaming && this->Live->streaming())
@@ -199,12 +206,40 @@ int vtkIMUBaseStation::RequestData(
   }
   if (failed && this->Live->streaming())
   {
+    // The last window stays; Streaming stays requested, so the next Apply
+    // starts a new session.
     this->Live->stop();
-    this->Streaming = false;
     this->Live->window(window);
   }
   vtkIMUTableConversion::ToVTK(window, output);
+  this->ReportIdle(output);
   return 1;
+}
+
+void vtkIMUBaseStation::ReportIdle(vtkTable* output)
+{
+  if (!vtkIMUTableConversion::IsIdleLiveTable(output))
+  {
+    this->IdleNotice.clear();
+    return;
+  }
+  // One line each time the station becomes idle, not at every update: the
+  // stages after it pass the empty table on without a word.
+  const std::string notice = !this->StartFailure.empty()
+    ? "IMU Base Station: not streaming (the start failed: " + this->StartFailure +
+      "). Correct the settings, tick Streaming and press Apply; until then the stages after it pass an "
+      "empty table on."
+    : "IMU Base Station: not streaming (Streaming is off; a loaded state always comes back stopped). "
+      "Tick Streaming and press Apply to start; until then the stages after it pass an empty table on.";
+  vtkNew<vtkStringArray> status;
+  status->SetName("LiveStatus");
+  status->InsertNextValue(notice);
+  output->GetFieldData()->AddArray(status);
+  if (notice != this->IdleNotice)
+  {
+    this->IdleNotice = notice;
+    vtkOutputWindowDisplayText((notice + "\n").c_str());
+  }
 }
 
 bool vtkIMUBaseStation::IsStreaming() const

@@ -26,8 +26,18 @@
  *
  * Streaming starts when Streaming is on and the pipeline updates, and stops
  * when it is turned off, when the source is deleted, or on a driver error
- * (reported with vtkErrorMacro; Streaming is then off). The other settings
- * take effect the next time streaming starts. Device losses, rejoins,
+ * (reported with vtkErrorMacro). Streaming is the user's request and stays as
+ * set: after a failed start or a driver error (IsStreaming() false) the next
+ * change of a setting (Apply in the GUI) tries again. The other settings
+ * take effect the next time streaming starts.
+ *
+ * Without a session (not started yet, Streaming off before the first start,
+ * or the start failed) the output is the idle live table: no rows, field data
+ * LiveStream "1", LiveStreaming "0", LiveStatus (why, in one sentence) and no
+ * LiveSessionId; every stage after it passes it on quietly, and the station
+ * says why once per change in the output window (a text line, not a
+ * warning). A state file brings the station back stopped
+ * (Plugin/ServerManager/vtkSMIMUBaseStationProxy). Device losses, rejoins,
  * timeouts and packet errors are reported with vtkWarningMacro. With a
  * RecordingDirectory the session is recorded as a Motion-BIDS dataset while
  * it streams (flushed 4 times a second, so a crash loses at most the last
@@ -49,6 +59,8 @@ namespace live
 class LiveSession;
 }
 }
+
+class vtkTable;
 
 class IMUSOURCES_EXPORT vtkIMUBaseStation : public vtkTableAlgorithm
 {
@@ -208,6 +220,8 @@ private:
   /// Starts or stops the session to match Streaming.
   void SyncStreaming();
   void StartSession();
+  /// On the idle table (no session): adds LiveStatus and says once why.
+  void ReportIdle(vtkTable* output);
 
   int Driver = Simulated;
   bool Streaming = true;
@@ -236,6 +250,8 @@ private:
 
   std::unique_ptr<imu::live::LiveSession> Live;
   std::string RecordingFile;
+  std::string StartFailure; ///< why the last start failed (empty: it did not)
+  std::string IdleNotice;   ///< the idle line said last (empty: not idle)
 };
 
 #endif

@@ -35,4 +35,18 @@ foreach (_test IN LISTS imu_pvbatch_tests)
     RESOURCE_LOCK imu_x_display)
 endforeach ()
 
+# GUI tests (Testing/GUI/test_*.py): the ParaView GUI itself on a private Xvfb
+# display of the test's own (so no RESOURCE_LOCK), driven by ParaView's test
+# options (--script, --state, --test-script) and checked on screenshots; run by
+# the system python3 (numpy, Pillow). Skipped (77) without the GUI or Xvfb.
+find_program(IMU_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+file(GLOB imu_gui_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/GUI/test_*.py")
+foreach (_test IN LISTS imu_gui_tests)
+  get_filename_component(_name "${_test}" NAME_WE)
+  add_test(NAME "gui.${_name}" COMMAND "${IMU_SYSTEM_PYTHON}" "${_test}")
+  set_tests_properties("gui.${_name}" PROPERTIES
+    ENVIRONMENT "${imu_test_env};IMU_GUI_TEST_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}/output/${_name}"
+    SKIP_RETURN_CODE 77 LABELS gui TIMEOUT 300)
+endforeach ()
+
 add_subdirectory(Cxx)

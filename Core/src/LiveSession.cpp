@@ -789,27 +789,17 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
   }
   catch (const DriverError&)
   {
-    std::lock_guard<std::mutex> q(this->QueueMutex);
-    this->Accepting = false;
-    this->Cap.reset();
+    this->clearSession();
     throw;
   }
   catch (const std::exception& ex)
   {
-    std::lock_guard<std::mutex> q(this->QueueMutex);
-    this->Accepting = false;
-    this->Cap.reset();
+    this->clearSession();
     throw DriverError(driver->name() + " driver: " + ex.what());
   }
   auto fail = [&](const std::string& sentence) {
     driver->stop();
-    std::unique_ptr<Capture> cap;
-    {
-      std::lock_guard<std::mutex> q(this->QueueMutex);
-      this->Accepting = false;
-      cap = std::move(this->Cap);
-    }
-    this->Rec.reset();
+    this->clearSession();
     throw DriverError(sentence);
   };
 
@@ -894,6 +884,32 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
 
   this->TheDriver = std::move(driver);
   this->Streaming = true;
+}
+
+void LiveSession::clearSession()
+{
+  std::unique_ptr<Capture> cap;
+  {
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    this->Accepting = false;
+    this->Queue.clear();
+    this->QueuedEvents.clear();
+    cap = std::move(this->Cap);
+  }
+  this->Rec.reset();
+  this->SessionId.clear();
+  this->Devices.clear();
+  this->SentQuat.clear();
+  this->Rate = 0.0;
+  this->TheAssembler.reset();
+  this->RingRows = 0;
+  this->Ring.clear();
+  this->RingMissing.clear();
+  this->RingArrival.clear();
+  this->RingInWindow.clear();
+  this->NextIndex = this->FirstIndex = 0;
+  this->MotionPath.clear();
+  this->CapturePath.clear();
 }
 
 void LiveSession::onSample(const Sample& sample)
@@ -1325,6 +1341,18 @@ void LiveSession::stop()
 void LiveSession::window(SignalTable& out, std::vector<Event>* events)
 {
   std::lock_guard<std::recursive_mutex> lock(this->ConsumerMutex);
+  if (this->SessionId.empty())
+  {
+    out = SignalTable();
+    out.metadata["LiveStream"] = "1";
+    out.metadata["LiveStreaming"] = "0";
+    std::vector<Event> ev = this->takeEvents();
+    if (events)
+    {
+      *events = std::move(ev);
+    }
+    return;
+  }
   const std::size_t nd = this->Devices.size();
   const std::size_t rows = static_cast<std::size_t>(this->NextIndex - this->FirstIndex);
   // The signal layout; reuse `out`'s buffers when it already has it.

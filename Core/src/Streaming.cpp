@@ -48,6 +48,11 @@ bool parseSampleIndex(const std::string& text, long long& value)
   return true;
 }
 
+bool isIdleLiveTable(const std::string& liveStream, const std::string& sessionId, std::size_t rows)
+{
+  return liveStream == "1" && sessionId.empty() && rows == 0;
+}
+
 bool liveWindowFromFields(const std::string& liveStream, const std::string& sessionId,
   const std::string& firstSample, const std::string& sessionSamples, std::size_t rows, LiveWindow& window)
 {

@@ -9,6 +9,7 @@
 #include "imu/LiveDrivers.h"
 #include "imu/LiveSession.h"
 #include "imu/MotionBIDS.h"
+#include "imu/Streaming.h"
 #include "imu/Trigno.h"
 #include "imu/XBusCapture.h"
 
@@ -297,6 +298,58 @@ TEST(LiveSession, FullQueueDropsAndCountsWithoutBlocking)
   EXPECT_EQ(session.sessionSamples(), 260);
   EXPECT_TRUE(std::isnan(w.find("p0_ACCEL")->at(150, 0)));
   EXPECT_EQ(w.find("p0_ACCEL")->at(255, 1), 255.0);
+}
+
+TEST(LiveSession, WithoutASessionTheWindowIsTheIdleTable)
+{
+  auto expectIdle = [](LiveSession& session, const char* when) {
+    SignalTable w;
+    w.time = { 1.0, 2.0 }; // stale content must not survive
+    session.window(w);
+    EXPECT_TRUE(w.time.empty()) << when;
+    EXPECT_TRUE(w.signals.empty()) << when;
+    EXPECT_EQ(w.metadata.at("LiveStream"), "1") << when;
+    EXPECT_EQ(w.metadata.at("LiveStreaming"), "0") << when;
+    EXPECT_EQ(w.metadata.count("LiveSessionId"), 0u) << when;
+    EXPECT_TRUE(stream::isIdleLiveTable(w.metadata.at("LiveStream"), "", w.time.size())) << when;
+    EXPECT_TRUE(session.sessionId().empty()) << when;
+    EXPECT_EQ(session.sessionSamples(), 0) << when;
+    EXPECT_TRUE(session.devices().empty()) << when;
+  };
+  LiveSession session;
+  expectIdle(session, "before any start");
+  // Starts that fail once the devices are known: the window and the devices
+  // of the failed start are gone (window() read buffers never allocated).
+  SessionOptions o;
+  o.windowLength = 3600.0;
+  session.setOptions(o);
+  EXPECT_THROW(session.start(std::make_unique<ManualDriver>(16, 2000.0)), DriverError); // would not fit
+  expectIdle(session, "after a window too large");
+  o.windowLength = 1.0;
+  o.mapping = "dev0=pelvis;dev1=pelvis";
+  session.setOptions(o);
+  EXPECT_THROW(session.start(std::make_unique<ManualDriver>(3, 60.0)), DriverError); // two on one point
+  expectIdle(session, "after two devices on one point");
+  EXPECT_THROW(session.start(std::make_unique<ManualDriver>(2, 0.0)), DriverError); // no rate
+  expectIdle(session, "after a driver without a rate");
+  // A good start after the failures streams normally; its window stays after stop().
+  o.mapping.clear();
+  session.setOptions(o);
+  auto driver = std::make_unique<ManualDriver>(2, 100.0);
+  ManualDriver* d = driver.get();
+  session.start(std::move(driver));
+  for (std::uint32_t k = 0; k < 10; ++k)
+  {
+    d->push(0, k, T0 + k * 0.01);
+    d->push(1, k, T0 + k * 0.01);
+  }
+  session.poll();
+  session.stop();
+  SignalTable w;
+  session.window(w);
+  EXPECT_EQ(w.time.size(), 10u);
+  EXPECT_FALSE(w.metadata.at("LiveSessionId").empty());
+  EXPECT_FALSE(stream::isIdleLiveTable("1", w.metadata.at("LiveSessionId"), w.time.size()));
 }
 
 TEST(LiveSession, MappingNamesThePointsAndBadMappingsAreRefused)

@@ -173,6 +173,18 @@ TEST(Streaming, ParseSampleIndex)
   }
 }
 
+TEST(Streaming, IdleLiveTable)
+{
+  EXPECT_TRUE(stream::isIdleLiveTable("1", "", 0));   // a station without a session
+  EXPECT_FALSE(stream::isIdleLiveTable("1", "", 3));  // rows: not idle (a malformed live table)
+  EXPECT_FALSE(stream::isIdleLiveTable("1", "s", 0)); // a session's empty window is a window
+  EXPECT_FALSE(stream::isIdleLiveTable("", "", 0));   // a recorded (empty) table
+  EXPECT_FALSE(stream::isIdleLiveTable("0", "", 0));
+  // The idle table is not a live window: stages do not mistake it for one.
+  LiveWindow w;
+  EXPECT_FALSE(stream::liveWindowFromFields("1", "", "", "", 0, w));
+}
+
 TEST(Streaming, LiveWindowFromFields)
 {
   LiveWindow w;

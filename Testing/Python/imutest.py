@@ -87,3 +87,48 @@ def compare_image(image_path, baseline_name, threshold=0.05):
     error = diff.GetThresholdedError()
     print("image difference against %s: %.4f (threshold %.4f)" % (baseline_name, error, threshold))
     return error <= threshold, error
+
+
+class Messages:
+    """Collects a VTK object's warnings and errors (its WarningEvent /
+    ErrorEvent observers receive the message text; with an observer VTK does
+    not print it). The executive's own "algorithm failed" error is kept too."""
+
+    def __init__(self, obj):
+        from vtkmodules.util.misc import calldata_type
+        from vtkmodules.util.vtkConstants import VTK_STRING
+        self.warnings = []
+        self.errors = []
+
+        @calldata_type(VTK_STRING)
+        def on_warning(caller, event, text):
+            self.warnings.append(str(text))
+
+        @calldata_type(VTK_STRING)
+        def on_error(caller, event, text):
+            self.errors.append(str(text))
+
+        self._callbacks = (on_warning, on_error)  # alive as long as the observers
+        obj.AddObserver("WarningEvent", on_warning)
+        obj.AddObserver("ErrorEvent", on_error)
+        if hasattr(obj, "GetExecutive"):
+            obj.GetExecutive().AddObserver("ErrorEvent", on_error)
+
+
+class TextCapture:
+    """Replaces VTK's output window so the text lines (vtkOutputWindowDisplayText)
+    can be counted; `close()` puts the previous one back."""
+
+    def __init__(self):
+        from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow
+        self._previous = vtkOutputWindow.GetInstance()
+        self._previous.Register(None)
+        self.window = vtkStringOutputWindow()
+        vtkOutputWindow.SetInstance(self.window)
+
+    def lines(self):
+        return [l for l in self.window.GetOutput().splitlines() if l.strip()]
+
+    def close(self):
+        from vtkmodules.vtkCommonCore import vtkOutputWindow
+        vtkOutputWindow.SetInstance(self._previous)

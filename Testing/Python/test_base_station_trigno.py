@@ -369,7 +369,8 @@ try:
     check.check(len(bad_msgs.errors) == 1 and "127.0.0.1:%d" % free_port in bad_msgs.errors[0]
                 and "Cannot start streaming" in bad_msgs.errors[0],
                 "a refused port is an error naming host:port (%s)" % bad_msgs.errors)
-    check.check(not bad_obj.IsStreaming() and not bad_obj.GetStreaming(), "Streaming off after the refusal")
+    check.check(not bad_obj.IsStreaming() and bad_obj.GetStreaming(),
+                "not streaming after the refusal; Streaming stays requested (the next Apply tries again)")
     check.check(not bad_obj.GetNeedsUpdate(), "nothing to update")
     check.check(servermanager.Fetch(bad).GetNumberOfRows() == 0, "an empty table")
 finally:

@@ -155,6 +155,10 @@ public:
   bool waitForRows(double timeoutSeconds);
   /// The contract table of the current window (see top of file). `events`
   /// receives the events since the previous call (also in LiveEvents).
+  /// Without a session (never started, or the last start() failed) it is
+  /// the idle table: no rows, no signals, metadata LiveStream "1",
+  /// LiveStreaming "0" and no LiveSessionId (imu::stream::isIdleLiveTable),
+  /// which every stage passes on unchanged.
   void window(SignalTable& out, std::vector<Event>* events = nullptr);
   /// The events since the previous window()/takeEvents() call.
   std::vector<Event> takeEvents();
@@ -248,6 +252,9 @@ private:
   void handleEvent(const Event& e);
   void addCompleted(const std::vector<Assembler::Row>& rows, double arrival, double now);
   void finishSession();
+  /// Back to "no session" (a start() that failed, or before the first one):
+  /// no devices, no window, no recording.
+  void clearSession();
   void openRecording();
   void recordRows(std::int64_t from, std::int64_t to);
 };

@@ -58,6 +58,14 @@ struct LiveWindow
 bool parseSampleIndex(const std::string& text, long long& value);
 
 /**
+ * True for the table of a live station without a session (imu::live::
+ * LiveSession::window before the first start, or after a start that failed):
+ * LiveStream "1", no LiveSessionId and no rows. Every stage passes it on
+ * unchanged and quietly: there is nothing to compute and nothing is wrong.
+ */
+bool isIdleLiveTable(const std::string& liveStream, const std::string& sessionId, std::size_t rows);
+
+/**
  * The live window of a table from its field-data strings (the live contract:
  * LiveStream, LiveSessionId, LiveFirstSample, LiveSessionSamples; empty
  * strings for absent ones) and its number of rows. Returns false when the
