@@ -1,7 +1,8 @@
 """Run inside the ParaView GUI (`paraview --script=live_gui_pipeline.py`), as a
 user would type it into View > Python Shell: the simulated base station ->
 orientation fusion -> skeleton, the figure in the 3D view (front camera,
-right upper arm red, right forearm yellow) beside a chart of the right shoulder's elevation,
+right upper arm red, right forearm yellow) beside a chart of the right
+shoulder's elevation over a spreadsheet of the fusion's output,
 then the state saved for the reload test. Used by test_live_gui.py.
 
 Environment: IMU_GUI_OUT (folder for render.log and live.pvsm).
@@ -21,16 +22,18 @@ out = os.environ["IMU_GUI_OUT"]
 log = open(os.path.join(out, "render.log"), "w", buffering=1)
 
 station = IMUBaseStation(Driver=0, SimulatedTask=1, Rate=60.0, SimulatedSpeed=1.0, WindowLength=5.0)
-# 6D: the simulated sensors' magnetometers carry uncalibrated hard and soft iron,
-# which would turn each segment's heading (a figure is a projection here).
+# 6D fusion and the N-pose calibration with per-sensor heading over the still
+# start (the simulated sensors' magnetometers carry uncalibrated hard and soft
+# iron, which would turn each segment's heading: the figure is read as a
+# projection here).
 fusion = IMUOrientationFusion(Input=station, UseMagnetometer=0)
-skeleton = IMUSkeleton(Input=fusion)
+skeleton = IMUSkeleton(Input=fusion, Mounting=2, ReferenceWindow=[0.5, 1.5])
 
 # The camera faces the figure: wait for the first rows (as the live timer
 # would), then look along the body's forward axis (hips' line x up).
 algo = station.GetClientSideObject()
 deadline = time.time() + 30.0
-while algo.GetSessionSamples() < 30 and time.time() < deadline:
+while algo.GetSessionSamples() < 120 and time.time() < deadline:  # past the reference window
     algo.GetNeedsUpdate()
     time.sleep(0.05)
 skeleton.UpdatePipeline()
@@ -42,7 +45,8 @@ right = (hr[0] - hl[0], hr[1] - hl[1])
 norm = math.hypot(*right) or 1.0
 right = (right[0] / norm, right[1] / norm)
 forward = (-right[1], right[0])  # ISB: anterior = superior x right (z up)
-centre = (0.5 * (hl[0] + hr[0]), 0.5 * (hl[1] + hr[1]), 0.5 * (hl[2] + where["neck"][2]))
+bounds = figure.GetBounds()
+centre = (0.5 * (hl[0] + hr[0]), 0.5 * (hl[1] + hr[1]), 0.5 * (bounds[4] + bounds[5]) + 0.1)
 
 layout = GetLayout()
 view = GetActiveViewOrCreate("RenderView")
@@ -66,7 +70,7 @@ view.CameraParallelProjection = 1
 view.CameraFocalPoint = list(centre)
 view.CameraPosition = [centre[0] + 5.0 * forward[0], centre[1] + 5.0 * forward[1], centre[2]]
 view.CameraViewUp = [0.0, 0.0, 1.0]
-view.CameraParallelScale = 1.15
+view.CameraParallelScale = 1.25
 
 layout.SplitHorizontal(0, 0.5)
 chart = CreateView("XYChartView")
@@ -87,6 +91,12 @@ chart.ShowLeftAxisGrid = 0
 chart.ShowBottomAxisGrid = 0
 chart.LeftAxisTitle = "right shoulder elevation (deg)"
 chart.BottomAxisTitle = "time (s)"
+# A spreadsheet of the fusion's output under the chart (a third kind of view
+# downstream of the station).
+layout.SplitVertical(2, 0.6)
+sheet = CreateView("SpreadSheetView")
+AssignViewToLayout(view=sheet, layout=layout, hint=6)
+Show(fusion, sheet)
 SetActiveView(view)
 SetActiveSource(station)
 

@@ -6,8 +6,9 @@ Two real GUI sessions on a private Xvfb display, as a user would have them:
 1. `paraview --script=live_gui_pipeline.py`: the simulated base station ->
    IMUOrientationFusion -> IMUSkeleton, the figure in a 3D view (front camera,
    right upper arm red) beside a line chart of the right shoulder elevation;
-   the GUI then runs on its own (a QtTesting script only keeps the event loop
-   going, nothing polls or updates the pipeline by hand).
+   and a spreadsheet of the fusion's output under the chart; the GUI then
+   runs on its own (a QtTesting script only keeps the event loop going,
+   nothing polls or updates the pipeline by hand).
 2. `paraview --state=live.pvsm` (the state the first session saved): the
    station must come back stopped, the stages after it quiet (no error, no
    warning, one informative line), nothing drawn; then QtTesting does what a
@@ -19,7 +20,8 @@ red pixels (front view: the angle of the upper arm from the downward
 vertical) and the chart's last value from the red curve's right end, mapped
 through the chart's green axis lines (custom range -20..200 deg); the two
 must agree (they show the same newest sample), and between the first and the
-last screenshot both the figure's and the chart's pixels must change. In
+last screenshot the figure's and the chart's pixels must change, and in
+session 1 the spreadsheet's. In
 session 1 the GUI-side script also logs every finished render with the newest
 joint-angle row: both views must redraw at least 3 times a second (the live
 source's interval is 50 ms), and each screenshot's figure must match a sample
@@ -49,10 +51,11 @@ BACKGROUND = (82, 87, 110)  # the render view's background, 0.32 0.34 0.43
 SHOTS = 6
 WINDOW = 5.0  # s: the station's WindowLength in live_gui_pipeline.py (the chart spans it once full)
 # The views redraw at their own pace (here the chart about every 0.1 s, the 3D
-# view every 0.2 s), so the figure may show a sample up to a few ticks older
-# than the chart's last point: it must equal a value of the curve's last TAIL
-# seconds, within MARGIN (pixel reading: about 1 deg).
-TAIL = 0.6
+# view every 0.2 s, slower while other tests load the machine), so the figure
+# may show a sample some ticks older than the chart's last point: it must equal
+# a value of the curve's last TAIL seconds, within MARGIN (pixel reading: about
+# 1 deg).
+TAIL = 1.0
 MARGIN = 3.0
 
 try:
@@ -158,8 +161,10 @@ def chart_curve(img, box):
     y_top, y_bottom = run.min(), run.max()
     red = red_mask(region)
     red[:, : axis_x + 2] = False
+    red[: max(0, y_top - 5)] = False
+    red[y_bottom + 5:] = False
     ys, xs = np.nonzero(red)
-    axes = (axis_x, y_top, y_bottom)
+    axes = (axis_x, y_top + top, y_bottom + top)
     if len(xs) < 5 or y_bottom - y_top < 100:
         return None, None, axes
 
@@ -243,6 +248,15 @@ def stream_shots(display, tag):
               % (tag, fig_changed))
         check(chart_changed > 200, "%s: the chart's pixels changed between the first and the last screenshot (%d px)"
               % (tag, chart_changed))
+        _, _, axes = chart_curve(final[0], final[3])
+        # Session 2's spreadsheet shows Field Data: when a reloaded state makes
+        # it visible over the idle table (no rows), ParaView picks the first
+        # non-empty attribute (vtkSMSpreadSheetViewProxy), and its columns stay.
+        if tag == "session1" and check(axes is not None, "%s: the chart's axes found" % tag):
+            below = axes[2] + 40  # under the chart's time labels: the spreadsheet of the fusion's output
+            sheet_changed = int(np.any(first[0][below:y1, x1:] != final[0][below:y1, x1:], axis=2).sum())
+            check(sheet_changed > 200, "%s: the spreadsheet's pixels changed between the first and the last "
+                  "screenshot (%d px)" % (tag, sheet_changed))
         figs = [f[4] for f in shots if f[4] is not None]
         check(len(figs) >= 2 and max(figs) - min(figs) >= 10.0,
               "%s: the arm moved across the screenshots (%s deg)" % (tag, ", ".join("%.0f" % f for f in figs)))
