@@ -1,8 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Motion-BIDS reader and writer. The TSV parsing is hand-written (no packaged
 // library gives exact, locale-free numbers together with line/column errors);
-// the json sidecars go through nlohmann_json.
+// the json sidecars go through nlohmann_json under imu/JsonText.h (duplicate
+// keys, depth, number range). Files are read with imu/FileIO.h (special files
+// refused before any read, sizes bounded) and written atomically.
 #include "imu/MotionBIDS.h"
+
+#include "imu/FileIO.h"
+#include "imu/JsonText.h"
 
 #include <nlohmann/json.hpp>
 
@@ -153,25 +158,62 @@ bool parseNumber(std::string_view cell, double& v)
   return r.ec == std::errc() && r.ptr == e;
 }
 
-std::string readWholeFile(const std::string& path)
+// Size bounds of the files of a recording: a sidecar or a channels.tsv is a
+// few kilobytes; motion.tsv is bounded by what the machine holds anyway.
+constexpr std::uint64_t kMaxSidecarBytes = 16ull << 20;
+constexpr std::uint64_t kMaxChannelsBytes = 64ull << 20;
+constexpr std::uint64_t kMaxMotionBytes = 1ull << 40;
+// Columns of channels.tsv: the specification has a dozen; far more is not one.
+constexpr std::size_t kMaxChannelsColumns = 1000;
+
+std::string readWholeFile(const std::string& path, std::uint64_t maxBytes)
 {
-  std::error_code ec;
-  if (fs::is_directory(path, ec))
+  try
   {
-    throw Error(path, 0, 0, "is a directory, not a file");
+    return io::readRegularFile(path, maxBytes);
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
+  catch (const io::FileError& e)
   {
-    throw Error(path, 0, 0, "cannot open file '" + path + "'");
+    throw Error(path, 0, 0, e.message());
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad())
+}
+
+/// A name cell (channel name, type, tracked point, component, units) must be
+/// printable text: a control character (a NUL byte among them, which would
+/// cut the name short in VTK) would merge or corrupt arrays downstream.
+void checkPrintable(const std::string& path, std::size_t line, std::size_t column, std::string_view cell,
+  const char* what)
+{
+  for (unsigned char c : cell)
   {
-    throw Error(path, 0, 0, "read error");
+    if (c < 0x20 || c == 0x7F)
+    {
+      throw Error(path, line, column, std::string(what) + " " + cellText(cell) + " holds a control character");
+    }
   }
-  return ss.str();
+}
+
+/// A sampling rate a recording can have (bounds in MotionBIDS.h).
+bool plausibleRate(double hz)
+{
+  return std::isfinite(hz) && hz >= kMinSamplingFrequency && hz <= kMaxSamplingFrequency;
+}
+
+/// Motion-BIDS channel types are upper-case words (ACCEL, GYRO, LATENCY, ...).
+bool isTypeName(std::string_view t)
+{
+  if (t.empty() || !(t[0] >= 'A' && t[0] <= 'Z'))
+  {
+    return false;
+  }
+  for (char c : t)
+  {
+    if (!((c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9')))
+    {
+      return false;
+    }
+  }
+  return true;
 }
 
 /// The lines of a text, without their '\n' (a trailing '\r' is kept; cells are
@@ -217,23 +259,6 @@ std::vector<std::string_view> splitTabs(std::string_view line)
     start = tab + 1;
   }
   return cells;
-}
-
-/// 1-based line and column of a byte offset.
-std::pair<std::size_t, std::size_t> lineColumnOf(const std::string& text, std::size_t offset)
-{
-  offset = std::min(offset, text.size());
-  std::size_t line = 1;
-  std::size_t lineStart = 0;
-  for (std::size_t i = 0; i < offset; ++i)
-  {
-    if (text[i] == '\n')
-    {
-      ++line;
-      lineStart = i + 1;
-    }
-  }
-  return { line, offset - lineStart + 1 };
 }
 
 /// Splits a BIDS file name into its entity parts, suffix and extension.
@@ -297,18 +322,31 @@ std::string joinParts(const Parts& parts, const std::set<std::string>& without)
   return out;
 }
 
-bool isFile(const fs::path& p)
+/// True when something is at `p`; a FIFO, a device or a directory where one
+/// of the recording's files belongs is an error naming it, never skipped for
+/// another (inherited) file.
+bool presentFile(const fs::path& p, const std::string& reportAs)
 {
-  std::error_code ec;
-  return fs::is_regular_file(p, ec);
+  const io::PathKind kind = io::pathKind(p.string());
+  if (kind == io::PathKind::Missing)
+  {
+    return false;
+  }
+  if (kind != io::PathKind::Regular)
+  {
+    throw Error(p.string(), 0, 0, std::string("is ") + io::pathKindName(kind) + ", not a file (" + reportAs + ")");
+  }
+  return true;
 }
 
 /// The folders searched by the inheritance principle, nearest first: the data
-/// file's own folder and, when a dataset root (a folder with
-/// dataset_description.json) lies above it, every folder up to that root.
-std::vector<fs::path> inheritanceFolders(const fs::path& dataDir)
+/// file's own folder up to its sub-<label> folder (the one the file name's
+/// sub entity names) and, when that folder's parent holds
+/// dataset_description.json, that dataset root. A file outside a
+/// sub-<label> folder inherits nothing; no unrelated folder further up is
+/// ever taken for the root.
+std::vector<fs::path> inheritanceFolders(const fs::path& dataDir, const Parts& parts)
 {
-  std::vector<fs::path> chain;
   fs::path d = dataDir.empty() ? fs::path(".") : dataDir;
   std::error_code ec;
   fs::path abs = fs::weakly_canonical(d, ec);
@@ -316,13 +354,26 @@ std::vector<fs::path> inheritanceFolders(const fs::path& dataDir)
   {
     abs = d;
   }
+  std::string sub;
+  for (const auto& p : parts)
+  {
+    if (p.first == "sub")
+    {
+      sub = "sub-" + p.second;
+    }
+  }
   std::vector<fs::path> up;
   fs::path cur = abs;
-  for (int level = 0; level < 8; ++level)
+  for (int level = 0; level < 3 && !sub.empty(); ++level) // motion/, ses-<l>/, sub-<l>/
   {
     up.push_back(cur);
-    if (isFile(cur / "dataset_description.json"))
+    if (cur.filename() == sub)
     {
+      const fs::path root = cur.parent_path();
+      if (presentFile(root / "dataset_description.json", "the dataset description"))
+      {
+        up.push_back(root);
+      }
       return up;
     }
     if (!cur.has_parent_path() || cur.parent_path() == cur)
@@ -331,8 +382,7 @@ std::vector<fs::path> inheritanceFolders(const fs::path& dataDir)
     }
     cur = cur.parent_path();
   }
-  chain.push_back(abs);
-  return chain;
+  return { abs };
 }
 
 /// Existing files of a given suffix/extension that apply to the data file, nearest first.
@@ -342,7 +392,7 @@ std::vector<std::string> inheritedFiles(const fs::path& dataDir, const Parts& pa
   std::vector<std::string> found;
   std::set<std::string> seen;
   const std::vector<std::set<std::string>> drops = { {}, { "ses" }, { "sub", "ses" } };
-  for (const auto& dir : inheritanceFolders(dataDir))
+  for (const auto& dir : inheritanceFolders(dataDir, parts))
   {
     for (const auto& drop : drops)
     {
@@ -353,7 +403,7 @@ std::vector<std::string> inheritedFiles(const fs::path& dataDir, const Parts& pa
       {
         continue;
       }
-      if (isFile(candidate))
+      if (presentFile(candidate, "a " + suffix + extension + " of the recording"))
       {
         found.push_back(c);
       }
@@ -368,40 +418,26 @@ std::string siblingPath(const fs::path& dataDir, const Parts& parts, const std::
   return (dataDir / (joinParts(parts, {}) + "_" + suffix + extension)).string();
 }
 
-/// Text position of a top-level key in a json text (for error messages).
-std::pair<std::size_t, std::size_t> locateKey(const std::string& text, const std::string& key)
-{
-  const std::size_t pos = text.find("\"" + key + "\"");
-  if (pos == std::string::npos)
-  {
-    return { 0, 0 };
-  }
-  return lineColumnOf(text, pos);
-}
-
 /// Parses one sidecar; returns its top-level scalar fields as strings and the
 /// sampling frequency when the file has the key (NaN for "n/a").
 void readSidecar(const std::string& path, std::map<std::string, std::string>& fields,
   bool& hasFs, double& fsValue)
 {
-  const std::string text = readWholeFile(path);
+  const std::string text = readWholeFile(path, kMaxSidecarBytes);
   if (trimView(text).empty())
   {
     throw Error(path, 1, 0, "empty file");
   }
-  nlohmann::json j;
+  jsontext::Document doc;
   try
   {
-    j = nlohmann::json::parse(text);
+    doc = jsontext::parse(text);
   }
-  catch (const nlohmann::json::parse_error& e)
+  catch (const jsontext::ParseError& e)
   {
-    auto lc = lineColumnOf(text, e.byte > 0 ? e.byte - 1 : 0);
-    std::string what = e.what();
-    const std::size_t p = what.find("; last read");
-    throw Error(path, lc.first, lc.second,
-      "invalid JSON" + (p == std::string::npos ? std::string() : what.substr(p)));
+    throw Error(path, e.line(), e.column(), "invalid JSON: " + e.message());
   }
+  const nlohmann::json& j = doc.value;
   if (!j.is_object())
   {
     throw Error(path, 1, 1, "the sidecar must be a JSON object");
@@ -413,7 +449,7 @@ void readSidecar(const std::string& path, std::map<std::string, std::string>& fi
     if (it.key() == "SamplingFrequency")
     {
       hasFs = true;
-      if (v.is_number() && std::isfinite(v.get<double>()) && v.get<double>() > 0)
+      if (v.is_number() && plausibleRate(v.get<double>()))
       {
         fsValue = v.get<double>();
       }
@@ -423,10 +459,10 @@ void readSidecar(const std::string& path, std::map<std::string, std::string>& fi
       }
       else
       {
-        auto lc = locateKey(text, it.key());
-        throw Error(path, lc.first, lc.second,
-          "SamplingFrequency must be a positive number (Hz) or \"n/a\", found " +
-            cellText(v.dump()));
+        const jsontext::Position at = doc.where("/" + jsontext::pointerToken(it.key()));
+        throw Error(path, at.line, at.column,
+          "SamplingFrequency must be a number of Hz in [" + formatNumber(kMinSamplingFrequency) + ", " +
+            formatNumber(kMaxSamplingFrequency) + "] or \"n/a\", found " + jsontext::describe(v));
       }
     }
     if (v.is_string())
@@ -454,11 +490,19 @@ const char* const kRequiredColumns[] = { "name", "component", "type", "tracked_p
 void readChannels(Recording& rec)
 {
   const std::string& path = rec.channelsPath;
-  const std::string text = readWholeFile(path);
+  const std::string text = readWholeFile(path, kMaxChannelsBytes);
   const auto lines = splitLines(text);
   if (lines.empty())
   {
     throw Error(path, 1, 0, "empty file (expected a header row: name, component, type, tracked_point, units)");
+  }
+  const std::size_t headerColumns = 1 + static_cast<std::size_t>(std::count(lines[0].begin(), lines[0].end(), '\t'));
+  if (headerColumns > kMaxChannelsColumns)
+  {
+    throw Error(path, 1, 0,
+      "the header row has " + std::to_string(headerColumns) + " columns; a channels.tsv has a few (name, "
+      "component, type, tracked_point, units, ...), more than " + std::to_string(kMaxChannelsColumns) +
+        " is not one");
   }
   const auto header = splitTabs(lines[0]);
   rec.channelsColumns.clear();
@@ -469,6 +513,7 @@ void readChannels(Recording& rec)
     {
       throw Error(path, 1, c + 1, "empty column name in the header row");
     }
+    checkPrintable(path, 1, c + 1, h, "column name");
     if (!rec.channelsColumns.emplace(h, c + 1).second)
     {
       throw Error(path, 1, c + 1, "duplicate column " + cellText(h) + " in the header row");
@@ -493,12 +538,19 @@ void readChannels(Recording& rec)
   for (std::size_t l = 1; l < lines.size(); ++l)
   {
     const std::size_t lineNo = l + 1;
-    const auto cells = splitTabs(lines[l]);
-    if (cells.size() != header.size())
+    const std::size_t columns = 1 + static_cast<std::size_t>(std::count(lines[l].begin(), lines[l].end(), '\t'));
+    if (columns != header.size())
     {
       throw Error(path, lineNo, 0,
-        "row has " + std::to_string(cells.size()) + " columns, the header row has " +
-          std::to_string(header.size()));
+        "row has " + std::to_string(columns) + " columns, the header row has " + std::to_string(header.size()));
+    }
+    const auto cells = splitTabs(lines[l]);
+    for (std::size_t c = 0; c < cells.size(); ++c)
+    {
+      if (c == cName || c == cComp || c == cType || c == cPoint || c == cUnits)
+      {
+        checkPrintable(path, lineNo, c + 1, cells[c], "the cell");
+      }
     }
     Channel ch;
     ch.line = lineNo;
@@ -514,6 +566,13 @@ void readChannels(Recording& rec)
     if (ch.type.empty() || isNA(ch.type))
     {
       throw Error(path, lineNo, cType + 1, "channel " + cellText(ch.name) + " has no type");
+    }
+    if (!isTypeName(ch.type))
+    {
+      throw Error(path, lineNo, cType + 1,
+        "type " + cellText(ch.type) + " of channel " + cellText(ch.name) +
+          " is not a Motion-BIDS type (upper-case letters and digits: ACCEL, GYRO, MAGN, ORNT, POS, VEL, "
+          "ANGACCEL, JNTANG, LATENCY, MISC)");
     }
     if (ch.component.empty())
     {
@@ -540,10 +599,11 @@ void readChannels(Recording& rec)
     if (cFs != std::string::npos && !isNA(cells[cFs]))
     {
       double v = 0;
-      if (!parseNumber(cells[cFs], v) || !std::isfinite(v) || v <= 0)
+      if (!parseNumber(cells[cFs], v) || !plausibleRate(v))
       {
         throw Error(path, lineNo, cFs + 1,
-          "sampling_frequency " + cellText(cells[cFs]) + " is not a positive number or n/a");
+          "sampling_frequency " + cellText(cells[cFs]) + " is not a number of Hz in [" +
+            formatNumber(kMinSamplingFrequency) + ", " + formatNumber(kMaxSamplingFrequency) + "] or n/a");
       }
       ch.samplingFrequency = v;
     }
@@ -610,7 +670,7 @@ void checkSamplingFrequency(Recording& rec, bool sidecarHasFs, const std::string
 void readSamples(Recording& rec, const ProgressCallback& progress)
 {
   const std::string& path = rec.motionPath;
-  const std::string text = readWholeFile(path);
+  const std::string text = readWholeFile(path, kMaxMotionBytes);
   const auto lines = splitLines(text);
   if (lines.empty())
   {
@@ -687,11 +747,12 @@ void readSamples(Recording& rec, const ProgressCallback& progress)
       }
       else if (parseNumber(cell, v))
       {
-        ch.values[row] = v;
-        if (std::isnan(v))
+        if (!std::isfinite(v))
         {
-          ++ch.missing;
+          throw Error(path, lineNo, c + 1,
+            "non-finite value " + cellText(cell) + " (channel " + ch.name + "; a missing value is n/a)");
         }
+        ch.values[row] = v;
       }
       else
       {
@@ -752,7 +813,7 @@ Recording readRecording(const std::string& path, const ProgressCallback& progres
   Recording rec;
   rec.entities = std::map<std::string, std::string>(parts.begin(), parts.end());
   rec.motionPath = suffix == "motion" ? path : siblingPath(dir, parts, "motion", ".tsv");
-  if (!isFile(rec.motionPath))
+  if (!presentFile(rec.motionPath, "the motion data file"))
   {
     throw Error(path, 0, 0, "missing motion data file: expected '" + rec.motionPath + "'");
   }
@@ -872,7 +933,20 @@ SignalTable toSignalTable(const Recording& rec)
         throw Error(rec.motionPath, i + 1 + header, timeChannel + 1,
           "missing value in the LATENCY channel " + ch.name + " used as time");
       }
-      table.time[i] = conv.factor == 1.0 ? v : v * conv.factor;
+      const double t = conv.factor == 1.0 ? v : v * conv.factor;
+      if (!std::isfinite(t))
+      {
+        throw Error(rec.motionPath, i + 1 + header, timeChannel + 1,
+          "the LATENCY value " + formatNumber(v) + " " + ch.units + " is out of range as a time in seconds");
+      }
+      if (i > 0 && !(t > table.time[i - 1]))
+      {
+        throw Error(rec.motionPath, i + 1 + header, timeChannel + 1,
+          "the LATENCY channel " + ch.name + " used as time " + (t == table.time[i - 1] ? "repeats" : "goes back to") +
+            " " + formatNumber(v) + " after " + formatNumber(ch.values[i - 1]) +
+            " (sample times must increase)");
+      }
+      table.time[i] = t;
     }
   }
   else
@@ -887,6 +961,7 @@ SignalTable toSignalTable(const Recording& rec)
     {
       table.time[i] = static_cast<double>(i) / f;
     }
+    // f is within the plausible rates: i / f is finite and increasing.
   }
   table.samplingFrequency = rec.samplingFrequency;
 
@@ -908,10 +983,27 @@ SignalTable toSignalTable(const Recording& rec)
     g.push_back(c);
   }
 
+  std::map<std::string, std::size_t> signalLine; // signal name -> first channel line
   for (const auto& key : order)
   {
     const auto& members = groups[key];
     const std::string prefix = key.first.empty() ? key.second : key.first + "_" + key.second;
+    // Two groups must not meet in one array name (a point "a" with ACCEL and
+    // a point "a_ACCEL"... cannot both be named a_ACCEL), nor take the time
+    // column's.
+    const Channel& firstOfGroup = rec.channels[members.front()];
+    if (prefix == "time")
+    {
+      throw Error(rec.channelsPath, firstOfGroup.line, 0,
+        "channel " + cellText(firstOfGroup.name) + " would become the array 'time', the time column's name");
+    }
+    auto taken = signalLine.emplace(prefix, firstOfGroup.line);
+    if (!taken.second)
+    {
+      throw Error(rec.channelsPath, firstOfGroup.line, 0,
+        "channel " + cellText(firstOfGroup.name) + " would become the array " + cellText(prefix) +
+          ", which the channels from line " + std::to_string(taken.first->second) + " already are");
+    }
     // Contract order: quaternion w, x, y, z; or x, y, z; then any other component.
     std::vector<std::pair<int, std::size_t>> ranked; // (rank, channel)
     bool anyQuat = false, anyXYZ = false;
@@ -984,7 +1076,16 @@ SignalTable toSignalTable(const Recording& rec)
       const auto& v = chans[c]->values;
       for (std::size_t i = 0; i < rows; ++i)
       {
-        s.values[i * nc + c] = f == 1.0 ? v[i] : v[i] * f;
+        const double x = f == 1.0 ? v[i] : v[i] * f;
+        if (std::isinf(x))
+        {
+          const std::size_t column =
+            static_cast<std::size_t>(chans[c] - rec.channels.data()) + 1; // channels are in file column order
+          throw Error(rec.motionPath, i + 1 + header, column,
+            "the value " + formatNumber(v[i]) + " " + chans[c]->units + " of channel " + chans[c]->name +
+              " is out of range in " + convs[c].unit);
+        }
+        s.values[i * nc + c] = x;
       }
     }
     table.signals.push_back(std::move(s));
@@ -1030,24 +1131,134 @@ struct OutChannel
   int index = 0;
 };
 
-std::ofstream openForWriting(const std::string& path)
+/// True for valid UTF-8 (what JSON files must hold).
+bool isUtf8(const std::string& s)
 {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out)
+  std::size_t i = 0;
+  while (i < s.size())
   {
-    throw Error(path, 0, 0, "cannot open '" + path + "' for writing");
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80)
+    {
+      ++i;
+      continue;
+    }
+    std::size_t n = 0;
+    std::uint32_t cp = 0;
+    if ((c >> 5) == 6)
+    {
+      n = 1;
+      cp = c & 0x1F;
+    }
+    else if ((c >> 4) == 14)
+    {
+      n = 2;
+      cp = c & 0x0F;
+    }
+    else if ((c >> 3) == 30)
+    {
+      n = 3;
+      cp = c & 0x07;
+    }
+    else
+    {
+      return false;
+    }
+    if (i + n >= s.size())
+    {
+      return false;
+    }
+    for (std::size_t k = 1; k <= n; ++k)
+    {
+      const unsigned char cc = static_cast<unsigned char>(s[i + k]);
+      if ((cc >> 6) != 2)
+      {
+        return false;
+      }
+      cp = (cp << 6) | (cc & 0x3F);
+    }
+    static const std::uint32_t minimum[] = { 0, 0x80, 0x800, 0x10000 };
+    if (cp < minimum[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
+    {
+      return false; // overlong, out of range or a surrogate
+    }
+    i += n + 1;
   }
-  return out;
+  return true;
 }
 
-void finish(std::ofstream& out, const std::string& path)
+/// A name the writer puts into a TSV cell or a file: it must read back as it
+/// is (the reader trims spaces and splits on tabs and new lines).
+void checkWritableName(const std::string& path, const std::string& name, const std::string& what)
 {
-  out.flush();
-  if (!out)
+  for (unsigned char c : name)
   {
-    throw Error(path, 0, 0, "write error");
+    if (c < 0x20 || c == 0x7F)
+    {
+      throw Error(path, 0, 0, what + " " + cellText(name) + " holds a control character (a tab or a new line "
+          "would split it); it could not be read back");
+    }
+  }
+  if (!name.empty() && (name.front() == ' ' || name.back() == ' '))
+  {
+    throw Error(path, 0, 0, what + " " + cellText(name) + " begins or ends with a space, which reading trims");
   }
 }
+
+/// No symbolic link between the dataset root and the files: a link planted
+/// in a recording folder could send the export anywhere.
+void checkNoLinksBelowRoot(const fs::path& dir, const std::string& reportPath)
+{
+  fs::path cur = dir;
+  for (int level = 0; level < 3 && !cur.empty(); ++level)
+  {
+    const std::string name = cur.filename().string();
+    const bool bidsFolder = name == "motion" || name.rfind("ses-", 0) == 0 || name.rfind("sub-", 0) == 0;
+    if (!bidsFolder)
+    {
+      break;
+    }
+    if (io::isSymbolicLink(cur.string()))
+    {
+      throw Error(reportPath, 0, 0,
+        "the folder " + cur.string() + " is a symbolic link; refusing to write through it (it may lead out of "
+          "the dataset)");
+    }
+    cur = cur.parent_path();
+  }
+}
+
+/// One output file, written under a temporary name (imu/FileIO.h).
+struct OutFile
+{
+  explicit OutFile(const std::string& p)
+    : file(open(p))
+  {
+  }
+  static std::unique_ptr<io::AtomicFile> open(const std::string& p)
+  {
+    try
+    {
+      return std::make_unique<io::AtomicFile>(p);
+    }
+    catch (const io::FileError& e)
+    {
+      throw Error(p, 0, 0, e.message());
+    }
+  }
+  void write(const std::string& s)
+  {
+    try
+    {
+      this->file->write(s);
+    }
+    catch (const io::FileError& e)
+    {
+      throw Error(this->file->path(), 0, 0, e.message());
+    }
+  }
+  std::unique_ptr<io::AtomicFile> file;
+};
 
 } // namespace
 
@@ -1084,6 +1295,28 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
   {
     throw Error(motionTsvPath, 0, 0, "the table has no rows");
   }
+  // Everything is checked before a byte is written: what cannot be read back
+  // as it is is refused here, not found out by the next reader.
+  for (std::size_t i = 0; i < rows; ++i)
+  {
+    const double t = table.time[i];
+    if (!std::isfinite(t) || (i > 0 && !(t > table.time[i - 1])))
+    {
+      throw Error(motionTsvPath, 0, 0,
+        "row " + std::to_string(i) + " has the time " + formatNumber(t) +
+          (std::isfinite(t) ? " after " + formatNumber(table.time[i - 1]) : std::string()) +
+          ": sample times must be finite and increase");
+    }
+  }
+  for (const auto& kv : table.metadata)
+  {
+    if (!isUtf8(kv.first) || !isUtf8(kv.second))
+    {
+      throw Error(motionTsvPath, 0, 0,
+        "the metadata entry " + cellText(kv.first) + " is not UTF-8 text (JSON files hold UTF-8; convert it, "
+          "e.g. from Latin-1)");
+    }
+  }
   const fs::path dir = fs::path(motionTsvPath).parent_path();
   const std::string channelsPath = siblingPath(dir, parts, "channels", ".tsv");
   const std::string jsonPath = siblingPath(dir, parts, "motion", ".json");
@@ -1114,6 +1347,27 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
     if (s.type.empty())
     {
       throw Error(motionTsvPath, 0, 0, "a signal without a type cannot be written");
+    }
+    if (!isTypeName(s.type))
+    {
+      throw Error(motionTsvPath, 0, 0,
+        "signal " + cellText(s.name()) + ": the type " + cellText(s.type) +
+          " is not a Motion-BIDS type (upper-case letters and digits)");
+    }
+    checkWritableName(motionTsvPath, s.point, "the tracked point");
+    checkWritableName(motionTsvPath, s.unit, "the unit of signal " + s.name());
+    for (const auto& cn : s.componentNames)
+    {
+      checkWritableName(motionTsvPath, cn, "the component name of signal " + s.name());
+    }
+    for (std::size_t i = 0; i < s.values.size(); ++i)
+    {
+      if (std::isinf(s.values[i]))
+      {
+        throw Error(motionTsvPath, 0, 0,
+          "signal " + s.name() + " is infinite in row " + std::to_string(i / static_cast<std::size_t>(nc)) +
+            " (only finite values and n/a for missing ones can be written)");
+      }
     }
     const std::string prefix = s.point.empty() ? s.type : s.point + "_" + s.type;
     for (int c = 0; c < nc; ++c)
@@ -1160,79 +1414,18 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
     }
   }
 
-  try
-  {
-    if (!dir.empty())
-    {
-      fs::create_directories(dir);
-    }
-  }
-  catch (const fs::filesystem_error& e)
-  {
-    throw Error(motionTsvPath, 0, 0, std::string("cannot create the folder: ") + e.what());
-  }
-
+  // The texts of the small files first: an error there (not JSON-able
+  // metadata, say) leaves the disk untouched.
   const double fsHz = table.samplingFrequency;
   const bool regular = std::isfinite(fsHz) && fsHz > 0;
   const std::string fsText = regular ? formatNumber(fsHz) : "n/a";
-
-  // channels.tsv
+  std::string channelsText = "name\tcomponent\ttype\ttracked_point\tunits\tsampling_frequency\n";
+  for (const auto& c : channels)
   {
-    auto out = openForWriting(channelsPath);
-    out << "name\tcomponent\ttype\ttracked_point\tunits\tsampling_frequency\n";
-    for (const auto& c : channels)
-    {
-      out << c.name << '\t' << c.component << '\t' << c.type << '\t' << c.point << '\t' << c.units
-          << '\t' << fsText << '\n';
-    }
-    finish(out, channelsPath);
+    channelsText += c.name + '\t' + c.component + '\t' + c.type + '\t' + c.point + '\t' + c.units + '\t' +
+      fsText + '\n';
   }
-
-  // motion.tsv (no header row, as the specification requires)
-  {
-    auto out = openForWriting(motionTsvPath);
-    std::string line;
-    char buf[64];
-    const int digits = std::clamp(options.significantDigits, 0, 17);
-    auto put = [&](double v, bool exact) {
-      if (std::isnan(v))
-      {
-        line += "n/a";
-      }
-      else
-      {
-        auto r = (exact || digits == 0)
-          ? std::to_chars(buf, buf + sizeof(buf), v)
-          : std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, digits);
-        line.append(buf, r.ptr);
-      }
-    };
-    for (std::size_t i = 0; i < rows; ++i)
-    {
-      line.clear();
-      for (std::size_t c = 0; c < channels.size(); ++c)
-      {
-        if (c > 0)
-        {
-          line.push_back('\t');
-        }
-        const OutChannel& oc = channels[c];
-        if (oc.signal)
-        {
-          put(oc.signal->values[i * oc.signal->componentNames.size() + oc.index], false);
-        }
-        else
-        {
-          put(table.time[i], true);
-        }
-      }
-      line.push_back('\n');
-      out << line;
-    }
-    finish(out, motionTsvPath);
-  }
-
-  // motion.json
+  std::string jsonText;
   {
     nlohmann::ordered_json j;
     auto meta = [&](const std::string& key, const std::string& fallback) {
@@ -1288,12 +1481,10 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
     {
       j["RecordingDuration"] = duration;
     }
-    auto out = openForWriting(jsonPath);
-    out << j.dump(2) << '\n';
-    finish(out, jsonPath);
+    jsonText = j.dump(2) + "\n";
   }
-
-  // dataset_description.json for <root>/sub-<l>/[ses-<l>/]motion/
+  // dataset_description.json for <root>/sub-<l>/[ses-<l>/]motion/ when the root has none.
+  std::string descriptionPath, descriptionText;
   if (options.writeDatasetDescription && dir.filename() == "motion")
   {
     fs::path up = dir.parent_path();
@@ -1305,17 +1496,102 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
     {
       const fs::path root = up.parent_path();
       const fs::path dd = (root.empty() ? fs::path(".") : root) / "dataset_description.json";
-      if (!isFile(dd))
+      if (!presentFile(dd, "the dataset description"))
       {
+        if (!isUtf8(options.datasetName))
+        {
+          throw Error(dd.string(), 0, 0, "the dataset name is not UTF-8 text");
+        }
         nlohmann::ordered_json d;
         d["Name"] = options.datasetName;
         d["BIDSVersion"] = "1.9.0";
         d["DatasetType"] = "raw";
-        auto out = openForWriting(dd.string());
-        out << d.dump(2) << '\n';
-        finish(out, dd.string());
+        descriptionPath = dd.string();
+        descriptionText = d.dump(2) + "\n";
       }
     }
+  }
+
+  checkNoLinksBelowRoot(dir, motionTsvPath);
+  try
+  {
+    if (!dir.empty())
+    {
+      fs::create_directories(dir);
+    }
+  }
+  catch (const fs::filesystem_error& e)
+  {
+    throw Error(motionTsvPath, 0, 0, std::string("cannot create the folder: ") + e.code().message());
+  }
+  checkNoLinksBelowRoot(dir, motionTsvPath);
+
+  // Every file under a temporary name, renamed into place together at the end:
+  // a failure (disk full, file-size limit) leaves the previous dataset as it was.
+  OutFile channelsOut(channelsPath);
+  channelsOut.write(channelsText);
+  OutFile jsonOut(jsonPath);
+  jsonOut.write(jsonText);
+  std::unique_ptr<OutFile> descriptionOut;
+  if (!descriptionPath.empty())
+  {
+    descriptionOut = std::make_unique<OutFile>(descriptionPath);
+    descriptionOut->write(descriptionText);
+  }
+  // motion.tsv (no header row, as the specification requires)
+  OutFile motionOut(motionTsvPath);
+  {
+    std::string line;
+    char buf[64];
+    const int digits = std::clamp(options.significantDigits, 0, 17);
+    auto put = [&](double v, bool exact) {
+      if (std::isnan(v))
+      {
+        line += "n/a";
+      }
+      else
+      {
+        auto r = (exact || digits == 0)
+          ? std::to_chars(buf, buf + sizeof(buf), v)
+          : std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, digits);
+        line.append(buf, r.ptr);
+      }
+    };
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      line.clear();
+      for (std::size_t c = 0; c < channels.size(); ++c)
+      {
+        if (c > 0)
+        {
+          line.push_back('\t');
+        }
+        const OutChannel& oc = channels[c];
+        if (oc.signal)
+        {
+          put(oc.signal->values[i * oc.signal->componentNames.size() + oc.index], false);
+        }
+        else
+        {
+          put(table.time[i], true);
+        }
+      }
+      line.push_back('\n');
+      motionOut.write(line);
+    }
+  }
+  std::vector<io::AtomicFile*> all = { motionOut.file.get(), channelsOut.file.get(), jsonOut.file.get() };
+  if (descriptionOut)
+  {
+    all.push_back(descriptionOut->file.get());
+  }
+  try
+  {
+    io::AtomicFile::commitAll(all);
+  }
+  catch (const io::FileError& e)
+  {
+    throw Error(e.path(), 0, 0, e.message());
   }
 }
 

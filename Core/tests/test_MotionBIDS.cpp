@@ -8,16 +8,25 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <future>
 #include <limits>
 #include <random>
 #include <sstream>
+
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -842,4 +851,368 @@ TEST(MotionBIDSWrite, SignificantDigitsRoundsValuesButNotTime)
     EXPECT_EQ(g->values[i], std::strtod(buf, nullptr)) << "value " << i;
   }
   fs::remove_all(dir);
+}
+
+// ---------------------------------------------------------------------------
+// Hostile input (issue 11): each case as it was found, with the clear error
+// that replaces the crash, hang, huge allocation or silently wrong table.
+
+namespace
+{
+/// Reads on another thread; fails the test instead of hanging.
+std::string errorWithin(const std::string& path, int seconds = 10)
+{
+  auto f = std::async(std::launch::async, [path] {
+    try
+    {
+      imu::bids::read(path);
+    }
+    catch (const imu::bids::Error& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string("(read without error)");
+  });
+  if (f.wait_for(std::chrono::seconds(seconds)) != std::future_status::ready)
+  {
+    ADD_FAILURE() << "reading " << path << " hung";
+    std::_Exit(1); // the reader thread cannot be cancelled
+  }
+  return f.get();
+}
+
+std::string withSamplingFrequency(const std::string& value)
+{
+  return "{\n  \"TaskName\": \"t\",\n  \"SamplingFrequency\": " + value + "\n}\n";
+}
+} // namespace
+
+TEST(MotionBIDSHostile, DeeplyNestedSidecarValueIsAnErrorNotAStackOverflow)
+{
+  // 80,000 levels of nesting in a 160 KB file, in the recording's own sidecar
+  // and inherited from the dataset root (where it used to break every recording).
+  TempDir tmp;
+  const std::string deep = std::string(80000, '[') + "50" + std::string(80000, ']');
+  MiniRecording m;
+  m.json = withSamplingFrequency(deep);
+  const fs::path dir = tmp.path() / "sub-01" / "motion";
+  const std::string motion = m.write(dir);
+  auto e = expectError(motion);
+  EXPECT_EQ(e.line(), 3u);
+  EXPECT_NE(e.message().find("nested deeper than 64 levels"), std::string::npos) << e.what();
+
+  m.json = withSamplingFrequency("50");
+  m.write(dir);
+  spit(tmp.path() / "dataset_description.json", "{\"Name\": \"x\", \"BIDSVersion\": \"1.9.0\"}");
+  spit(tmp.path() / "task-t_tracksys-imu_motion.json", "{\"Manufacturer\": " + deep + "}");
+  e = expectError(motion);
+  EXPECT_EQ(fs::path(e.file()).filename(), "task-t_tracksys-imu_motion.json") << e.what();
+  EXPECT_NE(e.message().find("nested deeper"), std::string::npos) << e.what();
+}
+
+TEST(MotionBIDSHostile, DuplicateKeysAndOutOfRangeNumbersInTheSidecar)
+{
+  TempDir tmp;
+  MiniRecording m;
+  m.json = "{\n  \"SamplingFrequency\": 0,\n  \"TaskName\": \"t\",\n  \"SamplingFrequency\": 250\n}\n";
+  auto e = expectError(m.write(tmp.path()));
+  EXPECT_EQ(e.line(), 4u);
+  EXPECT_EQ(e.column(), 3u);
+  EXPECT_NE(e.message().find("appears twice"), std::string::npos) << e.what();
+  m.json = withSamplingFrequency("1e400");
+  e = expectError(m.write(tmp.path()));
+  EXPECT_EQ(e.line(), 3u);
+  EXPECT_NE(e.message().find("out of the range of a double"), std::string::npos) << e.what();
+}
+
+TEST(MotionBIDSHostile, SamplingFrequencyOutsidePlausibleRatesIsAnError)
+{
+  TempDir tmp;
+  for (const char* bad : { "5e-324", "1e-320", "1e-300", "0", "-50", "1e300", "2e6" })
+  {
+    MiniRecording m;
+    m.channels = "name\tcomponent\ttype\ttracked_point\tunits\n"
+                 "pelvis_ACCEL_x\tx\tACCEL\tpelvis\tm/s^2\n"
+                 "pelvis_ACCEL_y\ty\tACCEL\tpelvis\tm/s^2\n";
+    m.json = withSamplingFrequency(bad);
+    const auto e = expectError(m.write(tmp.path()));
+    EXPECT_EQ(e.line(), 3u) << bad;
+    EXPECT_EQ(e.column(), 3u) << bad;
+    EXPECT_NE(e.message().find("in [0.001, 1e+06]"), std::string::npos) << e.what();
+  }
+  MiniRecording m;
+  m.channels = "name\tcomponent\ttype\ttracked_point\tunits\tsampling_frequency\n"
+               "pelvis_ACCEL_x\tx\tACCEL\tpelvis\tm/s^2\t5e-324\n"
+               "pelvis_ACCEL_y\ty\tACCEL\tpelvis\tm/s^2\t5e-324\n";
+  m.json = "{\"TaskName\": \"t\"}";
+  const auto e = expectError(m.write(tmp.path()));
+  EXPECT_EQ(e.line(), 2u);
+  EXPECT_EQ(e.column(), 6u);
+}
+
+TEST(MotionBIDSHostile, SampleTimesMustBeFiniteAndIncrease)
+{
+  TempDir tmp;
+  MiniRecording m;
+  m.channels = "name\tcomponent\ttype\ttracked_point\tunits\n"
+               "t\tn/a\tLATENCY\tn/a\ts\n"
+               "pelvis_ACCEL_x\tx\tACCEL\tpelvis\tm/s^2\n";
+  m.json = "{\"TaskName\": \"t\", \"SamplingFrequency\": \"n/a\"}";
+  const struct
+  {
+    const char* motion;
+    std::size_t line;
+    const char* says;
+  } cases[] = {
+    { "0\t1\n0.02\t2\n0.01\t3\n", 3, "goes back to" },
+    { "0\t1\n0.02\t2\n0.02\t3\n", 3, "repeats" },
+    { "0\t1\ninf\t2\n", 2, "non-finite" },
+    { "-inf\t1\n0\t2\n", 1, "non-finite" },
+  };
+  for (const auto& c : cases)
+  {
+    m.motion = c.motion;
+    const auto e = expectError(m.write(tmp.path()));
+    EXPECT_EQ(e.line(), c.line) << c.motion;
+    EXPECT_EQ(e.column(), 1u) << c.motion;
+    EXPECT_NE(e.message().find(c.says), std::string::npos) << e.what();
+  }
+  // A LATENCY in ms overflowing nothing, an increasing one, reads.
+  m.motion = "0\t1\n1e-9\t2\n";
+  EXPECT_EQ(imu::bids::read(m.write(tmp.path())).rows(), 2u);
+}
+
+TEST(MotionBIDSHostile, NonFiniteCellsAndOverflowingConversionsAreErrors)
+{
+  TempDir tmp;
+  for (const char* cell : { "inf", "-inf", "nan", "NaN", "infinity" })
+  {
+    MiniRecording m;
+    m.motion = std::string("1\t2\n3\t") + cell + "\n5\t6\n";
+    const auto e = expectError(m.write(tmp.path()));
+    EXPECT_EQ(e.line(), 2u) << cell;
+    EXPECT_EQ(e.column(), 2u) << cell;
+    EXPECT_NE(e.message().find("non-finite value"), std::string::npos) << e.what();
+  }
+  MiniRecording m;
+  m.channels = "name\tcomponent\ttype\ttracked_point\tunits\n"
+               "pelvis_ACCEL_x\tx\tACCEL\tpelvis\tg\n"
+               "pelvis_ACCEL_y\ty\tACCEL\tpelvis\tg\n";
+  m.motion = "1\t2\n3\t1e308\n";
+  const auto e = expectError(m.write(tmp.path()));
+  EXPECT_EQ(e.line(), 2u);
+  EXPECT_EQ(e.column(), 2u);
+  EXPECT_NE(e.message().find("out of range in m/s^2"), std::string::npos) << e.what();
+}
+
+TEST(MotionBIDSHostile, NamesThatWouldCollideOrBeCutShortAreErrors)
+{
+  TempDir tmp;
+  MiniRecording m;
+  // A channel of type "time" without a point would have replaced the time column.
+  m.channels = "name\tcomponent\ttype\ttracked_point\tunits\tsampling_frequency\n"
+               "pelvis_ACCEL_x\tx\tACCEL\tpelvis\tm/s^2\t50\n"
+               "time\tn/a\ttime\tn/a\ts\t50\n";
+  auto e = expectError(m.write(tmp.path()));
+  EXPECT_EQ(e.line(), 3u);
+  EXPECT_EQ(e.column(), 3u);
+  EXPECT_NE(e.message().find("not a Motion-BIDS type"), std::string::npos) << e.what();
+  // A no-point type "a_ACCEL" would have met point a's ACCEL in one array name.
+  m.channels = "name\tcomponent\ttype\ttracked_point\tunits\tsampling_frequency\n"
+               "a_ACCEL_x\tx\tACCEL\ta\tm/s^2\t50\n"
+               "b\tn/a\ta_ACCEL\tn/a\tm/s^2\t50\n";
+  e = expectError(m.write(tmp.path()));
+  EXPECT_EQ(e.line(), 3u);
+  EXPECT_NE(e.message().find("not a Motion-BIDS type"), std::string::npos) << e.what();
+  // Points differing only after a NUL byte would have become one VTK array.
+  m.channels = std::string("name\tcomponent\ttype\ttracked_point\tunits\tsampling_frequency\n"
+                           "a1\tx\tACCEL\ta") + '\0' + "1\tm/s^2\t50\n" +
+    "a2\tx\tACCEL\ta" + '\0' + "2\tm/s^2\t50\n";
+  e = expectError(m.write(tmp.path()));
+  EXPECT_EQ(e.line(), 2u);
+  EXPECT_EQ(e.column(), 4u);
+  EXPECT_NE(e.message().find("control character"), std::string::npos) << e.what();
+}
+
+TEST(MotionBIDSHostile, SpecialFilesAreRefusedBeforeAnyRead)
+{
+  TempDir tmp;
+  const fs::path dir = tmp.path() / "sub-01" / "motion";
+  const std::string motion = MiniRecording().write(dir);
+  // A FIFO as motion.tsv: opening it for reading would wait for a writer forever.
+  fs::remove(motion);
+  ASSERT_EQ(::mkfifo(motion.c_str(), 0600), 0);
+  std::string what = errorWithin(motion);
+  EXPECT_NE(what.find("is a FIFO (named pipe), not a file"), std::string::npos) << what;
+  fs::remove(motion);
+  MiniRecording().write(dir);
+  // A sibling channels.tsv that is a FIFO or a folder: an error naming it, not
+  // silently replaced by an inherited channels.tsv.
+  spit(tmp.path() / "dataset_description.json", "{\"Name\": \"x\", \"BIDSVersion\": \"1.9.0\"}");
+  spit(tmp.path() / "task-t_tracksys-imu_channels.tsv", MiniRecording().channels);
+  const fs::path channels = dir / "sub-01_task-t_tracksys-imu_channels.tsv";
+  fs::remove(channels);
+  ASSERT_EQ(::mkfifo(channels.c_str(), 0600), 0);
+  what = errorWithin(motion);
+  EXPECT_NE(what.find("sub-01_task-t_tracksys-imu_channels.tsv: is a FIFO"), std::string::npos) << what;
+  fs::remove(channels);
+  fs::create_directory(channels);
+  what = errorWithin(motion);
+  EXPECT_NE(what.find("is a directory, not a file"), std::string::npos) << what;
+  fs::remove(channels);
+  // The sidecar as a link to /dev/zero (which never ends).
+  const fs::path json = dir / "sub-01_task-t_tracksys-imu_motion.json";
+  fs::remove(json);
+  fs::create_symlink("/dev/zero", json);
+  what = errorWithin(motion);
+  EXPECT_NE(what.find("is a character device"), std::string::npos) << what;
+}
+
+TEST(MotionBIDSHostile, NoUnrelatedAncestorIsTakenForTheDatasetRoot)
+{
+  // A recording whose dataset has no dataset_description.json, inside a
+  // folder tree that has one further up (another dataset, a home folder).
+  TempDir tmp;
+  spit(tmp.path() / "dataset_description.json", "{\"Name\": \"other\", \"BIDSVersion\": \"1.9.0\"}");
+  spit(tmp.path() / "task-t_tracksys-imu_motion.json", "{\"Manufacturer\": \"from another dataset\"}");
+  spit(tmp.path() / "task-t_tracksys-imu_channels.tsv", MiniRecording().channels);
+  const fs::path dir = tmp.path() / "projects" / "study" / "sub-01" / "motion";
+  MiniRecording m;
+  const std::string motion = m.write(dir);
+  imu::SignalTable t = imu::bids::read(motion);
+  EXPECT_EQ(t.metadata.count("Manufacturer"), 0u) << "inherited from an unrelated folder";
+  // Its own root, once it has a description, is inherited from.
+  spit(tmp.path() / "projects" / "study" / "dataset_description.json", "{\"Name\": \"s\", \"BIDSVersion\": \"1.9.0\"}");
+  spit(tmp.path() / "projects" / "study" / "task-t_tracksys-imu_motion.json", "{\"Manufacturer\": \"ours\"}");
+  t = imu::bids::read(motion);
+  EXPECT_EQ(t.metadata.at("Manufacturer"), "ours");
+}
+
+TEST(MotionBIDSHostile, ChannelsHeaderWithMillionsOfColumnsIsRefusedAtOnce)
+{
+  TempDir tmp;
+  MiniRecording m;
+  std::string header = "name\tcomponent\ttype\ttracked_point\tunits";
+  for (int i = 0; i < 5000000; ++i)
+  {
+    header += "\tx";
+  }
+  m.channels = header + "\n" + "a\tx\tACCEL\ta\tm/s^2" + std::string(5000000, '\t') + "\n";
+  const auto e = expectError(m.write(tmp.path()));
+  EXPECT_EQ(e.line(), 1u);
+  EXPECT_NE(e.message().find("5000005 columns"), std::string::npos) << e.what();
+}
+
+namespace
+{
+std::string writeError(const std::string& path, const imu::SignalTable& t)
+{
+  try
+  {
+    imu::bids::write(path, t);
+  }
+  catch (const imu::bids::Error& e)
+  {
+    return e.what();
+  }
+  return "(written)";
+}
+} // namespace
+
+TEST(MotionBIDSHostile, TheWriterRefusesWhatWouldNotReadBackAndWritesNothing)
+{
+  TempDir tmp;
+  const fs::path dir = tmp.path() / "sub-01" / "motion";
+  const std::string path = (dir / "sub-01_task-t_tracksys-imu_motion.tsv").string();
+  auto bad = [&](const std::function<void(imu::SignalTable&)>& spoil, const char* says) {
+    imu::SignalTable t = makeTable(5);
+    spoil(t);
+    const std::string what = writeError(path, t);
+    EXPECT_NE(what.find(says), std::string::npos) << what;
+    EXPECT_FALSE(fs::exists(dir)) << "files written before the error: " << what;
+  };
+  bad([](imu::SignalTable& t) { t.metadata["Operator"] = "J\xfcrgen"; }, "is not UTF-8 text");
+  bad([](imu::SignalTable& t) { t.signals[0].point = "left\tknee"; }, "holds a control character");
+  bad([](imu::SignalTable& t) { t.signals[0].point = "knee\n"; }, "holds a control character");
+  bad([](imu::SignalTable& t) { t.signals[0].point = "knee "; }, "ends with a space");
+  bad([](imu::SignalTable& t) { t.time[2] = std::numeric_limits<double>::quiet_NaN(); }, "must be finite and increase");
+  bad([](imu::SignalTable& t) { t.time[3] = std::numeric_limits<double>::infinity(); }, "must be finite and increase");
+  bad([](imu::SignalTable& t) { t.time[3] = t.time[2]; }, "must be finite and increase");
+  bad([](imu::SignalTable& t) { t.signals[0].values[4] = -std::numeric_limits<double>::infinity(); }, "is infinite");
+}
+
+TEST(MotionBIDSHostile, AFailedExportLeavesThePreviousDatasetIntact)
+{
+  TempDir tmp;
+  const fs::path dir = tmp.path() / "sub-01" / "motion";
+  const std::string path = (dir / "sub-01_task-t_tracksys-imu_motion.tsv").string();
+  const imu::SignalTable small = makeTable(5);
+  imu::bids::write(path, small);
+  std::map<std::string, std::string> before;
+  for (const auto& f : fs::recursive_directory_iterator(tmp.path()))
+  {
+    if (f.is_regular_file())
+    {
+      before[f.path().string()] = slurp(f.path().string());
+    }
+  }
+  // A larger export in a child whose file-size limit (RLIMIT_FSIZE, standing
+  // in for a full disk) stops it mid-way.
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0)
+  {
+    ::close(fds[0]);
+    std::signal(SIGXFSZ, SIG_IGN);
+    struct rlimit rl;
+    rl.rlim_cur = rl.rlim_max = 20000;
+    ::setrlimit(RLIMIT_FSIZE, &rl);
+    const std::string what = writeError(path, makeTable(5000));
+    (void)!::write(fds[1], what.data(), what.size());
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::string what;
+  char buf[512];
+  ssize_t r;
+  while ((r = ::read(fds[0], buf, sizeof(buf))) > 0)
+  {
+    what.append(buf, static_cast<std::size_t>(r));
+  }
+  ::close(fds[0]);
+  ::waitpid(pid, nullptr, 0);
+  EXPECT_NE(what.find("write error: File too large"), std::string::npos) << what; // the system's reason
+  std::map<std::string, std::string> after;
+  for (const auto& f : fs::recursive_directory_iterator(tmp.path()))
+  {
+    if (f.is_regular_file())
+    {
+      after[f.path().string()] = slurp(f.path().string());
+    }
+  }
+  EXPECT_EQ(after, before) << "the failed export changed or left files";
+  expectBitIdentical(small, imu::bids::read(path));
+}
+
+TEST(MotionBIDSHostile, SymbolicLinksInTheRecordingFolderAreNotFollowed)
+{
+  TempDir tmp;
+  const fs::path outside = tmp.path() / "outside";
+  fs::create_directories(outside);
+  fs::create_directories(tmp.path() / "ds" / "sub-01");
+  fs::create_directory_symlink(outside, tmp.path() / "ds" / "sub-01" / "motion");
+  const std::string path = (tmp.path() / "ds" / "sub-01" / "motion" / "sub-01_task-t_tracksys-imu_motion.tsv").string();
+  const std::string what = writeError(path, makeTable(5));
+  EXPECT_NE(what.find("is a symbolic link"), std::string::npos) << what;
+  EXPECT_TRUE(fs::is_empty(outside));
+  // A planted link in place of a file is not written through either.
+  fs::remove(tmp.path() / "ds" / "sub-01" / "motion");
+  fs::create_directories(tmp.path() / "ds" / "sub-01" / "motion");
+  fs::create_symlink(outside / "victim.json",
+    tmp.path() / "ds" / "sub-01" / "motion" / "sub-01_task-t_tracksys-imu_motion.json");
+  const std::string what2 = writeError(path, makeTable(5));
+  EXPECT_NE(what2.find("is a symbolic link; refusing to write through it"), std::string::npos) << what2;
+  EXPECT_TRUE(fs::is_empty(outside));
 }

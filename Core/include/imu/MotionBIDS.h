@@ -49,6 +49,13 @@ namespace imu
 namespace bids
 {
 
+/// Sampling rates a recording may have (Hz). A SamplingFrequency or
+/// sampling_frequency outside is an error: below, the sample times of a long
+/// file overflow or stop moving; above, no motion sensor samples (and a
+/// replay of it would never wait between samples).
+constexpr double kMinSamplingFrequency = 1e-3;
+constexpr double kMaxSamplingFrequency = 1e6;
+
 /// The one exception type of the Motion-BIDS code. what() reads
 /// "<file name>:<line>:<column>: <message>" (":<column>" omitted when 0,
 /// ":<line>" omitted too when the line is 0).
