@@ -4,6 +4,7 @@
 #include "imu/SignalTable.h"
 #include "imu/Streaming.h"
 
+#include "vtkDataSetAttributes.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkIdTypeArray.h"
@@ -23,6 +24,18 @@ namespace
 {
 const char* const kReservedFieldArrays[] = { "SamplingFrequency", "Units", "MissingSamplesChannel",
   "MissingSamplesCount" };
+
+/// Adds `array` under `name` in constant time. vtkFieldData::AddArray looks
+/// the array's name up among those already there (a table of 100k signals or
+/// a sidecar of 100k keys took minutes); an array without a name is appended
+/// at once, and the name is given after. Only for names known to be new (the
+/// signals of one table, the keys of one map). `fd` has room (AllocateArrays).
+void AppendNew(vtkFieldData* fd, vtkAbstractArray* array, const char* name)
+{
+  array->SetName(nullptr);
+  fd->AddArray(array);
+  array->SetName(name);
+}
 
 bool IsReserved(const std::string& name)
 {
@@ -122,14 +135,14 @@ void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkTable* out)
   out->Initialize();
   const vtkIdType rows = static_cast<vtkIdType>(in.rows());
 
+  vtkFieldData* rowData = out->GetRowData();
+  rowData->AllocateArrays(static_cast<int>(in.signals.size() + 1));
   vtkNew<vtkDoubleArray> time;
-  time->SetName(TimeColumnName());
   time->SetNumberOfTuples(rows);
   std::copy(in.time.begin(), in.time.end(), time->GetPointer(0));
-  out->AddColumn(time);
+  AppendNew(rowData, time, TimeColumnName());
 
   vtkNew<vtkStringArray> units;
-  units->SetName("Units");
   units->SetNumberOfComponents(2);
   units->InsertNextValue(TimeColumnName());
   units->InsertNextValue("s");
@@ -137,7 +150,6 @@ void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkTable* out)
   for (const auto& s : in.signals)
   {
     vtkNew<vtkDoubleArray> a;
-    a->SetName(s.name().c_str());
     a->SetNumberOfComponents(s.components());
     a->SetNumberOfTuples(rows);
     for (int c = 0; c < s.components(); ++c)
@@ -149,17 +161,17 @@ void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkTable* out)
     }
     const std::size_t n = std::min(s.values.size(), static_cast<std::size_t>(rows) * s.components());
     std::copy(s.values.begin(), s.values.begin() + n, a->GetPointer(0));
-    out->AddColumn(a);
+    AppendNew(rowData, a, s.name().c_str());
     units->InsertNextValue(s.name());
     units->InsertNextValue(s.unit);
   }
 
   vtkFieldData* fd = out->GetFieldData();
+  fd->AllocateArrays(static_cast<int>(in.metadata.size() + 4));
   vtkNew<vtkDoubleArray> fs;
-  fs->SetName("SamplingFrequency");
   fs->InsertNextValue(in.samplingFrequency);
-  fd->AddArray(fs);
-  fd->AddArray(units);
+  AppendNew(fd, fs, "SamplingFrequency");
+  AppendNew(fd, units, "Units");
   for (const auto& kv : in.metadata)
   {
     if (IsReserved(kv.first))
@@ -167,21 +179,18 @@ void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkTable* out)
       continue;
     }
     vtkNew<vtkStringArray> m;
-    m->SetName(kv.first.c_str());
     m->InsertNextValue(kv.second);
-    fd->AddArray(m);
+    AppendNew(fd, m, kv.first.c_str());
   }
   vtkNew<vtkStringArray> missingNames;
-  missingNames->SetName("MissingSamplesChannel");
   vtkNew<vtkIdTypeArray> missingCounts;
-  missingCounts->SetName("MissingSamplesCount");
   for (const auto& kv : in.missingPerChannel)
   {
     missingNames->InsertNextValue(kv.first);
     missingCounts->InsertNextValue(static_cast<vtkIdType>(kv.second));
   }
-  fd->AddArray(missingNames);
-  fd->AddArray(missingCounts);
+  AppendNew(fd, missingNames, "MissingSamplesChannel");
+  AppendNew(fd, missingCounts, "MissingSamplesCount");
 }
 
 bool vtkIMUTableConversion::FromVTK(vtkTable* in, imu::SignalTable& out, std::string& error)

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkIMUCalibration.h"
 
+#include <exception>
+
 #include "vtkIMUTableConversion.h"
 
 #include "imu/Calibration.h"
@@ -183,8 +185,10 @@ int vtkIMUCalibration::RequestData(
       calibration.source = source;
     }
   }
-  catch (const imu::calib::CalibrationError& e)
+  catch (const std::exception& e)
   {
+    // CalibrationError for every bad file or trial; anything else (out of
+    // memory, say) is reported the same way rather than ending the process.
     vtkErrorMacro(<< e.what());
     return 0;
   }
@@ -217,7 +221,7 @@ int vtkIMUCalibration::RequestData(
     {
       imu::calib::saveJson(calibration, this->SaveCalibrationFile);
     }
-    catch (const imu::calib::CalibrationError& e)
+    catch (const std::exception& e)
     {
       vtkErrorMacro(<< e.what());
       return 0;

@@ -3,6 +3,7 @@
 
 #include "vtkIMUTableConversion.h"
 
+#include "imu/FileIO.h"
 #include "imu/MotionBIDS.h"
 
 #include "vtkInformation.h"
@@ -47,8 +48,8 @@ int vtkMotionBIDSReader::CanReadFile(const char* fname)
   {
     return 0;
   }
-  std::ifstream in(name, std::ios::binary);
-  return in.good() ? 1 : 0;
+  // Never open a FIFO or a device to find out (File > Open would hang).
+  return imu::io::isRegularFile(name) ? 1 : 0;
 }
 
 int vtkMotionBIDSReader::RequestData(

@@ -3,6 +3,7 @@
 
 #include "vtkIMUTableConversion.h"
 
+#include "imu/FileIO.h"
 #include "imu/XBusCapture.h"
 
 #include "vtkFieldData.h"
@@ -40,7 +41,8 @@ void vtkXBusCaptureReader::PrintSelf(ostream& os, vtkIndent indent)
 
 int vtkXBusCaptureReader::CanReadFile(const char* fname)
 {
-  if (!fname)
+  // Never open a FIFO or a device to find out (File > Open would hang).
+  if (!fname || !imu::io::isRegularFile(fname))
   {
     return 0;
   }

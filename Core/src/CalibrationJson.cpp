@@ -1,8 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The calibration file (JSON, nlohmann_json): format in imu/Calibration.h.
-// Every value read is validated; errors name the file and the JSON path
-// (RFC 6901 pointer) or, for syntax errors, the line and column.
+// Every value read is validated; errors name the file, the JSON path (RFC
+// 6901 pointer) and, where the member is in the text, its line and column.
+// The text is parsed by imu/JsonText.h (duplicate keys, depth, numbers out of
+// range are errors) and read by imu/FileIO.h (special files refused, size
+// bounded); the file is written atomically.
 #include "imu/Calibration.h"
+
+#include "imu/FileIO.h"
+#include "imu/JsonText.h"
 
 #include <Eigen/LU>
 #include <nlohmann/json.hpp>
@@ -57,18 +63,47 @@ std::string pointerToken(const std::string& key)
   return out;
 }
 
-/// Reader of one JSON document with error messages "<where>: <path>: <what>".
+/// Reader of one JSON document with error messages
+/// "<where>: <path> (line l, column c): <what>".
 class Reader
 {
 public:
-  explicit Reader(const std::string& where)
+  Reader(const std::string& where, const imu::jsontext::Document& doc)
     : Where(where)
+    , Doc(doc)
   {
   }
 
   [[noreturn]] void fail(const std::string& path, const std::string& what) const
   {
-    throw CalibrationError(this->Where + ": " + (path.empty() ? "/" : path) + ": " + what);
+    // The member's own key, or the nearest enclosing one that is in the text.
+    std::string p = path;
+    auto it = this->Doc.keys.find(p);
+    while (it == this->Doc.keys.end() && !p.empty())
+    {
+      p = p.substr(0, p.rfind('/'));
+      it = this->Doc.keys.find(p);
+    }
+    const std::string at = it == this->Doc.keys.end()
+      ? std::string()
+      : " (line " + std::to_string(it->second.line) + ", column " + std::to_string(it->second.column) + ")";
+    // Keys are untrusted: no raw control byte (a NUL would cut the message short).
+    std::string shown;
+    for (unsigned char c : path.empty() ? std::string("/") : path)
+    {
+      if (c < 0x20 || c == 0x7F)
+      {
+        static const char* hex = "0123456789ABCDEF";
+        shown += "\\x";
+        shown.push_back(hex[c >> 4]);
+        shown.push_back(hex[c & 15]);
+      }
+      else
+      {
+        shown.push_back(static_cast<char>(c));
+      }
+    }
+    throw CalibrationError(this->Where + ": " + shown + ": " + what + at);
   }
 
   const json& member(const json& obj, const std::string& path, const std::string& key) const
@@ -168,11 +203,29 @@ public:
     for (int r = 0; r < 3; ++r)
     {
       out.row(r) = this->vector3(v[r], path + "/" + std::to_string(r)).transpose();
+      for (int c = 0; c < 3; ++c)
+      {
+        // A correction matrix scales by factors near 1; beyond this it is not one.
+        if (!(std::abs(out(r, c)) <= 1e6))
+        {
+          this->fail(path + "/" + std::to_string(r) + "/" + std::to_string(c),
+            "matrix entry " + num(out(r, c)) + " outside [-1e6, 1e6]");
+        }
+      }
     }
     const double det = out.determinant();
-    if (!(std::abs(det) > 1e-9))
+    if (!std::isfinite(det))
     {
-      this->fail(path, "the matrix is singular (determinant " + std::to_string(det) + ")");
+      this->fail(path, "the matrix's determinant is not finite");
+    }
+    if (std::abs(det) <= 1e-9)
+    {
+      this->fail(path, "the matrix is singular (determinant " + num(det) + ")");
+    }
+    if (det < 0)
+    {
+      this->fail(path, "the matrix mirrors the axes (determinant " + num(det) +
+          "); a calibration matrix keeps their handedness");
     }
     return out;
   }
@@ -195,7 +248,15 @@ public:
     }
   }
 
+  static std::string num(double v)
+  {
+    std::ostringstream os;
+    os << v;
+    return os.str();
+  }
+
   const std::string Where;
+  const imu::jsontext::Document& Doc;
 };
 }
 
@@ -228,38 +289,17 @@ std::string toJson(const Calibration& calibration)
 
 Calibration fromJson(const std::string& text, const std::string& where)
 {
-  json doc;
+  imu::jsontext::Document parsed;
   try
   {
-    doc = json::parse(text);
+    parsed = imu::jsontext::parse(text);
   }
-  catch (const json::parse_error& e)
+  catch (const imu::jsontext::ParseError& e)
   {
-    // e.byte is the 1-based offset of the offending character.
-    std::size_t line = 1, column = 1;
-    const std::size_t upto = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
-    for (std::size_t i = 0; i < upto; ++i)
-    {
-      if (text[i] == '\n')
-      {
-        ++line;
-        column = 1;
-      }
-      else
-      {
-        ++column;
-      }
-    }
-    std::string what = e.what();
-    const auto colon = what.rfind(": ");
-    if (colon != std::string::npos)
-    {
-      what = what.substr(colon + 2);
-    }
-    throw CalibrationError(where + ": line " + std::to_string(line) + ", column " + std::to_string(column) +
-      ": JSON syntax error: " + what);
+    throw CalibrationError(where + ": " + e.what());
   }
-  Reader rd(where);
+  const json& doc = parsed.value;
+  Reader rd(where, parsed);
   if (!doc.is_object())
   {
     rd.fail("", std::string("expected an object, got ") + doc.type_name());
@@ -290,6 +330,13 @@ Calibration fromJson(const std::string& text, const std::string& where)
     if (it.key().empty())
     {
       rd.fail(path, "empty tracked-point name");
+    }
+    for (unsigned char c : it.key())
+    {
+      if (c < 0x20 || c == 0x7F)
+      {
+        rd.fail(path, "the tracked-point name holds a control character");
+      }
     }
     const json& e = it.value();
     if (!e.is_object())
@@ -382,33 +429,30 @@ Calibration fromJson(const std::string& text, const std::string& where)
 
 void saveJson(const Calibration& calibration, const std::string& fileName)
 {
-  std::ofstream out(fileName, std::ios::binary | std::ios::trunc);
-  if (!out)
+  try
   {
-    throw CalibrationError(fileName + ": cannot open the calibration file for writing");
+    imu::io::AtomicFile out(fileName);
+    out.write(toJson(calibration));
+    out.commit();
   }
-  out << toJson(calibration);
-  out.close();
-  if (!out)
+  catch (const imu::io::FileError& e)
   {
-    throw CalibrationError(fileName + ": writing the calibration file failed");
+    throw CalibrationError(fileName + ": the calibration file: " + e.message());
   }
 }
 
 Calibration loadJson(const std::string& fileName)
 {
-  std::ifstream in(fileName, std::ios::binary);
-  if (!in)
+  std::string text;
+  try
   {
-    throw CalibrationError(fileName + ": cannot open the calibration file");
+    text = imu::io::readRegularFile(fileName, 16u << 20); // a calibration of hundreds of sensors is < 1 MB
   }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad())
+  catch (const imu::io::FileError& e)
   {
-    throw CalibrationError(fileName + ": reading the calibration file failed");
+    throw CalibrationError(fileName + ": the calibration file " + e.message());
   }
-  return fromJson(ss.str(), fileName);
+  return fromJson(text, fileName);
 }
 
 } // namespace calib

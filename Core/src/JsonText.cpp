@@ -307,6 +307,11 @@ std::string pointerToken(const std::string& key)
   return out;
 }
 
+std::string quote(const std::string& text)
+{
+  return "\"" + printable(text) + "\"";
+}
+
 std::string describe(const json& v)
 {
   switch (v.type())
@@ -316,7 +321,7 @@ std::string describe(const json& v)
     case json::value_t::array:
       return "an array (" + std::to_string(v.size()) + " values)";
     case json::value_t::string:
-      return "the string \"" + printable(v.get_ref<const std::string&>()) + "\"";
+      return "the string " + quote(v.get_ref<const std::string&>());
     case json::value_t::boolean:
       return v.get<bool>() ? "true" : "false";
     case json::value_t::null:

@@ -446,6 +446,14 @@ void readSidecar(const std::string& path, std::map<std::string, std::string>& fi
   for (auto it = j.begin(); it != j.end(); ++it)
   {
     const auto& v = it.value();
+    for (unsigned char c : it.key())
+    {
+      if (c < 0x20 || c == 0x7F)
+      {
+        const jsontext::Position at = doc.where("/" + jsontext::pointerToken(it.key()));
+        throw Error(path, at.line, at.column, "the key " + jsontext::quote(it.key()) + " holds a control character");
+      }
+    }
     if (it.key() == "SamplingFrequency")
     {
       hasFs = true;

@@ -2,6 +2,8 @@
 #include "imu/Skeleton.h"
 
 #include "imu/BodyRotation.h"
+#include "imu/FileIO.h"
+#include "imu/JsonText.h"
 #include "imu/KneeAxis.h"
 #include "imu/TimeSeries.h"
 #include "imu/TrackedPoints.h"
@@ -35,35 +37,30 @@ std::string num(double v)
   return s.str();
 }
 
-/// 1-based line and column of a byte offset in text.
-std::string lineColumn(const std::string& text, std::size_t offset)
-{
-  std::size_t line = 1, col = 1;
-  for (std::size_t i = 0; i < offset && i < text.size(); ++i)
-  {
-    if (text[i] == '\n')
-    {
-      ++line;
-      col = 1;
-    }
-    else
-    {
-      ++col;
-    }
-  }
-  return std::to_string(line) + ":" + std::to_string(col);
-}
-
+/// A subject or mapping file (a few hundred bytes; imu/FileIO.h refuses
+/// FIFOs, devices and directories before reading and bounds the size).
 std::string readFile(const std::string& path)
 {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
+  try
   {
-    throw SkeletonError(path + ": cannot open the file");
+    return imu::io::readRegularFile(path, 1u << 20);
   }
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  catch (const imu::io::FileError& e)
+  {
+    throw SkeletonError(e.what());
+  }
+}
+
+bool hasControlCharacter(const std::string& s)
+{
+  for (unsigned char c : s)
+  {
+    if (c < 0x20 || c == 0x7F)
+    {
+      return true;
+    }
+  }
+  return false;
 }
 
 std::string trim(const std::string& s)
@@ -204,16 +201,17 @@ SegmentLengths resolveLengths(const SegmentLengths& o)
 SegmentLengths loadSubjectFile(const std::string& path, const SegmentLengths& base)
 {
   const std::string text = readFile(path);
-  nlohmann::json j;
+  imu::jsontext::Document doc;
   try
   {
-    j = nlohmann::json::parse(text);
+    doc = imu::jsontext::parse(text);
   }
-  catch (const nlohmann::json::parse_error& e)
+  catch (const imu::jsontext::ParseError& e)
   {
-    throw SkeletonError(path + ":" + lineColumn(text, e.byte > 0 ? e.byte - 1 : 0) +
-      ": not valid JSON (" + e.what() + ")");
+    throw SkeletonError(path + ":" + std::to_string(e.line()) + ":" + std::to_string(e.column()) +
+      ": not valid JSON (" + e.message() + ")");
   }
+  const nlohmann::json& j = doc.value;
   if (!j.is_object())
   {
     throw SkeletonError(path + ":1:1: the subject file must hold one JSON object");
@@ -222,23 +220,28 @@ SegmentLengths loadSubjectFile(const std::string& path, const SegmentLengths& ba
   const auto& keys = subjectFileKeys();
   for (auto it = j.begin(); it != j.end(); ++it)
   {
-    // nlohmann does not keep positions: report where the member's key is.
-    const std::size_t at = text.find("\"" + it.key() + "\"");
-    const std::string where = path + ":" + lineColumn(text, at == std::string::npos ? 0 : at) + ": ";
+    const auto at = doc.where("/" + imu::jsontext::pointerToken(it.key()));
+    const std::string where = path + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) + ": ";
     const auto k = std::find(keys.begin(), keys.end(), it.key());
     if (k == keys.end())
     {
-      throw SkeletonError(where + "unknown member '" + it.key() + "' (known: height, ankle_height, "
-        "pelvis_width, trunk, shoulder, upper_arm, forearm, hand, thigh, shank, foot, head)");
+      throw SkeletonError(where + "unknown member " + imu::jsontext::quote(it.key()) +
+        " (known: height, ankle_height, pelvis_width, trunk, shoulder, upper_arm, forearm, hand, thigh, shank, "
+        "foot, head)");
     }
     if (!it.value().is_number())
     {
-      throw SkeletonError(where + "'" + it.key() + "' must be a number (metres)");
+      throw SkeletonError(where + "'" + it.key() + "' must be a number (metres), got " +
+        imu::jsontext::describe(it.value()));
     }
     const double v = it.value().get<double>();
-    if (!std::isfinite(v) || v <= 0.0)
+    // Human measures: a body of 0.3 to 3 m, no segment longer than 1.5 m.
+    const bool height = it.key() == "height";
+    const double lo = height ? kMinBodyHeight : 0.0, hi = height ? kMaxBodyHeight : kMaxSegmentLength;
+    if (!std::isfinite(v) || (height ? v < lo : v <= lo) || v > hi)
     {
-      throw SkeletonError(where + "'" + it.key() + "' must be > 0 m, got " + num(v));
+      throw SkeletonError(where + "'" + it.key() + "' must be " + (height ? "in [" + num(lo) + ", " : "in (0, ") +
+        num(hi) + "] m, got " + num(v));
     }
     *lengthField(L, static_cast<std::size_t>(k - keys.begin())) = v;
   }
@@ -289,6 +292,20 @@ Mapping parseMapping(const std::string& text, const Mapping& base, const std::st
 {
   Mapping m = base;
   std::size_t i = 0;
+  // Line and column are carried along (computing them from the start for
+  // every entry made a 100k-line file take half a minute).
+  std::size_t line = 1, lineStart = 0, counted = 0;
+  auto positionOf = [&](std::size_t offset) {
+    for (; counted < offset && counted < text.size(); ++counted)
+    {
+      if (text[counted] == '\n')
+      {
+        ++line;
+        lineStart = counted + 1;
+      }
+    }
+    return std::to_string(line) + ":" + std::to_string(offset - lineStart + 1);
+  };
   while (i <= text.size())
   {
     std::size_t end = text.find_first_of(",;\n#", i);
@@ -301,7 +318,7 @@ Mapping parseMapping(const std::string& text, const Mapping& base, const std::st
     if (!t.empty())
     {
       const std::size_t lead = entry.find_first_not_of(" \t\r");
-      const std::string where = source + ":" + lineColumn(text, i + lead) + ": ";
+      const std::string where = source + ":" + positionOf(i + lead) + ": ";
       const std::size_t eq = t.find('=');
       if (eq == std::string::npos)
       {
@@ -316,9 +333,9 @@ Mapping parseMapping(const std::string& text, const Mapping& base, const std::st
           "' (pelvis, thorax, scapula_left, upper_arm_left, forearm_left, hand_left, thigh_left, "
           "shank_left, foot_left, the _right ones, head, or their tracked-point names)");
       }
-      if (point.find_first_of(" \t=") != std::string::npos)
+      if (point.find_first_of(" \t=") != std::string::npos || hasControlCharacter(point))
       {
-        throw SkeletonError(where + "bad point name '" + point + "'");
+        throw SkeletonError(where + "bad point name " + imu::jsontext::quote(point));
       }
       m[s] = point;
     }

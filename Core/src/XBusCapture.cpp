@@ -5,6 +5,9 @@
 // project's own (documented in the header); the byte handling is hand-written.
 #include "imu/XBusCapture.h"
 
+#include "imu/FileIO.h"
+#include "imu/JsonText.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -13,6 +16,8 @@
 #include <cstring>
 #include <deque>
 #include <fstream>
+#include <limits>
+#include <sstream>
 #include <memory>
 #include <set>
 #include <stdexcept>
@@ -298,6 +303,14 @@ struct DeviceColumns
 };
 
 constexpr std::size_t MaxWarnings = 50;
+/// Table cells (row x device) a capture may claim per byte of its records,
+/// plus a floor: an XBus sample needs at least 8 bytes (frame overhead and
+/// one data item), so a real capture claims one cell per 8 bytes and a few
+/// more where devices were lost; far more is a damaged or crafted file.
+constexpr std::uint64_t CellsPerRecordByte = 8;
+constexpr std::uint64_t CellFloor = 1u << 16;
+/// Highest header rate accepted (Hz): XBus devices sample at most 2 kHz.
+constexpr double MaxCaptureRate = 1.0e4;
 /// Arrival times further than this from the session start (seconds, about
 /// 11 days) cannot come from one session: the record is damaged.
 constexpr double MaxArrivalSpread = 1.0e6;
@@ -310,6 +323,12 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
   auto error = [&](std::uint64_t offset, const std::string& why) {
     return std::runtime_error(path + ": byte " + std::to_string(offset) + ": " + why);
   };
+  if (io::pathKind(path) != io::PathKind::Regular)
+  {
+    const io::PathKind kind = io::pathKind(path);
+    throw std::runtime_error(path + ": " +
+      (kind == io::PathKind::Missing ? std::string("no such file") : std::string("is ") + io::pathKindName(kind) + ", not a file"));
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in)
   {
@@ -357,12 +376,11 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
   nlohmann::json header;
   try
   {
-    header = nlohmann::json::parse(line);
+    header = jsontext::parse(line).value;
   }
-  catch (const nlohmann::json::parse_error& e)
+  catch (const jsontext::ParseError& e)
   {
-    const std::uint64_t at = headerAt + (e.byte > 0 ? e.byte - 1 : 0);
-    throw error(at, std::string("bad header JSON: ") + e.what());
+    throw error(headerAt + (e.column() > 0 ? e.column() - 1 : 0), "bad header JSON: " + e.message());
   }
   auto headerError = [&](const std::string& why) { return error(headerAt, "bad header: " + why); };
   if (!header.is_object())
@@ -374,10 +392,10 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
   {
     throw headerError("\"format\" must be \"xbuscap\" and \"version\" 1");
   }
-  if (!header.contains("rate") || !header["rate"].is_number() || !(header["rate"].get<double>() > 0.0) ||
-    !std::isfinite(header["rate"].get<double>()))
+  if (!header.contains("rate") || !header["rate"].is_number() || !(header["rate"].get<double>() >= 1e-3) ||
+    !(header["rate"].get<double>() <= MaxCaptureRate))
   {
-    throw headerError("\"rate\" must be a positive number (Hz)");
+    throw headerError("\"rate\" must be a number of Hz in [0.001, 10000] (XBus devices sample at most 2 kHz)");
   }
   report.rate = header["rate"].get<double>();
   report.magUnit = "a.u."; // XBus's own unit when the header does not say
@@ -409,6 +427,16 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
     }
     live::DeviceInfo info;
     info.id = d["id"].get<std::string>();
+    auto printable = [](const std::string& t) {
+      for (unsigned char c : t)
+      {
+        if (c < 0x20 || c == 0x7F)
+        {
+          return false;
+        }
+      }
+      return true;
+    };
     for (const char* key : { "point", "product" })
     {
       if (d.contains(key))
@@ -428,6 +456,11 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
     {
       throw headerError("a device has neither an id nor a point name");
     }
+    if (!printable(info.id) || !printable(info.point) || !printable(info.product))
+    {
+      // A NUL byte would cut the names short downstream and merge devices.
+      throw headerError("device " + jsontext::quote(info.id) + ": the id, point or product holds a control character");
+    }
     if (!points.insert(info.point).second)
     {
       throw headerError("two devices map to the point \"" + info.point + "\"");
@@ -436,6 +469,65 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
   }
 
   const std::size_t nDevices = report.devices.size();
+
+  // A first pass over the record headers (payloads skipped): the arrival
+  // span and the bytes of the records bound what the table may claim (cells
+  // per record byte, rows per second of arrivals), before anything is
+  // allocated. Anything malformed is left to the main pass, which reports it.
+  double firstArrival = std::numeric_limits<double>::infinity();
+  double lastArrival = -std::numeric_limits<double>::infinity();
+  std::uint64_t recordBytes = 0;
+  {
+    std::uint64_t at = recordsAt;
+    std::uint8_t head[RecordHeaderBytes];
+    while (at + RecordHeaderBytes <= fileSize)
+    {
+      in.seekg(static_cast<std::streamoff>(at));
+      if (!in.read(reinterpret_cast<char*>(head), sizeof(head)))
+      {
+        break;
+      }
+      const std::uint16_t device = getLE16(head);
+      const double hostTime = getLEDouble(head + 2);
+      const std::uint32_t length = getLE32(head + 10);
+      if (length > MaxRecordBytes || at + RecordHeaderBytes + length > fileSize || !std::isfinite(hostTime))
+      {
+        break;
+      }
+      if (device != ControlDevice)
+      {
+        firstArrival = std::min(firstArrival, hostTime);
+        lastArrival = std::max(lastArrival, hostTime);
+        recordBytes += length;
+      }
+      at += RecordHeaderBytes + length;
+    }
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(recordsAt));
+  }
+  // Rows before the first sample of any device hold nothing: the table
+  // starts one second before the first arrival (time stays row / rate from
+  // the header's session start: rowOffset is added back).
+  std::int64_t rowOffset = 0;
+  if (std::isfinite(firstArrival) && firstArrival - report.sessionStart > 1.0 &&
+    std::fabs(firstArrival - report.sessionStart) <= MaxArrivalSpread)
+  {
+    rowOffset = static_cast<std::int64_t>(std::floor((firstArrival - report.sessionStart - 1.0) * report.rate));
+  }
+  const double assemblyStart = report.sessionStart + static_cast<double>(rowOffset) / report.rate;
+  const std::uint64_t cellBound = CellsPerRecordByte * recordBytes + CellFloor;
+  if (std::isfinite(lastArrival) && std::fabs(lastArrival - report.sessionStart) <= MaxArrivalSpread)
+  {
+    const double spanRows = std::ceil((lastArrival - assemblyStart) * report.rate) + 2.0;
+    if (spanRows * static_cast<double>(nDevices) > static_cast<double>(cellBound))
+    {
+      throw error(recordsAt, "the records' arrival times span " + std::to_string(lastArrival - assemblyStart) +
+          " s, " + std::to_string(static_cast<std::uint64_t>(spanRows)) + " rows of " + std::to_string(nDevices) +
+          " devices at " + [&] { std::ostringstream os; os << report.rate; return os.str(); }() + " Hz, more than the " +
+          std::to_string(recordBytes) + " bytes of device data can fill (damaged capture)");
+    }
+  }
+
   report.parser.assign(nDevices, ParserStats());
   report.records.assign(nDevices, 0);
   report.samples.assign(nDevices, 0);
@@ -452,14 +544,20 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
   };
 
   const std::int64_t maxLag = std::max<std::int64_t>(1, std::llround(10.0 * report.rate));
-  live::Assembler assembler(static_cast<int>(nDevices), report.rate, report.sessionStart, maxLag);
+  live::Assembler assembler(static_cast<int>(nDevices), report.rate, assemblyStart, maxLag);
   std::vector<DeviceColumns> columns(nDevices);
   std::vector<double> times;
   std::vector<live::Assembler::Row> rows;
   auto collect = [&]() {
+    if ((times.size() + rows.size()) * nDevices > 2 * cellBound)
+    {
+      throw error(report.bytesRead, "the packet counters claim " + std::to_string(times.size() + rows.size()) +
+          " rows of " + std::to_string(nDevices) + " devices, more than the " + std::to_string(recordBytes) +
+          " bytes of device data can fill (damaged capture)");
+    }
     for (const auto& row : rows)
     {
-      times.push_back(static_cast<double>(row.index) / report.rate);
+      times.push_back(static_cast<double>(row.index + rowOffset) / report.rate);
       for (std::size_t d = 0; d < nDevices; ++d)
       {
         const auto& cell = row.data[d];
@@ -476,6 +574,17 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
   // One parser per device, all fed in file order; the callback sees the
   // arrival time of the record whose bytes completed the frame.
   double arrival = 0.0;
+  std::uint64_t offset = recordsAt;
+  // Per device: the last packet counter and its arrival. A counter that
+  // jumps ahead by more samples than twice the arrival time passed (plus a
+  // second) claims rows nothing justifies: the capture is damaged.
+  struct CounterState
+  {
+    bool have = false;
+    std::uint32_t counter = 0;
+    double arrival = 0.0;
+  };
+  std::vector<CounterState> counters(nDevices);
   std::deque<Parser> parsers;
   for (std::size_t d = 0; d < nDevices; ++d)
   {
@@ -491,6 +600,25 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
           return;
         }
         const live::Sample s = live::sampleFromMTData2(m, static_cast<int>(d), arrival);
+        if (s.hasCounter)
+        {
+          CounterState& cs = counters[d];
+          const std::uint64_t modulo = s.counterModulo == 0 ? (std::uint64_t(1) << 32) : s.counterModulo;
+          if (cs.have)
+          {
+            const std::uint64_t delta = (std::uint64_t(s.counter) % modulo + modulo - cs.counter % modulo) % modulo;
+            const double allowed = 2.0 * std::max(0.0, arrival - cs.arrival) * report.rate + report.rate + 16.0;
+            if (delta <= modulo / 2 && static_cast<double>(delta) > allowed)
+            {
+              throw error(offset, "device " + jsontext::quote(report.devices[d].point) + ": the packet counter jumps " +
+                  std::to_string(delta) + " samples ahead within " + std::to_string(arrival - cs.arrival) +
+                  " s of arrival time (damaged capture)");
+            }
+          }
+          cs.have = true;
+          cs.counter = s.counter;
+          cs.arrival = arrival;
+        }
         DeviceColumns& c = columns[d];
         c.acc = c.acc || s.hasAcc;
         c.gyr = c.gyr || s.hasGyr;
@@ -513,7 +641,6 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
     });
   }
 
-  std::uint64_t offset = recordsAt;
   std::uint64_t nextProgress = 0;
   std::vector<std::uint8_t> buffer;
   std::uint64_t recordCount = 0;

@@ -14,6 +14,11 @@
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <unistd.h>
+#include <sys/stat.h>
+#include <filesystem>
+#include <future>
+#include <chrono>
 
 #include <cmath>
 #include <fstream>
@@ -899,6 +904,78 @@ TEST(Calibration, MalformedJsonNamesFileAndPath)
     expectHas(e.what(), file + ": line 5, column 11");
   }
   EXPECT_THROW(loadJson(file + ".does-not-exist"), CalibrationError);
+}
+
+TEST(Calibration, HostileJsonIsAnErrorNamingTheFile)
+{
+  auto message = [](const std::string& text) {
+    try
+    {
+      fromJson(text, "cal.json");
+    }
+    catch (const CalibrationError& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  auto expectHas = [](const std::string& msg, const std::string& part) {
+    EXPECT_NE(msg.find(part), std::string::npos) << "'" << part << "' not in: " << msg;
+  };
+  const std::string head = "{\"format\": \"IMUMotionCapture calibration\", \"version\": 1, \"sensors\": ";
+  const std::string gyro = "{\"GYRO\": {\"method\": \"AutoStill\", \"unit\": \"rad/s\", \"offset\": [0, 0, 0]}}";
+  // One number out of range used to abort the process (an uncaught out_of_range).
+  std::string msg = message(head + "{\"pelvis\": {\"GYRO\": {\"method\": \"AutoStill\", \"unit\": \"rad/s\", "
+                                   "\"offset\": [0, 1e400, 0]}}}}");
+  expectHas(msg, "cal.json: line 1, column");
+  expectHas(msg, "1e400 is out of the range of a double");
+  // Two entries for one sensor: which one counts would be a guess.
+  msg = message(head + "{\"pelvis\": " + gyro + ",\n \"pelvis\": " + gyro + "}}");
+  expectHas(msg, "cal.json: line 2, column 2");
+  expectHas(msg, "\"pelvis\" appears twice");
+  // Matrices that are no calibration: infinite determinant, a mirror.
+  const std::string magn = "{\"pelvis\": {\"MAGN\": {\"method\": \"Ellipsoid\", \"unit\": \"uT\", \"offset\": [1, 2, 3], "
+                           "\"matrix\": ";
+  msg = message(head + magn + "[[1e200,0,0],[0,1e200,0],[0,0,1e200]]}}}}");
+  expectHas(msg, "/sensors/pelvis/MAGN/matrix/0/0: matrix entry 1e+200 outside [-1e6, 1e6]"); // det would be inf
+  msg = message(head + magn + "[[-1,0,0],[0,1,0],[0,0,1]]}}}}");
+  expectHas(msg, "/sensors/pelvis/MAGN/matrix: the matrix mirrors the axes (determinant -1)");
+  expectHas(msg, "(line 1, column"); // where the member is in the text
+  // Nesting 80,000 levels deep in 160 KB.
+  msg = message(head + "{\"pelvis\": " + std::string(80000, '[') + std::string(80000, ']') + "}}");
+  expectHas(msg, "nested deeper than 64 levels");
+  // A NUL byte in a tracked point's name.
+  msg = message(head + "{\"pel\\u0000vis\": " + gyro + "}}");
+  expectHas(msg, "cal.json: /sensors/pel\\x00vis: the tracked-point name holds a control character");
+
+  // Files that are not files: refused before any read (a FIFO would block).
+  const auto dir = std::filesystem::temp_directory_path() / ("imu_cal_fifo_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string fifo = (dir / "cal.json").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  auto f = std::async(std::launch::async, [&] {
+    try
+    {
+      loadJson(fifo);
+    }
+    catch (const CalibrationError& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  });
+  ASSERT_EQ(f.wait_for(std::chrono::seconds(10)), std::future_status::ready) << "loading a FIFO hung";
+  expectHas(f.get(), "is a FIFO (named pipe), not a file");
+  try
+  {
+    loadJson(dir.string());
+    ADD_FAILURE() << "a directory loaded";
+  }
+  catch (const CalibrationError& e)
+  {
+    expectHas(e.what(), "is a directory, not a file");
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Calibration, CalibrateRejectsBadRecordings)

@@ -10,6 +10,11 @@
 #include "imu/VirtualSubject.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <future>
+#include <functional>
+#include <filesystem>
+#include <chrono>
 
 #include <cmath>
 #include <fstream>
@@ -154,6 +159,58 @@ TEST(Skeleton, SubjectFile)
   }
   EXPECT_THROW(loadSubjectFile(writeTemp("unknown.json", "{\"tibia\": 0.4}"), base), SkeletonError);
   EXPECT_THROW(loadSubjectFile(kData + "does-not-exist.json", base), SkeletonError);
+}
+
+TEST(Skeleton, HostileSubjectAndMappingFiles)
+{
+  auto errorOf = [](const std::function<void()>& f) {
+    try
+    {
+      f();
+    }
+    catch (const SkeletonError& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const SegmentLengths base;
+  // A body 1e308 m tall drew a skeleton 1e307 m wide.
+  std::string m = errorOf([&] { loadSubjectFile(writeTemp("tall.json", "{\n \"height\": 1e308\n}"), base); });
+  EXPECT_NE(m.find("tall.json:2:2: 'height' must be in [0.3, 3] m, got 1e+308"), std::string::npos) << m;
+  m = errorOf([&] { loadSubjectFile(writeTemp("thigh.json", "{\"thigh\": 2}"), base); });
+  EXPECT_NE(m.find("'thigh' must be in (0, 1.5] m"), std::string::npos) << m;
+  m = errorOf([&] { loadSubjectFile(writeTemp("twice.json", "{\"height\": 1.7,\n\"height\": 1.8}"), base); });
+  EXPECT_NE(m.find("twice.json:2:1:"), std::string::npos) << m;
+  EXPECT_NE(m.find("appears twice"), std::string::npos) << m;
+  m = errorOf([&] { loadSubjectFile(writeTemp("big.json", "{\"height\": 1e400}"), base); });
+  EXPECT_NE(m.find("out of the range of a double"), std::string::npos) << m;
+  // Special files: refused before any read.
+  const std::string dir = writeTemp("d.json", "{}") + ".dir";
+  std::filesystem::create_directories(dir);
+  m = errorOf([&] { loadMappingFile(dir, defaultMapping({}, false)); });
+  EXPECT_NE(m.find("is a directory, not a file"), std::string::npos) << m;
+  const std::string fifo = dir + "/mapping.txt";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  auto f = std::async(std::launch::async, [&] { return errorOf([&] { loadSubjectFile(fifo, base); }); });
+  ASSERT_EQ(f.wait_for(std::chrono::seconds(10)), std::future_status::ready) << "a FIFO subject file hung";
+  EXPECT_NE(f.get().find("is a FIFO (named pipe), not a file"), std::string::npos);
+  const std::string zero = dir + "/zero.txt";
+  std::filesystem::create_symlink("/dev/zero", zero);
+  m = errorOf([&] { loadMappingFile(zero, defaultMapping({}, false)); });
+  EXPECT_NE(m.find("is a character device"), std::string::npos) << m;
+  std::filesystem::remove_all(dir);
+  // A point name with a NUL byte (it would cut the array name short in VTK).
+  m = errorOf([&] { parseMapping(std::string("pelvis=hip\nthigh_left=a") + '\0' + "b", defaultMapping({}, false), "map"); });
+  EXPECT_NE(m.find("map:2:1: bad point name \"a\\x00b\""), std::string::npos) << m;
+  // Line and column far into a long file are still exact.
+  std::string many;
+  for (int i = 0; i < 20000; ++i)
+  {
+    many += "pelvis=p" + std::to_string(i) + "\n";
+  }
+  m = errorOf([&] { parseMapping(many + "  femur=x\n", defaultMapping({}, false), "long"); });
+  EXPECT_NE(m.find("long:20001:3: unknown segment"), std::string::npos) << m;
 }
 
 TEST(Skeleton, Mapping)

@@ -5,6 +5,9 @@
 #include "imu/XBusCapture.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <future>
+#include <chrono>
 
 #include <cmath>
 #include <cstdio>
@@ -517,4 +520,114 @@ TEST(XBusCapture, MutatedCapturesNeverCrash)
   EXPECT_GT(errors, 0);
   std::remove(path.c_str());
   std::remove(damaged.c_str());
+}
+
+// Hostile captures (issue 11): bounded by what the file's own header, time
+// span and bytes justify, each an error naming the byte offset instead of
+// gigabytes allocated.
+TEST(XBusCapture, HostileCapturesAreBoundedByTheirOwnData)
+{
+  auto devices = [](int n) {
+    std::vector<imu::live::DeviceInfo> d;
+    for (int i = 0; i < n; ++i)
+    {
+      d.push_back({ "00B4" + std::to_string(1000 + i), "p" + std::to_string(i), "MTi-30" });
+    }
+    return d;
+  };
+  // 16 devices, one sample arriving 1000 s after the session start: it used
+  // to give 262,145 rows x 16 devices (1.5 GB). The empty rows before the
+  // first sample are not kept; the sample keeps its time.
+  const std::string late = tempPath("late");
+  {
+    CaptureWriter w(late, devices(16), 100.0, "a.u.", 0.0);
+    const Bytes f = frameFor(3, 0, 7, false);
+    w.write(3, 1000.0, f.data(), f.size());
+  }
+  CaptureReport report;
+  imu::SignalTable t = imu::xbus::readCapture(late, report);
+  EXPECT_LE(t.rows(), 102u) << "rows for one sample";
+  ASSERT_GE(t.rows(), 1u);
+  EXPECT_NEAR(t.time.back(), 1000.0, 0.011);
+  const auto& acc = t.signals[0].values; // p3's ACCEL is the first signal (the only device that sent)
+  EXPECT_EQ(acc[(t.rows() - 1) * 3], value(3, 0, 0));
+  std::remove(late.c_str());
+
+  // 200 devices whose few records spread over 1000 s (2.8 KB): more cells
+  // than the bytes can fill.
+  const std::string sparse = tempPath("sparse");
+  {
+    CaptureWriter w(sparse, devices(200), 100.0, "a.u.", 0.0);
+    for (int d = 0; d < 20; ++d)
+    {
+      const Bytes f = frameFor(d, 0, 1, false);
+      w.write(d, d * 50.0, f.data(), f.size());
+    }
+  }
+  expectReadError(sparse, { "byte ", "arrival times span", "more than the", "damaged capture" });
+  std::remove(sparse.c_str());
+
+  // A packet counter jumping +32768 per frame while frames arrive 10 ms apart:
+  // it used to claim 32768 rows per frame (3.5 GB for 11.8 KB).
+  const std::string jumps = tempPath("jumps");
+  {
+    CaptureWriter w(jumps, devices(1), 100.0, "a.u.", 0.0);
+    for (int p = 0; p < 200; ++p)
+    {
+      const Bytes f = frameFor(0, p, static_cast<std::uint16_t>(p * 32768u), false);
+      w.write(0, 0.01 * p, f.data(), f.size());
+    }
+  }
+  expectReadError(jumps, { "byte ", "packet counter jumps 32768 samples ahead", "damaged capture" });
+  std::remove(jumps.c_str());
+
+  // A real gap (the device silent for 5 s, counter on by 500) is fine.
+  const std::string gap = tempPath("gap");
+  {
+    CaptureWriter w(gap, devices(1), 100.0, "a.u.", 0.0);
+    for (int p = 0; p < 10; ++p)
+    {
+      const int k = p < 5 ? p : p + 495;
+      const Bytes f = frameFor(0, k, static_cast<std::uint16_t>(k), false);
+      w.write(0, 0.01 * k, f.data(), f.size());
+    }
+  }
+  t = imu::xbus::readCapture(gap, report);
+  EXPECT_EQ(t.rows(), 505u);
+  EXPECT_EQ(report.gapSamples, 495u);
+  std::remove(gap.c_str());
+
+  // Header: an implausible rate, a NUL byte in a device id.
+  const std::string bad = tempPath("badheader");
+  auto header = [&](const std::string& h) {
+    const std::string text = "XBUSCAP 1\n" + h + "\n";
+    writeFile(bad, Bytes(text.begin(), text.end()));
+  };
+  header("{\"format\":\"xbuscap\",\"version\":1,\"rate\":1e300,\"sessionStart\":0,\"devices\":[{\"id\":\"a\"}]}");
+  expectReadError(bad, { "byte 10", "[0.001, 10000]" });
+  header("{\"format\":\"xbuscap\",\"version\":1,\"rate\":100,\"sessionStart\":0,"
+         "\"devices\":[{\"id\":\"a\\u0000b\"},{\"id\":\"a\\u0000c\"}]}");
+  expectReadError(bad, { "control character" });
+  header("{\"format\":\"xbuscap\",\"version\":1,\"rate\":100,\"rate\":50,\"sessionStart\":0,\"devices\":[{\"id\":\"a\"}]}");
+  expectReadError(bad, { "appears twice" });
+  std::remove(bad.c_str());
+
+  // A FIFO named like a capture: refused at once (opening it would block).
+  const std::string fifo = tempPath("fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  auto f = std::async(std::launch::async, [&] {
+    CaptureReport r;
+    try
+    {
+      imu::xbus::readCapture(fifo, r);
+    }
+    catch (const std::runtime_error& e)
+    {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  });
+  ASSERT_EQ(f.wait_for(std::chrono::seconds(10)), std::future_status::ready) << "reading a FIFO hung";
+  EXPECT_NE(f.get().find("is a FIFO (named pipe), not a file"), std::string::npos);
+  std::remove(fifo.c_str());
 }

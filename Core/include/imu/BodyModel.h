@@ -134,6 +134,12 @@ struct SegmentLengths
   double head = 0.0;         ///< neck base to head top
 };
 
+/// Bounds of human measures (m) that subject files and properties must keep:
+/// a body of 0.3 to 3 m, no segment longer than 1.5 m.
+constexpr double kMinBodyHeight = 0.3;
+constexpr double kMaxBodyHeight = 3.0;
+constexpr double kMaxSegmentLength = 1.5;
+
 /// Winter's anthropometric defaults for a body height (m).
 SegmentLengths winterSegmentLengths(double height);
 

@@ -79,6 +79,10 @@ std::string pointerToken(const std::string& key);
 /// containers (no dump of untrusted nesting).
 std::string describe(const nlohmann::json& value);
 
+/// `text` in double quotes, control bytes as \xNN, cut at 40 characters:
+/// untrusted names in error messages.
+std::string quote(const std::string& text);
+
 /// 1-based line and column of a byte offset in `text`.
 Position positionOf(const std::string& text, std::size_t offset);
 
