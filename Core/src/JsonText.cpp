@@ -113,7 +113,7 @@ public:
           " has it already; which one counts would be a guess)");
     }
     f.key = k;
-    this->Keys[f.pointer + "/" + pointerToken(k)] = positionOf(this->Text, start);
+    this->Keys[f.pointer + "/" + pointerToken(k)] = this->positionAt(start);
     return true;
   }
 
@@ -148,6 +148,27 @@ private:
   const std::size_t MaxDepth;
   const std::size_t* Read;
   std::vector<Frame> Frames;
+  // Line counting carried along: keys come in text order, so positions are
+  // found in one pass (from the start each time, 100k keys took a minute).
+  std::size_t Counted = 0, Line = 1, LineStart = 0;
+
+  Position positionAt(std::size_t offset)
+  {
+    offset = std::min(offset, this->Text.size());
+    if (offset < this->Counted)
+    {
+      return positionOf(this->Text, offset);
+    }
+    for (; this->Counted < offset; ++this->Counted)
+    {
+      if (this->Text[this->Counted] == '\n')
+      {
+        ++this->Line;
+        this->LineStart = this->Counted + 1;
+      }
+    }
+    return Position{ this->Line, offset - this->LineStart + 1 };
+  }
 
   std::size_t here() const { return *this->Read > 0 ? *this->Read - 1 : 0; }
 
@@ -182,7 +203,7 @@ private:
   {
     if (!this->HasError)
     {
-      const Position p = positionOf(this->Text, offset);
+      const Position p = this->positionAt(offset);
       this->HasError = true;
       this->ErrLine = p.line;
       this->ErrColumn = p.column;

@@ -37,13 +37,13 @@ std::string num(double v)
   return s.str();
 }
 
-/// A subject or mapping file (a few hundred bytes; imu/FileIO.h refuses
+/// A subject or mapping file (a few hundred bytes, 16 MB at most; imu/FileIO.h refuses
 /// FIFOs, devices and directories before reading and bounds the size).
 std::string readFile(const std::string& path)
 {
   try
   {
-    return imu::io::readRegularFile(path, 1u << 20);
+    return imu::io::readRegularFile(path, 16u << 20);
   }
   catch (const imu::io::FileError& e)
   {
