@@ -8,6 +8,7 @@
 #include "imu/FusionTrust.h"
 #include "imu/FusionVQF.h"
 #include "imu/Streaming.h"
+#include "imu/TimeSeries.h"
 
 #include "vtkDataArray.h"
 #include "vtkDataSetAttributes.h"
@@ -174,6 +175,14 @@ int vtkIMUOrientationFusion::RequestData(
   for (vtkIdType i = 0; i < rows; ++i)
   {
     time[i] = timeArray->GetComponent(i, 0);
+  }
+  // The filters integrate over the time steps: a time that is not finite or
+  // goes back would turn every orientation after it into NaN without a word.
+  const std::string timeProblem = imu::checkTimeColumn(time);
+  if (!timeProblem.empty())
+  {
+    vtkErrorMacro(<< "Input '" << vtkIMUTableConversion::TimeColumnName() << "' column: " << timeProblem << ".");
+    return 0;
   }
 
   // A live window (the live table contract) is fused incrementally.

@@ -150,14 +150,15 @@ std::string checkTimeColumn(const std::vector<double>& t)
 {
   for (std::size_t i = 0; i < t.size(); ++i)
   {
-    std::ostringstream msg;
     if (!std::isfinite(t[i]))
     {
+      std::ostringstream msg;
       msg << "time in row " << i << " is not a finite number";
       return msg.str();
     }
     if (i > 0 && t[i] < t[i - 1])
     {
+      std::ostringstream msg;
       msg.precision(17);
       msg << "time decreases at row " << i << " (" << t[i - 1] << " s, then " << t[i] << " s)";
       return msg.str();

@@ -224,4 +224,18 @@ c.check(rep is not None and rep.GetNumberOfValues() == 16, "OrientationReplaced 
 c.check(field_string(o2, "OrientationMethod") == "Trust", "second run's method recorded")
 c.check(not np.allclose(column(o2, p0 + "_ORNT"), column(o1, p0 + "_ORNT")), "ORNT replaced by the new method")
 
+# A time column that goes back or is not finite: an error naming the row (it
+# used to give NaN orientations from there on without a word).
+for bad_row, value, says in ((5, None, "time decreases at row 5"), (7, float("inf"), "time in row 7 is not a finite")):
+    t = copy_without(trial)
+    times = column(trial, "time").ravel().copy()
+    times[bad_row] = times[bad_row - 2] if value is None else value
+    ta = numpy_to_vtk(times, deep=1)
+    ta.SetName("time")
+    t.RemoveColumnByName("time")
+    t.AddColumn(ta)
+    o = run(t, 0)
+    c.check(any(says in m for m in messages) and o.GetNumberOfRows() == 0,
+            "a bad time column is an error saying %r (%s)" % (says, messages[:1]))
+
 c.done()
