@@ -41,27 +41,7 @@ json mat(const Eigen::Matrix3d& m)
     json::array({ m(1, 0), m(1, 1), m(1, 2) }), json::array({ m(2, 0), m(2, 1), m(2, 2) }) });
 }
 
-/// Escapes a key for a JSON pointer (RFC 6901: ~ -> ~0, / -> ~1).
-std::string pointerToken(const std::string& key)
-{
-  std::string out;
-  for (char ch : key)
-  {
-    if (ch == '~')
-    {
-      out += "~0";
-    }
-    else if (ch == '/')
-    {
-      out += "~1";
-    }
-    else
-    {
-      out += ch;
-    }
-  }
-  return out;
-}
+using imu::jsontext::pointerToken;
 
 /// Reader of one JSON document with error messages
 /// "<where>: <path> (line l, column c): <what>".

@@ -825,19 +825,26 @@ TEST(Calibration, JsonFixtureValuesAsTyped)
   EXPECT_EQ(h->accel.matrix(1, 1), 1.02);
 }
 
+namespace
+{
+/// The error fromJson gives for `text` (as file "cal.json"), or "no error".
+std::string jsonError(const std::string& text)
+{
+  try
+  {
+    fromJson(text, "cal.json");
+  }
+  catch (const CalibrationError& e)
+  {
+    return e.what();
+  }
+  return "no error";
+}
+} // namespace
+
 TEST(Calibration, MalformedJsonNamesFileAndPath)
 {
-  auto message = [](const std::string& text) {
-    try
-    {
-      fromJson(text, "cal.json");
-    }
-    catch (const CalibrationError& e)
-    {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto message = jsonError;
   const std::string head = "{\"format\": \"IMUMotionCapture calibration\", \"version\": 1, \"sensors\": ";
   auto expectHas = [](const std::string& msg, const std::string& part) {
     EXPECT_NE(msg.find(part), std::string::npos) << "'" << part << "' not in: " << msg;
@@ -908,17 +915,7 @@ TEST(Calibration, MalformedJsonNamesFileAndPath)
 
 TEST(Calibration, HostileJsonIsAnErrorNamingTheFile)
 {
-  auto message = [](const std::string& text) {
-    try
-    {
-      fromJson(text, "cal.json");
-    }
-    catch (const CalibrationError& e)
-    {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
+  const auto message = jsonError;
   auto expectHas = [](const std::string& msg, const std::string& part) {
     EXPECT_NE(msg.find(part), std::string::npos) << "'" << part << "' not in: " << msg;
   };

@@ -2,6 +2,8 @@
 // Reading from untrusted paths and atomic writing.
 #include "imu/FileIO.h"
 
+#include "ChildProcess.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -125,18 +127,7 @@ TEST(FileIO, AFullDiskLeavesTheOldFilesAndSaysWhy)
     std::ofstream(a) << "old a\n";
     std::ofstream(b) << "old b\n";
   }
-  int pipefd[2];
-  ASSERT_EQ(::pipe(pipefd), 0);
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0)
-  {
-    ::close(pipefd[0]);
-    std::signal(SIGXFSZ, SIG_IGN);
-    struct rlimit rl;
-    rl.rlim_cur = rl.rlim_max = 4096;
-    ::setrlimit(RLIMIT_FSIZE, &rl);
-    std::string msg = "(no error)";
+  const std::string msg = imu_test::inChildWithFileSizeLimit(4096, [&] {
     try
     {
       imu::io::AtomicFile fa(a), fb(b);
@@ -146,22 +137,10 @@ TEST(FileIO, AFullDiskLeavesTheOldFilesAndSaysWhy)
     }
     catch (const FileError& e)
     {
-      msg = e.what();
+      return std::string(e.what());
     }
-    (void)!::write(pipefd[1], msg.data(), msg.size());
-    ::_exit(0);
-  }
-  ::close(pipefd[1]);
-  std::string msg;
-  char buf[512];
-  ssize_t r;
-  while ((r = ::read(pipefd[0], buf, sizeof(buf))) > 0)
-  {
-    msg.append(buf, static_cast<std::size_t>(r));
-  }
-  ::close(pipefd[0]);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
+    return std::string("(no error)");
+  });
   EXPECT_NE(msg.find("b.tsv: write error: File too large"), std::string::npos) << msg;
   std::string line;
   std::ifstream ia(a), ib(b);

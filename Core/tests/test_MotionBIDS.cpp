@@ -4,6 +4,8 @@
 // the unit factors from their definitions (1 g = 9.80665 m/s^2, 1 deg = pi/180 rad).
 #include "imu/MotionBIDS.h"
 
+#include "ChildProcess.h"
+
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
@@ -1158,31 +1160,7 @@ TEST(MotionBIDSHostile, AFailedExportLeavesThePreviousDatasetIntact)
   }
   // A larger export in a child whose file-size limit (RLIMIT_FSIZE, standing
   // in for a full disk) stops it mid-way.
-  int fds[2];
-  ASSERT_EQ(::pipe(fds), 0);
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0)
-  {
-    ::close(fds[0]);
-    std::signal(SIGXFSZ, SIG_IGN);
-    struct rlimit rl;
-    rl.rlim_cur = rl.rlim_max = 20000;
-    ::setrlimit(RLIMIT_FSIZE, &rl);
-    const std::string what = writeError(path, makeTable(5000));
-    (void)!::write(fds[1], what.data(), what.size());
-    ::_exit(0);
-  }
-  ::close(fds[1]);
-  std::string what;
-  char buf[512];
-  ssize_t r;
-  while ((r = ::read(fds[0], buf, sizeof(buf))) > 0)
-  {
-    what.append(buf, static_cast<std::size_t>(r));
-  }
-  ::close(fds[0]);
-  ::waitpid(pid, nullptr, 0);
+  const std::string what = imu_test::inChildWithFileSizeLimit(20000, [&] { return writeError(path, makeTable(5000)); });
   EXPECT_NE(what.find("write error: File too large"), std::string::npos) << what; // the system's reason
   std::map<std::string, std::string> after;
   for (const auto& f : fs::recursive_directory_iterator(tmp.path()))
