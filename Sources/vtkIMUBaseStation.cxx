@@ -227,8 +227,8 @@ void vtkIMUBaseStation::ReportIdle(vtkTable* output)
   // stages after it pass the empty table on without a word.
   const std::string notice = !this->StartFailure.empty()
     ? "IMU Base Station: not streaming (the start failed: " + this->StartFailure +
-      "). Correct the settings, tick Streaming and press Apply; until then the stages after it pass an "
-      "empty table on."
+      "). Correct that setting and press Apply to try again (Streaming stays ticked); until then the "
+      "stages after it pass an empty table on."
     : "IMU Base Station: not streaming (Streaming is off; a loaded state always comes back stopped). "
       "Tick Streaming and press Apply to start; until then the stages after it pass an empty table on.";
   vtkNew<vtkStringArray> status;

@@ -417,7 +417,7 @@ void saveJson(const Calibration& calibration, const std::string& fileName)
   }
   catch (const imu::io::FileError& e)
   {
-    throw CalibrationError(fileName + ": the calibration file: " + e.message());
+    throw CalibrationError(fileName + ": cannot write the calibration file: " + e.message());
   }
 }
 
@@ -430,7 +430,7 @@ Calibration loadJson(const std::string& fileName)
   }
   catch (const imu::io::FileError& e)
   {
-    throw CalibrationError(fileName + ": the calibration file " + e.message());
+    throw CalibrationError(fileName + ": cannot read the calibration file: " + e.message());
   }
   return fromJson(text, fileName);
 }

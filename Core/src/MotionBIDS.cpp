@@ -1108,6 +1108,8 @@ SignalTable toSignalTable(const Recording& rec)
   }
   table.metadata = rec.sidecar;
   table.metadata.erase("SamplingFrequency");
+  // A recording is never a live window, whatever its sidecar says.
+  table.metadata.erase("LiveStream");
   table.metadata["SourceFile"] = rec.motionPath;
   return table;
 }
@@ -1193,6 +1195,16 @@ bool isUtf8(const std::string& s)
     i += n + 1;
   }
   return true;
+}
+
+/// Fields that place a live window in its session (imu/Streaming.h): they
+/// describe the stream of the moment, not the recording, and a file that
+/// kept them would be taken for a live window when read back.
+bool isLiveWindowField(const std::string& key)
+{
+  static const std::set<std::string> fields = { "LiveStream", "LiveFirstSample", "LiveFinalSamples",
+    "LiveProcessedSamples", "LiveStreaming", "LiveStatus", "LiveEvents" };
+  return fields.count(key) > 0;
 }
 
 /// A name the writer puts into a TSV cell or a file: it must read back as it
@@ -1359,8 +1371,9 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
     if (!isTypeName(s.type))
     {
       throw Error(motionTsvPath, 0, 0,
-        "signal " + cellText(s.name()) + ": the type " + cellText(s.type) +
-          " is not a Motion-BIDS type (upper-case letters and digits)");
+        "the column " + cellText(s.name()) + " is not named <point>_<TYPE> with a Motion-BIDS type (ACCEL, "
+          "GYRO, MAGN, ORNT, POS, VEL, ANGACCEL, JNTANG, MISC, ...): rename it, or leave it out of the export "
+          "(e.g. with Pass Arrays)");
     }
     checkWritableName(motionTsvPath, s.point, "the tracked point");
     checkWritableName(motionTsvPath, s.unit, "the unit of signal " + s.name());
@@ -1454,7 +1467,7 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
     for (const auto& kv : table.metadata)
     {
       if (kv.first == "SourceFile" || kv.first == "SamplingFrequency" || kv.first == "TaskName" ||
-        kv.first == "TrackingSystemName")
+        kv.first == "TrackingSystemName" || isLiveWindowField(kv.first))
       {
         continue;
       }

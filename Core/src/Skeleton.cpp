@@ -558,6 +558,15 @@ Skeleton::Skeleton(const Options& options, const SignalTable& table, const Progr
     }
   }
 
+  // Without any orientation the figure cannot be built: one error that says
+  // what is missing, not a warning per segment.
+  if (std::none_of(table.signals.begin(), table.signals.end(),
+        [](const Signal& sig) { return sig.type == "ORNT" && sig.components() == 4; }))
+  {
+    throw SkeletonError("the input has no <point>_ORNT arrays (sensor orientations): put IMU Orientation "
+                        "Fusion between the recording and IMU Skeleton, or read a recording that has them");
+  }
+
   // Which signal serves which segment.
   std::array<const Signal*, SegmentCount> ornt{};
   for (int s = 0; s < SegmentCount; ++s)

@@ -1194,3 +1194,28 @@ TEST(MotionBIDSHostile, SymbolicLinksInTheRecordingFolderAreNotFollowed)
   EXPECT_NE(what2.find("is a symbolic link; refusing to write through it"), std::string::npos) << what2;
   EXPECT_TRUE(fs::is_empty(outside));
 }
+
+TEST(MotionBIDSHostile, AnExportedLiveWindowIsARecordingWhenReadBack)
+{
+  // A window of the live source written as it is: its live-window fields do
+  // not go into the sidecar, and a sidecar that has them is not taken for a
+  // live window either (every stage would have treated the file as a stream).
+  TempDir tmp;
+  imu::SignalTable t = makeTable(5);
+  t.metadata["LiveStream"] = "1";
+  t.metadata["LiveSessionId"] = "20261216T000000Z-0001";
+  t.metadata["LiveFirstSample"] = "120";
+  t.metadata["LiveSessionSamples"] = "125";
+  t.metadata["LiveEvents"] = "Info: started\n";
+  const std::string path = (tmp.path() / "sub-01" / "motion" / "sub-01_task-t_tracksys-imu_motion.tsv").string();
+  imu::bids::write(path, t);
+  const auto j = nlohmann::json::parse(slurp((tmp.path() / "sub-01" / "motion" / "sub-01_task-t_tracksys-imu_motion.json").string()));
+  EXPECT_FALSE(j.contains("LiveStream"));
+  EXPECT_FALSE(j.contains("LiveFirstSample"));
+  EXPECT_FALSE(j.contains("LiveEvents"));
+  EXPECT_EQ(j.at("LiveSessionId"), "20261216T000000Z-0001"); // provenance stays
+  MiniRecording m;
+  m.json = "{\"TaskName\": \"t\", \"SamplingFrequency\": 50, \"LiveStream\": \"1\", \"LiveFirstSample\": \"0\"}";
+  const imu::SignalTable r = imu::bids::read(m.write(tmp.path()));
+  EXPECT_EQ(r.metadata.count("LiveStream"), 0u);
+}

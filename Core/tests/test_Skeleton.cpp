@@ -213,6 +213,27 @@ TEST(Skeleton, HostileSubjectAndMappingFiles)
   EXPECT_NE(m.find("long:20001:3: unknown segment"), std::string::npos) << m;
 }
 
+TEST(Skeleton, WithoutOrientationsOneErrorSaysWhatIsMissing)
+{
+  // A recording of raw signals given straight to the skeleton (fusion forgotten).
+  SignalTable t;
+  t.time = { 0.0, 0.01, 0.02 };
+  t.addSignal("pelvis", "ACCEL", "m/s^2", { "x", "y", "z" }).values.assign(9, 0.0);
+  t.addSignal("pelvis", "GYRO", "rad/s", { "x", "y", "z" }).values.assign(9, 0.0);
+  Options o;
+  o.mapping = defaultMapping({ "pelvis" }, false);
+  try
+  {
+    Skeleton sk(o, t);
+    FAIL() << "built a skeleton without orientations";
+  }
+  catch (const SkeletonError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("no <point>_ORNT arrays"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("IMU Orientation Fusion"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Skeleton, Mapping)
 {
   // The qmt recording's names: "pelvis" beside "lower_back", no scapula sensors.
