@@ -127,9 +127,17 @@ public:
     }
     else
     {
-      what = ex.what();
-      const std::size_t p = what.rfind(": ");
-      what = "JSON syntax error: " + (p == std::string::npos ? what : what.substr(p + 2));
+      // nlohmann's sentence without its prefix and without the token it read
+      // (that can be the whole file): the token is shown bounded and printable.
+      std::string text = ex.what();
+      const std::size_t start = text.find("syntax error");
+      text = start == std::string::npos ? std::string("syntax error") : text.substr(start);
+      const std::size_t tail = text.find("; last read");
+      if (tail != std::string::npos)
+      {
+        text.resize(tail);
+      }
+      what = "JSON " + printable(text, 200) + (lastToken.empty() ? std::string() : "; last read " + quote(lastToken));
     }
     return this->fail(at, what);
   }

@@ -89,6 +89,19 @@ TEST(JsonText, SyntaxErrorsHavePositions)
   EXPECT_THROW(parse(std::string("{\"a\": \"\xff\"}")), ParseError); // not UTF-8
 }
 
+TEST(JsonText, SyntaxErrorMessagesAreBoundedAndPrintable)
+{
+  // Fuzzing finding F1: the token nlohmann read (up to the whole file) went
+  // into the message raw.
+  const auto e = errorOf("{\"a\": \"" + std::string(600, 'x') + "\x01\"}");
+  EXPECT_LT(e.message().size(), 300u) << e.message();
+  EXPECT_NE(e.message().find("syntax error"), std::string::npos) << e.message();
+  for (unsigned char c : e.message())
+  {
+    EXPECT_TRUE(c >= 0x20 && c < 0x7F) << "unprintable byte " << int(c) << " in " << e.message();
+  }
+}
+
 TEST(JsonText, DescribeIsBoundedAndNeverRecurses)
 {
   nlohmann::json deep = nlohmann::json::array();
