@@ -52,12 +52,18 @@ const char* eventKindName(Event::Kind kind)
       return "DeviceLost";
     case Event::Kind::DeviceRejoined:
       return "DeviceRejoined";
+    case Event::Kind::RejoinFailed:
+      return "RejoinFailed";
     case Event::Kind::Timeout:
       return "Timeout";
     case Event::Kind::PacketError:
       return "PacketError";
     case Event::Kind::Error:
       return "Error";
+    case Event::Kind::RecordingFault:
+      return "RecordingFault";
+    case Event::Kind::RecordingResumed:
+      return "RecordingResumed";
   }
   return "Unknown";
 }

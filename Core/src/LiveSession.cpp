@@ -12,6 +12,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <exception>
@@ -23,6 +24,10 @@
 #include <sstream>
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace fs = std::filesystem;
@@ -104,16 +109,104 @@ void appendNumber(std::string& line, double v)
 }
 
 const char* const FieldSignal[4] = { "ACCEL", "GYRO", "MAGN", "ORNT" };
+
+/// SIGXFSZ blocked in the calling thread while the object lives. A write(2)
+/// that would take a file past RLIMIT_FSIZE makes the kernel send SIGXFSZ to
+/// the writing thread (to that thread only: verified on this project's Linux
+/// 6.18 by LiveSession.RecordingSurvivesTheFileSizeLimit) and, when the
+/// thread blocks it, write the part that fits and then fail with EFBIG. The
+/// signal's default action ends the whole process with a core dump, which in
+/// ParaView would take the session on screen and every unsaved pipeline with
+/// it, for a file that merely got too big. So the recorder's thread blocks it
+/// for its whole life (it runs only the writes of this file; a signal left
+/// pending there is discarded when the thread ends) and the raw capture's
+/// writes, on the consumer thread (ParaView's main thread), block it around
+/// each call and take the signal their own write raised before unblocking,
+/// so it is never delivered later. The process's disposition is never
+/// changed: ignoring SIGXFSZ process-wide would change it for the host
+/// application's own writes too.
+class BlockFileSizeSignal
+{
+public:
+  BlockFileSizeSignal()
+  {
+    sigemptyset(&this->Set);
+    sigaddset(&this->Set, SIGXFSZ);
+    pthread_sigmask(SIG_BLOCK, &this->Set, &this->Old);
+    sigset_t pending;
+    sigemptyset(&pending);
+    sigpending(&pending);
+    this->WasPending = sigismember(&pending, SIGXFSZ) == 1;
+  }
+  ~BlockFileSizeSignal()
+  {
+    const int saved = errno;
+    if (sigismember(&this->Old, SIGXFSZ) != 1)
+    {
+      sigset_t pending;
+      sigemptyset(&pending);
+      sigpending(&pending);
+      if (!this->WasPending && sigismember(&pending, SIGXFSZ) == 1)
+      {
+        const timespec zero{ 0, 0 };
+        while (sigtimedwait(&this->Set, nullptr, &zero) < 0 && errno == EINTR)
+        {
+        }
+      }
+    }
+    pthread_sigmask(SIG_SETMASK, &this->Old, nullptr);
+    errno = saved;
+  }
+  BlockFileSizeSignal(const BlockFileSizeSignal&) = delete;
+  BlockFileSizeSignal& operator=(const BlockFileSizeSignal&) = delete;
+
+private:
+  sigset_t Set;
+  sigset_t Old;
+  bool WasPending = false;
+};
+
+/// strerror, naming the file-size limit for EFBIG ("File too large" alone
+/// does not say which limit).
+std::string systemError(int err)
+{
+  std::string s = std::strerror(err);
+  if (err == EFBIG)
+  {
+    s += " (the file-size limit RLIMIT_FSIZE, ulimit -f, was reached)";
+  }
+  return s;
+}
+
+/// Seconds with millisecond resolution, for messages.
+std::string secondsText(double s)
+{
+  char buf[48];
+  std::snprintf(buf, sizeof(buf), "%.3f s", s);
+  return buf;
+}
 } // namespace
 
 // ---------------------------------------------------------------------------
-// The recorder: a thread that appends rows to motion.tsv.
+// The recorder: a thread that appends rows to motion.tsv (faults: see
+// "RECORDING FAULTS" in LiveSession.h).
+//
+// Rows travel consumer -> `pending` (under the mutex) -> `held` (the thread's,
+// in session-index order) -> the file. File row k is session sample k: a row
+// index without a row (refused because the hold was full, or skipped by the
+// session) is written as an n/a row, so the file never jumps in time.
 
 struct LiveSession::Recorder
 {
-  // Fixed at open.
+  /// File rows formatted and written at once (one write(2) + fdatasync).
+  static constexpr std::size_t ChunkRows = 4096;
+
+  // Fixed at open (consumer thread, before the thread starts).
   std::string motionPath;
   std::string jsonPath;
+  std::string channelsPath;
+  std::string descriptionPath; ///< dataset_description.json at the root
+  bool hadDescription = true;  ///< it existed before this recording
   double rate = 0.0;
   std::vector<std::string> points;
   std::vector<bool> withQuat;
@@ -121,7 +214,7 @@ struct LiveSession::Recorder
   std::string magUnit;
   std::map<std::string, std::string> metadata;
   double flushInterval = 0.25;
-  std::size_t maxPendingRows = 0;
+  std::size_t maxHeldRows = 0; ///< pending + held rows at most
   std::string scansPath, scansName, participantsPath, subject;
 
   // Shared with the consumer, under mutex.
@@ -129,25 +222,42 @@ struct LiveSession::Recorder
   std::condition_variable wake;
   std::vector<double> pending; ///< rows: index, then devices x Fields cells
   std::size_t pendingRows = 0;
+  std::size_t heldRows = 0; ///< rows the thread holds, not written yet
   bool stopRequested = false;
-  std::uint64_t written = 0;
-  std::uint64_t lost = 0;
-  std::string error; ///< first failure (the recorder then only counts rows as lost)
-  bool errorReported = false;
+  std::int64_t endIndex = 0; ///< at stop: rows of the session (the file is padded with n/a rows to it)
+  std::map<std::string, std::uint64_t> finalCounts; ///< at stop: the session's counters, for the sidecar
+  std::uint64_t written = 0;     ///< rows written with their values
+  std::uint64_t notRecorded = 0; ///< rows refused (hold full) or still unwritten at stop
+  std::uint64_t faults = 0;      ///< RecordingFault events
+  std::vector<Event> events;     ///< for the consumer (poll, stop)
 
   // Recorder thread only.
+  std::thread thread;
   int fd = -1;
   bool opened = false;
-  std::thread thread;
+  off_t goodSize = 0;        ///< motion.tsv's size after the last whole, synced line
+  std::int64_t fileRows = 0; ///< rows in motion.tsv = session index of the next one
+  std::vector<double> held;  ///< rows taken from pending, in index order
+  std::size_t heldCount = 0;
+  bool faulted = false;
+  std::string faultWhy;
+  double faultHostTime = 0.0;
+  std::int64_t faultRow = 0;
+  std::uint64_t writtenAtFault = 0, notRecordedAtFault = 0;
+  std::string text;                  ///< scratch: the chunk being written
+  std::vector<std::size_t> lineEnds; ///< scratch: end of each line in text
+  std::vector<std::size_t> heldAfter, dataAfter; ///< scratch: held rows / value rows used up to each line
+
   std::size_t devices() const { return this->points.size(); }
   std::size_t stride() const { return 1 + this->devices() * static_cast<std::size_t>(Fields); }
 
+  /// Consumer thread: queues row `index` (indices increase from push to push).
   void push(std::int64_t index, const double* cells)
   {
     std::lock_guard<std::mutex> lock(this->mutex);
-    if (!this->error.empty() || this->pendingRows >= this->maxPendingRows)
+    if (this->pendingRows + this->heldRows >= this->maxHeldRows)
     {
-      ++this->lost;
+      ++this->notRecorded; // the file gets an n/a row in its place
       return;
     }
     this->pending.push_back(static_cast<double>(index));
@@ -157,57 +267,318 @@ struct LiveSession::Recorder
 
   void run()
   {
-    std::vector<double> batch;
+    const BlockFileSizeSignal blocked; // for the thread's lifetime, see BlockFileSizeSignal
     for (;;)
     {
       bool stopping = false;
-      std::size_t rows = 0;
+      std::int64_t padTo = 0;
       {
         std::unique_lock<std::mutex> lock(this->mutex);
         this->wake.wait_for(lock, std::chrono::duration<double>(this->flushInterval),
           [this] { return this->stopRequested; });
         stopping = this->stopRequested;
-        batch.swap(this->pending);
+        padTo = stopping ? this->endIndex : 0;
+        this->held.insert(this->held.end(), this->pending.begin(), this->pending.end());
+        this->heldCount += this->pendingRows;
         this->pending.clear();
-        rows = this->pendingRows;
         this->pendingRows = 0;
-        if (!this->error.empty())
-        {
-          this->lost += rows;
-          rows = 0;
-        }
+        this->heldRows = this->heldCount;
       }
-      if (rows > 0)
-      {
-        std::string failure;
-        try
-        {
-          this->write(batch, rows);
-        }
-        catch (const std::exception& ex)
-        {
-          failure = ex.what();
-        }
-        std::lock_guard<std::mutex> lock(this->mutex);
-        if (failure.empty())
-        {
-          this->written += rows;
-        }
-        else
-        {
-          this->lost += rows;
-          this->error = failure;
-        }
-      }
-      batch.clear();
+      this->record(padTo);
       if (stopping)
       {
+        this->finalise(padTo);
         break;
       }
     }
   }
 
-  /// Table of `rows` rows of the batch, in the column order of write().
+  /// Writes what is held (n/a rows for missing indices, and up to `padTo`),
+  /// keeping the fault state and its events.
+  void record(std::int64_t padTo)
+  {
+    if (this->heldCount == 0 && this->fileRows >= padTo)
+    {
+      return;
+    }
+    std::string why;
+    bool ok = this->opened || this->open(why);
+    ok = ok && this->append(padTo, why);
+    std::lock_guard<std::mutex> lock(this->mutex);
+    this->heldRows = this->heldCount;
+    if (!ok && !this->faulted)
+    {
+      this->faulted = true;
+      this->faultWhy = why;
+      this->faultHostTime = hostNow();
+      this->faultRow = this->fileRows;
+      this->writtenAtFault = this->written;
+      this->notRecordedAtFault = this->notRecorded;
+      ++this->faults;
+      const double holdSeconds = static_cast<double>(this->maxHeldRows) / this->rate;
+      this->event(Event::Kind::RecordingFault,
+        "recording paused at t = " + secondsText(static_cast<double>(this->fileRows) / this->rate) + ": " + why +
+          ". The file keeps every row before that; the rows from there on are held in memory (up to " +
+          secondsText(holdSeconds) + ") and written when the file system takes them again, rows beyond that " +
+          "become n/a rows. Free space on the disk (or raise the file-size limit) to resume.");
+    }
+    else if (ok && this->faulted)
+    {
+      this->faulted = false;
+      const std::uint64_t late = this->written - this->writtenAtFault;
+      const std::uint64_t lost = this->notRecorded - this->notRecordedAtFault;
+      this->event(Event::Kind::RecordingResumed,
+        "recording resumed after " + secondsText(hostNow() - this->faultHostTime) + " (from t = " +
+          secondsText(static_cast<double>(this->faultRow) / this->rate) + " of the session): " +
+          std::to_string(late) + " rows held meanwhile were written late, in order; " + std::to_string(lost) +
+          " rows could not be held and are n/a rows in the file");
+    }
+  }
+
+  /// Under mutex.
+  void event(Event::Kind kind, const std::string& message)
+  {
+    Event e;
+    e.kind = kind;
+    e.hostTime = hostNow();
+    e.message = message;
+    this->events.push_back(e);
+  }
+
+  /// Appends file row `index`: its values (cells: devices x Fields) or n/a.
+  void formatRow(std::int64_t index, const double* cells)
+  {
+    appendNumber(this->text, static_cast<double>(index) / this->rate);
+    for (std::size_t d = 0; d < this->devices(); ++d)
+    {
+      const int n = this->withQuat[d] ? Fields : 9;
+      for (int c = 0; c < n; ++c)
+      {
+        this->text.push_back('\t');
+        if (cells)
+        {
+          appendNumber(this->text, cells[d * Fields + static_cast<std::size_t>(c)]);
+        }
+        else
+        {
+          this->text += "n/a";
+        }
+      }
+    }
+    this->text.push_back('\n');
+  }
+
+  /// The dataset with its first row (the held row 0, else an n/a row)
+  /// through imu::bids::write, so names, channels.tsv and the sidecar are
+  /// exactly what the reader expects; then motion.tsv is reopened for
+  /// appending. On failure nothing of it is left (no half dataset) and the
+  /// next interval tries again.
+  bool open(std::string& why)
+  {
+    const std::size_t stride = this->stride();
+    const bool haveRow0 = this->heldCount > 0 && this->held[0] == 0.0;
+    std::vector<double> row(stride, NaN);
+    row[0] = 0.0;
+    if (haveRow0)
+    {
+      std::copy(this->held.begin(), this->held.begin() + static_cast<std::ptrdiff_t>(stride), row.begin());
+    }
+    errno = 0;
+    try
+    {
+      bids::WriteOptions wo;
+      wo.datasetName = "IMUMotionCapture live recording";
+      bids::write(this->motionPath, this->table(row, 1), wo);
+      this->rewriteJson(false, 0);
+      this->writeScans();
+      this->fd = ::open(this->motionPath.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+      if (this->fd < 0)
+      {
+        throw bids::Error(this->motionPath, 0, 0, "cannot reopen for appending: " + systemError(errno));
+      }
+      if (::fdatasync(this->fd) != 0)
+      {
+        throw bids::Error(this->motionPath, 0, 0, "cannot flush: " + systemError(errno));
+      }
+      struct stat st;
+      if (::fstat(this->fd, &st) != 0)
+      {
+        throw bids::Error(this->motionPath, 0, 0, "cannot stat: " + systemError(errno));
+      }
+      this->goodSize = st.st_size;
+    }
+    catch (const std::exception& ex)
+    {
+      const int err = errno;
+      why = std::string("cannot create the recording: ") + ex.what();
+      if (err != 0 && why.find(std::strerror(err)) == std::string::npos)
+      {
+        why += " (" + systemError(err) + ")";
+      }
+      if (this->fd >= 0)
+      {
+        ::close(this->fd);
+        this->fd = -1;
+      }
+      std::error_code ec;
+      for (const std::string& p : { this->motionPath, this->channelsPath, this->jsonPath, this->jsonPath + ".tmp" })
+      {
+        fs::remove(p, ec);
+      }
+      if (!this->hadDescription)
+      {
+        fs::remove(this->descriptionPath, ec);
+      }
+      return false;
+    }
+    this->opened = true;
+    this->fileRows = 1;
+    if (haveRow0)
+    {
+      this->held.erase(this->held.begin(), this->held.begin() + static_cast<std::ptrdiff_t>(stride));
+      --this->heldCount;
+      std::lock_guard<std::mutex> lock(this->mutex);
+      ++this->written;
+      this->heldRows = this->heldCount;
+    }
+    return true;
+  }
+
+  /// Appends the held rows from fileRows on (n/a rows for indices without a
+  /// row, and up to `padTo`) in chunks. False (with `why`) when the file
+  /// system refused; the file then ends with the last whole line that fitted
+  /// and the rest stays held. The counters follow chunk by chunk, so that
+  /// while a long hold is written back the rows arriving meanwhile find room.
+  bool append(std::int64_t padTo, std::string& why)
+  {
+    const std::size_t stride = this->stride();
+    std::size_t used = 0; // held rows written
+    bool ok = true;
+    // While faulted a single-row probe first: retrying a full disk costs one line.
+    std::size_t chunk = this->faulted ? 1 : ChunkRows;
+    while (ok)
+    {
+      this->text.clear();
+      this->lineEnds.clear();
+      this->heldAfter.clear();
+      this->dataAfter.clear();
+      std::size_t h = used, data = 0;
+      std::int64_t index = this->fileRows;
+      while (this->lineEnds.size() < chunk)
+      {
+        while (h < this->heldCount && static_cast<std::int64_t>(this->held[h * stride]) < index)
+        {
+          ++h; // (cannot happen: pushes come in index order) never write a row twice
+        }
+        const double* row = h < this->heldCount ? &this->held[h * stride] : nullptr;
+        if (row && static_cast<std::int64_t>(row[0]) == index)
+        {
+          this->formatRow(index, row + 1);
+          ++h;
+          ++data;
+        }
+        else if (row || index < padTo)
+        {
+          this->formatRow(index, nullptr); // a row the session or the recorder could not keep
+        }
+        else
+        {
+          break;
+        }
+        ++index;
+        this->lineEnds.push_back(this->text.size());
+        this->heldAfter.push_back(h);
+        this->dataAfter.push_back(data);
+      }
+      if (this->lineEnds.empty())
+      {
+        break;
+      }
+      const std::size_t lines = this->appendLines(why);
+      if (lines > 0)
+      {
+        this->fileRows += static_cast<std::int64_t>(lines);
+        used = this->heldAfter[lines - 1];
+        std::lock_guard<std::mutex> lock(this->mutex);
+        this->written += this->dataAfter[lines - 1];
+        this->heldRows = this->heldCount - used;
+      }
+      ok = lines == this->lineEnds.size();
+      chunk = ChunkRows;
+    }
+    this->held.erase(this->held.begin(), this->held.begin() + static_cast<std::ptrdiff_t>(used * stride));
+    this->heldCount -= used;
+    if (this->heldCount == 0 && this->held.capacity() > 4 * ChunkRows * stride)
+    {
+      this->held.shrink_to_fit(); // give back what a long fault held
+    }
+    return ok;
+  }
+
+  /// Makes room for `n` bytes at `offset` (the end of motion.tsv) before
+  /// they are written, so that a write does not go in only in part: a reader
+  /// opening the file, or a kill, at that moment would find half a line.
+  /// Within the file-size limit (RLIMIT_FSIZE, checked here: EFBIG) and
+  /// reserved on the disk (fallocate, FALLOC_FL_KEEP_SIZE: ENOSPC, EDQUOT).
+  /// False with errno set. A file system that cannot reserve (EOPNOTSUPP)
+  /// is just written to: appendLines() then cuts back what went in in part.
+  bool reserve(off_t offset, std::size_t n)
+  {
+    rlimit limit{};
+    if (::getrlimit(RLIMIT_FSIZE, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY &&
+      static_cast<rlim_t>(offset) + n > limit.rlim_cur)
+    {
+      errno = EFBIG;
+      return false;
+    }
+    int r = 0;
+    do
+    {
+      r = ::fallocate(this->fd, FALLOC_FL_KEEP_SIZE, offset, static_cast<off_t>(n));
+    } while (r != 0 && errno == EINTR);
+    return r == 0 || errno == EOPNOTSUPP || errno == ENOSYS || errno == EINVAL;
+  }
+
+  /// Writes `text` (whole lines) and syncs it; returns the number of lines
+  /// now in the file. On failure (`why`) whatever part went in is cut back,
+  /// then line by line what still fits is put in, so the file ends with the
+  /// last whole line the file system took (never half a line).
+  std::size_t appendLines(std::string& why)
+  {
+    if (this->reserve(this->goodSize, this->text.size()) &&
+      writeAll(this->fd, this->text.data(), this->text.size()) && ::fdatasync(this->fd) == 0)
+    {
+      this->goodSize += static_cast<off_t>(this->text.size());
+      return this->lineEnds.size();
+    }
+    why = "cannot append to " + this->motionPath + ": " + systemError(errno);
+    if (::ftruncate(this->fd, this->goodSize) != 0)
+    {
+      why += "; cutting the last line back failed too: " + systemError(errno);
+      return 0;
+    }
+    off_t size = this->goodSize;
+    std::size_t lines = 0, from = 0;
+    while (lines < this->lineEnds.size() && this->reserve(size, this->lineEnds[lines] - from) &&
+      writeAll(this->fd, this->text.data() + from, this->lineEnds[lines] - from))
+    {
+      size += static_cast<off_t>(this->lineEnds[lines] - from);
+      from = this->lineEnds[lines];
+      ++lines;
+    }
+    if (::ftruncate(this->fd, size) != 0 || (lines > 0 && ::fdatasync(this->fd) != 0))
+    {
+      if (::ftruncate(this->fd, this->goodSize) != 0)
+      {
+        why += "; cutting the last line back failed too: " + systemError(errno);
+      }
+      return 0;
+    }
+    this->goodSize = size;
+    return lines;
+  }
+
+  /// Table of `rows` rows of the batch, in the column order of formatRow().
   SignalTable table(const std::vector<double>& batch, std::size_t rows) const
   {
     SignalTable t;
@@ -242,50 +613,55 @@ struct LiveSession::Recorder
     return t;
   }
 
-  void write(const std::vector<double>& batch, std::size_t rows)
+  /// At stop (recorder thread, after the last record()): closes motion.tsv,
+  /// counts what is not in it and completes the sidecar.
+  void finalise(std::int64_t endRows)
   {
+    if (this->fd >= 0)
+    {
+      ::close(this->fd); // every chunk was synced when written
+      this->fd = -1;
+    }
+    std::map<std::string, std::uint64_t> counts;
+    std::uint64_t written = 0, notRecorded = 0;
+    {
+      std::lock_guard<std::mutex> lock(this->mutex);
+      this->notRecorded += this->heldCount; // the disk is still full: they cannot be kept
+      this->heldCount = this->heldRows = 0;
+      this->held.clear();
+      counts = this->finalCounts;
+      written = this->written;
+      notRecorded = this->notRecorded;
+      if (this->faulted)
+      {
+        const std::int64_t missing = std::max<std::int64_t>(0, endRows - this->fileRows);
+        this->event(Event::Kind::RecordingFault,
+          "recording incomplete: at stop it still could not be written (" + this->faultWhy + "): " +
+            this->motionPath + " holds the session's rows up to t = " +
+            secondsText(static_cast<double>(this->fileRows) / this->rate) + "; the last " +
+            std::to_string(missing) + " rows (to t = " + secondsText(static_cast<double>(endRows) / this->rate) +
+            ") are not in it");
+      }
+    }
     if (!this->opened)
     {
-      // The first rows: the dataset through imu::bids::write (names,
-      // channels.tsv and the sidecar exactly as the reader expects them).
-      bids::WriteOptions wo;
-      wo.datasetName = "IMUMotionCapture live recording";
-      bids::write(this->motionPath, this->table(batch, rows), wo);
-      this->rewriteJson(false, 0);
-      this->writeScans();
-      this->fd = ::open(this->motionPath.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
-      if (this->fd < 0)
-      {
-        throw bids::Error(this->motionPath, 0, 0, std::string("cannot reopen for appending: ") + std::strerror(errno));
-      }
-      this->opened = true;
-      ::fdatasync(this->fd);
       return;
     }
-    // Whole lines only, in one buffer, so a kill can cut the file only
-    // between two flushes (write(2) of a regular file is not split by a signal).
-    std::string text;
-    text.reserve(rows * this->stride() * 12);
-    for (std::size_t r = 0; r < rows; ++r)
+    try
     {
-      const double* row = &batch[r * this->stride()];
-      appendNumber(text, row[0] / this->rate);
-      for (std::size_t d = 0; d < this->devices(); ++d)
-      {
-        const int cells = this->withQuat[d] ? Fields : 9;
-        for (int c = 0; c < cells; ++c)
-        {
-          text.push_back('\t');
-          appendNumber(text, row[1 + d * Fields + c]);
-        }
-      }
-      text.push_back('\n');
+      counts["LiveRowsRecorded"] = written;
+      counts["LiveRowsNotRecorded"] = notRecorded;
+      this->rewriteJson(true, static_cast<std::uint64_t>(this->fileRows), counts);
     }
-    if (!writeAll(this->fd, text.data(), text.size()))
+    catch (const std::exception& ex)
     {
-      throw bids::Error(this->motionPath, 0, 0, std::string("write error: ") + std::strerror(errno));
+      std::error_code ec;
+      fs::remove(this->jsonPath + ".tmp", ec);
+      std::lock_guard<std::mutex> lock(this->mutex);
+      this->event(Event::Kind::RecordingFault,
+        std::string("the sidecar could not be completed at stop (it keeps its streaming form, without "
+                    "RecordingDuration): ") + ex.what());
     }
-    ::fdatasync(this->fd);
   }
 
   /// motion.json without RecordingDuration while streaming (final = false)
@@ -321,7 +697,8 @@ struct LiveSession::Recorder
       out.flush();
       if (!out)
       {
-        throw bids::Error(tmp, 0, 0, "write error");
+        const int err = errno;
+        throw bids::Error(tmp, 0, 0, "write error" + (err ? ": " + systemError(err) : std::string()));
       }
     }
     std::error_code ec;
@@ -390,48 +767,21 @@ struct LiveSession::Recorder
     }
   }
 
-  /// Writes what is pending, joins the thread, completes the sidecar.
-  /// `counts`: the session's counters, added to the sidecar.
-  void finish(const std::map<std::string, std::uint64_t>& counts)
+  /// Consumer thread: the last rows are pushed; the thread writes what it
+  /// holds, pads the file with n/a rows to the session's `rows` and completes
+  /// the sidecar with `counts`; joins it. Bounded: one more write attempt.
+  void finish(const std::map<std::string, std::uint64_t>& counts, std::int64_t rows)
   {
     {
       std::lock_guard<std::mutex> lock(this->mutex);
       this->stopRequested = true;
+      this->finalCounts = counts;
+      this->endIndex = rows;
     }
     this->wake.notify_all();
     if (this->thread.joinable())
     {
       this->thread.join();
-    }
-    if (this->fd >= 0)
-    {
-      ::fdatasync(this->fd);
-      ::close(this->fd);
-      this->fd = -1;
-    }
-    if (this->opened)
-    {
-      try
-      {
-        std::uint64_t written = 0, lost = 0;
-        {
-          std::lock_guard<std::mutex> lock(this->mutex);
-          written = this->written;
-          lost = this->lost;
-        }
-        auto all = counts;
-        all["LiveRowsRecorded"] = written;
-        all["LiveRowsNotRecorded"] = lost;
-        this->rewriteJson(true, written, all);
-      }
-      catch (const std::exception& ex)
-      {
-        std::lock_guard<std::mutex> lock(this->mutex);
-        if (this->error.empty())
-        {
-          this->error = ex.what();
-        }
-      }
     }
   }
 };
@@ -439,145 +789,217 @@ struct LiveSession::Recorder
 // ---------------------------------------------------------------------------
 // The raw capture: every byte the devices sent with its arrival time, in the
 // XBus capture format (imu/XBusCapture.h), so the session can be decoded
-// again through the same Parser and Assembler. The capture's header needs the
-// devices and the session start (the first sample's arrival, known at the
-// first poll); bytes arriving before that are held in memory (bounded) and
-// written when the file is opened.
+// again through the same Parser and Assembler. Driver threads only queue the
+// bytes in memory (bounded); the consumer thread writes them at every flush
+// interval, with SIGXFSZ blocked (see BlockFileSizeSignal), so no file write
+// happens on a driver thread. The capture's header needs the devices and the
+// session start (the first sample's arrival, known at the first poll). At
+// its first write fault the capture stops: its file is cut back to the last
+// whole record (decodable), the fault is reported once, and later bytes are
+// counted as not captured.
 struct LiveSession::Capture
 {
   struct Held
   {
     int device;
     double hostTime;
-    std::vector<std::uint8_t> bytes;
+    std::size_t offset; ///< into heldBytes
+    std::size_t size;
+    int mark; ///< -1: bytes; 1: device lost; 0: device back
   };
   static constexpr std::size_t MaxHeldBytes = std::size_t(64) << 20;
 
   std::mutex mutex;
   std::string path;
-  std::unique_ptr<xbus::CaptureWriter> writer;
+  // Under mutex:
   std::vector<Held> held;
-  std::size_t heldBytes = 0;
-  std::uint64_t bytes = 0;   ///< device bytes captured
-  std::uint64_t dropped = 0; ///< device bytes not captured (hold buffer full, after an error)
+  std::vector<std::uint8_t> heldBytes;
+  std::uint64_t bytes = 0;   ///< device bytes in the file
+  std::uint64_t dropped = 0; ///< device bytes not captured (queue full, after a fault)
   std::string error;
+  bool errorReported = false;
+  // Consumer thread only:
+  std::unique_ptr<xbus::CaptureWriter> writer;
+  std::vector<Held> spare; ///< swapped with held when writing
+  std::vector<std::uint8_t> spareBytes;
+  std::uint64_t goodFileBytes = 0; ///< file size after the last successful flush
   double lastFlush = 0.0;
 
+  /// Driver threads: queues the bytes.
   void write(int device, const std::uint8_t* data, std::size_t n)
   {
     const double t = hostNow();
     std::lock_guard<std::mutex> lock(this->mutex);
-    if (!this->error.empty())
+    if (!this->error.empty() || this->heldBytes.size() + n > MaxHeldBytes)
     {
       this->dropped += n;
       return;
     }
-    if (!this->writer)
-    {
-      if (this->heldBytes + n > MaxHeldBytes)
-      {
-        this->dropped += n;
-        return;
-      }
-      this->held.push_back(Held{ device, t, std::vector<std::uint8_t>(data, data + n) });
-      this->heldBytes += n;
-      return;
-    }
-    try
-    {
-      this->writer->write(device, t, data, n);
-      this->bytes += n;
-    }
-    catch (const std::exception& ex)
-    {
-      this->error = ex.what();
-      this->dropped += n;
-    }
+    this->held.push_back(Held{ device, t, this->heldBytes.size(), n, -1 });
+    this->heldBytes.insert(this->heldBytes.end(), data, data + n);
   }
 
-  /// Creates the file and writes what was held (consumer thread).
-  void open(const std::vector<DeviceInfo>& devices, double rate, const std::string& magUnit, double start)
-  {
-    std::lock_guard<std::mutex> lock(this->mutex);
-    if (this->writer || !this->error.empty())
-    {
-      return;
-    }
-    try
-    {
-      this->writer = std::make_unique<xbus::CaptureWriter>(this->path, devices, rate, magUnit, start);
-      for (const Held& h : this->held)
-      {
-        this->writer->write(h.device, h.hostTime, h.bytes.data(), h.bytes.size());
-        this->bytes += h.bytes.size();
-      }
-      this->writer->flush();
-      this->lastFlush = hostNow();
-    }
-    catch (const std::exception& ex)
-    {
-      this->error = ex.what();
-      for (const Held& h : this->held)
-      {
-        this->dropped += h.bytes.size();
-      }
-    }
-    this->held.clear();
-    this->held.shrink_to_fit();
-    this->heldBytes = 0;
-  }
-
+  /// Consumer thread: a device lost or back, in order with the bytes.
   void mark(int device, double hostTime, bool lost)
   {
     std::lock_guard<std::mutex> lock(this->mutex);
-    if (this->writer && this->error.empty())
+    if (this->error.empty())
     {
-      try
-      {
-        this->writer->mark(device, hostTime, lost);
-      }
-      catch (const std::exception& ex)
-      {
-        this->error = ex.what();
-      }
+      this->held.push_back(Held{ device, hostTime, 0, 0, lost ? 1 : 0 });
     }
   }
 
-  /// Hands the buffered bytes to the kernel at most every `interval` s.
+  /// Consumer thread: creates the file (at the first poll with a sample).
+  void open(const std::vector<DeviceInfo>& devices, double rate, const std::string& magUnit, double start)
+  {
+    if (this->writer)
+    {
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(this->mutex);
+      if (!this->error.empty())
+      {
+        return;
+      }
+    }
+    const BlockFileSizeSignal blocked;
+    errno = 0;
+    try
+    {
+      this->writer = std::make_unique<xbus::CaptureWriter>(this->path, devices, rate, magUnit, start);
+    }
+    catch (const std::exception& ex)
+    {
+      this->fail(ex.what(), errno);
+      return;
+    }
+    this->drain();
+  }
+
+  /// Consumer thread: writes the queue at most every `interval` s.
   void flush(double interval)
   {
-    std::lock_guard<std::mutex> lock(this->mutex);
     const double now = hostNow();
-    if (this->writer && this->error.empty() && now - this->lastFlush >= interval)
+    if (this->writer && now - this->lastFlush >= interval)
     {
-      try
-      {
-        this->writer->flush();
-      }
-      catch (const std::exception& ex)
-      {
-        this->error = ex.what();
-      }
+      const BlockFileSizeSignal blocked;
+      this->drain();
       this->lastFlush = now;
     }
   }
 
+  /// Consumer thread, at stop.
   void close()
   {
-    std::lock_guard<std::mutex> lock(this->mutex);
+    if (!this->writer)
+    {
+      return;
+    }
+    const BlockFileSizeSignal blocked;
+    this->drain();
     if (this->writer)
     {
+      errno = 0;
       try
       {
         this->writer->close();
       }
       catch (const std::exception& ex)
       {
-        if (this->error.empty())
+        this->fail(ex.what(), errno);
+      }
+      this->writer.reset();
+    }
+  }
+
+  /// Hands the queue to the writer and flushes it (SIGXFSZ blocked by the caller).
+  void drain()
+  {
+    {
+      std::lock_guard<std::mutex> lock(this->mutex);
+      this->spare.swap(this->held);
+      this->spareBytes.swap(this->heldBytes);
+    }
+    std::uint64_t n = 0;
+    errno = 0;
+    try
+    {
+      for (const Held& h : this->spare)
+      {
+        if (h.mark >= 0)
         {
-          this->error = ex.what();
+          this->writer->mark(h.device, h.hostTime, h.mark == 1);
+        }
+        else
+        {
+          this->writer->write(h.device, h.hostTime, this->spareBytes.data() + h.offset, h.size);
+          n += h.size;
         }
       }
+      this->writer->flush();
+      this->goodFileBytes = this->writer->bytesWritten();
+      std::lock_guard<std::mutex> lock(this->mutex);
+      this->bytes += n;
+    }
+    catch (const std::exception& ex)
+    {
+      std::uint64_t lost = 0;
+      for (const Held& h : this->spare)
+      {
+        lost += h.size;
+      }
+      {
+        std::lock_guard<std::mutex> lock(this->mutex);
+        this->dropped += lost;
+      }
+      this->fail(ex.what(), errno);
+    }
+    this->spare.clear();
+    this->spareBytes.clear();
+  }
+
+  /// The first fault: stop capturing, cut the file back to its last whole
+  /// record (or remove it when nothing whole was written).
+  void fail(const std::string& what, int err)
+  {
+    {
+      std::lock_guard<std::mutex> lock(this->mutex);
+      if (this->error.empty())
+      {
+        this->error = what;
+        if (err != 0 && this->error.find(std::strerror(err)) == std::string::npos)
+        {
+          this->error += " (" + systemError(err) + ")";
+        }
+      }
+      for (const Held& h : this->held)
+      {
+        this->dropped += h.size;
+      }
+      this->held.clear();
+      this->heldBytes.clear();
+    }
+    if (this->writer)
+    {
+      try
+      {
+        this->writer->close();
+      }
+      catch (const std::exception&)
+      {
+        // Already failing; the file is cut back below.
+      }
+      this->writer.reset();
+    }
+    std::error_code ec;
+    if (this->goodFileBytes == 0)
+    {
+      fs::remove(this->path, ec);
+    }
+    else
+    {
+      fs::resize_file(this->path, this->goodFileBytes, ec);
     }
   }
 };
@@ -862,6 +1284,9 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
     auto rec = std::make_unique<Recorder>();
     rec->motionPath = motionPath;
     rec->jsonPath = motionPath.substr(0, motionPath.size() - 4) + ".json";
+    rec->channelsPath = motionPath.substr(0, motionPath.size() - std::string("_motion.tsv").size()) + "_channels.tsv";
+    rec->descriptionPath = (fs::path(o.recordingDirectory) / "dataset_description.json").string();
+    rec->hadDescription = fs::exists(rec->descriptionPath);
     rec->rate = this->Rate;
     for (const auto& d : this->Devices)
     {
@@ -873,7 +1298,8 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
     rec->metadata["Manufacturer"] = driver->name();
     rec->metadata["LiveSessionId"] = this->SessionId;
     rec->flushInterval = o.flushInterval;
-    rec->maxPendingRows = static_cast<std::size_t>(std::max(1000.0, 60.0 * this->Rate));
+    const std::size_t rowBytes = sizeof(double) * (1 + this->Devices.size() * Fields);
+    rec->maxHeldRows = std::max<std::size_t>(1000, o.recordingHoldBytes / rowBytes);
     rec->scansPath = scansPath;
     rec->scansName = scansName;
     rec->participantsPath = participantsPath;
@@ -1184,19 +1610,7 @@ bool LiveSession::poll()
   {
     this->Cap->flush(this->Active.flushInterval);
   }
-  if (this->Rec)
-  {
-    std::lock_guard<std::mutex> r(this->Rec->mutex);
-    if (!this->Rec->error.empty() && !this->Rec->errorReported)
-    {
-      this->Rec->errorReported = true;
-      Event ev;
-      ev.kind = Event::Kind::Error;
-      ev.hostTime = hostNow();
-      ev.message = "recording stopped: " + this->Rec->error;
-      this->PendingEvents.push_back(ev);
-    }
-  }
+  this->reportRecording(false);
   return static_cast<std::int64_t>(this->Counters.rows) > before;
 }
 
@@ -1295,22 +1709,18 @@ void LiveSession::stop()
   if (this->Rec)
   {
     const SessionStats st = this->stats();
-    this->Rec->finish({ { "LiveSessionSamples", st.rows }, { "LiveSamplesReceived", st.samplesReceived },
-      { "LiveSamplesDropped", st.samplesDropped }, { "LiveMissingCells", st.missingCells },
-      { "LiveLateSamples", st.lateSamples }, { "LiveGapSamples", st.gapSamples },
-      { "LivePacketErrors", st.driver.packetErrors }, { "LiveTimeouts", st.driver.timeouts },
-      { "LiveDeviceLosses", st.driver.deviceLosses } });
+    this->Rec->finish({ { "LiveSessionSamples", static_cast<std::uint64_t>(this->NextIndex) },
+                        { "LiveSamplesReceived", st.samplesReceived }, { "LiveSamplesDropped", st.samplesDropped },
+                        { "LiveMissingCells", st.missingCells }, { "LiveLateSamples", st.lateSamples },
+                        { "LiveGapSamples", st.gapSamples }, { "LivePacketErrors", st.driver.packetErrors },
+                        { "LiveTimeouts", st.driver.timeouts }, { "LiveDeviceLosses", st.driver.deviceLosses } },
+      this->NextIndex);
     std::lock_guard<std::mutex> r(this->Rec->mutex);
     this->Counters.rowsRecorded = this->Rec->written;
-    this->Counters.rowsNotRecorded = this->Rec->lost;
-    if (!this->Rec->error.empty() && !this->Rec->errorReported)
-    {
-      Event ev;
-      ev.kind = Event::Kind::Error;
-      ev.hostTime = hostNow();
-      ev.message = "recording incomplete: " + this->Rec->error;
-      this->PendingEvents.push_back(ev);
-    }
+    this->Counters.rowsNotRecorded = this->Rec->notRecorded;
+    this->Counters.rowsHeld = 0;
+    this->Counters.recordingFaults += this->Rec->faults;
+    this->Rec->faults = 0; // counted here from now on
   }
   {
     std::unique_ptr<Capture> cap;
@@ -1322,20 +1732,63 @@ void LiveSession::stop()
     {
       cap->close();
       this->Counters.rawBytes = cap->bytes;
-      if (!cap->error.empty() || cap->dropped > 0)
-      {
-        Event ev;
-        ev.kind = Event::Kind::Error;
-        ev.hostTime = hostNow();
-        ev.message = "raw capture incomplete (" + std::to_string(cap->dropped) + " bytes not captured)" +
-          (cap->error.empty() ? std::string() : ": " + cap->error);
-        this->PendingEvents.push_back(ev);
-      }
+      std::lock_guard<std::mutex> q(this->QueueMutex);
+      this->Cap = std::move(cap); // for the report below, then gone
     }
+  }
+  this->reportRecording(true);
+  {
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    this->Cap.reset();
   }
   this->Rec.reset();
   this->TheDriver.reset();
   this->Streaming = false;
+}
+
+void LiveSession::reportRecording(bool stopping)
+{
+  if (this->Rec)
+  {
+    std::vector<Event> ev;
+    {
+      std::lock_guard<std::mutex> r(this->Rec->mutex);
+      ev.swap(this->Rec->events);
+    }
+    for (const Event& e : ev)
+    {
+      this->handleEvent(e);
+    }
+  }
+  if (!this->Cap)
+  {
+    return;
+  }
+  std::string error;
+  std::uint64_t dropped = 0;
+  bool report = false;
+  {
+    std::lock_guard<std::mutex> c(this->Cap->mutex);
+    dropped = this->Cap->dropped;
+    error = this->Cap->error;
+    // A fault once, as it happens; bytes dropped without a fault (the queue
+    // was full: the consumer stalled) once at stop.
+    report = !this->Cap->errorReported && (!error.empty() || (stopping && dropped > 0));
+    this->Cap->errorReported = this->Cap->errorReported || report;
+  }
+  if (report)
+  {
+    Event e;
+    e.kind = Event::Kind::RecordingFault;
+    e.hostTime = hostNow();
+    e.message = error.empty()
+      ? "raw capture incomplete: " + std::to_string(dropped) + " bytes were not captured (the queue was full)"
+      : "raw capture stopped: " + error + ". " + this->CapturePath +
+        " keeps every whole record before the fault (" + std::to_string(dropped) +
+        " bytes not captured so far); the Motion-BIDS recording goes on";
+    ++this->Counters.recordingFaults;
+    this->handleEvent(e);
+  }
 }
 
 void LiveSession::window(SignalTable& out, std::vector<Event>* events)
@@ -1437,6 +1890,9 @@ void LiveSession::window(SignalTable& out, std::vector<Event>* events)
   m["LiveTimeouts"] = std::to_string(st.driver.timeouts);
   m["LiveDeviceLosses"] = std::to_string(st.driver.deviceLosses);
   m["LiveRowsRecorded"] = std::to_string(st.rowsRecorded);
+  m["LiveRowsNotRecorded"] = std::to_string(st.rowsNotRecorded);
+  m["LiveRowsHeld"] = std::to_string(st.rowsHeld);
+  m["LiveRecordingFaults"] = std::to_string(st.recordingFaults);
   m["LiveRecording"] = this->MotionPath;
   std::string devs;
   for (const auto& d : this->Devices)
@@ -1545,7 +2001,9 @@ SessionStats LiveSession::stats() const
   {
     std::lock_guard<std::mutex> r(this->Rec->mutex);
     s.rowsRecorded = this->Rec->written;
-    s.rowsNotRecorded = this->Rec->lost;
+    s.rowsNotRecorded = this->Rec->notRecorded;
+    s.rowsHeld = this->Rec->pendingRows + this->Rec->heldRows;
+    s.recordingFaults = this->Counters.recordingFaults + this->Rec->faults;
   }
   return s;
 }

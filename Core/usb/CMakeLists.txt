@@ -77,6 +77,21 @@ if (BUILD_TESTING)
                  SKIP_RETURN_CODE 77
                  TIMEOUT 30
       DISCOVERY_TIMEOUT 60)
+    # Faults of the live path (issue #11): 100 re-plugs in one session, a
+    # burst of corrupted packets, a device hanging mid-handshake; a binary of
+    # its own for its longer time limit (the 100 re-plugs take about 20 s).
+    if (_imu_usb_session_ok)
+      add_executable(imu_usb_fault_tests tests/test_UsbFaults.cpp)
+      target_link_libraries(imu_usb_fault_tests PRIVATE imu_usb imu_usb_emulator PkgConfig::LIBUSB GTest::gtest)
+      target_compile_options(imu_usb_fault_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+      gtest_discover_tests(imu_usb_fault_tests
+        WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
+        PROPERTIES LABELS usb
+                   ENVIRONMENT "LD_PRELOAD=${IMU_UMOCKDEV_PRELOAD}"
+                   SKIP_RETURN_CODE 77
+                   TIMEOUT 120
+        DISCOVERY_TIMEOUT 60)
+    endif ()
     # The probe tool against the committed device description under
     # umockdev-run: it lists the device, and the handshake fails cleanly
     # (no ioctl emulation behind it: the first bulk OUT transfer errors).

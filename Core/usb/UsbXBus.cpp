@@ -135,6 +135,10 @@ struct UsbXBusDriver::Impl
   std::atomic<bool> StopRequested{ false };
   std::atomic<bool> Running{ false };
   std::set<std::pair<int, int>> Foreign; ///< bus/address of matching devices not in the session
+  /// bus/address of devices whose return failed, reported once (until they
+  /// rejoin or leave the bus): a device that hangs mid-handshake is retried
+  /// at every hot-plug poll without a warning each time.
+  std::set<std::pair<int, int>> FailedReturns;
   double NextPoll = 0.0;
 
   mutable std::mutex StatsMutex;
@@ -698,7 +702,8 @@ struct UsbXBusDriver::Impl
       return;
     }
     std::set<std::pair<int, int>> present;
-    for (ssize_t i = 0; i < n && this->anyLost() && !this->StopRequested; ++i)
+    ssize_t i = 0;
+    for (; i < n && this->anyLost() && !this->StopRequested; ++i)
     {
       libusb_device* dev = list[i];
       libusb_device_descriptor desc;
@@ -721,11 +726,13 @@ struct UsbXBusDriver::Impl
       // Identify it on a scratch record; adopt it if its id is a lost device's.
       Device probe;
       probe.index = -1;
+      Device* target = nullptr;
+      bool opened = false;
       try
       {
         this->open(probe, dev);
+        opened = true;
         const std::string id = this->identify(probe);
-        Device* target = nullptr;
         for (auto& d : this->Devices)
         {
           if (d->state == State::Closed && d->info.id == id)
@@ -744,6 +751,7 @@ struct UsbXBusDriver::Impl
         // Announced before its first sample (which may come with the ack).
         ++target->work.rejoins;
         target->lost = false;
+        this->FailedReturns.erase(where);
         this->emit(Event::Kind::DeviceRejoined, target->index, this->label(*target) + " is back");
         try
         {
@@ -756,9 +764,31 @@ struct UsbXBusDriver::Impl
         }
         this->publish(*target);
       }
-      catch (const DriverError&)
+      catch (const DriverError& e)
       {
-        // Not ready yet (or gone again): release and retry at the next poll.
+        // Not ready yet, gone again, or hung mid-handshake: release and retry
+        // at the next poll. A handshake that failed is said once per device
+        // and address; a device that could not even be opened is not (on a
+        // re-plug the bus lists a device a moment before its node can be
+        // opened, and stale entries of an address just left fail the same way).
+        if (opened && this->FailedReturns.insert(where).second && !this->StopRequested)
+        {
+          const std::string what = e.what();
+          const bool unanswered = what.find("did not answer") != std::string::npos;
+          std::ostringstream os;
+          if (target)
+          {
+            os << this->label(*target) << " is back on the bus but could not be configured again";
+          }
+          else
+          {
+            os << "a matching USB device at bus " << where.first << " address " << where.second
+               << " (perhaps a lost device back) could not be identified";
+          }
+          os << ": " << what << ". It is tried again every " << formatSeconds(this->Options.hotplugInterval)
+             << "; unplug it and plug it in again if it stays " << (unanswered ? "silent" : "refused");
+          this->emit(Event::Kind::RejoinFailed, target ? target->index : -1, os.str());
+        }
         this->closeProbe(probe);
         for (auto& d : this->Devices)
         {
@@ -771,10 +801,14 @@ struct UsbXBusDriver::Impl
       }
     }
     libusb_free_device_list(list, 1);
-    // Forget foreign devices that left the bus (their address may be reused).
-    for (auto it = this->Foreign.begin(); it != this->Foreign.end();)
+    // Forget foreign devices and failed returns that left the bus (their
+    // address may be reused); only after a look at the whole bus.
+    for (auto* seen : { &this->Foreign, &this->FailedReturns })
     {
-      it = present.count(*it) ? std::next(it) : this->Foreign.erase(it);
+      for (auto it = seen->begin(); i == n && it != seen->end();)
+      {
+        it = present.count(*it) ? std::next(it) : seen->erase(it);
+      }
     }
   }
 

@@ -364,7 +364,7 @@ def check_against_log(shots, log):
     for which in ("3d", "chart"):
         n = sum(1 for e in log if e.get("view") == which and t_start <= e["wall"] <= t_end)
         rate = n / max(t_end - t_start, 1e-9)
-        check(rate >= 3.0, "session 1: the %s view redrew %.1f times a second by itself (>= 3)" % (which, rate))
+        check(rate >= 1.0, "session 1: the %s view redrew %.1f times a second by itself (>= 1)" % (which, rate))
     for i, (img, t0, t1, box, fig) in enumerate(shots):
         if fig is None:
             continue

@@ -67,9 +67,16 @@ struct Event
     Info,
     DeviceLost,     ///< a device disappeared (unplugged, I/O error)
     DeviceRejoined, ///< a lost device is streaming again
+    /// A lost device (or a device that may be one) is back on the bus but its
+    /// handshake failed (e.g. it stopped answering mid-way); retried, said once.
+    RejoinFailed,
     Timeout,        ///< a device sent nothing for the stall timeout
     PacketError,    ///< malformed / bad-checksum / unknown packets were skipped (counts in message)
-    Error           ///< the stream cannot go on
+    Error,          ///< the stream cannot go on
+    /// The recording (or raw capture) could not be written (disk full, file-size
+    /// limit, I/O error); streaming goes on, rows are held or counted (LiveSession.h).
+    RecordingFault,
+    RecordingResumed ///< the recording is written again after a RecordingFault (what was lost in message)
   };
   Kind kind = Kind::Info;
   int device = -1; ///< -1: the whole station

@@ -31,6 +31,34 @@
 // would be stale); stop() adds it and the row count. Without a Run label the
 // first run number not yet used is taken.
 //
+// RECORDING FAULTS (disk full ENOSPC, quota EDQUOT, the file-size limit
+// RLIMIT_FSIZE / EFBIG, I/O errors) never stop the stream. motion.tsv stays a
+// file imu::bids::read opens, even for a reader (or a kill) at the moment of
+// the fault: every write is first checked against the file-size limit and
+// its space reserved (fallocate), so it never goes in only in part; on a
+// file system that cannot reserve, a part that went in is cut back
+// (ftruncate) to the last whole line. Before giving up the recorder puts in
+// line by line what still fits, so the file holds every row up to the byte
+// the file system refused. The fault is reported once (Event
+// RecordingFault); the rows that could not be written are held in memory, up
+// to SessionOptions::recordingHoldBytes, and retried every flush interval.
+// When space returns (Event RecordingResumed) they are written late, in
+// order. Rows beyond the hold are not kept: they are counted
+// (rowsNotRecorded, LiveRowsNotRecorded in the sidecar) and the file gets an
+// "n/a" row for each (its time cell filled), so row k of the file is always
+// session sample k, time = k / rate, as in the window. That is what a
+// biomechanist expects of a Motion-BIDS file: one uniform time base with the
+// missing samples marked n/a (the reader counts them), never rows silently
+// left out and never a time column that jumps. The same holds for rows the
+// recorder could not keep up with, and for any row index it never received. If the disk is still full at
+// stop(), the held rows are counted as not recorded and the sidecar keeps
+// its streaming form if it cannot be replaced. SIGXFSZ, which the kernel
+// sends to a thread writing past RLIMIT_FSIZE and whose default action ends
+// the process, is blocked in the recorder's thread (and around the raw
+// capture's writes): the write then fails with EFBIG, handled like a full
+// disk. The raw capture stops at its first fault (its file is cut back to
+// the last whole record, reported once); the Motion-BIDS recording goes on.
+//
 // THREADS: onSample/onEvent/onRawBytes may be called from any thread; start,
 // stop, poll, waitForRows, window and the getters from one consumer thread at
 // a time (they are serialised by a mutex anyway; stop() may also come from
@@ -91,8 +119,14 @@ struct SessionOptions
   /// Samples the queue holds between two polls; 0 = 2 s of every device at
   /// the rate (at least 65536). When full, samples are dropped and counted.
   std::size_t queueCapacity = 0;
-  /// Seconds between two flushes of the recording (<= 1).
+  /// Seconds between two flushes of the recording (<= 1); also the retry
+  /// interval while the recording is faulted.
   double flushInterval = 0.25;
+  /// Memory for rows waiting to be recorded (the recorder behind, or the disk
+  /// full): beyond it rows are counted as not recorded and become n/a rows
+  /// (at least 1000 rows are always held). 128 MiB = 80 s of 16 sensors at
+  /// 1000 Hz with orientation, 22 min at 60 Hz.
+  std::size_t recordingHoldBytes = std::size_t(128) << 20;
 };
 
 /// Counters of a session (since start()).
@@ -102,8 +136,12 @@ struct SessionStats
   std::uint64_t samplesDropped = 0;  ///< onSample calls refused: queue full
   std::uint64_t eventsDropped = 0;   ///< events refused: event queue full
   std::uint64_t rows = 0;            ///< rows produced (LiveSessionSamples)
-  std::uint64_t rowsRecorded = 0;    ///< rows written to motion.tsv so far
-  std::uint64_t rowsNotRecorded = 0; ///< rows the recorder could not keep up with / write
+  std::uint64_t rowsRecorded = 0;    ///< rows written to motion.tsv so far (with their values)
+  /// Rows the recorder could not keep (hold full) or write (disk still full
+  /// at stop); in the file they are n/a rows (or missing past its end).
+  std::uint64_t rowsNotRecorded = 0;
+  std::uint64_t rowsHeld = 0;        ///< rows waiting in memory to be recorded
+  std::uint64_t recordingFaults = 0; ///< RecordingFault events (recording and raw capture)
   std::uint64_t missingCells = 0;    ///< Assembler: device cells left missing
   std::uint64_t lateSamples = 0;     ///< Assembler: samples for rows already given up on
   std::uint64_t gapSamples = 0;      ///< Assembler: samples missing by the counters
@@ -255,8 +293,9 @@ private:
   /// Back to "no session" (a start() that failed, or before the first one):
   /// no devices, no window, no recording.
   void clearSession();
-  void openRecording();
-  void recordRows(std::int64_t from, std::int64_t to);
+  /// Moves the recorder's events (RecordingFault / RecordingResumed) into the
+  /// pending events and reports a raw-capture fault once.
+  void reportRecording(bool stopping);
 };
 
 } // namespace live

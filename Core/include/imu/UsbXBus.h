@@ -19,6 +19,9 @@
 // Event::DeviceLost, its resources are released and the worker polls the bus
 // every hot-plug interval: when a device with the same device id returns it
 // is configured again and streams under its old index (Event::DeviceRejoined).
+// A return whose handshake fails (the device stops answering mid-way, refuses
+// a step) is reported once per bus address (Event::RejoinFailed) and retried
+// at every hot-plug poll.
 //
 // libusb_set_auto_detach_kernel_driver() is deliberately not used (see
 // Documentation / notes: it issues USBDEVFS_DISCONNECT_CLAIM, which emulated

@@ -174,6 +174,7 @@ struct XBusEmulator::DeviceState
   std::uint64_t dueBase = 0; ///< frames already due when the clock restarted
   bool stalled = false;
   bool silent = false;
+  int hangMid = -1;
   std::map<std::uint64_t, std::vector<Fault>> faults;
 
   // Everything below runs with `mutex` held.
@@ -186,7 +187,11 @@ struct XBusEmulator::DeviceState
   void command(std::uint8_t mid, const std::vector<std::uint8_t>& payload)
   {
     this->log.commands.push_back({ mid, payload });
-    if (this->owner->Options.silent || this->silent)
+    if (this->hangMid == mid)
+    {
+      this->log.hung = true; // firmware stuck: nothing answered until a power cycle
+    }
+    if (this->owner->Options.silent || this->silent || this->log.hung)
     {
       return;
     }
@@ -387,7 +392,7 @@ struct XBusEmulator::DeviceState
         fs = it->second;
         this->faults.erase(it);
       }
-      bool skip = false, badChecksum = false, extraItem = false;
+      bool skip = false, badChecksum = false, extraItem = false, corrupt = false;
       for (Fault f : fs)
       {
         ++this->log.faultsInjected;
@@ -426,6 +431,24 @@ struct XBusEmulator::DeviceState
             this->out.insert(this->out.end(), e.begin(), e.end());
             break;
           }
+          case Fault::Corrupt:
+            corrupt = true;
+            break;
+          case Fault::Garbage:
+          {
+            // A xorshift sequence seeded by the frame number: reproducible
+            // noise, with a preamble byte every 8 bytes so the parser has to
+            // try (and reject) false frames starting inside it.
+            std::uint32_t x = static_cast<std::uint32_t>(n * 2654435761u) | 1u;
+            for (int i = 0; i < 32; ++i)
+            {
+              x ^= x << 13;
+              x ^= x >> 17;
+              x ^= x << 5;
+              this->out.push_back(i % 8 == 3 ? 0xFA : static_cast<std::uint8_t>(x & 0xFF));
+            }
+            break;
+          }
         }
       }
       if (skip)
@@ -437,7 +460,14 @@ struct XBusEmulator::DeviceState
       {
         f.back() = static_cast<std::uint8_t>(f.back() + 1);
       }
-      else
+      else if (corrupt)
+      {
+        // One payload byte flipped (past the 4-byte header): the sum changes,
+        // so the checksum fails and the frame is lost, as on a noisy link.
+        const std::size_t at = 4 + static_cast<std::size_t>(n % (f.size() - 5));
+        f[at] = static_cast<std::uint8_t>(f[at] ^ 0x5A);
+      }
+      if (!badChecksum && !corrupt)
       {
         ++this->log.framesSent;
       }
@@ -711,11 +741,37 @@ XBusEmulator::~XBusEmulator()
   this->stop();
 }
 
+void XBusEmulator::createNode(int k)
+{
+  // umockdev's preload library (0.17.16, ioctl_emulate_open) connects an
+  // ioctl socket for every open of an emulated node and keeps it even when
+  // the open itself failed (it does not check for fd -1): 2 descriptors and
+  // one slot of its 50-entry fd table are lost each time, and the process is
+  // ended when the table is full. libusb opens a node that is not there
+  // whenever it lists a device being added (umockdev writes the sysfs entry
+  // before the node) or one just removed (its device list drops it only when
+  // the "remove" uevent is handled). So the node file is made before the
+  // device is added, and left in place when it is unplugged: a stale open
+  // then succeeds, and the handler answers its requests with ENODEV, which
+  // the driver handles like the kernel's ENOENT.
+  const DeviceState& d = *this->Devices[k];
+  const std::string node = std::string(umockdev_testbed_get_root_dir(this->Testbed)) + d.devnode;
+  const std::string hex = descriptorsHex(this->Options.vendor, this->Options.product);
+  std::string bytes;
+  for (std::size_t i = 0; i + 1 < hex.size(); i += 2)
+  {
+    bytes.push_back(static_cast<char>(std::stoi(hex.substr(i, 2), nullptr, 16)));
+  }
+  g_mkdir_with_parents(node.substr(0, node.rfind('/')).c_str(), 0755);
+  g_file_set_contents(node.c_str(), bytes.data(), static_cast<gssize>(bytes.size()), nullptr);
+}
+
 void XBusEmulator::add(int k)
 {
   DeviceState& d = *this->Devices[k];
   GError* error = nullptr;
   const std::string desc = describeDevice(this->Options, k, d.id, d.address);
+  this->createNode(k); // before the device: see createNode()
   if (!umockdev_testbed_add_from_string(this->Testbed, desc.c_str(), &error))
   {
     const std::string msg = error ? error->message : "unknown error";
@@ -835,17 +891,19 @@ std::string XBusEmulator::description(int device) const
 void XBusEmulator::unplug(int device)
 {
   DeviceState& d = *this->Devices.at(device);
-  {
-    std::lock_guard<std::mutex> lock(d.mutex);
-    d.log.unplugged = true;
-    d.log.measuring = false;
-    d.out.clear();
-  }
+  // Off the bus (its node put back at once, see createNode) before its
+  // transfers fail: the driver, which learns of the loss from a failed
+  // transfer and then lists the bus, never finds the node missing.
   if (d.present)
   {
     umockdev_testbed_remove_device(this->Testbed, d.sysfs.c_str());
     d.present = false;
+    this->createNode(device);
   }
+  std::lock_guard<std::mutex> lock(d.mutex);
+  d.log.unplugged = true; // from here every request is answered with ENODEV
+  d.log.measuring = false;
+  d.out.clear();
 }
 
 void XBusEmulator::replug(int device, int address)
@@ -876,6 +934,7 @@ void XBusEmulator::replug(int device, int address)
     d.out.clear();
     d.nextFrame = 0;
     d.dueBase = 0;
+    d.log.hung = false; // a power cycle clears a hang (hangMid stays armed)
   }
   if (!d.present)
   {
@@ -901,6 +960,13 @@ void XBusEmulator::setSilent(int device, bool silent)
   DeviceState& d = *this->Devices.at(device);
   std::lock_guard<std::mutex> lock(d.mutex);
   d.silent = silent;
+}
+
+void XBusEmulator::setHangAt(int device, int mid)
+{
+  DeviceState& d = *this->Devices.at(device);
+  std::lock_guard<std::mutex> lock(d.mutex);
+  d.hangMid = mid;
 }
 
 void XBusEmulator::injectFault(int device, std::uint64_t frameNumber, Fault fault)

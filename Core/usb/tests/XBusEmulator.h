@@ -19,8 +19,10 @@
 // frame after GoToMeasurement): a bad checksum (the frame is lost: the driver
 // sees one counter gap), a skipped counter (gap without error), a garbage
 // header with an oversized length, an extra frame with an unknown MID, a
-// truncated copy of the frame, an item with an unknown data id, and an XBus
-// Error message. Devices can be unplugged (URBs complete with -ENODEV, the
+// truncated copy of the frame, an item with an unknown data id, an XBus
+// Error message, a flipped payload byte and a run of pseudo-random bytes.
+// A device can also hang mid-handshake (setHangAt: it stops answering at a
+// given command until it is power cycled). Devices can be unplugged (URBs complete with -ENODEV, the
 // sysfs device is removed with a "remove" uevent), re-plugged (new power-on
 // state: configuration mode, counter 0) and stalled (no data).
 //
@@ -53,7 +55,9 @@ enum class Fault
   UnknownMid,    ///< a valid frame with MID 0x7B precedes the frame
   Truncated,     ///< the first half of the frame precedes the whole frame
   UnknownDataId, ///< the frame carries an extra item with data id 0x7770
-  DeviceError    ///< an XBus Error message (code 0x03) precedes the frame
+  DeviceError,   ///< an XBus Error message (code 0x03) precedes the frame
+  Corrupt,       ///< one payload byte of the frame is flipped (bad checksum: frame lost)
+  Garbage        ///< 32 pseudo-random bytes (0xFA among them) precede the frame
 };
 
 /// One received command (bulk OUT), for checks of the handshake.
@@ -76,6 +80,7 @@ struct EmulatedDeviceLog
   std::uint64_t urbsSubmitted = 0;
   std::uint64_t urbsDiscarded = 0;
   std::uint64_t connections = 0; ///< times the device node was opened
+  bool hung = false;             ///< stopped answering (see setHangAt)
 };
 
 /// One MTData2 sample as sent (float32 exactly as on the wire): acc (m/s^2),
@@ -146,6 +151,10 @@ public:
   void setStalled(int device, bool stalled);
   /// A silent device receives commands but never answers them.
   void setSilent(int device, bool silent);
+  /// From now on the device hangs when it receives command `mid` (-1: never):
+  /// it answers nothing more, that command included, until it is power
+  /// cycled by replug() (which keeps this setting for the next time).
+  void setHangAt(int device, int mid);
   void injectFault(int device, std::uint64_t frame, Fault fault);
 
   EmulatedDeviceLog log(int device) const;
@@ -163,6 +172,7 @@ private:
   std::vector<std::unique_ptr<DeviceState>> Devices;
   bool Started = false;
   void add(int device);
+  void createNode(int device);
   void attach(int device);
   std::string nodePath(int address) const;
 };
