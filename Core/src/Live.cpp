@@ -64,6 +64,8 @@ const char* eventKindName(Event::Kind kind)
       return "RecordingFault";
     case Event::Kind::RecordingResumed:
       return "RecordingResumed";
+    case Event::Kind::SamplesLost:
+      return "SamplesLost";
   }
   return "Unknown";
 }
@@ -79,10 +81,17 @@ constexpr int RestartAfterBackwards = 8;
 /// device (262144 rows, 4.4 min at 1 kHz): a corrupt clock cannot make the
 /// assembler allocate unbounded rows.
 constexpr std::int64_t MaxArrivalAhead = std::int64_t(1) << 18;
-/// A counter step larger than this (possible only with counterModulo above
-/// 2^17) is taken as a restart of the device, re-anchored by arrival, rather
-/// than as that many lost samples.
-constexpr std::uint64_t MaxCounterStep = std::uint64_t(1) << 16;
+/// A counter step is taken as that many lost samples only when the arrival
+/// times allow it: more samples than twice the time passed since the
+/// device's previous sample (plus a second and a few samples of slack)
+/// holds, is a restart or a damaged counter, re-anchored by arrival, rather
+/// than thousands of invented missing rows (a 16-bit counter jumping 32768
+/// per packet used to claim 32768 rows each time).
+bool plausibleStep(std::uint64_t delta, double elapsed, double rate)
+{
+  const double allowed = 2.0 * std::max(0.0, elapsed) * rate + rate + 16.0;
+  return static_cast<double>(delta) <= allowed;
+}
 }
 
 /// Per device: where its last sample went and which counter it had.
@@ -93,6 +102,7 @@ struct Assembler::DeviceState
   bool hadCounter = false;
   std::int64_t lastRow = -1;
   std::uint32_t lastCounter = 0;
+  double lastArrival = 0.0;
   int backwards = 0; ///< consecutive backwards / repeated counters
 };
 
@@ -118,6 +128,15 @@ Assembler::Assembler(int devices, double rate, double sessionStartHostTime, std:
   {
     this->State.push_back(std::make_shared<DeviceState>());
   }
+}
+
+void Assembler::setTimeScale(double streamSecondsPerHostSecond)
+{
+  if (!(streamSecondsPerHostSecond > 0.0) || !std::isfinite(streamSecondsPerHostSecond))
+  {
+    throw std::invalid_argument("Assembler: the time scale must be positive and finite");
+  }
+  this->TimeScale = streamSecondsPerHostSecond;
 }
 
 Assembler::Row& Assembler::rowAt(std::int64_t index)
@@ -155,7 +174,9 @@ void Assembler::add(const Sample& sample)
   {
     const std::uint64_t last = std::uint64_t(s.lastCounter) % modulo;
     const std::uint64_t delta = (counter + modulo - last) % modulo;
-    if (delta != 0 && delta <= modulo / 2 && delta > MaxCounterStep)
+    const bool timed = std::isfinite(sample.hostTime) && std::isfinite(s.lastArrival);
+    if (delta != 0 && delta <= modulo / 2 && timed &&
+      !plausibleStep(delta, (sample.hostTime - s.lastArrival) * this->TimeScale, this->Rate))
     {
       s.started = false; // an implausible jump: anchor again by arrival
     }
@@ -164,7 +185,7 @@ void Assembler::add(const Sample& sample)
   {
     // First sample (since the start or a rejoin): the row of its arrival,
     // never a row already handed out.
-    const double t = (sample.hostTime - this->Start) * this->Rate;
+    const double t = (sample.hostTime - this->Start) * this->TimeScale * this->Rate;
     std::int64_t arrival = 0;
     if (std::isfinite(t) && t > 0.0)
     {
@@ -203,6 +224,7 @@ void Assembler::add(const Sample& sample)
   }
   s.lastRow = row;
   s.lastCounter = static_cast<std::uint32_t>(counter);
+  s.lastArrival = sample.hostTime;
   s.hadCounter = sample.hasCounter;
 
   if (row < this->NextRow)

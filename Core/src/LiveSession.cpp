@@ -1169,6 +1169,12 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
     participantsPath = (fs::path(o.recordingDirectory) / "participants.tsv").string();
   }
 
+  if (o.rawCapture && motionPath.empty())
+  {
+    // Before any session state is set: a refused start leaves no half session.
+    throw DriverError("a raw capture needs a recording directory: set RecordingDirectory, or turn RawCapture off");
+  }
+
   // Fresh session state.
   {
     std::lock_guard<std::mutex> q(this->QueueMutex);
@@ -1182,6 +1188,8 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
   this->Counters = SessionStats();
   this->PendingEvents.clear();
   this->PendingEventsDropped = 0;
+  this->ReportedDropped = this->ReportedLate = 0;
+  this->LostReportTime = -1e300;
   this->TheAssembler.reset();
   this->NextIndex = this->FirstIndex = 0;
   this->MotionPath = motionPath;
@@ -1195,10 +1203,6 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
 
   if (o.rawCapture)
   {
-    if (motionPath.empty())
-    {
-      throw DriverError("a raw capture needs a recording directory");
-    }
     auto cap = std::make_unique<Capture>();
     cap->path = motionPath.substr(0, motionPath.size() - std::string("_motion.tsv").size()) + "_raw.xbuscap";
     this->CapturePath = cap->path;
@@ -1555,6 +1559,10 @@ void LiveSession::processDrained()
       const std::int64_t maxLagRows = static_cast<std::int64_t>(std::ceil(this->Active.maxLag * this->Rate));
       this->TheAssembler = std::make_unique<Assembler>(
         static_cast<int>(this->Devices.size()), this->Rate, s.hostTime, std::max<std::int64_t>(1, maxLagRows));
+      if (this->TheDriver)
+      {
+        this->TheAssembler->setTimeScale(this->TheDriver->timeScale());
+      }
       if (this->Cap)
       {
         this->Cap->open(this->Devices, this->Rate, this->MagUnit, s.hostTime);
@@ -1611,7 +1619,46 @@ bool LiveSession::poll()
     this->Cap->flush(this->Active.flushInterval);
   }
   this->reportRecording(false);
+  this->reportLostSamples();
   return static_cast<std::int64_t>(this->Counters.rows) > before;
+}
+
+void LiveSession::reportLostSamples()
+{
+  // Nothing is lost without a word: samples refused by the full queue or
+  // too late for their row, said at most once a second with the counts.
+  std::uint64_t dropped = 0;
+  {
+    std::lock_guard<std::mutex> q(this->QueueMutex);
+    dropped = this->Dropped;
+  }
+  const std::uint64_t late = this->TheAssembler ? this->TheAssembler->lateSamples() : 0;
+  const double now = hostNow();
+  if ((dropped == this->ReportedDropped && late == this->ReportedLate) || now - this->LostReportTime < 1.0)
+  {
+    return;
+  }
+  std::string what;
+  if (dropped > this->ReportedDropped)
+  {
+    what = std::to_string(dropped - this->ReportedDropped) +
+      " samples dropped: the session's queue was full because the pipeline was not updated for about 2 s "
+      "of stream (dragging a view pauses live updates; a script must keep polling)";
+  }
+  if (late > this->ReportedLate)
+  {
+    what += (what.empty() ? "" : "; ") + std::to_string(late - this->ReportedLate) +
+      " samples came later than MaxLag after their row and were left missing (raise MaxLag if the devices "
+      "lag this much)";
+  }
+  Event e;
+  e.kind = Event::Kind::SamplesLost;
+  e.hostTime = now;
+  e.message = what + "; the window and the recording have them as missing (n/a)";
+  this->PendingEvents.push_back(e);
+  this->ReportedDropped = dropped;
+  this->ReportedLate = late;
+  this->LostReportTime = now;
 }
 
 bool LiveSession::waitForRows(double timeoutSeconds)

@@ -412,3 +412,47 @@ TEST(LiveAssembler, RandomSessionsKeepEverySampleAtMostOnce)
     EXPECT_EQ(placed + a.lateSamples(), added) << "session " << session;
   }
 }
+
+// A 16-bit packet counter jumping 32768 per packet (a damaged or hostile
+// device) used to claim 32768 missing rows per packet: a step is a gap only
+// when the arrival times allow it (issue 11).
+TEST(LiveAssembler, CounterStepsAreJudgedAgainstTheArrivalTimes)
+{
+  Assembler a(1, 100.0, 0.0, 100);
+  std::vector<Assembler::Row> rows;
+  for (int i = 0; i < 200; ++i)
+  {
+    Sample s = makeSample(0, i * 0.01, static_cast<std::uint32_t>(i * 32768u) % 65536, i);
+    s.counterModulo = 65536; // XBus's 16-bit counter: the old 2^16 step guard could never fire
+    a.add(s);
+    a.takeCompleted(rows);
+  }
+  a.flush(rows);
+  EXPECT_LT(rows.size(), 400u) << "rows claimed by the counter";
+  EXPECT_EQ(a.gapSamples(), 0u);
+  // A real gap: 5 s without samples, the counter on by 500.
+  Assembler b(1, 100.0, 0.0, 100);
+  rows.clear();
+  for (int i = 0; i < 10; ++i)
+  {
+    const int k = i < 5 ? i : i + 495;
+    b.add(makeSample(0, k * 0.01, static_cast<std::uint32_t>(k), k));
+  }
+  b.flush(rows);
+  EXPECT_EQ(rows.size(), 505u);
+  EXPECT_EQ(b.gapSamples(), 495u);
+  // The same gap in a stream replayed 20 times faster than real time: 0.25 s
+  // of host time, still a gap, not a restart (Driver::timeScale).
+  Assembler c(1, 100.0, 0.0, 100);
+  c.setTimeScale(20.0);
+  rows.clear();
+  for (int i = 0; i < 10; ++i)
+  {
+    const int k = i < 5 ? i : i + 495;
+    c.add(makeSample(0, k * 0.01 / 20.0, static_cast<std::uint32_t>(k), k));
+  }
+  c.flush(rows);
+  EXPECT_EQ(rows.size(), 505u);
+  EXPECT_EQ(c.gapSamples(), 495u);
+  EXPECT_THROW(c.setTimeScale(0.0), std::invalid_argument);
+}

@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <future>
@@ -284,6 +285,16 @@ TEST(LiveSession, FullQueueDropsAndCountsWithoutBlocking)
   EXPECT_EQ(st.samplesReceived, 100u);
   EXPECT_EQ(st.samplesDropped, 150u);
   session.poll();
+  // Said, not only counted: one SamplesLost event with the count.
+  const auto events = session.takeEvents();
+  ASSERT_EQ(std::count_if(events.begin(), events.end(),
+              [](const Event& e) { return e.kind == Event::Kind::SamplesLost; }),
+    1);
+  const auto lost = std::find_if(
+    events.begin(), events.end(), [](const Event& e) { return e.kind == Event::Kind::SamplesLost; });
+  EXPECT_NE(lost->message.find("150 samples dropped"), std::string::npos) << lost->message;
+  session.poll();
+  EXPECT_TRUE(session.takeEvents().empty()) << "no new loss, no new event";
   for (std::uint32_t k = 250; k < 260; ++k)
   {
     drv->push(0, k, T0 + k / 100.0);

@@ -76,7 +76,11 @@ struct Event
     /// The recording (or raw capture) could not be written (disk full, file-size
     /// limit, I/O error); streaming goes on, rows are held or counted (LiveSession.h).
     RecordingFault,
-    RecordingResumed ///< the recording is written again after a RecordingFault (what was lost in message)
+    RecordingResumed, ///< the recording is written again after a RecordingFault (what was lost in message)
+    /// Samples that reached the session but not the window and the recording:
+    /// the queue overflowed (the consumer did not poll for about 2 s of
+    /// stream) or a sample came later than MaxLag (counts in message).
+    SamplesLost
   };
   Kind kind = Kind::Info;
   int device = -1; ///< -1: the whole station
@@ -139,6 +143,9 @@ public:
   /// Unit of Sample::mag ("uT" or "a.u.").
   virtual std::string magUnit() const { return "uT"; }
   virtual DriverStats stats() const = 0;
+  /// Stream seconds per host second of Sample::hostTime: 1 for hardware,
+  /// the real-time factor of a simulated or replayed stream.
+  virtual double timeScale() const { return 1.0; }
 };
 
 /// Aligns the samples of several devices into rows: row r is at time r / rate
@@ -160,6 +167,9 @@ public:
     std::vector<std::array<double, 4>> quat; ///< per device: device orientation (NaN when missing)
   };
   Assembler(int devices, double rate, double sessionStartHostTime, std::int64_t maxLagRows);
+  /// Stream seconds per host second (Driver::timeScale), for placing samples
+  /// by arrival and judging counter steps against it; 1 by default.
+  void setTimeScale(double streamSecondsPerHostSecond);
   void add(const Sample& sample);
   /// Marks a device lost (rows no longer wait for it) or back.
   void setLost(int device, bool lost);
@@ -177,6 +187,7 @@ private:
   double Rate;
   double Start;
   std::int64_t MaxLag;
+  double TimeScale = 1.0;
   std::vector<std::shared_ptr<DeviceState>> State;
   std::vector<Row> Pending; ///< rows from NextRow on, in order
   std::int64_t NextRow = 0; ///< first row not yet taken

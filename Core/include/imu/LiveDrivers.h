@@ -68,6 +68,7 @@ public:
   std::vector<DeviceInfo> devices() const override { return this->Devices; }
   double rate() const override { return this->Rate; }
   DriverStats stats() const override;
+  double timeScale() const override { return this->Speed; }
   /// Steps delivered so far (each step: one sample of every device).
   std::uint64_t stepsDelivered() const { return this->Steps.load(); }
   /// True once a non-looping driver has delivered its last step.

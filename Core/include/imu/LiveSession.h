@@ -290,6 +290,10 @@ private:
   void handleEvent(const Event& e);
   void addCompleted(const std::vector<Assembler::Row>& rows, double arrival, double now);
   void finishSession();
+  /// A SamplesLost event when samples were dropped or late since the last one (at most 1/s).
+  void reportLostSamples();
+  std::uint64_t ReportedDropped = 0, ReportedLate = 0;
+  double LostReportTime = -1e300;
   /// Back to "no session" (a start() that failed, or before the first one):
   /// no devices, no window, no recording.
   void clearSession();
