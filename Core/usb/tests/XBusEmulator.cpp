@@ -755,7 +755,9 @@ void XBusEmulator::createNode(int k)
   // then succeeds, and the handler answers its requests with ENODEV, which
   // the driver handles like the kernel's ENOENT.
   const DeviceState& d = *this->Devices[k];
-  const std::string node = std::string(umockdev_testbed_get_root_dir(this->Testbed)) + d.devnode;
+  gchar* root = umockdev_testbed_get_root_dir(this->Testbed); // a new string (g_free)
+  const std::string node = std::string(root) + d.devnode;
+  g_free(root);
   const std::string hex = descriptorsHex(this->Options.vendor, this->Options.product);
   std::string bytes;
   for (std::size_t i = 0; i + 1 < hex.size(); i += 2)
