@@ -70,12 +70,15 @@ if (BUILD_TESTING)
     # Each test runs in its own process with umockdev's preload library, which
     # redirects /sys, /dev and the usbfs ioctls of libusb to the emulator (the
     # same as running under umockdev-wrapper). Without it the binary exits 77.
+    # RESOURCE_LOCK: one emulation at a time; two umockdev testbeds side by side
+    # on the loaded machine once lost the preload's ioctl socket (errno 104).
     gtest_discover_tests(imu_usb_tests
       WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
       PROPERTIES LABELS usb
                  ENVIRONMENT "LD_PRELOAD=${IMU_UMOCKDEV_PRELOAD}"
                  SKIP_RETURN_CODE 77
                  TIMEOUT 30
+                 RESOURCE_LOCK imu_umockdev
       DISCOVERY_TIMEOUT 60)
     # Faults of the live path (issue #11): 100 re-plugs in one session, a
     # burst of corrupted packets, a device hanging mid-handshake; a binary of
@@ -90,6 +93,7 @@ if (BUILD_TESTING)
                    ENVIRONMENT "LD_PRELOAD=${IMU_UMOCKDEV_PRELOAD}"
                    SKIP_RETURN_CODE 77
                    TIMEOUT 120
+                   RESOURCE_LOCK imu_umockdev
         DISCOVERY_TIMEOUT 60)
     endif ()
     # The probe tool against the committed device description under

@@ -217,7 +217,10 @@ def finish(proc, files, tag, timeout=90):
     for f in files:
         f.close()
     with open(os.path.join(OUT, tag + ".stdout")) as a, open(os.path.join(OUT, tag + ".stderr")) as b:
-        return a.read() + b.read()
+        text = a.read() + b.read()
+    if "could not connect to display" in text:
+        print("%s: could not connect to display (the X server refused the connection)" % tag)
+    return text
 
 
 def stream_shots(display, tag):

@@ -43,6 +43,25 @@ namespace
 constexpr double WaitLimit = 10.0; ///< s: a wait longer than this is a failure
 
 /// Entries of a /proc/self folder (open file descriptors, threads).
+/// Descriptors this process holds on USB device nodes: the driver's own.
+/// Other descriptors are left out: umockdev's preload library keeps some of
+/// its own after failed opens (timing-dependent on a loaded machine), which
+/// says nothing about the driver.
+std::size_t deviceNodesOpen()
+{
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator("/proc/self/fd"))
+  {
+    std::error_code ec;
+    const std::string target = fs::read_symlink(e.path(), ec).string();
+    if (!ec && target.find("/dev/bus/usb/") != std::string::npos)
+    {
+      ++n;
+    }
+  }
+  return n;
+}
+
 std::size_t entries(const char* dir)
 {
   std::size_t n = 0;
@@ -316,11 +335,11 @@ TEST_F(UsbFaults, HundredUnplugsAndReplugsInOneSession)
     ASSERT_TRUE(ps.pollUntil([&] { return emu.log(1).framesSent >= sent + 10; })) << "cycle " << c;
     if (c == 10) // after a few returns (libusb's lazy start-up is over)
     {
-      fdsAfterFirst = entries("/proc/self/fd");
+      fdsAfterFirst = deviceNodesOpen();
       threadsAfterFirst = entries("/proc/self/task");
     }
   }
-  const std::size_t fds = entries("/proc/self/fd");
+  const std::size_t fds = deviceNodesOpen();
   const std::size_t threads = entries("/proc/self/task");
   const std::int64_t before = ps.Session.sessionSamples();
   ASSERT_TRUE(ps.pollUntil([&] { return ps.Session.sessionSamples() >= before + 20; }));
@@ -514,7 +533,7 @@ TEST_F(UsbFaults, DeviceHangingMidHandshakeAtStartIsNamedAndReleased)
   opt.commandTimeout = 2.0; // the hang is found whatever the bound; a loaded machine needs room for the others
   imu::live::SessionOptions so;
   PolledSession ps(so);
-  const std::size_t fdsBefore = entries("/proc/self/fd");
+  const std::size_t fdsBefore = deviceNodesOpen();
   const std::size_t threadsBefore = entries("/proc/self/task");
   try
   {
@@ -539,7 +558,7 @@ TEST_F(UsbFaults, DeviceHangingMidHandshakeAtStartIsNamedAndReleased)
     EXPECT_GE(emu.log(k).connections, 1u) << "device " << k;
   }
   EXPECT_TRUE(emu.log(2).hung);
-  EXPECT_EQ(entries("/proc/self/fd"), fdsBefore) << "a device node left open";
+  EXPECT_EQ(deviceNodesOpen(), fdsBefore) << "a device node left open";
   EXPECT_EQ(entries("/proc/self/task"), threadsBefore);
 
   emu.setHangAt(2, -1);
@@ -579,7 +598,7 @@ TEST_F(UsbFaults, DeviceHangingMidHandshakeOnItsReturnIsReportedOnceAndRetried)
   }
   ASSERT_GE(victim, 0);
   ASSERT_TRUE(ps.pollUntil([&] { return ps.Session.sessionSamples() >= 30; }));
-  const std::size_t fdsBefore = entries("/proc/self/fd");
+  const std::size_t fdsBefore = deviceNodesOpen();
   emu.unplug(1);
   ASSERT_TRUE(ps.pollUntil([&] { return ps.count(Event::Kind::DeviceLost, victim) == 1; }));
   emu.setHangAt(1, 0xC0);
@@ -619,7 +638,7 @@ TEST_F(UsbFaults, DeviceHangingMidHandshakeOnItsReturnIsReportedOnceAndRetried)
   ASSERT_TRUE(ps.pollUntil([&] { return ps.count(Event::Kind::DeviceRejoined, victim) == 1; }));
   const auto sent = emu.log(1).framesSent;
   ASSERT_TRUE(ps.pollUntil([&] { return emu.log(1).framesSent >= sent + 20; }));
-  EXPECT_EQ(entries("/proc/self/fd"), fdsBefore) << "descriptors left over from the failed attempts";
+  EXPECT_EQ(deviceNodesOpen(), fdsBefore) << "descriptors left over from the failed attempts";
   ps.Session.stop();
   ps.poll();
   EXPECT_EQ(ps.Session.stats().driver.deviceLosses, 1u);
