@@ -32,7 +32,7 @@ sys.path.insert(0, os.path.join(SOURCE_DIR, "Scripts"))
 import imupipeline as ip  # noqa: E402
 from paraview.simple import Delete  # noqa: E402
 
-METHODS = ["Trust", "Madgwick", "Mahony", "VQF", "VQF offline"]
+METHODS = ["Trust", "Madgwick", "Mahony", "VQF", "VQFOffline"]
 
 
 def convert_all(broad_dir, cache):

@@ -52,10 +52,10 @@
                          number_of_elements="1"
                          default_values="0">
         <EnumerationDomain name="enum">
-          <Entry value="0" text="Low-pass"/>
-          <Entry value="1" text="High-pass"/>
-          <Entry value="2" text="Band-pass"/>
-          <Entry value="3" text="Band-stop"/>
+          <Entry value="0" text="LowPass"/>
+          <Entry value="1" text="HighPass"/>
+          <Entry value="2" text="BandPass"/>
+          <Entry value="3" text="BandStop"/>
         </EnumerationDomain>
         <Documentation>
           Kind of filter. Band-pass and band-stop use CutoffFrequency as lower and
@@ -150,7 +150,7 @@
                             repeat_command="1"
                             number_of_elements_per_command="1"
                             number_of_elements="0"
-                            animatable="0">
+                            animateable="0">
         <ArrayListDomain name="array_list" input_domain_name="input_array">
           <RequiredProperties>
             <Property name="Input" function="Input"/>

@@ -57,7 +57,7 @@
                          number_of_elements="1" default_values="2">
         <EnumerationDomain name="enum">
           <Entry value="0" text="None"/>
-          <Entry value="1" text="MinMax (thesis)"/>
+          <Entry value="1" text="MinMax"/>
           <Entry value="2" text="Ellipsoid"/>
         </EnumerationDomain>
         <Documentation>
@@ -112,7 +112,7 @@
                          number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
           <Entry value="0" text="None"/>
-          <Entry value="1" text="Multi-position"/>
+          <Entry value="1" text="MultiPosition"/>
         </EnumerationDomain>
         <Documentation>
           None: the accelerometer is not corrected. Multi-position: every still period of

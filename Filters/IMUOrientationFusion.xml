@@ -55,12 +55,12 @@
       </InputProperty>
       <IntVectorProperty name="Method" command="SetMethod" number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
-          <Entry value="0" text="Default (most accurate for the input)"/>
-          <Entry value="1" text="Trust (Hahn &amp; Marr 2017)"/>
+          <Entry value="0" text="Default"/>
+          <Entry value="1" text="Trust"/>
           <Entry value="2" text="Madgwick"/>
           <Entry value="3" text="Mahony"/>
           <Entry value="4" text="VQF"/>
-          <Entry value="5" text="VQF offline"/>
+          <Entry value="5" text="VQFOffline"/>
         </EnumerationDomain>
         <Documentation>
           Default: VQF offline for a recorded trial, VQF (online) for a live stream.

@@ -1,6 +1,7 @@
 <ServerManagerConfiguration>
   <ProxyGroup name="filters">
-    <SourceProxy name="IMUSkeleton" class="vtkIMUSkeleton" label="IMU Skeleton">
+    <SourceProxy name="IMUSkeleton" class="vtkIMUSkeleton" label="IMU Skeleton"
+                 base_proxygroup="imu_shared" base_proxyname="IMUBodyMeasures">
       <Documentation
         short_help="Stick figure and joint angles from tracked-point orientations."
         long_help="Assembles the thesis's 16-segment body model (optional head) from the pelvis using each segment's sensor orientation; outputs the skeleton at the current time and the joint angles over the whole trial.">
@@ -36,53 +37,9 @@
       </InputProperty>
       <OutputPort name="Skeleton" index="0" id="port0"/>
       <OutputPort name="JointAngles" index="1" id="port1"/>
-      <DoubleVectorProperty name="BodyHeight" command="SetBodyHeight" number_of_elements="1" default_values="1.75">
-        <DoubleRangeDomain name="range" min="0.3" max="2.5"/>
-        <Documentation>Body height in m; segment lengths left at 0 are fractions of it from D. A. Winter, Biomechanics and Motor Control of Human Movement, 4th ed., Wiley 2009, Fig. 4.1 (pelvis width and foot derived from Winter's widths, see Core/include/imu/BodyModel.h).</Documentation>
-      </DoubleVectorProperty>
       <DoubleVectorProperty name="AnkleHeight" command="SetAnkleHeight" number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" min="0" max="2"/>
         <Documentation>Segment length in m, ankle joint above the floor (default 0.039 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="PelvisWidth" command="SetPelvisWidth" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, hip joint centre separation (default 0.105 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="TrunkLength" command="SetTrunkLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, mid-hip to neck base (default 0.288 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="ShoulderLength" command="SetShoulderLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, neck base to shoulder joint (default 0.1295 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="UpperArmLength" command="SetUpperArmLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, shoulder to elbow (default 0.186 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="ForearmLength" command="SetForearmLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, elbow to wrist (default 0.146 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="HandLength" command="SetHandLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, wrist to finger tip (default 0.108 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="ThighLength" command="SetThighLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, hip to knee (default 0.245 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="ShankLength" command="SetShankLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, knee to ankle (default 0.246 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="FootLength" command="SetFootLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, ankle to toe tip (default 0.114 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="HeadLength" command="SetHeadLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, neck base to head top (default 0.182 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
       </DoubleVectorProperty>
       <StringVectorProperty name="SubjectFile" command="SetSubjectFile" number_of_elements="1" default_values="">
         <FileListDomain name="files"/>
@@ -99,8 +56,8 @@
       <IntVectorProperty name="Mounting" command="SetMounting" number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
           <Entry value="0" text="Thesis"/>
-          <Entry value="1" text="N-pose calibration"/>
-          <Entry value="2" text="N-pose calibration, per-sensor heading"/>
+          <Entry value="1" text="NPose"/>
+          <Entry value="2" text="NPosePerSensorHeading"/>
         </EnumerationDomain>
         <Documentation>Sensor-to-segment rotation. Thesis: the nominal mounting (sensor x along the segment, z away from the body; the pelvis sensor's x along the hips). N-pose calibration: the subject stands in the anatomical pose (arms hanging, palms forward) during ReferenceWindow; each sensor's rotation on its segment is measured there (sensors sharing one earth frame, e.g. with a magnetometer). Per-sensor heading: for orientations without a common heading (no magnetometer, or an unknown frame): inclination on the segment from gravity (ACCEL), heading from the nominal mounting, and each sensor's frame aligned to the body's.</Documentation>
       </IntVectorProperty>
@@ -121,8 +78,8 @@
       </DoubleVectorProperty>
       <IntVectorProperty name="Root" command="SetRoot" number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
-          <Entry value="0" text="Pelvis fixed"/>
-          <Entry value="1" text="Lowest point on ground"/>
+          <Entry value="0" text="PelvisFixed"/>
+          <Entry value="1" text="LowestPointOnGround"/>
         </EnumerationDomain>
         <Documentation>Pelvis fixed: the mid-hip stays above the origin at the standing hip height (thesis ch. IV). Lowest point on ground: the figure is moved vertically so its lowest joint or end point is on the floor z = 0 (thesis, for gait).</Documentation>
       </IntVectorProperty>

@@ -2,10 +2,17 @@
 # one server-manager XML per stage, kept beside the classes they describe, the
 # plugin's own server-manager proxy (ServerManager/) and, where ParaView has a
 # GUI, its Qt component (Qt/).
+# One server-manager XML per proxy, named after it, beside its class.
+set(imu_sm_xmls_Common IMUBodyMeasures.xml) # shared properties (base proxies)
+set(imu_sm_xmls_Readers MotionBIDSReader.xml MotionBIDSWriter.xml XBusCaptureReader.xml)
+set(imu_sm_xmls_Filters IMUButterworthFilter.xml IMUCalibration.xml IMUOrientationFusion.xml
+  IMUPointsFromTable.xml IMUSkeleton.xml)
+set(imu_sm_xmls_Sources IMUBaseStation.xml IMUVirtualSubject.xml)
 set(imu_sm_xmls)
 foreach (_dir IN LISTS IMU_MODULE_DIRS)
-  file(GLOB _xml "${PROJECT_SOURCE_DIR}/${_dir}/IMU*.xml")
-  list(APPEND imu_sm_xmls ${_xml})
+  foreach (_xml IN LISTS "imu_sm_xmls_${_dir}")
+    list(APPEND imu_sm_xmls "${PROJECT_SOURCE_DIR}/${_dir}/${_xml}")
+  endforeach ()
 endforeach ()
 
 set(imu_ui_interfaces)
@@ -31,7 +38,10 @@ paraview_add_plugin(IMUMotionCapture
   SERVER_MANAGER_XML ${imu_sm_xmls}
   UI_INTERFACES ${imu_ui_interfaces}
   SOURCES ${imu_ui_sources}
-  XML_DOCUMENTATION OFF)
+  # The help pages of every proxy, built from the XML's Documentation elements
+  # (Help > and the "?" button of each panel); needs Qt's help tools and
+  # xmlpatterns (qttools5-dev, qtxmlpatterns5-dev-tools in Scripts/setup.sh).
+  XML_DOCUMENTATION ON)
 if (PARAVIEW_USE_QT)
   target_include_directories(IMUMotionCapture PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Qt")
   target_link_libraries(IMUMotionCapture PRIVATE VTK::GUISupportQt)

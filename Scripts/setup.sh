@@ -15,6 +15,7 @@ packages=(
   libgdal-dev libhdf5-dev libnetcdf-dev libtiff-dev libpng-dev libjpeg-dev
   libfreetype-dev libexpat1-dev libxml2-dev liblzma-dev zlib1g-dev libtheora-dev
   libgl2ps-dev libx11-dev libgl-dev libxt-dev
+  qtxmlpatterns5-dev-tools
   libeigen3-dev nlohmann-json3-dev libusb-1.0-0-dev umockdev libumockdev-dev
   libgtest-dev libbenchmark-dev
   xvfb xauth python3-numpy python3-scipy python3-h5py python3-matplotlib python3-pil

@@ -23,9 +23,9 @@
       <IntVectorProperty name="Driver" command="SetDriver" number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
           <Entry value="0" text="Simulated"/>
-          <Entry value="1" text="USB XBus (Xsens MTi)"/>
-          <Entry value="2" text="Delsys Trigno (TCP)"/>
-          <Entry value="3" text="Replay (Motion-BIDS)"/>
+          <Entry value="1" text="USBXBus"/>
+          <Entry value="2" text="DelsysTrigno"/>
+          <Entry value="3" text="Replay"/>
         </EnumerationDomain>
         <Documentation>The base station. Simulated: the virtual subject (no hardware needed). USB XBus: Xsens MTi devices on native USB through libusb (each device one tracked point). Delsys Trigno: the Trigno Control Utility's TCP server at TrignoHost. Replay: the Motion-BIDS recording ReplayFileName.</Documentation>
       </IntVectorProperty>
@@ -50,11 +50,11 @@
       </StringVectorProperty>
       <IntVectorProperty name="SimulatedTask" command="SetSimulatedTask" number_of_elements="1" default_values="1">
         <EnumerationDomain name="enum">
-          <Entry value="0" text="Quiet standing"/>
-          <Entry value="1" text="A: shoulder abduction"/>
-          <Entry value="2" text="B: elbow flexion"/>
-          <Entry value="3" text="C: hip flexion (alternating)"/>
-          <Entry value="4" text="Sensor calibration (off the body)"/>
+          <Entry value="0" text="QuietStanding"/>
+          <Entry value="1" text="ShoulderAbduction"/>
+          <Entry value="2" text="ElbowFlexion"/>
+          <Entry value="3" text="HipFlexion"/>
+          <Entry value="4" text="SensorCalibration"/>
         </EnumerationDomain>
         <Documentation>Simulated driver: the virtual subject's task (as in IMU Virtual Subject; sampled at Rate, default sensor errors, seed 1).</Documentation>
       </IntVectorProperty>

@@ -1,6 +1,7 @@
 <ServerManagerConfiguration>
   <ProxyGroup name="sources">
-    <SourceProxy name="IMUVirtualSubject" class="vtkIMUVirtualSubject" label="IMU Virtual Subject">
+    <SourceProxy name="IMUVirtualSubject" class="vtkIMUVirtualSubject" label="IMU Virtual Subject"
+                 base_proxygroup="imu_shared" base_proxyname="IMUBodyMeasures">
       <Documentation
         short_help="Simulated person wearing 16 IMUs performing the thesis's tasks."
         long_help="Simulates the thesis's 16 (optionally 17) body-worn IMUs with physically consistent signals, ground truth and optical markers.">
@@ -16,11 +17,11 @@
       </Documentation>
       <IntVectorProperty name="Task" command="SetTask" number_of_elements="1" default_values="1">
         <EnumerationDomain name="enum">
-          <Entry value="0" text="Quiet standing"/>
-          <Entry value="1" text="A: shoulder abduction"/>
-          <Entry value="2" text="B: elbow flexion"/>
-          <Entry value="3" text="C: hip flexion (alternating)"/>
-          <Entry value="4" text="Sensor calibration (off the body)"/>
+          <Entry value="0" text="QuietStanding"/>
+          <Entry value="1" text="ShoulderAbduction"/>
+          <Entry value="2" text="ElbowFlexion"/>
+          <Entry value="3" text="HipFlexion"/>
+          <Entry value="4" text="SensorCalibration"/>
         </EnumerationDomain>
         <Documentation>The movement performed. Tasks 0-3 start and end in the anatomical pose with a clap (2 s still, clap, 1 s still, repetitions, 1 s still, clap, 2 s still). Quiet standing: postural sway; A: bilateral shoulder abduction/adduction to 90 deg in the frontal plane; B: bilateral elbow flexion/extension to 90 deg; C: hip flexion/extension to 90 deg with the knee flexing to about 90 deg, alternating legs, right first (Hahn and Marr 2017, ch. VI). Sensor calibration (ch. V, before the sensors are put on): the 16 (17) sensors lie flat on random faces in a grid 8 cm apart on a table 1 m in front of the subject at 0.75 m; still for CalibrationStillBefore (gyroscope zero offset), then each is lifted 15 cm and rotated smoothly by hand for CalibrationRotation (a spin of up to 2.5 rad/s about the axis that was up while that axis tips over through a full turn in the vertical plane of the earth's field +-15 deg, with random irregularities; |rate| at most 3 rad/s), so that every axis reads all directions of gravity and the field (magnetometer min/max or ellipsoid calibration), then put back as it was and still for CalibrationStillAfter. The sensor errors are the same per RandomSeed as in the other tasks, so a calibration from task 4 applies to tasks 0-3; the subject stands still in the anatomical pose (joint angles 0, markers and joint centres constant); Repetitions, Speed, AmplitudeVariation, TimingVariation and NaturalMotion do not apply.</Documentation>
       </IntVectorProperty>
@@ -72,50 +73,6 @@
         <BooleanDomain name="bool"/>
         <Documentation>Slight motion of the joints not involved in the task (A: elbows flex a little; B: shoulders flex a little; C: trunk extends, lifted foot plantar-flexes).</Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="BodyHeight" command="SetBodyHeight" number_of_elements="1" default_values="1.75">
-        <DoubleRangeDomain name="range" min="0.5" max="2.5"/>
-        <Documentation>Body height in m; segment lengths left at 0 are Winter's fractions of it (Winter 2009, Biomechanics and Motor Control of Human Movement, Fig. 4.1).</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="PelvisWidth" command="SetPelvisWidth" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, hip joint centre separation (default 0.105 H); 0 takes the default for BodyHeight.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="TrunkLength" command="SetTrunkLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, mid-hip to neck base (default 0.288 H); 0 takes the default for BodyHeight.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="ShoulderLength" command="SetShoulderLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, neck base to shoulder joint (default 0.1295 H); 0 takes the default for BodyHeight.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="UpperArmLength" command="SetUpperArmLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, shoulder to elbow (default 0.186 H); 0 takes the default for BodyHeight.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="ForearmLength" command="SetForearmLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, elbow to wrist (default 0.146 H); 0 takes the default for BodyHeight.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="HandLength" command="SetHandLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, wrist to finger tip (default 0.108 H); 0 takes the default for BodyHeight.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="ThighLength" command="SetThighLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, hip to knee (default 0.245 H); 0 takes the default for BodyHeight.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="ShankLength" command="SetShankLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, knee to ankle (default 0.246 H); 0 takes the default for BodyHeight.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="FootLength" command="SetFootLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, ankle to toe tip (default 0.114 H); 0 takes the default for BodyHeight.</Documentation>
-      </DoubleVectorProperty>
-      <DoubleVectorProperty name="HeadLength" command="SetHeadLength" number_of_elements="1" default_values="0">
-        <DoubleRangeDomain name="range" min="0" max="2"/>
-        <Documentation>Segment length in m, neck base to head top (default 0.182 H); 0 takes the default for BodyHeight.</Documentation>
-      </DoubleVectorProperty>
       <IntVectorProperty name="IdealSensors" command="SetIdealSensors" number_of_elements="1" default_values="0">
         <BooleanDomain name="bool"/>
         <Documentation>Noiseless signals: no bias, drift, noise, hard/soft iron, saturation or quantisation (mounting misalignment and the magnetic disturbance are kept: they are not sensor errors).</Documentation>

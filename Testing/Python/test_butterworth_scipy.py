@@ -321,7 +321,7 @@ tp = TrivialProducer()
 tp.GetClientSideObject().SetOutput(make_table(n, 148.0, {"hand_GYRO": x}))
 proxy = IMUButterworthFilter(Input=tp)  # noqa: F821 (from the plugin)
 chk.check(proxy.Order == 3 and abs(proxy.CutoffFrequency - 5.0) < 1e-15 and proxy.Mode == "Causal"
-          and proxy.FilterType == "Low-pass" and proxy.Types == "ACCEL GYRO MAGN" and proxy.InitialState == "SteadyState",
+          and proxy.FilterType == "LowPass" and proxy.Types == "ACCEL GYRO MAGN" and proxy.InitialState == "SteadyState",
           "proxy defaults: the thesis's 3rd order 5 Hz causal")
 proxy.Order = 2
 proxy.CutoffFrequency = 1.0
