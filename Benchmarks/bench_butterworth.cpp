@@ -6,7 +6,7 @@
 // machine. Build and run:
 //   g++ -O3 -DNDEBUG -std=c++17 -I Core/include Benchmarks/bench_butterworth.cpp Core/src/Butterworth.cpp -o /tmp/bench_butterworth
 //   /tmp/bench_butterworth [order] [cutoff]
-#include "imu/Butterworth.h"
+#include "imu/conditioning/Butterworth.h"
 
 #include <chrono>
 #include <cstdio>

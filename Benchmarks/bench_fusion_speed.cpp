@@ -8,7 +8,7 @@
 // Trust >= 10 M.
 //   build/bin/imu_bench_fusion            (built when Google Benchmark is found)
 // The counter "samples/s" is per core (single-threaded runs).
-#include "imu/Fusion.h"
+#include "imu/fusion/Fusion.h"
 
 #include <benchmark/benchmark.h>
 

@@ -24,8 +24,8 @@
 //
 //   imu_bench_live [--minutes 10] [--rate 1000] [--speed 10] [--poll 50 | --poll 0]
 //                  [--window 10] [--maxlag 0.25] [--record DIR] [--usb 1]
-#include "imu/LiveDrivers.h"
-#include "imu/LiveSession.h"
+#include "imu/live/LiveDrivers.h"
+#include "imu/live/LiveSession.h"
 
 #include <algorithm>
 #include <chrono>
@@ -43,7 +43,7 @@
 
 #ifdef IMU_BENCH_USB
 #include "XBusEmulator.h"
-#include "imu/UsbXBus.h"
+#include "imu/live/usb/UsbXBus.h"
 #include <umockdev.h>
 #endif
 

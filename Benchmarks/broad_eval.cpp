@@ -11,9 +11,9 @@
 // Metrics as BROAD defines them: e = q_est (x) q_ref^-1 (earth frame), total
 // 2 acos|e_w|, heading 2 atan|e_z / e_w|, inclination 2 acos sqrt(e_w^2 + e_z^2);
 // RMSE over the samples of the movement mask; the mean of the trials' RMSEs.
-#include "imu/FusionClassic.h"
-#include "imu/FusionVQF.h"
-#include "imu/MotionBIDS.h"
+#include "imu/fusion/FusionClassic.h"
+#include "imu/fusion/FusionVQF.h"
+#include "imu/io/MotionBIDS.h"
 
 #include <Eigen/Geometry>
 

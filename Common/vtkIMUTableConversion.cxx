@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkIMUTableConversion.h"
 
-#include "imu/SignalTable.h"
-#include "imu/Streaming.h"
+#include "imu/base/SignalTable.h"
+#include "imu/base/LiveWindow.h"
 
 #include "vtkDataSetAttributes.h"
 #include "vtkDoubleArray.h"

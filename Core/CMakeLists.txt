@@ -1,45 +1,89 @@
-# imu_core: the algorithms, free of VTK (C++17, Eigen, nlohmann_json).
-# Every stage's mathematics lives here and is unit-tested without VTK; the
-# VTK classes in Readers/, Filters/ and Sources/ are thin adapters over it.
-# IMU_CORE_FILTER (a regular expression on file names) lets a developer build a
-# subset of Core while other parts are being edited; the default builds all.
-set(IMU_CORE_FILTER ".*" CACHE STRING "Regex selecting Core sources and tests to build")
-file(GLOB imu_core_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
-list(FILTER imu_core_sources INCLUDE REGEX "${IMU_CORE_FILTER}")
-add_library(imu_core STATIC ${imu_core_sources})
-target_include_directories(imu_core PUBLIC
-  "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")
+# The algorithms, free of VTK (C++17, Eigen, nlohmann_json), one library per
+# pipeline stage. Each stage may use the stages below it and no stage above
+# (Core/README.md; Core/tests/check_stage_dependencies.py checks the includes):
+#
+#   base < io < conditioning < fusion < body < sim < live (xbus, trigno) < usb < testing
+#
+# include/imu/<stage>/, src/<stage>/ and tests/<stage>/ mirror each other.
+# imu_core bundles the stages the VTK layer uses; imu_usb (the libusb driver)
+# and imu_testing (the device emulators the tests and tools use) exist when
+# their system libraries were found, and the rest asks if(TARGET ...).
+
 find_package(Threads REQUIRED)
-# Threads: the live drivers (imu/Live.h) stream from worker threads.
-target_link_libraries(imu_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
-target_compile_options(imu_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
-set_target_properties(imu_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
-install(TARGETS imu_core EXPORT IMUMotionCapture ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+
+# imu_stage(<stage> SOURCES ... DEPENDS ...): library imu_<stage> of src/<stage>/*.
+function (imu_stage stage)
+  cmake_parse_arguments(_s "" "" "SOURCES;DEPENDS;PRIVATE" ${ARGN})
+  string(REPLACE "/" "_" _name "${stage}")
+  add_library("imu_${_name}" STATIC ${_s_SOURCES})
+  target_include_directories("imu_${_name}" PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>")
+  target_link_libraries("imu_${_name}" PUBLIC ${_s_DEPENDS} PRIVATE ${_s_PRIVATE})
+  target_compile_options("imu_${_name}" PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
+  set_target_properties("imu_${_name}" PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction ()
+
+imu_stage(base
+  SOURCES src/base/EntryList.cpp src/base/Error.cpp src/base/FileIO.cpp src/base/JsonText.cpp src/base/LiveWindow.cpp
+          src/base/Text.cpp src/base/TimeSeries.cpp
+  DEPENDS Eigen3::Eigen nlohmann_json::nlohmann_json)
+imu_stage(io
+  SOURCES src/io/MotionBIDS.cpp src/io/Units.cpp
+  DEPENDS imu_base)
+imu_stage(conditioning
+  SOURCES src/conditioning/Butterworth.cpp src/conditioning/Calibration.cpp src/conditioning/CalibrationJson.cpp
+  DEPENDS imu_base)
+imu_stage(fusion
+  SOURCES src/fusion/Fusion.cpp src/fusion/FusionClassic.cpp src/fusion/FusionTrust.cpp src/fusion/FusionVQF.cpp
+          src/fusion/FusionVQFOffline.cpp src/fusion/OrientationStream.cpp
+  DEPENDS imu_conditioning)
+imu_stage(body
+  SOURCES src/body/BodyModel.cpp src/body/BodyRotation.cpp src/body/KneeAxis.cpp src/body/Skeleton.cpp
+          src/body/SkeletonStream.cpp
+  DEPENDS imu_fusion)
+imu_stage(sim
+  SOURCES src/sim/VirtualSubject.cpp
+  DEPENDS imu_body)
+# Threads: the live drivers stream from worker threads.
+imu_stage(live
+  SOURCES src/live/Live.cpp src/live/LiveSession.cpp src/live/LiveDrivers.cpp
+          src/live/xbus/XBus.cpp src/live/xbus/XBusCapture.cpp src/live/trigno/Trigno.cpp
+  DEPENDS imu_io imu_sim Threads::Threads)
+
+add_library(imu_core INTERFACE)
+target_link_libraries(imu_core INTERFACE imu_base imu_io imu_conditioning imu_fusion imu_body imu_sim imu_live)
+install(TARGETS imu_core imu_base imu_io imu_conditioning imu_fusion imu_body imu_sim imu_live
+  EXPORT IMUMotionCapture ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
+
+# imu_usb: the live base station over native USB (imu/live/usb/UsbXBus.h),
+# with libusb-1.0, kept apart so the rest does not depend on libusb.
+find_package(PkgConfig)
+if (PkgConfig_FOUND)
+  pkg_check_modules(LIBUSB IMPORTED_TARGET libusb-1.0)
+  pkg_check_modules(UMOCKDEV IMPORTED_TARGET umockdev-1.0)
+endif ()
+if (LIBUSB_FOUND)
+  imu_stage(live/usb
+    SOURCES src/live/usb/UsbXBus.cpp
+    DEPENDS imu_live
+    PRIVATE PkgConfig::LIBUSB)
+  add_library(imu_usb ALIAS imu_live_usb)
+endif ()
+
+# imu_testing: the emulators of the devices (an MTi on umockdev, beside the
+# Delsys Trigno server emulator that lives with its protocol today), for the
+# tests, the benchmarks and the emulator tools; not part of imu_core.
+if (TARGET imu_live_usb AND UMOCKDEV_FOUND)
+  imu_stage(testing
+    SOURCES src/testing/XBusEmulator.cpp
+    DEPENDS imu_live PkgConfig::UMOCKDEV)
+  target_include_directories(imu_testing PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src/testing")
+  find_library(IMU_UMOCKDEV_PRELOAD NAMES libumockdev-preload.so.0 libumockdev-preload.so
+    DOC "umockdev's preload library (the USB tests run with it in LD_PRELOAD)")
+  find_program(IMU_UMOCKDEV_RUN NAMES umockdev-run)
+endif ()
+
+add_subdirectory(tools)
 
 if (BUILD_TESTING)
-  find_package(GTest REQUIRED)
-  file(GLOB imu_core_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp")
-  list(FILTER imu_core_tests INCLUDE REGEX "${IMU_CORE_FILTER}")
-  add_executable(imu_core_tests ${imu_core_tests})
-  target_link_libraries(imu_core_tests PRIVATE imu_core GTest::gtest_main)
-  target_compile_definitions(imu_core_tests PRIVATE
-    "IMU_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\""
-    "IMU_SHARED_DATA_DIR=\"${IMU_SHARED_DATA_DIR}\"")
-  include(GoogleTest)
-  gtest_discover_tests(imu_core_tests
-    WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
-    PROPERTIES LABELS core
-    DISCOVERY_TIMEOUT 60)
-endif ()
-
-# imu_usb: the libusb-1.0 driver of the live base station (imu/UsbXBus.h),
-# kept apart so the rest of Core does not depend on libusb; its tests run the
-# unchanged libusb code path against devices emulated by umockdev.
-if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/usb/CMakeLists.txt")
-  add_subdirectory(usb)
-endif ()
-
-# Command-line tools (imu_trigno_emulator: try the Trigno mode without hardware).
-if (EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt")
-  add_subdirectory(tools)
+  add_subdirectory(tests)
 endif ()

@@ -3,8 +3,8 @@
 
 #include "vtkIMUTableConversion.h"
 
-#include "imu/Butterworth.h"
-#include "imu/Streaming.h"
+#include "imu/conditioning/Butterworth.h"
+#include "imu/base/LiveWindow.h"
 
 #include "vtkDataArray.h"
 #include "vtkDataSetAttributes.h"

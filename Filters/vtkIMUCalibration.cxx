@@ -5,8 +5,8 @@
 
 #include "vtkIMUTableConversion.h"
 
-#include "imu/Calibration.h"
-#include "imu/SignalTable.h"
+#include "imu/conditioning/Calibration.h"
+#include "imu/base/SignalTable.h"
 
 #include "vtkDataSetAttributes.h"
 #include "vtkDoubleArray.h"

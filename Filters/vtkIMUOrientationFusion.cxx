@@ -3,12 +3,13 @@
 
 #include "vtkIMUTableConversion.h"
 
-#include "imu/Fusion.h"
-#include "imu/FusionClassic.h"
-#include "imu/FusionTrust.h"
-#include "imu/FusionVQF.h"
-#include "imu/Streaming.h"
-#include "imu/TimeSeries.h"
+#include "imu/fusion/Fusion.h"
+#include "imu/fusion/FusionClassic.h"
+#include "imu/fusion/FusionTrust.h"
+#include "imu/fusion/FusionVQF.h"
+#include "imu/base/LiveWindow.h"
+#include "imu/fusion/OrientationStream.h"
+#include "imu/base/TimeSeries.h"
 
 #include "vtkDataArray.h"
 #include "vtkDataSetAttributes.h"

@@ -3,7 +3,7 @@
 
 #include "vtkIMUTableConversion.h"
 
-#include "imu/TimeSeries.h"
+#include "imu/base/TimeSeries.h"
 
 #include "vtkCellArray.h"
 #include "vtkDataArray.h"

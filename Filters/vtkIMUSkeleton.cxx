@@ -3,9 +3,10 @@
 
 #include "vtkIMUTableConversion.h"
 
-#include "imu/Skeleton.h"
-#include "imu/Streaming.h"
-#include "imu/TimeSeries.h"
+#include "imu/body/Skeleton.h"
+#include "imu/base/LiveWindow.h"
+#include "imu/body/SkeletonStream.h"
+#include "imu/base/TimeSeries.h"
 
 #include "vtkCellArray.h"
 #include "vtkCellData.h"

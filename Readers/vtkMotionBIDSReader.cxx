@@ -3,8 +3,8 @@
 
 #include "vtkIMUTableConversion.h"
 
-#include "imu/FileIO.h"
-#include "imu/MotionBIDS.h"
+#include "imu/base/FileIO.h"
+#include "imu/io/MotionBIDS.h"
 
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"

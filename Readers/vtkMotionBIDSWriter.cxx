@@ -3,7 +3,7 @@
 
 #include "vtkIMUTableConversion.h"
 
-#include "imu/MotionBIDS.h"
+#include "imu/io/MotionBIDS.h"
 
 #include "vtkErrorCode.h"
 #include "vtkInformation.h"

@@ -3,8 +3,8 @@
 
 #include "vtkIMUTableConversion.h"
 
-#include "imu/FileIO.h"
-#include "imu/XBusCapture.h"
+#include "imu/base/FileIO.h"
+#include "imu/live/xbus/XBusCapture.h"
 
 #include "vtkFieldData.h"
 #include "vtkInformation.h"

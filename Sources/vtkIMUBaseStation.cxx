@@ -3,14 +3,12 @@
 
 #include "vtkIMUTableConversion.h"
 
-#include "imu/LiveDrivers.h"
-#include "imu/LiveSession.h"
+#include "imu/live/LiveDrivers.h"
+#include "imu/live/LiveSession.h"
 #ifdef IMU_HAVE_USB
-#include "imu/UsbXBus.h"
+#include "imu/live/usb/UsbXBus.h"
 #endif
-#ifdef IMU_HAVE_TRIGNO
-#include "imu/Trigno.h"
-#endif
+#include "imu/live/trigno/Trigno.h"
 
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
@@ -95,15 +93,11 @@ void vtkIMUBaseStation::StartSession()
     }
     case DelsysTrigno:
     {
-#ifdef IMU_HAVE_TRIGNO
       imu::live::TrignoOptions o;
       o.host = this->TrignoHost;
       o.commandPort = this->TrignoCommandPort;
       o.auxPort = this->TrignoDataPort;
       driver = std::make_unique<imu::live::TrignoDriver>(o);
-#else
-      throw imu::live::DriverError("this build of the plugin has no Delsys Trigno driver: choose another Driver");
-#endif
       break;
     }
     case Replay:

@@ -3,7 +3,7 @@
 
 #include "vtkIMUTableConversion.h"
 
-#include "imu/VirtualSubject.h"
+#include "imu/sim/VirtualSubject.h"
 
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"

@@ -11,7 +11,7 @@
 // or another address, this tool relays each chosen port to the emulator's
 // port (hand-written: a poll()-driven byte relay, one connection pair per
 // port, closed together so the emulator's "drop" fault reaches the client).
-#include "imu/Trigno.h"
+#include "imu/live/trigno/Trigno.h"
 
 #include <arpa/inet.h>
 #include <cerrno>

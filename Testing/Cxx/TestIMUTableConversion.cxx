@@ -3,7 +3,7 @@
 // component name, unit and metadata entry (checked against the values typed here).
 #include "vtkIMUTableConversion.h"
 
-#include "imu/SignalTable.h"
+#include "imu/base/SignalTable.h"
 
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"

@@ -1,0 +1,1125 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "imu/body/Skeleton.h"
+
+#include "imu/body/BodyRotation.h"
+#include "imu/base/FileIO.h"
+#include "imu/base/JsonText.h"
+#include "imu/base/EntryList.h"
+#include "imu/base/Text.h"
+#include "imu/body/KneeAxis.h"
+#include "imu/base/TimeSeries.h"
+#include "imu/base/TrackedPoints.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace imu
+{
+namespace skeleton
+{
+using namespace imu::body;
+
+namespace
+{
+constexpr double kDeg = M_PI / 180.0;
+const Eigen::Vector3d eX = Eigen::Vector3d::UnitX();
+const Eigen::Vector3d eY = Eigen::Vector3d::UnitY();
+const Eigen::Vector3d eZ = Eigen::Vector3d::UnitZ();
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+using imu::text::number;
+
+/// A subject or mapping file (a few hundred bytes, 16 MB at most; imu/FileIO.h refuses
+/// FIFOs, devices and directories before reading and bounds the size).
+std::string readFile(const std::string& path)
+{
+  try
+  {
+    return imu::io::readRegularFile(path, 16u << 20);
+  }
+  catch (const imu::io::FileError& e)
+  {
+    throw SkeletonError(e.what());
+  }
+}
+
+bool hasControlCharacter(const std::string& s)
+{
+  for (unsigned char c : s)
+  {
+    if (c < 0x20 || c == 0x7F)
+    {
+      return true;
+    }
+  }
+  return false;
+}
+
+/// Home segment of a tracked point (whose name it carries), or -1.
+int homeSegment(const std::string& point)
+{
+  const std::string c = canonicalTrackedPoint(point);
+  const auto& names = trackedPointNames(true);
+  for (std::size_t i = 0; i < names.size(); ++i)
+  {
+    if (names[i] == c)
+    {
+      return static_cast<int>(i);
+    }
+  }
+  return -1;
+}
+
+/// The rotation about earth z (heading angle, rad, counter-clockwise) closest to N.
+double headingOf(const Eigen::Matrix3d& N)
+{
+  return std::atan2(N(1, 0) - N(0, 1), N(0, 0) + N(1, 1));
+}
+
+/// Smallest rotation taking unit a to unit b.
+Eigen::Matrix3d swing(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
+{
+  return Eigen::Quaterniond::FromTwoVectors(a, b).toRotationMatrix();
+}
+
+/// Mounting from gravity (TRIAD, two-vector attitude): the sensor's up
+/// direction u (sensor axes) maps exactly to the segment's superior axis e_Y;
+/// of the sensor's z axis ("away from the body") and x axis, the more
+/// horizontal one keeps the horizontal direction the nominal mounting gives
+/// it. So a sensor worn upside down along the segment (x up instead of down)
+/// is still found, unlike with the smallest rotation from the nominal one.
+Eigen::Matrix3d inclinationMounting(const Eigen::Matrix3d& nominal, const Eigen::Vector3d& up)
+{
+  const Eigen::Vector3d u = up.normalized();
+  const int axis = std::abs(u.z()) <= std::abs(u.x()) ? 2 : 0;
+  const Eigen::Vector3d a = Eigen::Vector3d::Unit(axis);
+  Eigen::Vector3d d = nominal * a; // where the nominal mounting puts that axis
+  const Eigen::Vector3d hs = (a - a.dot(u) * u).normalized();
+  Eigen::Vector3d hd = d - d.dot(eY) * eY;
+  if (hd.norm() < 1e-6)
+  {
+    return swing(nominal * u, eY) * nominal; // nominal axis vertical: keep the smallest rotation
+  }
+  hd.normalize();
+  Eigen::Matrix3d S, T;
+  S << u, hs, u.cross(hs);
+  T << eY, hd, eY.cross(hd);
+  return T * S.transpose();
+}
+
+// Order of SegmentLengths fields for the subject file.
+double* lengthField(SegmentLengths& L, std::size_t i)
+{
+  double* f[] = { &L.height, &L.ankleHeight, &L.pelvisWidth, &L.trunk, &L.shoulder, &L.upperArm,
+    &L.forearm, &L.hand, &L.thigh, &L.shank, &L.foot, &L.head };
+  return f[i];
+}
+}
+
+std::string segmentName(Segment s)
+{
+  static const char* const names[SegmentCount] = { "pelvis", "thorax", "scapula_left",
+    "scapula_right", "upper_arm_left", "upper_arm_right", "forearm_left", "forearm_right",
+    "hand_left", "hand_right", "thigh_left", "thigh_right", "shank_left", "shank_right",
+    "foot_left", "foot_right", "head" };
+  if (s < 0 || s >= SegmentCount)
+  {
+    throw std::out_of_range("segmentName: no such segment");
+  }
+  return names[s];
+}
+
+bool parseSegment(const std::string& name, Segment& out)
+{
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    if (segmentName(static_cast<Segment>(s)) == name)
+    {
+      out = static_cast<Segment>(s);
+      return true;
+    }
+  }
+  const int h = homeSegment(name);
+  if (h >= 0)
+  {
+    out = static_cast<Segment>(h);
+    return true;
+  }
+  return false;
+}
+
+const std::vector<std::string>& subjectFileKeys()
+{
+  static const std::vector<std::string> keys = { "height", "ankle_height", "pelvis_width", "trunk",
+    "shoulder", "upper_arm", "forearm", "hand", "thigh", "shank", "foot", "head" };
+  return keys;
+}
+
+SegmentLengths resolveLengths(const SegmentLengths& o)
+{
+  SegmentLengths in = o;
+  const auto& keys = subjectFileKeys();
+  for (std::size_t i = 0; i < keys.size(); ++i)
+  {
+    const double v = *lengthField(in, i);
+    if (!std::isfinite(v) || v < 0.0 || (i == 0 && v <= 0.0))
+    {
+      throw SkeletonError("segment length '" + keys[i] + "' must be " +
+        (i == 0 ? "> 0" : ">= 0 (0 = from the body height)") + ", got " + number(v));
+    }
+  }
+  SegmentLengths L = winterSegmentLengths(in.height);
+  for (std::size_t i = 1; i < keys.size(); ++i)
+  {
+    if (*lengthField(in, i) > 0.0)
+    {
+      *lengthField(L, i) = *lengthField(in, i);
+    }
+  }
+  return L;
+}
+
+SegmentLengths loadSubjectFile(const std::string& path, const SegmentLengths& base)
+{
+  const std::string text = readFile(path);
+  imu::jsontext::Document doc;
+  try
+  {
+    doc = imu::jsontext::parse(text);
+  }
+  catch (const imu::jsontext::ParseError& e)
+  {
+    throw SkeletonError(path + ":" + std::to_string(e.line()) + ":" + std::to_string(e.column()) +
+      ": not valid JSON (" + e.message() + ")");
+  }
+  const nlohmann::json& j = doc.value;
+  if (!j.is_object())
+  {
+    throw SkeletonError(path + ":1:1: the subject file must hold one JSON object");
+  }
+  SegmentLengths L = base;
+  const auto& keys = subjectFileKeys();
+  for (auto it = j.begin(); it != j.end(); ++it)
+  {
+    const auto at = doc.where("/" + imu::jsontext::pointerToken(it.key()));
+    const std::string where = path + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) + ": ";
+    const auto k = std::find(keys.begin(), keys.end(), it.key());
+    if (k == keys.end())
+    {
+      throw SkeletonError(where + "unknown member " + imu::text::quote(it.key()) +
+        " (known: height, ankle_height, pelvis_width, trunk, shoulder, upper_arm, forearm, hand, thigh, shank, "
+        "foot, head)");
+    }
+    if (!it.value().is_number())
+    {
+      throw SkeletonError(where + "'" + it.key() + "' must be a number (metres), got " +
+        imu::jsontext::describe(it.value()));
+    }
+    const double v = it.value().get<double>();
+    // Human measures: a body of 0.3 to 3 m, no segment longer than 1.5 m.
+    const bool height = it.key() == "height";
+    const double lo = height ? kMinBodyHeight : 0.0, hi = height ? kMaxBodyHeight : kMaxSegmentLength;
+    if (!std::isfinite(v) || (height ? v < lo : v <= lo) || v > hi)
+    {
+      throw SkeletonError(where + "'" + it.key() + "' must be " + (height ? "in [" + number(lo) + ", " : "in (0, ") +
+        number(hi) + "] m, got " + number(v));
+    }
+    *lengthField(L, static_cast<std::size_t>(k - keys.begin())) = v;
+  }
+  return L;
+}
+
+Mapping defaultMapping(const std::vector<std::string>& points, bool includeHead)
+{
+  Mapping m;
+  const auto& names = trackedPointNames(true);
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    if (s == Head && !includeHead)
+    {
+      continue;
+    }
+    // An exact name wins over an alias (the qmt data has both "pelvis" and, as an alias, "hip").
+    for (const auto& p : points)
+    {
+      if (p == names[s])
+      {
+        m[s] = p;
+      }
+    }
+    if (m[s].empty())
+    {
+      for (const auto& p : points)
+      {
+        if (canonicalTrackedPoint(p) == names[s])
+        {
+          m[s] = p;
+          break;
+        }
+      }
+    }
+  }
+  for (Segment scap : { ScapulaLeft, ScapulaRight })
+  {
+    if (m[scap].empty())
+    {
+      m[scap] = m[Thorax];
+    }
+  }
+  return m;
+}
+
+Mapping parseMapping(const std::string& text, const Mapping& base, const std::string& source)
+{
+  Mapping m = base;
+  for (const auto& e : imu::text::parseEntries(text))
+  {
+    const std::string where = source + ":" + std::to_string(e.at.line) + ":" + std::to_string(e.at.column) + ": ";
+    if (!e.assignment)
+    {
+      throw SkeletonError(where + "expected segment=point, got '" + e.text + "'");
+    }
+    Segment s;
+    if (!parseSegment(e.key, s))
+    {
+      throw SkeletonError(where + "unknown segment '" + e.key +
+        "' (pelvis, thorax, scapula_left, upper_arm_left, forearm_left, hand_left, thigh_left, "
+        "shank_left, foot_left, the _right ones, head, or their tracked-point names)");
+    }
+    if (e.value.find_first_of(" \t=") != std::string::npos || hasControlCharacter(e.value))
+    {
+      throw SkeletonError(where + "bad point name " + imu::text::quote(e.value));
+    }
+    m[s] = e.value;
+  }
+  return m;
+}
+
+Mapping loadMappingFile(const std::string& path, const Mapping& base)
+{
+  return parseMapping(readFile(path), base, path);
+}
+
+std::pair<Landmark, Landmark> segmentEnds(Segment s)
+{
+  switch (s)
+  {
+    case Pelvis:
+      return { LmHipLeft, LmHipRight };
+    case Thorax:
+      return { LmPelvis, LmNeck };
+    case ScapulaLeft:
+      return { LmNeck, LmShoulderLeft };
+    case ScapulaRight:
+      return { LmNeck, LmShoulderRight };
+    case UpperArmLeft:
+      return { LmShoulderLeft, LmElbowLeft };
+    case UpperArmRight:
+      return { LmShoulderRight, LmElbowRight };
+    case ForearmLeft:
+      return { LmElbowLeft, LmWristLeft };
+    case ForearmRight:
+      return { LmElbowRight, LmWristRight };
+    case HandLeft:
+      return { LmWristLeft, LmFingerLeft };
+    case HandRight:
+      return { LmWristRight, LmFingerRight };
+    case ThighLeft:
+      return { LmHipLeft, LmKneeLeft };
+    case ThighRight:
+      return { LmHipRight, LmKneeRight };
+    case ShankLeft:
+      return { LmKneeLeft, LmAnkleLeft };
+    case ShankRight:
+      return { LmKneeRight, LmAnkleRight };
+    case FootLeft:
+      return { LmAnkleLeft, LmToeLeft };
+    case FootRight:
+      return { LmAnkleRight, LmToeRight };
+    case Head:
+      return { LmNeck, LmHeadTop };
+    default:
+      throw std::out_of_range("segmentEnds: no such segment");
+  }
+}
+
+Segment landmarkSegment(Landmark l)
+{
+  if (l == LmPelvis || l == LmHipLeft || l == LmHipRight)
+  {
+    return Pelvis;
+  }
+  for (int s = 1; s < SegmentCount; ++s)
+  {
+    if (segmentEnds(static_cast<Segment>(s)).second == l)
+    {
+      return static_cast<Segment>(s);
+    }
+  }
+  throw std::out_of_range("landmarkSegment: no such landmark");
+}
+
+Figure assemble(const SegmentLengths& L, const std::array<Eigen::Matrix3d, SegmentCount>& R,
+  const std::array<bool, SegmentCount>& valid, Root root)
+{
+  Figure f;
+  f.R = R;
+  f.segmentValid = valid;
+  auto& p = f.landmark;
+  auto& ok = f.landmarkValid;
+  for (auto& v : p)
+  {
+    v = Eigen::Vector3d::Constant(kNaN);
+  }
+  ok.fill(false);
+  // Each step: the distal landmark = proximal landmark + length x segment axis,
+  // valid when the proximal one is and the segment has an orientation.
+  auto link = [&](Landmark from, Landmark to, Segment s, const Eigen::Vector3d& v) {
+    if (ok[from] && valid[s])
+    {
+      p[to] = p[from] + R[s] * v;
+      ok[to] = true;
+    }
+  };
+  p[LmPelvis] = Eigen::Vector3d(0.0, 0.0, L.ankleHeight + L.shank + L.thigh);
+  ok[LmPelvis] = true;
+  link(LmPelvis, LmNeck, Thorax, L.trunk * eY);
+  link(LmNeck, LmHeadTop, Head, L.head * eY);
+  for (int k = 0; k < 2; ++k)
+  {
+    const double side = k == 0 ? -1.0 : 1.0;
+    const Segment o = static_cast<Segment>(k); // left/right offset within each pair
+    link(LmNeck, static_cast<Landmark>(LmShoulderLeft + k), static_cast<Segment>(ScapulaLeft + o),
+      side * L.shoulder * eZ);
+    link(static_cast<Landmark>(LmShoulderLeft + k), static_cast<Landmark>(LmElbowLeft + k),
+      static_cast<Segment>(UpperArmLeft + o), -L.upperArm * eY);
+    link(static_cast<Landmark>(LmElbowLeft + k), static_cast<Landmark>(LmWristLeft + k),
+      static_cast<Segment>(ForearmLeft + o), -L.forearm * eY);
+    link(static_cast<Landmark>(LmWristLeft + k), static_cast<Landmark>(LmFingerLeft + k),
+      static_cast<Segment>(HandLeft + o), -L.hand * eY);
+    link(LmPelvis, static_cast<Landmark>(LmHipLeft + k), Pelvis, side * 0.5 * L.pelvisWidth * eZ);
+    link(static_cast<Landmark>(LmHipLeft + k), static_cast<Landmark>(LmKneeLeft + k),
+      static_cast<Segment>(ThighLeft + o), -L.thigh * eY);
+    link(static_cast<Landmark>(LmKneeLeft + k), static_cast<Landmark>(LmAnkleLeft + k),
+      static_cast<Segment>(ShankLeft + o), -L.shank * eY);
+    link(static_cast<Landmark>(LmAnkleLeft + k), static_cast<Landmark>(LmToeLeft + k),
+      static_cast<Segment>(FootLeft + o), L.foot * eX);
+  }
+  if (root == Root::LowestPointOnGround)
+  {
+    double zmin = std::numeric_limits<double>::infinity();
+    for (int l = 0; l < LandmarkCount; ++l)
+    {
+      if (ok[l])
+      {
+        zmin = std::min(zmin, p[l].z());
+      }
+    }
+    for (int l = 0; l < LandmarkCount; ++l)
+    {
+      if (ok[l])
+      {
+        p[l].z() -= zmin;
+      }
+    }
+  }
+  return f;
+}
+
+double includedAngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
+{
+  return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
+}
+
+std::pair<Eigen::Vector3d, Eigen::Vector3d> includedAngleVectors(
+  const JointDefinition& j, const Eigen::Matrix3d& parent, const Eigen::Matrix3d& child)
+{
+  const Eigen::Vector3d down = -eY;
+  if (j.name == "trunk" || j.name == "neck")
+  {
+    return { parent * eY, child * eY };
+  }
+  if (j.child == FootLeft || j.child == FootRight)
+  {
+    return { parent * down, child * eX };
+  }
+  return { parent * down, child * down };
+}
+
+Eigen::Matrix3d fromCardanXZY(const Eigen::Vector3d& abc)
+{
+  return rotX(abc[0]) * rotZ(abc[1]) * rotY(abc[2]);
+}
+
+Eigen::Vector3d toCardanXZY(const Eigen::Matrix3d& R)
+{
+  // R = rotX(a) rotZ(b) rotY(c): R01 = -sin b, R21 / R11 = tan a, R02 / R00 = tan c.
+  const double b = std::asin(std::max(-1.0, std::min(1.0, -R(0, 1))));
+  return { std::atan2(R(2, 1), R(1, 1)), b, std::atan2(R(0, 2), R(0, 0)) };
+}
+
+Eigen::Vector3d shoulderXZYDeg(int side, const Eigen::Matrix3d& thorax, const Eigen::Matrix3d& humerus)
+{
+  const Eigen::Vector3d raw = toCardanXZY(thorax.transpose() * humerus) / kDeg;
+  const double s = side < 0 ? -1.0 : 1.0;
+  return { -s * raw[0], raw[1], s * raw[2] };
+}
+
+std::array<std::string, 3> jointComponents(const JointDefinition& j, ShoulderSequence s)
+{
+  if (s == ShoulderSequence::XZY && j.sequence == JointSequence::EulerYXY)
+  {
+    return { "abduction", "flexion", "axial_rotation" };
+  }
+  return j.components;
+}
+
+Skeleton::Skeleton(const Options& options, const SignalTable& table, const ProgressFunction& progress)
+  : Opt(options)
+{
+  Opt.lengths = resolveLengths(options.lengths);
+  const std::string timeProblem = checkTimeColumn(table.time);
+  if (!timeProblem.empty())
+  {
+    throw SkeletonError("column 'time': " + timeProblem);
+  }
+  Time = table.time;
+  const std::size_t rows = Time.size();
+  if (rows == 0)
+  {
+    throw SkeletonError("the input table has no rows");
+  }
+  // Uniform sampling (checked once) makes a time request an index computation.
+  if (rows >= 2)
+  {
+    T0 = Time.front();
+    Dt = (Time.back() - Time.front()) / static_cast<double>(rows - 1);
+    Uniform = Dt > 0.0;
+    for (std::size_t i = 0; i < rows && Uniform; ++i)
+    {
+      Uniform = std::abs(Time[i] - (T0 + Dt * static_cast<double>(i))) <= 1e-6 * Dt;
+    }
+  }
+
+  // Without any orientation the figure cannot be built: one error that says
+  // what is missing, not a warning per segment.
+  if (std::none_of(table.signals.begin(), table.signals.end(),
+        [](const Signal& sig) { return sig.type == "ORNT" && sig.components() == 4; }))
+  {
+    throw SkeletonError("the input has no <point>_ORNT arrays (sensor orientations): put IMU Orientation "
+                        "Fusion between the recording and IMU Skeleton, or read a recording that has them");
+  }
+
+  // Which signal serves which segment.
+  std::array<const Signal*, SegmentCount> ornt{};
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    const std::string& point = Opt.mapping[s];
+    if (s == Head && !Opt.includeHead)
+    {
+      continue;
+    }
+    if (point.empty())
+    {
+      Warnings.push_back("segment '" + segmentName(static_cast<Segment>(s)) +
+        "' has no mapped sensor: its chain stops there");
+      continue;
+    }
+    const Signal* sig = table.find(point + "_ORNT");
+    if (!sig || sig->components() != 4 || sig->values.size() != rows * 4)
+    {
+      throw SkeletonError("segment '" + segmentName(static_cast<Segment>(s)) + "' is mapped to '" +
+        point + "', but the input has no 4-component '" + point + "_ORNT' array");
+    }
+    ornt[s] = sig;
+    Have[s] = true;
+  }
+
+  // Reference window rows.
+  std::size_t r0 = rows, r1 = 0;
+  if (Opt.mounting != Mounting::Thesis)
+  {
+    if (!(Opt.referenceEnd >= Opt.referenceStart))
+    {
+      throw SkeletonError("ReferenceWindow: the end (" + number(Opt.referenceEnd) +
+        " s) is before the start (" + number(Opt.referenceStart) + " s)");
+    }
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      if (Time[i] >= Opt.referenceStart && Time[i] <= Opt.referenceEnd)
+      {
+        r0 = std::min(r0, i);
+        r1 = i + 1;
+      }
+    }
+    if (r0 >= r1)
+    {
+      throw SkeletonError("ReferenceWindow [" + number(Opt.referenceStart) + ", " + number(Opt.referenceEnd) +
+        "] s holds no sample (the trial runs from " + number(Time.front()) + " to " + number(Time.back()) + " s)");
+    }
+  }
+
+  // Per mapped segment: reference orientation (window mean) and mounting.
+  struct Ref
+  {
+    Eigen::Matrix3d R0 = Eigen::Matrix3d::Identity();
+    Eigen::Matrix3d nominal = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  };
+  std::array<Ref, SegmentCount> ref;
+  const Eigen::Matrix3d B0 = bodyFrame(0.0);
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    if (!Have[s])
+    {
+      continue;
+    }
+    const int home = homeSegment(Opt.mapping[s]);
+    ref[s].nominal = sensorMounting(static_cast<Segment>(home >= 0 ? home : s));
+    SegmentCalibration c;
+    c.segment = static_cast<Segment>(s);
+    c.point = Opt.mapping[s];
+    if (Opt.mounting != Mounting::Thesis)
+    {
+      // Chordal mean of the sign-aligned quaternions over the window.
+      const Signal& q = *ornt[s];
+      Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+      Eigen::Vector4d first = Eigen::Vector4d::Zero();
+      std::size_t n = 0;
+      for (std::size_t i = r0; i < r1; ++i)
+      {
+        Eigen::Vector4d v(q.at(i, 0), q.at(i, 1), q.at(i, 2), q.at(i, 3));
+        if (!v.allFinite() || v.norm() < 1e-9)
+        {
+          continue;
+        }
+        v.normalize();
+        if (n == 0)
+        {
+          first = v;
+        }
+        sum += v.dot(first) < 0.0 ? -v : v;
+        ++n;
+      }
+      if (n == 0)
+      {
+        throw SkeletonError("sensor '" + c.point + "' has no valid orientation in the ReferenceWindow");
+      }
+      sum.normalize();
+      const Eigen::Quaterniond mean(sum[0], sum[1], sum[2], sum[3]);
+      ref[s].R0 = mean.toRotationMatrix();
+      double worst = 0.0;
+      for (std::size_t i = r0; i < r1; ++i)
+      {
+        Eigen::Quaterniond qi(q.at(i, 0), q.at(i, 1), q.at(i, 2), q.at(i, 3));
+        if (std::isfinite(qi.w()) && qi.norm() > 1e-9)
+        {
+          worst = std::max(worst, rotationAngle(mean, qi.normalized()) / kDeg);
+        }
+      }
+      c.referenceMotionDeg = worst;
+      if (worst > Opt.referenceToleranceDeg)
+      {
+        Warnings.push_back("sensor '" + c.point + "' (segment " + segmentName(c.segment) + ") rotates by " +
+          number(worst) + " deg during the ReferenceWindow [" + number(Opt.referenceStart) + ", " +
+          number(Opt.referenceEnd) + "] s: the subject is not still (tolerance " +
+          number(Opt.referenceToleranceDeg) + " deg)");
+      }
+      // Gravity direction in sensor axes.
+      ref[s].up = ref[s].R0.transpose() * eZ;
+      if (Opt.mounting == Mounting::NPosePerSensorHeading)
+      {
+        const Signal* acc = table.find(c.point + "_ACCEL");
+        if (acc && acc->components() == 3 && acc->values.size() == rows * 3)
+        {
+          Eigen::Vector3d f = Eigen::Vector3d::Zero();
+          for (std::size_t i = r0; i < r1; ++i)
+          {
+            const Eigen::Vector3d a(acc->at(i, 0), acc->at(i, 1), acc->at(i, 2));
+            if (a.allFinite())
+            {
+              f += a;
+            }
+          }
+          if (f.norm() > 1e-6)
+          {
+            ref[s].up = f.normalized();
+          }
+        }
+      }
+    }
+    Calibration.push_back(c);
+  }
+
+  // Mounting per the mode.
+  if (Opt.mounting == Mounting::NPose)
+  {
+    HeadingDeg = Opt.referenceHeadingDeg;
+    if (!std::isfinite(HeadingDeg))
+    {
+      double sx = 0.0, sy = 0.0;
+      for (int s = 0; s < SegmentCount; ++s)
+      {
+        if (Have[s])
+        {
+          const double h = headingOf(ref[s].R0 * (B0 * ref[s].nominal).transpose());
+          sx += std::cos(h);
+          sy += std::sin(h);
+        }
+      }
+      // headingOf is counter-clockwise about up; the facing is clockwise from North.
+      HeadingDeg = -std::atan2(sy, sx) / kDeg;
+    }
+  }
+  else if (Opt.mounting == Mounting::NPosePerSensorHeading)
+  {
+    HeadingDeg = std::isfinite(Opt.referenceHeadingDeg) ? Opt.referenceHeadingDeg : 0.0;
+  }
+  const Eigen::Matrix3d B = bodyFrame(std::isfinite(HeadingDeg) ? HeadingDeg : 0.0);
+  for (auto& c : Calibration)
+  {
+    const Ref& r = ref[c.segment];
+    switch (Opt.mounting)
+    {
+      case Mounting::Thesis:
+        c.sensorToSegment = r.nominal;
+        c.frameCorrection.setIdentity();
+        break;
+      case Mounting::NPose:
+        c.sensorToSegment = B.transpose() * r.R0;
+        c.frameCorrection.setIdentity();
+        break;
+      case Mounting::NPosePerSensorHeading:
+        c.sensorToSegment = inclinationMounting(r.nominal, r.up);
+        c.frameCorrection = B * c.sensorToSegment * r.R0.transpose();
+        break;
+    }
+  }
+
+  if (Opt.functionalKneeAxis)
+  {
+    std::array<Eigen::Matrix3d, SegmentCount> R0;
+    for (int s = 0; s < SegmentCount; ++s)
+    {
+      R0[s] = ref[s].R0;
+    }
+    calibrateKneeAxes(table, ornt, R0, B, r0, r1);
+  }
+
+  // Segment orientations for every row.
+  Q.assign(rows * SegmentCount * 4, kNaN);
+  std::size_t done = 0;
+  for (const auto& c : Calibration)
+  {
+    const Signal& q = *ornt[c.segment];
+    const Eigen::Matrix3d At = c.sensorToSegment.transpose();
+    Eigen::Quaterniond prev = Eigen::Quaterniond::Identity();
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      Eigen::Quaterniond qi(q.at(i, 0), q.at(i, 1), q.at(i, 2), q.at(i, 3));
+      const double n = qi.norm();
+      if (!std::isfinite(n) || n < 1e-9)
+      {
+        continue;
+      }
+      qi.coeffs() /= n;
+      const Eigen::Matrix3d Rseg = c.frameCorrection * qi.toRotationMatrix() * At;
+      const Eigen::Quaterniond qs = continuousQuaternion(Rseg, prev);
+      prev = qs;
+      double* out = &Q[(i * SegmentCount + c.segment) * 4];
+      out[0] = qs.w();
+      out[1] = qs.x();
+      out[2] = qs.y();
+      out[3] = qs.z();
+    }
+    ++done;
+    if (progress)
+    {
+      progress(static_cast<double>(done) / static_cast<double>(Calibration.size()));
+    }
+  }
+}
+
+namespace
+{
+/// The p-th percentile (0..100) of finite values (NaN if none); reorders v.
+double percentile(std::vector<double> v, double p)
+{
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty())
+  {
+    return kNaN;
+  }
+  const auto k = static_cast<std::size_t>(std::lround(p / 100.0 * static_cast<double>(v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+bool sensorRotation(const Signal& q, std::size_t i, Eigen::Matrix3d& R)
+{
+  Eigen::Quaterniond qi(q.at(i, 0), q.at(i, 1), q.at(i, 2), q.at(i, 3));
+  const double n = qi.norm();
+  if (!std::isfinite(n) || n < 1e-9)
+  {
+    return false;
+  }
+  qi.coeffs() /= n;
+  R = qi.toRotationMatrix();
+  return true;
+}
+
+const Signal* vector3(const SignalTable& table, const std::string& name)
+{
+  const Signal* s = table.find(name);
+  return s && s->components() == 3 && s->values.size() == table.rows() * 3 ? s : nullptr;
+}
+
+Eigen::Vector3d row3(const Signal& s, std::size_t i)
+{
+  return { s.at(i, 0), s.at(i, 1), s.at(i, 2) };
+}
+}
+
+void Skeleton::calibrateKneeAxes(const SignalTable& table, const std::array<const Signal*, SegmentCount>& ornt,
+  const std::array<Eigen::Matrix3d, SegmentCount>& R0, const Eigen::Matrix3d& B, std::size_t r0, std::size_t r1)
+{
+  const std::size_t rows = Time.size();
+  const bool hasStart = std::isfinite(Opt.kneeAxisStart), hasEnd = std::isfinite(Opt.kneeAxisEnd);
+  if (hasStart != hasEnd || (hasStart && !(Opt.kneeAxisEnd > Opt.kneeAxisStart)))
+  {
+    throw SkeletonError("KneeAxisWindow [" + number(Opt.kneeAxisStart) + ", " + number(Opt.kneeAxisEnd) +
+      "] s: give both ends, end after start (or neither: every row outside the reference window)");
+  }
+  if (!(Opt.kneeAxisLowPassHz >= 0.0))
+  {
+    throw SkeletonError("knee-axis low-pass cutoff must be >= 0 Hz, got " + number(Opt.kneeAxisLowPassHz));
+  }
+  if (!(Opt.kneeAxisMinRangeDeg >= 0.0))
+  {
+    throw SkeletonError("knee-axis minimum flexion range must be >= 0 deg, got " + number(Opt.kneeAxisMinRangeDeg));
+  }
+  // Window rows, thinned evenly to at most 20000 for the sign and range checks.
+  std::vector<std::size_t> win;
+  for (std::size_t i = 0; i < rows; ++i)
+  {
+    if (hasStart ? (Time[i] >= Opt.kneeAxisStart && Time[i] <= Opt.kneeAxisEnd) : (i < r0 || i >= r1))
+    {
+      win.push_back(i);
+    }
+  }
+  std::vector<std::size_t> check;
+  const std::size_t nCheck = std::min<std::size_t>(win.size(), 20000);
+  for (std::size_t k = 0; k < nCheck; ++k)
+  {
+    check.push_back(win[(k * win.size()) / nCheck]);
+  }
+  auto calibrationOf = [this](Segment s) -> SegmentCalibration* {
+    for (auto& c : Calibration)
+    {
+      if (c.segment == s)
+      {
+        return &c;
+      }
+    }
+    return nullptr;
+  };
+  const std::string windowText = hasStart
+    ? "[" + number(Opt.kneeAxisStart) + ", " + number(Opt.kneeAxisEnd) + "] s"
+    : std::string(Opt.mounting == Mounting::Thesis ? "the whole trial" : "the trial outside the ReferenceWindow");
+
+  for (int k = 0; k < 2; ++k)
+  {
+    const Segment th = static_cast<Segment>(ThighLeft + k), sh = static_cast<Segment>(ShankLeft + k);
+    const std::string leg = k == 0 ? "left" : "right";
+    KneeAxisCalibration kc;
+    kc.side = k == 0 ? -1 : 1;
+    auto finish = [&](bool problem, const std::string& text) {
+      kc.message = "knee axis " + leg + ": " + text;
+      (problem ? Warnings : Notes).push_back(kc.message);
+      KneeAxes.push_back(kc);
+    };
+    SegmentCalibration* c1 = Have[th] ? calibrationOf(th) : nullptr;
+    SegmentCalibration* c2 = Have[sh] ? calibrationOf(sh) : nullptr;
+    if (!c1 || !c2)
+    {
+      finish(true, "thigh_" + leg + " or shank_" + leg + " has no sensor: not calibrated");
+      continue;
+    }
+    const Signal* g1 = vector3(table, c1->point + "_GYRO");
+    const Signal* g2 = vector3(table, c2->point + "_GYRO");
+    if (!g1 || !g2)
+    {
+      finish(true, "no 3-component '" + (g1 ? c2->point : c1->point) + "_GYRO' array: mounting kept");
+      continue;
+    }
+    // Low-passed over the whole trial (runs of finite samples), then the window's rows.
+    std::vector<Eigen::Vector3d> all1(rows), all2(rows);
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      all1[i] = row3(*g1, i);
+      all2[i] = row3(*g2, i);
+    }
+    const double fs = rows > 1 ? static_cast<double>(rows - 1) / (Time.back() - Time.front()) : 0.0;
+    all1 = lowPassVectors(all1, fs, Opt.kneeAxisLowPassHz);
+    all2 = lowPassVectors(all2, fs, Opt.kneeAxisLowPassHz);
+    std::vector<Eigen::Vector3d> w1, w2;
+    w1.reserve(win.size());
+    w2.reserve(win.size());
+    for (std::size_t i : win)
+    {
+      w1.push_back(all1[i]);
+      w2.push_back(all2[i]);
+    }
+    const HingeAxisFit fit = fitHingeAxes(w1, w2);
+    kc.samples = fit.samples;
+    kc.rmsResidualRadS = fit.rmsResidual;
+    kc.rmsRateRadS = fit.rmsRate;
+    if (!fit.ok || fit.samples < 100)
+    {
+      finish(true, "too little knee motion in " + windowText + ": " + std::to_string(fit.samples) +
+        " samples with an angular rate of at least 0.2 rad/s (100 needed); mounting kept");
+      continue;
+    }
+    // j1 from the thigh's trusted mounting: segment +Z (right on both sides).
+    Eigen::Vector3d j1 = fit.j1;
+    if ((c1->sensorToSegment * j1).z() < 0.0)
+    {
+      j1 = -j1;
+    }
+    const Eigen::Vector3d j2 = fit.j2;
+    kc.thighAxis = j1;
+    kc.thighAxisInSegment = c1->sensorToSegment * j1;
+    // The two candidates: j2 or -j2 onto segment +Z.
+    double alpha = 0.0;
+    const Eigen::Matrix3d plusA = rotationAboutYOntoZ(c2->sensorToSegment * j2, &alpha) * c2->sensorToSegment;
+    const Eigen::Matrix3d minusA = rotY(M_PI) * plusA;
+    const bool perSensor = Opt.mounting == Mounting::NPosePerSensorHeading;
+    auto frameFor = [&](const Eigen::Matrix3d& A) -> Eigen::Matrix3d {
+      return perSensor ? Eigen::Matrix3d(B * A * R0[sh].transpose()) : c2->frameCorrection;
+    };
+    const Eigen::Matrix3d plusG = frameFor(plusA), minusG = frameFor(minusA);
+    const JointDefinition& knee = jointDefinition("knee_" + leg);
+    std::vector<double> flexPlus, flexMinus;
+    double axisDot = 0.0;
+    // Horizontal specific force in the (corrected) common frame, for the
+    // per-sensor-heading sign rule: sums for a de-meaned correlation.
+    const Signal* f1 = vector3(table, c1->point + "_ACCEL");
+    const Signal* f2 = vector3(table, c2->point + "_ACCEL");
+    Eigen::Vector2d s1 = Eigen::Vector2d::Zero(), s2 = Eigen::Vector2d::Zero();
+    double s11 = 0.0, s22 = 0.0, s12 = 0.0;
+    std::size_t nAcc = 0;
+    for (std::size_t i : check)
+    {
+      Eigen::Matrix3d Rs1, Rs2;
+      if (!sensorRotation(*ornt[th], i, Rs1) || !sensorRotation(*ornt[sh], i, Rs2))
+      {
+        continue;
+      }
+      const Eigen::Matrix3d thigh = c1->frameCorrection * Rs1 * c1->sensorToSegment.transpose();
+      flexPlus.push_back(jointAnglesDeg(knee, thigh, plusG * Rs2 * plusA.transpose())[0]);
+      flexMinus.push_back(jointAnglesDeg(knee, thigh, minusG * Rs2 * minusA.transpose())[0]);
+      axisDot += (Rs1 * j1).dot(Rs2 * j2);
+      if (f1 && f2)
+      {
+        const Eigen::Vector3d a1 = row3(*f1, i), a2 = row3(*f2, i);
+        if (a1.allFinite() && a2.allFinite())
+        {
+          const Eigen::Vector2d h1 = (c1->frameCorrection * Rs1 * a1).head<2>();
+          const Eigen::Vector2d h2 = (plusG * Rs2 * a2).head<2>();
+          s1 += h1;
+          s2 += h2;
+          s11 += h1.squaredNorm();
+          s22 += h2.squaredNorm();
+          s12 += h1.dot(h2);
+          ++nAcc;
+        }
+      }
+    }
+    if (flexPlus.empty())
+    {
+      finish(true, "no valid thigh and shank orientations in " + windowText + ": mounting kept");
+      continue;
+    }
+    const double pP5 = percentile(flexPlus, 5.0), pP95 = percentile(flexPlus, 95.0);
+    const double mP5 = percentile(flexMinus, 5.0), mP95 = percentile(flexMinus, 95.0);
+    bool plus = true;
+    if (!perSensor)
+    {
+      plus = axisDot >= 0.0;
+      kc.signRule = "earth-frame axes";
+    }
+    else
+    {
+      double rho = kNaN;
+      if (nAcc > 10)
+      {
+        const double n = static_cast<double>(nAcc);
+        const double c11 = s11 - s1.squaredNorm() / n, c22 = s22 - s2.squaredNorm() / n;
+        const double c12 = s12 - s1.dot(s2) / n;
+        rho = c11 > 0.0 && c22 > 0.0 ? c12 / std::sqrt(c11 * c22) : kNaN;
+      }
+      kc.accelCorrelation = rho;
+      if (std::isfinite(rho) && std::abs(rho) >= 0.1)
+      {
+        plus = rho > 0.0;
+        kc.signRule = "acceleration";
+      }
+      else
+      {
+        plus = pP5 >= mP5;
+        kc.signRule = "hyperextension prior";
+      }
+    }
+    if (!plus)
+    {
+      kc.accelCorrelation = -kc.accelCorrelation; // of the chosen sign
+    }
+    kc.shankAxis = plus ? j2 : Eigen::Vector3d(-j2);
+    kc.flexionP5 = plus ? pP5 : mP5;
+    kc.flexionP95 = plus ? pP95 : mP95;
+    kc.otherSignP5 = plus ? mP5 : pP5;
+    kc.otherSignP95 = plus ? mP95 : pP95;
+    double rot = alpha / kDeg + (plus ? 0.0 : 180.0);
+    rot = std::remainder(rot, 360.0);
+    kc.rotationDeg = rot;
+    auto axisText = [](const Eigen::Vector3d& v) {
+      return "(" + number(v.x()) + ", " + number(v.y()) + ", " + number(v.z()) + ")";
+    };
+    const std::string facts = "fit over " + windowText + " (" + std::to_string(fit.samples) +
+      " samples, residual " + number(fit.rmsResidual) + " rad/s of RMS rate " + number(fit.rmsRate) +
+      " rad/s): thigh axis " + axisText(j1) + " in sensor axes = " + axisText(kc.thighAxisInSegment) +
+      " in segment axes, shank axis " + axisText(kc.shankAxis) + "; sign by " + kc.signRule +
+      (kc.signRule == "acceleration" ? " (rho " + number(kc.accelCorrelation) + ")" : std::string()) +
+      "; flexion 5th-95th percentile " + number(kc.flexionP5) + " to " + number(kc.flexionP95) +
+      " deg (other sign " + number(kc.otherSignP5) + " to " + number(kc.otherSignP95) + ")";
+    if (kc.flexionP95 - kc.flexionP5 < Opt.kneeAxisMinRangeDeg)
+    {
+      finish(true, "too little knee motion: flexion spans " + number(kc.flexionP95 - kc.flexionP5) + " deg (" +
+        number(Opt.kneeAxisMinRangeDeg) + " needed); mounting kept; " + facts);
+      continue;
+    }
+    c2->sensorToSegment = plus ? plusA : minusA;
+    c2->frameCorrection = plus ? plusG : minusG;
+    kc.applied = true;
+    finish(false, "shank mounting turned " + number(kc.rotationDeg) + " deg about its long axis; " + facts);
+  }
+}
+
+bool Skeleton::rowQuaternion(std::size_t row, int s, Eigen::Quaterniond& q) const
+{
+  const double* v = &Q[(row * SegmentCount + s) * 4];
+  if (!std::isfinite(v[0]))
+  {
+    return false;
+  }
+  q = Eigen::Quaterniond(v[0], v[1], v[2], v[3]);
+  return true;
+}
+
+Figure Skeleton::figureAtRow(std::size_t row) const
+{
+  row = std::min(row, Time.size() - 1);
+  std::array<Eigen::Matrix3d, SegmentCount> R;
+  std::array<bool, SegmentCount> ok{};
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    Eigen::Quaterniond q;
+    ok[s] = Have[s] && rowQuaternion(row, s, q);
+    R[s] = ok[s] ? q.toRotationMatrix() : Eigen::Matrix3d::Constant(kNaN);
+  }
+  return assemble(Opt.lengths, R, ok, Opt.root);
+}
+
+Figure Skeleton::figureAt(double t) const
+{
+  const std::size_t n = Time.size();
+  Bracket b;
+  if (n < 2 || !(t > Time.front()))
+  {
+    b.i0 = b.i1 = 0;
+  }
+  else if (t >= Time.back())
+  {
+    b.i0 = b.i1 = n - 1;
+  }
+  else if (Uniform)
+  {
+    const double x = (t - T0) / Dt;
+    b.i0 = std::min(static_cast<std::size_t>(x), n - 2);
+    b.i1 = b.i0 + 1;
+    b.weight = std::max(0.0, std::min(1.0, x - static_cast<double>(b.i0)));
+  }
+  else
+  {
+    b = bracket(Time, t);
+  }
+  if (b.weight <= 0.0)
+  {
+    return figureAtRow(b.i0);
+  }
+  if (b.weight >= 1.0)
+  {
+    return figureAtRow(b.i1);
+  }
+  std::array<Eigen::Matrix3d, SegmentCount> R;
+  std::array<bool, SegmentCount> ok{};
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    Eigen::Quaterniond q0, q1;
+    ok[s] = Have[s] && rowQuaternion(b.i0, s, q0) && rowQuaternion(b.i1, s, q1);
+    R[s] = ok[s] ? q0.slerp(b.weight, q1).toRotationMatrix() : Eigen::Matrix3d::Constant(kNaN);
+  }
+  return assemble(Opt.lengths, R, ok, Opt.root);
+}
+
+SignalTable Skeleton::jointAngles() const
+{
+  SignalTable out;
+  out.time = Time;
+  out.samplingFrequency = Uniform ? 1.0 / Dt : kNaN;
+  const auto& joints = jointDefinitions(Opt.includeHead);
+  std::vector<std::size_t> isb, inc;
+  for (const auto& j : joints)
+  {
+    const auto comps = jointComponents(j, Opt.shoulder);
+    out.addSignal(j.name, "JNTANG", "deg", { comps[0], comps[1], comps[2] }, kNaN);
+    isb.push_back(out.signals.size() - 1);
+    out.addSignal(j.name + "_included", "JNTANG", "deg", { "" }, kNaN);
+    inc.push_back(out.signals.size() - 1);
+  }
+  for (std::size_t i = 0; i < Time.size(); ++i)
+  {
+    for (std::size_t k = 0; k < joints.size(); ++k)
+    {
+      const auto& j = joints[k];
+      Eigen::Quaterniond qp, qc;
+      if (!Have[j.parent] || !Have[j.child] || !rowQuaternion(i, j.parent, qp) ||
+        !rowQuaternion(i, j.child, qc))
+      {
+        continue;
+      }
+      const Eigen::Matrix3d P = qp.toRotationMatrix(), C = qc.toRotationMatrix();
+      const Eigen::Vector3d a = (Opt.shoulder == ShoulderSequence::XZY && j.sequence == JointSequence::EulerYXY)
+        ? shoulderXZYDeg(segmentSide(j.child), P, C)
+        : jointAnglesDeg(j, P, C);
+      for (int c = 0; c < 3; ++c)
+      {
+        out.signals[isb[k]].at(i, c) = a[c];
+      }
+      const auto v = includedAngleVectors(j, P, C);
+      out.signals[inc[k]].at(i, 0) = includedAngleDeg(v.first, v.second);
+    }
+  }
+  out.metadata["JointCoordinateSystems"] = Opt.shoulder == ShoulderSequence::XZY
+    ? "ISB (Wu et al. 2002, 2005), Cardan Z-X-Y; shoulder X-Z-Y"
+    : "ISB (Wu et al. 2002, 2005), Cardan Z-X-Y; shoulder Euler Y-X-Y";
+  out.metadata["IncludedAngle"] = "thesis eq. 3, atan2(|A x B|, A . B) between adjacent segment vectors";
+  return out;
+}
+
+} // namespace skeleton
+} // namespace imu

@@ -1,0 +1,1591 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Motion-BIDS reader and writer. The TSV parsing is hand-written (no packaged
+// library gives exact, locale-free numbers together with line/column errors);
+// the json sidecars go through nlohmann_json under imu/JsonText.h (duplicate
+// keys, depth, number range). Files are read with imu/FileIO.h (special files
+// refused before any read, sizes bounded) and written atomically.
+#include "imu/io/MotionBIDS.h"
+
+#include "imu/base/FileIO.h"
+#include "imu/base/JsonText.h"
+#include "imu/base/Text.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string_view>
+#include <system_error>
+#include <tuple>
+#include <utility>
+
+namespace fs = std::filesystem;
+
+namespace imu
+{
+namespace bids
+{
+
+namespace
+{
+
+std::string fileNameOf(const std::string& path)
+{
+  const std::string name = fs::path(path).filename().string();
+  return name.empty() ? path : name;
+}
+
+std::string locationPrefix(const std::string& file, std::size_t line, std::size_t column)
+{
+  std::string out = fileNameOf(file);
+  if (line > 0)
+  {
+    out += ":" + std::to_string(line);
+    if (column > 0)
+    {
+      out += ":" + std::to_string(column);
+    }
+  }
+  return out + ": ";
+}
+
+} // namespace
+
+Error::Error(const std::string& file, std::size_t line, std::size_t column, const std::string& message)
+  : imu::Error(locationPrefix(file, line, column) + message, file, line, column, message)
+{
+}
+
+std::string formatNumber(double v)
+{
+  return std::isnan(v) ? std::string("n/a") : text::shortest(v);
+}
+
+std::string formatNumber(double v, int digits)
+{
+  if (digits <= 0 || std::isnan(v))
+  {
+    return formatNumber(v);
+  }
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, std::min(digits, 17));
+  return std::string(buf, r.ptr);
+}
+
+namespace
+{
+
+using Parts = std::vector<std::pair<std::string, std::string>>;
+
+/// A printable, bounded rendering of an untrusted cell for error messages.
+std::string cellText(std::string_view cell)
+{
+  return "'" + text::printable(cell) + "'";
+}
+
+/// Cells are trimmed of spaces and carriage returns (a tab separates them).
+std::string_view trimView(std::string_view s)
+{
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\r'))
+  {
+    s.remove_prefix(1);
+  }
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\r'))
+  {
+    s.remove_suffix(1);
+  }
+  return s;
+}
+
+bool isNA(std::string_view cell)
+{
+  return cell == "n/a";
+}
+
+/// Exact, locale-independent number parsing of a whole cell (a leading '+' is allowed).
+bool parseNumber(std::string_view cell, double& v)
+{
+  const char* b = cell.data();
+  const char* e = b + cell.size();
+  if (b != e && *b == '+')
+  {
+    ++b;
+    if (b != e && (*b == '-' || *b == '+'))
+    {
+      return false;
+    }
+  }
+  if (b == e)
+  {
+    return false;
+  }
+  auto r = std::from_chars(b, e, v, std::chars_format::general);
+  return r.ec == std::errc() && r.ptr == e;
+}
+
+// Size bounds of the files of a recording: a sidecar or a channels.tsv is a
+// few kilobytes; motion.tsv is bounded by what the machine holds anyway.
+constexpr std::uint64_t kMaxSidecarBytes = 16ull << 20;
+constexpr std::uint64_t kMaxChannelsBytes = 64ull << 20;
+constexpr std::uint64_t kMaxMotionBytes = 1ull << 40;
+// Columns of channels.tsv: the specification has a dozen; far more is not one.
+constexpr std::size_t kMaxChannelsColumns = 1000;
+
+std::string readWholeFile(const std::string& path, std::uint64_t maxBytes)
+{
+  try
+  {
+    return io::readRegularFile(path, maxBytes);
+  }
+  catch (const io::FileError& e)
+  {
+    throw Error(path, 0, 0, e.message());
+  }
+}
+
+/// A name cell (channel name, type, tracked point, component, units) must be
+/// printable text: a control character (a NUL byte among them, which would
+/// cut the name short in VTK) would merge or corrupt arrays downstream.
+void checkPrintable(const std::string& path, std::size_t line, std::size_t column, std::string_view cell,
+  const char* what)
+{
+  for (unsigned char c : cell)
+  {
+    if (c < 0x20 || c == 0x7F)
+    {
+      throw Error(path, line, column, std::string(what) + " " + cellText(cell) + " holds a control character");
+    }
+  }
+}
+
+/// A sampling rate a recording can have (bounds in MotionBIDS.h).
+bool plausibleRate(double hz)
+{
+  return std::isfinite(hz) && hz >= kMinSamplingFrequency && hz <= kMaxSamplingFrequency;
+}
+
+/// Motion-BIDS channel types are upper-case words (ACCEL, GYRO, LATENCY, ...).
+bool isTypeName(std::string_view t)
+{
+  if (t.empty() || !(t[0] >= 'A' && t[0] <= 'Z'))
+  {
+    return false;
+  }
+  for (char c : t)
+  {
+    if (!((c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9')))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+/// The lines of a text, without their '\n' (a trailing '\r' is kept; cells are
+/// trimmed). Trailing empty lines are dropped.
+std::vector<std::string_view> splitLines(const std::string& text)
+{
+  std::vector<std::string_view> lines;
+  std::size_t start = 0;
+  while (start <= text.size())
+  {
+    std::size_t nl = text.find('\n', start);
+    if (nl == std::string::npos)
+    {
+      if (start < text.size())
+      {
+        lines.emplace_back(text.data() + start, text.size() - start);
+      }
+      break;
+    }
+    lines.emplace_back(text.data() + start, nl - start);
+    start = nl + 1;
+  }
+  while (!lines.empty() && trimView(lines.back()).empty())
+  {
+    lines.pop_back();
+  }
+  return lines;
+}
+
+std::vector<std::string_view> splitTabs(std::string_view line)
+{
+  std::vector<std::string_view> cells;
+  std::size_t start = 0;
+  while (true)
+  {
+    std::size_t tab = line.find('\t', start);
+    if (tab == std::string_view::npos)
+    {
+      cells.push_back(trimView(line.substr(start)));
+      break;
+    }
+    cells.push_back(trimView(line.substr(start, tab - start)));
+    start = tab + 1;
+  }
+  return cells;
+}
+
+/// Splits a BIDS file name into its entity parts, suffix and extension.
+Parts splitName(const std::string& path, std::string& suffix, std::string& extension)
+{
+  const std::string name = fileNameOf(path);
+  const std::size_t dot = name.find('.');
+  const std::string stem = dot == std::string::npos ? name : name.substr(0, dot);
+  extension = dot == std::string::npos ? std::string() : name.substr(dot);
+  const std::size_t us = stem.rfind('_');
+  if (us == std::string::npos || us == 0 || us + 1 >= stem.size())
+  {
+    throw Error(path, 0, 0, "not a BIDS file name (expected <key>-<label>_..._<suffix>.<ext>)");
+  }
+  suffix = stem.substr(us + 1);
+  Parts parts;
+  std::size_t start = 0;
+  while (start < us)
+  {
+    std::size_t end = stem.find('_', start);
+    if (end == std::string::npos || end > us)
+    {
+      end = us;
+    }
+    const std::string part = stem.substr(start, end - start);
+    const std::size_t dash = part.find('-');
+    if (dash == std::string::npos || dash == 0 || dash + 1 >= part.size())
+    {
+      throw Error(path, 0, 0, "not a BIDS file name: entity '" + part + "' is not <key>-<label>");
+    }
+    const std::string key = part.substr(0, dash);
+    const std::string label = part.substr(dash + 1);
+    for (char c : key + label)
+    {
+      if (!std::isalnum(static_cast<unsigned char>(c)))
+      {
+        throw Error(path, 0, 0, "not a BIDS file name: entity '" + part + "' is not alphanumeric");
+      }
+    }
+    parts.emplace_back(key, label);
+    start = end + 1;
+  }
+  return parts;
+}
+
+std::string joinParts(const Parts& parts, const std::set<std::string>& without)
+{
+  std::string out;
+  for (const auto& p : parts)
+  {
+    if (without.count(p.first))
+    {
+      continue;
+    }
+    if (!out.empty())
+    {
+      out += "_";
+    }
+    out += p.first + "-" + p.second;
+  }
+  return out;
+}
+
+/// True when something is at `p`; a FIFO, a device or a directory where one
+/// of the recording's files belongs is an error naming it, never skipped for
+/// another (inherited) file.
+bool presentFile(const fs::path& p, const std::string& reportAs)
+{
+  const io::PathKind kind = io::pathKind(p.string());
+  if (kind == io::PathKind::Missing)
+  {
+    return false;
+  }
+  if (kind != io::PathKind::Regular)
+  {
+    throw Error(p.string(), 0, 0, std::string("is ") + io::pathKindName(kind) + ", not a file (" + reportAs + ")");
+  }
+  return true;
+}
+
+/// The folders searched by the inheritance principle, nearest first: the data
+/// file's own folder up to its sub-<label> folder (the one the file name's
+/// sub entity names) and, when that folder's parent holds
+/// dataset_description.json, that dataset root. A file outside a
+/// sub-<label> folder inherits nothing; no unrelated folder further up is
+/// ever taken for the root.
+std::vector<fs::path> inheritanceFolders(const fs::path& dataDir, const Parts& parts)
+{
+  fs::path d = dataDir.empty() ? fs::path(".") : dataDir;
+  std::error_code ec;
+  fs::path abs = fs::weakly_canonical(d, ec);
+  if (ec)
+  {
+    abs = d;
+  }
+  std::string sub;
+  for (const auto& p : parts)
+  {
+    if (p.first == "sub")
+    {
+      sub = "sub-" + p.second;
+    }
+  }
+  std::vector<fs::path> up;
+  fs::path cur = abs;
+  for (int level = 0; level < 3 && !sub.empty(); ++level) // motion/, ses-<l>/, sub-<l>/
+  {
+    up.push_back(cur);
+    if (cur.filename() == sub)
+    {
+      const fs::path root = cur.parent_path();
+      if (presentFile(root / "dataset_description.json", "the dataset description"))
+      {
+        up.push_back(root);
+      }
+      return up;
+    }
+    if (!cur.has_parent_path() || cur.parent_path() == cur)
+    {
+      break;
+    }
+    cur = cur.parent_path();
+  }
+  return { abs };
+}
+
+/// Existing files of a given suffix/extension that apply to the data file, nearest first.
+std::vector<std::string> inheritedFiles(const fs::path& dataDir, const Parts& parts,
+  const std::string& suffix, const std::string& extension)
+{
+  std::vector<std::string> found;
+  std::set<std::string> seen;
+  const std::vector<std::set<std::string>> drops = { {}, { "ses" }, { "sub", "ses" } };
+  for (const auto& dir : inheritanceFolders(dataDir, parts))
+  {
+    for (const auto& drop : drops)
+    {
+      const std::string prefix = joinParts(parts, drop);
+      const fs::path candidate = dir / ((prefix.empty() ? "" : prefix + "_") + suffix + extension);
+      const std::string c = candidate.string();
+      if (!seen.insert(c).second)
+      {
+        continue;
+      }
+      if (presentFile(candidate, "a " + suffix + extension + " of the recording"))
+      {
+        found.push_back(c);
+      }
+    }
+  }
+  return found;
+}
+
+std::string siblingPath(const fs::path& dataDir, const Parts& parts, const std::string& suffix,
+  const std::string& extension)
+{
+  return (dataDir / (joinParts(parts, {}) + "_" + suffix + extension)).string();
+}
+
+/// Parses one sidecar; returns its top-level scalar fields as strings and the
+/// sampling frequency when the file has the key (NaN for "n/a").
+void readSidecar(const std::string& path, std::map<std::string, std::string>& fields,
+  bool& hasFs, double& fsValue)
+{
+  const std::string text = readWholeFile(path, kMaxSidecarBytes);
+  if (trimView(text).empty())
+  {
+    throw Error(path, 1, 0, "empty file");
+  }
+  jsontext::Document doc;
+  try
+  {
+    doc = jsontext::parse(text);
+  }
+  catch (const jsontext::ParseError& e)
+  {
+    throw Error(path, e.line(), e.column(), "invalid JSON: " + e.message());
+  }
+  const nlohmann::json& j = doc.value;
+  if (!j.is_object())
+  {
+    throw Error(path, 1, 1, "the sidecar must be a JSON object");
+  }
+  hasFs = false;
+  for (auto it = j.begin(); it != j.end(); ++it)
+  {
+    const auto& v = it.value();
+    for (unsigned char c : it.key())
+    {
+      if (c < 0x20 || c == 0x7F)
+      {
+        const jsontext::Position at = doc.where("/" + jsontext::pointerToken(it.key()));
+        throw Error(path, at.line, at.column, "the key " + text::quote(it.key()) + " holds a control character");
+      }
+    }
+    if (it.key() == "SamplingFrequency")
+    {
+      hasFs = true;
+      if (v.is_number() && plausibleRate(v.get<double>()))
+      {
+        fsValue = v.get<double>();
+      }
+      else if (v.is_string() && v.get<std::string>() == "n/a")
+      {
+        fsValue = std::numeric_limits<double>::quiet_NaN();
+      }
+      else
+      {
+        const jsontext::Position at = doc.where("/" + jsontext::pointerToken(it.key()));
+        throw Error(path, at.line, at.column,
+          "SamplingFrequency must be a number of Hz in [" + formatNumber(kMinSamplingFrequency) + ", " +
+            formatNumber(kMaxSamplingFrequency) + "] or \"n/a\", found " + jsontext::describe(v));
+      }
+    }
+    if (v.is_string())
+    {
+      fields[it.key()] = v.get<std::string>();
+    }
+    else if (v.is_number_integer())
+    {
+      fields[it.key()] = v.is_number_unsigned() ? std::to_string(v.get<unsigned long long>())
+                                                : std::to_string(v.get<long long>());
+    }
+    else if (v.is_number_float())
+    {
+      fields[it.key()] = formatNumber(v.get<double>());
+    }
+    else if (v.is_boolean())
+    {
+      fields[it.key()] = v.get<bool>() ? "true" : "false";
+    }
+  }
+}
+
+const char* const kRequiredColumns[] = { "name", "component", "type", "tracked_point", "units" };
+
+void readChannels(Recording& rec)
+{
+  const std::string& path = rec.channelsPath;
+  const std::string text = readWholeFile(path, kMaxChannelsBytes);
+  const auto lines = splitLines(text);
+  if (lines.empty())
+  {
+    throw Error(path, 1, 0, "empty file (expected a header row: name, component, type, tracked_point, units)");
+  }
+  const std::size_t headerColumns = 1 + static_cast<std::size_t>(std::count(lines[0].begin(), lines[0].end(), '\t'));
+  if (headerColumns > kMaxChannelsColumns)
+  {
+    throw Error(path, 1, 0,
+      "the header row has " + std::to_string(headerColumns) + " columns; a channels.tsv has a few (name, "
+      "component, type, tracked_point, units, ...), more than " + std::to_string(kMaxChannelsColumns) +
+        " is not one");
+  }
+  const auto header = splitTabs(lines[0]);
+  rec.channelsColumns.clear();
+  for (std::size_t c = 0; c < header.size(); ++c)
+  {
+    const std::string h(header[c]);
+    if (h.empty())
+    {
+      throw Error(path, 1, c + 1, "empty column name in the header row");
+    }
+    checkPrintable(path, 1, c + 1, h, "column name");
+    if (!rec.channelsColumns.emplace(h, c + 1).second)
+    {
+      throw Error(path, 1, c + 1, "duplicate column " + cellText(h) + " in the header row");
+    }
+  }
+  for (const char* req : kRequiredColumns)
+  {
+    if (!rec.channelsColumns.count(req))
+    {
+      throw Error(path, 1, 0, std::string("missing required column '") + req + "'");
+    }
+  }
+  auto col = [&](const char* n) { return rec.channelsColumns.at(n) - 1; };
+  const std::size_t cName = col("name"), cComp = col("component"), cType = col("type"),
+                    cPoint = col("tracked_point"), cUnits = col("units");
+  const auto fsIt = rec.channelsColumns.find("sampling_frequency");
+  const std::size_t cFs = fsIt == rec.channelsColumns.end() ? std::string::npos : fsIt->second - 1;
+
+  std::map<std::string, std::size_t> nameLine;
+  std::map<std::tuple<std::string, std::string, std::string>, std::size_t> keyLine;
+  rec.channels.clear();
+  for (std::size_t l = 1; l < lines.size(); ++l)
+  {
+    const std::size_t lineNo = l + 1;
+    const std::size_t columns = 1 + static_cast<std::size_t>(std::count(lines[l].begin(), lines[l].end(), '\t'));
+    if (columns != header.size())
+    {
+      throw Error(path, lineNo, 0,
+        "row has " + std::to_string(columns) + " columns, the header row has " + std::to_string(header.size()));
+    }
+    const auto cells = splitTabs(lines[l]);
+    for (std::size_t c = 0; c < cells.size(); ++c)
+    {
+      if (c == cName || c == cComp || c == cType || c == cPoint || c == cUnits)
+      {
+        checkPrintable(path, lineNo, c + 1, cells[c], "the cell");
+      }
+    }
+    Channel ch;
+    ch.line = lineNo;
+    ch.name = std::string(cells[cName]);
+    ch.component = std::string(cells[cComp]);
+    ch.type = std::string(cells[cType]);
+    ch.trackedPoint = std::string(cells[cPoint]);
+    ch.units = std::string(cells[cUnits]);
+    if (ch.name.empty() || isNA(ch.name))
+    {
+      throw Error(path, lineNo, cName + 1, "channel without a name");
+    }
+    if (ch.type.empty() || isNA(ch.type))
+    {
+      throw Error(path, lineNo, cType + 1, "channel " + cellText(ch.name) + " has no type");
+    }
+    if (!isTypeName(ch.type))
+    {
+      throw Error(path, lineNo, cType + 1,
+        "type " + cellText(ch.type) + " of channel " + cellText(ch.name) +
+          " is not a Motion-BIDS type (upper-case letters and digits: ACCEL, GYRO, MAGN, ORNT, POS, VEL, "
+          "ANGACCEL, JNTANG, LATENCY, MISC)");
+    }
+    if (ch.component.empty())
+    {
+      throw Error(path, lineNo, cComp + 1, "channel " + cellText(ch.name) + " has an empty component (use n/a)");
+    }
+    auto dupName = nameLine.emplace(ch.name, lineNo);
+    if (!dupName.second)
+    {
+      throw Error(path, lineNo, cName + 1,
+        "duplicate channel name " + cellText(ch.name) + " (also on line " +
+          std::to_string(dupName.first->second) + ")");
+    }
+    if (!isNA(ch.component))
+    {
+      auto dup = keyLine.emplace(std::make_tuple(ch.trackedPoint, ch.type, ch.component), lineNo);
+      if (!dup.second)
+      {
+        throw Error(path, lineNo, cComp + 1,
+          "duplicate (tracked_point, type, component) = (" + ch.trackedPoint + ", " + ch.type + ", " +
+            ch.component + ") for channel " + cellText(ch.name) + " (also on line " +
+            std::to_string(dup.first->second) + ")");
+      }
+    }
+    if (cFs != std::string::npos && !isNA(cells[cFs]))
+    {
+      double v = 0;
+      if (!parseNumber(cells[cFs], v) || !plausibleRate(v))
+      {
+        throw Error(path, lineNo, cFs + 1,
+          "sampling_frequency " + cellText(cells[cFs]) + " is not a number of Hz in [" +
+            formatNumber(kMinSamplingFrequency) + ", " + formatNumber(kMaxSamplingFrequency) + "] or n/a");
+      }
+      ch.samplingFrequency = v;
+    }
+    for (std::size_t c = 0; c < header.size(); ++c)
+    {
+      if (c != cName && c != cComp && c != cType && c != cPoint && c != cUnits && c != cFs)
+      {
+        ch.extra[std::string(header[c])] = std::string(cells[c]);
+      }
+    }
+    if (!findConversion(ch.type, ch.component, ch.units))
+    {
+      throw Error(path, lineNo, cUnits + 1,
+        "unknown unit " + cellText(ch.units) + " for type " + ch.type + " (channel " + ch.name + ")");
+    }
+    rec.channels.push_back(std::move(ch));
+  }
+  if (rec.channels.empty())
+  {
+    throw Error(path, 2, 0, "no channels (only a header row)");
+  }
+}
+
+void checkSamplingFrequency(Recording& rec, bool sidecarHasFs, const std::string& sidecarPath)
+{
+  const std::size_t cFs = rec.channelsColumns.count("sampling_frequency")
+    ? rec.channelsColumns.at("sampling_frequency")
+    : 0;
+  const Channel* first = nullptr;
+  for (const auto& ch : rec.channels)
+  {
+    if (std::isnan(ch.samplingFrequency))
+    {
+      continue;
+    }
+    if (sidecarHasFs && !std::isnan(rec.samplingFrequency))
+    {
+      const double ref = rec.samplingFrequency;
+      if (std::abs(ch.samplingFrequency - ref) > 1e-9 * ref)
+      {
+        throw Error(rec.channelsPath, ch.line, cFs,
+          "sampling_frequency " + formatNumber(ch.samplingFrequency) + " of channel " + ch.name +
+            " differs from SamplingFrequency " + formatNumber(ref) + " in " + fileNameOf(sidecarPath));
+      }
+    }
+    else if (first && ch.samplingFrequency != first->samplingFrequency)
+    {
+      throw Error(rec.channelsPath, ch.line, cFs,
+        "sampling_frequency " + formatNumber(ch.samplingFrequency) + " of channel " + ch.name +
+          " differs from " + formatNumber(first->samplingFrequency) + " of channel " + first->name +
+          " (line " + std::to_string(first->line) + ")");
+    }
+    if (!first)
+    {
+      first = &ch;
+    }
+  }
+  if (!sidecarHasFs && first)
+  {
+    rec.samplingFrequency = first->samplingFrequency;
+  }
+}
+
+void readSamples(Recording& rec, const ProgressCallback& progress)
+{
+  const std::string& path = rec.motionPath;
+  const std::string text = readWholeFile(path, kMaxMotionBytes);
+  const auto lines = splitLines(text);
+  if (lines.empty())
+  {
+    throw Error(path, 1, 0, "empty file");
+  }
+  const std::size_t n = rec.channels.size();
+  std::size_t firstData = 0;
+  rec.hadHeaderRow = false;
+  {
+    // Accept a first row that repeats the channel names (older exports).
+    const auto cells = splitTabs(lines[0]);
+    double dummy = 0;
+    if (!cells.empty() && !isNA(cells[0]) && !parseNumber(cells[0], dummy) &&
+      cells[0] == rec.channels[0].name)
+    {
+      if (cells.size() != n)
+      {
+        throw Error(path, 1, 0,
+          "header row has " + std::to_string(cells.size()) + " columns, " +
+            fileNameOf(rec.channelsPath) + " lists " + std::to_string(n) + " channels");
+      }
+      for (std::size_t c = 0; c < n; ++c)
+      {
+        if (cells[c] != rec.channels[c].name)
+        {
+          throw Error(path, 1, c + 1,
+            "header row names " + cellText(cells[c]) + " where " + fileNameOf(rec.channelsPath) +
+              " lists channel " + cellText(rec.channels[c].name));
+        }
+      }
+      rec.hadHeaderRow = true;
+      firstData = 1;
+    }
+  }
+  const std::size_t rows = lines.size() - firstData;
+  if (rows == 0)
+  {
+    throw Error(path, 2, 0, "no samples (only a header row)");
+  }
+  for (auto& ch : rec.channels)
+  {
+    ch.values.assign(rows, 0.0);
+    ch.missing = 0;
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t l = firstData; l < lines.size(); ++l)
+  {
+    const std::size_t lineNo = l + 1;
+    const std::size_t row = l - firstData;
+    const std::string_view line = lines[l];
+    const std::size_t columns = 1 + static_cast<std::size_t>(std::count(line.begin(), line.end(), '\t'));
+    if (columns != n)
+    {
+      throw Error(path, lineNo, 0,
+        "row has " + std::to_string(columns) + " columns, " + fileNameOf(rec.channelsPath) + " lists " +
+          std::to_string(n) + " channels");
+    }
+    std::size_t start = 0;
+    for (std::size_t c = 0; c < n; ++c)
+    {
+      std::size_t tab = line.find('\t', start);
+      if (tab == std::string_view::npos)
+      {
+        tab = line.size();
+      }
+      const std::string_view cell = trimView(line.substr(start, tab - start));
+      start = tab + 1;
+      Channel& ch = rec.channels[c];
+      double v = 0;
+      if (isNA(cell))
+      {
+        ch.values[row] = nan;
+        ++ch.missing;
+      }
+      else if (parseNumber(cell, v))
+      {
+        if (!std::isfinite(v))
+        {
+          throw Error(path, lineNo, c + 1,
+            "non-finite value " + cellText(cell) + " (channel " + ch.name + "; a missing value is n/a)");
+        }
+        ch.values[row] = v;
+      }
+      else
+      {
+        throw Error(path, lineNo, c + 1,
+          (cell.empty() ? std::string("empty cell") : "non-numeric value " + cellText(cell)) +
+            " (channel " + ch.name + ")");
+      }
+    }
+    if (progress && (row % 4096) == 0)
+    {
+      progress(static_cast<double>(line.data() - text.data()) / static_cast<double>(text.size()));
+    }
+  }
+  rec.rows = rows;
+}
+
+} // namespace
+
+std::map<std::string, std::string> parseEntities(
+  const std::string& path, std::string* suffix, std::string* extension)
+{
+  std::string s, e;
+  const Parts parts = splitName(path, s, e);
+  if (suffix)
+  {
+    *suffix = s;
+  }
+  if (extension)
+  {
+    *extension = e;
+  }
+  return std::map<std::string, std::string>(parts.begin(), parts.end());
+}
+
+Recording readRecording(const std::string& path, const ProgressCallback& progress)
+{
+  if (progress)
+  {
+    progress(0.0);
+  }
+  std::string suffix, extension;
+  const Parts parts = splitName(path, suffix, extension);
+  if (extension != ".tsv" || (suffix != "motion" && suffix != "channels"))
+  {
+    throw Error(path, 0, 0, "expected a Motion-BIDS *_motion.tsv or *_channels.tsv file");
+  }
+  bool hasTracksys = false;
+  for (const auto& p : parts)
+  {
+    hasTracksys = hasTracksys || p.first == "tracksys";
+  }
+  if (!hasTracksys)
+  {
+    throw Error(path, 0, 0, "the file name has no tracksys-<label> entity");
+  }
+  const fs::path dir = fs::path(path).parent_path();
+
+  Recording rec;
+  rec.entities = std::map<std::string, std::string>(parts.begin(), parts.end());
+  rec.motionPath = suffix == "motion" ? path : siblingPath(dir, parts, "motion", ".tsv");
+  if (!presentFile(rec.motionPath, "the motion data file"))
+  {
+    throw Error(path, 0, 0, "missing motion data file: expected '" + rec.motionPath + "'");
+  }
+  const auto channelFiles = inheritedFiles(dir, parts, "channels", ".tsv");
+  if (channelFiles.empty())
+  {
+    throw Error(path, 0, 0,
+      "missing channels file: expected '" + siblingPath(dir, parts, "channels", ".tsv") + "'");
+  }
+  rec.channelsPath = channelFiles.front();
+  rec.sidecarPaths = inheritedFiles(dir, parts, "motion", ".json");
+  if (rec.sidecarPaths.empty())
+  {
+    throw Error(path, 0, 0,
+      "missing sidecar file: expected '" + siblingPath(dir, parts, "motion", ".json") + "'");
+  }
+  // Merge farthest first so that nearer files override.
+  bool sidecarHasFs = false;
+  std::string fsSource;
+  for (auto it = rec.sidecarPaths.rbegin(); it != rec.sidecarPaths.rend(); ++it)
+  {
+    bool hasFs = false;
+    double fsValue = std::numeric_limits<double>::quiet_NaN();
+    readSidecar(*it, rec.sidecar, hasFs, fsValue);
+    if (hasFs)
+    {
+      sidecarHasFs = true;
+      rec.samplingFrequency = fsValue;
+      fsSource = *it;
+    }
+  }
+  readChannels(rec);
+  checkSamplingFrequency(rec, sidecarHasFs, fsSource);
+  readSamples(rec, progress);
+  if (progress)
+  {
+    progress(1.0);
+  }
+  return rec;
+}
+
+namespace
+{
+
+bool isXYZ(const std::string& c)
+{
+  return c == "x" || c == "y" || c == "z";
+}
+
+int quatIndex(const std::string& c)
+{
+  if (c == "quat_w")
+  {
+    return 0;
+  }
+  if (c == "quat_x")
+  {
+    return 1;
+  }
+  if (c == "quat_y")
+  {
+    return 2;
+  }
+  if (c == "quat_z")
+  {
+    return 3;
+  }
+  return -1;
+}
+
+std::string pointOf(const Channel& ch)
+{
+  return isNA(ch.trackedPoint) ? std::string() : ch.trackedPoint;
+}
+
+} // namespace
+
+SignalTable toSignalTable(const Recording& rec)
+{
+  SignalTable table;
+  const std::size_t rows = rec.rows;
+  const std::size_t header = rec.hadHeaderRow ? 1 : 0;
+  const std::size_t cUnits = rec.channelsColumns.count("units") ? rec.channelsColumns.at("units") : 0;
+  const std::size_t cComp =
+    rec.channelsColumns.count("component") ? rec.channelsColumns.at("component") : 0;
+
+  auto conversionOf = [&](const Channel& ch) {
+    auto conv = findConversion(ch.type, ch.component, ch.units);
+    if (!conv)
+    {
+      throw Error(rec.channelsPath, ch.line, cUnits,
+        "unknown unit " + cellText(ch.units) + " for type " + ch.type + " (channel " + ch.name + ")");
+    }
+    return *conv;
+  };
+
+  // Time: the first LATENCY channel, else row / SamplingFrequency.
+  std::size_t timeChannel = rec.channels.size();
+  for (std::size_t c = 0; c < rec.channels.size(); ++c)
+  {
+    if (rec.channels[c].type == "LATENCY")
+    {
+      timeChannel = c;
+      break;
+    }
+  }
+  table.time.resize(rows);
+  if (timeChannel < rec.channels.size())
+  {
+    const Channel& ch = rec.channels[timeChannel];
+    const UnitConversion conv = conversionOf(ch);
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      const double v = ch.values[i];
+      if (std::isnan(v))
+      {
+        throw Error(rec.motionPath, i + 1 + header, timeChannel + 1,
+          "missing value in the LATENCY channel " + ch.name + " used as time");
+      }
+      const double t = conv.factor == 1.0 ? v : v * conv.factor;
+      if (!std::isfinite(t))
+      {
+        throw Error(rec.motionPath, i + 1 + header, timeChannel + 1,
+          "the LATENCY value " + formatNumber(v) + " " + ch.units + " is out of range as a time in seconds");
+      }
+      if (i > 0 && !(t > table.time[i - 1]))
+      {
+        throw Error(rec.motionPath, i + 1 + header, timeChannel + 1,
+          "the LATENCY channel " + ch.name + " used as time " + (t == table.time[i - 1] ? "repeats" : "goes back to") +
+            " " + formatNumber(v) + " after " + formatNumber(ch.values[i - 1]) +
+            " (sample times must increase)");
+      }
+      table.time[i] = t;
+    }
+  }
+  else
+  {
+    const double f = rec.samplingFrequency;
+    if (!(std::isfinite(f) && f > 0))
+    {
+      throw Error(rec.motionPath, 0, 0,
+        "no LATENCY channel and no numeric SamplingFrequency: the sample times are unknown");
+    }
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      table.time[i] = static_cast<double>(i) / f;
+    }
+    // f is within the plausible rates: i / f is finite and increasing.
+  }
+  table.samplingFrequency = rec.samplingFrequency;
+
+  // Group the other channels by (tracked point, type), in order of appearance.
+  std::vector<std::pair<std::string, std::string>> order;
+  std::map<std::pair<std::string, std::string>, std::vector<std::size_t>> groups;
+  for (std::size_t c = 0; c < rec.channels.size(); ++c)
+  {
+    if (c == timeChannel)
+    {
+      continue;
+    }
+    const auto key = std::make_pair(pointOf(rec.channels[c]), rec.channels[c].type);
+    auto& g = groups[key];
+    if (g.empty())
+    {
+      order.push_back(key);
+    }
+    g.push_back(c);
+  }
+
+  std::map<std::string, std::size_t> signalLine; // signal name -> first channel line
+  for (const auto& key : order)
+  {
+    const auto& members = groups[key];
+    const std::string prefix = key.first.empty() ? key.second : key.first + "_" + key.second;
+    // Two groups must not meet in one array name (a point "a" with ACCEL and
+    // a point "a_ACCEL"... cannot both be named a_ACCEL), nor take the time
+    // column's.
+    const Channel& firstOfGroup = rec.channels[members.front()];
+    if (prefix == "time")
+    {
+      throw Error(rec.channelsPath, firstOfGroup.line, 0,
+        "channel " + cellText(firstOfGroup.name) + " would become the array 'time', the time column's name");
+    }
+    auto taken = signalLine.emplace(prefix, firstOfGroup.line);
+    if (!taken.second)
+    {
+      throw Error(rec.channelsPath, firstOfGroup.line, 0,
+        "channel " + cellText(firstOfGroup.name) + " would become the array " + cellText(prefix) +
+          ", which the channels from line " + std::to_string(taken.first->second) + " already are");
+    }
+    // Contract order: quaternion w, x, y, z; or x, y, z; then any other component.
+    std::vector<std::pair<int, std::size_t>> ranked; // (rank, channel)
+    bool anyQuat = false, anyXYZ = false;
+    for (std::size_t m = 0; m < members.size(); ++m)
+    {
+      const Channel& ch = rec.channels[members[m]];
+      const int q = quatIndex(ch.component);
+      int rank = 100 + static_cast<int>(m);
+      if (q >= 0)
+      {
+        anyQuat = true;
+        rank = q;
+      }
+      else if (isXYZ(ch.component))
+      {
+        anyXYZ = true;
+        rank = ch.component[0] - 'x';
+      }
+      if (anyQuat && anyXYZ)
+      {
+        throw Error(rec.channelsPath, ch.line, cComp,
+          "signal " + prefix + " mixes quaternion and x/y/z components (channel " + ch.name + ")");
+      }
+      ranked.emplace_back(rank, members[m]);
+    }
+    std::stable_sort(ranked.begin(), ranked.end());
+
+    Signal s;
+    s.point = key.first;
+    s.type = key.second;
+    std::vector<UnitConversion> convs;
+    std::vector<const Channel*> chans;
+    for (const auto& r : ranked)
+    {
+      const Channel& ch = rec.channels[r.second];
+      const UnitConversion conv = conversionOf(ch);
+      if (!convs.empty() && conv.unit != convs.front().unit)
+      {
+        throw Error(rec.channelsPath, ch.line, cUnits,
+          "channel " + ch.name + " has unit " + cellText(conv.unit) + " but other channels of signal " +
+            prefix + " have " + cellText(convs.front().unit));
+      }
+      std::string name;
+      if (quatIndex(ch.component) >= 0)
+      {
+        name = ch.component.substr(5);
+      }
+      else if (!isNA(ch.component))
+      {
+        name = ch.component;
+      }
+      else if (ch.name.size() > prefix.size() + 1 && ch.name.compare(0, prefix.size() + 1, prefix + "_") == 0)
+      {
+        name = ch.name.substr(prefix.size() + 1);
+      }
+      else if (members.size() > 1)
+      {
+        name = ch.name;
+      }
+      s.componentNames.push_back(name);
+      convs.push_back(conv);
+      chans.push_back(&ch);
+    }
+    s.unit = convs.front().unit;
+    const std::size_t nc = chans.size();
+    s.values.resize(rows * nc);
+    for (std::size_t c = 0; c < nc; ++c)
+    {
+      const double f = convs[c].factor;
+      const auto& v = chans[c]->values;
+      for (std::size_t i = 0; i < rows; ++i)
+      {
+        const double x = f == 1.0 ? v[i] : v[i] * f;
+        if (std::isinf(x))
+        {
+          const std::size_t column =
+            static_cast<std::size_t>(chans[c] - rec.channels.data()) + 1; // channels are in file column order
+          throw Error(rec.motionPath, i + 1 + header, column,
+            "the value " + formatNumber(v[i]) + " " + chans[c]->units + " of channel " + chans[c]->name +
+              " is out of range in " + convs[c].unit);
+        }
+        s.values[i * nc + c] = x;
+      }
+    }
+    table.signals.push_back(std::move(s));
+  }
+
+  for (const auto& ch : rec.channels)
+  {
+    if (ch.missing > 0)
+    {
+      table.missingPerChannel[ch.name] = ch.missing;
+    }
+  }
+  table.metadata = rec.sidecar;
+  table.metadata.erase("SamplingFrequency");
+  // A recording is never a live window, whatever its sidecar says.
+  table.metadata.erase("LiveStream");
+  table.metadata["SourceFile"] = rec.motionPath;
+  return table;
+}
+
+SignalTable read(const std::string& path, const ProgressCallback& progress)
+{
+  return toSignalTable(readRecording(path, progress));
+}
+
+// ---------------------------------------------------------------------------
+// Writing
+
+namespace
+{
+
+bool isNumericSidecarField(const std::string& key)
+{
+  static const std::set<std::string> numeric = { "RecordingDuration", "TrackedPointsCount",
+    "SamplingFrequencyEffective", "EpochLength" };
+  const std::string tail = "ChannelCount";
+  return numeric.count(key) ||
+    (key.size() > tail.size() && key.compare(key.size() - tail.size(), tail.size(), tail) == 0);
+}
+
+struct OutChannel
+{
+  std::string name, component, type, point, units;
+  const Signal* signal = nullptr; // nullptr: the time column
+  int index = 0;
+};
+
+/// True for valid UTF-8 (what JSON files must hold).
+bool isUtf8(const std::string& s)
+{
+  std::size_t i = 0;
+  while (i < s.size())
+  {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80)
+    {
+      ++i;
+      continue;
+    }
+    std::size_t n = 0;
+    std::uint32_t cp = 0;
+    if ((c >> 5) == 6)
+    {
+      n = 1;
+      cp = c & 0x1F;
+    }
+    else if ((c >> 4) == 14)
+    {
+      n = 2;
+      cp = c & 0x0F;
+    }
+    else if ((c >> 3) == 30)
+    {
+      n = 3;
+      cp = c & 0x07;
+    }
+    else
+    {
+      return false;
+    }
+    if (i + n >= s.size())
+    {
+      return false;
+    }
+    for (std::size_t k = 1; k <= n; ++k)
+    {
+      const unsigned char cc = static_cast<unsigned char>(s[i + k]);
+      if ((cc >> 6) != 2)
+      {
+        return false;
+      }
+      cp = (cp << 6) | (cc & 0x3F);
+    }
+    static const std::uint32_t minimum[] = { 0, 0x80, 0x800, 0x10000 };
+    if (cp < minimum[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
+    {
+      return false; // overlong, out of range or a surrogate
+    }
+    i += n + 1;
+  }
+  return true;
+}
+
+/// Fields that place a live window in its session (imu/Streaming.h): they
+/// describe the stream of the moment, not the recording, and a file that
+/// kept them would be taken for a live window when read back.
+bool isLiveWindowField(const std::string& key)
+{
+  static const std::set<std::string> fields = { "LiveStream", "LiveFirstSample", "LiveFinalSamples",
+    "LiveProcessedSamples", "LiveStreaming", "LiveStatus", "LiveEvents" };
+  return fields.count(key) > 0;
+}
+
+/// A name the writer puts into a TSV cell or a file: it must read back as it
+/// is (the reader trims spaces and splits on tabs and new lines).
+void checkWritableName(const std::string& path, const std::string& name, const std::string& what)
+{
+  for (unsigned char c : name)
+  {
+    if (c < 0x20 || c == 0x7F)
+    {
+      throw Error(path, 0, 0, what + " " + cellText(name) + " holds a control character (a tab or a new line "
+          "would split it); it could not be read back");
+    }
+  }
+  if (!name.empty() && (name.front() == ' ' || name.back() == ' '))
+  {
+    throw Error(path, 0, 0, what + " " + cellText(name) + " begins or ends with a space, which reading trims");
+  }
+}
+
+/// No symbolic link between the dataset root and the files: a link planted
+/// in a recording folder could send the export anywhere.
+void checkNoLinksBelowRoot(const fs::path& dir, const std::string& reportPath)
+{
+  fs::path cur = dir;
+  for (int level = 0; level < 3 && !cur.empty(); ++level)
+  {
+    const std::string name = cur.filename().string();
+    const bool bidsFolder = name == "motion" || name.rfind("ses-", 0) == 0 || name.rfind("sub-", 0) == 0;
+    if (!bidsFolder)
+    {
+      break;
+    }
+    if (io::isSymbolicLink(cur.string()))
+    {
+      throw Error(reportPath, 0, 0,
+        "the folder " + cur.string() + " is a symbolic link; refusing to write through it (it may lead out of "
+          "the dataset)");
+    }
+    cur = cur.parent_path();
+  }
+}
+
+/// One output file, written under a temporary name (imu/FileIO.h).
+struct OutFile
+{
+  explicit OutFile(const std::string& p)
+    : file(open(p))
+  {
+  }
+  static std::unique_ptr<io::AtomicFile> open(const std::string& p)
+  {
+    try
+    {
+      return std::make_unique<io::AtomicFile>(p);
+    }
+    catch (const io::FileError& e)
+    {
+      throw Error(p, 0, 0, e.message());
+    }
+  }
+  void write(const std::string& s)
+  {
+    try
+    {
+      this->file->write(s);
+    }
+    catch (const io::FileError& e)
+    {
+      throw Error(this->file->path(), 0, 0, e.message());
+    }
+  }
+  std::unique_ptr<io::AtomicFile> file;
+};
+
+} // namespace
+
+void write(const std::string& motionTsvPath, const SignalTable& table, const WriteOptions& options)
+{
+  std::string suffix, extension;
+  const Parts parts = splitName(motionTsvPath, suffix, extension);
+  if (suffix != "motion" || extension != ".tsv")
+  {
+    throw Error(motionTsvPath, 0, 0, "a Motion-BIDS data file name must end in _motion.tsv");
+  }
+  std::string task, tracksys;
+  for (const auto& p : parts)
+  {
+    if (p.first == "task")
+    {
+      task = p.second;
+    }
+    else if (p.first == "tracksys")
+    {
+      tracksys = p.second;
+    }
+  }
+  if (tracksys.empty())
+  {
+    throw Error(motionTsvPath, 0, 0, "the file name needs a tracksys-<label> entity");
+  }
+  if (task.empty())
+  {
+    throw Error(motionTsvPath, 0, 0, "the file name needs a task-<label> entity");
+  }
+  const std::size_t rows = table.rows();
+  if (rows == 0)
+  {
+    throw Error(motionTsvPath, 0, 0, "the table has no rows");
+  }
+  // Everything is checked before a byte is written: what cannot be read back
+  // as it is is refused here, not found out by the next reader.
+  for (std::size_t i = 0; i < rows; ++i)
+  {
+    const double t = table.time[i];
+    if (!std::isfinite(t) || (i > 0 && !(t > table.time[i - 1])))
+    {
+      throw Error(motionTsvPath, 0, 0,
+        "row " + std::to_string(i) + " has the time " + formatNumber(t) +
+          (std::isfinite(t) ? " after " + formatNumber(table.time[i - 1]) : std::string()) +
+          ": sample times must be finite and increase");
+    }
+  }
+  for (const auto& kv : table.metadata)
+  {
+    if (!isUtf8(kv.first) || !isUtf8(kv.second))
+    {
+      throw Error(motionTsvPath, 0, 0,
+        "the metadata entry " + cellText(kv.first) + " is not UTF-8 text (JSON files hold UTF-8; convert it, "
+          "e.g. from Latin-1)");
+    }
+  }
+  const fs::path dir = fs::path(motionTsvPath).parent_path();
+  const std::string channelsPath = siblingPath(dir, parts, "channels", ".tsv");
+  const std::string jsonPath = siblingPath(dir, parts, "motion", ".json");
+
+  // The channel list: the time column as LATENCY, then every signal component.
+  std::vector<OutChannel> channels;
+  {
+    OutChannel t;
+    t.name = "latency";
+    t.component = "n/a";
+    t.type = "LATENCY";
+    t.point = "n/a";
+    t.units = "s";
+    channels.push_back(t);
+  }
+  std::set<std::string> names = { "latency" };
+  std::map<std::string, int> perType;
+  std::set<std::string> points;
+  for (const auto& s : table.signals)
+  {
+    const int nc = s.components();
+    if (nc <= 0 || s.values.size() != rows * static_cast<std::size_t>(nc))
+    {
+      throw Error(motionTsvPath, 0, 0,
+        "signal " + s.name() + " has " + std::to_string(s.values.size()) + " values, expected " +
+          std::to_string(rows) + " rows x " + std::to_string(nc) + " components");
+    }
+    if (s.type.empty())
+    {
+      throw Error(motionTsvPath, 0, 0, "a signal without a type cannot be written");
+    }
+    if (!isTypeName(s.type))
+    {
+      throw Error(motionTsvPath, 0, 0,
+        "the column " + cellText(s.name()) + " is not named <point>_<TYPE> with a Motion-BIDS type (ACCEL, "
+          "GYRO, MAGN, ORNT, POS, VEL, ANGACCEL, JNTANG, MISC, ...): rename it, or leave it out of the export "
+          "(e.g. with Pass Arrays)");
+    }
+    checkWritableName(motionTsvPath, s.point, "the tracked point");
+    checkWritableName(motionTsvPath, s.unit, "the unit of signal " + s.name());
+    for (const auto& cn : s.componentNames)
+    {
+      checkWritableName(motionTsvPath, cn, "the component name of signal " + s.name());
+    }
+    for (std::size_t i = 0; i < s.values.size(); ++i)
+    {
+      if (std::isinf(s.values[i]))
+      {
+        throw Error(motionTsvPath, 0, 0,
+          "signal " + s.name() + " is infinite in row " + std::to_string(i / static_cast<std::size_t>(nc)) +
+            " (only finite values and n/a for missing ones can be written)");
+      }
+    }
+    const std::string prefix = s.point.empty() ? s.type : s.point + "_" + s.type;
+    for (int c = 0; c < nc; ++c)
+    {
+      const std::string& cn = s.componentNames[c];
+      OutChannel o;
+      o.signal = &s;
+      o.index = c;
+      o.type = s.type;
+      o.point = s.point.empty() ? "n/a" : s.point;
+      o.units = s.unit.empty() ? "n/a" : s.unit;
+      if (s.type == "ORNT" && nc == 4 && (cn == "w" || isXYZ(cn)))
+      {
+        o.component = "quat_" + cn;
+      }
+      else if (isXYZ(cn))
+      {
+        o.component = cn;
+      }
+      else
+      {
+        o.component = "n/a";
+      }
+      if (o.component != "n/a")
+      {
+        o.name = prefix + "_" + o.component;
+      }
+      else
+      {
+        o.name = cn.empty() ? prefix : prefix + "_" + cn;
+      }
+      if (!names.insert(o.name).second)
+      {
+        throw Error(channelsPath, 0, 0, "two channels would be named " + cellText(o.name));
+      }
+      if (!findConversion(o.type, o.component, o.units))
+      {
+        throw Error(channelsPath, 0, 0,
+          "unit " + cellText(o.units) + " of signal " + s.name() + " is not a unit of type " + s.type);
+      }
+      ++perType[o.type];
+      points.insert(o.point);
+      channels.push_back(o);
+    }
+  }
+
+  // The texts of the small files first: an error there (not JSON-able
+  // metadata, say) leaves the disk untouched.
+  const double fsHz = table.samplingFrequency;
+  const bool regular = std::isfinite(fsHz) && fsHz > 0;
+  const std::string fsText = regular ? formatNumber(fsHz) : "n/a";
+  std::string channelsText = "name\tcomponent\ttype\ttracked_point\tunits\tsampling_frequency\n";
+  for (const auto& c : channels)
+  {
+    channelsText += c.name + '\t' + c.component + '\t' + c.type + '\t' + c.point + '\t' + c.units + '\t' +
+      fsText + '\n';
+  }
+  std::string jsonText;
+  {
+    nlohmann::ordered_json j;
+    auto meta = [&](const std::string& key, const std::string& fallback) {
+      auto it = table.metadata.find(key);
+      return it != table.metadata.end() && !it->second.empty() ? it->second : fallback;
+    };
+    j["TaskName"] = meta("TaskName", task);
+    j["TrackingSystemName"] =
+      meta("TrackingSystemName", options.trackingSystemName.empty() ? tracksys : options.trackingSystemName);
+    if (regular)
+    {
+      j["SamplingFrequency"] = fsHz;
+    }
+    else
+    {
+      j["SamplingFrequency"] = "n/a";
+    }
+    for (const auto& kv : table.metadata)
+    {
+      if (kv.first == "SourceFile" || kv.first == "SamplingFrequency" || kv.first == "TaskName" ||
+        kv.first == "TrackingSystemName" || isLiveWindowField(kv.first))
+      {
+        continue;
+      }
+      double v = 0;
+      if (isNumericSidecarField(kv.first) && parseNumber(kv.second, v) && std::isfinite(v))
+      {
+        if (v == std::floor(v) && std::abs(v) < 9e15)
+        {
+          j[kv.first] = static_cast<long long>(v);
+        }
+        else
+        {
+          j[kv.first] = v;
+        }
+      }
+      else
+      {
+        j[kv.first] = kv.second;
+      }
+    }
+    // Fields the specification recommends, computed from the table itself.
+    j["MotionChannelCount"] = channels.size();
+    for (const auto& kv : perType)
+    {
+      j[kv.first + "ChannelCount"] = kv.second;
+    }
+    j["TrackedPointsCount"] = points.size() - (points.count("n/a") ? 1 : 0);
+    // Regular sampling: samples / rate (the BIDS convention); else the time span.
+    const double duration =
+      regular ? static_cast<double>(rows) / fsHz : table.time.back() - table.time.front();
+    if (std::isfinite(duration))
+    {
+      j["RecordingDuration"] = duration;
+    }
+    jsonText = j.dump(2) + "\n";
+  }
+  // dataset_description.json for <root>/sub-<l>/[ses-<l>/]motion/ when the root has none.
+  std::string descriptionPath, descriptionText;
+  if (options.writeDatasetDescription && dir.filename() == "motion")
+  {
+    fs::path up = dir.parent_path();
+    if (up.filename().string().rfind("ses-", 0) == 0)
+    {
+      up = up.parent_path();
+    }
+    if (up.filename().string().rfind("sub-", 0) == 0)
+    {
+      const fs::path root = up.parent_path();
+      const fs::path dd = (root.empty() ? fs::path(".") : root) / "dataset_description.json";
+      if (!presentFile(dd, "the dataset description"))
+      {
+        if (!isUtf8(options.datasetName))
+        {
+          throw Error(dd.string(), 0, 0, "the dataset name is not UTF-8 text");
+        }
+        nlohmann::ordered_json d;
+        d["Name"] = options.datasetName;
+        d["BIDSVersion"] = "1.9.0";
+        d["DatasetType"] = "raw";
+        descriptionPath = dd.string();
+        descriptionText = d.dump(2) + "\n";
+      }
+    }
+  }
+
+  checkNoLinksBelowRoot(dir, motionTsvPath);
+  try
+  {
+    if (!dir.empty())
+    {
+      fs::create_directories(dir);
+    }
+  }
+  catch (const fs::filesystem_error& e)
+  {
+    throw Error(motionTsvPath, 0, 0, std::string("cannot create the folder: ") + e.code().message());
+  }
+  checkNoLinksBelowRoot(dir, motionTsvPath);
+
+  // Every file under a temporary name, renamed into place together at the end:
+  // a failure (disk full, file-size limit) leaves the previous dataset as it was.
+  OutFile channelsOut(channelsPath);
+  channelsOut.write(channelsText);
+  OutFile jsonOut(jsonPath);
+  jsonOut.write(jsonText);
+  std::unique_ptr<OutFile> descriptionOut;
+  if (!descriptionPath.empty())
+  {
+    descriptionOut = std::make_unique<OutFile>(descriptionPath);
+    descriptionOut->write(descriptionText);
+  }
+  // motion.tsv (no header row, as the specification requires)
+  OutFile motionOut(motionTsvPath);
+  {
+    std::string line;
+    char buf[64];
+    const int digits = std::clamp(options.significantDigits, 0, 17);
+    auto put = [&](double v, bool exact) {
+      if (std::isnan(v))
+      {
+        line += "n/a";
+      }
+      else
+      {
+        auto r = (exact || digits == 0)
+          ? std::to_chars(buf, buf + sizeof(buf), v)
+          : std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, digits);
+        line.append(buf, r.ptr);
+      }
+    };
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      line.clear();
+      for (std::size_t c = 0; c < channels.size(); ++c)
+      {
+        if (c > 0)
+        {
+          line.push_back('\t');
+        }
+        const OutChannel& oc = channels[c];
+        if (oc.signal)
+        {
+          put(oc.signal->values[i * oc.signal->componentNames.size() + oc.index], false);
+        }
+        else
+        {
+          put(table.time[i], true);
+        }
+      }
+      line.push_back('\n');
+      motionOut.write(line);
+    }
+  }
+  std::vector<io::AtomicFile*> all = { motionOut.file.get(), channelsOut.file.get(), jsonOut.file.get() };
+  if (descriptionOut)
+  {
+    all.push_back(descriptionOut->file.get());
+  }
+  try
+  {
+    io::AtomicFile::commitAll(all);
+  }
+  catch (const io::FileError& e)
+  {
+    throw Error(e.path(), 0, 0, e.message());
+  }
+}
+
+} // namespace bids
+} // namespace imu
