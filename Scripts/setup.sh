@@ -18,6 +18,7 @@ packages=(
   qtxmlpatterns5-dev-tools
   libeigen3-dev nlohmann-json3-dev libusb-1.0-0-dev umockdev libumockdev-dev
   libgtest-dev libbenchmark-dev
+  clang libclang-rt-14-dev
   xvfb xauth python3-numpy python3-scipy python3-h5py python3-matplotlib python3-pil
 )
 missing=()
@@ -39,3 +40,7 @@ if [ ! -f "$build/build.ninja" ]; then
   cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
 fi
 cmake --build "$build" -j "$(nproc)"
+
+# The fuzz targets: a separate clang build (ASan + UBSan + libFuzzer) in
+# build-fuzz/, whose binaries the short fuzz runs of the tests use.
+"$here/Scripts/fuzz.sh" build

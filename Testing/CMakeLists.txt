@@ -55,3 +55,8 @@ foreach (_test IN LISTS imu_gui_tests)
 endforeach ()
 
 add_subdirectory(Cxx)
+
+# Fuzz targets (Testing/Fuzz/README.md): replay drivers run the committed seeds,
+# the regressions and mutations of them; the short libFuzzer runs use the clang
+# fuzz build that Scripts/setup.sh makes (Scripts/fuzz.sh build).
+add_subdirectory(Fuzz)

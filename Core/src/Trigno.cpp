@@ -37,12 +37,10 @@ namespace live
 namespace
 {
 
-const char* const Terminator = "\r\n\r\n";
-const char* const GreetingPrefix = "Delsys Trigno System Digital Protocol Version";
-constexpr std::size_t MaxReplyBytes = 64 * 1024;
-constexpr std::uint32_t FrameCounterModulo = 0x80000000u; // 2^31 frames: 168 days at 148 Hz
-constexpr std::size_t AuxFrameBytes = 4 * TrignoAuxFloats;
-constexpr std::size_t EmgFrameBytes = 4 * TrignoEmgFloats;
+const char* const Terminator = TrignoTerminator;
+constexpr std::size_t MaxReplyBytes = TrignoMaxReplyBytes;
+constexpr std::size_t AuxFrameBytes = TrignoAuxFrameBytes;
+constexpr std::size_t EmgFrameBytes = TrignoEmgFrameBytes;
 
 /// Thrown inside the driver when stop() interrupts a wait.
 struct Interrupted
@@ -193,13 +191,7 @@ bool sendAll(int fd, const std::string& data, double timeout)
 
 std::string trim(const std::string& s)
 {
-  const char* ws = " \t\r\n";
-  const auto b = s.find_first_not_of(ws);
-  if (b == std::string::npos)
-  {
-    return std::string();
-  }
-  return s.substr(b, s.find_last_not_of(ws) - b + 1);
+  return trimTrignoReply(s);
 }
 
 /// The reply as it can be shown to a user: printable ASCII, others as \xNN,
@@ -354,13 +346,307 @@ std::vector<std::pair<int, std::string>> parseTrignoMapping(const std::string& m
 }
 
 // ---------------------------------------------------------------------------
+// The protocol without sockets
+
+std::string trimTrignoReply(const std::string& s)
+{
+  const char* ws = " \t\r\n";
+  const auto b = s.find_first_not_of(ws);
+  if (b == std::string::npos)
+  {
+    return std::string();
+  }
+  return s.substr(b, s.find_last_not_of(ws) - b + 1);
+}
+
+bool takeTrignoReply(std::string& buffer, std::string& reply, const std::string& what, const std::string& where)
+{
+  const std::size_t terminator = std::strlen(Terminator);
+  const auto end = buffer.find(Terminator);
+  // A terminator starting within the first MaxReplyBytes + 1 bytes ends an
+  // acceptable reply; without one there, no acceptable reply can follow.
+  const bool tooLong = end == std::string::npos ? buffer.size() >= MaxReplyBytes + terminator
+                                                : end > MaxReplyBytes;
+  if (tooLong)
+  {
+    throw DriverError("Delsys Trigno at " + where + ": the answer to " + what + " exceeds " +
+      std::to_string(MaxReplyBytes) + " bytes without a terminator");
+  }
+  if (end == std::string::npos)
+  {
+    return false;
+  }
+  reply = buffer.substr(0, end);
+  buffer.erase(0, end + terminator);
+  return true;
+}
+
+TrignoSetup negotiateTrigno(const std::string& greeting, const std::vector<int>& slots,
+  const std::function<std::string(const std::string&)>& ask,
+  const std::function<void(const TrignoSetup&)>& beforeStart, const std::string& where)
+{
+  if (greeting.rfind(TrignoGreetingPrefix, 0) != 0)
+  {
+    throw DriverError("Delsys Trigno at " + where + ": unexpected greeting '" + printable(greeting) +
+      "' (is this a Trigno Control Utility?)");
+  }
+  auto bad = [&](const std::string& command, const std::string& reply, const std::string& expected) {
+    return DriverError("Delsys Trigno at " + where + ": " + command + " answered '" + printable(reply) +
+      "' (expected " + expected + ")");
+  };
+  auto yesNo = [&](const std::string& command) {
+    const std::string r = ask(command);
+    if (r == "YES")
+    {
+      return true;
+    }
+    if (r == "NO")
+    {
+      return false;
+    }
+    throw bad(command, r, "YES or NO");
+  };
+
+  TrignoSetup setup;
+  if (slots.empty())
+  {
+    for (int n = 1; n <= TrignoSlots; ++n)
+    {
+      if (yesNo("SENSOR " + std::to_string(n) + " PAIRED?"))
+      {
+        setup.slots.push_back(n);
+      }
+    }
+    if (setup.slots.empty())
+    {
+      throw DriverError("Delsys Trigno at " + where + ": no sensor is paired");
+    }
+  }
+  else
+  {
+    setup.slots = slots;
+    for (int n : slots)
+    {
+      if (!yesNo("SENSOR " + std::to_string(n) + " PAIRED?"))
+      {
+        throw DriverError("Delsys Trigno at " + where + ": sensor " + std::to_string(n) + " is not paired");
+      }
+    }
+  }
+  for (int n : setup.slots)
+  {
+    const std::string command = "SENSOR " + std::to_string(n) + " TYPE?";
+    const std::string r = ask(command);
+    if (r.empty() || r.size() > 8 || r.find_first_not_of(
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789") != std::string::npos)
+    {
+      throw bad(command, r, "a sensor type letter");
+    }
+    setup.types.push_back(r);
+  }
+  // Pin the byte order and the legacy layout of the auxiliary port.
+  {
+    const std::string r = ask("ENDIAN LITTLE");
+    if (r.find("OK") == std::string::npos)
+    {
+      throw bad("ENDIAN LITTLE", r, "OK");
+    }
+  }
+  for (const char* command : { "BACKWARDS COMPATIBILITY ON", "UPSAMPLE OFF" })
+  {
+    const std::string r = ask(command);
+    if (r.find("INVALID") != std::string::npos)
+    {
+      setup.notes.push_back(std::string("the server does not know '") + command + "' (a legacy server)");
+    }
+    else if (r.find("OK") == std::string::npos)
+    {
+      throw bad(command, r, "OK");
+    }
+  }
+  // The legacy frame: 13.5 ms holding 2 auxiliary samples (148.148 Hz),
+  // assumed when the server does not know the queries (older versions).
+  double interval = 0.0135, perFrame = 2;
+  {
+    const std::string r = ask("FRAME INTERVAL?");
+    if (r.find("INVALID") != std::string::npos)
+    {
+      setup.notes.push_back("the server does not know 'FRAME INTERVAL?': the legacy 13.5 ms frame is assumed");
+    }
+    else if (!parseNumber(r, interval) || !(interval > 0.0) || interval > 10.0)
+    {
+      throw bad("FRAME INTERVAL?", r, "a frame interval in seconds");
+    }
+  }
+  {
+    const std::string r = ask("MAX SAMPLES AUX?");
+    if (r.find("INVALID") != std::string::npos)
+    {
+      setup.notes.push_back("the server does not know 'MAX SAMPLES AUX?': the legacy 2 samples per frame are assumed");
+    }
+    else if (!parseNumber(r, perFrame) || perFrame < 1 || perFrame > 1000 || perFrame != std::floor(perFrame))
+    {
+      throw bad("MAX SAMPLES AUX?", r, "a number of samples per frame");
+    }
+  }
+  setup.rate = perFrame / interval;
+  if (!(setup.rate >= 1.0 && setup.rate <= 10000.0))
+  {
+    throw DriverError("Delsys Trigno at " + where + ": auxiliary rate " + std::to_string(setup.rate) +
+      " Hz (MAX SAMPLES AUX / FRAME INTERVAL) is outside 1..10000 Hz");
+  }
+  if (beforeStart)
+  {
+    beforeStart(setup);
+  }
+  {
+    const std::string r = ask("START");
+    if (r.find("OK") == std::string::npos)
+    {
+      throw bad("START", r, "OK; is another program the master of the server?");
+    }
+  }
+  return setup;
+}
+
+std::vector<DeviceInfo> trignoDevices(const TrignoSetup& setup, const std::string& mapping)
+{
+  const std::vector<std::pair<int, std::string>> entries = parseTrignoMapping(mapping);
+  std::vector<DeviceInfo> devices;
+  const auto& thesis = trackedPointNames();
+  for (std::size_t i = 0; i < setup.slots.size(); ++i)
+  {
+    DeviceInfo d;
+    d.id = "trigno" + std::to_string(setup.slots[i]);
+    d.product = "Trigno sensor type " + (i < setup.types.size() ? setup.types[i] : std::string("?"));
+    d.point = i < thesis.size() ? thesis[i] : d.id;
+    for (const auto& m : entries)
+    {
+      if (m.first == setup.slots[i])
+      {
+        d.point = m.second;
+      }
+    }
+    devices.push_back(d);
+  }
+  return devices;
+}
+
+TrignoAuxDecoder::TrignoAuxDecoder(std::vector<int> slots, double rate)
+  : Slots(std::move(slots))
+  , Rate(rate)
+{
+  for (int n : this->Slots)
+  {
+    if (n < 1 || n > TrignoSlots)
+    {
+      throw std::invalid_argument("TrignoAuxDecoder: slot " + std::to_string(n) + " is outside 1..16");
+    }
+  }
+  if (!(rate > 0.0) || !std::isfinite(rate))
+  {
+    throw std::invalid_argument("TrignoAuxDecoder: the rate must be positive and finite");
+  }
+  this->Pending.reserve(AuxFrameBytes);
+}
+
+TrignoAuxDecoder::Counts TrignoAuxDecoder::feed(const std::uint8_t* data, std::size_t n, double now,
+  const std::function<void(const Sample&)>& onSample)
+{
+  Counts counts;
+  std::size_t pos = 0;
+  while (pos < n)
+  {
+    // Complete the pending frame, or decode whole frames in place.
+    const std::uint8_t* frame = nullptr;
+    if (!this->Pending.empty() || n - pos < AuxFrameBytes)
+    {
+      const std::size_t take = std::min(AuxFrameBytes - this->Pending.size(), n - pos);
+      this->Pending.insert(this->Pending.end(), data + pos, data + pos + take);
+      pos += take;
+      if (this->Pending.size() < AuxFrameBytes)
+      {
+        break;
+      }
+      frame = this->Pending.data();
+    }
+    else
+    {
+      frame = data + pos;
+      pos += AuxFrameBytes;
+    }
+    if (this->Rejoined)
+    {
+      // Frames the elapsed time accounts for were lost while away: skip
+      // their numbers so they are missing cells, not invented.
+      this->Rejoined = false;
+      const double expected = (now - this->LastFrameHostTime) * this->Rate;
+      const double skip = std::floor(expected + 0.5) - 1.0;
+      if (skip > 0 && skip < 1e12)
+      {
+        const auto s = static_cast<std::uint64_t>(skip);
+        this->NextFrame += s;
+        counts.counterGaps += s * this->Slots.size();
+      }
+    }
+    const std::uint64_t number = this->NextFrame++;
+    this->LastFrameHostTime = now;
+    ++counts.frames;
+    // Copy the frame first: onSample may throw, and Pending is reused.
+    std::array<std::uint8_t, AuxFrameBytes> bytes;
+    std::memcpy(bytes.data(), frame, AuxFrameBytes);
+    this->Pending.clear();
+    for (std::size_t d = 0; d < this->Slots.size(); ++d)
+    {
+      const std::uint8_t* v = bytes.data() + 12 * static_cast<std::size_t>(this->Slots[d] - 1);
+      Sample s;
+      s.device = static_cast<int>(d);
+      s.hostTime = now;
+      s.hasCounter = true;
+      s.counter = static_cast<std::uint32_t>(number % TrignoFrameCounterModulo);
+      s.counterModulo = TrignoFrameCounterModulo;
+      s.hasAcc = true;
+      bool ok = true;
+      for (int j = 0; j < 3; ++j)
+      {
+        const double g = decodeFloat(v + 4 * j, false);
+        ok = ok && std::isfinite(g) && std::fabs(g) <= TrignoMaxAccG;
+        s.acc[static_cast<std::size_t>(j)] = g * TrignoStandardGravity;
+      }
+      if (!ok)
+      {
+        ++counts.packetErrors;
+        continue;
+      }
+      if (onSample)
+      {
+        onSample(s);
+      }
+      ++counts.samples;
+    }
+  }
+  return counts;
+}
+
+std::size_t TrignoAuxDecoder::dropPartial()
+{
+  const std::size_t n = this->Pending.size();
+  this->Pending.clear();
+  return n;
+}
+
+void TrignoAuxDecoder::rejoined()
+{
+  this->Rejoined = this->LastFrameHostTime >= 0.0;
+}
+
+// ---------------------------------------------------------------------------
 // TrignoDriver
 
 struct TrignoDriver::Connection
 {
   int cmd = -1, aux = -1, emg = -1;
   std::string cmdBuffer;            ///< received command-port bytes not yet a reply
-  std::vector<std::uint8_t> auxBuffer; ///< partial aux frame
   std::size_t emgPending = 0;       ///< bytes of a partial EMG frame
 };
 
@@ -440,8 +726,11 @@ void TrignoDriver::closeAll(Connection& c)
   closeFd(c.aux);
   closeFd(c.emg);
   c.cmdBuffer.clear();
-  c.auxBuffer.clear();
   c.emgPending = 0;
+  if (this->Aux)
+  {
+    this->Aux->dropPartial();
+  }
 }
 
 bool TrignoDriver::sleepInterruptible(double seconds)
@@ -470,17 +759,10 @@ std::string readReply(int fd, std::string& buffer, double timeout, int wakeFd,
   const double deadline = hostNow() + timeout;
   for (;;)
   {
-    const auto end = buffer.find(Terminator);
-    if (end != std::string::npos)
+    std::string reply;
+    if (takeTrignoReply(buffer, reply, what, where))
     {
-      std::string reply = buffer.substr(0, end);
-      buffer.erase(0, end + 4);
       return reply;
-    }
-    if (buffer.size() > MaxReplyBytes)
-    {
-      throw DriverError("Delsys Trigno at " + where + ": the answer to " + what + " exceeds " +
-        std::to_string(MaxReplyBytes) + " bytes without a terminator");
     }
     const double left = deadline - hostNow();
     if (left <= 0)
@@ -532,11 +814,6 @@ void TrignoDriver::handshake(Connection& c, bool first)
     throw DriverError("Delsys Trigno: cannot connect to the command port " + where + ": " + error);
   }
   const std::string greeting = trim(readReply(c.cmd, c.cmdBuffer, o.replyTimeout, wake, "the connection (greeting)", where));
-  if (greeting.rfind(GreetingPrefix, 0) != 0)
-  {
-    throw DriverError("Delsys Trigno at " + where + ": unexpected greeting '" + printable(greeting) +
-      "' (is this a Trigno Control Utility?)");
-  }
   auto ask = [&](const std::string& command) {
     if (!sendAll(c.cmd, command + Terminator, o.replyTimeout))
     {
@@ -544,183 +821,56 @@ void TrignoDriver::handshake(Connection& c, bool first)
     }
     return trim(readReply(c.cmd, c.cmdBuffer, o.replyTimeout, wake, command, where));
   };
-  auto bad = [&](const std::string& command, const std::string& reply, const std::string& expected) {
-    return DriverError("Delsys Trigno at " + where + ": " + command + " answered '" + printable(reply) +
-      "' (expected " + expected + ")");
-  };
-  auto yesNo = [&](const std::string& command) {
-    const std::string r = ask(command);
-    if (r == "YES")
-    {
-      return true;
-    }
-    if (r == "NO")
-    {
-      return false;
-    }
-    throw bad(command, r, "YES or NO");
-  };
-
   std::vector<int> slots;
   if (first)
   {
-    if (o.sensors.empty())
-    {
-      for (int n = 1; n <= TrignoSlots; ++n)
-      {
-        if (yesNo("SENSOR " + std::to_string(n) + " PAIRED?"))
-        {
-          slots.push_back(n);
-        }
-      }
-      if (slots.empty())
-      {
-        throw DriverError("Delsys Trigno at " + where + ": no sensor is paired");
-      }
-    }
-    else
-    {
-      slots = o.sensors;
-    }
+    slots = o.sensors; // empty: every paired slot
   }
   else
   {
     std::lock_guard<std::mutex> lock(this->Mutex);
     slots = this->Slots;
   }
-  if (!first || !o.sensors.empty())
-  {
-    for (int n : slots)
+  // Between the queries and START: the rate must not have changed across a
+  // reconnection, and the data ports are connected.
+  auto connectData = [&](const TrignoSetup& setup) {
+    if (!first)
     {
-      if (!yesNo("SENSOR " + std::to_string(n) + " PAIRED?"))
+      const double before = this->rate();
+      if (std::fabs(setup.rate - before) > 1e-6 * before)
       {
-        throw DriverError("Delsys Trigno at " + where + ": sensor " + std::to_string(n) + " is not paired");
+        throw DriverError("Delsys Trigno at " + where + ": the auxiliary rate changed from " +
+          std::to_string(before) + " to " + std::to_string(setup.rate) + " Hz");
       }
     }
-  }
-  std::vector<std::string> types;
-  for (int n : slots)
-  {
-    const std::string command = "SENSOR " + std::to_string(n) + " TYPE?";
-    const std::string r = ask(command);
-    if (r.empty() || r.size() > 8 || r.find_first_not_of(
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789") != std::string::npos)
+    c.aux = connectTcp(o.host, o.auxPort, o.connectTimeout, error, wake);
+    if (c.aux < 0)
     {
-      throw bad(command, r, "a sensor type letter");
+      throw DriverError("Delsys Trigno: cannot connect to the auxiliary data port " + this->endpoint(o.auxPort) + ": " + error);
     }
-    types.push_back(r);
-  }
-  // Pin the byte order and the legacy layout of the auxiliary port.
-  {
-    const std::string r = ask("ENDIAN LITTLE");
-    if (r.find("OK") == std::string::npos)
+    if (o.emgPort > 0)
     {
-      throw bad("ENDIAN LITTLE", r, "OK");
+      c.emg = connectTcp(o.host, o.emgPort, o.connectTimeout, error, wake);
+      if (c.emg < 0)
+      {
+        throw DriverError("Delsys Trigno: cannot connect to the EMG data port " + this->endpoint(o.emgPort) + ": " + error);
+      }
     }
-  }
-  std::vector<std::string> notes;
-  for (const char* command : { "BACKWARDS COMPATIBILITY ON", "UPSAMPLE OFF" })
-  {
-    const std::string r = ask(command);
-    if (r.find("INVALID") != std::string::npos)
-    {
-      notes.push_back(std::string("the server does not know '") + command + "' (a legacy server)");
-    }
-    else if (r.find("OK") == std::string::npos)
-    {
-      throw bad(command, r, "OK");
-    }
-  }
-  // The legacy frame: 13.5 ms holding 2 auxiliary samples (148.148 Hz),
-  // assumed when the server does not know the queries (older versions).
-  double interval = 0.0135, perFrame = 2;
-  {
-    const std::string r = ask("FRAME INTERVAL?");
-    if (r.find("INVALID") != std::string::npos)
-    {
-      notes.push_back("the server does not know 'FRAME INTERVAL?': the legacy 13.5 ms frame is assumed");
-    }
-    else if (!parseNumber(r, interval) || !(interval > 0.0) || interval > 10.0)
-    {
-      throw bad("FRAME INTERVAL?", r, "a frame interval in seconds");
-    }
-  }
-  {
-    const std::string r = ask("MAX SAMPLES AUX?");
-    if (r.find("INVALID") != std::string::npos)
-    {
-      notes.push_back("the server does not know 'MAX SAMPLES AUX?': the legacy 2 samples per frame are assumed");
-    }
-    else if (!parseNumber(r, perFrame) || perFrame < 1 || perFrame > 1000 || perFrame != std::floor(perFrame))
-    {
-      throw bad("MAX SAMPLES AUX?", r, "a number of samples per frame");
-    }
-  }
-  const double rate = perFrame / interval;
-  if (!(rate >= 1.0 && rate <= 10000.0))
-  {
-    throw DriverError("Delsys Trigno at " + where + ": auxiliary rate " + std::to_string(rate) +
-      " Hz (MAX SAMPLES AUX / FRAME INTERVAL) is outside 1..10000 Hz");
-  }
-  if (!first)
-  {
-    const double before = this->rate();
-    if (std::fabs(rate - before) > 1e-6 * before)
-    {
-      throw DriverError("Delsys Trigno at " + where + ": the auxiliary rate changed from " +
-        std::to_string(before) + " to " + std::to_string(rate) + " Hz");
-    }
-  }
-  c.aux = connectTcp(o.host, o.auxPort, o.connectTimeout, error, wake);
-  if (c.aux < 0)
-  {
-    throw DriverError("Delsys Trigno: cannot connect to the auxiliary data port " + this->endpoint(o.auxPort) + ": " + error);
-  }
-  if (o.emgPort > 0)
-  {
-    c.emg = connectTcp(o.host, o.emgPort, o.connectTimeout, error, wake);
-    if (c.emg < 0)
-    {
-      throw DriverError("Delsys Trigno: cannot connect to the EMG data port " + this->endpoint(o.emgPort) + ": " + error);
-    }
-  }
-  {
-    const std::string r = ask("START");
-    if (r.find("OK") == std::string::npos)
-    {
-      throw bad("START", r, "OK; is another program the master of the server?");
-    }
-  }
+  };
+  const TrignoSetup setup = negotiateTrigno(greeting, slots, ask, connectData, where);
   if (first)
   {
-    std::vector<std::pair<int, std::string>> mapping = parseTrignoMapping(o.mapping);
-    std::vector<DeviceInfo> devices;
-    const auto& thesis = trackedPointNames();
-    for (std::size_t i = 0; i < slots.size(); ++i)
-    {
-      DeviceInfo d;
-      d.id = "trigno" + std::to_string(slots[i]);
-      d.product = "Trigno sensor type " + types[i];
-      d.point = i < thesis.size() ? thesis[i] : d.id;
-      for (const auto& m : mapping)
-      {
-        if (m.first == slots[i])
-        {
-          d.point = m.second;
-        }
-      }
-      devices.push_back(d);
-    }
+    std::vector<DeviceInfo> devices = trignoDevices(setup, o.mapping);
     std::lock_guard<std::mutex> lock(this->Mutex);
-    this->Slots = slots;
+    this->Slots = setup.slots;
     this->Devices = devices;
-    this->Rate = rate;
+    this->Rate = setup.rate;
   }
   {
     std::lock_guard<std::mutex> lock(this->Mutex);
     this->Greeting = greeting;
   }
-  for (const auto& n : notes)
+  for (const auto& n : setup.notes)
   {
     this->emit(Event::Kind::Info, "Delsys Trigno at " + where + ": " + n);
   }
@@ -772,13 +922,14 @@ void TrignoDriver::start(Sink& sink)
   this->Timeouts = 0;
   this->DeviceLosses = 0;
   this->Reconnections = 0;
-  this->NextFrame = 0;
-  this->LastFrameHostTime = -1.0;
+  this->Aux.reset();
   this->TheSink = &sink; // the first handshake may report Info (legacy server); errors are thrown
   this->Conn.reset(new Connection());
   try
   {
     this->handshake(*this->Conn, true);
+    std::lock_guard<std::mutex> lock(this->Mutex);
+    this->Aux.reset(new TrignoAuxDecoder(this->Slots, this->Rate));
   }
   catch (...)
   {
@@ -903,15 +1054,9 @@ void TrignoDriver::worker()
 bool TrignoDriver::streamUntilLost(Connection& c)
 {
   const TrignoOptions& o = this->Options;
-  std::vector<int> slots;
-  double rate = 0;
-  {
-    std::lock_guard<std::mutex> lock(this->Mutex);
-    slots = this->Slots;
-    rate = this->Rate;
-  }
   const std::string where = this->endpoint(o.auxPort);
-  bool rejoined = this->LastFrameHostTime >= 0.0;
+  TrignoAuxDecoder& aux = *this->Aux;
+  aux.rejoined(); // no effect before the first frame
   double lastByte = hostNow();
   bool stalled = false;
   std::uint64_t reportedErrors = this->PacketErrors.load();
@@ -936,14 +1081,14 @@ bool TrignoDriver::streamUntilLost(Connection& c)
 
   // The connection is lost: a partial frame left is a truncated frame.
   auto lost = [&](double now) {
-    if (!c.auxBuffer.empty())
+    const std::size_t partial = aux.dropPartial();
+    if (partial > 0)
     {
       ++this->PacketErrors;
       this->emit(Event::Kind::PacketError, "Delsys Trigno at " + where + ": truncated frame (" +
-          std::to_string(c.auxBuffer.size()) + " of " + std::to_string(AuxFrameBytes) +
+          std::to_string(partial) + " of " + std::to_string(AuxFrameBytes) +
           " bytes) at the end of the connection");
       reportedErrors = this->PacketErrors.load();
-      c.auxBuffer.clear();
     }
     reportErrors(now, true);
     return true;
@@ -1019,55 +1164,14 @@ bool TrignoDriver::streamUntilLost(Connection& c)
           stalled = false;
           this->emit(Event::Kind::Info, "Delsys Trigno at " + where + ": data again after a stall");
         }
-        c.auxBuffer.insert(c.auxBuffer.end(), chunk.begin(), chunk.begin() + k);
-        std::size_t offset = 0;
-        while (c.auxBuffer.size() - offset >= AuxFrameBytes)
-        {
-          const std::uint8_t* frame = c.auxBuffer.data() + offset;
-          offset += AuxFrameBytes;
-          if (rejoined)
-          {
-            // Frames the elapsed time accounts for were lost while away:
-            // skip their numbers so they are missing cells, not invented.
-            rejoined = false;
-            const double expected = (now - this->LastFrameHostTime) * rate;
-            const double skip = std::floor(expected + 0.5) - 1.0;
-            if (skip > 0 && skip < 1e12)
-            {
-              const auto s = static_cast<std::uint64_t>(skip);
-              this->NextFrame += s;
-              this->CounterGaps += s * slots.size();
-            }
-          }
-          const std::uint64_t number = this->NextFrame++;
-          this->LastFrameHostTime = now;
-          for (std::size_t d = 0; d < slots.size(); ++d)
-          {
-            const std::uint8_t* v = frame + 12 * static_cast<std::size_t>(slots[d] - 1);
-            Sample s;
-            s.device = static_cast<int>(d);
-            s.hostTime = now;
-            s.hasCounter = true;
-            s.counter = static_cast<std::uint32_t>(number % FrameCounterModulo);
-            s.counterModulo = FrameCounterModulo;
-            s.hasAcc = true;
-            bool ok = true;
-            for (int j = 0; j < 3; ++j)
-            {
-              const double g = decodeFloat(v + 4 * j, false);
-              ok = ok && std::isfinite(g) && std::fabs(g) <= TrignoMaxAccG;
-              s.acc[static_cast<std::size_t>(j)] = g * TrignoStandardGravity;
-            }
-            if (!ok)
-            {
-              ++this->PacketErrors;
-              continue;
-            }
+        // Counted per sample, as they are delivered (stats() is read meanwhile).
+        const TrignoAuxDecoder::Counts counts =
+          aux.feed(chunk.data(), static_cast<std::size_t>(k), now, [this](const Sample& s) {
             this->TheSink->onSample(s);
             ++this->Samples;
-          }
-        }
-        c.auxBuffer.erase(c.auxBuffer.begin(), c.auxBuffer.begin() + static_cast<std::ptrdiff_t>(offset));
+          });
+        this->PacketErrors += counts.packetErrors;
+        this->CounterGaps += counts.counterGaps;
         reportErrors(now, false);
       }
     }
