@@ -53,8 +53,10 @@ need_build() {
 cmd_build() {
   command -v clang++ >/dev/null || die "clang++ not found (Debian packages clang and libclang-rt-14-dev)"
   if [ ! -f "$build/build.ninja" ]; then
+    local launcher=()
+    command -v ccache >/dev/null && launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
     CC=clang CXX=clang++ cmake -S "$here/Testing/Fuzz" -B "$build" -G Ninja \
-      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIMU_SHARED_DATA_DIR="$shared"
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIMU_SHARED_DATA_DIR="$shared" "${launcher[@]}"
   fi
   # One job per core but at most 2: the machine is shared.
   local jobs; jobs="$(nproc)"; [ "$jobs" -gt 2 ] && jobs=2

@@ -18,7 +18,7 @@ packages=(
   qtxmlpatterns5-dev-tools
   libeigen3-dev nlohmann-json3-dev libusb-1.0-0-dev umockdev libumockdev-dev
   libgtest-dev libbenchmark-dev
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev ccache
   xvfb xauth python3-numpy python3-scipy python3-h5py python3-matplotlib python3-pil
 )
 missing=()
@@ -36,8 +36,12 @@ else
 fi
 
 build="${IMU_BUILD_DIR:-$here/build}"
+# Paths inside the clone are hashed relative to it, so another clone's objects are reused.
+export CCACHE_BASEDIR="$here" CCACHE_NOHASHDIR=true
 if [ ! -f "$build/build.ninja" ]; then
-  cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
+  # ccache: a fresh clone (CI) rebuilds only what changed since the last build on this machine.
+  cmake -S "$here" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+    -DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache
 fi
 cmake --build "$build" -j "$(nproc)"
 
