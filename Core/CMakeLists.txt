@@ -6,8 +6,9 @@
 #
 # include/imu/<stage>/, src/<stage>/ and tests/<stage>/ mirror each other.
 # imu_core bundles the stages the VTK layer uses; imu_usb (the libusb driver)
-# and imu_testing (the device emulators the tests and tools use) exist when
-# their system libraries were found, and the rest asks if(TARGET ...).
+# and imu_testing_usb (the MTi emulated on umockdev) exist when their system
+# libraries were found, and the rest asks if(TARGET ...); imu_testing (the
+# Trigno emulator) is for the tests and tools only.
 
 find_package(Threads REQUIRED)
 
@@ -27,7 +28,7 @@ imu_stage(base
           src/base/Text.cpp src/base/TimeSeries.cpp
   DEPENDS Eigen3::Eigen nlohmann_json::nlohmann_json)
 imu_stage(io
-  SOURCES src/io/MotionBIDS.cpp src/io/Units.cpp
+  SOURCES src/io/MotionBIDS.cpp src/io/MotionBIDSAppender.cpp src/io/Units.cpp
   DEPENDS imu_base)
 imu_stage(conditioning
   SOURCES src/conditioning/Butterworth.cpp src/conditioning/Calibration.cpp src/conditioning/CalibrationJson.cpp
@@ -46,7 +47,9 @@ imu_stage(sim
 # Threads: the live drivers stream from worker threads.
 imu_stage(live
   SOURCES src/live/Live.cpp src/live/LiveSession.cpp src/live/LiveDrivers.cpp
-          src/live/xbus/XBus.cpp src/live/xbus/XBusCapture.cpp src/live/trigno/Trigno.cpp
+          src/live/Socket.cpp src/live/xbus/XBus.cpp src/live/xbus/XBusCapture.cpp
+          src/live/SessionRecorder.cpp src/live/SessionCapture.cpp
+          src/live/trigno/TrignoProtocol.cpp src/live/trigno/Trigno.cpp
   DEPENDS imu_io imu_sim Threads::Threads)
 
 add_library(imu_core INTERFACE)
@@ -69,14 +72,18 @@ if (LIBUSB_FOUND)
   add_library(imu_usb ALIAS imu_live_usb)
 endif ()
 
-# imu_testing: the emulators of the devices (an MTi on umockdev, beside the
-# Delsys Trigno server emulator that lives with its protocol today), for the
-# tests, the benchmarks and the emulator tools; not part of imu_core.
+# imu_testing: the emulators of the devices, for the tests, the benchmarks
+# and the emulator tools; not part of imu_core, headers in src/testing/ (not
+# public). The Delsys Trigno server emulator always; the MTi emulated on
+# umockdev (imu_testing_usb) when libusb and umockdev were found.
+imu_stage(testing
+  SOURCES src/testing/TrignoEmulator.cpp
+  DEPENDS imu_live)
+target_include_directories(imu_testing PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src/testing")
 if (TARGET imu_live_usb AND UMOCKDEV_FOUND)
-  imu_stage(testing
+  imu_stage(testing_usb
     SOURCES src/testing/XBusEmulator.cpp
-    DEPENDS imu_live PkgConfig::UMOCKDEV)
-  target_include_directories(imu_testing PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src/testing")
+    DEPENDS imu_testing imu_live_usb PkgConfig::UMOCKDEV)
   find_library(IMU_UMOCKDEV_PRELOAD NAMES libumockdev-preload.so.0 libumockdev-preload.so
     DOC "umockdev's preload library (the USB tests run with it in LD_PRELOAD)")
   find_program(IMU_UMOCKDEV_RUN NAMES umockdev-run)

@@ -33,9 +33,10 @@ imu_stage_tests(fusion imu_fusion
   fusion/test_FusionClassic.cpp fusion/test_FusionTrust.cpp fusion/test_FusionTrustFast.cpp fusion/test_FusionVQF.cpp)
 imu_stage_tests(body imu_body body/test_KneeAxis.cpp body/test_Skeleton.cpp body/test_Streaming.cpp)
 imu_stage_tests(sim imu_sim sim/test_VirtualSubject.cpp)
-imu_stage_tests(live imu_live
+imu_stage_tests(live "imu_live;imu_testing"
   live/test_LiveAssembler.cpp live/test_LiveDrivers.cpp live/test_LiveRecordingFaults.cpp live/test_LiveSession.cpp
-  live/xbus/test_XBus.cpp live/xbus/test_XBusCapture.cpp live/trigno/test_Trigno.cpp)
+  live/xbus/test_XBus.cpp live/xbus/test_XBusCapture.cpp live/trigno/test_Trigno.cpp
+  live/trigno/test_TrignoProtocol.cpp)
 
 # The layering itself: no stage includes a stage above it.
 find_program(IMU_CHECK_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -44,13 +45,13 @@ add_test(NAME core.stage_dependencies
 set_tests_properties(core.stage_dependencies PROPERTIES LABELS core)
 
 # USB: the unchanged libusb code path against MTi devices emulated by
-# umockdev (imu_testing). Each test runs in its own process with umockdev's
+# umockdev (imu_testing_usb). Each test runs in its own process with umockdev's
 # preload library, which redirects /sys, /dev and the usbfs ioctls of libusb
 # to the emulator (the same as running under umockdev-wrapper); without it
 # the binaries exit 77. RESOURCE_LOCK: one emulation at a time; two umockdev
 # testbeds side by side on the loaded machine once lost the preload's ioctl
 # socket (errno 104).
-if (TARGET imu_testing AND IMU_UMOCKDEV_PRELOAD)
+if (TARGET imu_testing_usb AND IMU_UMOCKDEV_PRELOAD)
   foreach (_t IN ITEMS usb usb_fault)
     if (_t STREQUAL "usb")
       add_executable(imu_usb_tests live/usb/test_UsbXBus.cpp live/usb/test_UsbLiveSession.cpp
@@ -63,7 +64,7 @@ if (TARGET imu_testing AND IMU_UMOCKDEV_PRELOAD)
       add_executable(imu_usb_fault_tests live/usb/test_UsbFaults.cpp)
       set(_timeout 120)
     endif ()
-    target_link_libraries("imu_${_t}_tests" PRIVATE imu_live_usb imu_testing PkgConfig::LIBUSB GTest::gtest)
+    target_link_libraries("imu_${_t}_tests" PRIVATE imu_live_usb imu_testing_usb PkgConfig::LIBUSB GTest::gtest)
     target_include_directories("imu_${_t}_tests" PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
     target_compile_options("imu_${_t}_tests" PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
     target_compile_definitions("imu_${_t}_tests" PRIVATE

@@ -5,7 +5,7 @@
 # (imu::live::TrignoEmulator), so the Trigno mode of the base station can be
 # tried, demonstrated and tested without the hardware.
 add_executable(imu_trigno_emulator imu_trigno_emulator.cpp)
-target_link_libraries(imu_trigno_emulator PRIVATE imu_live)
+target_link_libraries(imu_trigno_emulator PRIVATE imu_testing)
 
 # imu_usb_probe: lists the matching USB devices and streams for N seconds.
 if (TARGET imu_live_usb)

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // imu_trigno_emulator: a command-line Delsys Trigno Control Utility emulator
-// (imu::live::TrignoEmulator, imu/Trigno.h), so that the Trigno mode of the
+// (imu::live::TrignoEmulator, Core/src/testing/TrignoEmulator.h), so that the Trigno mode of the
 // IMU Base Station can be tried without the hardware, and scripts can test it.
 // It prints "command C aux A emg E" (the TCP ports) on one line of stdout,
 // flushes, and serves until its duration ends, SIGINT/SIGTERM, or (with
@@ -12,6 +12,8 @@
 // port (hand-written: a poll()-driven byte relay, one connection pair per
 // port, closed together so the emulator's "drop" fault reaches the client).
 #include "imu/live/trigno/Trigno.h"
+
+#include "TrignoEmulator.h"
 
 #include <arpa/inet.h>
 #include <cerrno>

@@ -6,7 +6,12 @@
 #include <cstring>
 #include <random>
 
+#include <csignal>
+#include <ctime>
+
 #include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -67,6 +72,66 @@ FileError::FileError(const std::string& path, const std::string& message)
 std::string systemReason(int err)
 {
   return std::strerror(err);
+}
+
+BlockFileSizeSignal::BlockFileSizeSignal()
+{
+  sigemptyset(&this->Set);
+  sigaddset(&this->Set, SIGXFSZ);
+  pthread_sigmask(SIG_BLOCK, &this->Set, &this->Old);
+  sigset_t pending;
+  sigemptyset(&pending);
+  sigpending(&pending);
+  this->WasPending = sigismember(&pending, SIGXFSZ) == 1;
+}
+
+BlockFileSizeSignal::~BlockFileSizeSignal()
+{
+  const int saved = errno;
+  if (sigismember(&this->Old, SIGXFSZ) != 1)
+  {
+    sigset_t pending;
+    sigemptyset(&pending);
+    sigpending(&pending);
+    if (!this->WasPending && sigismember(&pending, SIGXFSZ) == 1)
+    {
+      const timespec zero{ 0, 0 };
+      while (sigtimedwait(&this->Set, nullptr, &zero) < 0 && errno == EINTR)
+      {
+      }
+    }
+  }
+  pthread_sigmask(SIG_SETMASK, &this->Old, nullptr);
+  errno = saved;
+}
+
+bool writeAll(int fd, const char* data, std::size_t n)
+{
+  while (n > 0)
+  {
+    const ssize_t w = ::write(fd, data, n);
+    if (w < 0)
+    {
+      if (errno == EINTR)
+      {
+        continue;
+      }
+      return false;
+    }
+    data += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+std::string writeErrorReason(int err)
+{
+  std::string s = std::strerror(err);
+  if (err == EFBIG)
+  {
+    s += " (the file-size limit RLIMIT_FSIZE, ulimit -f, was reached)";
+  }
+  return s;
 }
 
 PathKind pathKind(const std::string& path)

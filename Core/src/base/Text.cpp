@@ -39,14 +39,17 @@ std::string number(double v, int precision)
   return s.str();
 }
 
-std::string printable(std::string_view s, std::size_t limit)
+namespace
+{
+
+std::string escaped(std::string_view s, std::size_t limit, unsigned char highest)
 {
   std::string out;
   const std::size_t n = std::min(s.size(), limit);
   for (std::size_t i = 0; i < n; ++i)
   {
     const unsigned char c = static_cast<unsigned char>(s[i]);
-    if (c >= 0x20 && c != 0x7F)
+    if (c >= 0x20 && c != 0x7F && c <= highest)
     {
       out.push_back(static_cast<char>(c));
     }
@@ -63,6 +66,18 @@ std::string printable(std::string_view s, std::size_t limit)
     out += "...";
   }
   return out;
+}
+
+} // namespace
+
+std::string printable(std::string_view s, std::size_t limit)
+{
+  return escaped(s, limit, 0xFF);
+}
+
+std::string printableAscii(std::string_view s, std::size_t limit)
+{
+  return escaped(s, limit, 0x7E);
 }
 
 std::string quote(std::string_view s)

@@ -86,7 +86,7 @@ using Parts = std::vector<std::pair<std::string, std::string>>;
 /// A printable, bounded rendering of an untrusted cell for error messages.
 std::string cellText(std::string_view cell)
 {
-  return "'" + text::printable(cell) + "'";
+  return "'" + text::printableAscii(cell) + "'";
 }
 
 /// Cells are trimmed of spaces and carriage returns (a tab separates them).

@@ -11,6 +11,8 @@
 #include "imu/io/MotionBIDS.h"
 #include "imu/base/LiveWindow.h"
 #include "imu/live/trigno/Trigno.h"
+
+#include "TrignoEmulator.h"
 #include "imu/live/xbus/XBusCapture.h"
 
 #include <gtest/gtest.h>
@@ -750,6 +752,13 @@ TEST(LiveSession, WaitForRowsWakesOnRowsTimesOutWithoutDataAndReturnsOnStop)
     EXPECT_EQ(w.find("p1_ACCEL")->at(r, 0), 1.0);
     EXPECT_EQ(w.find("p1_GYRO")->at(r, 2), -1.0);
   }
+  // The device thread is done, but its last samples may still be queued
+  // (the loop above stops at 10 rows of the 11): a wait takes them in and
+  // says so; at most one more row can come.
+  for (int i = 0; i < 3 && session.waitForRows(0.05); ++i)
+  {
+  }
+  EXPECT_LE(session.sessionSamples(), 11);
   const std::int64_t rows = session.sessionSamples();
   // Everything is in: the next wait has no new data and times out.
   EXPECT_FALSE(session.waitForRows(0.05));

@@ -25,6 +25,9 @@
 #define imu_FileIO_h
 
 #include "imu/base/Error.h"
+
+#include <csignal>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
@@ -73,6 +76,43 @@ std::string readRegularFile(const std::string& path, std::uint64_t maxBytes);
 
 /// strerror(err) as a std::string.
 std::string systemReason(int err);
+
+/// SIGXFSZ blocked in the calling thread while the object lives. A write(2)
+/// that would take a file past RLIMIT_FSIZE makes the kernel send SIGXFSZ to
+/// the writing thread (to that thread only: verified on this project's Linux
+/// 6.18 by LiveSession.RecordingSurvivesTheFileSizeLimit) and, when the
+/// thread blocks it, write the part that fits and then fail with EFBIG. The
+/// signal's default action ends the whole process with a core dump, which in
+/// ParaView would take the session on screen and every unsaved pipeline with
+/// it, for a file that merely got too big. So a thread that only writes a
+/// recording blocks it for its whole life (a signal left pending there is
+/// discarded when the thread ends), and writes on a thread of the host
+/// application (ParaView's main thread) block it around each call and take
+/// the signal their own write raised before unblocking, so it is never
+/// delivered later. The process's disposition is never changed: ignoring
+/// SIGXFSZ process-wide would change it for the host application's own
+/// writes too.
+class BlockFileSizeSignal
+{
+public:
+  BlockFileSizeSignal();
+  ~BlockFileSizeSignal();
+  BlockFileSizeSignal(const BlockFileSizeSignal&) = delete;
+  BlockFileSizeSignal& operator=(const BlockFileSizeSignal&) = delete;
+
+private:
+  sigset_t Set;
+  sigset_t Old;
+  bool WasPending = false;
+};
+
+/// Writes all of [data, data + n) to fd (retrying short writes and EINTR);
+/// false with errno set.
+bool writeAll(int fd, const char* data, std::size_t n);
+
+/// strerror(err), naming the file-size limit for EFBIG ("File too large"
+/// alone does not say which limit).
+std::string writeErrorReason(int err);
 
 /// A file written under a temporary name beside `path` and renamed into place
 /// by commit(). Without commit() (an exception, a failed write) the temporary

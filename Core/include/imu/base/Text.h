@@ -29,6 +29,10 @@ std::string number(double v, int precision = 4);
 /// characters with "...".
 std::string printable(std::string_view s, std::size_t limit = 40);
 
+/// As printable(), for text that must stay ASCII (protocol replies, table
+/// cells shown in messages): every byte outside 0x20..0x7E as \xNN.
+std::string printableAscii(std::string_view s, std::size_t limit = 40);
+
 /// printable() in double quotes.
 std::string quote(std::string_view s);
 

@@ -149,6 +149,9 @@ struct SessionStats
   DriverStats driver;                ///< the driver's own counters
 };
 
+struct SessionRecorder;
+struct SessionCapture;
+
 class LiveSession : public Sink
 {
 public:
@@ -230,10 +233,10 @@ public:
   void onEvent(const Event& event) override;
   void onRawBytes(int device, const std::uint8_t* data, std::size_t n) override;
 
+  /// Cells of a device in a session row: acc 3, gyr 3, mag 3, quat 4.
+  static constexpr int Fields = 13;
+
 private:
-  struct Recorder;
-  struct Capture;
-  static constexpr int Fields = 13; ///< acc 3, gyr 3, mag 3, quat 4 per device
 
   SessionOptions Options; ///< for the next start()
   SessionOptions Active;  ///< of the running session
@@ -279,8 +282,8 @@ private:
   std::int64_t NextIndex = 0;       ///< session index of the next row (= rows produced)
   std::int64_t FirstIndex = 0;      ///< session index of the window's first row
   SessionStats Counters;
-  std::unique_ptr<Recorder> Rec;
-  std::unique_ptr<Capture> Cap;
+  std::unique_ptr<SessionRecorder> Rec;
+  std::unique_ptr<SessionCapture> Cap;
   std::string MotionPath;
   std::string CapturePath;
 

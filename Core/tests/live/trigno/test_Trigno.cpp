@@ -6,6 +6,8 @@
 // on counts and values only (no wall-clock figures); every wait is bounded.
 #include "imu/live/trigno/Trigno.h"
 
+#include "TrignoEmulator.h"
+
 #include <gtest/gtest.h>
 
 #include <arpa/inet.h>

@@ -3,7 +3,7 @@
 // the handshake's conversation and the auxiliary frame decoder, on bytes the
 // test writes itself. The driver end to end is tested in test_Trigno.cpp;
 // these pin the byte handling that Testing/Fuzz/fuzz_trigno.cpp fuzzes.
-#include "imu/Trigno.h"
+#include "imu/live/trigno/Trigno.h"
 
 #include <gtest/gtest.h>
 
