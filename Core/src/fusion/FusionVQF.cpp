@@ -20,7 +20,7 @@ namespace fusion
 {
 using namespace vqfdetail;
 
-void VQFStream::Lp2::design(double step, double timeConstant)
+void VQFState::Lp2::design(double step, double timeConstant)
 {
   // 2nd-order Butterworth low-pass by the bilinear transform with the cutoff
   // pre-warped: fc = sqrt(2) / (2 pi tau) (so a step response settles like a
@@ -110,7 +110,7 @@ VQFStream::VQFStream(const VQFParams& params)
   const double s0 = params.biasSigmaInit * kDeg;
   for (int i = 0; i < 3; ++i)
   {
-    this->Pb[i][i] = s0 * s0;
+    this->S.Pb[i][i] = s0 * s0;
   }
 }
 
@@ -118,10 +118,10 @@ void VQFStream::setBias(const double b[3], double sigma)
 {
   for (int i = 0; i < 3; ++i)
   {
-    this->B[i] = b[i];
+    this->S.B[i] = b[i];
     for (int j = 0; j < 3; ++j)
     {
-      this->Pb[i][j] = i == j ? sigma * sigma : 0.0;
+      this->S.Pb[i][j] = i == j ? sigma * sigma : 0.0;
     }
   }
 }
@@ -130,134 +130,150 @@ void VQFStream::quaternion(double q[4]) const
 {
   double q6[4];
   this->quaternion6D(q6);
-  const double qz[4] = { std::cos(0.5 * this->Delta), 0.0, 0.0, std::sin(0.5 * this->Delta) };
+  const double qz[4] = { std::cos(0.5 * this->S.Delta), 0.0, 0.0, std::sin(0.5 * this->S.Delta) };
   qmul(qz, q6, q);
 }
 
 void VQFStream::quaternion6D(double q[4]) const
 {
-  qmul(this->QAcc, this->QGyr, q);
+  qmul(this->S.QAcc, this->S.QGyr, q);
 }
 
 void VQFStream::bias(double b[3]) const
 {
-  b[0] = this->B[0];
-  b[1] = this->B[1];
-  b[2] = this->B[2];
+  b[0] = this->S.B[0];
+  b[1] = this->S.B[1];
+  b[2] = this->S.B[2];
 }
 
 double VQFStream::biasSigma() const
 {
-  return std::sqrt(std::max({ this->Pb[0][0], this->Pb[1][1], this->Pb[2][2] }));
+  return std::sqrt(std::max({ this->S.Pb[0][0], this->S.Pb[1][1], this->S.Pb[2][2] }));
 }
 
 void VQFStream::biasVariance(double v[3]) const
 {
-  v[0] = this->Pb[0][0];
-  v[1] = this->Pb[1][1];
-  v[2] = this->Pb[2][2];
+  v[0] = this->S.Pb[0][0];
+  v[1] = this->S.Pb[1][1];
+  v[2] = this->S.Pb[2][2];
 }
 
 void VQFStream::update(double dt, const double gyr[3], const double acc[3], const double* mag)
 {
   if (!(dt > 0.0) || !std::isfinite(dt) || !finite3(gyr) || !finite3(acc))
   {
-    this->LastValid = false;
+    this->S.LastValid = false;
     return;
   }
-  this->LastValid = true;
-  const VQFParams& p = this->P;
-  const bool first = !this->Initialized;
-  this->Initialized = true;
-  this->Elapsed += dt;
+  this->S.LastValid = true;
+  const bool first = !this->S.Initialized;
+  this->S.Initialized = true;
+  this->S.Elapsed += dt;
+  this->gyroscopeStep(dt, gyr);
+  const Inclination inc = this->accelerometerStep(dt, acc, first);
+  const double lowPassedGyr2 = this->restStep(dt, gyr, acc);
+  this->biasStep(dt, inc, first);
+  if (mag && finite3(mag))
+  {
+    this->magnetometerStep(dt, mag, lowPassedGyr2);
+  }
+  this->S.LastDt = dt;
+}
 
   // 1. strapdown integration of the bias-corrected rate over the step
+void VQFStream::gyroscopeStep(double dt, const double gyr[3])
+{
+  const double w[3] = { gyr[0] - this->S.B[0], gyr[1] - this->S.B[1], gyr[2] - this->S.B[2] };
+  const double rate2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+  // half the rotation angle over the step, squared
+  const double x2 = 0.25 * rate2 * dt * dt;
+  if (x2 > 0.0)
   {
-    const double w[3] = { gyr[0] - this->B[0], gyr[1] - this->B[1], gyr[2] - this->B[2] };
-    const double rate2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
-    // half the rotation angle over the step, squared
-    const double x2 = 0.25 * rate2 * dt * dt;
-    if (x2 > 0.0)
+    double s, c;
+    if (x2 <= kSeriesX * kSeriesX)
     {
-      double s, c;
-      if (x2 <= kSeriesX * kSeriesX)
-      {
-        // s = sin(x) / rate = (sin(x) / x) dt / 2
-        double sinc;
-        sincHalf(x2, sinc, c);
-        s = sinc * 0.5 * dt;
-      }
-      else
-      {
-        const double rate = std::sqrt(rate2);
-        s = std::sin(0.5 * rate * dt) / rate;
-        c = std::cos(0.5 * rate * dt);
-      }
-      const double dq[4] = { c, s * w[0], s * w[1], s * w[2] };
-      double qn[4];
-      qmul(this->QGyr, dq, qn);
-      qnormalize(qn);
-      std::copy(qn, qn + 4, this->QGyr);
+      // s = sin(x) / rate = (sin(x) / x) dt / 2
+      double sinc;
+      sincHalf(x2, sinc, c);
+      s = sinc * 0.5 * dt;
     }
+    else
+    {
+      const double rate = std::sqrt(rate2);
+      s = std::sin(0.5 * rate * dt) / rate;
+      c = std::cos(0.5 * rate * dt);
+    }
+    const double dq[4] = { c, s * w[0], s * w[1], s * w[2] };
+    double qn[4];
+    qmul(this->S.QGyr, dq, qn);
+    qnormalize(qn);
+    std::copy(qn, qn + 4, this->S.QGyr);
   }
+}
 
-  // 2. inclination correction from the accelerometer low-passed in I
-  if (!sameStep(dt, this->AccCoef.dt))
+// 2. inclination correction from the accelerometer low-passed in I
+VQFStream::Inclination VQFStream::accelerometerStep(double dt, const double acc[3], bool first)
+{
+  const VQFParams& p = this->P;
+  if (!sameStep(dt, this->S.AccCoef.dt))
   {
-    this->AccCoef.design(dt, p.tauAcc);
-    this->RestCoef.design(dt, p.restFilterTau);
+    this->S.AccCoef.design(dt, p.tauAcc);
+    this->S.RestCoef.design(dt, p.restFilterTau);
   }
-  const double ca[5] = { this->AccCoef.b0, this->AccCoef.b1, this->AccCoef.b2, this->AccCoef.a1,
-    this->AccCoef.a2 };
+  const double ca[5] = { this->S.AccCoef.b0, this->S.AccCoef.b1, this->S.AccCoef.b2, this->S.AccCoef.a1,
+    this->S.AccCoef.a2 };
   double accI[3];
-  qrotate(this->QGyr, acc, accI);
+  qrotate(this->S.QGyr, acc, accI);
   // The 6D orientation before correction gives the rows of R that enter the
   // motion bias measurement (low-passed like the accelerometer).
   double q6[4];
-  qmul(this->QAcc, this->QGyr, q6);
+  qmul(this->S.QAcc, this->S.QGyr, q6);
   double rrows[6];
   rotationRows01(q6, rrows);
   double rb[2];
   for (int r = 0; r < 2; ++r)
   {
-    rb[r] = rrows[3 * r] * this->B[0] + rrows[3 * r + 1] * this->B[1] + rrows[3 * r + 2] * this->B[2];
+    rb[r] = rrows[3 * r] * this->S.B[0] + rrows[3 * r + 1] * this->S.B[1] + rrows[3 * r + 2] * this->S.B[2];
   }
-  double accLp[3], rLp[6], rbLp[2];
-  if (!this->AccFiltering)
+  Inclination inc;
+  double* const rLp = inc.rLp;
+  double* const rbLp = inc.rbLp;
+  double accLp[3];
+  if (!this->S.AccFiltering)
   {
     // running mean over the first tauAcc seconds, then the filter starts
     // from the settled state of that mean
-    this->AccInitN += 1.0;
-    const double f = 1.0 / this->AccInitN;
+    this->S.AccInitN += 1.0;
+    const double f = 1.0 / this->S.AccInitN;
     for (int c = 0; c < 3; ++c)
     {
-      this->AccMean[c] += f * (accI[c] - this->AccMean[c]);
-      accLp[c] = this->AccMean[c];
+      this->S.AccMean[c] += f * (accI[c] - this->S.AccMean[c]);
+      accLp[c] = this->S.AccMean[c];
     }
     for (int c = 0; c < 6; ++c)
     {
-      this->RMean[c] += f * (rrows[c] - this->RMean[c]);
-      rLp[c] = this->RMean[c];
+      this->S.RMean[c] += f * (rrows[c] - this->S.RMean[c]);
+      rLp[c] = this->S.RMean[c];
     }
     for (int c = 0; c < 2; ++c)
     {
-      this->RbMean[c] += f * (rb[c] - this->RbMean[c]);
-      rbLp[c] = this->RbMean[c];
+      this->S.RbMean[c] += f * (rb[c] - this->S.RbMean[c]);
+      rbLp[c] = this->S.RbMean[c];
     }
-    if (this->Elapsed >= p.tauAcc)
+    if (this->S.Elapsed >= p.tauAcc)
     {
-      this->AccFiltering = true;
+      this->S.AccFiltering = true;
       for (int c = 0; c < 3; ++c)
       {
-        lpSteady(ca, this->AccState[c], this->AccMean[c]);
+        lpSteady(ca, this->S.AccState[c], this->S.AccMean[c]);
       }
       for (int c = 0; c < 6; ++c)
       {
-        lpSteady(ca, this->RState[c], this->RMean[c]);
+        lpSteady(ca, this->S.RState[c], this->S.RMean[c]);
       }
       for (int c = 0; c < 2; ++c)
       {
-        lpSteady(ca, this->RbState[c], this->RbMean[c]);
+        lpSteady(ca, this->S.RbState[c], this->S.RbMean[c]);
       }
     }
   }
@@ -265,21 +281,22 @@ void VQFStream::update(double dt, const double gyr[3], const double acc[3], cons
   {
     for (int c = 0; c < 3; ++c)
     {
-      accLp[c] = lpStep(ca, this->AccState[c], accI[c]);
+      accLp[c] = lpStep(ca, this->S.AccState[c], accI[c]);
     }
     for (int c = 0; c < 6; ++c)
     {
-      rLp[c] = lpStep(ca, this->RState[c], rrows[c]);
+      rLp[c] = lpStep(ca, this->S.RState[c], rrows[c]);
     }
     for (int c = 0; c < 2; ++c)
     {
-      rbLp[c] = lpStep(ca, this->RbState[c], rb[c]);
+      rbLp[c] = lpStep(ca, this->S.RbState[c], rb[c]);
     }
   }
-  double corrRate[2] = { 0.0, 0.0 };
+  double* const corrRate = inc.corrRate;
+  corrRate[0] = corrRate[1] = 0.0;
   {
     double accE[3];
-    qrotate(this->QAcc, accLp, accE);
+    qrotate(this->S.QAcc, accLp, accE);
     const double an = std::sqrt(accE[0] * accE[0] + accE[1] * accE[1] + accE[2] * accE[2]);
     if (an > 1e-9)
     {
@@ -292,9 +309,9 @@ void VQFStream::update(double dt, const double gyr[3], const double acc[3], cons
         qc[0] = 0.0; qc[1] = 1.0; qc[2] = 0.0; // upside down: half turn about x
       }
       double qn[4];
-      qmul(qc, this->QAcc, qn);
+      qmul(qc, this->S.QAcc, qn);
       qnormalize(qn);
-      std::copy(qn, qn + 4, this->QAcc);
+      std::copy(qn, qn + 4, this->S.QAcc);
       const double vn2 = qc[1] * qc[1] + qc[2] * qc[2];
       if (vn2 > 0.0 && !first)
       {
@@ -317,214 +334,223 @@ void VQFStream::update(double dt, const double gyr[3], const double acc[3], cons
       }
     }
   }
+  return inc;
+}
 
-  // 4. rest detection on the raw signals against their low-passed values
-  const double cr[5] = { this->RestCoef.b0, this->RestCoef.b1, this->RestCoef.b2, this->RestCoef.a1,
-    this->RestCoef.a2 };
-  if (!this->RestFilterStarted)
+// 3. rest detection on the raw signals against their low-passed values
+double VQFStream::restStep(double dt, const double gyr[3], const double acc[3])
+{
+  const VQFParams& p = this->P;
+  const double cr[5] = { this->S.RestCoef.b0, this->S.RestCoef.b1, this->S.RestCoef.b2, this->S.RestCoef.a1,
+    this->S.RestCoef.a2 };
+  if (!this->S.RestFilterStarted)
   {
-    this->RestFilterStarted = true;
+    this->S.RestFilterStarted = true;
     for (int c = 0; c < 3; ++c)
     {
-      lpSteady(cr, this->RestGyrState[c], gyr[c]);
-      lpSteady(cr, this->RestAccState[c], acc[c]);
+      lpSteady(cr, this->S.RestGyrState[c], gyr[c]);
+      lpSteady(cr, this->S.RestAccState[c], acc[c]);
     }
   }
   double devG = 0.0, devA = 0.0, lpG = 0.0;
   for (int c = 0; c < 3; ++c)
   {
-    this->RestGyrLp[c] = lpStep(cr, this->RestGyrState[c], gyr[c]);
-    this->RestAccLp[c] = lpStep(cr, this->RestAccState[c], acc[c]);
-    devG += sq(gyr[c] - this->RestGyrLp[c]);
-    devA += sq(acc[c] - this->RestAccLp[c]);
-    lpG += sq(this->RestGyrLp[c]);
+    this->S.RestGyrLp[c] = lpStep(cr, this->S.RestGyrState[c], gyr[c]);
+    this->S.RestAccLp[c] = lpStep(cr, this->S.RestAccState[c], acc[c]);
+    devG += sq(gyr[c] - this->S.RestGyrLp[c]);
+    devA += sq(acc[c] - this->S.RestAccLp[c]);
+    lpG += sq(this->S.RestGyrLp[c]);
   }
   if (devG < sq(p.restThGyr * kDeg) && devA < sq(p.restThAcc) && lpG < sq(p.biasClip * kDeg))
   {
-    this->RestT += dt;
+    this->S.RestT += dt;
   }
   else
   {
-    this->RestT = 0.0;
+    this->S.RestT = 0.0;
   }
-  this->RestDetected = this->RestT >= p.restMinT;
+  this->S.RestDetected = this->S.RestT >= p.restMinT;
+  return lpG;
+}
 
-  // 5. bias: continuous-time Kalman filter (information per second)
+  // 4. bias: continuous-time Kalman filter (information per second)
+void VQFStream::biasStep(double dt, const Inclination& inc, bool first)
+{
+  const VQFParams& p = this->P;
+  const double s0sq = sq(p.biasSigmaInit * kDeg);
+  const double qn = s0sq / p.biasForgettingTime * dt;
+  for (int i = 0; i < 3; ++i)
   {
-    const double s0sq = sq(p.biasSigmaInit * kDeg);
-    const double qn = s0sq / p.biasForgettingTime * dt;
-    for (int i = 0; i < 3; ++i)
+    if (this->S.Pb[i][i] < s0sq)
     {
-      if (this->Pb[i][i] < s0sq)
-      {
-        this->Pb[i][i] += qn;
-      }
-    }
-    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Pm(&this->Pb[0][0]);
-    Eigen::Map<Eigen::Vector3d> bm(this->B);
-    if (this->RestDetected && p.restBiasEstEnabled)
-    {
-      const double rm = sq(p.biasSigmaRest * kDeg) * p.restFilterTau / dt;
-      const Eigen::Vector3d y(this->RestGyrLp[0], this->RestGyrLp[1], this->RestGyrLp[2]);
-      const Eigen::Matrix3d S = Pm + rm * Eigen::Matrix3d::Identity();
-      const Eigen::Matrix3d K = Pm * S.inverse();
-      bm += K * (y - bm);
-      Pm = (Eigen::Matrix3d::Identity() - K) * Pm;
-      Pm = 0.5 * (Pm + Pm.transpose()).eval();
-    }
-    else if (p.motionBiasEstEnabled && this->AccFiltering && !first)
-    {
-      const double rm = sq(p.biasSigmaMotion * kDeg) * p.tauAcc / dt;
-      Eigen::Matrix<double, 2, 3> H;
-      H << rLp[0], rLp[1], rLp[2], rLp[3], rLp[4], rLp[5];
-      const Eigen::Vector2d y(rbLp[0] - corrRate[0], rbLp[1] - corrRate[1]);
-      const Eigen::Matrix3d PHt0 = Pm; // copy for clarity of the update below
-      const Eigen::Matrix<double, 3, 2> PHt = PHt0 * H.transpose();
-      const Eigen::Matrix2d S = H * PHt + rm * Eigen::Matrix2d::Identity();
-      const Eigen::Matrix<double, 3, 2> K = PHt * S.inverse();
-      bm += K * (y - H * bm);
-      Pm -= K * PHt.transpose();
-      Pm = 0.5 * (Pm + Pm.transpose()).eval();
-    }
-    const double clip = p.biasClip * kDeg;
-    for (int i = 0; i < 3; ++i)
-    {
-      this->B[i] = std::clamp(this->B[i], -clip, clip);
+      this->S.Pb[i][i] += qn;
     }
   }
-
-  // 3. heading from the magnetometer with disturbance rejection
-  if (mag && finite3(mag))
+  Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Pm(&this->S.Pb[0][0]);
+  Eigen::Map<Eigen::Vector3d> bm(this->S.B);
+  if (this->S.RestDetected && p.restBiasEstEnabled)
   {
-    const double norm = std::sqrt(mag[0] * mag[0] + mag[1] * mag[1] + mag[2] * mag[2]);
-    qmul(this->QAcc, this->QGyr, q6);
-    double mE[3];
-    qrotate(q6, mag, mE);
-    // horizontal part |(mE0, mE1)| > 1e-6 |m|, compared squared
-    const double horiz2 = mE[0] * mE[0] + mE[1] * mE[1];
-    if (norm > 0.0 && horiz2 > 1e-12 * (norm * norm))
+    const double rm = sq(p.biasSigmaRest * kDeg) * p.restFilterTau / dt;
+    const Eigen::Vector3d y(this->S.RestGyrLp[0], this->S.RestGyrLp[1], this->S.RestGyrLp[2]);
+    const Eigen::Matrix3d S = Pm + rm * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d K = Pm * S.inverse();
+    bm += K * (y - bm);
+    Pm = (Eigen::Matrix3d::Identity() - K) * Pm;
+    Pm = 0.5 * (Pm + Pm.transpose()).eval();
+  }
+  else if (p.motionBiasEstEnabled && this->S.AccFiltering && !first)
+  {
+    const double rm = sq(p.biasSigmaMotion * kDeg) * p.tauAcc / dt;
+    Eigen::Matrix<double, 2, 3> H;
+    H << inc.rLp[0], inc.rLp[1], inc.rLp[2], inc.rLp[3], inc.rLp[4], inc.rLp[5];
+    const Eigen::Vector2d y(inc.rbLp[0] - inc.corrRate[0], inc.rbLp[1] - inc.corrRate[1]);
+    const Eigen::Matrix3d PHt0 = Pm; // copy for clarity of the update below
+    const Eigen::Matrix<double, 3, 2> PHt = PHt0 * H.transpose();
+    const Eigen::Matrix2d S = H * PHt + rm * Eigen::Matrix2d::Identity();
+    const Eigen::Matrix<double, 3, 2> K = PHt * S.inverse();
+    bm += K * (y - H * bm);
+    Pm -= K * PHt.transpose();
+    Pm = 0.5 * (Pm + Pm.transpose()).eval();
+  }
+  const double clip = p.biasClip * kDeg;
+  for (int i = 0; i < 3; ++i)
+  {
+    this->S.B[i] = std::clamp(this->S.B[i], -clip, clip);
+  }
+}
+
+// 5. heading from the magnetometer with disturbance rejection
+void VQFStream::magnetometerStep(double dt, const double mag[3], double lowPassedGyr2)
+{
+  const VQFParams& p = this->P;
+  const double norm = std::sqrt(mag[0] * mag[0] + mag[1] * mag[1] + mag[2] * mag[2]);
+  double q6[4];
+  qmul(this->S.QAcc, this->S.QGyr, q6);
+  double mE[3];
+  qrotate(q6, mag, mE);
+  // horizontal part |(mE0, mE1)| > 1e-6 |m|, compared squared
+  const double horiz2 = mE[0] * mE[0] + mE[1] * mE[1];
+  if (norm > 0.0 && horiz2 > 1e-12 * (norm * norm))
+  {
+    const double dip = -std::asin(std::clamp(mE[2] / norm, -1.0, 1.0));
+    if (!sameStep(dt, this->S.MagLpDt))
     {
-      const double dip = -std::asin(std::clamp(mE[2] / norm, -1.0, 1.0));
-      if (!sameStep(dt, this->MagLpDt))
+      this->S.MagLpDt = dt;
+      this->S.MagKCur = 1.0 - std::exp(-dt / p.magCurrentTau);
+      this->S.MagKRef = 1.0 - std::exp(-dt / p.magRefTau);
+    }
+    const double kCur = this->S.MagKCur;
+    if (!this->S.MagLpStarted)
+    {
+      this->S.MagLpStarted = true;
+      this->S.MagNormLp = norm;
+      this->S.MagDipLp = dip;
+    }
+    else
+    {
+      this->S.MagNormLp += kCur * (norm - this->S.MagNormLp);
+      this->S.MagDipLp += kCur * (dip - this->S.MagDipLp);
+    }
+    const double nl = this->S.MagNormLp, dl = this->S.MagDipLp;
+    const double dipTh = p.magDipTh * kDeg;
+    bool accepted = false;
+    if (p.magDistRejectionEnabled)
+    {
+      const double kRef = this->S.MagKRef;
+      if (this->S.MagRefNorm > 0.0)
       {
-        this->MagLpDt = dt;
-        this->MagKCur = 1.0 - std::exp(-dt / p.magCurrentTau);
-        this->MagKRef = 1.0 - std::exp(-dt / p.magRefTau);
-      }
-      const double kCur = this->MagKCur;
-      if (!this->MagLpStarted)
-      {
-        this->MagLpStarted = true;
-        this->MagNormLp = norm;
-        this->MagDipLp = dip;
-      }
-      else
-      {
-        this->MagNormLp += kCur * (norm - this->MagNormLp);
-        this->MagDipLp += kCur * (dip - this->MagDipLp);
-      }
-      const double nl = this->MagNormLp, dl = this->MagDipLp;
-      const double dipTh = p.magDipTh * kDeg;
-      bool accepted = false;
-      if (p.magDistRejectionEnabled)
-      {
-        const double kRef = this->MagKRef;
-        if (this->MagRefNorm > 0.0)
+        if (std::abs(nl - this->S.MagRefNorm) < p.magNormTh * this->S.MagRefNorm &&
+          std::abs(dl - this->S.MagRefDip) < dipTh)
         {
-          if (std::abs(nl - this->MagRefNorm) < p.magNormTh * this->MagRefNorm &&
-            std::abs(dl - this->MagRefDip) < dipTh)
+          this->S.MagUndisturbedT += dt;
+          if (this->S.MagUndisturbedT >= p.magMinUndisturbedTime)
           {
-            this->MagUndisturbedT += dt;
-            if (this->MagUndisturbedT >= p.magMinUndisturbedTime)
-            {
-              this->MagDisturbed = false;
-              this->MagRefNorm += kRef * (nl - this->MagRefNorm);
-              this->MagRefDip += kRef * (dl - this->MagRefDip);
-            }
+            this->S.MagDisturbed = false;
+            this->S.MagRefNorm += kRef * (nl - this->S.MagRefNorm);
+            this->S.MagRefDip += kRef * (dl - this->S.MagRefDip);
           }
-          else
-          {
-            this->MagUndisturbedT = 0.0;
-            this->MagDisturbed = true;
-          }
-        }
-        // candidate for a new reference: a field that stays constant
-        if (this->MagCandNorm < 0.0 || !(std::abs(nl - this->MagCandNorm) < p.magNormTh * this->MagCandNorm &&
-                                          std::abs(dl - this->MagCandDip) < dipTh))
-        {
-          this->MagCandNorm = nl;
-          this->MagCandDip = dl;
-          this->MagCandT = 0.0;
         }
         else
         {
-          this->MagCandNorm += kRef * (nl - this->MagCandNorm);
-          this->MagCandDip += kRef * (dl - this->MagCandDip);
-          if (this->MagRefNorm <= 0.0 || lpG >= sq(p.magNewMinGyr * kDeg))
-          {
-            this->MagCandT += dt;
-          }
-        }
-        if (this->MagRefNorm <= 0.0 ? this->MagCandT >= p.magNewFirstTime
-                                    : (this->MagDisturbed && this->MagCandT >= p.magNewTime))
-        {
-          accepted = this->MagRefNorm > 0.0;
-          this->MagRefNorm = this->MagCandNorm;
-          this->MagRefDip = this->MagCandDip;
-          this->MagDisturbed = false;
-          this->MagUndisturbedT = p.magMinUndisturbedTime;
+          this->S.MagUndisturbedT = 0.0;
+          this->S.MagDisturbed = true;
         }
       }
-      if (!sameStep(dt, this->MagKDt))
+      // candidate for a new reference: a field that stays constant
+      if (this->S.MagCandNorm < 0.0 || !(std::abs(nl - this->S.MagCandNorm) < p.magNormTh * this->S.MagCandNorm &&
+                                        std::abs(dl - this->S.MagCandDip) < dipTh))
       {
-        this->MagKDt = dt;
-        this->MagK = 1.0 - std::exp(-dt / p.tauMag);
+        this->S.MagCandNorm = nl;
+        this->S.MagCandDip = dl;
+        this->S.MagCandT = 0.0;
       }
-      double k = this->MagK;
-      if (p.magDistRejectionEnabled && this->MagDisturbed)
+      else
       {
-        if (this->MagRejectT <= p.magMaxRejectionTime)
+        this->S.MagCandNorm += kRef * (nl - this->S.MagCandNorm);
+        this->S.MagCandDip += kRef * (dl - this->S.MagCandDip);
+        if (this->S.MagRefNorm <= 0.0 || lowPassedGyr2 >= sq(p.magNewMinGyr * kDeg))
         {
-          this->MagRejectT += dt;
-          k = 0.0;
+          this->S.MagCandT += dt;
+        }
+      }
+      if (this->S.MagRefNorm <= 0.0 ? this->S.MagCandT >= p.magNewFirstTime
+                                  : (this->S.MagDisturbed && this->S.MagCandT >= p.magNewTime))
+      {
+        accepted = this->S.MagRefNorm > 0.0;
+        this->S.MagRefNorm = this->S.MagCandNorm;
+        this->S.MagRefDip = this->S.MagCandDip;
+        this->S.MagDisturbed = false;
+        this->S.MagUndisturbedT = p.magMinUndisturbedTime;
+      }
+    }
+    if (!sameStep(dt, this->S.MagKDt))
+    {
+      this->S.MagKDt = dt;
+      this->S.MagK = 1.0 - std::exp(-dt / p.tauMag);
+    }
+    double k = this->S.MagK;
+    if (p.magDistRejectionEnabled && this->S.MagDisturbed)
+    {
+      if (this->S.MagRejectT <= p.magMaxRejectionTime)
+      {
+        this->S.MagRejectT += dt;
+        k = 0.0;
+      }
+      else
+      {
+        k /= p.magRejectionFactor;
+      }
+    }
+    else
+    {
+      this->S.MagRejectT = std::max(this->S.MagRejectT - p.magRejectionFactor * dt, 0.0);
+    }
+    (void)accepted;
+    const double meas = std::atan2(mE[0], mE[1]);
+    if (!this->S.MagHeadingStarted)
+    {
+      this->S.MagHeadingStarted = true;
+      this->S.Delta = meas;
+      this->S.MagInitN = 1.0;
+    }
+    else
+    {
+      if (this->S.MagInitN > 0.0 && k > 0.0)
+      {
+        this->S.MagInitN += 1.0;
+        const double kInit = 1.0 / this->S.MagInitN;
+        if (kInit > k)
+        {
+          k = kInit;
         }
         else
         {
-          k /= p.magRejectionFactor;
+          this->S.MagInitN = 0.0; // the running mean has reached the filter gain
         }
       }
-      else
-      {
-        this->MagRejectT = std::max(this->MagRejectT - p.magRejectionFactor * dt, 0.0);
-      }
-      (void)accepted;
-      const double meas = std::atan2(mE[0], mE[1]);
-      if (!this->MagHeadingStarted)
-      {
-        this->MagHeadingStarted = true;
-        this->Delta = meas;
-        this->MagInitN = 1.0;
-      }
-      else
-      {
-        if (this->MagInitN > 0.0 && k > 0.0)
-        {
-          this->MagInitN += 1.0;
-          const double kInit = 1.0 / this->MagInitN;
-          if (kInit > k)
-          {
-            k = kInit;
-          }
-          else
-          {
-            this->MagInitN = 0.0; // the running mean has reached the filter gain
-          }
-        }
-        this->Delta = wrapPi(this->Delta + k * wrapPi(meas - this->Delta));
-      }
+      this->S.Delta = wrapPi(this->S.Delta + k * wrapPi(meas - this->S.Delta));
     }
   }
-  this->LastDt = dt;
 }
 
 namespace vqfdetail

@@ -107,54 +107,18 @@ void runVQF(const Samples& in, const VQFParams& p, double* quatOut);
 /// Offline estimate (uses the future as well as the past), see the header comment.
 void runVQFOffline(const Samples& in, const VQFParams& p, double* quatOut);
 
-/// Streaming form: one sample at a time, state carried. runVQF is this class
-/// fed sample by sample (bit-identical results).
-class VQFStream
+/// The whole state of a VQFStream between two samples, public so that tests,
+/// tools and a later pass can inspect (or seed) it. Grouped as the steps of
+/// VQFStream::update() use it.
+struct VQFState
 {
-public:
-  explicit VQFStream(const VQFParams& params = {});
-
-  /// One sample. dt = time since the previous sample (s); mag may be nullptr
-  /// (6D). A sample with a non-finite gyroscope or accelerometer value, or
-  /// dt not finite and > 0, is skipped (the estimate holds; lastValid() false);
-  /// a non-finite magnetometer row only skips the heading correction.
-  void update(double dt, const double gyr[3], const double acc[3], const double* mag);
-
-  /// Current estimate (w, x, y, z), sensor-to-earth.
-  void quaternion(double q[4]) const;
-  /// The 6D estimate (z up, heading of the almost-inertial frame).
-  void quaternion6D(double q[4]) const;
-  /// Gyroscope bias estimate (rad/s, sensor axes) and its std (rad/s, largest axis).
-  void bias(double b[3]) const;
-  double biasSigma() const;
-  /// Diagonal of the bias covariance ((rad/s)^2).
-  void biasVariance(double v[3]) const;
-  /// Heading offset (rad) of the 6D frame to East-North-Up.
-  double headingOffset() const { return this->Delta; }
-  bool rest() const { return this->RestDetected; }
-  bool magDisturbed() const { return this->MagDisturbed; }
-  /// Time the heading correction has been off (s).
-  double magRejectTime() const { return this->MagRejectT; }
-  bool initialized() const { return this->Initialized; }
-  bool lastValid() const { return this->LastValid; }
-  /// Time since the first valid sample (s).
-  double elapsed() const { return this->Elapsed; }
-  const VQFParams& params() const { return this->P; }
-
-  /// Starts the bias estimate (rad/s) with the given std (rad/s), e.g. from
-  /// another pass; call before the first update.
-  void setBias(const double b[3], double sigma);
-
-private:
-  friend struct VQFInternals;
-  struct Lp2 // one 2nd-order Butterworth low-pass section (coefficients shared)
+  struct Lp2 ///< one 2nd-order Butterworth low-pass section (coefficients shared)
   {
     double b0 = 0, b1 = 0, b2 = 0, a1 = 0, a2 = 0;
     double dt = -1;
     double tau = 0;
     void design(double dt, double tau);
   };
-  VQFParams P;
   // strapdown and inclination
   double QGyr[4] = { 1, 0, 0, 0 };
   double QAcc[4] = { 1, 0, 0, 0 };
@@ -198,6 +162,71 @@ private:
   bool LastValid = false;
   double Elapsed = 0.0;
   double LastDt = 0.0;
+};
+
+/// Streaming form: one sample at a time, state carried. runVQF is this class
+/// fed sample by sample (bit-identical results).
+class VQFStream
+{
+public:
+  explicit VQFStream(const VQFParams& params = {});
+
+  /// One sample. dt = time since the previous sample (s); mag may be nullptr
+  /// (6D). A sample with a non-finite gyroscope or accelerometer value, or
+  /// dt not finite and > 0, is skipped (the estimate holds; lastValid() false);
+  /// a non-finite magnetometer row only skips the heading correction.
+  void update(double dt, const double gyr[3], const double acc[3], const double* mag);
+
+  /// Current estimate (w, x, y, z), sensor-to-earth.
+  void quaternion(double q[4]) const;
+  /// The 6D estimate (z up, heading of the almost-inertial frame).
+  void quaternion6D(double q[4]) const;
+  /// Gyroscope bias estimate (rad/s, sensor axes) and its std (rad/s, largest axis).
+  void bias(double b[3]) const;
+  double biasSigma() const;
+  /// Diagonal of the bias covariance ((rad/s)^2).
+  void biasVariance(double v[3]) const;
+  /// Heading offset (rad) of the 6D frame to East-North-Up.
+  double headingOffset() const { return this->S.Delta; }
+  bool rest() const { return this->S.RestDetected; }
+  bool magDisturbed() const { return this->S.MagDisturbed; }
+  /// Time the heading correction has been off (s).
+  double magRejectTime() const { return this->S.MagRejectT; }
+  bool initialized() const { return this->S.Initialized; }
+  bool lastValid() const { return this->S.LastValid; }
+  /// Time since the first valid sample (s).
+  double elapsed() const { return this->S.Elapsed; }
+  const VQFParams& params() const { return this->P; }
+
+  /// Starts the bias estimate (rad/s) with the given std (rad/s), e.g. from
+  /// another pass; call before the first update.
+  void setBias(const double b[3], double sigma);
+
+  /// The state between two samples (see VQFState).
+  const VQFState& state() const { return this->S; }
+
+private:
+  /// update(), step by step, in the order they run. The accelerometer step
+  /// gives the bias step what it measured.
+  struct Inclination
+  {
+    double rLp[6];      ///< rows 0, 1 of R(q6), low-passed
+    double rbLp[2];     ///< R b^ (components 0, 1), low-passed
+    double corrRate[2]; ///< the inclination correction as a rate (rad/s)
+  };
+  /// 1. strapdown integration of the bias-corrected rate over the step.
+  void gyroscopeStep(double dt, const double gyr[3]);
+  /// 2. inclination correction from the accelerometer low-passed in I.
+  Inclination accelerometerStep(double dt, const double acc[3], bool first);
+  /// 3. rest detection on the raw signals; returns |low-passed gyr|^2.
+  double restStep(double dt, const double gyr[3], const double acc[3]);
+  /// 4. gyroscope bias: continuous-time Kalman filter.
+  void biasStep(double dt, const Inclination& inc, bool first);
+  /// 5. heading from the magnetometer with disturbance rejection.
+  void magnetometerStep(double dt, const double mag[3], double lowPassedGyr2);
+
+  VQFParams P;
+  VQFState S;
 };
 
 } // namespace fusion
