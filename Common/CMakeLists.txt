@@ -1,5 +1,10 @@
 set(classes
   vtkIMUTableConversion)
+# Helpers of the C++ filters with Core types in their interface: not wrapped
+# for Python (there is nothing a script would call on them).
+set(nowrap_classes
+  vtkIMULiveWindow)
 vtk_module_add_module(IMU::Common
-  CLASSES ${classes})
+  CLASSES ${classes}
+  NOWRAP_CLASSES ${nowrap_classes})
 vtk_module_link(IMU::Common PUBLIC imu_core)

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkIMUTableConversion.h"
+#include "imu/base/LiveFields.h"
 
 #include "imu/base/SignalTable.h"
 #include "imu/base/LiveWindow.h"
@@ -104,6 +105,14 @@ std::string vtkIMUTableConversion::FieldString(vtkFieldData* fd, const char* nam
   return a && a->GetNumberOfValues() > 0 ? a->GetValue(0) : std::string();
 }
 
+void vtkIMUTableConversion::SetFieldString(vtkFieldData* fd, const std::string& name, const std::string& value)
+{
+  vtkNew<vtkStringArray> a;
+  a->SetName(name.c_str());
+  a->InsertNextValue(value);
+  fd->AddArray(a);
+}
+
 bool vtkIMUTableConversion::IsIdleLiveTable(vtkTable* table)
 {
   if (!table)
@@ -111,7 +120,7 @@ bool vtkIMUTableConversion::IsIdleLiveTable(vtkTable* table)
     return false;
   }
   vtkFieldData* fd = table->GetFieldData();
-  return imu::stream::isIdleLiveTable(FieldString(fd, "LiveStream"), FieldString(fd, "LiveSessionId"),
+  return imu::stream::isIdleLiveTable(FieldString(fd, imu::livefield::Stream), FieldString(fd, imu::livefield::SessionId),
     static_cast<std::size_t>(table->GetNumberOfRows()));
 }
 

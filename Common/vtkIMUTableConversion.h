@@ -65,6 +65,8 @@ public:
 
   /// The value of a one-value field-data string array (empty when absent).
   static std::string FieldString(vtkFieldData* fd, const char* name);
+  /// Sets a one-value string array `name` on fd (replacing one of that name).
+  static void SetFieldString(vtkFieldData* fd, const std::string& name, const std::string& value);
 
   /**
    * True for a live station's table without a session (not streaming yet, or

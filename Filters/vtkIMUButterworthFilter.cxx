@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkIMUButterworthFilter.h"
+#include "imu/base/LiveFields.h"
 
+#include "vtkIMULiveWindow.h"
 #include "vtkIMUTableConversion.h"
 
 #include "imu/conditioning/Butterworth.h"
@@ -89,19 +91,6 @@ std::set<std::string> SplitWords(const std::string& text)
 }
 
 /// The value of a 1-value field-data string array (empty if absent).
-std::string FieldString(vtkFieldData* fd, const char* name)
-{
-  auto* a = vtkStringArray::SafeDownCast(fd ? fd->GetAbstractArray(name) : nullptr);
-  return a && a->GetNumberOfValues() > 0 ? a->GetValue(0) : std::string();
-}
-
-void SetFieldString(vtkFieldData* fd, const char* name, const std::string& value)
-{
-  vtkNew<vtkStringArray> a;
-  a->SetName(name);
-  a->InsertNextValue(value);
-  fd->AddArray(a);
-}
 
 /// The ButterworthSOS field array: one tuple b0 b1 b2 a0 a1 a2 per section.
 void AddSosArray(vtkFieldData* fd, const imu::SosMatrix& sos)
@@ -181,8 +170,7 @@ double RateFromTime(vtkTable* table, std::string& error)
 /// The state of the live path (see the class documentation).
 struct vtkIMUButterworthFilter::vtkInternals
 {
-  imu::stream::IncrementalTracker Tracker;
-  imu::stream::LiveWindow Window;
+  vtkIMULiveWindow Live;
   imu::SosMatrix Sos;
   /// One causal filter per component of every filtered array of the session.
   std::map<std::string, std::vector<imu::CausalSosFilter>> Filters;
@@ -191,7 +179,7 @@ struct vtkIMUButterworthFilter::vtkInternals
   std::string WarnedSession; ///< session already warned that zero-phase is not live
   void Clear()
   {
-    this->Tracker.clear();
+    this->Live.Clear();
     this->Filters.clear();
     this->Previous.clear();
   }
@@ -269,25 +257,17 @@ int vtkIMUButterworthFilter::RequestData(
     fieldData->ShallowCopy(input->GetFieldData());
   }
   output->SetFieldData(fieldData);
-  if (vtkIMUTableConversion::IsIdleLiveTable(input))
-  {
-    this->Internals->Clear();
-    return 1; // a station without a session: nothing to filter, passed on as it is
-  }
-
   // A live window (the live table contract) is filtered incrementally.
   bool live = false;
   try
   {
-    vtkFieldData* inFd = input->GetFieldData();
-    live = imu::stream::liveWindowFromFields(FieldString(inFd, "LiveStream"),
-      FieldString(inFd, "LiveSessionId"), FieldString(inFd, "LiveFirstSample"),
-      FieldString(inFd, "LiveSessionSamples"), static_cast<std::size_t>(input->GetNumberOfRows()),
-      this->Internals->Window);
-    if (live)
+    const vtkIMULiveWindow::Input kind = this->Internals->Live.Read(input);
+    if (kind == vtkIMULiveWindow::Input::Idle)
     {
-      imu::stream::applyFinalSamples(FieldString(inFd, "LiveFinalSamples"), this->Internals->Window);
+      this->Internals->Clear();
+      return 1; // a station without a session: nothing to filter, passed on as it is
     }
+    live = kind == vtkIMULiveWindow::Input::Live;
   }
   catch (const std::invalid_argument& e)
   {
@@ -556,7 +536,7 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
   double fs, const std::string& rateSource, const std::vector<std::string>& names)
 {
   vtkInternals& in = *this->Internals;
-  const imu::stream::LiveWindow& window = in.Window;
+  const imu::stream::LiveWindow& window = in.Live.Window();
   if (this->Mode == ZERO_PHASE && in.WarnedSession != window.sessionId)
   {
     vtkWarningMacro(<< "Mode ZeroPhase needs the whole recording: on the live stream (session '"
@@ -590,7 +570,7 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
     }
   }
   const double* timePtr = time.empty() ? nullptr : time.data();
-  const imu::stream::UpdatePlan plan = in.Tracker.plan(window, key.str(), timePtr);
+  const imu::stream::UpdatePlan plan = in.Live.Plan(key.str(), timePtr);
   if (plan.reset)
   {
     in.Filters.clear();
@@ -626,8 +606,7 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
     // Rows processed before: from the previous output.
     if (plan.cachedRows > 0)
     {
-      const double* cached = in.Previous.at(name)->GetPointer(0);
-      std::copy(cached + plan.cacheOffset * nc, cached + (plan.cacheOffset + plan.cachedRows) * nc, dst);
+      vtkIMULiveWindow::CopyCachedRows(plan, in.Previous.at(name), out);
     }
     // New rows: the filters continue.
     buffer.resize(plan.newRows * nc);
@@ -668,7 +647,7 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
   }
   in.Previous.swap(current);
   const std::size_t finalRows = plan.cachedRows + plan.newRows;
-  in.Tracker.commit(window, key.str(), finalRows, timePtr);
+  in.Live.Commit(key.str(), finalRows, timePtr);
 
   std::ostringstream what;
   what.precision(10);
@@ -700,9 +679,8 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
   {
     what << " " << name;
   }
-  SetFieldString(fieldData, "ButterworthFilter", what.str());
+  vtkIMUTableConversion::SetFieldString(fieldData, "ButterworthFilter", what.str());
   AddSosArray(fieldData, in.Sos);
-  SetFieldString(fieldData, "LiveProcessedSamples", std::to_string(plan.newRows));
-  SetFieldString(fieldData, "LiveFinalSamples", std::to_string(window.firstSample + static_cast<long long>(finalRows)));
+  in.Live.WriteProgress(fieldData, plan.newRows, finalRows);
   return 1;
 }

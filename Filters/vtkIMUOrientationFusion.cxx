@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkIMUOrientationFusion.h"
+#include "imu/base/LiveFields.h"
 
+#include "vtkIMULiveWindow.h"
 #include "vtkIMUTableConversion.h"
 
 #include "imu/fusion/Fusion.h"
@@ -57,19 +59,6 @@ const char* MethodLabel(int m)
 }
 
 /// The string value of a 1-value field-data string array (empty if absent).
-std::string FieldString(vtkFieldData* fd, const char* name)
-{
-  auto* a = vtkStringArray::SafeDownCast(fd ? fd->GetAbstractArray(name) : nullptr);
-  return a && a->GetNumberOfValues() > 0 ? a->GetValue(0) : std::string();
-}
-
-void SetFieldString(vtkFieldData* fd, const std::string& name, const std::string& value)
-{
-  vtkNew<vtkStringArray> a;
-  a->SetName(name.c_str());
-  a->InsertNextValue(value);
-  fd->AddArray(a);
-}
 
 /// The row-major double copy of a 3-component column.
 std::vector<double> Rows3(vtkDataArray* a)
@@ -104,7 +93,7 @@ struct PointColumns
 
 struct vtkIMUOrientationFusion::vtkInternals
 {
-  imu::stream::IncrementalTracker Tracker;
+  vtkIMULiveWindow Live;
   /// One estimate per fused point of the session.
   std::map<std::string, std::unique_ptr<imu::fusion::OrientationStream>> Streams;
   /// The previous output's ORNT arrays: the cache of the rows fused before.
@@ -112,7 +101,7 @@ struct vtkIMUOrientationFusion::vtkInternals
   std::string WarnedSession; ///< session already warned that VQF offline is not live
   void Clear()
   {
-    this->Tracker.clear();
+    this->Live.Clear();
     this->Streams.clear();
     this->Previous.clear();
   }
@@ -188,17 +177,10 @@ int vtkIMUOrientationFusion::RequestData(
 
   // A live window (the live table contract) is fused incrementally.
   vtkInternals& live = *this->Internals;
-  imu::stream::LiveWindow window;
   bool isLive = false;
   try
   {
-    isLive = imu::stream::liveWindowFromFields(FieldString(inFd, "LiveStream"),
-      FieldString(inFd, "LiveSessionId"), FieldString(inFd, "LiveFirstSample"),
-      FieldString(inFd, "LiveSessionSamples"), static_cast<std::size_t>(rows), window);
-    if (isLive)
-    {
-      imu::stream::applyFinalSamples(FieldString(inFd, "LiveFinalSamples"), window);
-    }
+    isLive = live.Live.Read(input) == vtkIMULiveWindow::Input::Live;
   }
   catch (const std::invalid_argument& e)
   {
@@ -206,6 +188,7 @@ int vtkIMUOrientationFusion::RequestData(
     vtkErrorMacro(<< e.what());
     return 0;
   }
+  const imu::stream::LiveWindow& window = live.Live.Window();
   if (!isLive)
   {
     live.Clear(); // a recorded table: no state kept
@@ -253,7 +236,7 @@ int vtkIMUOrientationFusion::RequestData(
   switch (this->Method)
   {
     case METHOD_DEFAULT:
-      method = FieldString(inFd, "LiveStream") == "1" ? imu::fusion::Method::VQF : imu::fusion::Method::VQFOffline;
+      method = vtkIMUTableConversion::FieldString(inFd, imu::livefield::Stream) == "1" ? imu::fusion::Method::VQF : imu::fusion::Method::VQFOffline;
       break;
     case METHOD_TRUST:
       method = imu::fusion::Method::Trust;
@@ -348,7 +331,7 @@ int vtkIMUOrientationFusion::RequestData(
       k << "/" << p << (this->UseMagnetometer && points[p].mag ? ":9D" : ":6D");
     }
     key = k.str();
-    plan = live.Tracker.plan(window, key, time.data());
+    plan = live.Live.Plan(key, time.data());
     if (plan.reset)
     {
       live.Streams.clear();
@@ -393,8 +376,7 @@ int vtkIMUOrientationFusion::RequestData(
       double* dst = q->GetPointer(0);
       if (plan.cachedRows > 0)
       {
-        const double* cached = live.Previous.at(name)->GetPointer(0);
-        std::copy(cached + 4 * plan.cacheOffset, cached + 4 * (plan.cacheOffset + plan.cachedRows), dst);
+        vtkIMULiveWindow::CopyCachedRows(plan, live.Previous.at(name), q);
       }
       const std::vector<double> gyr = Rows3(pc.gyr, plan.cachedRows, plan.newRows);
       const std::vector<double> acc = Rows3(pc.acc, plan.cachedRows, plan.newRows);
@@ -437,7 +419,7 @@ int vtkIMUOrientationFusion::RequestData(
         replaced->InsertNextValue(name);
       }
       outNames.push_back(name);
-      SetFieldString(fd, name + "_MODE", useMag ? "9D" : "6D");
+      vtkIMUTableConversion::SetFieldString(fd, name + "_MODE", useMag ? "9D" : "6D");
       this->UpdateProgress(static_cast<double>(i + 1) / fused.size());
       continue;
     }
@@ -476,20 +458,19 @@ int vtkIMUOrientationFusion::RequestData(
       replaced->InsertNextValue(name);
     }
     outNames.push_back(name);
-    SetFieldString(fd, name + "_MODE", useMag ? "9D" : "6D");
+    vtkIMUTableConversion::SetFieldString(fd, name + "_MODE", useMag ? "9D" : "6D");
     this->UpdateProgress(static_cast<double>(i + 1) / fused.size());
   }
 
   if (isLive)
   {
     live.Previous.swap(current);
-    live.Tracker.commit(window, key, liveFinal, time.data());
-    SetFieldString(fd, "LiveProcessedSamples", std::to_string(liveFinal - plan.cachedRows));
-    SetFieldString(fd, "LiveFinalSamples", std::to_string(window.firstSample + static_cast<long long>(liveFinal)));
-    SetFieldString(fd, "OrientationLiveUpdate",
+    live.Live.Commit(key, liveFinal, time.data());
+    live.Live.WriteProgress(fd, liveFinal - plan.cachedRows, liveFinal);
+    vtkIMUTableConversion::SetFieldString(fd, "OrientationLiveUpdate",
       plan.reset ? "state reset: " + plan.reason : std::string("continued"));
   }
-  SetFieldString(fd, "OrientationMethod", imu::fusion::methodName(method));
+  vtkIMUTableConversion::SetFieldString(fd, "OrientationMethod", imu::fusion::methodName(method));
   if (replaced->GetNumberOfValues() > 0)
   {
     fd->AddArray(replaced);

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkIMUSkeleton.h"
+#include "imu/base/LiveFields.h"
 
+#include "vtkIMULiveWindow.h"
 #include "vtkIMUTableConversion.h"
 
 #include "imu/body/Skeleton.h"
@@ -44,34 +46,7 @@ vtkNew<vtkDoubleArray> MakeArray(const char* name, int comps)
   return a;
 }
 
-/// The value of a 1-value field-data string array (empty if absent).
-std::string FieldString(vtkFieldData* fd, const char* name)
-{
-  auto* a = vtkStringArray::SafeDownCast(fd ? fd->GetAbstractArray(name) : nullptr);
-  return a && a->GetNumberOfValues() > 0 ? a->GetValue(0) : std::string();
-}
 
-void SetFieldString(vtkFieldData* fd, const char* name, const std::string& value)
-{
-  vtkNew<vtkStringArray> a;
-  a->SetName(name);
-  a->InsertNextValue(value);
-  fd->AddArray(a);
-}
-
-/// The live window of a table; false when it is not live (throws for malformed live fields).
-bool LiveWindowOf(vtkTable* table, imu::stream::LiveWindow& window)
-{
-  vtkFieldData* fd = table->GetFieldData();
-  if (!imu::stream::liveWindowFromFields(FieldString(fd, "LiveStream"), FieldString(fd, "LiveSessionId"),
-        FieldString(fd, "LiveFirstSample"), FieldString(fd, "LiveSessionSamples"),
-        static_cast<std::size_t>(table->GetNumberOfRows()), window))
-  {
-    return false;
-  }
-  imu::stream::applyFinalSamples(FieldString(fd, "LiveFinalSamples"), window);
-  return true;
-}
 
 /// The first `rows` rows of a table (time and every signal).
 imu::SignalTable FirstRows(const imu::SignalTable& t, std::size_t rows)
@@ -92,8 +67,7 @@ void FillFigure(const imu::skeleton::Figure& f, const imu::body::SegmentLengths&
 /// The state of the live path (see the class documentation).
 struct vtkIMUSkeleton::vtkInternals
 {
-  imu::stream::IncrementalTracker Tracker;
-  imu::stream::LiveWindow Window;
+  vtkIMULiveWindow Live;
   std::unique_ptr<imu::stream::SkeletonStream> Stream; ///< the session's calibration
   std::string CalibratedSession, CalibratedKey;
   long long CalibratedAt = 0; ///< session sample of the calibrating window's row 0
@@ -102,7 +76,7 @@ struct vtkIMUSkeleton::vtkInternals
   std::vector<double> PreviousQuats;  ///< rows x SegmentCount x 4
   void Clear()
   {
-    this->Tracker.clear();
+    this->Live.Clear();
     this->Stream.reset();
     this->CalibratedSession.clear();
     this->CalibratedKey.clear();
@@ -326,10 +300,10 @@ int vtkIMUSkeleton::RequestInformation(
   if (table)
   {
     // A live window: the figure follows the newest row, no time is advertised.
-    imu::stream::LiveWindow window;
+    vtkIMULiveWindow probe;
     try
     {
-      if (LiveWindowOf(table, window))
+      if (probe.Read(table) == vtkIMULiveWindow::Input::Live)
       {
         return 1;
       }
@@ -397,7 +371,7 @@ int vtkIMUSkeleton::RequestData(
   bool live = false;
   try
   {
-    live = LiveWindowOf(input, this->Internals->Window);
+    live = this->Internals->Live.Read(input) == vtkIMULiveWindow::Input::Live;
   }
   catch (const std::invalid_argument& e)
   {
@@ -535,7 +509,7 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
   namespace sk = imu::skeleton;
   namespace body = imu::body;
   vtkInternals& in = *this->Internals;
-  const imu::stream::LiveWindow& window = in.Window;
+  const imu::stream::LiveWindow& window = in.Live.Window();
   imu::SignalTable table;
   std::string error;
   if (!vtkIMUTableConversion::FromVTK(input, table, error))
@@ -552,7 +526,7 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
       key += "/" + sig.point;
     }
   }
-  const imu::stream::UpdatePlan plan = in.Tracker.plan(window, key, table.time.data());
+  const imu::stream::UpdatePlan plan = in.Live.Plan(key, table.time.data());
   if (plan.reset)
   {
     in.PreviousAngles.clear();
@@ -565,12 +539,11 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
   const std::size_t rows = window.rows;
   vtkFieldData* inFd = input->GetFieldData();
   auto copyLiveFields = [&](vtkFieldData* fd, std::size_t computed, std::size_t finalRows) {
-    for (const char* name : { "LiveStream", "LiveSessionId", "LiveFirstSample", "LiveSessionSamples" })
+    for (const char* name : { imu::livefield::Stream, imu::livefield::SessionId, imu::livefield::FirstSample, imu::livefield::SessionSamples })
     {
-      SetFieldString(fd, name, FieldString(inFd, name));
+      vtkIMUTableConversion::SetFieldString(fd, name, vtkIMUTableConversion::FieldString(inFd, name));
     }
-    SetFieldString(fd, "LiveProcessedSamples", std::to_string(computed));
-    SetFieldString(fd, "LiveFinalSamples", std::to_string(window.firstSample + static_cast<long long>(finalRows)));
+    in.Live.WriteProgress(fd, computed, finalRows);
   };
   // Rows whose input is final (an upstream stage may hold the newest back).
   const std::size_t finalRows = std::min(window.finalRows, rows);
@@ -586,13 +559,13 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
     if (finalRows == 0 || (needsReference && t1 < refEnd))
     {
       // Not yet: nothing is final, every row is computed after the calibration.
-      in.Tracker.commit(window, key, 0, table.time.data());
+      in.Live.Commit(key, 0, table.time.data());
       imu::SignalTable empty;
       empty.time = table.time;
       empty.samplingFrequency = table.samplingFrequency;
       vtkIMUTableConversion::ToVTK(empty, angles);
       copyLiveFields(angles->GetFieldData(), 0, 0);
-      SetFieldString(angles->GetFieldData(), "SkeletonLive",
+      vtkIMUTableConversion::SetFieldString(angles->GetFieldData(), "SkeletonLive",
         "waiting for the reference window (until " + std::to_string(refEnd) + " s) to calibrate");
       output->Initialize();
       return 1;
@@ -706,7 +679,7 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
   {
     what << "; rows restarted: " << plan.reason;
   }
-  SetFieldString(fd, "SkeletonLive", what.str());
+  vtkIMUTableConversion::SetFieldString(fd, "SkeletonLive", what.str());
 
   // Port 0: the figure of the newest computed row.
   const std::size_t done = plan.cachedRows + plan.newRows;
@@ -721,7 +694,7 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
   }
   in.PreviousAngles.swap(A);
   in.PreviousQuats.swap(Q);
-  in.Tracker.commit(window, key, done, table.time.data());
+  in.Live.Commit(key, done, table.time.data());
   this->UpdateProgress(1.0);
   return 1;
 }

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkIMUBaseStation.h"
+#include "imu/base/LiveFields.h"
 
 #include "vtkIMUTableConversion.h"
 
@@ -226,7 +227,7 @@ void vtkIMUBaseStation::ReportIdle(vtkTable* output)
     : "IMU Base Station: not streaming (Streaming is off; a loaded state always comes back stopped). "
       "Tick Streaming and press Apply to start; until then the stages after it pass an empty table on.";
   vtkNew<vtkStringArray> status;
-  status->SetName("LiveStatus");
+  status->SetName(imu::livefield::Status);
   status->InsertNextValue(notice);
   output->GetFieldData()->AddArray(status);
   if (notice != this->IdleNotice)

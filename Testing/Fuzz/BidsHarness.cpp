@@ -4,7 +4,7 @@
 
 #include "FuzzSupport.h"
 
-#include "imu/MotionBIDS.h"
+#include "imu/io/MotionBIDS.h"
 
 #include <algorithm>
 #include <cmath>

@@ -12,7 +12,7 @@
 #include "FuzzTarget.h"
 #include "JsonMutator.h"
 
-#include "imu/Calibration.h"
+#include "imu/conditioning/Calibration.h"
 
 #include <cmath>
 #include <cstring>

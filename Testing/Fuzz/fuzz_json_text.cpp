@@ -15,7 +15,7 @@
 #include "FuzzTarget.h"
 #include "JsonMutator.h"
 
-#include "imu/JsonText.h"
+#include "imu/base/JsonText.h"
 
 #include <exception>
 #include <set>
@@ -221,7 +221,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         " is not at a key");
     IMU_FUZZ_CHECK(doc.value.contains(json::json_pointer(k.first)), "a position for a member that is not there: " + k.first);
   }
-  const std::string d = jt::describe(doc.value), q = jt::quote(text);
+  const std::string d = jt::describe(doc.value), q = imu::text::quote(text);
   IMU_FUZZ_CHECK(d.size() < 200 && q.size() < 200, "describe/quote are not bounded");
   IMU_FUZZ_CHECK(printableAscii(q), "quote() is not printable");
   return 0;

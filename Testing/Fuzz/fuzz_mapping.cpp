@@ -12,9 +12,9 @@
 #include "FuzzTarget.h"
 #include "TextMutators.h"
 
-#include "imu/LiveSession.h"
-#include "imu/Skeleton.h"
-#include "imu/Trigno.h"
+#include "imu/live/LiveSession.h"
+#include "imu/body/Skeleton.h"
+#include "imu/live/trigno/Trigno.h"
 
 #include <cstdlib>
 #include <exception>

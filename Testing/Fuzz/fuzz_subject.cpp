@@ -10,7 +10,7 @@
 #include "FuzzTarget.h"
 #include "JsonMutator.h"
 
-#include "imu/Skeleton.h"
+#include "imu/body/Skeleton.h"
 
 #include <cmath>
 #include <cstdlib>

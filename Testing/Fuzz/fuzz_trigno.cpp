@@ -27,7 +27,7 @@
 // edges, cut frames.
 #include "FuzzTarget.h"
 
-#include "imu/Trigno.h"
+#include "imu/live/trigno/Trigno.h"
 
 #include <algorithm>
 #include <cmath>

@@ -16,7 +16,7 @@
 #include "FuzzTarget.h"
 #include "XBusMutator.h"
 
-#include "imu/XBus.h"
+#include "imu/live/xbus/XBus.h"
 
 #include <cstring>
 #include <exception>

@@ -21,7 +21,7 @@
 #include "JsonMutator.h"
 #include "XBusMutator.h"
 
-#include "imu/XBusCapture.h"
+#include "imu/live/xbus/XBusCapture.h"
 
 #include <cmath>
 #include <cstdlib>

@@ -15,12 +15,12 @@
 #include "FuzzSupport.h"
 #include "JsonMutator.h"
 
-#include "imu/Calibration.h"
-#include "imu/MotionBIDS.h"
-#include "imu/TrackedPoints.h"
-#include "imu/Trigno.h"
-#include "imu/XBus.h"
-#include "imu/XBusCapture.h"
+#include "imu/conditioning/Calibration.h"
+#include "imu/io/MotionBIDS.h"
+#include "imu/base/TrackedPoints.h"
+#include "imu/live/trigno/Trigno.h"
+#include "imu/live/xbus/XBus.h"
+#include "imu/live/xbus/XBusCapture.h"
 
 #include <algorithm>
 #include <cctype>

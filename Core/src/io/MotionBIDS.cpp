@@ -5,6 +5,7 @@
 // keys, depth, number range). Files are read with imu/FileIO.h (special files
 // refused before any read, sizes bounded) and written atomically.
 #include "imu/io/MotionBIDS.h"
+#include "imu/base/LiveFields.h"
 
 #include "imu/base/FileIO.h"
 #include "imu/base/JsonText.h"
@@ -1080,7 +1081,7 @@ SignalTable toSignalTable(const Recording& rec)
   table.metadata = rec.sidecar;
   table.metadata.erase("SamplingFrequency");
   // A recording is never a live window, whatever its sidecar says.
-  table.metadata.erase("LiveStream");
+  table.metadata.erase(imu::livefield::Stream);
   table.metadata["SourceFile"] = rec.motionPath;
   return table;
 }
@@ -1173,8 +1174,8 @@ bool isUtf8(const std::string& s)
 /// kept them would be taken for a live window when read back.
 bool isLiveWindowField(const std::string& key)
 {
-  static const std::set<std::string> fields = { "LiveStream", "LiveFirstSample", "LiveFinalSamples",
-    "LiveProcessedSamples", "LiveStreaming", "LiveStatus", "LiveEvents" };
+  static const std::set<std::string> fields = { imu::livefield::Stream, imu::livefield::FirstSample, imu::livefield::FinalSamples,
+    imu::livefield::ProcessedSamples, imu::livefield::Streaming, imu::livefield::Status, imu::livefield::Events };
   return fields.count(key) > 0;
 }
 

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "imu/live/LiveSession.h"
+#include "imu/base/LiveFields.h"
 
 #include "SessionCapture.h"
 #include "SessionRecorder.h"
@@ -346,7 +347,7 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
     rec->metadata["TaskName"] = o.task;
     rec->metadata["TrackingSystemName"] = o.trackingSystem;
     rec->metadata["Manufacturer"] = driver->name();
-    rec->metadata["LiveSessionId"] = this->SessionId;
+    rec->metadata[imu::livefield::SessionId] = this->SessionId;
     rec->flushInterval = o.flushInterval;
     const std::size_t rowBytes = sizeof(double) * (1 + this->Devices.size() * Fields);
     rec->maxHeldRows = std::max<std::size_t>(1000, o.recordingHoldBytes / rowBytes);
@@ -802,11 +803,11 @@ void LiveSession::stop()
   if (this->Rec)
   {
     const SessionStats st = this->stats();
-    this->Rec->finish({ { "LiveSessionSamples", static_cast<std::uint64_t>(this->NextIndex) },
-                        { "LiveSamplesReceived", st.samplesReceived }, { "LiveSamplesDropped", st.samplesDropped },
-                        { "LiveMissingCells", st.missingCells }, { "LiveLateSamples", st.lateSamples },
-                        { "LiveGapSamples", st.gapSamples }, { "LivePacketErrors", st.driver.packetErrors },
-                        { "LiveTimeouts", st.driver.timeouts }, { "LiveDeviceLosses", st.driver.deviceLosses } },
+    this->Rec->finish({ { imu::livefield::SessionSamples, static_cast<std::uint64_t>(this->NextIndex) },
+                        { imu::livefield::SamplesReceived, st.samplesReceived }, { imu::livefield::SamplesDropped, st.samplesDropped },
+                        { imu::livefield::MissingCells, st.missingCells }, { imu::livefield::LateSamples, st.lateSamples },
+                        { imu::livefield::GapSamples, st.gapSamples }, { imu::livefield::PacketErrors, st.driver.packetErrors },
+                        { imu::livefield::Timeouts, st.driver.timeouts }, { imu::livefield::DeviceLosses, st.driver.deviceLosses } },
       this->NextIndex);
     std::lock_guard<std::mutex> r(this->Rec->mutex);
     this->Counters.rowsRecorded = this->Rec->written;
@@ -890,8 +891,8 @@ void LiveSession::window(SignalTable& out, std::vector<Event>* events)
   if (this->SessionId.empty())
   {
     out = SignalTable();
-    out.metadata["LiveStream"] = "1";
-    out.metadata["LiveStreaming"] = "0";
+    out.metadata[imu::livefield::Stream] = "1";
+    out.metadata[imu::livefield::Streaming] = "0";
     std::vector<Event> ev = this->takeEvents();
     if (events)
     {
@@ -965,41 +966,41 @@ void LiveSession::window(SignalTable& out, std::vector<Event>* events)
   std::vector<Event> ev = this->takeEvents();
   auto& m = out.metadata;
   m.clear();
-  m["LiveStream"] = "1";
-  m["LiveSessionId"] = this->SessionId;
-  m["LiveFirstSample"] = std::to_string(this->FirstIndex);
-  m["LiveSessionSamples"] = std::to_string(this->NextIndex);
-  m["LiveDriver"] = this->TheDriver ? this->TheDriver->name() : std::string();
-  m["LiveStreaming"] = this->Streaming ? "1" : "0";
+  m[imu::livefield::Stream] = "1";
+  m[imu::livefield::SessionId] = this->SessionId;
+  m[imu::livefield::FirstSample] = std::to_string(this->FirstIndex);
+  m[imu::livefield::SessionSamples] = std::to_string(this->NextIndex);
+  m[imu::livefield::Driver] = this->TheDriver ? this->TheDriver->name() : std::string();
+  m[imu::livefield::Streaming] = this->Streaming ? "1" : "0";
   m["TrackingSystemName"] = this->Active.trackingSystem;
-  m["LiveSamplesReceived"] = std::to_string(st.samplesReceived);
-  m["LiveSamplesDropped"] = std::to_string(st.samplesDropped);
-  m["LiveEventsDropped"] = std::to_string(st.eventsDropped);
-  m["LiveMissingCells"] = std::to_string(st.missingCells);
-  m["LiveLateSamples"] = std::to_string(st.lateSamples);
-  m["LiveGapSamples"] = std::to_string(st.gapSamples);
-  m["LivePacketErrors"] = std::to_string(st.driver.packetErrors);
-  m["LiveCounterGaps"] = std::to_string(st.driver.counterGaps);
-  m["LiveTimeouts"] = std::to_string(st.driver.timeouts);
-  m["LiveDeviceLosses"] = std::to_string(st.driver.deviceLosses);
-  m["LiveRowsRecorded"] = std::to_string(st.rowsRecorded);
-  m["LiveRowsNotRecorded"] = std::to_string(st.rowsNotRecorded);
-  m["LiveRowsHeld"] = std::to_string(st.rowsHeld);
-  m["LiveRecordingFaults"] = std::to_string(st.recordingFaults);
-  m["LiveRecording"] = this->MotionPath;
+  m[imu::livefield::SamplesReceived] = std::to_string(st.samplesReceived);
+  m[imu::livefield::SamplesDropped] = std::to_string(st.samplesDropped);
+  m[imu::livefield::EventsDropped] = std::to_string(st.eventsDropped);
+  m[imu::livefield::MissingCells] = std::to_string(st.missingCells);
+  m[imu::livefield::LateSamples] = std::to_string(st.lateSamples);
+  m[imu::livefield::GapSamples] = std::to_string(st.gapSamples);
+  m[imu::livefield::PacketErrors] = std::to_string(st.driver.packetErrors);
+  m[imu::livefield::CounterGaps] = std::to_string(st.driver.counterGaps);
+  m[imu::livefield::Timeouts] = std::to_string(st.driver.timeouts);
+  m[imu::livefield::DeviceLosses] = std::to_string(st.driver.deviceLosses);
+  m[imu::livefield::RowsRecorded] = std::to_string(st.rowsRecorded);
+  m[imu::livefield::RowsNotRecorded] = std::to_string(st.rowsNotRecorded);
+  m[imu::livefield::RowsHeld] = std::to_string(st.rowsHeld);
+  m[imu::livefield::RecordingFaults] = std::to_string(st.recordingFaults);
+  m[imu::livefield::Recording] = this->MotionPath;
   std::string devs;
   for (const auto& d : this->Devices)
   {
     devs += (devs.empty() ? "" : ";") + d.id + "=" + d.point;
   }
-  m["LiveDevices"] = devs;
+  m[imu::livefield::Devices] = devs;
   std::string lines;
   for (const auto& e : ev)
   {
     lines += std::string(eventKindName(e.kind)) + (e.device >= 0 ? " device " + std::to_string(e.device) : "") +
       ": " + e.message + "\n";
   }
-  m["LiveEvents"] = lines;
+  m[imu::livefield::Events] = lines;
   if (events)
   {
     *events = std::move(ev);

@@ -3,6 +3,7 @@
 #include "SessionRecorder.h"
 
 #include "imu/base/FileIO.h"
+#include "imu/base/LiveFields.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -334,8 +335,8 @@ void SessionRecorder::finalise(std::int64_t endRows)
   }
   try
   {
-    counts["LiveRowsRecorded"] = written;
-    counts["LiveRowsNotRecorded"] = notRecorded;
+    counts[imu::livefield::RowsRecorded] = written;
+    counts[imu::livefield::RowsNotRecorded] = notRecorded;
     bids::Appender::rewriteSidecar(this->jsonPath, true, static_cast<double>(this->fileRows) / this->rate, counts);
   }
   catch (const std::exception& ex)
