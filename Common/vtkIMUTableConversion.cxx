@@ -2,6 +2,7 @@
 #include "vtkIMUTableConversion.h"
 #include "imu/base/LiveFields.h"
 
+#include "imu/base/Error.h"
 #include "imu/base/SignalTable.h"
 #include "imu/base/LiveWindow.h"
 
@@ -103,6 +104,23 @@ std::string vtkIMUTableConversion::FieldString(vtkFieldData* fd, const char* nam
 {
   auto* a = vtkStringArray::SafeDownCast(fd ? fd->GetAbstractArray(name) : nullptr);
   return a && a->GetNumberOfValues() > 0 ? a->GetValue(0) : std::string();
+}
+
+std::string vtkIMUTableConversion::ErrorMessage(const std::exception& e, const std::string& file)
+{
+  const std::string what = e.what();
+  if (const auto* error = dynamic_cast<const imu::Error*>(&e))
+  {
+    if (!error->file().empty())
+    {
+      return what;
+    }
+  }
+  if (file.empty() || what.rfind(file, 0) == 0)
+  {
+    return what;
+  }
+  return file + ": " + what;
 }
 
 void vtkIMUTableConversion::SetFieldString(vtkFieldData* fd, const std::string& name, const std::string& value)

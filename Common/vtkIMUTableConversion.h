@@ -21,6 +21,7 @@
 #include "IMUCommonModule.h" // for export macro
 #include "vtkObject.h"
 
+#include <exception> // for ErrorMessage
 #include <string>
 
 class vtkTable;
@@ -65,6 +66,12 @@ public:
 
   /// The value of a one-value field-data string array (empty when absent).
   static std::string FieldString(vtkFieldData* fd, const char* name);
+  /// The message of a failure as every adapter reports it: an imu::Error
+  /// that names its file as it is (file, line, column where known), anything
+  /// else (allocation failures and the like) prefixed with `file` unless it
+  /// names it already.
+  static std::string ErrorMessage(const std::exception& e, const std::string& file);
+
   /// Sets a one-value string array `name` on fd (replacing one of that name).
   static void SetFieldString(vtkFieldData* fd, const std::string& name, const std::string& value);
 

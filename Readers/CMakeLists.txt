@@ -1,4 +1,5 @@
 set(classes
+  vtkIMUTableReader
   vtkMotionBIDSReader
   vtkXBusCaptureReader
   vtkMotionBIDSWriter)

@@ -16,23 +16,7 @@
 
 vtkStandardNewMacro(vtkMotionBIDSReader);
 
-vtkMotionBIDSReader::vtkMotionBIDSReader()
-{
-  this->SetNumberOfInputPorts(0);
-  this->SetNumberOfOutputPorts(1);
-}
-
-vtkMotionBIDSReader::~vtkMotionBIDSReader()
-{
-  this->SetFileName(nullptr);
-}
-
-void vtkMotionBIDSReader::PrintSelf(ostream& os, vtkIndent indent)
-{
-  this->Superclass::PrintSelf(os, indent);
-  os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
-  os << indent << "LastError: " << (this->LastError.empty() ? "(none)" : this->LastError) << "\n";
-}
+vtkMotionBIDSReader::vtkMotionBIDSReader() = default;
 
 int vtkMotionBIDSReader::CanReadFile(const char* fname)
 {
@@ -52,39 +36,8 @@ int vtkMotionBIDSReader::CanReadFile(const char* fname)
   return imu::io::isRegularFile(name) ? 1 : 0;
 }
 
-int vtkMotionBIDSReader::RequestData(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+void vtkMotionBIDSReader::ReadFile(const std::string& fileName, vtkTable* output)
 {
-  vtkTable* output = vtkTable::GetData(outputVector, 0);
-  output->Initialize();
-  this->LastError.clear();
-  if (!this->FileName || !*this->FileName)
-  {
-    this->LastError = "no FileName set";
-    vtkErrorMacro(<< this->LastError);
-    return 0;
-  }
-  try
-  {
-    const imu::SignalTable table =
-      imu::bids::read(this->FileName, [this](double f) { this->UpdateProgress(0.95 * f); });
-    vtkIMUTableConversion::ToVTK(table, output);
-    this->UpdateProgress(1.0);
-  }
-  catch (const imu::bids::Error& e)
-  {
-    output->Initialize();
-    this->LastError = e.what();
-    vtkErrorMacro(<< this->LastError);
-    return 0;
-  }
-  catch (const std::exception& e)
-  {
-    // Allocation failures and the like: never a partial table.
-    output->Initialize();
-    this->LastError = std::string(this->FileName) + ": " + e.what();
-    vtkErrorMacro(<< this->LastError);
-    return 0;
-  }
-  return 1;
+  const imu::SignalTable table = imu::bids::read(fileName, [this](double f) { this->UpdateProgress(0.95 * f); });
+  vtkIMUTableConversion::ToVTK(table, output);
 }

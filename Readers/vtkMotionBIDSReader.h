@@ -18,41 +18,27 @@
 #define vtkMotionBIDSReader_h
 
 #include "IMUReadersModule.h" // for export macro
-#include "vtkTableAlgorithm.h"
+#include "vtkIMUTableReader.h"
 
 #include <string>
 
-class IMUREADERS_EXPORT vtkMotionBIDSReader : public vtkTableAlgorithm
+class IMUREADERS_EXPORT vtkMotionBIDSReader : public vtkIMUTableReader
 {
 public:
   static vtkMotionBIDSReader* New();
-  vtkTypeMacro(vtkMotionBIDSReader, vtkTableAlgorithm);
-  void PrintSelf(ostream& os, vtkIndent indent) override;
-
-  ///@{
-  /// The `*_motion.tsv` or `*_channels.tsv` file of the recording.
-  vtkSetStringMacro(FileName);
-  vtkGetStringMacro(FileName);
-  ///@}
+  vtkTypeMacro(vtkMotionBIDSReader, vtkIMUTableReader);
 
   /**
    * Returns 1 when `fname` names an existing `*_motion.tsv` or `*_channels.tsv`
    * file (the name check of the ReaderFactory; the content is checked on reading).
    */
-  int CanReadFile(const char* fname);
-
-  /// The message of the last failed read (empty after a successful one).
-  const char* GetLastError() const { return this->LastError.c_str(); }
+  int CanReadFile(const char* fname) override;
 
 protected:
   vtkMotionBIDSReader();
-  ~vtkMotionBIDSReader() override;
+  ~vtkMotionBIDSReader() override = default;
 
-  int RequestData(vtkInformation* request, vtkInformationVector** inputVector,
-    vtkInformationVector* outputVector) override;
-
-  char* FileName = nullptr;
-  std::string LastError;
+  void ReadFile(const std::string& fileName, vtkTable* output) override;
 
 private:
   vtkMotionBIDSReader(const vtkMotionBIDSReader&) = delete;

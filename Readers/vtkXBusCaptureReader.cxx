@@ -21,23 +21,7 @@
 
 vtkStandardNewMacro(vtkXBusCaptureReader);
 
-vtkXBusCaptureReader::vtkXBusCaptureReader()
-{
-  this->SetNumberOfInputPorts(0);
-  this->SetNumberOfOutputPorts(1);
-}
-
-vtkXBusCaptureReader::~vtkXBusCaptureReader()
-{
-  this->SetFileName(nullptr);
-}
-
-void vtkXBusCaptureReader::PrintSelf(ostream& os, vtkIndent indent)
-{
-  this->Superclass::PrintSelf(os, indent);
-  os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
-  os << indent << "LastError: " << (this->LastError.empty() ? "(none)" : this->LastError) << "\n";
-}
+vtkXBusCaptureReader::vtkXBusCaptureReader() = default;
 
 int vtkXBusCaptureReader::CanReadFile(const char* fname)
 {
@@ -116,45 +100,21 @@ void addCounters(const imu::xbus::CaptureReport& report, vtkFieldData* fd)
 }
 } // namespace
 
-int vtkXBusCaptureReader::RequestData(
-  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+void vtkXBusCaptureReader::ReadFile(const std::string& fileName, vtkTable* output)
 {
-  vtkTable* output = vtkTable::GetData(outputVector, 0);
-  output->Initialize();
-  this->LastError.clear();
-  if (!this->FileName || !*this->FileName)
+  // readCapture's errors name the file and the byte offset.
+  imu::xbus::CaptureReport report;
+  const imu::SignalTable table =
+    imu::xbus::readCapture(fileName, report, [this](double f) { this->UpdateProgress(0.95 * f); });
+  vtkIMUTableConversion::ToVTK(table, output);
+  addCounters(report, output->GetFieldData());
+  if (report.cutOff || report.errors() > 0 || report.gapSamples > 0 || report.lateSamples > 0)
   {
-    this->LastError = "no FileName set";
-    vtkErrorMacro(<< this->LastError);
-    return 0;
-  }
-  try
-  {
-    imu::xbus::CaptureReport report;
-    const imu::SignalTable table = imu::xbus::readCapture(
-      this->FileName, report, [this](double f) { this->UpdateProgress(0.95 * f); });
-    vtkIMUTableConversion::ToVTK(table, output);
-    addCounters(report, output->GetFieldData());
-    if (report.cutOff || report.errors() > 0 || report.gapSamples > 0 || report.lateSamples > 0)
+    std::string text;
+    for (const auto& w : report.warnings)
     {
-      std::string text;
-      for (const auto& w : report.warnings)
-      {
-        text += "\n  " + w;
-      }
-      vtkWarningMacro(<< this->FileName << ": decoded " << table.rows() << " rows with:" << text);
+      text += "\n  " + w;
     }
-    this->UpdateProgress(1.0);
+    vtkWarningMacro(<< fileName << ": decoded " << table.rows() << " rows with:" << text);
   }
-  catch (const std::exception& e)
-  {
-    // readCapture's errors already name the file and byte offset; others
-    // (allocation failures and the like) get the file name. Never a partial table.
-    output->Initialize();
-    const std::string what = e.what();
-    this->LastError = what.rfind(this->FileName, 0) == 0 ? what : std::string(this->FileName) + ": " + what;
-    vtkErrorMacro(<< this->LastError);
-    return 0;
-  }
-  return 1;
 }

@@ -28,38 +28,24 @@
 #define vtkXBusCaptureReader_h
 
 #include "IMUReadersModule.h" // for export macro
-#include "vtkTableAlgorithm.h"
+#include "vtkIMUTableReader.h"
 
 #include <string>
 
-class IMUREADERS_EXPORT vtkXBusCaptureReader : public vtkTableAlgorithm
+class IMUREADERS_EXPORT vtkXBusCaptureReader : public vtkIMUTableReader
 {
 public:
   static vtkXBusCaptureReader* New();
-  vtkTypeMacro(vtkXBusCaptureReader, vtkTableAlgorithm);
-  void PrintSelf(ostream& os, vtkIndent indent) override;
-
-  ///@{
-  /// The *.xbuscap file to read.
-  vtkSetStringMacro(FileName);
-  vtkGetStringMacro(FileName);
-  ///@}
+  vtkTypeMacro(vtkXBusCaptureReader, vtkIMUTableReader);
 
   /// Returns 1 when `fname` is an existing file that begins with the capture magic line.
-  int CanReadFile(const char* fname);
-
-  /// The message of the last failed read (empty after a successful one).
-  const char* GetLastError() const { return this->LastError.c_str(); }
+  int CanReadFile(const char* fname) override;
 
 protected:
   vtkXBusCaptureReader();
-  ~vtkXBusCaptureReader() override;
+  ~vtkXBusCaptureReader() override = default;
 
-  int RequestData(vtkInformation* request, vtkInformationVector** inputVector,
-    vtkInformationVector* outputVector) override;
-
-  char* FileName = nullptr;
-  std::string LastError;
+  void ReadFile(const std::string& fileName, vtkTable* output) override;
 
 private:
   vtkXBusCaptureReader(const vtkXBusCaptureReader&) = delete;
