@@ -70,6 +70,20 @@ vtk_module_wrap_python(
   BUILD_STATIC OFF
   INSTALL_HEADERS OFF
   INSTALL_EXPORT IMUMotionCapture)
+# The package's pure-Python modules (Python/imumocap/: the pipeline helpers of
+# the scripts and tests, the Motion-BIDS writing of the converters), copied
+# next to the wrapped ones; configure_file re-runs CMake when one changes.
+file(GLOB _imu_python_modules CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/Python/imumocap/*.py")
+foreach (_imu_py_file IN LISTS _imu_python_modules)
+  get_filename_component(_imu_py_name "${_imu_py_file}" NAME)
+  configure_file("${_imu_py_file}"
+    "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/python3/dist-packages/imumocap/${_imu_py_name}" COPYONLY)
+endforeach ()
+install(FILES ${_imu_python_modules} DESTINATION "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages/imumocap")
+# Where this build and its sources are (imumocap.pipeline finds the plugin and Data/).
+file(WRITE "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/python3/dist-packages/imumocap/_build.py"
+  "\"\"\"Written by CMake: the trees of the build that made this package.\"\"\"\n"
+  "SOURCE_DIR = r\"${CMAKE_CURRENT_SOURCE_DIR}\"\nBUILD_DIR = r\"${CMAKE_BINARY_DIR}\"\n")
 # The package's __init__.py (imports every wrapped module).
 file(WRITE "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/python3/dist-packages/imumocap/__init__.py"
   "\"\"\"Python access to the IMUMotionCapture VTK classes.\"\"\"\n")

@@ -6,8 +6,8 @@ add_executable(imu_bench_live bench_live.cpp)
 target_link_libraries(imu_bench_live PRIVATE imu_core)
 target_compile_options(imu_bench_live PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 # --usb: the same through 16 umockdev-emulated MTis and the libusb driver.
-if (TARGET imu_live_usb AND TARGET imu_testing)
-  target_link_libraries(imu_bench_live PRIVATE imu_live_usb imu_testing)
+if (TARGET imu_testing_usb)
+  target_link_libraries(imu_bench_live PRIVATE imu_testing_usb)
   target_compile_definitions(imu_bench_live PRIVATE IMU_BENCH_USB
     "IMU_UMOCKDEV_PRELOAD=\"${IMU_UMOCKDEV_PRELOAD}\"")
 endif ()

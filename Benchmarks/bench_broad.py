@@ -28,8 +28,7 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE_DIR = os.path.dirname(HERE)
-sys.path.insert(0, os.path.join(SOURCE_DIR, "Scripts"))
-import imupipeline as ip  # noqa: E402
+from imumocap import pipeline as ip  # noqa: E402
 from paraview.simple import Delete  # noqa: E402
 
 METHODS = ["Trust", "Madgwick", "Mahony", "VQF", "VQFOffline"]

@@ -33,8 +33,7 @@ import numpy as np
 from scipy import signal
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(os.path.dirname(HERE), "Scripts"))
-import imupipeline as ip  # noqa: E402
+from imumocap import pipeline as ip  # noqa: E402
 
 from paraview import servermanager  # noqa: E402
 from paraview.simple import Delete  # noqa: E402

@@ -12,8 +12,7 @@ import sys
 import tempfile
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "Scripts"))
-import imupipeline as ip  # noqa: E402
+from imumocap import pipeline as ip  # noqa: E402
 from paraview import servermanager  # noqa: E402
 
 

@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Converts one trial of the BROAD benchmark (HDF5) into a Motion-BIDS dataset.
 
-Usage:  /usr/bin/python3 Scripts/convert_broad_to_bids.py IN.hdf5 OUTDIR
+Usage:  PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 Scripts/convert_broad_to_bids.py IN.hdf5 OUTDIR
 
 IN.hdf5 is one trial of BROAD (D. Laidig, M. Caruso, A. Cereatti, T. Seel,
 "BROAD - A Benchmark for Robust Inertial Orientation Estimation", Data 6(7), 2021,
@@ -22,13 +22,15 @@ converted into the same OUTDIR (they share the dataset files).
 
 Needs numpy and h5py: run it with the system interpreter /usr/bin/python3.
 """
-import json
 import math
 import os
 import re
 import sys
 
 import numpy as np
+
+from imumocap.motionbids import cell as fmt, channel_name, write_json, write_motion_tsv, write_participants, \
+    write_table_tsv, write_text
 
 try:
     import h5py
@@ -57,24 +59,6 @@ SIGNALS = [
 def fail(message):
     sys.stderr.write("convert_broad_to_bids: " + message + "\n")
     sys.exit(1)
-
-
-def fmt(v):
-    v = float(v)
-    if math.isnan(v):
-        return "n/a"
-    if math.isinf(v):
-        raise ValueError("infinite value")
-    return repr(v)
-
-
-def write_text(path, text):
-    with open(path, "w", encoding="utf-8", newline="\n") as f:
-        f.write(text)
-
-
-def write_json(path, obj):
-    write_text(path, json.dumps(obj, indent=2, ensure_ascii=False) + "\n")
 
 
 def load(source):
@@ -144,17 +128,11 @@ def convert(source, outdir):
                 continue
             a = data[name]
             for c, comp in enumerate(comps):
-                suffix = comp[len("quat_"):] if comp.startswith("quat_") else comp
-                chan = "%s_%s" % (POINT, btype) if comp == "n/a" else "%s_%s_%s" % (POINT, btype, suffix)
-                columns.append((chan, comp, btype, unit, a[:, c]))
-        table = np.column_stack([col[4] for col in columns])
-        lines = ["\t".join(fmt(v) for v in row) for row in table]
-        write_text(os.path.join(motion_dir, stem + "_motion.tsv"), "\n".join(lines) + "\n")
-        header = ["name", "component", "type", "tracked_point", "units", "sampling_frequency"]
-        rows = ["\t".join(header)]
-        for chan, comp, btype, unit, _ in columns:
-            rows.append("\t".join([chan, comp, btype, POINT, unit, fmt(fs)]))
-        write_text(os.path.join(motion_dir, stem + "_channels.tsv"), "\n".join(rows) + "\n")
+                columns.append((channel_name(POINT, btype, comp), comp, btype, unit, a[:, c]))
+        write_motion_tsv(os.path.join(motion_dir, stem + "_motion.tsv"), [col[4] for col in columns])
+        write_table_tsv(os.path.join(motion_dir, stem + "_channels.tsv"),
+                        ["name", "component", "type", "tracked_point", "units", "sampling_frequency"],
+                        [[chan, comp, btype, POINT, unit, fmt(fs)] for chan, comp, btype, unit, _ in columns])
         counts = {}
         for col in columns:
             counts[col[2]] = counts.get(col[2], 0) + 1
@@ -195,9 +173,7 @@ def convert(source, outdir):
             "Description": "Copies the source's values unchanged into Motion-BIDS files.",
         }],
     })
-    write_text(os.path.join(outdir, "participants.tsv"), "participant_id\n" + SUBJECT + "\n")
-    write_json(os.path.join(outdir, "participants.json"), {
-        "participant_id": {"Description": "The IMU board of the BROAD recordings (no human subject data)."}})
+    write_participants(outdir, SUBJECT, "The IMU board of the BROAD recordings (no human subject data).")
     write_text(os.path.join(outdir, "README"), """\
 BROAD trials as Motion-BIDS
 ===========================

@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """Converts the qmt full-body example recording into a Motion-BIDS dataset.
 
-Usage:  /usr/bin/python3 Scripts/convert_qmt_to_bids.py SOURCE.mat OUTDIR
+Usage:  PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 Scripts/convert_qmt_to_bids.py SOURCE.mat OUTDIR
 
 SOURCE.mat is `examples/full_body_example_data.mat` of the qmt toolbox
 (dlaidig/qmt, (c) 2021 Bo Yang, MIT license): 16 IMUs on a real person, each a
@@ -17,14 +17,15 @@ The output is deterministic: running the script twice gives identical files.
 Needs scipy and numpy: run it with the system interpreter /usr/bin/python3.
 """
 import hashlib
-import json
-import math
 import os
 import shutil
 import sys
 
 import numpy as np
 import scipy.io
+
+from imumocap.motionbids import cell as fmt, channel_name, write_json, write_motion_tsv, write_participants, \
+    write_table_tsv, write_text
 
 # Source struct name -> tracked point of the project's naming scheme
 # (Core/include/imu/TrackedPoints.h), in the channel order of the output.
@@ -98,16 +99,6 @@ def fail(message):
     sys.exit(1)
 
 
-def fmt(v):
-    """Shortest round-trip text of a double; BIDS n/a for NaN; infinities are refused."""
-    v = float(v)
-    if math.isnan(v):
-        return "n/a"
-    if math.isinf(v):
-        raise ValueError("infinite value")
-    return repr(v)
-
-
 def load(source):
     try:
         mat = scipy.io.loadmat(source)
@@ -139,16 +130,6 @@ def load(source):
     return t, signals
 
 
-def write_text(path, text):
-    # newline="\n" keeps the bytes identical on every platform.
-    with open(path, "w", encoding="utf-8", newline="\n") as f:
-        f.write(text)
-
-
-def write_json(path, obj):
-    write_text(path, json.dumps(obj, indent=2, ensure_ascii=False) + "\n")
-
-
 def convert(source, outdir):
     t, signals = load(source)
     n = t.size
@@ -158,9 +139,7 @@ def convert(source, outdir):
             a = signals[(src, field)]
             for c, comp in enumerate(comps):
                 # Channel name component: x, y, z (w, x, y, z for the quaternion).
-                suffix = comp[len("quat_"):] if comp.startswith("quat_") else comp
-                name = "%s_%s_%s" % (point, btype, suffix)
-                columns.append((name, comp, btype, point, unit, frame, a[:, c]))
+                columns.append((channel_name(point, btype, comp), comp, btype, point, unit, frame, a[:, c]))
     nan_count = int(sum(np.isnan(col[6]).sum() for col in columns))
 
     motion_dir = os.path.join(outdir, SUBJECT, "motion")
@@ -168,20 +147,12 @@ def convert(source, outdir):
     os.makedirs(os.path.join(outdir, "sourcedata"), exist_ok=True)
 
     # _motion.tsv: no header row, one column per channels.tsv row.
-    data = np.column_stack([col[6] for col in columns])
-    lines = []
-    for row in data:
-        try:
-            lines.append("\t".join(fmt(v) for v in row))
-        except ValueError as e:
-            fail("%s: %s" % (source, e))
-    write_text(os.path.join(motion_dir, STEM + "_motion.tsv"), "\n".join(lines) + "\n")
-
-    header = ["name", "component", "type", "tracked_point", "units", "sampling_frequency", "reference_frame"]
-    rows = ["\t".join(header)]
-    for name, comp, btype, point, unit, frame, _ in columns:
-        rows.append("\t".join([name, comp, btype, point, unit, fmt(SAMPLING_FREQUENCY), frame]))
-    write_text(os.path.join(motion_dir, STEM + "_channels.tsv"), "\n".join(rows) + "\n")
+    write_motion_tsv(os.path.join(motion_dir, STEM + "_motion.tsv"), [col[6] for col in columns],
+                     on_error=lambda e: fail("%s: %s" % (source, e)))
+    write_table_tsv(os.path.join(motion_dir, STEM + "_channels.tsv"),
+                    ["name", "component", "type", "tracked_point", "units", "sampling_frequency", "reference_frame"],
+                    [[name, comp, btype, point, unit, fmt(SAMPLING_FREQUENCY), frame]
+                     for name, comp, btype, point, unit, frame, _ in columns])
 
     write_json(os.path.join(motion_dir, STEM + "_channels.json"), {
         "reference_frame": {
@@ -243,9 +214,7 @@ def convert(source, outdir):
         }],
     })
 
-    write_text(os.path.join(outdir, "participants.tsv"), "participant_id\n" + SUBJECT + "\n")
-    write_json(os.path.join(outdir, "participants.json"), {
-        "participant_id": {"Description": "Subject label; the source gives no demographic information."}})
+    write_participants(outdir, SUBJECT, "Subject label; the source gives no demographic information.")
 
     dest = os.path.join(outdir, "sourcedata", SOURCE_NAME)
     if os.path.abspath(dest) != os.path.abspath(source):

@@ -18,9 +18,7 @@ import argparse
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-
-import imupipeline as ip  # noqa: E402
+from imumocap import pipeline as ip  # noqa: E402
 from paraview import servermanager  # noqa: E402
 from paraview.simple import (  # noqa: E402
     AssignViewToLayout, CreateLayout, CreateView, Plane, SaveScreenshot, Show, Text)

@@ -12,9 +12,7 @@ import json
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-
-import imupipeline as ip  # noqa: E402
+from imumocap import pipeline as ip  # noqa: E402
 from paraview import servermanager  # noqa: E402
 
 SEED = 2017  # the thesis's year: any fixed value makes the dataset reproducible

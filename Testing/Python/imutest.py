@@ -25,6 +25,15 @@ def load_plugin(ns):
     LoadPlugin(plugin_path(), remote=False, ns=ns)
 
 
+def load_script(name):
+    """Scripts/<name>.py as a module (the scripts are programs, not a package)."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(name, os.path.join(SOURCE_DIR, "Scripts", name + ".py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def skip(reason):
     print("SKIP:", reason)
     sys.exit(SKIP)

@@ -6,8 +6,7 @@ import sys
 
 import imutest
 
-sys.path.insert(0, os.path.join(imutest.SOURCE_DIR, "Scripts"))
-import main_job  # noqa: E402
+main_job = imutest.load_script("main_job")
 from paraview.simple import SaveScreenshot  # noqa: E402
 
 check = imutest.Checker("pvbatch_overview_image")

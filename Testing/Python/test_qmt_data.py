@@ -15,7 +15,6 @@ no MotionBIDSReader proxy.
 import csv
 import filecmp
 import hashlib
-import importlib.util
 import json
 import os
 import tempfile
@@ -60,10 +59,7 @@ chk.check("MIT License" in readme and "Copyright (c) 2021 Bo Yang" in readme
           and "THE SOFTWARE IS PROVIDED \"AS IS\"" in readme, "README carries the MIT license text")
 
 # The committed output is what the converter makes (deterministic, up to date).
-spec = importlib.util.spec_from_file_location(
-    "convert_qmt_to_bids", os.path.join(imutest.SOURCE_DIR, "Scripts", "convert_qmt_to_bids.py"))
-converter = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(converter)
+converter = imutest.load_script("convert_qmt_to_bids")
 with tempfile.TemporaryDirectory() as tmp:
     converter.convert(SOURCE, tmp)
     made = sorted(os.path.relpath(os.path.join(d, f), tmp) for d, _, fs in os.walk(tmp) for f in fs)

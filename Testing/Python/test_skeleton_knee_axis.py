@@ -5,11 +5,11 @@ turned about 110-120 deg around the shank from where the N-pose with
 per-sensor heading assumes them (sensor z lateral), so without the knee-axis
 calibration the walking knee flexion swings through about -58..48 deg (the
 wrong-side reading 2 x thigh rotation - flexion, see Core/include/imu/Skeleton.h).
-The pipeline is Scripts/imupipeline.real_skeleton: MotionBIDSReader ->
+The pipeline is imumocap.pipeline.real_skeleton: MotionBIDSReader ->
 IMUOrientationFusion (VQF offline, 6D) -> IMUSkeleton (N-pose, per-sensor heading,
 reference window QMT_REFERENCE_WINDOW) with FunctionalKneeAxis.
 
-Phases (imupipeline.QMT_*, read off the accelerometers and gyroscopes; the
+Phases (imumocap.pipeline.QMT_*, read off the accelerometers and gyroscopes; the
 recording has no events file): walking 58-98 s, sitting 16-34 s, standing
 45-48.5 s and the reference window. Checks, both knees (ISB flexion):
 - with the knee axis: walking flexion >= -10 deg and its maximum (the 99.5th
@@ -33,8 +33,7 @@ from paraview.simple import *  # noqa: F401,F403
 imutest.load_plugin(globals())
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, os.path.join(imutest.SOURCE_DIR, "Scripts"))
-import imupipeline as ip  # noqa: E402
+from imumocap import pipeline as ip  # noqa: E402
 
 c = Checker("test_skeleton_knee_axis")
 tsv = os.path.join(imutest.DATA_DIR, "qmt-full-body", "sub-01", "motion",

@@ -8,8 +8,7 @@ import tempfile
 
 import imutest
 
-sys.path.insert(0, os.path.join(imutest.SOURCE_DIR, "Scripts"))
-import make_virtual_dataset  # noqa: E402
+make_virtual_dataset = imutest.load_script("make_virtual_dataset")
 
 check = imutest.Checker("test_virtual_dataset")
 bundled = os.path.join(imutest.DATA_DIR, "virtual-subject")

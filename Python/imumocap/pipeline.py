@@ -1,4 +1,6 @@
-"""Pipeline building blocks shared by the main job, the dataset scripts and the tests.
+# SPDX-License-Identifier: BSD-3-Clause
+"""Pipeline building blocks shared by the main job, the dataset scripts, the
+benchmarks and the tests: ``from imumocap import pipeline``.
 
 Runs inside pvpython or pvbatch (paraview.simple). Every function takes and returns
 ParaView proxies, so the same lines work in the GUI's Python shell.
@@ -10,8 +12,13 @@ from paraview.simple import (
     CreateView, GetDisplayProperties, GetActiveViewOrCreate, Glyph, LoadPlugin, Show, Text, Tube,
     UpdatePipeline)
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-SOURCE_DIR = os.path.dirname(HERE)
+from . import _build
+
+#: The project's source tree (its Data/) and build tree (the plugin), as the
+#: build that made this package knows them; IMU_SOURCE_DIR and IMU_BUILD_DIR
+#: point elsewhere.
+SOURCE_DIR = os.environ.get("IMU_SOURCE_DIR", _build.SOURCE_DIR)
+BUILD_DIR = os.environ.get("IMU_BUILD_DIR", _build.BUILD_DIR)
 
 #: The qmt full-body recording, converted to Motion-BIDS (see Data/README.md).
 QMT_MOTION_TSV = os.path.join(
@@ -37,9 +44,8 @@ TASK_LABELS = {0: "standing", 1: "A", 2: "B", 3: "C"}
 
 
 def default_plugin_path():
-    build = os.environ.get("IMU_BUILD_DIR", os.path.join(SOURCE_DIR, "build"))
     return os.environ.get("IMU_PLUGIN", os.path.join(
-        build, "lib", "paraview-plugins", "IMUMotionCapture", "IMUMotionCapture.so"))
+        BUILD_DIR, "lib", "paraview-plugins", "IMUMotionCapture", "IMUMotionCapture.so"))
 
 
 def load_plugin(ns, path=None):
