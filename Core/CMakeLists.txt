@@ -39,6 +39,7 @@ imu_stage(fusion
   DEPENDS imu_conditioning)
 imu_stage(body
   SOURCES src/body/BodyModel.cpp src/body/BodyRotation.cpp src/body/KneeAxis.cpp src/body/Skeleton.cpp
+          src/body/SkeletonKneeAxis.cpp
           src/body/SkeletonStream.cpp
   DEPENDS imu_fusion)
 imu_stage(sim

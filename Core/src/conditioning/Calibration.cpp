@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Sensor calibration algorithms; the mathematics is documented in
-// imu/Calibration.h. The JSON file format is in CalibrationJson.cpp.
+// imu/conditioning/Calibration.h. The JSON file format is in CalibrationJson.cpp.
 #include "imu/conditioning/Calibration.h"
 
 #include "imu/base/Text.h"

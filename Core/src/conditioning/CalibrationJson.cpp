@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The calibration file (JSON, nlohmann_json): format in imu/Calibration.h.
+// The calibration file (JSON, nlohmann_json): format in imu/conditioning/Calibration.h.
 // Every value read is validated; errors name the file, the JSON path (RFC
 // 6901 pointer) and, where the member is in the text, its line and column.
-// The text is parsed by imu/JsonText.h (duplicate keys, depth, numbers out of
-// range are errors) and read by imu/FileIO.h (special files refused, size
+// The text is parsed by imu/base/JsonText.h (duplicate keys, depth, numbers out of
+// range are errors) and read by imu/base/FileIO.h (special files refused, size
 // bounded); the file is written atomically.
 #include "imu/conditioning/Calibration.h"
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Madgwick's and Mahony's filters in the ENU convention (see imu/FusionClassic.h
+// Madgwick's and Mahony's filters in the ENU convention (see imu/fusion/FusionClassic.h
 // for the equations and the papers they come from).
 #include "imu/fusion/FusionClassic.h"
 

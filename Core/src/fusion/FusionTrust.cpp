@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The thesis's Trust method (Hahn & Marr 2017, ch. III); the formulas and their
-// derivation are in imu/FusionTrust.h.
+// derivation are in imu/fusion/FusionTrust.h.
 #include "imu/fusion/FusionTrust.h"
 
 #include <algorithm>
@@ -163,7 +163,7 @@ void trustChunk(const Samples& s, const TrustParams& p, TrustLoopState& state, d
       // A: trapezoidal strapdown step. Not normalised here: q and the series
       // exponential are unit to rounding, and the slerp below normalises.
       const Eigen::Quaterniond A = q * quatFromRotationVector((0.5 * dt) * (wPrev + w));
-      // B: orientationFromAccMag (imu/Fusion.h) inlined, sharing |a| with the
+      // B: orientationFromAccMag (imu/fusion/Fusion.h) inlined, sharing |a| with the
       // accelerometer trust.
       const double an2 = a.squaredNorm();
       const double an = std::sqrt(an2);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The online VQF-type filter (see imu/FusionVQF.h for the algorithm).
+// The online VQF-type filter (see imu/fusion/FusionVQF.h for the algorithm).
 // Hand-written because no packaged library here provides it; the inner loop
 // uses plain arrays and fixed-size Eigen matrices only (no allocation).
 #include "imu/fusion/FusionVQF.h"

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The offline VQF-type smoother (see imu/FusionVQF.h, "OFFLINE"): forward and
+// The offline VQF-type smoother (see imu/fusion/FusionVQF.h, "OFFLINE"): forward and
 // backward passes for a bias estimate from past and future, then strapdown
 // integration with that bias, zero-phase inclination and heading filtering.
 // Our own construction from the filter's building blocks (the VQF paper only

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Motion-BIDS reader and writer. The TSV parsing is hand-written (no packaged
 // library gives exact, locale-free numbers together with line/column errors);
-// the json sidecars go through nlohmann_json under imu/JsonText.h (duplicate
-// keys, depth, number range). Files are read with imu/FileIO.h (special files
+// the json sidecars go through nlohmann_json under imu/base/JsonText.h (duplicate
+// keys, depth, number range). Files are read with imu/base/FileIO.h (special files
 // refused before any read, sizes bounded) and written atomically.
 #include "imu/io/MotionBIDS.h"
 #include "imu/base/LiveFields.h"
@@ -1169,7 +1169,7 @@ bool isUtf8(const std::string& s)
   return true;
 }
 
-/// Fields that place a live window in its session (imu/Streaming.h): they
+/// Fields that place a live window in its session (imu/base/LiveWindow.h): they
 /// describe the stream of the moment, not the recording, and a file that
 /// kept them would be taken for a live window when read back.
 bool isLiveWindowField(const std::string& key)
@@ -1220,7 +1220,7 @@ void checkNoLinksBelowRoot(const fs::path& dir, const std::string& reportPath)
   }
 }
 
-/// One output file, written under a temporary name (imu/FileIO.h).
+/// One output file, written under a temporary name (imu/base/FileIO.h).
 struct OutFile
 {
   explicit OutFile(const std::string& p)

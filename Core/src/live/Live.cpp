@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// imu/Live.h: the steady clock, event names and the row Assembler that aligns
+// imu/live/Live.h: the steady clock, event names and the row Assembler that aligns
 // several devices' samples by their packet counters (hand-written: no library
 // aligns multi-sensor streams with counter unwrapping and bounded lag).
 #include "imu/live/Live.h"

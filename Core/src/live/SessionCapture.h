@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The raw capture: every byte the devices sent with its arrival time, in the
-// XBus capture format (imu/XBusCapture.h), so the session can be decoded
+// XBus capture format (imu/live/xbus/XBusCapture.h), so the session can be decoded
 // again through the same Parser and Assembler. Driver threads only queue the
 // bytes in memory (bounded); the consumer thread writes them at every flush
 // interval, with SIGXFSZ blocked (see BlockFileSizeSignal), so no file write

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Functional knee-axis calibration (imu/KneeAxis.h, Skeleton's
+// Functional knee-axis calibration (imu/body/KneeAxis.h, Skeleton's
 // functionalKneeAxis) against independent references:
 // - a synthetic hinge written out here: known segment motion (thigh swinging
 //   in 3D, body turning), a known flexion profile f(t) about the thigh's Z,

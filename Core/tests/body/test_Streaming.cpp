@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Tests of incremental (live-stream) processing (imu/Streaming.h and the
-// stream classes of the fusion methods): the decisions of the tracker for every
+// Tests of incremental (live-stream) processing (imu/base/LiveWindow.h,
+// imu/fusion/OrientationStream.h, imu/body/SkeletonStream.h): the decisions of the tracker for every
 // reset rule, and that every online fusion method and the causal Butterworth
 // filter fed in chunks (of random sizes, including empty and single-sample
 // chunks) give exactly what the batch code gives over the concatenated

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Tests of Madgwick's and Mahony's filters (imu/FusionClassic.h): the
+// Tests of Madgwick's and Mahony's filters (imu/fusion/FusionClassic.h): the
 // hand-derived gradient against finite differences of the objective written
 // with Eigen's rotation matrix, the ENU convention, convergence from a wrong
 // start on the virtual subject, Mahony's steady-state tilt under a gyroscope

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Tests of the thesis's Trust method (imu/FusionTrust.h) and the shared fusion
-// helpers (imu/Fusion.h): each formula against values computed by hand, the
+// Tests of the thesis's Trust method (imu/fusion/FusionTrust.h) and the shared fusion
+// helpers (imu/fusion/Fusion.h): each formula against values computed by hand, the
 // acc/mag orientation against rotations built with Eigen, the trapezoidal
 // strapdown against the closed-form rotation of a linearly rising rate, the
 // slerp against the thesis's spherical-angle interpolation, and the whole

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The live Assembler (imu/Live.h): rows by arrival and packet counter. Each
+// The live Assembler (imu/live/Live.h): rows by arrival and packet counter. Each
 // sample carries values that encode (device, row), so the expected content of
 // every cell follows from the test's own bookkeeping.
 #include "imu/live/Live.h"

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The simulated and replay base stations (imu/LiveDrivers.h): what arrives
+// The simulated and replay base stations (imu/live/LiveDrivers.h): what arrives
 // at the sink equals the simulation (after a float32 XBus round trip, checked
 // against static_cast<float> of the simulated value, an independent
 // reference) or the recording file; counters, device list, loop, stop().

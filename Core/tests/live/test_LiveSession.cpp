@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The live session (imu/LiveSession.h): queue -> Assembler -> rolling window
+// The live session (imu/live/LiveSession.h): queue -> Assembler -> rolling window
 // and the incremental Motion-BIDS recording. A hand-driven driver makes most
 // tests deterministic (the test thread plays the device thread); the
 // simulated driver checks the whole path, and a forked child killed with

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Functional knee (hinge) axis from two gyroscopes, used by the skeleton's
-// functional knee-axis calibration (imu/Skeleton.h, Options::functionalKneeAxis).
+// functional knee-axis calibration (imu/body/Skeleton.h, Options::functionalKneeAxis).
 //
 // THE FIT (Seel, Schauer, Raisch, "Joint axis and position estimation from
 // inertial measurement data by exploiting kinematic constraints", IEEE CCA
@@ -27,12 +27,12 @@
 // axis (RMS 5.3 rad/s in walking, sign changing every few samples), and on
 // the raw rates the least-squares optimum is the thigh's long axis (residual
 // 2.4 of 6 rad/s RMS; scipy.optimize.least_squares from 40 random starts
-// agrees). lowPassVectors (zero-phase Butterworth, imu/Butterworth.h) before
+// agrees). lowPassVectors (zero-phase Butterworth, imu/conditioning/Butterworth.h) before
 // the fit keeps the segments' motion (gait: fundamental about 1 Hz) and drops
 // the wobble; at 3 Hz the optimum is the lateral axis (residual 0.41 rad/s).
 //
 // SIGN. C is even in j1 and in j2 separately: the fit gives +-j1, +-j2. The
-// skeleton fixes the signs (see imu/Skeleton.h); here j1 and j2 are returned
+// skeleton fixes the signs (see imu/body/Skeleton.h); here j1 and j2 are returned
 // as the solver ends.
 #ifndef imu_KneeAxis_h
 #define imu_KneeAxis_h

@@ -2,7 +2,7 @@
 // The skeleton stage (thesis ch. IV): segment orientations from sensor
 // orientations, the stick figure assembled end to end from the pelvis, and
 // joint angles. Frames, segments, lengths, mounting and joint definitions are
-// those of imu/BodyModel.h (read its header comment); this file adds what a
+// those of imu/body/BodyModel.h (read its header comment); this file adds what a
 // recording needs on top of the model.
 //
 // SENSOR -> SEGMENT. Each segment takes the orientation of one tracked point
@@ -44,7 +44,7 @@
 // recording's are about 115 deg around the shank) flexion then leaks into
 // ab/adduction. Per leg, the knee hinge axis is fitted from the thigh and
 // shank gyroscopes (`<point>_GYRO`, sensor axes, low-passed at
-// kneeAxisLowPassHz; imu/KneeAxis.h: Seel, Raisch, Schauer 2012/2014, least
+// kneeAxisLowPassHz; imu/body/KneeAxis.h: Seel, Raisch, Schauer 2012/2014, least
 // squares of |w1 x j1| - |w2 x j2|) over
 // [kneeAxisStart, kneeAxisEnd] (NaN: every row outside the reference
 // window). Then
@@ -214,7 +214,7 @@ struct Options
   double kneeAxisStart = std::numeric_limits<double>::quiet_NaN(); ///< s; NaN: all rows outside the reference window
   double kneeAxisEnd = std::numeric_limits<double>::quiet_NaN();   ///< s
   double kneeAxisMinRangeDeg = 20.0; ///< less knee flexion range (5th-95th percentile) in the window: no correction
-  double kneeAxisLowPassHz = 3.0;    ///< zero-phase low-pass of the gyroscopes before the fit (0: none; imu/KneeAxis.h)
+  double kneeAxisLowPassHz = 3.0;    ///< zero-phase low-pass of the gyroscopes before the fit (0: none; imu/body/KneeAxis.h)
 };
 
 /// What the functional knee-axis calibration did for one leg.

@@ -87,10 +87,10 @@ inline bool sampleUsable(const Samples& s, std::size_t k)
   return ok;
 }
 
-struct TrustParams;    // imu/FusionTrust.h
-struct MadgwickParams; // imu/FusionClassic.h
-struct MahonyParams;   // imu/FusionClassic.h
-struct VQFParams;      // imu/FusionVQF.h
+struct TrustParams;    // imu/fusion/FusionTrust.h
+struct MadgwickParams; // imu/fusion/FusionClassic.h
+struct MahonyParams;   // imu/fusion/FusionClassic.h
+struct VQFParams;      // imu/fusion/FusionVQF.h
 
 /// Parameters of every method for run(); a null pointer takes that method's defaults.
 struct MethodParams

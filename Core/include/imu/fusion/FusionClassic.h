@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Two well-known baselines of orientation fusion, written from their papers,
 // both giving sensor-to-earth quaternions in the project's East-North-Up
-// earth frame (imu/Fusion.h):
+// earth frame (imu/fusion/Fusion.h):
 //
 // MADGWICK (S. Madgwick, "An efficient orientation filter for inertial and
 // inertial/magnetic sensor arrays", report, University of Bristol, 2010).

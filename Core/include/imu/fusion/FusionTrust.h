@@ -6,7 +6,7 @@
 //   A  = q_{k-1} (x) exp((w_{k-1} + w_k)/2 * dt)   the previous estimate turned by
 //        the gyroscope rate integrated with the trapezoidal rule over the step;
 //   B  = the orientation from this sample's accelerometer and magnetometer
-//        alone (orientationFromAccMag in imu/Fusion.h: up = a/|a|,
+//        alone (orientationFromAccMag in imu/fusion/Fusion.h: up = a/|a|,
 //        east = normalize(m x up), north = up x east); drift-free. Without a
 //        magnetometer B is A tilt-corrected by the accelerometer (A's heading);
 //   tg = mean over the three axes of the gyroscope trust gyroTrustAxis(|w_i|);
@@ -82,7 +82,7 @@ double accelTrust(double normInG);
 /// slerpShortest. Tested against Eigen's slerp (tests/test_FusionTrustFast.cpp).
 Eigen::Quaterniond slerpShortArc(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, double t);
 
-/// The Trust method on one sensor: quatOut[4n] (see imu/Fusion.h for the
+/// The Trust method on one sensor: quatOut[4n] (see imu/fusion/Fusion.h for the
 /// conventions, gaps and the 6D case). Throws std::invalid_argument for bad
 /// samples (validate) or a non-positive full-scale rate or gravity.
 void runTrust(const Samples& s, const TrustParams& p, double* quatOut);

@@ -3,7 +3,7 @@
 // published algorithm description of D. Laidig, T. Seel, "VQF: Highly accurate
 // IMU orientation estimation with bias estimation and magnetic disturbance
 // rejection", Information Fusion 91 (2023) 187-204 (arXiv:2203.17024), not
-// from anyone's code. Conventions are those of imu/Fusion.h.
+// from anyone's code. Conventions are those of imu/fusion/Fusion.h.
 //
 // ONLINE (causal) structure, per sample with step dt:
 //  1. Strapdown: qGyr <- qGyr (x) exp((gyr - b) dt / 2), the sensor-to-I

@@ -2,7 +2,7 @@
 // Live streaming from a base station: the interface every driver implements
 // (USB XBus, Delsys Trigno over TCP, simulated, replay), the sample they
 // deliver, and the assembler that aligns several sensors' samples into the
-// rows of the data contract (imu/SignalTable.h). VTK-free; the ParaView live
+// rows of the data contract (imu/base/SignalTable.h). VTK-free; the ParaView live
 // source (Sources/vtkIMUBaseStation) is a thin adapter over imu::live.
 //
 // Threads: a driver delivers samples from its own worker thread(s) to a Sink;

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Two live drivers that need no hardware (imu/Live.h):
+// Two live drivers that need no hardware (imu/live/Live.h):
 //
-// SimulatedDriver: the virtual subject (imu/VirtualSubject.h) as a base
+// SimulatedDriver: the virtual subject (imu/sim/VirtualSubject.h) as a base
 //   station. The trial is simulated once at start(); a worker thread then, in
 //   real time (or scaled by `speed`), encodes every sample of every sensor as
 //   an XBus MTData2 frame (packet counter, sample time, quaternion,

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// A live session: the Sink a driver (imu/Live.h) streams into, and what the
+// A live session: the Sink a driver (imu/live/Live.h) streams into, and what the
 // ParaView live source (Sources/vtkIMUBaseStation) reads its output from.
 //
 //   driver threads --onSample/onEvent--> bounded queue (mutex, never blocks
@@ -8,7 +8,7 @@
 //   (a ring of rows: O(1) append, memory bounded by WindowLength; the session
 //   itself is never held in memory) and --> recorder thread (Motion-BIDS).
 //
-// THE WINDOW is the data contract (imu/SignalTable.h): time = index / rate,
+// THE WINDOW is the data contract (imu/base/SignalTable.h): time = index / rate,
 // `<point>_ACCEL` (m/s^2), `_GYRO` (rad/s), `_MAGN` (uT or the driver's unit)
 // for every device and `<point>_ORNT` (w, x, y, z) for devices that sent an
 // orientation; NaN for missing cells; metadata LiveStream "1",
@@ -103,7 +103,7 @@ struct SessionOptions
   double maxLag = 0.25;
   /// "deviceId=point" entries separated by ';', ',' or new lines. Devices
   /// not listed keep the driver's point name, else take the thesis's 16
-  /// tracked points (imu/TrackedPoints.h) by order, else their id.
+  /// tracked points (imu/base/TrackedPoints.h) by order, else their id.
   std::string mapping;
   /// Root of the Motion-BIDS dataset to record into; empty = no recording.
   std::string recordingDirectory;
@@ -113,7 +113,7 @@ struct SessionOptions
   std::string run;            ///< BIDS run index (digits); empty = first free
   std::string trackingSystem = "imu"; ///< tracksys label
   /// Also write every device byte with its arrival time beside the recording
-  /// (..._raw.xbuscap, the format of imu/XBusCapture.h, flushed like the
+  /// (..._raw.xbuscap, the format of imu/live/xbus/XBusCapture.h, flushed like the
   /// recording), so the session can be decoded again later.
   bool rawCapture = false;
   /// Samples the queue holds between two polls; 0 = 2 s of every device at

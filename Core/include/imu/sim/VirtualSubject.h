@@ -4,7 +4,7 @@
 // with physically consistent sensor signals, ground truth and optical markers.
 //
 // Frames, segment chain, sensor mounting, default lengths and joint-angle
-// conventions are those of imu/BodyModel.h (read its header comment); in
+// conventions are those of imu/body/BodyModel.h (read its header comment); in
 // short: earth East-North-Up, gravity (0, 0, -9.80665) m/s^2, segment frames
 // ISB (X anterior, Y superior/proximal, Z right), quaternions scalar-first
 // sensor-to-earth.

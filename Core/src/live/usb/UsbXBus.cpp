@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// imu::live::UsbXBusDriver (imu/UsbXBus.h): Xsens MTi devices over native USB
+// imu::live::UsbXBusDriver (imu/live/usb/UsbXBus.h): Xsens MTi devices over native USB
 // with libusb-1.0. The XBus handshake and the streaming state machine are
 // written by hand from the public protocol facts (no packaged library drives
 // MTi devices over libusb); bytes are decoded by the shared xbus::Parser.

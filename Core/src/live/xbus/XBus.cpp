@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The XBus codec (imu/XBus.h), written by hand from the public protocol facts
+// The XBus codec (imu/live/xbus/XBus.h), written by hand from the public protocol facts
 // (../shared/notes/usb-base-station.md): no packaged library frames or decodes
 // XBus, so every byte layout below is spelled out.
 //

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Raw XBus captures (imu/XBusCapture.h): the writer used by the live session
+// Raw XBus captures (imu/live/xbus/XBusCapture.h): the writer used by the live session
 // and the reader that decodes a capture through the same Parser,
 // decodeMTData2 and Assembler as the live stream. The file format is this
 // project's own (documented in the header); the byte handling is hand-written.

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Delsys Trigno driver end to end against the loopback emulator
-// (imu/Trigno.h). The emulator streams values from a generator defined here,
+// (imu/live/trigno/Trigno.h). The emulator streams values from a generator defined here,
 // so the expected accelerations are computed by the test from that generator
 // and the definition 1 g = 9.80665 m/s^2, never by the driver. Assertions are
 // on counts and values only (no wall-clock figures); every wait is bounded.

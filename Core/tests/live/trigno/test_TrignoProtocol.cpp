@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The Delsys Trigno protocol without sockets (imu/Trigno.h): reply framing,
+// The Delsys Trigno protocol without sockets (imu/live/trigno/Trigno.h): reply framing,
 // the handshake's conversation and the auxiliary frame decoder, on bytes the
 // test writes itself. The driver end to end is tested in test_Trigno.cpp;
 // these pin the byte handling that Testing/Fuzz/fuzz_trigno.cpp fuzzes.

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // A few lines that walk a raw XBus byte stream for the tests, written apart
-// from the codec under test (imu/XBus.h) so the two can check each other.
+// from the codec under test (imu/live/xbus/XBus.h) so the two can check each other.
 #ifndef imu_XBusScan_h
 #define imu_XBusScan_h
 

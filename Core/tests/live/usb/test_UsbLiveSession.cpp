@@ -179,7 +179,7 @@ TEST(UsbLiveSession, WindowRecordingAndCaptureHoldWhatTheEmulatorSent)
     // less than the lag bound (1 s).
     EXPECT_GE(checkTable(rec, points, emuOf, opt.rate, "recording", 100, 100), 3 * (rec.rows() - 200));
 
-    // The raw capture: an XBus capture file (imu/XBusCapture.h) decodes to
+    // The raw capture: an XBus capture file (imu/live/xbus/XBusCapture.h) decodes to
     // the same values; a verbatim per-device byte file holds the
     // GoToMeasurement ack and then consecutive MTData2 frames from counter 0.
     const std::string capPath = session.capturePath();

@@ -8,7 +8,7 @@
 // subject's ground-truth joint angles.
 //
 // ALIGNMENT. The Assembler places each device's first sample by its arrival
-// time (imu/Live.h), which no emulator can predict, and the devices start
+// time (imu/live/Live.h), which no emulator can predict, and the devices start
 // streaming one after the other. A subject whose samples were indexed by each
 // device's own frame number would therefore be seen a few rows apart by
 // different devices, and no ground-truth row would match. The test plays the

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Raw captures (imu/XBusCapture.h): write with CaptureWriter, read back with
+// Raw captures (imu/live/xbus/XBusCapture.h): write with CaptureWriter, read back with
 // readCapture, and compare with the values the test chose (exact in float32:
 // multiples of 1/8), row by row. Damaged files are built byte by byte.
 #include "imu/live/xbus/XBusCapture.h"

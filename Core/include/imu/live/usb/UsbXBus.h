@@ -2,7 +2,7 @@
 // The live base station over native USB: every Xsens MTi found on the bus
 // (vendor 0x2639) is one tracked point, configured with the XBus handshake and
 // streamed with asynchronous libusb-1.0 bulk transfers on one worker thread.
-// Bytes go through the project's one XBus decoder (imu/XBus.h), so the live
+// Bytes go through the project's one XBus decoder (imu/live/xbus/XBus.h), so the live
 // path and the raw-capture reader decode alike.
 //
 // Handshake per device (each step waits for its reply with a timeout and fails
@@ -58,7 +58,7 @@ struct UsbXBusOptions
   bool quaternion = false;
   /// Device id (hex, as the device reports it, e.g. "037004F2") -> tracked
   /// point. Unmapped devices take the thesis's 16 points in enumeration
-  /// order (imu/TrackedPoints.h), then their device id.
+  /// order (imu/base/TrackedPoints.h), then their device id.
   std::vector<std::pair<std::string, std::string>> mapping;
   /// A device silent this long (s) raises Event::Timeout.
   double stallTimeout = 1.0;

@@ -2,8 +2,8 @@
 // Xsens XBus: the message protocol of Xsens MTi sensors over native USB (and
 // serial), written by hand from the public protocol facts (no packaged library
 // decodes it). This one decoder is shared by every path that sees XBus bytes:
-// the libusb driver (imu/UsbXBus.h), the simulated base station, and the
-// reader of raw captures (imu/XBusCapture.h), the way LidarView shares one
+// the libusb driver (imu/live/usb/UsbXBus.h), the simulated base station, and the
+// reader of raw captures (imu/live/xbus/XBusCapture.h), the way LidarView shares one
 // packet interpreter between its live stream and its file reader.
 //
 // Frame: 0xFA preamble, BID (0xFF master), MID, LEN (0xFF = a 2-byte
