@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "imu/base/Text.h"
 
+#include <ctime>
 #include <algorithm>
 #include <charconv>
 #include <sstream>
@@ -69,6 +70,16 @@ std::string escaped(std::string_view s, std::size_t limit, unsigned char highest
 }
 
 } // namespace
+
+std::string utcNow(const char* format)
+{
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof(buf), format, &tm);
+  return buf;
+}
 
 std::string printable(std::string_view s, std::size_t limit)
 {

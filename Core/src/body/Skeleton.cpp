@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include "imu/base/Constants.h"
 #include "imu/body/Skeleton.h"
 
 #include "imu/body/BodyRotation.h"
@@ -25,7 +26,6 @@ using namespace imu::body;
 
 namespace
 {
-constexpr double kDeg = M_PI / 180.0;
 const Eigen::Vector3d eX = Eigen::Vector3d::UnitX();
 const Eigen::Vector3d eY = Eigen::Vector3d::UnitY();
 const Eigen::Vector3d eZ = Eigen::Vector3d::UnitZ();

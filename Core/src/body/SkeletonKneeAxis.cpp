@@ -4,6 +4,7 @@
 // hinge axis fitted from the thigh and shank gyroscopes (imu/body/KneeAxis.h)
 // over the calibration window, and the shank's mounting turned about its long
 // axis so the knee flexes about that axis.
+#include "imu/base/Constants.h"
 #include "imu/body/Skeleton.h"
 
 #include "imu/base/Text.h"
@@ -24,10 +25,6 @@ using namespace imu::body;
 
 namespace
 {
-constexpr double kDeg = M_PI / 180.0;
-const Eigen::Vector3d eX = Eigen::Vector3d::UnitX();
-const Eigen::Vector3d eY = Eigen::Vector3d::UnitY();
-const Eigen::Vector3d eZ = Eigen::Vector3d::UnitZ();
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 using imu::text::number;

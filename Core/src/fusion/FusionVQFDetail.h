@@ -4,6 +4,7 @@
 #ifndef imu_FusionVQFDetail_h
 #define imu_FusionVQFDetail_h
 
+#include "imu/base/Constants.h"
 #include "imu/fusion/FusionVQF.h"
 
 #include <cmath>
@@ -16,7 +17,6 @@ namespace fusion
 {
 namespace vqfdetail
 {
-constexpr double kDeg = M_PI / 180.0;
 
 inline double sq(double x)
 {

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // A Motion-BIDS recording written while it grows (imu/io/MotionBIDSAppender.h).
+#include "imu/base/Text.h"
 #include "imu/io/MotionBIDSAppender.h"
 
 #include "imu/base/FileIO.h"
@@ -29,15 +30,6 @@ namespace bids
 
 namespace
 {
-std::string utcNow(const char* format)
-{
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[64];
-  std::strftime(buf, sizeof(buf), format, &tm);
-  return buf;
-}
 } // namespace
 
 Appender::~Appender()
@@ -235,7 +227,7 @@ void Appender::addToScans(const std::string& scansPath, const std::string& scans
       throw bids::Error(path, 0, 0, "write error");
     }
   };
-  appendLine(scansPath, "filename\tacq_time", scansName + "\t" + utcNow("%Y-%m-%dT%H:%M:%S"), scansName + "\t");
+  appendLine(scansPath, "filename\tacq_time", scansName + "\t" + imu::text::utcNow("%Y-%m-%dT%H:%M:%S"), scansName + "\t");
   appendLine(participantsPath, "participant_id", "sub-" + subject, "sub-" + subject + "\n");
 }
 

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include "imu/base/Constants.h"
 #include "imu/io/Units.h"
 
 #include <array>
@@ -14,8 +15,6 @@ namespace bids
 namespace
 {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 /// SI dimension exponents: length, time, plane angle, magnetic flux density.
 struct Dim

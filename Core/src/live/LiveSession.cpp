@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include "imu/base/Text.h"
 #include "imu/live/LiveSession.h"
 #include "imu/base/LiveFields.h"
 
@@ -56,15 +57,6 @@ bool isDigits(const std::string& s)
     std::all_of(s.begin(), s.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; });
 }
 
-std::string utcNow(const char* format)
-{
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[64];
-  std::strftime(buf, sizeof(buf), format, &tm);
-  return buf;
-}
 
 
 
@@ -245,7 +237,7 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
     std::random_device rd;
     char buf[24];
     std::snprintf(buf, sizeof(buf), "%08x", static_cast<unsigned>(rd()));
-    this->SessionId = utcNow("%Y%m%dT%H%M%SZ") + "-" + buf;
+    this->SessionId = imu::text::utcNow("%Y%m%dT%H%M%SZ") + "-" + buf;
   }
 
   if (o.rawCapture)

@@ -2,6 +2,7 @@
 // The virtual subject: choreography -> body state -> pose -> sensor signals.
 // Everything here is hand-written (no packaged library simulates IMUs on a
 // body model); see the header for the models and their accuracy.
+#include "imu/base/Constants.h"
 #include "imu/sim/VirtualSubject.h"
 
 #include "imu/body/BodyRotation.h"
@@ -21,7 +22,6 @@ namespace sim
 {
 namespace
 {
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kStep = 1e-3; // s, finite-difference step of the analytic pose
 constexpr double kMaxSamples = 2.0e7; // rows x sensors guard (memory)
 

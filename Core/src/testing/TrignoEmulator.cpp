@@ -37,9 +37,6 @@ using namespace net;
 namespace
 {
 
-const char* const Terminator = TrignoTerminator;
-constexpr std::size_t MaxReplyBytes = TrignoMaxReplyBytes;
-constexpr std::size_t AuxFrameBytes = TrignoAuxFrameBytes;
 
 std::string trim(const std::string& s)
 {
@@ -159,7 +156,7 @@ void TrignoEmulator::shortFrameAfter(std::uint64_t n, std::size_t bytes)
 {
   std::lock_guard<std::mutex> lock(this->Mutex);
   this->ShortAfter = n;
-  this->ShortBytes = std::min(bytes, AuxFrameBytes - 1);
+  this->ShortBytes = std::min(bytes, TrignoAuxFrameBytes - 1);
 }
 
 void TrignoEmulator::garbageReplyTo(const std::string& prefix)
@@ -315,7 +312,7 @@ void TrignoEmulator::serve()
   };
   auto frameBytes = [&](std::uint64_t k) {
     std::string f;
-    f.reserve(AuxFrameBytes);
+    f.reserve(TrignoAuxFrameBytes);
     for (int s = 1; s <= TrignoSlots; ++s)
     {
       std::array<float, 3> v{ { 0.0f, 0.0f, 0.0f } };
@@ -481,7 +478,7 @@ void TrignoEmulator::serve()
       if (i == 0)
       {
         ++this->CommandConnections;
-        c.out = std::string("Delsys Trigno System Digital Protocol Version 3.6.0 ") + Terminator;
+        c.out = std::string("Delsys Trigno System Digital Protocol Version 3.6.0 ") + TrignoTerminator;
       }
     }
     for (int i = 0; i < 3; ++i)
@@ -509,13 +506,13 @@ void TrignoEmulator::serve()
         {
           c.in.append(buf, static_cast<std::size_t>(k));
           std::size_t end;
-          while (c.fd >= 0 && (end = c.in.find(Terminator)) != std::string::npos)
+          while (c.fd >= 0 && (end = c.in.find(TrignoTerminator)) != std::string::npos)
           {
             const std::string command = trim(c.in.substr(0, end));
             c.in.erase(0, end + 4);
-            c.out += answer(command) + Terminator;
+            c.out += answer(command) + TrignoTerminator;
           }
-          if (c.in.size() > MaxReplyBytes)
+          if (c.in.size() > TrignoMaxReplyBytes)
           {
             closeClient(c);
             continue;

@@ -10,6 +10,7 @@
 // - the virtual subject's task C (its own ground-truth joint angles) with
 //   both shank sensors worn 115 deg around the shank (true orientations,
 //   gyroscopes and accelerometers with the default sensor errors).
+#include "imu/base/Constants.h"
 #include "imu/body/BodyModel.h"
 #include "imu/body/BodyRotation.h"
 #include "imu/body/KneeAxis.h"
@@ -27,7 +28,6 @@ using namespace imu::skeleton;
 
 namespace
 {
-constexpr double kDeg = M_PI / 180.0;
 const double kG = 9.80665;
 
 /// r(t): 0 before 1 s, smooth step to 1 at 2 s; and its derivative.

@@ -3,6 +3,7 @@
 // subject's ground truth (joint angles, joint centres, mounting), positions
 // written out by hand for the anatomical pose, segment lengths, and the
 // thesis's eq. 3 recomputed from joint-centre differences.
+#include "imu/base/Constants.h"
 #include "imu/body/BodyModel.h"
 #include "imu/body/BodyRotation.h"
 #include "imu/body/Skeleton.h"
@@ -26,7 +27,6 @@ using namespace imu::skeleton;
 
 namespace
 {
-constexpr double kDeg = M_PI / 180.0;
 const std::string kData = std::string(IMU_SOURCE_DIR) + "/Testing/Data/skeleton/";
 
 sim::Options subject(sim::Task task, int reps, double misalignment = 0.0)

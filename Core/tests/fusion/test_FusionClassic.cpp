@@ -6,6 +6,7 @@
 // bias (analytic asin(b/Kp)) and its removal by the integral term, exact
 // integration with uneven time stamps, lost samples, and accuracy on the
 // virtual subject against its ground truth.
+#include "imu/base/Constants.h"
 #include "imu/fusion/Fusion.h"
 #include "imu/fusion/FusionClassic.h"
 #include "imu/sim/VirtualSubject.h"
@@ -22,7 +23,6 @@ using namespace imu::fusion;
 
 namespace
 {
-constexpr double kDeg = M_PI / 180.0;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const Eigen::Vector3d kField(0.0, 22.0, -42.0); // ENU, uT
 

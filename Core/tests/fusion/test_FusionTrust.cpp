@@ -5,6 +5,7 @@
 // strapdown against the closed-form rotation of a linearly rising rate, the
 // slerp against the thesis's spherical-angle interpolation, and the whole
 // method against the virtual subject's ground truth.
+#include "imu/base/Constants.h"
 #include "imu/fusion/Fusion.h"
 #include "imu/fusion/FusionTrust.h"
 #include "imu/sim/VirtualSubject.h"
@@ -21,7 +22,6 @@ using namespace imu::fusion;
 
 namespace
 {
-constexpr double kDeg = M_PI / 180.0;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 Eigen::Quaterniond at(const std::vector<double>& q, std::size_t k)

@@ -4,6 +4,7 @@
 // motion profile, geometry of the joint centres (the thesis's Eq. 3 angle
 // between segment vectors), the frame definitions written out by hand, and
 // the sensor error model against the reported truth.
+#include "imu/base/Constants.h"
 #include "imu/body/BodyModel.h"
 #include "imu/body/BodyRotation.h"
 #include "imu/base/TrackedPoints.h"
@@ -21,7 +22,6 @@ using namespace imu::sim;
 
 namespace
 {
-constexpr double kDeg = M_PI / 180.0;
 
 Options ideal(Task task, int reps, double rate)
 {

@@ -11,6 +11,10 @@ namespace imu
 /// the accelerometer calibration.
 constexpr double kStandardGravity = 9.80665;
 
+/// Pi (the value of M_PI) and one degree in radians.
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
 } // namespace imu
 
 #endif

@@ -36,6 +36,9 @@ std::string printableAscii(std::string_view s, std::size_t limit = 40);
 /// printable() in double quotes.
 std::string quote(std::string_view s);
 
+/// The current UTC time formatted by strftime (`format`, e.g. "%Y%m%dT%H%M%SZ").
+std::string utcNow(const char* format);
+
 /// 1-based line and column.
 struct Position
 {

@@ -39,10 +39,6 @@ using namespace net;
 namespace
 {
 
-const char* const Terminator = TrignoTerminator;
-constexpr std::size_t MaxReplyBytes = TrignoMaxReplyBytes;
-constexpr std::size_t AuxFrameBytes = TrignoAuxFrameBytes;
-constexpr std::size_t EmgFrameBytes = TrignoEmgFrameBytes;
 
 
 std::string formatSeconds(double s)
@@ -229,7 +225,7 @@ void TrignoDriver::handshake(Connection& c, bool first)
   }
   const std::string greeting = trimTrignoReply(readReply(c.cmd, c.cmdBuffer, o.replyTimeout, wake, "the connection (greeting)", where));
   auto ask = [&](const std::string& command) {
-    if (!sendAll(c.cmd, command + Terminator, o.replyTimeout))
+    if (!sendAll(c.cmd, command + TrignoTerminator, o.replyTimeout))
     {
       throw DriverError("Delsys Trigno at " + where + ": cannot send " + command);
     }
@@ -382,11 +378,11 @@ void TrignoDriver::stop()
     Connection& c = *this->Conn;
     try
     {
-      if (sendAll(c.cmd, std::string("STOP") + Terminator, t))
+      if (sendAll(c.cmd, std::string("STOP") + TrignoTerminator, t))
       {
         readReply(c.cmd, c.cmdBuffer, t, -1, "STOP", this->endpoint(this->Options.commandPort));
       }
-      sendAll(c.cmd, std::string("QUIT") + Terminator, t);
+      sendAll(c.cmd, std::string("QUIT") + TrignoTerminator, t);
     }
     catch (const DriverError&)
     {
@@ -500,7 +496,7 @@ bool TrignoDriver::streamUntilLost(Connection& c)
     {
       ++this->PacketErrors;
       this->emit(Event::Kind::PacketError, "Delsys Trigno at " + where + ": truncated frame (" +
-          std::to_string(partial) + " of " + std::to_string(AuxFrameBytes) +
+          std::to_string(partial) + " of " + std::to_string(TrignoAuxFrameBytes) +
           " bytes) at the end of the connection");
       reportedErrors = this->PacketErrors.load();
     }
@@ -559,7 +555,7 @@ bool TrignoDriver::streamUntilLost(Connection& c)
       }
       if (k > 0)
       {
-        c.emgPending = (c.emgPending + static_cast<std::size_t>(k)) % EmgFrameBytes;
+        c.emgPending = (c.emgPending + static_cast<std::size_t>(k)) % TrignoEmgFrameBytes;
       }
     }
     const double now = hostNow();

@@ -42,6 +42,7 @@
 // truth and skeleton adds ~1e-15 rad; 1e-10 rad is allowed on top.
 #include "XBusEmulator.h"
 
+#include "imu/base/Constants.h"
 #include "imu/body/BodyModel.h"
 #include "imu/live/LiveSession.h"
 #include "imu/body/Skeleton.h"
@@ -67,7 +68,6 @@ using imu::usbemu::XBusEmulator;
 
 namespace
 {
-constexpr double kDeg = M_PI / 180.0;
 constexpr int kDevices = 16;
 
 /// The subject's timeline shared by the emulator's callback (umockdev's
@@ -431,7 +431,7 @@ TEST(UsbSkeleton, SixteenEmulatedMTisGiveTheVirtualSubjectsJointAngles)
       const imu::Signal* got = angles.find(truth.name());
       ASSERT_NE(got, nullptr) << truth.name();
       const imu::body::JointDefinition& j = imu::body::jointDefinition(truth.point);
-      const double b = truth.at(t, 1) * kDeg;
+      const double b = truth.at(t, 1) * imu::kDeg;
       const double s = j.sequence == imu::body::JointSequence::CardanZXY ? std::abs(std::cos(b))
                                                                          : std::abs(std::sin(b));
       const bool primary = j.name.rfind("elbow_", 0) == 0;
@@ -445,7 +445,7 @@ TEST(UsbSkeleton, SixteenEmulatedMTisGiveTheVirtualSubjectsJointAngles)
           EXPECT_FALSE(primary && c == 0) << truth.name() << " flexion not checkable at row " << r;
           continue;
         }
-        const double bound = (outer ? eps / s : eps) / kDeg;
+        const double bound = (outer ? eps / s : eps) / imu::kDeg;
         double d = std::abs(got->at(r, c) - truth.at(t, c));
         d = std::min(d, std::abs(360.0 - d)); // a +-180 wrap is the same angle
         if (!(d <= bound))
