@@ -4,8 +4,9 @@
 // 148 Hz (76.7 M values, channel-major as scipy's (144, n) array), one core.
 // Compare with the scipy figure printed by bench_butterworth.py on the same
 // machine. Build and run:
-//   g++ -O3 -DNDEBUG -std=c++17 -I Core/include Benchmarks/bench_butterworth.cpp Core/src/Butterworth.cpp -o /tmp/bench_butterworth
-//   /tmp/bench_butterworth [order] [cutoff]
+//   g++ -O3 -DNDEBUG -std=c++17 -I Core/include Benchmarks/bench_butterworth.cpp
+//   Core/src/conditioning/Butterworth.cpp -o /tmp/bench_butterworth /tmp/bench_butterworth [order]
+//   [cutoff]
 #include "imu/conditioning/Butterworth.h"
 
 #include <chrono>
@@ -41,7 +42,8 @@ int main(int argc, char** argv)
   const auto t0 = std::chrono::steady_clock::now();
   imu::sosfiltfiltChannels(sos, in.data(), out.data(), channels, n);
   const auto t1 = std::chrono::steady_clock::now();
-  std::printf("imu::sosfiltfiltChannels, %zu channels x %zu samples (%.1f M values), order %d, %g Hz: %.3f s\n",
+  std::printf("imu::sosfiltfiltChannels, %zu channels x %zu samples (%.1f M values), order %d, %g "
+              "Hz: %.3f s\n",
     channels, n, channels * n / 1e6, order, cutoff, std::chrono::duration<double>(t1 - t0).count());
   return 0;
 }

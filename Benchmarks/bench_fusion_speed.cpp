@@ -38,7 +38,8 @@ struct Data
 /// seen in sensor axes.
 const Data& data()
 {
-  static const Data d = [] {
+  static const Data d = []
+  {
     Data r;
     const std::size_t n = 100000;
     const double fs = 100.0, sub = 10.0;
@@ -47,9 +48,11 @@ const Data& data()
     const Eigen::Vector3d bias(0.01, -0.007, 0.004); // rad/s
     const Eigen::Vector3d fieldE(0.0, 22.0, -42.0);  // uT, ENU
     Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-    auto rate = [](double t) {
+    auto rate = [](double t)
+    {
       return Eigen::Vector3d(2.5 * std::sin(0.9 * t) + 1.0 * std::sin(3.1 * t + 1.0),
-        2.0 * std::sin(0.7 * t + 0.5) + 0.8 * std::sin(2.3 * t), 3.0 * std::sin(0.5 * t + 2.0) + 0.6 * std::sin(4.0 * t));
+        2.0 * std::sin(0.7 * t + 0.5) + 0.8 * std::sin(2.3 * t),
+        3.0 * std::sin(0.5 * t + 2.0) + 0.6 * std::sin(4.0 * t));
     };
     for (std::size_t k = 0; k < n; ++k)
     {
@@ -63,10 +66,12 @@ const Data& data()
         }
       }
       const Eigen::Vector3d w = rate(t) + bias + 0.003 * Eigen::Vector3d(N(gen), N(gen), N(gen));
-      const Eigen::Vector3d linAcc(1.5 * std::sin(1.3 * t), 1.0 * std::cos(1.7 * t), 0.8 * std::sin(2.9 * t));
-      const Eigen::Vector3d a =
-        q.conjugate() * (Eigen::Vector3d(0, 0, 9.80665) + linAcc) + 0.02 * Eigen::Vector3d(N(gen), N(gen), N(gen));
-      const Eigen::Vector3d m = q.conjugate() * fieldE + 0.3 * Eigen::Vector3d(N(gen), N(gen), N(gen));
+      const Eigen::Vector3d linAcc(
+        1.5 * std::sin(1.3 * t), 1.0 * std::cos(1.7 * t), 0.8 * std::sin(2.9 * t));
+      const Eigen::Vector3d a = q.conjugate() * (Eigen::Vector3d(0, 0, 9.80665) + linAcc) +
+        0.02 * Eigen::Vector3d(N(gen), N(gen), N(gen));
+      const Eigen::Vector3d m =
+        q.conjugate() * fieldE + 0.3 * Eigen::Vector3d(N(gen), N(gen), N(gen));
       r.t.push_back(t);
       r.gyr.insert(r.gyr.end(), { w.x(), w.y(), w.z() });
       r.acc.insert(r.acc.end(), { a.x(), a.y(), a.z() });

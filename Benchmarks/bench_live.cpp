@@ -19,7 +19,7 @@
 //
 // With --usb (built when Core/usb and its umockdev emulator are), the
 // samples come instead from 16 emulated MTi devices through the unchanged
-// libusb driver (imu/UsbXBus.h), the emulator's clock scaled by --speed; run
+// libusb driver (imu/live/usb/UsbXBus.h), the emulator's clock scaled by --speed; run
 // it with umockdev's preload library in LD_PRELOAD (the path is printed).
 //
 //   imu_bench_live [--minutes 10] [--rate 1000] [--speed 10] [--poll 50 | --poll 0]
@@ -55,7 +55,8 @@ double rssMB()
   std::ifstream in("/proc/self/statm");
   long pages = 0, resident = 0;
   in >> pages >> resident;
-  return static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+  return static_cast<double>(resident) * static_cast<double>(::sysconf(_SC_PAGESIZE)) /
+    (1024.0 * 1024.0);
 }
 
 double percentile(std::vector<double>& v, double p)
@@ -64,7 +65,8 @@ double percentile(std::vector<double>& v, double p)
   {
     return std::nan("");
   }
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(std::floor(p * (v.size() - 1) + 0.5)));
+  const std::size_t k =
+    std::min(v.size() - 1, static_cast<std::size_t>(std::floor(p * (v.size() - 1) + 0.5)));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }
@@ -122,7 +124,8 @@ int main(int argc, char** argv)
   so.loop = true;
   const auto t0 = std::chrono::steady_clock::now();
   auto trial = std::make_shared<const sim::Result>(sim::simulate(so.simulation));
-  const double simSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double simSeconds =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::int64_t totalRows = static_cast<std::int64_t>(std::llround(minutes * 60.0 * rate));
   char consumer[64];
   if (eventDriven)
@@ -152,8 +155,9 @@ int main(int argc, char** argv)
   std::vector<double> latency(static_cast<std::size_t>(totalRows) + 1024, 0.0);
   std::size_t nLatency = 0;
   // Updates: at most one per poll, or (event-driven) at most one per row.
-  const std::size_t maxUpdates = eventDriven ? static_cast<std::size_t>(totalRows)
-                                             : static_cast<std::size_t>(minutes * 60.0 / speed * pollHz * 2.0);
+  const std::size_t maxUpdates = eventDriven
+    ? static_cast<std::size_t>(totalRows)
+    : static_cast<std::size_t>(minutes * 60.0 / speed * pollHz * 2.0);
   std::vector<double> cost(maxUpdates + 4096, 0.0);
   std::vector<double> windowCost(cost.size(), 0.0);
   std::size_t nCost = 0;
@@ -278,36 +282,43 @@ int main(int argc, char** argv)
     g_object_unref(testbed);
   }
 #endif
-  const std::uint64_t lost = st.samplesDropped + st.eventsDropped + st.driver.packetErrors + st.lateSamples +
-    st.gapSamples + st.missingCells;
-  std::printf("  streamed %lld rows (%llu samples) in %.1f s wall (%.1fx real time), %llu window updates\n",
+  const std::uint64_t lost = st.samplesDropped + st.eventsDropped + st.driver.packetErrors +
+    st.lateSamples + st.gapSamples + st.missingCells;
+  std::printf(
+    "  streamed %lld rows (%llu samples) in %.1f s wall (%.1fx real time), %llu window updates\n",
     static_cast<long long>(st.rows), static_cast<unsigned long long>(st.samplesReceived), wall,
     static_cast<double>(st.rows) / rate / wall, static_cast<unsigned long long>(windows));
-  std::printf("  dropped %llu (queue %llu, decoder errors %llu, late %llu, counter gaps %llu, missing cells %llu)\n",
+  std::printf("  dropped %llu (queue %llu, decoder errors %llu, late %llu, counter gaps %llu, "
+              "missing cells %llu)\n",
     static_cast<unsigned long long>(lost), static_cast<unsigned long long>(st.samplesDropped),
-    static_cast<unsigned long long>(st.driver.packetErrors), static_cast<unsigned long long>(st.lateSamples),
-    static_cast<unsigned long long>(st.gapSamples), static_cast<unsigned long long>(st.missingCells));
+    static_cast<unsigned long long>(st.driver.packetErrors),
+    static_cast<unsigned long long>(st.lateSamples), static_cast<unsigned long long>(st.gapSamples),
+    static_cast<unsigned long long>(st.missingCells));
   std::vector<double> l(latency.begin(), latency.begin() + static_cast<std::ptrdiff_t>(nLatency));
   std::vector<double> c(cost.begin(), cost.begin() + static_cast<std::ptrdiff_t>(nCost));
-  std::printf("  latency arrival -> updated window table (%zu rows): median %.2f ms, p99 %.2f ms, max %.2f ms\n",
+  std::printf("  latency arrival -> updated window table (%zu rows): median %.2f ms, p99 %.2f ms, "
+              "max %.2f ms\n",
     l.size(), 1e3 * percentile(l, 0.5), 1e3 * percentile(l, 0.99),
     l.empty() ? 0.0 : 1e3 * *std::max_element(l.begin(), l.end()));
   std::printf("  consumer cost per update (%s of %zu rows): median %.2f ms, p99 %.2f ms\n",
     eventDriven ? "window, the drain being in waitForRows," : "poll + window", table.rows(),
     1e3 * percentile(c, 0.5), 1e3 * percentile(c, 0.99));
-  std::vector<double> wc(windowCost.begin(), windowCost.begin() + static_cast<std::ptrdiff_t>(nCost));
-  std::printf("    of which building the window table: median %.2f ms, p99 %.2f ms\n", 1e3 * percentile(wc, 0.5),
-    1e3 * percentile(wc, 0.99));
-  std::printf("  resident memory: window full %.1f MB, middle %.1f MB, end %.1f MB\n", rssStart, rssMiddle, rssEnd);
+  std::vector<double> wc(
+    windowCost.begin(), windowCost.begin() + static_cast<std::ptrdiff_t>(nCost));
+  std::printf("    of which building the window table: median %.2f ms, p99 %.2f ms\n",
+    1e3 * percentile(wc, 0.5), 1e3 * percentile(wc, 0.99));
+  std::printf("  resident memory: window full %.1f MB, middle %.1f MB, end %.1f MB\n", rssStart,
+    rssMiddle, rssEnd);
   if (!recordDir.empty())
   {
-    std::printf("  recorded %llu rows (%llu not recorded) to %s\n", static_cast<unsigned long long>(st.rowsRecorded),
+    std::printf("  recorded %llu rows (%llu not recorded) to %s\n",
+      static_cast<unsigned long long>(st.rowsRecorded),
       static_cast<unsigned long long>(st.rowsNotRecorded), session.motionPath().c_str());
   }
   if (!complete)
   {
-    std::printf("  INCOMPLETE: %lld of %lld rows before the source stalled\n", static_cast<long long>(seen),
-      static_cast<long long>(totalRows));
+    std::printf("  INCOMPLETE: %lld of %lld rows before the source stalled\n",
+      static_cast<long long>(seen), static_cast<long long>(totalRows));
   }
   return lost == 0 && complete ? 0 : 1;
 }

@@ -46,22 +46,35 @@ bool setParam(imu::fusion::VQFParams& p, const std::string& key, double v)
   std::map<std::string, double*> d = { { "tauAcc", &p.tauAcc }, { "tauMag", &p.tauMag },
     { "biasSigmaInit", &p.biasSigmaInit }, { "biasForgettingTime", &p.biasForgettingTime },
     { "biasClip", &p.biasClip }, { "biasSigmaMotion", &p.biasSigmaMotion },
-    { "biasSigmaRest", &p.biasSigmaRest }, { "restMinT", &p.restMinT }, { "restFilterTau", &p.restFilterTau },
-    { "restThGyr", &p.restThGyr }, { "restThAcc", &p.restThAcc }, { "magCurrentTau", &p.magCurrentTau },
+    { "biasSigmaRest", &p.biasSigmaRest }, { "restMinT", &p.restMinT },
+    { "restFilterTau", &p.restFilterTau }, { "restThGyr", &p.restThGyr },
+    { "restThAcc", &p.restThAcc }, { "magCurrentTau", &p.magCurrentTau },
     { "magRefTau", &p.magRefTau }, { "magNormTh", &p.magNormTh }, { "magDipTh", &p.magDipTh },
     { "magNewTime", &p.magNewTime }, { "magNewFirstTime", &p.magNewFirstTime },
     { "magNewMinGyr", &p.magNewMinGyr }, { "magMinUndisturbedTime", &p.magMinUndisturbedTime },
-    { "magMaxRejectionTime", &p.magMaxRejectionTime }, { "magRejectionFactor", &p.magRejectionFactor },
-    { "magOutlierFloor", &p.magOutlierFloor } };
+    { "magMaxRejectionTime", &p.magMaxRejectionTime },
+    { "magRejectionFactor", &p.magRejectionFactor }, { "magOutlierFloor", &p.magOutlierFloor } };
   auto it = d.find(key);
   if (it != d.end())
   {
     *it->second = v;
     return true;
   }
-  if (key == "restBiasEstEnabled") { p.restBiasEstEnabled = v != 0; return true; }
-  if (key == "motionBiasEstEnabled") { p.motionBiasEstEnabled = v != 0; return true; }
-  if (key == "magDistRejectionEnabled") { p.magDistRejectionEnabled = v != 0; return true; }
+  if (key == "restBiasEstEnabled")
+  {
+    p.restBiasEstEnabled = v != 0;
+    return true;
+  }
+  if (key == "motionBiasEstEnabled")
+  {
+    p.motionBiasEstEnabled = v != 0;
+    return true;
+  }
+  if (key == "magDistRejectionEnabled")
+  {
+    p.magDistRejectionEnabled = v != 0;
+    return true;
+  }
   return false;
 }
 } // namespace
@@ -70,7 +83,8 @@ int main(int argc, char** argv)
 {
   if (argc < 3)
   {
-    std::fprintf(stderr, "usage: broad_eval BIDSDIR vqf|vqfoffline|madgwick|mahony [key=value ...]\n");
+    std::fprintf(
+      stderr, "usage: broad_eval BIDSDIR vqf|vqfoffline|madgwick|mahony [key=value ...]\n");
     return 2;
   }
   const std::string dir = argv[1];
@@ -89,10 +103,14 @@ int main(int argc, char** argv)
     }
     const std::string key(argv[a], static_cast<std::size_t>(eq - argv[a]));
     const double v = std::atof(eq + 1);
-    if (key == "beta") mp.beta = v;
-    else if (key == "kp") hp.kp = v;
-    else if (key == "ki") hp.ki = v;
-    else if (key == "6d") sixD = v != 0;
+    if (key == "beta")
+      mp.beta = v;
+    else if (key == "kp")
+      hp.kp = v;
+    else if (key == "ki")
+      hp.ki = v;
+    else if (key == "6d")
+      sixD = v != 0;
     else if (!setParam(vp, key, v))
     {
       std::fprintf(stderr, "unknown key %s\n", key.c_str());
@@ -132,10 +150,14 @@ int main(int argc, char** argv)
     s.mag = sixD ? nullptr : mag.data();
     std::vector<double> q(4 * n);
     const auto t0 = std::chrono::steady_clock::now();
-    if (method == "vqf") imu::fusion::runVQF(s, vp, q.data());
-    else if (method == "vqfoffline") imu::fusion::runVQFOffline(s, vp, q.data());
-    else if (method == "madgwick") imu::fusion::runMadgwick(s, mp, q.data());
-    else if (method == "mahony") imu::fusion::runMahony(s, hp, q.data());
+    if (method == "vqf")
+      imu::fusion::runVQF(s, vp, q.data());
+    else if (method == "vqfoffline")
+      imu::fusion::runVQFOffline(s, vp, q.data());
+    else if (method == "madgwick")
+      imu::fusion::runMadgwick(s, mp, q.data());
+    else if (method == "mahony")
+      imu::fusion::runMahony(s, hp, q.data());
     else
     {
       std::fprintf(stderr, "unknown method %s\n", method.c_str());

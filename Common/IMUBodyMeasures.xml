@@ -1,12 +1,12 @@
 <ServerManagerConfiguration>
   <!-- Properties shared by the proxies that model a body (IMUVirtualSubject, IMUSkeleton): written
        once here and inherited with base_proxygroup="imu_shared" base_proxyname="IMUBodyMeasures".
-       Both classes have the same setters; the bounds are those of subject files (Core/include/imu/BodyModel.h). -->
+       Both classes have the same setters; the bounds are those of subject files (Core/include/imu/body/BodyModel.h). -->
   <ProxyGroup name="imu_shared">
     <Proxy name="IMUBodyMeasures">
       <DoubleVectorProperty name="BodyHeight" command="SetBodyHeight" number_of_elements="1" default_values="1.75">
         <DoubleRangeDomain name="range" min="0.3" max="3"/>
-        <Documentation>Body height in m; segment lengths left at 0 are fractions of it from D. A. Winter, Biomechanics and Motor Control of Human Movement, 4th ed., Wiley 2009, Fig. 4.1 (pelvis width and foot derived from Winter's widths, see Core/include/imu/BodyModel.h).</Documentation>
+        <Documentation>Body height in m; segment lengths left at 0 are fractions of it from D. A. Winter, Biomechanics and Motor Control of Human Movement, 4th ed., Wiley 2009, Fig. 4.1 (pelvis width and foot derived from Winter's widths, see Core/include/imu/body/BodyModel.h).</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="PelvisWidth" command="SetPelvisWidth" number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" min="0" max="1.5"/>

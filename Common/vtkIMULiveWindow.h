@@ -58,7 +58,8 @@ public:
 
   /// Copies the plan's cached rows of `previous` (the filter's last output
   /// array) to the start of `out` (same components, Window().rows tuples).
-  static void CopyCachedRows(const imu::stream::UpdatePlan& plan, vtkDoubleArray* previous, vtkDoubleArray* out);
+  static void CopyCachedRows(
+    const imu::stream::UpdatePlan& plan, vtkDoubleArray* previous, vtkDoubleArray* out);
   /// LiveProcessedSamples (`processedRows`) and LiveFinalSamples (the
   /// session index after `finalRows`) on the output's field data.
   void WriteProgress(vtkFieldData* fd, std::size_t processedRows, std::size_t finalRows) const;

@@ -66,7 +66,8 @@ std::string vtkIMUTableConversion::ContractUnit(const std::string& type)
   return it == units.end() ? std::string() : it->second;
 }
 
-bool vtkIMUTableConversion::SplitName(const std::string& name, std::string& point, std::string& type)
+bool vtkIMUTableConversion::SplitName(
+  const std::string& name, std::string& point, std::string& type)
 {
   const auto pos = name.rfind('_');
   if (pos == std::string::npos || pos == 0 || pos + 1 >= name.size())
@@ -123,7 +124,8 @@ std::string vtkIMUTableConversion::ErrorMessage(const std::exception& e, const s
   return file + ": " + what;
 }
 
-void vtkIMUTableConversion::SetFieldString(vtkFieldData* fd, const std::string& name, const std::string& value)
+void vtkIMUTableConversion::SetFieldString(
+  vtkFieldData* fd, const std::string& name, const std::string& value)
 {
   vtkNew<vtkStringArray> a;
   a->SetName(name.c_str());
@@ -138,8 +140,8 @@ bool vtkIMUTableConversion::IsIdleLiveTable(vtkTable* table)
     return false;
   }
   vtkFieldData* fd = table->GetFieldData();
-  return imu::stream::isIdleLiveTable(FieldString(fd, imu::livefield::Stream), FieldString(fd, imu::livefield::SessionId),
-    static_cast<std::size_t>(table->GetNumberOfRows()));
+  return imu::stream::isIdleLiveTable(FieldString(fd, imu::livefield::Stream),
+    FieldString(fd, imu::livefield::SessionId), static_cast<std::size_t>(table->GetNumberOfRows()));
 }
 
 double vtkIMUTableConversion::GetSamplingFrequency(vtkFieldData* fd)
@@ -186,7 +188,8 @@ void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkTable* out)
         a->SetComponentName(c, s.componentNames[c].c_str());
       }
     }
-    const std::size_t n = std::min(s.values.size(), static_cast<std::size_t>(rows) * s.components());
+    const std::size_t n =
+      std::min(s.values.size(), static_cast<std::size_t>(rows) * s.components());
     std::copy(s.values.begin(), s.values.begin() + n, a->GetPointer(0));
     AppendNew(rowData, a, s.name().c_str());
     units->InsertNextValue(s.name());

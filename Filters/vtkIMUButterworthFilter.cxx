@@ -133,8 +133,8 @@ imu::FilterBand Band(int type)
 /// Sampling rate from a uniform time column; an error message when it is not.
 double RateFromTime(vtkTable* table, std::string& error)
 {
-  auto* time = vtkDataArray::SafeDownCast(
-    table->GetColumnByName(vtkIMUTableConversion::TimeColumnName()));
+  auto* time =
+    vtkDataArray::SafeDownCast(table->GetColumnByName(vtkIMUTableConversion::TimeColumnName()));
   if (!time || time->GetNumberOfComponents() != 1 || time->GetNumberOfTuples() < 2)
   {
     error = "no sampling rate: set SamplingFrequency, or give the table a 'SamplingFrequency' "
@@ -228,8 +228,8 @@ void vtkIMUButterworthFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "CutoffFrequency: " << this->CutoffFrequency << " Hz\n";
   os << indent << "CutoffFrequency2: " << this->CutoffFrequency2 << " Hz\n";
   os << indent << "Mode: " << ModeName(this->Mode) << "\n";
-  os << indent << "InitialState: "
-     << (this->InitialState == STEADY_STATE ? "SteadyState" : "Zero") << "\n";
+  os << indent << "InitialState: " << (this->InitialState == STEADY_STATE ? "SteadyState" : "Zero")
+     << "\n";
   os << indent << "Types: \"" << this->Types << "\"\n";
   os << indent << "SelectedArrays:";
   for (const auto& a : this->SelectedArrays)
@@ -366,9 +366,8 @@ int vtkIMUButterworthFilter::RequestData(
 
   const imu::FilterMode mode =
     this->Mode == ZERO_PHASE ? imu::FilterMode::ZeroPhase : imu::FilterMode::Causal;
-  const imu::InitialState initial = this->InitialState == STEADY_STATE
-    ? imu::InitialState::SteadyState
-    : imu::InitialState::Zero;
+  const imu::InitialState initial =
+    this->InitialState == STEADY_STATE ? imu::InitialState::SteadyState : imu::InitialState::Zero;
   const std::size_t padding = imu::sosfiltfiltDefaultPadding(sos);
   if (live)
   {
@@ -521,7 +520,8 @@ int vtkIMUButterworthFilter::RequestData(
        << " non-finite samples kept";
   if (mode == imu::FilterMode::ZeroPhase)
   {
-    what << ", " << totalShort << " runs shorter than the padding filtered with padlen = run length - 1";
+    what << ", " << totalShort
+         << " runs shorter than the padding filtered with padlen = run length - 1";
   }
   vtkNew<vtkStringArray> description;
   description->SetName("ButterworthFilter");
@@ -555,13 +555,14 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
       << this->CutoffFrequency2 << "/" << this->InitialState << "/" << fs;
   for (const auto& name : names)
   {
-    key << "/" << name << ":"
-        << vtkDataArray::SafeDownCast(input->GetColumnByName(name.c_str()))->GetNumberOfComponents();
+    key
+      << "/" << name << ":"
+      << vtkDataArray::SafeDownCast(input->GetColumnByName(name.c_str()))->GetNumberOfComponents();
   }
   const std::size_t rows = window.rows;
   std::vector<double> time;
-  if (auto* t = vtkDataArray::SafeDownCast(
-        input->GetColumnByName(vtkIMUTableConversion::TimeColumnName())))
+  if (auto* t =
+        vtkDataArray::SafeDownCast(input->GetColumnByName(vtkIMUTableConversion::TimeColumnName())))
   {
     time.resize(rows);
     for (std::size_t i = 0; i < rows; ++i)
@@ -579,7 +580,8 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
     {
       const int comps =
         vtkDataArray::SafeDownCast(input->GetColumnByName(name.c_str()))->GetNumberOfComponents();
-      in.Filters[name].assign(static_cast<std::size_t>(comps), imu::CausalSosFilter(in.Sos, initial));
+      in.Filters[name].assign(
+        static_cast<std::size_t>(comps), imu::CausalSosFilter(in.Sos, initial));
     }
   }
 
@@ -621,7 +623,8 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
       }
     }
     // Rows whose input is not final yet: NaN now, filtered with a later update.
-    std::fill(dst + (plan.cachedRows + plan.newRows) * nc, dst + rows * nc, std::numeric_limits<double>::quiet_NaN());
+    std::fill(dst + (plan.cachedRows + plan.newRows) * nc, dst + rows * nc,
+      std::numeric_limits<double>::quiet_NaN());
     std::vector<imu::CausalSosFilter>& filters = in.Filters.at(name);
     vtkNew<vtkIdTypeArray> gaps;
     gaps->SetName(("FilterGaps_" + name).c_str());

@@ -56,7 +56,8 @@ void AddParameters(vtkFieldData* fd, const imu::calib::SensorCalibration& s)
     vtkIMUTableConversion::AddFieldDoubles(fd, p + "MAGN_OFFSET", s.magn.offset.data(), 3);
     RowMajor(s.magn.matrix, m9);
     vtkIMUTableConversion::AddFieldDoubles(fd, p + "MAGN_MATRIX", m9, 9);
-    vtkIMUTableConversion::AddFieldDoubles(fd, p + "MAGN_FIELD_MAGNITUDE", &s.magn.fieldMagnitude, 1);
+    vtkIMUTableConversion::AddFieldDoubles(
+      fd, p + "MAGN_FIELD_MAGNITUDE", &s.magn.fieldMagnitude, 1);
     vtkIMUTableConversion::AddFieldDoubles(fd, p + "MAGN_FIT_RESIDUAL", &s.magn.residual, 1);
     vtkIMUTableConversion::AddFieldDoubles(fd, p + "MAGN_COVERAGE", &s.magn.coverage, 1);
   }
@@ -94,7 +95,8 @@ void vtkIMUCalibration::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "FieldMagnitude: " << this->FieldMagnitude << "\n";
   os << indent << "MinimumCoverage: " << this->MinimumCoverage << "\n";
   os << indent << "GyroscopeBias: " << this->GyroscopeBias << "\n";
-  os << indent << "GyroscopeWindow: " << this->GyroscopeWindow[0] << ", " << this->GyroscopeWindow[1] << "\n";
+  os << indent << "GyroscopeWindow: " << this->GyroscopeWindow[0] << ", "
+     << this->GyroscopeWindow[1] << "\n";
   os << indent << "Accelerometer: " << this->Accelerometer << "\n";
   os << indent << "StillWindow: " << this->StillWindow << "\n";
   os << indent << "GyroscopeThreshold: " << this->GyroscopeThreshold << "\n";
@@ -119,8 +121,9 @@ int vtkIMUCalibration::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
   vtkTable* input = vtkTable::GetData(inputVector[0], 0);
-  vtkTable* calInput =
-    inputVector[1]->GetNumberOfInformationObjects() > 0 ? vtkTable::GetData(inputVector[1], 0) : nullptr;
+  vtkTable* calInput = inputVector[1]->GetNumberOfInformationObjects() > 0
+    ? vtkTable::GetData(inputVector[1], 0)
+    : nullptr;
   vtkTable* output = vtkTable::GetData(outputVector, 0);
   if (!input || !output)
   {
@@ -181,7 +184,8 @@ int vtkIMUCalibration::RequestData(
         rec = &calTable;
         source = "the calibration input (input 1)";
       }
-      calibration = imu::calib::calibrate(*rec, o, [this](double f) { this->UpdateProgress(0.8 * f); });
+      calibration =
+        imu::calib::calibrate(*rec, o, [this](double f) { this->UpdateProgress(0.8 * f); });
       calibration.source = source;
     }
   }
@@ -212,7 +216,8 @@ int vtkIMUCalibration::RequestData(
   }
   for (const auto& p : unknown)
   {
-    vtkWarningMacro(<< p << ": no calibration for this sensor; its signals are passed on uncorrected.");
+    vtkWarningMacro(<< p
+                    << ": no calibration for this sensor; its signals are passed on uncorrected.");
   }
 
   if (!this->SaveCalibrationFile.empty())

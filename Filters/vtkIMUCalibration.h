@@ -4,7 +4,7 @@
  * @brief   Sensor calibration: magnetometer hard/soft iron, gyroscope zero
  *          offset, accelerometer offset/scale, applied to a trial.
  *
- * A thin adapter over imu::calib (Core/include/imu/Calibration.h documents
+ * A thin adapter over imu::calib (Core/include/imu/conditioning/Calibration.h documents
  * the methods and their mathematics).
  *
  * Inputs (tables of the project's data contract, see vtkIMUTableConversion):

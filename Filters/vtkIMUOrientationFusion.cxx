@@ -171,7 +171,8 @@ int vtkIMUOrientationFusion::RequestData(
   const std::string timeProblem = imu::checkTimeColumn(time);
   if (!timeProblem.empty())
   {
-    vtkErrorMacro(<< "Input '" << vtkIMUTableConversion::TimeColumnName() << "' column: " << timeProblem << ".");
+    vtkErrorMacro(<< "Input '" << vtkIMUTableConversion::TimeColumnName()
+                  << "' column: " << timeProblem << ".");
     return 0;
   }
 
@@ -236,7 +237,9 @@ int vtkIMUOrientationFusion::RequestData(
   switch (this->Method)
   {
     case METHOD_DEFAULT:
-      method = vtkIMUTableConversion::FieldString(inFd, imu::livefield::Stream) == "1" ? imu::fusion::Method::VQF : imu::fusion::Method::VQFOffline;
+      method = vtkIMUTableConversion::FieldString(inFd, imu::livefield::Stream) == "1"
+        ? imu::fusion::Method::VQF
+        : imu::fusion::Method::VQFOffline;
       break;
     case METHOD_TRUST:
       method = imu::fusion::Method::Trust;
@@ -300,7 +303,8 @@ int vtkIMUOrientationFusion::RequestData(
     }
     if (!pc.gyr)
     {
-      vtkWarningMacro("Tracked point '" << p << "' has no " << p << "_GYRO: skipped (no " << p << "_ORNT).");
+      vtkWarningMacro(
+        "Tracked point '" << p << "' has no " << p << "_GYRO: skipped (no " << p << "_ORNT).");
       continue;
     }
     fused.push_back(p);
@@ -322,9 +326,10 @@ int vtkIMUOrientationFusion::RequestData(
   {
     std::ostringstream k;
     k.precision(17);
-    k << imu::fusion::methodName(method) << "/" << this->UseMagnetometer << "/" << this->GyroFullScale << "/"
-      << this->MadgwickBeta << "/" << this->MahonyKp << "/" << this->MahonyKi << "/" << this->VQFTauAcc << "/"
-      << this->VQFTauMag << "/" << this->VQFRestBiasEstimation << this->VQFMotionBiasEstimation
+    k << imu::fusion::methodName(method) << "/" << this->UseMagnetometer << "/"
+      << this->GyroFullScale << "/" << this->MadgwickBeta << "/" << this->MahonyKp << "/"
+      << this->MahonyKi << "/" << this->VQFTauAcc << "/" << this->VQFTauMag << "/"
+      << this->VQFRestBiasEstimation << this->VQFMotionBiasEstimation
       << this->VQFMagDisturbanceRejection;
     for (const auto& p : fused)
     {
@@ -397,8 +402,9 @@ int vtkIMUOrientationFusion::RequestData(
       {
         live.Clear();
         output->Initialize();
-        vtkErrorMacro("Tracked point '" << p << "': " << e.what() << " (live window from session sample "
-                                        << window.firstSample << ")");
+        vtkErrorMacro("Tracked point '"
+          << p << "': " << e.what() << " (live window from session sample " << window.firstSample
+          << ")");
         return 0;
       }
       if (i > 0 && plan.cachedRows + used != liveFinal)

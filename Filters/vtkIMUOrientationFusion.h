@@ -4,7 +4,7 @@
  * @brief   Orientation of every sensor of a trial from its gyroscope,
  *          accelerometer and (optionally) magnetometer.
  *
- * A thin adapter over imu::fusion (Core/include/imu/Fusion.h and the method
+ * A thin adapter over imu::fusion (Core/include/imu/fusion/Fusion.h and the method
  * headers FusionTrust.h, FusionClassic.h, FusionVQF.h document the methods).
  *
  * Input: a table of the project's data contract (see vtkIMUTableConversion):

@@ -284,9 +284,9 @@ int vtkIMUPointsFromTable::RequestData(
     }
   }
   const std::string skippedText = skipped.str();
-  this->WarnOnce(skippedText.empty()
-      ? std::string()
-      : "arrays ending in '" + suffix + "' skipped (not 3 components or wrong length): " + skippedText,
+  this->WarnOnce(skippedText.empty() ? std::string()
+                                     : "arrays ending in '" + suffix +
+        "' skipped (not 3 components or wrong length): " + skippedText,
     this->LastArrayWarning);
 
   vtkNew<vtkCellArray> lines;
@@ -330,7 +330,8 @@ int vtkIMUPointsFromTable::RequestData(
   }
   if (!malformed.empty())
   {
-    segmentProblems << (unknown.empty() ? "" : "; ") << "malformed Segments entries (expected a:b):";
+    segmentProblems << (unknown.empty() ? "" : "; ")
+                    << "malformed Segments entries (expected a:b):";
     for (const auto& m : malformed)
     {
       segmentProblems << " '" << m << "'";

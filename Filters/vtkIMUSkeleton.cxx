@@ -46,8 +46,6 @@ vtkNew<vtkDoubleArray> MakeArray(const char* name, int comps)
   return a;
 }
 
-
-
 /// The first `rows` rows of a table (time and every signal).
 imu::SignalTable FirstRows(const imu::SignalTable& t, std::size_t rows)
 {
@@ -60,7 +58,8 @@ imu::SignalTable FirstRows(const imu::SignalTable& t, std::size_t rows)
   return out;
 }
 
-void FillFigure(const imu::skeleton::Figure& f, const imu::body::SegmentLengths& L, vtkPolyData* output);
+void FillFigure(
+  const imu::skeleton::Figure& f, const imu::body::SegmentLengths& L, vtkPolyData* output);
 
 }
 
@@ -70,10 +69,10 @@ struct vtkIMUSkeleton::vtkInternals
   vtkIMULiveWindow Live;
   std::unique_ptr<imu::stream::SkeletonStream> Stream; ///< the session's calibration
   std::string CalibratedSession, CalibratedKey;
-  long long CalibratedAt = 0; ///< session sample of the calibrating window's row 0
+  long long CalibratedAt = 0;                  ///< session sample of the calibrating window's row 0
   std::map<std::string, std::string> Metadata; ///< of the joint-angle table
-  std::vector<double> PreviousAngles; ///< the previous output: rows x angleWidth
-  std::vector<double> PreviousQuats;  ///< rows x SegmentCount x 4
+  std::vector<double> PreviousAngles;          ///< the previous output: rows x angleWidth
+  std::vector<double> PreviousQuats;           ///< rows x SegmentCount x 4
   void Clear()
   {
     this->Live.Clear();
@@ -118,7 +117,8 @@ void vtkIMUSkeleton::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Mapping: " << this->Mapping << "\n";
   os << indent << "MappingFile: " << this->MappingFile << "\n";
   os << indent << "Mounting: " << this->Mounting << "\n";
-  os << indent << "ReferenceWindow: " << this->ReferenceWindow[0] << ", " << this->ReferenceWindow[1] << "\n";
+  os << indent << "ReferenceWindow: " << this->ReferenceWindow[0] << ", "
+     << this->ReferenceWindow[1] << "\n";
   os << indent << "ReferenceTolerance: " << this->ReferenceTolerance << "\n";
   os << indent << "ReferenceHeading: " << this->ReferenceHeading << "\n";
   os << indent << "EstimateHeading: " << this->EstimateHeading << "\n";
@@ -127,7 +127,8 @@ void vtkIMUSkeleton::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "IncludeHead: " << this->IncludeHead << "\n";
   os << indent << "MaximumTimeSteps: " << this->MaximumTimeSteps << "\n";
   os << indent << "FunctionalKneeAxis: " << this->FunctionalKneeAxis << "\n";
-  os << indent << "KneeAxisWindow: " << this->KneeAxisWindow[0] << ", " << this->KneeAxisWindow[1] << "\n";
+  os << indent << "KneeAxisWindow: " << this->KneeAxisWindow[0] << ", " << this->KneeAxisWindow[1]
+     << "\n";
   os << indent << "KneeAxisMinimumRange: " << this->KneeAxisMinimumRange << "\n";
   os << indent << "KneeAxisLowPass: " << this->KneeAxisLowPass << "\n";
 }
@@ -184,9 +185,9 @@ void vtkIMUSkeleton::FillOptions(const imu::SignalTable& table, imu::skeleton::O
   o.referenceStart = this->ReferenceWindow[0];
   o.referenceEnd = this->ReferenceWindow[1];
   o.referenceToleranceDeg = this->ReferenceTolerance;
-  o.referenceHeadingDeg =
-    (this->EstimateHeading && this->Mounting == MOUNTING_NPOSE) ? std::numeric_limits<double>::quiet_NaN()
-                                                               : this->ReferenceHeading;
+  o.referenceHeadingDeg = (this->EstimateHeading && this->Mounting == MOUNTING_NPOSE)
+    ? std::numeric_limits<double>::quiet_NaN()
+    : this->ReferenceHeading;
   o.root = static_cast<sk::Root>(this->Root);
   o.shoulder = static_cast<sk::ShoulderSequence>(this->ShoulderSequence);
   o.functionalKneeAxis = this->FunctionalKneeAxis;
@@ -203,14 +204,16 @@ std::string vtkIMUSkeleton::PropertyKey()
 {
   std::ostringstream k;
   k.precision(17);
-  k << this->BodyHeight << "/" << this->AnkleHeight << "/" << this->PelvisWidth << "/" << this->TrunkLength << "/"
-    << this->ShoulderLength << "/" << this->UpperArmLength << "/" << this->ForearmLength << "/" << this->HandLength
-    << "/" << this->ThighLength << "/" << this->ShankLength << "/" << this->FootLength << "/" << this->HeadLength
-    << "/" << this->SubjectFile << "/" << this->Mapping << "/" << this->MappingFile << "/" << this->Mounting << "/"
-    << this->ReferenceWindow[0] << "/" << this->ReferenceWindow[1] << "/" << this->ReferenceTolerance << "/"
-    << this->ReferenceHeading << "/" << this->EstimateHeading << "/" << this->Root << "/" << this->ShoulderSequence
-    << "/" << this->IncludeHead << "/" << this->FunctionalKneeAxis << "/" << this->KneeAxisWindow[0] << "/"
-    << this->KneeAxisWindow[1] << "/" << this->KneeAxisMinimumRange << "/" << this->KneeAxisLowPass;
+  k << this->BodyHeight << "/" << this->AnkleHeight << "/" << this->PelvisWidth << "/"
+    << this->TrunkLength << "/" << this->ShoulderLength << "/" << this->UpperArmLength << "/"
+    << this->ForearmLength << "/" << this->HandLength << "/" << this->ThighLength << "/"
+    << this->ShankLength << "/" << this->FootLength << "/" << this->HeadLength << "/"
+    << this->SubjectFile << "/" << this->Mapping << "/" << this->MappingFile << "/"
+    << this->Mounting << "/" << this->ReferenceWindow[0] << "/" << this->ReferenceWindow[1] << "/"
+    << this->ReferenceTolerance << "/" << this->ReferenceHeading << "/" << this->EstimateHeading
+    << "/" << this->Root << "/" << this->ShoulderSequence << "/" << this->IncludeHead << "/"
+    << this->FunctionalKneeAxis << "/" << this->KneeAxisWindow[0] << "/" << this->KneeAxisWindow[1]
+    << "/" << this->KneeAxisMinimumRange << "/" << this->KneeAxisLowPass;
   return k.str();
 }
 
@@ -239,7 +242,8 @@ std::string vtkIMUSkeleton::Build(vtkTable* input)
     namespace sk = imu::skeleton;
     sk::Options o;
     this->FillOptions(table, o);
-    this->Model = std::make_unique<sk::Skeleton>(o, table, [this](double f) { this->UpdateProgress(0.7 * f); });
+    this->Model =
+      std::make_unique<sk::Skeleton>(o, table, [this](double f) { this->UpdateProgress(0.7 * f); });
     for (const auto& w : this->Model->warnings())
     {
       vtkWarningMacro(<< w);
@@ -329,15 +333,18 @@ int vtkIMUSkeleton::RequestInformation(
   }
   const double range[2] = { t.front(), t.back() };
   outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
-  const std::vector<double> steps = imu::decimateTimes(t, static_cast<std::size_t>(this->MaximumTimeSteps));
+  const std::vector<double> steps =
+    imu::decimateTimes(t, static_cast<std::size_t>(this->MaximumTimeSteps));
   if (!steps.empty())
   {
-    outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), steps.data(), static_cast<int>(steps.size()));
+    outInfo->Set(
+      vtkStreamingDemandDrivenPipeline::TIME_STEPS(), steps.data(), static_cast<int>(steps.size()));
   }
   return 1;
 }
 
-int vtkIMUSkeleton::RequestUpdateExtent(vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+int vtkIMUSkeleton::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
 {
   vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
   if (inInfo)
@@ -407,7 +414,8 @@ int vtkIMUSkeleton::RequestData(
 namespace
 {
 /// The stick figure as polydata (points, lines and their arrays, see the class documentation).
-void FillFigure(const imu::skeleton::Figure& f, const imu::body::SegmentLengths& L, vtkPolyData* output)
+void FillFigure(
+  const imu::skeleton::Figure& f, const imu::body::SegmentLengths& L, vtkPolyData* output)
 {
   namespace body = imu::body;
 
@@ -426,8 +434,9 @@ void FillFigure(const imu::skeleton::Figure& f, const imu::body::SegmentLengths&
   pq->SetComponentName(2, "y");
   pq->SetComponentName(3, "z");
   vtkIdType ids[body::LandmarkCount];
-  auto putFrame = [](const Eigen::Matrix3d& R, vtkDoubleArray* q, vtkDoubleArray* x, vtkDoubleArray* y,
-                    vtkDoubleArray* z) {
+  auto putFrame = [](const Eigen::Matrix3d& R, vtkDoubleArray* q, vtkDoubleArray* x,
+                    vtkDoubleArray* y, vtkDoubleArray* z)
+  {
     const Eigen::Quaterniond qq(R);
     const double v[4] = { qq.w(), qq.x(), qq.y(), qq.z() };
     q->InsertNextTuple(v);
@@ -459,9 +468,9 @@ void FillFigure(const imu::skeleton::Figure& f, const imu::body::SegmentLengths&
   auto cy = MakeArray("axis_y", 3);
   auto cz = MakeArray("axis_z", 3);
   auto clen = MakeArray("length", 1);
-  const double lengthOf[body::SegmentCount] = { L.pelvisWidth, L.trunk, L.shoulder, L.shoulder, L.upperArm,
-    L.upperArm, L.forearm, L.forearm, L.hand, L.hand, L.thigh, L.thigh, L.shank, L.shank, L.foot, L.foot,
-    L.head };
+  const double lengthOf[body::SegmentCount] = { L.pelvisWidth, L.trunk, L.shoulder, L.shoulder,
+    L.upperArm, L.upperArm, L.forearm, L.forearm, L.hand, L.hand, L.thigh, L.thigh, L.shank,
+    L.shank, L.foot, L.foot, L.head };
   for (int s = 0; s < body::SegmentCount; ++s)
   {
     const auto e = imu::skeleton::segmentEnds(static_cast<body::Segment>(s));
@@ -538,10 +547,13 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
   }
   const std::size_t rows = window.rows;
   vtkFieldData* inFd = input->GetFieldData();
-  auto copyLiveFields = [&](vtkFieldData* fd, std::size_t computed, std::size_t finalRows) {
-    for (const char* name : { imu::livefield::Stream, imu::livefield::SessionId, imu::livefield::FirstSample, imu::livefield::SessionSamples })
+  auto copyLiveFields = [&](vtkFieldData* fd, std::size_t computed, std::size_t finalRows)
+  {
+    for (const char* name : { imu::livefield::Stream, imu::livefield::SessionId,
+           imu::livefield::FirstSample, imu::livefield::SessionSamples })
     {
-      vtkIMUTableConversion::SetFieldString(fd, name, vtkIMUTableConversion::FieldString(inFd, name));
+      vtkIMUTableConversion::SetFieldString(
+        fd, name, vtkIMUTableConversion::FieldString(inFd, name));
     }
     in.Live.WriteProgress(fd, computed, finalRows);
   };
@@ -574,8 +586,8 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
     {
       in.Clear();
       std::ostringstream msg;
-      msg << "live session '" << window.sessionId << "': the reference window " << refStart << " - " << refEnd
-          << " s is no longer in the live window (" << t0 << " - " << t1
+      msg << "live session '" << window.sessionId << "': the reference window " << refStart << " - "
+          << refEnd << " s is no longer in the live window (" << t0 << " - " << t1
           << " s): the skeleton cannot be calibrated (set ReferenceWindow to a time still to come)";
       vtkErrorMacro(<< msg.str());
       return 0;
@@ -584,8 +596,9 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
     {
       sk::Options o;
       this->FillOptions(table, o);
-      in.Stream = std::make_unique<imu::stream::SkeletonStream>(
-        o, finalRows < rows ? FirstRows(table, finalRows) : table, [this](double f) { this->UpdateProgress(0.5 * f); });
+      in.Stream = std::make_unique<imu::stream::SkeletonStream>(o,
+        finalRows < rows ? FirstRows(table, finalRows) : table,
+        [this](double f) { this->UpdateProgress(0.5 * f); });
       for (const auto& w : in.Stream->calibrated().warnings())
       {
         vtkWarningMacro(<< w);
@@ -685,7 +698,8 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
   const std::size_t done = plan.cachedRows + plan.newRows;
   if (done > 0)
   {
-    FillFigure(in.Stream->figure(Q.data() + (done - 1) * sq), in.Stream->calibrated().options().lengths, output);
+    FillFigure(in.Stream->figure(Q.data() + (done - 1) * sq),
+      in.Stream->calibrated().options().lengths, output);
     output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), table.time[done - 1]);
   }
   else

@@ -3,7 +3,7 @@
  * @class   vtkIMUSkeleton
  * @brief   Stick figure and joint angles from tracked-point orientations.
  *
- * A thin adapter over imu::skeleton (Core/include/imu/Skeleton.h documents
+ * A thin adapter over imu::skeleton (Core/include/imu/body/Skeleton.h documents
  * the body model, mounting and N-pose calibration, chain assembly and the
  * joint-angle conventions).
  *
@@ -208,7 +208,7 @@ public:
   ///@}
 
   ///@{
-  /// Functional knee-axis calibration (imu/Skeleton.h): per leg the knee
+  /// Functional knee-axis calibration (imu/body/Skeleton.h): per leg the knee
   /// hinge axis is fitted from the thigh and shank gyroscopes (Seel et al.)
   /// and the shank's mounting turned about its long axis so that the axis is
   /// the segment's Z (flexion axis). Needs `<point>_GYRO`. Default off.
@@ -292,7 +292,8 @@ private:
 
   /// Rebuilds the skeleton when the input or a property changed; "" or an error.
   std::string Build(vtkTable* input);
-  /// The skeleton options from the properties and the table's ORNT points (throws as imu::skeleton does).
+  /// The skeleton options from the properties and the table's ORNT points (throws as imu::skeleton
+  /// does).
   void FillOptions(const imu::SignalTable& table, imu::skeleton::Options& o);
   /// The live (incremental) path of RequestData, see the class documentation.
   int RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* angles);

@@ -26,7 +26,8 @@ void vtkIMUTableReader::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "LastError: " << (this->LastError.empty() ? "(none)" : this->LastError) << "\n";
 }
 
-int vtkIMUTableReader::RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+int vtkIMUTableReader::RequestData(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
 {
   vtkTable* output = vtkTable::GetData(outputVector, 0);
   output->Initialize();

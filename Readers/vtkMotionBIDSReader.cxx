@@ -25,8 +25,10 @@ int vtkMotionBIDSReader::CanReadFile(const char* fname)
     return 0;
   }
   const std::string name(fname);
-  auto endsWith = [&](const std::string& tail) {
-    return name.size() >= tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
+  auto endsWith = [&](const std::string& tail)
+  {
+    return name.size() >= tail.size() &&
+      name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
   };
   if (!endsWith("_motion.tsv") && !endsWith("_channels.tsv"))
   {
@@ -38,6 +40,7 @@ int vtkMotionBIDSReader::CanReadFile(const char* fname)
 
 void vtkMotionBIDSReader::ReadFile(const std::string& fileName, vtkTable* output)
 {
-  const imu::SignalTable table = imu::bids::read(fileName, [this](double f) { this->UpdateProgress(0.95 * f); });
+  const imu::SignalTable table =
+    imu::bids::read(fileName, [this](double f) { this->UpdateProgress(0.95 * f); });
   vtkIMUTableConversion::ToVTK(table, output);
 }

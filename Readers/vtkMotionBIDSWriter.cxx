@@ -26,8 +26,9 @@ void vtkMotionBIDSWriter::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "FileName: " << (this->FileName ? this->FileName : "(none)") << "\n";
-  os << indent << "TrackingSystemName: "
-     << (this->TrackingSystemName ? this->TrackingSystemName : "(none)") << "\n";
+  os << indent
+     << "TrackingSystemName: " << (this->TrackingSystemName ? this->TrackingSystemName : "(none)")
+     << "\n";
   os << indent << "WriteDatasetDescription: " << this->WriteDatasetDescription << "\n";
   os << indent << "SignificantDigits: " << this->SignificantDigits << "\n";
 }

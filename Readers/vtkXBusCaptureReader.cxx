@@ -45,8 +45,8 @@ namespace
 /// The decoder counters of the report as field data (see the class comment).
 void addCounters(const imu::xbus::CaptureReport& report, vtkFieldData* fd)
 {
-  static const char* names[] = { "records", "samples", "bytes", "frames", "badChecksum", "badLength",
-    "truncated", "unknownMid", "unknownDataId", "malformedData", "bytesSkipped" };
+  static const char* names[] = { "records", "samples", "bytes", "frames", "badChecksum",
+    "badLength", "truncated", "unknownMid", "unknownDataId", "malformedData", "bytesSkipped" };
   constexpr int n = static_cast<int>(sizeof(names) / sizeof(names[0]));
   vtkNew<vtkStringArray> points;
   points->SetName("XBusDecoderPoints");

@@ -4,7 +4,7 @@
  * @brief   Reads a raw XBus capture (*.xbuscap) of a live session into the data contract.
  *
  * A capture holds the bytes exactly as each device sent them, with their
- * arrival times (format in Core/include/imu/XBusCapture.h). The reader runs
+ * arrival times (format in Core/include/imu/live/xbus/XBusCapture.h). The reader runs
  * them through the same XBus parser, MTData2 decoder and row assembler as the
  * live base-station source (imu::xbus::readCapture), so a recorded session
  * decodes to the table the live stream showed: a `time` column (row /

@@ -28,7 +28,7 @@ from imumocap.motionbids import cell as fmt, channel_name, write_json, write_mot
     write_table_tsv, write_text
 
 # Source struct name -> tracked point of the project's naming scheme
-# (Core/include/imu/TrackedPoints.h), in the channel order of the output.
+# (Core/include/imu/base/TrackedPoints.h), in the channel order of the output.
 POINT_MAP = [
     ("hip", "pelvis"),
     ("lower_back", "lower_back"),
@@ -253,7 +253,7 @@ Mapping of names
 ----------------
 Channels are named `<tracked_point>_<TYPE>_<component>` (TYPE: ACCEL, GYRO, ORNT;
 component x, y, z, or w, x, y, z for ORNT whose `component` column is quat_w ... quat_z).
-Tracked points follow the project's naming scheme (Core/include/imu/TrackedPoints.h):
+Tracked points follow the project's naming scheme (Core/include/imu/base/TrackedPoints.h):
 
 | source struct | tracked_point |
 |---|---|

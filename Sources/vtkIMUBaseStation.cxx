@@ -71,7 +71,8 @@ void vtkIMUBaseStation::StartSession()
       o.simulation.samplingRate = this->Rate;
       o.speed = this->SimulatedSpeed;
       o.loop = this->SimulatedLoop;
-      o.progress = [this](double f) {
+      o.progress = [this](double f)
+      {
         this->UpdateProgress(f); // the trial is simulated when streaming starts
         return true;
       };
@@ -87,8 +88,9 @@ void vtkIMUBaseStation::StartSession()
       // The mapping is applied by the session (one syntax for every driver).
       driver = std::make_unique<imu::live::UsbXBusDriver>(o);
 #else
-      throw imu::live::DriverError("this build of the plugin has no USB support (libusb-1.0 was not "
-                                   "found when it was built): choose another Driver");
+      throw imu::live::DriverError(
+        "this build of the plugin has no USB support (libusb-1.0 was not "
+        "found when it was built): choose another Driver");
 #endif
       break;
     }
@@ -185,7 +187,8 @@ int vtkIMUBaseStation::RequestData(
   bool failed = false;
   for (const auto& e : events)
   {
-    const std::string where = e.device >= 0 ? " (device " + std::to_string(e.device) + ")" : std::string();
+    const std::string where =
+      e.device >= 0 ? " (device " + std::to_string(e.device) + ")" : std::string();
     switch (e.kind)
     {
       case imu::live::Event::Kind::Error:
@@ -222,10 +225,13 @@ void vtkIMUBaseStation::ReportIdle(vtkTable* output)
   // stages after it pass the empty table on without a word.
   const std::string notice = !this->StartFailure.empty()
     ? "IMU Base Station: not streaming (the start failed: " + this->StartFailure +
-      "). Correct that setting and press Apply to try again (Streaming stays ticked); until then the "
+      "). Correct that setting and press Apply to try again (Streaming stays ticked); until then "
+      "the "
       "stages after it pass an empty table on."
-    : "IMU Base Station: not streaming (Streaming is off; a loaded state always comes back stopped). "
-      "Tick Streaming and press Apply to start; until then the stages after it pass an empty table on.";
+    : "IMU Base Station: not streaming (Streaming is off; a loaded state always comes back "
+      "stopped). "
+      "Tick Streaming and press Apply to start; until then the stages after it pass an empty table "
+      "on.";
   vtkNew<vtkStringArray> status;
   status->SetName(imu::livefield::Status);
   status->InsertNextValue(notice);

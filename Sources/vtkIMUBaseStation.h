@@ -3,10 +3,10 @@
  * @class   vtkIMUBaseStation
  * @brief   Live source: a base station's sensors streaming into the pipeline.
  *
- * A thin adapter over imu::live::LiveSession (Core/include/imu/LiveSession.h)
+ * A thin adapter over imu::live::LiveSession (Core/include/imu/live/LiveSession.h)
  * and the drivers behind it: 0 Simulated (the virtual subject streamed through
  * the XBus decoder in real time, so anybody can try it), 1 USB XBus (Xsens MTi
- * over libusb, imu/UsbXBus.h), 2 Delsys Trigno (TCP, imu/Trigno.h), 3 Replay
+ * over libusb, imu/live/usb/UsbXBus.h), 2 Delsys Trigno (TCP, imu/live/trigno/Trigno.h), 3 Replay
  * (a Motion-BIDS recording at real or scaled speed).
  *
  * No input; one vtkTable output in the project's data contract

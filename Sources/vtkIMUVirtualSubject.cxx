@@ -115,10 +115,12 @@ int vtkIMUVirtualSubject::RequestData(
   imu::sim::Result r;
   try
   {
-    r = imu::sim::simulate(o, [this](double f) {
-      this->UpdateProgress(f);
-      return !this->GetAbortExecute();
-    });
+    r = imu::sim::simulate(o,
+      [this](double f)
+      {
+        this->UpdateProgress(f);
+        return !this->GetAbortExecute();
+      });
   }
   catch (const std::exception& ex)
   {

@@ -3,7 +3,7 @@
  * @class   vtkIMUVirtualSubject
  * @brief   Simulates a person wearing the thesis's 16 (optionally 17) IMUs.
  *
- * A thin adapter over imu::sim::simulate() (Core/include/imu/VirtualSubject.h,
+ * A thin adapter over imu::sim::simulate() (Core/include/imu/sim/VirtualSubject.h,
  * which documents the motion, the frames, the signal and error models). No
  * input; five vtkTable outputs in the project's data contract
  * (Common/vtkIMUTableConversion.h):
@@ -18,7 +18,7 @@
  *     `MagneticFieldEarth` (3, uT, ENU);
  *  1. Orientation: `<point>_ORNT` (w,x,y,z, sensor-to-earth), true;
  *  2. JointAngles: `<joint>_JNTANG` (3 components, degrees; ISB conventions
- *     tabulated in Core/include/imu/BodyModel.h);
+ *     tabulated in Core/include/imu/body/BodyModel.h);
  *  3. Markers: the 30 optical markers `<marker>_POS` (m) at MarkerRate,
  *     TrackingSystemName "optical";
  *  4. JointCentres: `<landmark>_POS` (m) of the stick figure at SamplingRate.
@@ -57,7 +57,7 @@ public:
   /// 3 (C) hip flexion alternating legs, 4 sensor calibration (the sensors
   /// off the body on a table in front of the standing subject: still,
   /// rotated by hand through all directions, still; see the Calibration*
-  /// durations and Core/include/imu/VirtualSubject.h). Default 1.
+  /// durations and Core/include/imu/sim/VirtualSubject.h). Default 1.
   vtkSetClampMacro(Task, int, 0, 4);
   vtkGetMacro(Task, int);
   ///@}
@@ -294,12 +294,12 @@ protected:
   double GyroNoiseDensity = 1.75e-4;
   double GyroBiasStd = 8.7e-3;
   double GyroBiasRandomWalk = 3.0e-5;
-  double GyroFullScale = 34.906585039886593;  // 2000 deg/s
-  double GyroLSB = 1.0652644360316952e-3;     // 2000 deg/s / 32768
+  double GyroFullScale = 34.906585039886593; // 2000 deg/s
+  double GyroLSB = 1.0652644360316952e-3;    // 2000 deg/s / 32768
   double AccelNoiseDensity = 2.0e-3;
   double AccelBiasStd = 0.05;
-  double AccelFullScale = 156.9064;           // 16 g
-  double AccelLSB = 4.788403320312500e-3;     // 16 g / 32768
+  double AccelFullScale = 156.9064;       // 16 g
+  double AccelLSB = 4.788403320312500e-3; // 16 g / 32768
   double MagHardIronStd = 10.0;
   double MagSoftIronStd = 0.02;
   double MagNoiseStd = 0.3;

@@ -21,7 +21,8 @@ namespace imu_test
 /// Runs `body` in a child process whose files may not grow beyond
 /// `maxFileBytes`; returns what `body` returned ("(child failed)" when the
 /// child did not end normally).
-inline std::string inChildWithFileSizeLimit(std::uint64_t maxFileBytes, const std::function<std::string()>& body)
+inline std::string inChildWithFileSizeLimit(
+  std::uint64_t maxFileBytes, const std::function<std::string()>& body)
 {
   int fds[2];
   if (::pipe(fds) != 0)

@@ -108,7 +108,8 @@ double parseDouble(const std::string& text, const std::string& option)
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || errno != 0 || !(v == v) || v > 1e300 || v < -1e300)
+  if (text.empty() || end != text.c_str() + text.size() || errno != 0 || !(v == v) || v > 1e300 ||
+    v < -1e300)
   {
     badOption(option + " wants a number, not \"" + text + "\"");
   }
@@ -123,7 +124,8 @@ std::set<int> parseSlots(const std::string& text)
   while (start <= text.size())
   {
     const std::size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string item =
+      text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     const std::size_t dash = item.find('-');
     const unsigned long long a = parseUnsigned(item.substr(0, dash), "--paired");
     const unsigned long long b =
@@ -172,7 +174,8 @@ int listenOn(const std::string& address, int port)
   {
     const std::string why = std::strerror(errno);
     ::close(fd);
-    throw std::runtime_error("cannot listen on " + address + ":" + std::to_string(port) + ": " + why);
+    throw std::runtime_error(
+      "cannot listen on " + address + ":" + std::to_string(port) + ": " + why);
   }
   setNonBlocking(fd);
   return fd;
@@ -301,7 +304,8 @@ int main(int argc, char** argv)
   for (int i = 1; i < argc; ++i)
   {
     const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
+    auto value = [&]() -> std::string
+    {
       if (i + 1 >= argc)
       {
         badOption(arg + " needs a value");
@@ -416,7 +420,9 @@ int main(int argc, char** argv)
     badOption("--listen needs --port (the emulator's own ports are on 127.0.0.1)");
   }
 
-  struct sigaction sa{};
+  struct sigaction sa
+  {
+  };
   sa.sa_handler = onSignal;
   sigemptyset(&sa.sa_mask);
   ::sigaction(SIGINT, &sa, nullptr);
@@ -444,7 +450,8 @@ int main(int argc, char** argv)
     }
 
     std::vector<Relay> relays;
-    int shownCommand = emulator.commandPort(), shownAux = emulator.auxPort(), shownEmg = emulator.emgPort();
+    int shownCommand = emulator.commandPort(), shownAux = emulator.auxPort(),
+        shownEmg = emulator.emgPort();
     if (port != 0)
     {
       const int p = static_cast<int>(port);
@@ -480,8 +487,10 @@ int main(int argc, char** argv)
       for (const auto& r : relays)
       {
         fds.push_back({ r.listenFd, POLLIN, 0 });
-        fds.push_back({ r.client, static_cast<short>(POLLIN | (r.toClient.empty() ? 0 : POLLOUT)), 0 });
-        fds.push_back({ r.upstream, static_cast<short>(POLLIN | (r.toUpstream.empty() ? 0 : POLLOUT)), 0 });
+        fds.push_back(
+          { r.client, static_cast<short>(POLLIN | (r.toClient.empty() ? 0 : POLLOUT)), 0 });
+        fds.push_back(
+          { r.upstream, static_cast<short>(POLLIN | (r.toUpstream.empty() ? 0 : POLLOUT)), 0 });
       }
       // Bounded wait: signals, the duration and stdin are seen within 100 ms.
       const int n = ::poll(fds.data(), fds.size(), 100);
@@ -496,7 +505,8 @@ int main(int argc, char** argv)
       if (stdinOpen && fds[0].revents)
       {
         char buf[4096];
-        const ssize_t k = ::read(STDIN_FILENO, buf, sizeof(buf)); // input is ignored; EOF ends the run
+        const ssize_t k =
+          ::read(STDIN_FILENO, buf, sizeof(buf)); // input is ignored; EOF ends the run
         if (k == 0 || (k < 0 && errno != EINTR && errno != EAGAIN))
         {
           break;
@@ -521,8 +531,8 @@ int main(int argc, char** argv)
           }
           // Flush what arrived even when a side just closed (the emulator's
           // last frames before a drop reach the client), then close the pair.
-          const bool pushed =
-            Relay::push(relay.upstream, relay.toUpstream) && Relay::push(relay.client, relay.toClient);
+          const bool pushed = Relay::push(relay.upstream, relay.toUpstream) &&
+            Relay::push(relay.client, relay.toClient);
           if (!ok || !pushed)
           {
             relay.closePair();

@@ -30,7 +30,8 @@ public:
   }
   void onEvent(const imu::live::Event& e) override
   {
-    std::printf("event %s (device %d): %s\n", imu::live::eventKindName(e.kind), e.device, e.message.c_str());
+    std::printf(
+      "event %s (device %d): %s\n", imu::live::eventKindName(e.kind), e.device, e.message.c_str());
   }
   std::vector<unsigned long> counts()
   {
@@ -81,7 +82,8 @@ int main(int argc, char** argv)
       allStreamed = allStreamed && n > 0;
       std::printf("device %zu: %lu samples in %.1f s (%.1f Hz), %llu bytes, %llu counter gaps, "
                   "%llu packet errors, %llu timeouts, %llu losses\n",
-        i, n, seconds, seconds > 0 ? n / seconds : 0.0, static_cast<unsigned long long>(stats[i].bytes),
+        i, n, seconds, seconds > 0 ? n / seconds : 0.0,
+        static_cast<unsigned long long>(stats[i].bytes),
         static_cast<unsigned long long>(stats[i].counterGaps),
         static_cast<unsigned long long>(stats[i].parser.errors() + stats[i].deviceErrors),
         static_cast<unsigned long long>(stats[i].timeouts),

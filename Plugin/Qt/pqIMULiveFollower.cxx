@@ -21,7 +21,8 @@ bool wantsFollowers(pqPipelineSource* source)
 {
   vtkSMProxy* proxy = source ? source->getProxy() : nullptr;
   vtkPVXMLElement* hints = proxy ? proxy->GetHints() : nullptr;
-  return hints && hints->FindNestedElementByName("LiveSource") && hints->FindNestedElementByName(FollowHint);
+  return hints && hints->FindNestedElementByName("LiveSource") &&
+    hints->FindNestedElementByName(FollowHint);
 }
 } // namespace
 
@@ -36,7 +37,8 @@ void pqIMULiveFollower::onStartup()
 {
   pqServerManagerModel* model = pqApplicationCore::instance()->getServerManagerModel();
   this->connect(model, &pqServerManagerModel::sourceAdded, this, &pqIMULiveFollower::sourceAdded);
-  this->connect(model, &pqServerManagerModel::preSourceRemoved, this, &pqIMULiveFollower::sourceRemoved);
+  this->connect(
+    model, &pqServerManagerModel::preSourceRemoved, this, &pqIMULiveFollower::sourceRemoved);
   // Sources that exist already (the plugin loaded after a state, say).
   for (pqPipelineSource* source : model->findItems<pqPipelineSource*>())
   {

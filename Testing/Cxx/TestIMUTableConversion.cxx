@@ -54,8 +54,10 @@ int TestIMUTableConversion(int, char*[])
   auto* ornt = vtkDoubleArray::SafeDownCast(table->GetColumnByName("upper_arm_left_ORNT"));
   Check(ornt && ornt->GetNumberOfComponents() == 4, "ORNT has 4 components");
   Check(ornt && std::strcmp(ornt->GetComponentName(0), "w") == 0, "ORNT component 0 is w");
-  Check(vtkIMUTableConversion::GetSamplingFrequency(table->GetFieldData()) == 60.0, "fs in field data");
-  auto* sys = vtkStringArray::SafeDownCast(table->GetFieldData()->GetAbstractArray("TrackingSystemName"));
+  Check(
+    vtkIMUTableConversion::GetSamplingFrequency(table->GetFieldData()) == 60.0, "fs in field data");
+  auto* sys =
+    vtkStringArray::SafeDownCast(table->GetFieldData()->GetAbstractArray("TrackingSystemName"));
   Check(sys && sys->GetValue(0) == "test system", "metadata in field data");
 
   imu::SignalTable back;
@@ -64,19 +66,24 @@ int TestIMUTableConversion(int, char*[])
   Check(back.time == t.time, "time round trip");
   Check(back.signals.size() == 2, "two signals back");
   const imu::Signal* bg = back.find("pelvis_GYRO");
-  Check(bg && bg->unit == "rad/s" && bg->point == "pelvis" && bg->type == "GYRO", "name/unit split");
-  Check(bg && std::memcmp(bg->values.data(), g.values.data(), 9 * sizeof(double)) == 0, "bit-identical values");
+  Check(
+    bg && bg->unit == "rad/s" && bg->point == "pelvis" && bg->type == "GYRO", "name/unit split");
+  Check(bg && std::memcmp(bg->values.data(), g.values.data(), 9 * sizeof(double)) == 0,
+    "bit-identical values");
   Check(back.metadata.at("TrackingSystemName") == "test system", "metadata back");
   Check(back.missingPerChannel.at("pelvis_GYRO_y") == 1, "missing counts back");
 
   std::string p, ty;
-  Check(vtkIMUTableConversion::SplitName("lower_leg_right_ACCEL", p, ty) && p == "lower_leg_right" &&
-      ty == "ACCEL", "split of a multi-underscore name");
+  Check(vtkIMUTableConversion::SplitName("lower_leg_right_ACCEL", p, ty) &&
+      p == "lower_leg_right" && ty == "ACCEL",
+    "split of a multi-underscore name");
   Check(!vtkIMUTableConversion::SplitName("time", p, ty), "time is not a signal name");
 
   vtkNew<vtkTable> notime;
-  Check(!vtkIMUTableConversion::FromVTK(notime, back, error) && !error.empty(), "no time column is an error");
+  Check(!vtkIMUTableConversion::FromVTK(notime, back, error) && !error.empty(),
+    "no time column is an error");
 
-  std::cout << "TestIMUTableConversion: " << (checks - failures) << " passed, " << failures << " failed\n";
+  std::cout << "TestIMUTableConversion: " << (checks - failures) << " passed, " << failures
+            << " failed\n";
   return failures ? EXIT_FAILURE : EXIT_SUCCESS;
 }

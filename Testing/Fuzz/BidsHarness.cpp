@@ -106,8 +106,8 @@ bool sameDouble(double a, double b)
   return x == y;
 }
 
-void checkError(const bids::Error& e, const std::vector<std::pair<std::string, std::string>>& written,
-  const std::string& given)
+void checkError(const bids::Error& e,
+  const std::vector<std::pair<std::string, std::string>>& written, const std::string& given)
 {
   const std::string file = canonical(e.file());
   const std::string* text = nullptr;
@@ -120,11 +120,13 @@ void checkError(const bids::Error& e, const std::vector<std::pair<std::string, s
       text = &w.second;
     }
   }
-  IMU_FUZZ_CHECK(known, "the error names a file that is not part of the recording: " + std::string(e.what()));
+  IMU_FUZZ_CHECK(
+    known, "the error names a file that is not part of the recording: " + std::string(e.what()));
   IMU_FUZZ_CHECK(!e.message().empty(), "an error without a message");
   if (!text || e.line() == 0)
   {
-    IMU_FUZZ_CHECK(e.line() != 0 || e.column() == 0, "column without a line: " + std::string(e.what()));
+    IMU_FUZZ_CHECK(
+      e.line() != 0 || e.column() == 0, "column without a line: " + std::string(e.what()));
     return;
   }
   const std::vector<std::string> lines = linesOf(*text);
@@ -137,7 +139,9 @@ void checkError(const bids::Error& e, const std::vector<std::pair<std::string, s
   }
   const std::string& line = lines[e.line() - 1];
   const bool json = file.size() >= 5 && file.compare(file.size() - 5, 5, ".json") == 0;
-  const std::size_t limit = json ? line.size() + 1 : 1 + static_cast<std::size_t>(std::count(line.begin(), line.end(), '\t'));
+  const std::size_t limit = json
+    ? line.size() + 1
+    : 1 + static_cast<std::size_t>(std::count(line.begin(), line.end(), '\t'));
   IMU_FUZZ_CHECK(e.column() <= limit,
     "column " + std::to_string(e.column()) + " beyond the line's " + std::to_string(limit) +
       (json ? " characters + 1: " : " fields: ") + e.what());
@@ -152,8 +156,8 @@ void checkRecording(const bids::Recording& rec)
     IMU_FUZZ_CHECK(ch.values.size() == rec.rows,
       "channel " + ch.name + " has " + std::to_string(ch.values.size()) + " values for " +
         std::to_string(rec.rows) + " rows");
-    const long long nan =
-      static_cast<long long>(std::count_if(ch.values.begin(), ch.values.end(), [](double v) { return std::isnan(v); }));
+    const long long nan = static_cast<long long>(
+      std::count_if(ch.values.begin(), ch.values.end(), [](double v) { return std::isnan(v); }));
     IMU_FUZZ_CHECK(ch.missing == nan,
       "channel " + ch.name + " counts " + std::to_string(ch.missing) + " missing cells but holds " +
         std::to_string(nan) + " NaN");
@@ -162,25 +166,28 @@ void checkRecording(const bids::Recording& rec)
 
 void checkTable(const SignalTable& t, std::size_t rows)
 {
-  IMU_FUZZ_CHECK(t.rows() == rows, "the table has " + std::to_string(t.rows()) + " rows, the recording " +
-      std::to_string(rows));
+  IMU_FUZZ_CHECK(t.rows() == rows,
+    "the table has " + std::to_string(t.rows()) + " rows, the recording " + std::to_string(rows));
   for (const auto& s : t.signals)
   {
     IMU_FUZZ_CHECK(s.values.size() == t.rows() * s.componentNames.size(),
       "signal " + s.name() + " has " + std::to_string(s.values.size()) + " values for " +
-        std::to_string(t.rows()) + " rows x " + std::to_string(s.componentNames.size()) + " components");
+        std::to_string(t.rows()) + " rows x " + std::to_string(s.componentNames.size()) +
+        " components");
   }
   for (const auto& m : t.missingPerChannel)
   {
     IMU_FUZZ_CHECK(m.second > 0 && static_cast<std::size_t>(m.second) <= rows,
-      "missing count " + std::to_string(m.second) + " of " + m.first + " for " + std::to_string(rows) + " rows");
+      "missing count " + std::to_string(m.second) + " of " + m.first + " for " +
+        std::to_string(rows) + " rows");
   }
 }
 
 /// write -> read is bit-identical.
 void roundTrip(const SignalTable& table)
 {
-  const std::string out = scratchDir() + "/out/sub-01/motion/sub-01_task-walk_tracksys-imu_motion.tsv";
+  const std::string out =
+    scratchDir() + "/out/sub-01/motion/sub-01_task-walk_tracksys-imu_motion.tsv";
   try
   {
     bids::write(out, table);
@@ -204,25 +211,28 @@ void roundTrip(const SignalTable& table)
   }
   catch (const bids::Error& e)
   {
-    fail(std::string("the reader refused what the writer wrote from a table it had read: ") + e.what());
+    fail(std::string("the reader refused what the writer wrote from a table it had read: ") +
+      e.what());
   }
   note("write -> read: " + std::to_string(back.rows()) + " rows");
   IMU_FUZZ_CHECK(back.rows() == table.rows(),
-    "write -> read changed the rows from " + std::to_string(table.rows()) + " to " + std::to_string(back.rows()));
+    "write -> read changed the rows from " + std::to_string(table.rows()) + " to " +
+      std::to_string(back.rows()));
   for (std::size_t i = 0; i < table.rows(); ++i)
   {
     IMU_FUZZ_CHECK(sameDouble(back.time[i], table.time[i]),
-      "write -> read changed time[" + std::to_string(i) + "] from " + bids::formatNumber(table.time[i]) +
-        " to " + bids::formatNumber(back.time[i]));
+      "write -> read changed time[" + std::to_string(i) + "] from " +
+        bids::formatNumber(table.time[i]) + " to " + bids::formatNumber(back.time[i]));
   }
   IMU_FUZZ_CHECK(back.signals.size() == table.signals.size(),
-    "write -> read changed the number of signals from " + std::to_string(table.signals.size()) + " to " +
-      std::to_string(back.signals.size()));
+    "write -> read changed the number of signals from " + std::to_string(table.signals.size()) +
+      " to " + std::to_string(back.signals.size()));
   for (const auto& s : table.signals)
   {
     const Signal* b = back.find(s.name());
     IMU_FUZZ_CHECK(b != nullptr, "write -> read lost signal " + s.name());
-    IMU_FUZZ_CHECK(b->componentNames == s.componentNames, "write -> read changed the components of " + s.name());
+    IMU_FUZZ_CHECK(
+      b->componentNames == s.componentNames, "write -> read changed the components of " + s.name());
     for (std::size_t k = 0; k < s.values.size(); ++k)
     {
       IMU_FUZZ_CHECK(sameDouble(b->values[k], s.values[k]),
@@ -245,24 +255,29 @@ void runBids(const BidsFiles& files)
   written.emplace_back(motionPath, files.motion);
   if (files.hasChannels)
   {
-    written.emplace_back(writeScratchFile(dir + siblingName(name, "channels.tsv"), files.channels), files.channels);
+    written.emplace_back(
+      writeScratchFile(dir + siblingName(name, "channels.tsv"), files.channels), files.channels);
   }
   if (files.hasSidecar)
   {
-    written.emplace_back(writeScratchFile(dir + siblingName(name, "motion.json"), files.sidecar), files.sidecar);
+    written.emplace_back(
+      writeScratchFile(dir + siblingName(name, "motion.json"), files.sidecar), files.sidecar);
   }
   if (files.hasRootSidecar || files.hasRootChannels)
   {
-    writeScratchFile(root + "/dataset_description.json", "{\"Name\": \"fuzz\", \"BIDSVersion\": \"1.9.0\"}\n");
+    writeScratchFile(
+      root + "/dataset_description.json", "{\"Name\": \"fuzz\", \"BIDSVersion\": \"1.9.0\"}\n");
   }
   if (files.hasRootSidecar)
   {
-    written.emplace_back(writeScratchFile(root + "/" + rootName(name, "motion.json"), files.rootSidecar),
+    written.emplace_back(
+      writeScratchFile(root + "/" + rootName(name, "motion.json"), files.rootSidecar),
       files.rootSidecar);
   }
   if (files.hasRootChannels)
   {
-    written.emplace_back(writeScratchFile(root + "/" + rootName(name, "channels.tsv"), files.rootChannels),
+    written.emplace_back(
+      writeScratchFile(root + "/" + rootName(name, "channels.tsv"), files.rootChannels),
       files.rootChannels);
   }
 
@@ -298,8 +313,8 @@ void runBids(const BidsFiles& files)
     fail(std::string("toSignalTable threw an exception that is not imu::bids::Error: ") + e.what());
   }
   checkTable(table, rec.rows);
-  note("read " + std::to_string(rec.rows) + " rows of " + std::to_string(rec.channels.size()) + " channels, " +
-    std::to_string(table.signals.size()) + " signals");
+  note("read " + std::to_string(rec.rows) + " rows of " + std::to_string(rec.channels.size()) +
+    " channels, " + std::to_string(table.signals.size()) + " signals");
   roundTrip(table);
 }
 

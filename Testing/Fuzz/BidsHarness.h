@@ -2,7 +2,7 @@
 // The Motion-BIDS reader under fuzzing (shared by fuzz_bids and
 // fuzz_bids_sidecar): writes one recording's files into the scratch folder,
 // reads it with imu::bids::readRecording + toSignalTable, and checks what
-// imu/MotionBIDS.h promises:
+// imu/io/MotionBIDS.h promises:
 //   - bad input raises imu::bids::Error and nothing else (no other exception
 //     type, no crash), naming one of the recording's files, a line that
 //     exists (or 0) and a column within that line (or 0);
@@ -26,15 +26,15 @@ namespace fuzz
 /// The files of one tracking system; an empty optional part means "no such file".
 struct BidsFiles
 {
-  std::string motion;          ///< _motion.tsv
+  std::string motion; ///< _motion.tsv
   bool hasChannels = true;
-  std::string channels;        ///< _channels.tsv next to it
+  std::string channels; ///< _channels.tsv next to it
   bool hasSidecar = true;
   std::string sidecar;         ///< _motion.json next to it
   bool hasRootSidecar = false; ///< task-<>_tracksys-<>_motion.json at the dataset root
   std::string rootSidecar;     ///  (with a dataset_description.json there)
   bool hasRootChannels = false;
-  std::string rootChannels;    ///< task-<>_tracksys-<>_channels.tsv at the root
+  std::string rootChannels; ///< task-<>_tracksys-<>_channels.tsv at the root
   /// File name of the motion file (entities); empty: the default
   /// "sub-01_task-walk_tracksys-imu_motion.tsv".
   std::string motionName;

@@ -43,7 +43,8 @@ void note(const std::string& text)
 
 bool allowed(const char* id)
 {
-  static const std::string list = [] {
+  static const std::string list = []
+  {
     const char* v = std::getenv("IMU_FUZZ_ALLOW");
     return "," + std::string(v ? v : "") + ",";
   }();
@@ -97,7 +98,8 @@ struct Scratch
   Scratch()
   {
     std::error_code ec;
-    fs::path base = fs::is_directory("/dev/shm", ec) ? fs::path("/dev/shm") : fs::temp_directory_path(ec);
+    fs::path base =
+      fs::is_directory("/dev/shm", ec) ? fs::path("/dev/shm") : fs::temp_directory_path(ec);
     if (const char* t = std::getenv("IMU_FUZZ_SCRATCH"))
     {
       base = t;
@@ -166,17 +168,18 @@ std::uint64_t Rng::next()
 
 const std::vector<std::string>& edgeNumbers()
 {
-  static const std::vector<std::string> v = { "0", "-0", "0.0", "-0.0", "1", "-1", "2", "3", "16", "17",
-    "255", "256", "65535", "65536", "2147483647", "2147483648", "-2147483649", "4294967295",
+  static const std::vector<std::string> v = { "0", "-0", "0.0", "-0.0", "1", "-1", "2", "3", "16",
+    "17", "255", "256", "65535", "65536", "2147483647", "2147483648", "-2147483649", "4294967295",
     "4294967296", "9007199254740993", "9223372036854775807", "9223372036854775808",
     "-9223372036854775809", "18446744073709551615", "18446744073709551616",
     "340282366920938463463374607431768211456", "1e308", "1.7976931348623157e308",
     "1.7976931348623159e308", "1e309", "1e400", "-1e400", "1e-400", "4.9e-324", "5e-324",
     "2.2250738585072014e-308", "2.2250738585072011e-308", "1e-320", "0.1", "1e-9", "1E3", "1e+3",
-    "+1", "-", "+", ".", "1.", ".5", "1e", "1e+", "0x10", "010", "1_000", "1,5", "nan", "NaN", "-nan",
-    "inf", "-inf", "Infinity", "-Infinity", "n/a", "N/A", "", " 1", "1 ", "64", "64.0000001",
-    "-64.0000001", "0.0135", "10", "10.0000001", "1000", "1001", "0.000001", "148.148148148148",
-    "1e6", "1e12", "1e18", "9e18", "1e19", "100000000000000000000000000000000000000000000000000" };
+    "+1", "-", "+", ".", "1.", ".5", "1e", "1e+", "0x10", "010", "1_000", "1,5", "nan", "NaN",
+    "-nan", "inf", "-inf", "Infinity", "-Infinity", "n/a", "N/A", "", " 1", "1 ", "64",
+    "64.0000001", "-64.0000001", "0.0135", "10", "10.0000001", "1000", "1001", "0.000001",
+    "148.148148148148", "1e6", "1e12", "1e18", "9e18", "1e19",
+    "100000000000000000000000000000000000000000000000000" };
   return v;
 }
 
@@ -238,7 +241,8 @@ std::string mutateBytes(const std::string& in, std::size_t maxSize, Rng& rng)
         {
           // Duplicate a slice.
           const std::size_t at = rng.below(out.size());
-          const std::size_t len = std::min(1 + rng.below(32), std::min(out.size() - at, maxSize - out.size()));
+          const std::size_t len =
+            std::min(1 + rng.below(32), std::min(out.size() - at, maxSize - out.size()));
           out.insert(rng.below(out.size() + 1), out.substr(at, len));
         }
         break;
@@ -257,8 +261,8 @@ std::size_t emit(const std::string& out, std::uint8_t* data, std::size_t maxSize
   return out.size();
 }
 
-std::size_t spliceCrossOver(const std::uint8_t* a, std::size_t na, const std::uint8_t* b, std::size_t nb,
-  std::uint8_t* out, std::size_t maxOut, unsigned seed)
+std::size_t spliceCrossOver(const std::uint8_t* a, std::size_t na, const std::uint8_t* b,
+  std::size_t nb, std::uint8_t* out, std::size_t maxOut, unsigned seed)
 {
   Rng rng(seed);
   const std::size_t fromA = std::min(rng.below(na + 1), maxOut);
@@ -269,8 +273,8 @@ std::size_t spliceCrossOver(const std::uint8_t* a, std::size_t na, const std::ui
   return fromA + fromB;
 }
 
-std::size_t partsCrossOver(const std::uint8_t* a, std::size_t na, const std::uint8_t* b, std::size_t nb,
-  std::uint8_t* out, std::size_t maxOut, unsigned seed)
+std::size_t partsCrossOver(const std::uint8_t* a, std::size_t na, const std::uint8_t* b,
+  std::size_t nb, std::uint8_t* out, std::size_t maxOut, unsigned seed)
 {
   Rng rng(seed);
   const std::vector<std::string> pa = splitParts(a, na), pb = splitParts(b, nb);

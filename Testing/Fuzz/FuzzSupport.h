@@ -29,12 +29,12 @@ namespace fuzz
 [[noreturn]] void fail(const std::string& message);
 
 /// IMU_FUZZ_CHECK(condition, message-expression): fail() unless it holds.
-#define IMU_FUZZ_CHECK(cond, msg)                                                                    \
+#define IMU_FUZZ_CHECK(cond, msg)                                                                  \
   do                                                                                               \
   {                                                                                                \
     if (!(cond))                                                                                   \
     {                                                                                              \
-      ::imu::fuzz::fail(std::string(__FILE__ ":") + std::to_string(__LINE__) + ": " #cond ": " +    \
+      ::imu::fuzz::fail(std::string(__FILE__ ":") + std::to_string(__LINE__) + ": " #cond ": " +   \
         std::string(msg));                                                                         \
     }                                                                                              \
   } while (false)
@@ -49,7 +49,7 @@ void note(const std::string& text);
 /// the id is listed in IMU_FUZZ_ALLOW (comma-separated), which long runs use
 /// to look for new bugs past the known ones. The regression tests never set it.
 bool allowed(const char* id);
-#define IMU_FUZZ_CHECK_KNOWN(id, cond, msg)                                                          \
+#define IMU_FUZZ_CHECK_KNOWN(id, cond, msg)                                                        \
   do                                                                                               \
   {                                                                                                \
     if (!(cond))                                                                                   \
@@ -60,8 +60,8 @@ bool allowed(const char* id);
       }                                                                                            \
       else                                                                                         \
       {                                                                                            \
-        ::imu::fuzz::fail(std::string(__FILE__ ":") + std::to_string(__LINE__) + ": [finding " + (id) + \
-          "] " #cond ": " + std::string(msg));                                                     \
+        ::imu::fuzz::fail(std::string(__FILE__ ":") + std::to_string(__LINE__) + ": [finding " +   \
+          (id) + "] " #cond ": " + std::string(msg));                                              \
       }                                                                                            \
     }                                                                                              \
   } while (false)
@@ -103,7 +103,10 @@ public:
   }
   std::uint64_t next();
   /// Uniform in [0, n) (0 when n == 0).
-  std::size_t below(std::size_t n) { return n == 0 ? 0 : static_cast<std::size_t>(this->next() % n); }
+  std::size_t below(std::size_t n)
+  {
+    return n == 0 ? 0 : static_cast<std::size_t>(this->next() % n);
+  }
   /// True with probability 1 / n.
   bool oneIn(std::size_t n) { return this->below(n) == 0; }
   template <class T>

@@ -346,10 +346,11 @@ std::size_t countNodes(const JsonNode& n)
 
 const std::vector<std::string>& stringEdges()
 {
-  static const std::vector<std::string> v = { "", " ", "n/a", "N/A", "\\u0000", "a\\u0000b", "\\ud800",
-    "\\udc00x", "\\ud83d\\ude00", "\\x41", "\\", "\\\\", "\\\"", "\\/", "\\b\\f\\n\\r\\t", "\\u00e9",
-    "\xc3\xa9", "\xff\xfe", "\xed\xa0\x80", "\x7f", "\t", "~", "/", "~0~1", "0", "1e400", "-0", "true",
-    "null", "a=b", "a,b", "a;b", "#", "tracksys-imu", "sub-01" };
+  static const std::vector<std::string> v = { "", " ", "n/a", "N/A", "\\u0000", "a\\u0000b",
+    "\\ud800", "\\udc00x", "\\ud83d\\ude00", "\\x41", "\\", "\\\\", "\\\"", "\\/",
+    "\\b\\f\\n\\r\\t", "\\u00e9", "\xc3\xa9", "\xff\xfe", "\xed\xa0\x80", "\x7f", "\t", "~", "/",
+    "~0~1", "0", "1e400", "-0", "true", "null", "a=b", "a,b", "a;b", "#", "tracksys-imu",
+    "sub-01" };
   return v;
 }
 
@@ -373,8 +374,8 @@ std::string writeJsonTree(const JsonNode& node, bool pretty)
   return out;
 }
 
-JsonMutator::JsonMutator(
-  std::vector<std::string> keys, std::vector<std::string> strings, std::vector<std::string> snippets)
+JsonMutator::JsonMutator(std::vector<std::string> keys, std::vector<std::string> strings,
+  std::vector<std::string> snippets)
   : Keys(std::move(keys))
   , Strings(std::move(strings))
   , Snippets(std::move(snippets))
@@ -457,8 +458,8 @@ void JsonMutator::mutateTree(JsonNode& root, Rng& rng) const
   auto& chosen = nodes[rng.below(nodes.size())];
   JsonNode& n = *chosen.first;
   JsonNode* parent = chosen.second;
-  static const std::size_t depths[] = { 1, 2, 3, 8, 64, 100, 200, 255, 256, 257, 500, 512, 1000, 1024, 5000,
-    20000 };
+  static const std::size_t depths[] = { 1, 2, 3, 8, 64, 100, 200, 255, 256, 257, 500, 512, 1000,
+    1024, 5000, 20000 };
   static const std::size_t counts[] = { 0, 1, 2, 3, 4, 5, 6, 9, 10, 16, 17, 100, 1000 };
 
   switch (rng.below(14))
@@ -519,7 +520,8 @@ void JsonMutator::mutateTree(JsonNode& root, Rng& rng) const
           t += "0";
           break;
         case 2:
-          t += rng.pick(std::vector<std::string>{ "e308", "e309", "e-308", "e-324", "e400", "e+1", "e-1" });
+          t += rng.pick(
+            std::vector<std::string>{ "e308", "e309", "e-308", "e-324", "e400", "e+1", "e-1" });
           break;
         case 3:
           t += ".5";
@@ -561,13 +563,15 @@ void JsonMutator::mutateTree(JsonNode& root, Rng& rng) const
         JsonNode copy = rng.oneIn(2) ? n : this->randomValue(rng);
         const std::string key = parent->keys[i];
         const std::size_t at = rng.below(parent->items.size() + 1);
-        parent->items.insert(parent->items.begin() + static_cast<std::ptrdiff_t>(at), std::move(copy));
+        parent->items.insert(
+          parent->items.begin() + static_cast<std::ptrdiff_t>(at), std::move(copy));
         parent->keys.insert(parent->keys.begin() + static_cast<std::ptrdiff_t>(at), key);
       }
       else if (parent && parent->kind == JsonNode::Kind::Array)
       {
         JsonNode copy = n;
-        parent->items.insert(parent->items.begin() + static_cast<std::ptrdiff_t>(rng.below(parent->items.size() + 1)),
+        parent->items.insert(
+          parent->items.begin() + static_cast<std::ptrdiff_t>(rng.below(parent->items.size() + 1)),
           std::move(copy));
       }
       else if (n.kind == JsonNode::Kind::Object && !n.items.empty())
@@ -763,7 +767,8 @@ void JsonMutator::mutateTree(JsonNode& root, Rng& rng) const
       {
         n.wrap = n.wrap / 2;
       }
-      else if ((n.kind == JsonNode::Kind::Array || n.kind == JsonNode::Kind::Object) && !n.items.empty())
+      else if ((n.kind == JsonNode::Kind::Array || n.kind == JsonNode::Kind::Object) &&
+        !n.items.empty())
       {
         JsonNode inner = n.items[rng.below(n.items.size())];
         n = std::move(inner);

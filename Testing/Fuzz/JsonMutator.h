@@ -82,7 +82,8 @@ public:
   /// Mutates a tree in place (one edit).
   void mutateTree(JsonNode& root, Rng& rng) const;
   /// Replaces a random value of `into` with a random value of `from`.
-  std::string crossOver(const std::string& into, const std::string& from, std::size_t maxSize, Rng& rng) const;
+  std::string crossOver(
+    const std::string& into, const std::string& from, std::size_t maxSize, Rng& rng) const;
 
 private:
   std::vector<std::string> Keys;

@@ -134,7 +134,8 @@ int main(int argc, char** argv)
       const std::size_t n = imuFuzzMutate(buf.data(), size, buf.size(), s);
       if (n > buf.size())
       {
-        std::fprintf(stderr, "%s: the mutator returned %zu bytes for a buffer of %zu\n", argv[0], n, buf.size());
+        std::fprintf(stderr, "%s: the mutator returned %zu bytes for a buffer of %zu\n", argv[0], n,
+          buf.size());
         return 3;
       }
       size = n;

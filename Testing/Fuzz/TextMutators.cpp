@@ -113,7 +113,8 @@ void TsvMutator::mutateTable(TsvTable& t, Rng& rng) const
   auto& row = t.rows[r];
   if (row.empty())
   {
-    row.push_back(std::string()); // a row emptied by an earlier edit: one empty cell, as an empty line reads
+    row.push_back(
+      std::string()); // a row emptied by an earlier edit: one empty cell, as an empty line reads
   }
   const std::size_t c = rng.below(row.size());
   switch (rng.below(16))
@@ -151,7 +152,8 @@ void TsvMutator::mutateTable(TsvTable& t, Rng& rng) const
       std::swap(t.rows[r], t.rows[rng.below(t.rows.size())]);
       break;
     case 7: // one row longer
-      row.insert(row.begin() + static_cast<std::ptrdiff_t>(rng.below(row.size() + 1)), rng.pick(edgeNumbers()));
+      row.insert(row.begin() + static_cast<std::ptrdiff_t>(rng.below(row.size() + 1)),
+        rng.pick(edgeNumbers()));
       break;
     case 8: // one row shorter
       row.erase(row.begin() + static_cast<std::ptrdiff_t>(c));
@@ -216,7 +218,8 @@ void TsvMutator::mutateTable(TsvTable& t, Rng& rng) const
       row[c] = mutateBytes(row[c], row[c].size() + 8, rng);
       break;
     default: // a copy of the first row (a header row repeated as data, or not)
-      t.rows.insert(t.rows.begin() + static_cast<std::ptrdiff_t>(rng.below(t.rows.size() + 1)), t.rows.front());
+      t.rows.insert(
+        t.rows.begin() + static_cast<std::ptrdiff_t>(rng.below(t.rows.size() + 1)), t.rows.front());
       break;
   }
 }
@@ -294,12 +297,13 @@ std::string EntryListMutator::mutate(const std::string& text, std::size_t maxSiz
       break;
     case 2: // the value
       e = (eq == std::string::npos ? e : e.substr(0, eq)) + "=" +
-        (rng.oneIn(3) ? rng.pick(std::vector<std::string>{ "", " ", "a b", "a=b", "\t", "é", "\x01", "#x" })
-                      : rng.pick(this->Values));
+        (rng.oneIn(3)
+            ? rng.pick(std::vector<std::string>{ "", " ", "a b", "a=b", "\t", "é", "\x01", "#x" })
+            : rng.pick(this->Values));
       break;
     case 3: // duplicate an entry
-      entries.insert(entries.begin() + static_cast<std::ptrdiff_t>(rng.below(entries.size() + 1)),
-        { e, sep() });
+      entries.insert(
+        entries.begin() + static_cast<std::ptrdiff_t>(rng.below(entries.size() + 1)), { e, sep() });
       break;
     case 4:
       entries.erase(entries.begin() + static_cast<std::ptrdiff_t>(i));
@@ -326,7 +330,8 @@ std::string EntryListMutator::mutate(const std::string& text, std::size_t maxSiz
       const std::size_t k = 1 + rng.below(64);
       for (std::size_t j = 0; j < k; ++j)
       {
-        entries.insert(entries.begin(), { rng.pick(this->Keys) + "=" + rng.pick(this->Values), sep() });
+        entries.insert(
+          entries.begin(), { rng.pick(this->Keys) + "=" + rng.pick(this->Values), sep() });
       }
       break;
     }

@@ -50,7 +50,8 @@ private:
 class EntryListMutator
 {
 public:
-  EntryListMutator(std::vector<std::string> keys, std::vector<std::string> values, std::string separators);
+  EntryListMutator(
+    std::vector<std::string> keys, std::vector<std::string> values, std::string separators);
   std::string mutate(const std::string& text, std::size_t maxSize, Rng& rng) const;
 
 private:

@@ -122,7 +122,8 @@ std::vector<Item> splitItems(const std::string& payload, std::string& tail)
   while (payload.size() - pos >= 3)
   {
     Item it;
-    it.id = (static_cast<unsigned char>(payload[pos]) << 8) | static_cast<unsigned char>(payload[pos + 1]);
+    it.id = (static_cast<unsigned char>(payload[pos]) << 8) |
+      static_cast<unsigned char>(payload[pos + 1]);
     const std::size_t size = static_cast<unsigned char>(payload[pos + 2]);
     if (size > payload.size() - pos - 3)
     {
@@ -154,8 +155,8 @@ struct KnownId
   unsigned id;
   int values;
 };
-const KnownId kKnown[] = { { 0x1020, 0 }, { 0x1060, 0 }, { 0x2010, 4 }, { 0x4020, 3 }, { 0x8020, 3 },
-  { 0xC020, 3 } };
+const KnownId kKnown[] = { { 0x1020, 0 }, { 0x1060, 0 }, { 0x2010, 4 }, { 0x4020, 3 },
+  { 0x8020, 3 }, { 0xC020, 3 } };
 
 Item randomItem(Rng& rng)
 {
@@ -208,7 +209,8 @@ std::vector<XBusPiece> splitXBus(const std::string& s)
   std::vector<XBusPiece> pieces;
   std::string garbage;
   std::size_t pos = 0;
-  auto flushGarbage = [&]() {
+  auto flushGarbage = [&]()
+  {
     if (!garbage.empty())
     {
       XBusPiece g;
@@ -226,12 +228,14 @@ std::vector<XBusPiece> splitXBus(const std::string& s)
       bool extended = false;
       if (len == 0xFF && s.size() - pos >= 7)
       {
-        len = (static_cast<unsigned char>(s[pos + 4]) << 8) | static_cast<unsigned char>(s[pos + 5]);
+        len =
+          (static_cast<unsigned char>(s[pos + 4]) << 8) | static_cast<unsigned char>(s[pos + 5]);
         header = 6;
         extended = true;
       }
       const std::size_t total = header + len + 1;
-      if (!(len == 0xFF && header == 4) && s.size() - pos >= total && sumByte(s, pos + 1, pos + total) == 0)
+      if (!(len == 0xFF && header == 4) && s.size() - pos >= total &&
+        sumByte(s, pos + 1, pos + total) == 0)
       {
         flushGarbage();
         XBusPiece f;
@@ -351,7 +355,8 @@ std::string XBusMutator::mutatePayload(const std::string& payload, Rng& rng) con
       items.erase(items.begin() + static_cast<std::ptrdiff_t>(rng.below(items.size())));
       break;
     case 8: // an id nobody knows, or a near one
-      it.id = rng.oneIn(2) ? static_cast<unsigned>(rng.below(65536)) : (it.id ^ (1u << rng.below(16)));
+      it.id =
+        rng.oneIn(2) ? static_cast<unsigned>(rng.below(65536)) : (it.id ^ (1u << rng.below(16)));
       break;
     default: // stray bytes at the end
       tail = std::string(1 + rng.below(2), static_cast<char>(rng.below(256)));
@@ -375,7 +380,8 @@ std::string XBusMutator::mutate(const std::string& stream, std::size_t maxSize, 
       frames.push_back(i);
     }
   }
-  auto newFrame = [&]() {
+  auto newFrame = [&]()
+  {
     XBusPiece f;
     f.isFrame = true;
     f.mid = 0x36;
@@ -384,7 +390,8 @@ std::string XBusMutator::mutate(const std::string& stream, std::size_t maxSize, 
   };
   if (frames.empty())
   {
-    pieces.insert(pieces.begin() + static_cast<std::ptrdiff_t>(rng.below(pieces.size() + 1)), newFrame());
+    pieces.insert(
+      pieces.begin() + static_cast<std::ptrdiff_t>(rng.below(pieces.size() + 1)), newFrame());
   }
   else
   {
@@ -407,12 +414,13 @@ std::string XBusMutator::mutate(const std::string& stream, std::size_t maxSize, 
         break;
       case 4: // another MID: acknowledgements, Error (with or without a code), unknown
       {
-        static const std::uint8_t mids[] = { 0x36, 0x42, 0x31, 0x11, 0x01, 0x1D, 0x3E, 0x3F, 0x41, 0xC1,
-          0x37, 0x00, 0xFF, 0x7B };
+        static const std::uint8_t mids[] = { 0x36, 0x42, 0x31, 0x11, 0x01, 0x1D, 0x3E, 0x3F, 0x41,
+          0xC1, 0x37, 0x00, 0xFF, 0x7B };
         f.mid = mids[rng.below(sizeof(mids) / sizeof(mids[0]))];
         if (f.mid == 0x42 && rng.oneIn(2))
         {
-          f.payload = rng.oneIn(2) ? std::string() : std::string(1, static_cast<char>(rng.below(256)));
+          f.payload =
+            rng.oneIn(2) ? std::string() : std::string(1, static_cast<char>(rng.below(256)));
         }
         break;
       }
@@ -431,7 +439,8 @@ std::string XBusMutator::mutate(const std::string& stream, std::size_t maxSize, 
         }
         break;
       case 7: // duplicate (the same counter twice) or add a new frame
-        pieces.insert(pieces.begin() + static_cast<std::ptrdiff_t>(at), rng.oneIn(2) ? f : newFrame());
+        pieces.insert(
+          pieces.begin() + static_cast<std::ptrdiff_t>(at), rng.oneIn(2) ? f : newFrame());
         break;
       case 8:
         pieces.erase(pieces.begin() + static_cast<std::ptrdiff_t>(at));
@@ -464,7 +473,8 @@ std::string XBusMutator::mutate(const std::string& stream, std::size_t maxSize, 
         g.bytes = joinXBus({ f });
         if (g.bytes.size() > 3)
         {
-          g.bytes[3] = static_cast<char>(rng.oneIn(2) ? 0xFE : (static_cast<unsigned char>(g.bytes[3]) + 1));
+          g.bytes[3] =
+            static_cast<char>(rng.oneIn(2) ? 0xFE : (static_cast<unsigned char>(g.bytes[3]) + 1));
         }
         pieces[at] = g;
         break;

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Structure-aware mutation of XBus byte streams (the MTi protocol, see
-// Core/include/imu/XBus.h) for the XBus and .xbuscap targets.
+// Core/include/imu/live/xbus/XBus.h) for the XBus and .xbuscap targets.
 //
 // A flipped byte almost always breaks a frame's checksum, so byte mutations
 // test the resynchronisation and little else. This mutator splits a stream
@@ -29,12 +29,12 @@ namespace fuzz
 struct XBusPiece
 {
   bool isFrame = false;
-  std::string bytes;           ///< non-frame bytes (isFrame false)
-  std::uint8_t bid = 0xFF;     ///< frame fields (isFrame true)
+  std::string bytes;       ///< non-frame bytes (isFrame false)
+  std::uint8_t bid = 0xFF; ///< frame fields (isFrame true)
   std::uint8_t mid = 0x36;
   std::string payload;
-  bool extended = false;       ///< written with the 2-byte length even when short
-  int checksumDelta = 0;       ///< added to the correct checksum (0: valid)
+  bool extended = false; ///< written with the 2-byte length even when short
+  int checksumDelta = 0; ///< added to the correct checksum (0: valid)
 };
 
 /// Splits a stream into frames with a valid checksum and the bytes between.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Fuzz target: the Motion-BIDS reader (imu/MotionBIDS.h) on whole
+// Fuzz target: the Motion-BIDS reader (imu/io/MotionBIDS.h) on whole
 // recordings, TSV and JSON together. The input is a multi-part text
 // (FuzzSupport.h), parts in this order:
 //   0 motion.tsv   1 channels.tsv   2 motion.json (next to the data file)
@@ -28,19 +28,21 @@ const std::string Absent = "@absent";
 
 const TsvMutator& tsvMutator()
 {
-  static const TsvMutator m({ "name", "component", "type", "tracked_point", "units", "sampling_frequency",
-    "description", "status", "ACCEL", "GYRO", "MAGN", "ORNT", "POS", "LATENCY", "VEL", "ANGACCEL", "JNTANG",
-    "MISC", "x", "y", "z", "quat_w", "quat_x", "quat_y", "quat_z", "n/a", "m/s^2", "m/s2", "g", "deg/s",
-    "rad/s", "dps", "uT", "nT", "mT", "G", "gauss", "a.u.", "m", "mm", "cm", "s", "ms", "deg", "rad",
-    "\xC2\xB0/s", "\xC2\xB5T", "pelvis", "sternum", "hip", "head", "t", "latency" });
+  static const TsvMutator m({ "name", "component", "type", "tracked_point", "units",
+    "sampling_frequency", "description", "status", "ACCEL", "GYRO", "MAGN", "ORNT", "POS",
+    "LATENCY", "VEL", "ANGACCEL", "JNTANG", "MISC", "x", "y", "z", "quat_w", "quat_x", "quat_y",
+    "quat_z", "n/a", "m/s^2", "m/s2", "g", "deg/s", "rad/s", "dps", "uT", "nT", "mT", "G", "gauss",
+    "a.u.", "m", "mm", "cm", "s", "ms", "deg", "rad", "\xC2\xB0/s", "\xC2\xB5T", "pelvis",
+    "sternum", "hip", "head", "t", "latency" });
   return m;
 }
 
 const JsonMutator& jsonMutator()
 {
-  static const JsonMutator m({ "SamplingFrequency", "TaskName", "TrackingSystemName", "Manufacturer",
-                                "ManufacturersModelName", "RecordingDuration", "MotionChannelCount",
-                                "ACCELChannelCount", "SoftwareVersions", "Name", "BIDSVersion" },
+  static const JsonMutator m(
+    { "SamplingFrequency", "TaskName", "TrackingSystemName", "Manufacturer",
+      "ManufacturersModelName", "RecordingDuration", "MotionChannelCount", "ACCELChannelCount",
+      "SoftwareVersions", "Name", "BIDSVersion" },
     { "n/a", "walk", "imu", "Xsens", "fuzz" },
     { "{\"SamplingFrequency\": 100, \"TaskName\": \"walk\"}", "{\"SamplingFrequency\": \"n/a\"}" });
   return m;
@@ -79,12 +81,15 @@ std::vector<std::string> channelNames(const std::string& channels)
 std::string mutateName(const std::string& name, Rng& rng)
 {
   static const std::vector<std::string> names = { "sub-01_task-walk_tracksys-imu_motion.tsv",
-    "sub-01_ses-1_task-walk_tracksys-imu_motion.tsv", "sub-01_task-walk_acq-a_run-1_tracksys-imu_motion.tsv",
-    "sub-01_task-walk_tracksys-imu_channels.tsv", "sub-01_task-walk_motion.tsv", "task-walk_tracksys-imu_motion.tsv",
-    "sub-01_task-walk_tracksys-imu_motion.TSV", "sub-01_task-walk_tracksys-_motion.tsv",
-    "sub-01__task-walk_tracksys-imu_motion.tsv", "sub-01_task-walk_tracksys-imu_tracksys-opt_motion.tsv",
-    "sub-01_task-walk-x_tracksys-imu_motion.tsv", "_motion.tsv", "motion.tsv", "sub-01_task-walk_tracksys-imu_.tsv",
-    "sub-01_task-walk_tracksys-imu_motion", "sub-01_task-walk_tracksys-imu_desc-x_motion.tsv" };
+    "sub-01_ses-1_task-walk_tracksys-imu_motion.tsv",
+    "sub-01_task-walk_acq-a_run-1_tracksys-imu_motion.tsv",
+    "sub-01_task-walk_tracksys-imu_channels.tsv", "sub-01_task-walk_motion.tsv",
+    "task-walk_tracksys-imu_motion.tsv", "sub-01_task-walk_tracksys-imu_motion.TSV",
+    "sub-01_task-walk_tracksys-_motion.tsv", "sub-01__task-walk_tracksys-imu_motion.tsv",
+    "sub-01_task-walk_tracksys-imu_tracksys-opt_motion.tsv",
+    "sub-01_task-walk-x_tracksys-imu_motion.tsv", "_motion.tsv", "motion.tsv",
+    "sub-01_task-walk_tracksys-imu_.tsv", "sub-01_task-walk_tracksys-imu_motion",
+    "sub-01_task-walk_tracksys-imu_desc-x_motion.tsv" };
   if (rng.oneIn(2))
   {
     return rng.pick(names);
@@ -99,7 +104,8 @@ std::size_t imuFuzzMutate(std::uint8_t* data, std::size_t size, std::size_t maxS
   Rng rng(seed);
   if (rng.oneIn(8))
   {
-    return emit(mutateBytes(std::string(reinterpret_cast<const char*>(data), size), maxSize, rng), data, maxSize);
+    return emit(mutateBytes(std::string(reinterpret_cast<const char*>(data), size), maxSize, rng),
+      data, maxSize);
   }
   std::vector<std::string> p = partsOf(data, size);
   const std::size_t budget = maxSize > size ? maxSize - size : 0;
@@ -128,7 +134,8 @@ std::size_t imuFuzzMutate(std::uint8_t* data, std::size_t size, std::size_t maxS
       }
       else
       {
-        p[i] = i == 3 ? jsonMutator().mutate(p[i], room(p[i]), rng) : tsvMutator().mutate(p[i], room(p[i]), rng);
+        p[i] = i == 3 ? jsonMutator().mutate(p[i], room(p[i]), rng)
+                      : tsvMutator().mutate(p[i], room(p[i]), rng);
       }
       break;
     }
@@ -159,7 +166,9 @@ std::size_t imuFuzzMutate(std::uint8_t* data, std::size_t size, std::size_t maxS
     }
   }
   const std::size_t n = emit(joinParts(p), data, maxSize);
-  return n ? n : emit(mutateBytes(std::string(reinterpret_cast<const char*>(data), size), maxSize, rng), data, maxSize);
+  return n ? n
+           : emit(mutateBytes(std::string(reinterpret_cast<const char*>(data), size), maxSize, rng),
+               data, maxSize);
 }
 
 IMU_FUZZ_TARGET(64 * 1024, imu::fuzz::partsCrossOver)

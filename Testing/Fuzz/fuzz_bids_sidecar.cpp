@@ -20,10 +20,11 @@ using namespace imu::fuzz;
 
 const JsonMutator& jsonMutator()
 {
-  static const JsonMutator m({ "SamplingFrequency", "TaskName", "TrackingSystemName", "Manufacturer",
-                                "ManufacturersModelName", "RecordingDuration", "MotionChannelCount",
-                                "ACCELChannelCount", "GYROChannelCount", "SoftwareVersions",
-                                "TaskDescription", "Instructions", "MissingValues", "SamplingFrequencyEffective" },
+  static const JsonMutator m(
+    { "SamplingFrequency", "TaskName", "TrackingSystemName", "Manufacturer",
+      "ManufacturersModelName", "RecordingDuration", "MotionChannelCount", "ACCELChannelCount",
+      "GYROChannelCount", "SoftwareVersions", "TaskDescription", "Instructions", "MissingValues",
+      "SamplingFrequencyEffective" },
     { "n/a", "walk", "imu", "Xsens", "fuzz", "100", "" },
     { "{\"SamplingFrequency\": 100, \"TaskName\": \"walk\", \"TrackingSystemName\": \"imu\"}",
       "{\"SamplingFrequency\": \"n/a\"}", "[100]", "{\"SamplingFrequency\": 100.0000000001}" });
@@ -31,11 +32,10 @@ const JsonMutator& jsonMutator()
 }
 
 const char* const Motion = "0.5\t1\t2\n0.25\tn/a\t-3e-5\n-0\t1e300\t4.9e-324\n1\t2\t3\n";
-const char* const Channels =
-  "name\tcomponent\ttype\ttracked_point\tunits\tsampling_frequency\n"
-  "pelvis_ACCEL_x\tx\tACCEL\tpelvis\tm/s^2\t100\n"
-  "pelvis_ACCEL_y\ty\tACCEL\tpelvis\tg\tn/a\n"
-  "pelvis_GYRO_x\tx\tGYRO\tpelvis\tdeg/s\tn/a\n";
+const char* const Channels = "name\tcomponent\ttype\ttracked_point\tunits\tsampling_frequency\n"
+                             "pelvis_ACCEL_x\tx\tACCEL\tpelvis\tm/s^2\t100\n"
+                             "pelvis_ACCEL_y\ty\tACCEL\tpelvis\tg\tn/a\n"
+                             "pelvis_GYRO_x\tx\tGYRO\tpelvis\tdeg/s\tn/a\n";
 }
 
 std::size_t imuFuzzMutate(std::uint8_t* data, std::size_t size, std::size_t maxSize, unsigned seed)
@@ -57,7 +57,9 @@ std::size_t imuFuzzMutate(std::uint8_t* data, std::size_t size, std::size_t maxS
     part = jsonMutator().mutate(part, part.size() + budget, rng);
   }
   const std::size_t n = emit(joinParts(p), data, maxSize);
-  return n ? n : emit(mutateBytes(std::string(reinterpret_cast<const char*>(data), size), maxSize, rng), data, maxSize);
+  return n ? n
+           : emit(mutateBytes(std::string(reinterpret_cast<const char*>(data), size), maxSize, rng),
+               data, maxSize);
 }
 
 IMU_FUZZ_TARGET(64 * 1024, imu::fuzz::partsCrossOver)

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Fuzz target: the strict JSON layer under every JSON reader of the project
-// (imu/JsonText.h: Motion-BIDS sidecars, calibration and subject files), as
+// (imu/base/JsonText.h: Motion-BIDS sidecars, calibration and subject files), as
 // a differential test against nlohmann_json itself. The first byte chooses
 // the depth limit (the default 64, or 0..15); the rest is the text.
 // Checks what the header promises:
@@ -182,8 +182,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   Census census;
   const bool saxOk = json::sax_parse(text, &census, json::input_format_t::json, true);
-  const bool shouldRefuse = !saxOk || census.syntaxError || census.outOfRange || census.repeatedKey ||
-    census.maxDepth > limit;
+  const bool shouldRefuse = !saxOk || census.syntaxError || census.outOfRange ||
+    census.repeatedKey || census.maxDepth > limit;
 
   jt::Document doc;
   try
@@ -193,33 +193,39 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   catch (const jt::ParseError& e)
   {
     note(e.what());
-    IMU_FUZZ_CHECK(shouldRefuse, std::string("a valid text (depth ") + std::to_string(census.maxDepth) +
-        ", limit " + std::to_string(limit) + ") was refused: " + e.what());
+    IMU_FUZZ_CHECK(shouldRefuse,
+      std::string("a valid text (depth ") + std::to_string(census.maxDepth) + ", limit " +
+        std::to_string(limit) + ") was refused: " + e.what());
     const std::vector<std::size_t> lengths = lineLengths(text);
-    IMU_FUZZ_CHECK(e.line() <= lengths.size(), "error line " + std::to_string(e.line()) + " of " +
-        std::to_string(lengths.size()) + ": " + e.what());
+    IMU_FUZZ_CHECK(e.line() <= lengths.size(),
+      "error line " + std::to_string(e.line()) + " of " + std::to_string(lengths.size()) + ": " +
+        e.what());
     IMU_FUZZ_CHECK(e.line() == 0 || e.column() <= lengths[e.line() - 1] + 1,
-      "error column " + std::to_string(e.column()) + " on a line of " + std::to_string(lengths[e.line() - 1]) +
-        " characters: " + e.what());
+      "error column " + std::to_string(e.column()) + " on a line of " +
+        std::to_string(lengths[e.line() - 1]) + " characters: " + e.what());
     // The project's rule for untrusted text in messages: bounded and printable.
-    IMU_FUZZ_CHECK_KNOWN("F1", e.message().size() < 400, "an error message of " + std::to_string(e.message().size()) +
-        " bytes");
+    IMU_FUZZ_CHECK_KNOWN("F1", e.message().size() < 400,
+      "an error message of " + std::to_string(e.message().size()) + " bytes");
     return 0;
   }
   catch (const std::exception& e)
   {
     fail(std::string("jsontext::parse threw an exception that is not ParseError: ") + e.what());
   }
-  IMU_FUZZ_CHECK(!shouldRefuse, std::string("accepted a text that ") +
-      (census.repeatedKey ? "repeats a key" : census.maxDepth > limit ? "nests too deep" : "nlohmann refuses"));
+  IMU_FUZZ_CHECK(!shouldRefuse,
+    std::string("accepted a text that ") +
+      (census.repeatedKey           ? "repeats a key"
+          : census.maxDepth > limit ? "nests too deep"
+                                    : "nlohmann refuses"));
   IMU_FUZZ_CHECK(doc.value == json::parse(text), "the value differs from nlohmann's");
   for (const auto& k : doc.keys)
   {
     const std::size_t at = offsetOf(text, k.second.line, k.second.column);
     IMU_FUZZ_CHECK(at != std::string::npos && at < text.size() && text[at] == '"',
-      "the position " + std::to_string(k.second.line) + ":" + std::to_string(k.second.column) + " of " + k.first +
-        " is not at a key");
-    IMU_FUZZ_CHECK(doc.value.contains(json::json_pointer(k.first)), "a position for a member that is not there: " + k.first);
+      "the position " + std::to_string(k.second.line) + ":" + std::to_string(k.second.column) +
+        " of " + k.first + " is not at a key");
+    IMU_FUZZ_CHECK(doc.value.contains(json::json_pointer(k.first)),
+      "a position for a member that is not there: " + k.first);
   }
   const std::string d = jt::describe(doc.value), q = imu::text::quote(text);
   IMU_FUZZ_CHECK(d.size() < 200 && q.size() < 200, "describe/quote are not bounded");

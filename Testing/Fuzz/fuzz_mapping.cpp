@@ -30,19 +30,21 @@ const char* const Source = "fuzz-mapping.txt";
 
 const EntryListMutator& mutator()
 {
-  static const EntryListMutator m({ "pelvis", "thorax", "scapula_left", "scapula_right", "upper_arm_left",
-                                     "forearm_right", "hand_left", "thigh_left", "shank_right", "foot_left", "head",
-                                     "sternum", "shoulder_left", "upper_leg_left", "lower_leg_right", "l_thigh",
-                                     "trigno1", "trigno16", "trigno17", "trigno0", "1", "16", "17", "01", "trigno",
-                                     "00B40001", "sim0", "" },
-    { "pelvis", "lower_back", "sternum", "hip", "upper_back", "foot_left", "p1", "a_b", "x", "" }, ",;\n");
+  static const EntryListMutator m(
+    { "pelvis", "thorax", "scapula_left", "scapula_right", "upper_arm_left", "forearm_right",
+      "hand_left", "thigh_left", "shank_right", "foot_left", "head", "sternum", "shoulder_left",
+      "upper_leg_left", "lower_leg_right", "l_thigh", "trigno1", "trigno16", "trigno17", "trigno0",
+      "1", "16", "17", "01", "trigno", "00B40001", "sim0", "" },
+    { "pelvis", "lower_back", "sternum", "hip", "upper_back", "foot_left", "p1", "a_b", "x", "" },
+    ",;\n");
   return m;
 }
 
 /// Where in the text an error points: "<source>:<line>:<column>: ".
 void checkLocation(const std::string& what, const std::string& text)
 {
-  IMU_FUZZ_CHECK(what.rfind(std::string(Source) + ":", 0) == 0, "the error does not name the source: " + what);
+  IMU_FUZZ_CHECK(
+    what.rfind(std::string(Source) + ":", 0) == 0, "the error does not name the source: " + what);
   const char* p = what.c_str() + std::string(Source).size() + 1;
   char* end = nullptr;
   const unsigned long line = std::strtoul(p, &end, 10);
@@ -63,13 +65,15 @@ void checkLocation(const std::string& what, const std::string& text)
     }
   }
   IMU_FUZZ_CHECK(line >= 1 && line <= lengths.size(), "line " + std::to_string(line) + ": " + what);
-  IMU_FUZZ_CHECK(column >= 1 && column <= lengths[line - 1], "column " + std::to_string(column) + " on a line of " +
-      std::to_string(lengths[line - 1]) + " characters: " + what);
+  IMU_FUZZ_CHECK(column >= 1 && column <= lengths[line - 1],
+    "column " + std::to_string(column) + " on a line of " + std::to_string(lengths[line - 1]) +
+      " characters: " + what);
 }
 
 void skeletonMapping(const std::string& text)
 {
-  const sk::Mapping base = sk::defaultMapping({ "pelvis", "sternum", "hand_left", "foot_right" }, true);
+  const sk::Mapping base =
+    sk::defaultMapping({ "pelvis", "sternum", "hand_left", "foot_right" }, true);
   sk::Mapping m;
   try
   {
@@ -82,14 +86,16 @@ void skeletonMapping(const std::string& text)
   }
   catch (const std::exception& e)
   {
-    fail(std::string("skeleton::parseMapping threw an exception that is not SkeletonError: ") + e.what());
+    fail(std::string("skeleton::parseMapping threw an exception that is not SkeletonError: ") +
+      e.what());
   }
   // Written back: every segment, by its name, one per line.
   std::string again;
   for (int s = 0; s < imu::body::SegmentCount; ++s)
   {
     const std::string& p = m[static_cast<std::size_t>(s)];
-    IMU_FUZZ_CHECK(p.find_first_of(" \t=,;\n#") == std::string::npos, "point name '" + p + "' was accepted");
+    IMU_FUZZ_CHECK(
+      p.find_first_of(" \t=,;\n#") == std::string::npos, "point name '" + p + "' was accepted");
     again += sk::segmentName(static_cast<imu::body::Segment>(s)) + "=" + p + "\n";
   }
   sk::Mapping back;
@@ -117,7 +123,8 @@ void liveMapping(const std::string& text)
   }
   catch (const std::exception& e)
   {
-    fail(std::string("LiveSession::parseMapping threw an exception that is not DriverError: ") + e.what());
+    fail(std::string("LiveSession::parseMapping threw an exception that is not DriverError: ") +
+      e.what());
   }
   std::string again;
   for (const auto& kv : m)
@@ -156,8 +163,10 @@ void trignoMapping(const std::string& text)
   std::vector<bool> seen(imu::live::TrignoSlots + 1, false);
   for (const auto& e : m)
   {
-    IMU_FUZZ_CHECK(e.first >= 1 && e.first <= imu::live::TrignoSlots, "slot " + std::to_string(e.first));
-    IMU_FUZZ_CHECK(!seen[static_cast<std::size_t>(e.first)], "slot " + std::to_string(e.first) + " twice");
+    IMU_FUZZ_CHECK(
+      e.first >= 1 && e.first <= imu::live::TrignoSlots, "slot " + std::to_string(e.first));
+    IMU_FUZZ_CHECK(
+      !seen[static_cast<std::size_t>(e.first)], "slot " + std::to_string(e.first) + " twice");
     seen[static_cast<std::size_t>(e.first)] = true;
     again += "trigno" + std::to_string(e.first) + "=" + e.second + ",";
   }

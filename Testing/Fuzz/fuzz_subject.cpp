@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Fuzz target: the subject file (imu/Skeleton.h, loadSubjectFile) and the
+// Fuzz target: the subject file (imu/body/Skeleton.h, loadSubjectFile) and the
 // lengths it leads to (resolveLengths). Checks what the header promises:
 //   - bad input throws SkeletonError, nothing else, naming the file, a line
 //     and a column that exist in it ("<path>:<line>:<column>: ...");
@@ -25,16 +25,17 @@ using imu::body::SegmentLengths;
 
 const JsonMutator& jsonMutator()
 {
-  static const JsonMutator m({ "height", "ankle_height", "pelvis_width", "trunk", "shoulder", "upper_arm",
-                                "forearm", "hand", "thigh", "shank", "foot", "head", "Height", "weight" },
+  static const JsonMutator m(
+    { "height", "ankle_height", "pelvis_width", "trunk", "shoulder", "upper_arm", "forearm", "hand",
+      "thigh", "shank", "foot", "head", "Height", "weight" },
     { "1.75", "n/a" }, { "{\"height\": 1.8, \"thigh\": 0.45}", "{\"height\": 1e-300}" });
   return m;
 }
 
 std::vector<double> fields(const SegmentLengths& L)
 {
-  return { L.height, L.ankleHeight, L.pelvisWidth, L.trunk, L.shoulder, L.upperArm, L.forearm, L.hand, L.thigh,
-    L.shank, L.foot, L.head };
+  return { L.height, L.ankleHeight, L.pelvisWidth, L.trunk, L.shoulder, L.upperArm, L.forearm,
+    L.hand, L.thigh, L.shank, L.foot, L.head };
 }
 
 /// "<path>:<line>:<column>: " at the start of an error, with a line and column inside the text.
@@ -60,10 +61,11 @@ void checkLocation(const std::string& what, const std::string& path, const std::
       ++lengths.back();
     }
   }
-  IMU_FUZZ_CHECK(line >= 1 && line <= lengths.size(), "line " + std::to_string(line) + " of " +
-      std::to_string(lengths.size()) + ": " + what);
-  IMU_FUZZ_CHECK(column >= 1 && column <= lengths[line - 1] + 1, "column " + std::to_string(column) +
-      " on a line of " + std::to_string(lengths[line - 1]) + " characters: " + what);
+  IMU_FUZZ_CHECK(line >= 1 && line <= lengths.size(),
+    "line " + std::to_string(line) + " of " + std::to_string(lengths.size()) + ": " + what);
+  IMU_FUZZ_CHECK(column >= 1 && column <= lengths[line - 1] + 1,
+    "column " + std::to_string(column) + " on a line of " + std::to_string(lengths[line - 1]) +
+      " characters: " + what);
 }
 
 } // namespace
@@ -106,14 +108,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   {
     const bool mentioned = text.find("\"" + keys[i] + "\"") != std::string::npos;
     IMU_FUZZ_CHECK(got[i] == was[i] || (mentioned && std::isfinite(got[i]) && got[i] > 0.0),
-      "'" + keys[i] + "' became " + std::to_string(got[i]) + (mentioned ? "" : " without being in the file"));
+      "'" + keys[i] + "' became " + std::to_string(got[i]) +
+        (mentioned ? "" : " without being in the file"));
   }
   try
   {
     const SegmentLengths R = imu::skeleton::resolveLengths(L);
     for (double v : fields(R))
     {
-      IMU_FUZZ_CHECK(std::isfinite(v) && v > 0.0, "resolveLengths gave a length " + std::to_string(v));
+      IMU_FUZZ_CHECK(
+        std::isfinite(v) && v > 0.0, "resolveLengths gave a length " + std::to_string(v));
     }
   }
   catch (const imu::skeleton::SkeletonError&)

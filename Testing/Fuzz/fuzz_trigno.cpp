@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Fuzz target: what a Delsys Trigno server sends the driver (imu/Trigno.h,
+// Fuzz target: what a Delsys Trigno server sends the driver (imu/live/trigno/Trigno.h,
 // "The protocol without sockets"): command-port replies, the handshake's
 // conversation, and auxiliary-port frames. Input parts (FuzzSupport.h):
 //   0 options: byte 0 chunking seed and mode; the following bytes, when
@@ -46,8 +46,8 @@ const char* const Where = "fuzz:50040";
 struct Replies
 {
   std::vector<std::string> replies;
-  bool overlong = false;     ///< refused an overlong reply after `replies`
-  std::string rest;          ///< bytes left without a terminator
+  bool overlong = false; ///< refused an overlong reply after `replies`
+  std::string rest;      ///< bytes left without a terminator
 };
 
 /// Splits a command-port stream into replies, fed in chunks.
@@ -81,7 +81,8 @@ Replies splitReplies(const std::string& stream, int mode, Rng& rng)
   }
   catch (const lv::DriverError& e)
   {
-    IMU_FUZZ_CHECK(std::string(e.what()).find(Where) != std::string::npos, "the error does not name the server");
+    IMU_FUZZ_CHECK(
+      std::string(e.what()).find(Where) != std::string::npos, "the error does not name the server");
     r.overlong = true;
     return r;
   }
@@ -91,8 +92,8 @@ Replies splitReplies(const std::string& stream, int mode, Rng& rng)
 
 float floatLE(const std::uint8_t* p)
 {
-  const std::uint32_t u = std::uint32_t(p[0]) | (std::uint32_t(p[1]) << 8) | (std::uint32_t(p[2]) << 16) |
-    (std::uint32_t(p[3]) << 24);
+  const std::uint32_t u = std::uint32_t(p[0]) | (std::uint32_t(p[1]) << 8) |
+    (std::uint32_t(p[2]) << 16) | (std::uint32_t(p[3]) << 24);
   float f;
   std::memcpy(&f, &u, sizeof(f));
   return f;
@@ -110,7 +111,8 @@ void handshake(const std::vector<int>& wanted, const Replies& replies, const std
   std::vector<std::string> asked;
   int beforeStartCalls = 0;
   std::size_t askedBeforeStart = 0;
-  auto ask = [&](const std::string& command) {
+  auto ask = [&](const std::string& command)
+  {
     asked.push_back(command);
     if (next >= replies.replies.size())
     {
@@ -118,13 +120,15 @@ void handshake(const std::vector<int>& wanted, const Replies& replies, const std
     }
     return lv::trimTrignoReply(replies.replies[next++]);
   };
-  auto beforeStart = [&](const lv::TrignoSetup&) {
+  auto beforeStart = [&](const lv::TrignoSetup&)
+  {
     ++beforeStartCalls;
     askedBeforeStart = asked.size();
   };
   try
   {
-    setup = lv::negotiateTrigno(lv::trimTrignoReply(replies.replies[0]), wanted, ask, beforeStart, Where);
+    setup =
+      lv::negotiateTrigno(lv::trimTrignoReply(replies.replies[0]), wanted, ask, beforeStart, Where);
   }
   catch (const lv::DriverError& e)
   {
@@ -137,7 +141,8 @@ void handshake(const std::vector<int>& wanted, const Replies& replies, const std
     fail(std::string("negotiateTrigno threw an exception that is not DriverError: ") + e.what());
   }
   ok = true;
-  note("handshake: " + std::to_string(setup.slots.size()) + " slots at " + std::to_string(setup.rate) + " Hz");
+  note("handshake: " + std::to_string(setup.slots.size()) + " slots at " +
+    std::to_string(setup.rate) + " Hz");
   IMU_FUZZ_CHECK(beforeStartCalls == 1, "beforeStart was not called exactly once");
   IMU_FUZZ_CHECK(!asked.empty() && asked.back() == "START" && askedBeforeStart + 1 == asked.size(),
     "START was not the last command, right after beforeStart");
@@ -150,7 +155,8 @@ void handshake(const std::vector<int>& wanted, const Replies& replies, const std
       "slot " + std::to_string(s) + " is outside 1..16 or repeated");
     seen[static_cast<std::size_t>(s)] = true;
     const std::string type = "SENSOR " + std::to_string(s) + " TYPE?";
-    IMU_FUZZ_CHECK(std::find(asked.begin(), asked.end(), type) != asked.end(), "no " + type + " asked");
+    IMU_FUZZ_CHECK(
+      std::find(asked.begin(), asked.end(), type) != asked.end(), "no " + type + " asked");
   }
   IMU_FUZZ_CHECK(setup.types.size() == setup.slots.size(), "one type per slot expected");
   IMU_FUZZ_CHECK(setup.rate >= 1.0 && setup.rate <= 10000.0, "rate " + std::to_string(setup.rate));
@@ -161,7 +167,8 @@ void handshake(const std::vector<int>& wanted, const Replies& replies, const std
     const auto entries = lv::parseTrignoMapping(mapping);
     for (std::size_t i = 0; i < devices.size(); ++i)
     {
-      IMU_FUZZ_CHECK(devices[i].id == "trigno" + std::to_string(setup.slots[i]), "device id " + devices[i].id);
+      IMU_FUZZ_CHECK(
+        devices[i].id == "trigno" + std::to_string(setup.slots[i]), "device id " + devices[i].id);
       IMU_FUZZ_CHECK(!devices[i].point.empty(), "a device without a point");
       for (const auto& e : entries)
       {
@@ -214,13 +221,15 @@ void frames(const std::vector<int>& slots, double rate, const std::string& aux, 
     const lv::TrignoAuxDecoder::Counts c =
       decoder.feed(bytes + pos, n, now, [&](const lv::Sample& s) { got.push_back(s); });
     pos += n;
-    IMU_FUZZ_CHECK(c.frames == complete.size(), "decoded " + std::to_string(c.frames) + " frames, expected " +
+    IMU_FUZZ_CHECK(c.frames == complete.size(),
+      "decoded " + std::to_string(c.frames) + " frames, expected " +
         std::to_string(complete.size()));
     IMU_FUZZ_CHECK(c.samples == got.size(), "samples counted differ from samples delivered");
     IMU_FUZZ_CHECK(c.samples + c.packetErrors == c.frames * slots.size(),
       "per frame and slot: neither a sample nor a packet error");
-    IMU_FUZZ_CHECK(decoder.pendingBytes() == frame.size(), "pending bytes " + std::to_string(decoder.pendingBytes()) +
-        ", expected " + std::to_string(frame.size()));
+    IMU_FUZZ_CHECK(decoder.pendingBytes() == frame.size(),
+      "pending bytes " + std::to_string(decoder.pendingBytes()) + ", expected " +
+        std::to_string(frame.size()));
     IMU_FUZZ_CHECK(c.counterGaps % slots.size() == 0, "a gap that is not whole frames");
     const std::uint64_t skip = c.counterGaps / slots.size();
     if (!complete.empty())
@@ -229,8 +238,10 @@ void frames(const std::vector<int>& slots, double rate, const std::string& aux, 
       {
         IMU_FUZZ_CHECK(rejoinPending, "a gap counted without a rejoin");
         const double accounted = (now - lastFrameTime) * rate;
-        IMU_FUZZ_CHECK(static_cast<double>(skip) <= accounted && static_cast<double>(skip) >= accounted - 1.5,
-          "a gap of " + std::to_string(skip) + " frames where the time accounts for " + std::to_string(accounted));
+        IMU_FUZZ_CHECK(
+          static_cast<double>(skip) <= accounted && static_cast<double>(skip) >= accounted - 1.5,
+          "a gap of " + std::to_string(skip) + " frames where the time accounts for " +
+            std::to_string(accounted));
       }
       nextNumber += skip;
       rejoinPending = false;
@@ -247,7 +258,8 @@ void frames(const std::vector<int>& slots, double rate, const std::string& aux, 
       const std::uint64_t number = nextNumber++;
       for (std::size_t d = 0; d < slots.size(); ++d)
       {
-        const auto* v = reinterpret_cast<const std::uint8_t*>(f.data()) + 12 * static_cast<std::size_t>(slots[d] - 1);
+        const auto* v = reinterpret_cast<const std::uint8_t*>(f.data()) +
+          12 * static_cast<std::size_t>(slots[d] - 1);
         bool plausible = true;
         double expected[3];
         for (int j = 0; j < 3; ++j)
@@ -262,28 +274,32 @@ void frames(const std::vector<int>& slots, double rate, const std::string& aux, 
         }
         IMU_FUZZ_CHECK(sampleIndex < got.size(), "a plausible sample was not delivered");
         const lv::Sample& s = got[sampleIndex++];
-        IMU_FUZZ_CHECK(s.device == static_cast<int>(d), "sample of device " + std::to_string(s.device) +
-            ", expected " + std::to_string(d));
-        IMU_FUZZ_CHECK(s.hasAcc && s.hasCounter && s.counterModulo == lv::TrignoFrameCounterModulo, "sample flags");
+        IMU_FUZZ_CHECK(s.device == static_cast<int>(d),
+          "sample of device " + std::to_string(s.device) + ", expected " + std::to_string(d));
+        IMU_FUZZ_CHECK(s.hasAcc && s.hasCounter && s.counterModulo == lv::TrignoFrameCounterModulo,
+          "sample flags");
         IMU_FUZZ_CHECK(s.counter == number % lv::TrignoFrameCounterModulo,
           "frame number " + std::to_string(s.counter) + ", expected " + std::to_string(number));
         for (int j = 0; j < 3; ++j)
         {
-          IMU_FUZZ_CHECK(std::memcmp(&s.acc[static_cast<std::size_t>(j)], &expected[j], sizeof(double)) == 0,
+          IMU_FUZZ_CHECK(
+            std::memcmp(&s.acc[static_cast<std::size_t>(j)], &expected[j], sizeof(double)) == 0,
             "acceleration differs from the frame's float32 x 9.80665");
         }
         IMU_FUZZ_CHECK(s.hostTime == now, "sample time differs from the arrival");
       }
     }
     IMU_FUZZ_CHECK(sampleIndex == got.size(), "more samples delivered than plausible values");
-    IMU_FUZZ_CHECK(decoder.nextFrame() == nextNumber, "next frame " + std::to_string(decoder.nextFrame()) +
-        ", expected " + std::to_string(nextNumber));
+    IMU_FUZZ_CHECK(decoder.nextFrame() == nextNumber,
+      "next frame " + std::to_string(decoder.nextFrame()) + ", expected " +
+        std::to_string(nextNumber));
     // Now and then the connection is lost and comes back later.
     now += rng.oneIn(4) ? static_cast<double>(rng.below(100000)) / rate : 1.0 / rate;
     if (rng.oneIn(6))
     {
       const std::size_t dropped = decoder.dropPartial();
-      IMU_FUZZ_CHECK(dropped == frame.size(), "dropPartial dropped " + std::to_string(dropped) + " bytes, expected " +
+      IMU_FUZZ_CHECK(dropped == frame.size(),
+        "dropPartial dropped " + std::to_string(dropped) + " bytes, expected " +
           std::to_string(frame.size()));
       frame.clear();
       decoder.rejoined();
@@ -296,11 +312,11 @@ void frames(const std::vector<int>& slots, double rate, const std::string& aux, 
 const std::vector<std::string>& replyWords()
 {
   static const std::vector<std::string> v = { "Delsys Trigno System Digital Protocol Version 3.6.0",
-    "Delsys Trigno System Digital Protocol Version", "Delsys Trigno", "YES", "NO", "yes", "YES ", " NO", "OK",
-    "OK ", "NOT OK", "INVALID COMMAND", "INVALID", "BYE", "D", "A", "ABCDEFGH", "ABCDEFGHI", "A B", "0.0135",
-    "13.5", "2", "2.0", "2.5", "0", "1", "1000", "1001", "10", "10.0", "10.000001", "0.0001", "0.00001", "1e-300",
-    "5e-324", "1e308", "1e400", "-1", "-0", "nan", "inf", "0x10", "1e", "", " ", "\r\n", "\t2\t", "\x80\xFF",
-    "OKINVALID", "INVALID OK" };
+    "Delsys Trigno System Digital Protocol Version", "Delsys Trigno", "YES", "NO", "yes", "YES ",
+    " NO", "OK", "OK ", "NOT OK", "INVALID COMMAND", "INVALID", "BYE", "D", "A", "ABCDEFGH",
+    "ABCDEFGHI", "A B", "0.0135", "13.5", "2", "2.0", "2.5", "0", "1", "1000", "1001", "10", "10.0",
+    "10.000001", "0.0001", "0.00001", "1e-300", "5e-324", "1e308", "1e400", "-1", "-0", "nan",
+    "inf", "0x10", "1e", "", " ", "\r\n", "\t2\t", "\x80\xFF", "OKINVALID", "INVALID OK" };
   return v;
 }
 
@@ -321,7 +337,8 @@ std::size_t imuFuzzMutate(std::uint8_t* data, std::size_t size, std::size_t maxS
   Rng rng(seed);
   if (rng.oneIn(8))
   {
-    return emit(mutateBytes(std::string(reinterpret_cast<const char*>(data), size), maxSize, rng), data, maxSize);
+    return emit(mutateBytes(std::string(reinterpret_cast<const char*>(data), size), maxSize, rng),
+      data, maxSize);
   }
   std::vector<std::string> p = splitParts(data, size);
   p.resize(std::max<std::size_t>(p.size(), 3));
@@ -387,8 +404,8 @@ std::size_t imuFuzzMutate(std::uint8_t* data, std::size_t size, std::size_t maxS
       {
         p[2].resize(lv::TrignoAuxFrameBytes, '\0');
       }
-      static const float edges[] = { 0.0f, -0.0f, 1.0f, -1.0f, 64.0f, -64.0f, 64.0000076f, -64.0000076f, 16.0f,
-        1e-45f, 3.40282347e38f, INFINITY, -INFINITY, NAN };
+      static const float edges[] = { 0.0f, -0.0f, 1.0f, -1.0f, 64.0f, -64.0f, 64.0000076f,
+        -64.0000076f, 16.0f, 1e-45f, 3.40282347e38f, INFINITY, -INFINITY, NAN };
       std::string f;
       putFloatLE(f, edges[rng.below(sizeof(edges) / sizeof(edges[0]))]);
       const std::size_t at = 4 * rng.below(p[2].size() / 4);
@@ -411,12 +428,14 @@ std::size_t imuFuzzMutate(std::uint8_t* data, std::size_t size, std::size_t maxS
       break;
     default: // the mapping
       p.resize(4);
-      p[3] = rng.pick(std::vector<std::string>{ "", "trigno1=pelvis", "1=a,2=b", "trigno17=x", "3=", "=3",
-        "trigno2=sternum;trigno2=x", "16=head\n1=foot_left" });
+      p[3] = rng.pick(std::vector<std::string>{ "", "trigno1=pelvis", "1=a,2=b", "trigno17=x",
+        "3=", "=3", "trigno2=sternum;trigno2=x", "16=head\n1=foot_left" });
       break;
   }
   const std::size_t n = emit(joinParts(p), data, maxSize);
-  return n ? n : emit(mutateBytes(std::string(reinterpret_cast<const char*>(data), size), maxSize, rng), data, maxSize);
+  return n ? n
+           : emit(mutateBytes(std::string(reinterpret_cast<const char*>(data), size), maxSize, rng),
+               data, maxSize);
 }
 
 IMU_FUZZ_TARGET(16 * 1024, imu::fuzz::partsCrossOver)
@@ -440,7 +459,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Rng rng(option);
   const Replies whole = splitReplies(p[1], 0, rng);
   const Replies chunked = splitReplies(p[1], 1 + mode % 2, rng);
-  IMU_FUZZ_CHECK(whole.replies == chunked.replies && whole.overlong == chunked.overlong && whole.rest == chunked.rest,
+  IMU_FUZZ_CHECK(whole.replies == chunked.replies && whole.overlong == chunked.overlong &&
+      whole.rest == chunked.rest,
     "the replies depend on how the bytes were split");
 
   lv::TrignoSetup setup;

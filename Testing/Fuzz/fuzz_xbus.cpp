@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Fuzz target: the XBus stream parser and MTData2 decoder (imu/XBus.h), the
+// Fuzz target: the XBus stream parser and MTData2 decoder (imu/live/xbus/XBus.h), the
 // code every XBus byte of the project goes through (USB driver, simulated
 // station, .xbuscap reader). Input: one byte choosing the chunking, then the
 // byte stream. Checks what the header promises:
@@ -74,14 +74,15 @@ bool sameStats(const xb::ParserStats& a, const xb::ParserStats& b)
 {
   return a.bytes == b.bytes && a.frames == b.frames && a.badChecksum == b.badChecksum &&
     a.badLength == b.badLength && a.truncated == b.truncated && a.unknownMid == b.unknownMid &&
-    a.unknownDataId == b.unknownDataId && a.malformedData == b.malformedData && a.bytesSkipped == b.bytesSkipped;
+    a.unknownDataId == b.unknownDataId && a.malformedData == b.malformedData &&
+    a.bytesSkipped == b.bytesSkipped;
 }
 
 std::string statsText(const xb::ParserStats& s)
 {
-  return "bytes " + std::to_string(s.bytes) + " frames " + std::to_string(s.frames) + " badChecksum " +
-    std::to_string(s.badChecksum) + " badLength " + std::to_string(s.badLength) + " truncated " +
-    std::to_string(s.truncated) + " skipped " + std::to_string(s.bytesSkipped);
+  return "bytes " + std::to_string(s.bytes) + " frames " + std::to_string(s.frames) +
+    " badChecksum " + std::to_string(s.badChecksum) + " badLength " + std::to_string(s.badLength) +
+    " truncated " + std::to_string(s.truncated) + " skipped " + std::to_string(s.bytesSkipped);
 }
 
 bool sameBits(double a, double b)
@@ -112,9 +113,10 @@ void checkMTData2(const xb::Frame& f)
   std::string error;
   if (!xb::decodeMTData2(f.payload, m, stats, &error))
   {
-    IMU_FUZZ_CHECK(stats.malformedData == 1, "a failed decode counted malformedData " +
-        std::to_string(stats.malformedData) + " times");
-    IMU_FUZZ_CHECK(error.find("byte ") != std::string::npos, "the decode error names no offset: " + error);
+    IMU_FUZZ_CHECK(stats.malformedData == 1,
+      "a failed decode counted malformedData " + std::to_string(stats.malformedData) + " times");
+    IMU_FUZZ_CHECK(
+      error.find("byte ") != std::string::npos, "the decode error names no offset: " + error);
     return;
   }
   IMU_FUZZ_CHECK(stats.malformedData == 0, "a successful decode counted malformed data");
@@ -129,18 +131,23 @@ void checkMTData2(const xb::Frame& f)
   }
   xb::MTData2 back;
   xb::ParserStats stats2;
-  IMU_FUZZ_CHECK(xb::decodeMTData2(again, back, stats2), "the decoder refuses the encoder's payload");
+  IMU_FUZZ_CHECK(
+    xb::decodeMTData2(again, back, stats2), "the decoder refuses the encoder's payload");
   IMU_FUZZ_CHECK(stats2.unknownDataId == 0, "the encoder wrote an id the decoder does not know");
-  IMU_FUZZ_CHECK(back.hasPacketCounter == m.hasPacketCounter && back.packetCounter == m.packetCounter,
+  IMU_FUZZ_CHECK(
+    back.hasPacketCounter == m.hasPacketCounter && back.packetCounter == m.packetCounter,
     "packet counter changed in decode -> encode -> decode");
-  IMU_FUZZ_CHECK(back.hasSampleTimeFine == m.hasSampleTimeFine && back.sampleTimeFine == m.sampleTimeFine,
+  IMU_FUZZ_CHECK(
+    back.hasSampleTimeFine == m.hasSampleTimeFine && back.sampleTimeFine == m.sampleTimeFine,
     "sample time changed in decode -> encode -> decode");
-  IMU_FUZZ_CHECK(back.hasQuaternion == m.hasQuaternion && (!m.hasQuaternion || sameBits(back.quaternion, m.quaternion)),
+  IMU_FUZZ_CHECK(back.hasQuaternion == m.hasQuaternion &&
+      (!m.hasQuaternion || sameBits(back.quaternion, m.quaternion)),
     "quaternion changed in decode -> encode -> decode");
   IMU_FUZZ_CHECK(back.hasAcceleration == m.hasAcceleration &&
       (!m.hasAcceleration || sameBits(back.acceleration, m.acceleration)),
     "acceleration changed in decode -> encode -> decode");
-  IMU_FUZZ_CHECK(back.hasRateOfTurn == m.hasRateOfTurn && (!m.hasRateOfTurn || sameBits(back.rateOfTurn, m.rateOfTurn)),
+  IMU_FUZZ_CHECK(back.hasRateOfTurn == m.hasRateOfTurn &&
+      (!m.hasRateOfTurn || sameBits(back.rateOfTurn, m.rateOfTurn)),
     "rate of turn changed in decode -> encode -> decode");
   IMU_FUZZ_CHECK(back.hasMagneticField == m.hasMagneticField &&
       (!m.hasMagneticField || sameBits(back.magneticField, m.magneticField)),
@@ -185,9 +192,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const Run whole = parse(stream, n, 0, 0);
   const Run chunked = parse(stream, n, mode, data[0]);
 
-  IMU_FUZZ_CHECK(whole.stats.bytes == n, "stats.bytes " + std::to_string(whole.stats.bytes) + " for " +
-      std::to_string(n) + " bytes fed");
-  IMU_FUZZ_CHECK(whole.stats.frames == whole.frames.size(), "stats.frames differs from the frames delivered");
+  IMU_FUZZ_CHECK(whole.stats.bytes == n,
+    "stats.bytes " + std::to_string(whole.stats.bytes) + " for " + std::to_string(n) +
+      " bytes fed");
+  IMU_FUZZ_CHECK(
+    whole.stats.frames == whole.frames.size(), "stats.frames differs from the frames delivered");
   IMU_FUZZ_CHECK(whole.frames.size() == chunked.frames.size(),
     "chunking mode " + std::to_string(mode) + " gives " + std::to_string(chunked.frames.size()) +
       " frames, whole " + std::to_string(whole.frames.size()));
@@ -201,22 +210,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const xb::Frame& g = chunked.frames[i];
     IMU_FUZZ_CHECK(f.bid == g.bid && f.mid == g.mid && f.payload == g.payload,
       "frame " + std::to_string(i) + " differs between chunkings");
-    IMU_FUZZ_CHECK(f.payload.size() <= xb::MaxPayload, "a payload of " + std::to_string(f.payload.size()) + " bytes");
+    IMU_FUZZ_CHECK(f.payload.size() <= xb::MaxPayload,
+      "a payload of " + std::to_string(f.payload.size()) + " bytes");
     const std::vector<std::uint8_t> bytes = xb::encode(f);
     frameBytes += bytes.size();
     // Our own encoding (XBusMutator.cpp) must agree with the project's.
-    const std::string mine = encodeXBusFrame(f.mid, std::string(f.payload.begin(), f.payload.end()));
+    const std::string mine =
+      encodeXBusFrame(f.mid, std::string(f.payload.begin(), f.payload.end()));
     IMU_FUZZ_CHECK(f.bid != 0xFF || std::string(bytes.begin(), bytes.end()) == mine,
       "xbus::encode disagrees with an independent encoder");
     Run back = parse(bytes.data(), bytes.size(), 0, 0);
-    IMU_FUZZ_CHECK(back.frames.size() == 1 && back.frames[0].payload == f.payload && back.frames[0].mid == f.mid &&
-        back.frames[0].bid == f.bid && back.stats.errors() == 0,
+    IMU_FUZZ_CHECK(back.frames.size() == 1 && back.frames[0].payload == f.payload &&
+        back.frames[0].mid == f.mid && back.frames[0].bid == f.bid && back.stats.errors() == 0,
       "encode -> parse does not give the frame back");
     if (f.mid == xb::mid::MTData2)
     {
       checkMTData2(f);
     }
   }
-  IMU_FUZZ_CHECK(frameBytes + whole.stats.bytesSkipped <= n, "frames and skipped bytes exceed the bytes fed");
+  IMU_FUZZ_CHECK(
+    frameBytes + whole.stats.bytesSkipped <= n, "frames and skipped bytes exceed the bytes fed");
   return 0;
 }

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Fuzz target: the raw-capture reader (imu/XBusCapture.h, readCapture): the
+// Fuzz target: the raw-capture reader (imu/live/xbus/XBusCapture.h, readCapture): the
 // magic line, the JSON header line, the binary records and, through them,
 // the same Parser, MTData2 decoder and Assembler as the live stream.
 // Checks what the header promises:
@@ -162,8 +162,8 @@ std::size_t headerDevices(const std::string& header)
 
 const JsonMutator& headerMutator()
 {
-  static const JsonMutator m({ "format", "version", "rate", "magUnit", "sessionStart", "devices", "id", "point",
-                                "product" },
+  static const JsonMutator m(
+    { "format", "version", "rate", "magUnit", "sessionStart", "devices", "id", "point", "product" },
     { "xbuscap", "uT", "a.u.", "00B40001", "pelvis", "MTi-30", "" },
     { "[{\"id\": \"00B40001\", \"point\": \"pelvis\"}, {\"id\": \"00B40002\"}]",
       "{\"id\": \"00B40003\", \"point\": \"sternum\", \"product\": \"MTi-3\"}" });
@@ -181,10 +181,12 @@ std::string deviceList(std::size_t n)
   return s + "]";
 }
 
-std::string setMember(const std::string& header, const std::string& key, const std::string& valueJson)
+std::string setMember(
+  const std::string& header, const std::string& key, const std::string& valueJson)
 {
   JsonNode root, value;
-  if (!parseJsonTree(header, root) || root.kind != JsonNode::Kind::Object || !parseJsonTree(valueJson, value))
+  if (!parseJsonTree(header, root) || root.kind != JsonNode::Kind::Object ||
+    !parseJsonTree(valueJson, value))
   {
     return header;
   }
@@ -206,13 +208,15 @@ void mutateCapture(Capture& c, std::size_t budget, Rng& rng)
   const double start = headerNumber(c.header, "sessionStart");
   const double rate = headerNumber(c.header, "rate");
   const std::size_t devices = headerDevices(c.header);
-  auto someTime = [&]() {
+  auto someTime = [&]()
+  {
     const double s = std::isfinite(start) ? start : 0.0;
-    static const double offsets[] = { 0.0, 1e-9, 0.01, 1.0, 10.0, 600.0, 999999.0, 1000000.0, 1000001.0, -1.0,
-      -1e6, -1e7, 1e300 };
+    static const double offsets[] = { 0.0, 1e-9, 0.01, 1.0, 10.0, 600.0, 999999.0, 1000000.0,
+      1000001.0, -1.0, -1e6, -1e7, 1e300 };
     if (rng.oneIn(10))
     {
-      static const double odd[] = { std::nan(""), INFINITY, -INFINITY, 1.7976931348623157e308, 5e-324, -0.0 };
+      static const double odd[] = { std::nan(""), INFINITY, -INFINITY, 1.7976931348623157e308,
+        5e-324, -0.0 };
       return odd[rng.below(6)];
     }
     const double r = std::isfinite(rate) && rate > 0 ? rate : 100.0;
@@ -260,10 +264,12 @@ void mutateCapture(Capture& c, std::size_t budget, Rng& rng)
       if (!c.records.empty())
       {
         Record& r = c.records[rng.below(c.records.size())];
-        static const std::uint32_t lengths[] = { 0, 1, 2, 3, 4, 0xFFFF, 1u << 20, (1u << 20) + 1, 0xFFFFFFFFu };
+        static const std::uint32_t lengths[] = { 0, 1, 2, 3, 4, 0xFFFF, 1u << 20, (1u << 20) + 1,
+          0xFFFFFFFFu };
         r.lie = true;
-        r.declared = rng.oneIn(2) ? lengths[rng.below(9)]
-                                  : static_cast<std::uint32_t>(r.data.size() + (rng.oneIn(2) ? 1 : -1));
+        r.declared = rng.oneIn(2)
+          ? lengths[rng.below(9)]
+          : static_cast<std::uint32_t>(r.data.size() + (rng.oneIn(2) ? 1 : -1));
       }
       break;
     case 7: // a control record: lost / back, or a bad one
@@ -271,14 +277,16 @@ void mutateCapture(Capture& c, std::size_t budget, Rng& rng)
       Record r;
       r.device = xb::ControlDevice;
       r.hostTime = someTime();
-      const std::uint16_t which = static_cast<std::uint16_t>(rng.oneIn(5) ? devices : rng.below(devices ? devices : 1));
+      const std::uint16_t which =
+        static_cast<std::uint16_t>(rng.oneIn(5) ? devices : rng.below(devices ? devices : 1));
       putLE(r.data, which, 2);
       r.data += static_cast<char>(rng.oneIn(6) ? 2 : rng.below(2));
       if (rng.oneIn(8))
       {
         r.data.pop_back();
       }
-      c.records.insert(c.records.begin() + static_cast<std::ptrdiff_t>(rng.below(c.records.size() + 1)), r);
+      c.records.insert(
+        c.records.begin() + static_cast<std::ptrdiff_t>(rng.below(c.records.size() + 1)), r);
       break;
     }
     case 8: // duplicate, drop or swap records
@@ -311,8 +319,9 @@ void mutateCapture(Capture& c, std::size_t budget, Rng& rng)
           lastTime[r.device] = r.hostTime;
         }
       }
-      const std::uint16_t d =
-        streams.empty() ? 0 : std::next(streams.begin(), static_cast<std::ptrdiff_t>(rng.below(streams.size())))->first;
+      const std::uint16_t d = streams.empty()
+        ? 0
+        : std::next(streams.begin(), static_cast<std::ptrdiff_t>(rng.below(streams.size())))->first;
       std::string s = XBusMutator().mutate(streams[d], streams[d].size() + budget, rng);
       std::vector<Record> kept;
       for (auto& r : c.records)
@@ -351,7 +360,8 @@ void mutateCapture(Capture& c, std::size_t budget, Rng& rng)
     default: // a cut: the file ends inside a record, or the magic line changes
       if (rng.oneIn(4))
       {
-        c.magic = rng.pick(std::vector<std::string>{ "XBUSCAP 1", "XBUSCAP 2", "XBUSCAP 1 ", "XBUSCAP", "xbuscap 1" });
+        c.magic = rng.pick(std::vector<std::string>{
+          "XBUSCAP 1", "XBUSCAP 2", "XBUSCAP 1 ", "XBUSCAP", "xbuscap 1" });
       }
       else if (!c.records.empty())
       {
@@ -380,17 +390,19 @@ void checkAgainstRecords(const std::string& file, const xb::CaptureReport& repor
   std::vector<std::unique_ptr<xb::Parser>> parsers;
   for (std::size_t d = 0; d < n; ++d)
   {
-    parsers.emplace_back(new xb::Parser([&, d](const xb::Frame& f) {
-      ++frames[d];
-      if (f.mid == xb::mid::MTData2)
+    parsers.emplace_back(new xb::Parser(
+      [&, d](const xb::Frame& f)
       {
-        xb::MTData2 m;
-        if (xb::decodeMTData2(f.payload, m, decodeStats[d]))
+        ++frames[d];
+        if (f.mid == xb::mid::MTData2)
         {
-          ++samples[d];
+          xb::MTData2 m;
+          if (xb::decodeMTData2(f.payload, m, decodeStats[d]))
+          {
+            ++samples[d];
+          }
         }
-      }
-    }));
+      }));
   }
   for (const auto& r : c.records)
   {
@@ -398,8 +410,9 @@ void checkAgainstRecords(const std::string& file, const xb::CaptureReport& repor
     {
       continue;
     }
-    IMU_FUZZ_CHECK(r.device < n, "a record of device " + std::to_string(r.device) + " was read with " +
-        std::to_string(n) + " devices");
+    IMU_FUZZ_CHECK(r.device < n,
+      "a record of device " + std::to_string(r.device) + " was read with " + std::to_string(n) +
+        " devices");
     parsers[r.device]->feed(reinterpret_cast<const std::uint8_t*>(r.data.data()), r.data.size());
     bytes[r.device] += r.data.size();
     ++records[r.device];
@@ -408,14 +421,18 @@ void checkAgainstRecords(const std::string& file, const xb::CaptureReport& repor
   {
     parsers[d]->finish();
     const std::string who = "device " + std::to_string(d) + ": ";
-    IMU_FUZZ_CHECK(report.records[d] == records[d], who + "records " + std::to_string(report.records[d]) +
-        ", independently " + std::to_string(records[d]));
-    IMU_FUZZ_CHECK(report.parser[d].bytes == bytes[d], who + "bytes " + std::to_string(report.parser[d].bytes) +
-        ", independently " + std::to_string(bytes[d]));
-    IMU_FUZZ_CHECK(report.parser[d].frames == frames[d], who + "frames " + std::to_string(report.parser[d].frames) +
-        ", independently " + std::to_string(frames[d]));
-    IMU_FUZZ_CHECK(report.samples[d] == samples[d], who + "samples " + std::to_string(report.samples[d]) +
-        ", independently " + std::to_string(samples[d]));
+    IMU_FUZZ_CHECK(report.records[d] == records[d],
+      who + "records " + std::to_string(report.records[d]) + ", independently " +
+        std::to_string(records[d]));
+    IMU_FUZZ_CHECK(report.parser[d].bytes == bytes[d],
+      who + "bytes " + std::to_string(report.parser[d].bytes) + ", independently " +
+        std::to_string(bytes[d]));
+    IMU_FUZZ_CHECK(report.parser[d].frames == frames[d],
+      who + "frames " + std::to_string(report.parser[d].frames) + ", independently " +
+        std::to_string(frames[d]));
+    IMU_FUZZ_CHECK(report.samples[d] == samples[d],
+      who + "samples " + std::to_string(report.samples[d]) + ", independently " +
+        std::to_string(samples[d]));
   }
 }
 
@@ -452,10 +469,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string what = e.what();
     note(what);
     const std::string prefix = path + ": byte ";
-    IMU_FUZZ_CHECK(what.rfind(prefix, 0) == 0, "the error does not start with '<path>: byte ': " + what);
+    IMU_FUZZ_CHECK(
+      what.rfind(prefix, 0) == 0, "the error does not start with '<path>: byte ': " + what);
     const unsigned long long offset = std::strtoull(what.c_str() + prefix.size(), nullptr, 10);
-    IMU_FUZZ_CHECK(offset <= size, "the error names byte " + std::to_string(offset) + " of a " +
-        std::to_string(size) + "-byte file: " + what);
+    IMU_FUZZ_CHECK(offset <= size,
+      "the error names byte " + std::to_string(offset) + " of a " + std::to_string(size) +
+        "-byte file: " + what);
     return 0;
   }
   catch (const std::exception& e)
@@ -464,13 +483,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const std::size_t rows = table.rows();
   IMU_FUZZ_CHECK(!report.devices.empty(), "a capture without devices was read");
-  IMU_FUZZ_CHECK(report.parser.size() == report.devices.size() && report.samples.size() == report.devices.size() &&
+  IMU_FUZZ_CHECK(report.parser.size() == report.devices.size() &&
+      report.samples.size() == report.devices.size() &&
       report.records.size() == report.devices.size(),
     "per-device report vectors do not match the devices");
-  IMU_FUZZ_CHECK(report.bytesRead <= size, "bytesRead " + std::to_string(report.bytesRead) + " of a " +
-      std::to_string(size) + "-byte file");
+  IMU_FUZZ_CHECK(report.bytesRead <= size,
+    "bytesRead " + std::to_string(report.bytesRead) + " of a " + std::to_string(size) +
+      "-byte file");
   IMU_FUZZ_CHECK(!report.cutOff || !report.warnings.empty(), "a cut-off capture without a warning");
-  IMU_FUZZ_CHECK(report.missingCells <= rows * report.devices.size(), "more missing cells than cells");
+  IMU_FUZZ_CHECK(
+    report.missingCells <= rows * report.devices.size(), "more missing cells than cells");
   for (std::size_t i = 0; i < rows; ++i)
   {
     IMU_FUZZ_CHECK(std::isfinite(table.time[i]) && (i == 0 || table.time[i] > table.time[i - 1]),
@@ -478,11 +500,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   for (const auto& s : table.signals)
   {
-    IMU_FUZZ_CHECK(s.values.size() == rows * s.componentNames.size(), "signal " + s.name() + " has " +
-        std::to_string(s.values.size()) + " values for " + std::to_string(rows) + " rows");
+    IMU_FUZZ_CHECK(s.values.size() == rows * s.componentNames.size(),
+      "signal " + s.name() + " has " + std::to_string(s.values.size()) + " values for " +
+        std::to_string(rows) + " rows");
   }
   checkAgainstRecords(file, report);
-  note("read " + std::to_string(rows) + " rows, " + std::to_string(report.devices.size()) + " devices, " +
-    std::to_string(report.warnings.size()) + " warnings");
+  note("read " + std::to_string(rows) + " rows, " + std::to_string(report.devices.size()) +
+    " devices, " + std::to_string(report.warnings.size()) + " warnings");
   return 0;
 }

@@ -62,7 +62,8 @@ struct Seeds
     {
       safe += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.') ? c : '_';
     }
-    std::ofstream out(this->dir / (std::to_string(this->count) + "-" + safe.substr(0, 80)), std::ios::binary);
+    std::ofstream out(
+      this->dir / (std::to_string(this->count) + "-" + safe.substr(0, 80)), std::ios::binary);
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     ++this->count;
   }
@@ -85,7 +86,8 @@ std::string readFile(const fs::path& p, std::size_t limit = std::string::npos)
   return s;
 }
 
-std::vector<fs::path> filesUnder(const fs::path& root, const std::function<bool(const fs::path&)>& want)
+std::vector<fs::path> filesUnder(
+  const fs::path& root, const std::function<bool(const fs::path&)>& want)
 {
   std::vector<fs::path> out;
   std::error_code ec;
@@ -220,7 +222,8 @@ void bidsSeeds(Seeds& s, const std::vector<fs::path>& roots, const fs::path& sha
 {
   for (const auto& root : roots)
   {
-    for (const auto& motion : filesUnder(root, [](const fs::path& p) { return endsWith(p.string(), "_motion.tsv"); }))
+    for (const auto& motion :
+      filesUnder(root, [](const fs::path& p) { return endsWith(p.string(), "_motion.tsv"); }))
     {
       const auto channels = sidecarsOf(motion, "channels.tsv");
       const auto sidecars = sidecarsOf(motion, "motion.json");
@@ -231,7 +234,8 @@ void bidsSeeds(Seeds& s, const std::vector<fs::path>& roots, const fs::path& sha
       const std::string ch = readFile(channels.front());
       const std::string data = readFile(motion, 256 * 1024);
       const bool nearChannels = channels.front().parent_path() == motion.parent_path();
-      const bool nearSidecar = !sidecars.empty() && sidecars.front().parent_path() == motion.parent_path();
+      const bool nearSidecar =
+        !sidecars.empty() && sidecars.front().parent_path() == motion.parent_path();
       std::vector<std::string> parts(6, "@absent");
       parts[1] = nearChannels ? ch : "@absent";
       parts[4] = nearChannels ? "@absent" : ch;
@@ -256,8 +260,8 @@ void bidsSeeds(Seeds& s, const std::vector<fs::path>& roots, const fs::path& sha
         {
           break;
         }
-        std::vector<std::vector<std::string>> c(chRows.begin(), chRows.begin() + static_cast<std::ptrdiff_t>(
-          std::min(chRows.size(), width + 1)));
+        std::vector<std::vector<std::string>> c(chRows.begin(),
+          chRows.begin() + static_cast<std::ptrdiff_t>(std::min(chRows.size(), width + 1)));
         std::vector<std::vector<std::string>> d;
         for (const auto& r : dataRows)
         {
@@ -269,21 +273,24 @@ void bidsSeeds(Seeds& s, const std::vector<fs::path>& roots, const fs::path& sha
         std::vector<std::string> narrow = parts;
         (nearChannels ? narrow[1] : narrow[4]) = joinTable(c);
         narrow[0] = joinTable(d);
-        s.add("bids-narrow-" + motion.filename().string() + "-" + std::to_string(width), joinParts(narrow));
+        s.add("bids-narrow-" + motion.filename().string() + "-" + std::to_string(width),
+          joinParts(narrow));
       }
     }
   }
   // Foreign tables from the shared data (Xsens MT Manager, APDM, TRC): their
   // numbers in their own formats, framed as a Motion-BIDS recording.
-  for (const auto& f : filesUnder(shared, [](const fs::path& p) {
-         const std::string e = p.extension().string();
-         return e == ".txt" || e == ".csv" || e == ".trc";
-       }))
+  for (const auto& f : filesUnder(shared,
+         [](const fs::path& p)
+         {
+           const std::string e = p.extension().string();
+           return e == ".txt" || e == ".csv" || e == ".trc";
+         }))
   {
     const std::string text = headLines(readFile(f, 512 * 1024), 60);
     const char sep = text.find('\t') != std::string::npos ? '\t'
-      : text.find(';') != std::string::npos             ? ';'
-      : text.find(',') != std::string::npos             ? ','
+      : text.find(';') != std::string::npos               ? ';'
+      : text.find(',') != std::string::npos               ? ','
                                                           : ' ';
     std::vector<std::vector<std::string>> rows;
     for (auto r : table(text, sep))
@@ -316,15 +323,16 @@ void bidsSeeds(Seeds& s, const std::vector<fs::path>& roots, const fs::path& sha
       continue;
     }
     const std::size_t width = rows.front().size();
-    std::vector<std::vector<std::string>> ch = { { "name", "component", "type", "tracked_point", "units" } };
+    std::vector<std::vector<std::string>> ch = { { "name", "component", "type", "tracked_point",
+      "units" } };
     static const char* types[] = { "ACCEL", "GYRO", "MAGN", "POS" };
     static const char* units[] = { "m/s^2", "rad/s", "uT", "mm" };
     for (std::size_t c = 0; c < width; ++c)
     {
       const std::string comp(1, "xyz"[c % 3]);
       const std::size_t t = (c / 3) % 4;
-      ch.push_back({ "s" + std::to_string(c / 12) + "_" + types[t] + "_" + comp + std::to_string(c), comp,
-        types[t], "s" + std::to_string(c / 12), units[t] });
+      ch.push_back({ "s" + std::to_string(c / 12) + "_" + types[t] + "_" + comp + std::to_string(c),
+        comp, types[t], "s" + std::to_string(c / 12), units[t] });
     }
     // Components must be unique per (point, type): one point per column group.
     for (std::size_t c = 1; c < ch.size(); ++c)
@@ -340,7 +348,8 @@ void bidsSeeds(Seeds& s, const std::vector<fs::path>& roots, const fs::path& sha
       }
     }
     s.add("bids-shared-" + f.filename().string(),
-      joinParts({ joinTable(data), joinTable(ch), "{\"SamplingFrequency\": 100, \"TaskName\": \"walk\"}" }));
+      joinParts({ joinTable(data), joinTable(ch),
+        "{\"SamplingFrequency\": 100, \"TaskName\": \"walk\"}" }));
   }
 }
 
@@ -348,20 +357,24 @@ void sidecarSeeds(Seeds& s, const std::vector<fs::path>& roots, const fs::path& 
 {
   for (const auto& root : roots)
   {
-    for (const auto& motion : filesUnder(root, [](const fs::path& p) { return endsWith(p.string(), "_motion.tsv"); }))
+    for (const auto& motion :
+      filesUnder(root, [](const fs::path& p) { return endsWith(p.string(), "_motion.tsv"); }))
     {
       const auto sidecars = sidecarsOf(motion, "motion.json");
       if (sidecars.size() >= 2)
       {
-        s.add("sidecar-pair-" + motion.filename().string(), joinParts({ readFile(sidecars[0]), readFile(sidecars[1]) }));
+        s.add("sidecar-pair-" + motion.filename().string(),
+          joinParts({ readFile(sidecars[0]), readFile(sidecars[1]) }));
       }
     }
-    for (const auto& j : filesUnder(root, [](const fs::path& p) { return p.extension() == ".json"; }))
+    for (const auto& j :
+      filesUnder(root, [](const fs::path& p) { return p.extension() == ".json"; }))
     {
       s.add("json-" + j.filename().string(), readFile(j, MaxSeed));
     }
   }
-  for (const auto& j : filesUnder(shared, [](const fs::path& p) { return p.extension() == ".json"; }))
+  for (const auto& j :
+    filesUnder(shared, [](const fs::path& p) { return p.extension() == ".json"; }))
   {
     s.add("shared-" + j.filename().string(), readFile(j, MaxSeed));
   }
@@ -406,7 +419,8 @@ void calibrationSeeds(Seeds& s, const fs::path& source, const fs::path& shared)
   s.add("calibration-written-one", toJson(c));
   c.sensors.clear();
   s.add("calibration-written-empty", toJson(c));
-  for (const auto& j : filesUnder(shared, [](const fs::path& p) { return p.extension() == ".json"; }))
+  for (const auto& j :
+    filesUnder(shared, [](const fs::path& p) { return p.extension() == ".json"; }))
   {
     s.add("shared-" + j.filename().string(), readFile(j, MaxSeed));
   }
@@ -419,9 +433,10 @@ void subjectSeeds(Seeds& s, const fs::path& source)
   {
     s.add("subject-" + j.filename().string(), readFile(j));
   }
-  s.add("subject-all", "{\"height\": 1.75, \"ankle_height\": 0.07, \"pelvis_width\": 0.25, \"trunk\": 0.5, "
-                       "\"shoulder\": 0.18, \"upper_arm\": 0.3, \"forearm\": 0.25, \"hand\": 0.19, \"thigh\": 0.43, "
-                       "\"shank\": 0.43, \"foot\": 0.26, \"head\": 0.23}\n");
+  s.add("subject-all",
+    "{\"height\": 1.75, \"ankle_height\": 0.07, \"pelvis_width\": 0.25, \"trunk\": 0.5, "
+    "\"shoulder\": 0.18, \"upper_arm\": 0.3, \"forearm\": 0.25, \"hand\": 0.19, \"thigh\": 0.43, "
+    "\"shank\": 0.43, \"foot\": 0.26, \"head\": 0.23}\n");
   s.add("subject-empty", "{}");
 }
 
@@ -429,7 +444,8 @@ void mappingSeeds(Seeds& s, const std::vector<fs::path>& roots)
 {
   for (const auto& root : roots)
   {
-    for (const auto& m : filesUnder(root, [](const fs::path& p) { return p.extension() == ".txt"; }))
+    for (const auto& m :
+      filesUnder(root, [](const fs::path& p) { return p.extension() == ".txt"; }))
     {
       if (m.string().find("skeleton") != std::string::npos)
       {
@@ -437,7 +453,8 @@ void mappingSeeds(Seeds& s, const std::vector<fs::path>& roots)
       }
     }
     // Point names of the recordings, as the three grammars write them.
-    for (const auto& ch : filesUnder(root, [](const fs::path& p) { return endsWith(p.string(), "_channels.tsv"); }))
+    for (const auto& ch :
+      filesUnder(root, [](const fs::path& p) { return endsWith(p.string(), "_channels.tsv"); }))
     {
       std::set<std::string> points;
       for (const auto& r : table(readFile(ch), '\t'))
@@ -467,7 +484,8 @@ void mappingSeeds(Seeds& s, const std::vector<fs::path>& roots)
   {
     skel += p + "=" + p + "\n";
   }
-  s.add("mapping-segments", "# all segments\n" + skel + "scapula_left=sternum, scapula_right=sternum; head=\n");
+  s.add("mapping-segments",
+    "# all segments\n" + skel + "scapula_left=sternum, scapula_right=sternum; head=\n");
   s.add("mapping-trigno", "trigno1=pelvis, 2=sternum; trigno16=head");
   s.add("mapping-live", "00B40001=pelvis;00B40002=sternum\nsim3=foot_left");
 }
@@ -478,7 +496,8 @@ void mappingSeeds(Seeds& s, const std::vector<fs::path>& roots)
 struct Motion
 {
   std::vector<std::string> points;
-  std::vector<std::vector<std::array<double, 13>>> values; ///< per point, per row: acc, gyr, mag, quat
+  std::vector<std::vector<std::array<double, 13>>>
+    values; ///< per point, per row: acc, gyr, mag, quat
   double rate = 100.0;
 };
 
@@ -495,7 +514,8 @@ Motion loadMotion(const fs::path& source, std::size_t rows, std::size_t points)
   // Only the first rows: a cut copy in a scratch folder keeps the read small.
   const fs::path tmp = fs::path(imu::fuzz::scratchDir()) / "qmt" / "sub-01" / "motion";
   fs::create_directories(tmp, ec);
-  for (const char* f : { "sub-01_task-fullbody_tracksys-imu_channels.tsv", "sub-01_task-fullbody_tracksys-imu_motion.json" })
+  for (const char* f : { "sub-01_task-fullbody_tracksys-imu_channels.tsv",
+         "sub-01_task-fullbody_tracksys-imu_motion.json" })
   {
     fs::copy_file(dir / f, tmp / f, fs::copy_options::overwrite_existing, ec);
   }
@@ -506,7 +526,8 @@ Motion loadMotion(const fs::path& source, std::size_t rows, std::size_t points)
   try
   {
     const imu::SignalTable t = imu::bids::read((tmp / motion.filename()).string());
-    m.rate = std::isfinite(t.samplingFrequency) && t.samplingFrequency > 0 ? t.samplingFrequency : 100.0;
+    m.rate =
+      std::isfinite(t.samplingFrequency) && t.samplingFrequency > 0 ? t.samplingFrequency : 100.0;
     for (const auto& s : t.signals)
     {
       if (s.type != "ACCEL" || m.points.size() >= points)
@@ -540,8 +561,8 @@ Motion loadMotion(const fs::path& source, std::size_t rows, std::size_t points)
   return m;
 }
 
-std::vector<std::uint8_t> sampleFrame(const std::array<double, 13>& v, std::uint16_t counter, imu::xbus::Precision p,
-  bool quaternion)
+std::vector<std::uint8_t> sampleFrame(
+  const std::array<double, 13>& v, std::uint16_t counter, imu::xbus::Precision p, bool quaternion)
 {
   imu::xbus::MTData2 d;
   d.hasPacketCounter = true;
@@ -560,16 +581,21 @@ std::vector<std::uint8_t> sampleFrame(const std::array<double, 13>& v, std::uint
   {
     d.quaternion[k] = v[9 + k];
   }
-  return imu::xbus::encode({ imu::xbus::MasterBid, imu::xbus::mid::MTData2, imu::xbus::encodeMTData2(d, p) });
+  return imu::xbus::encode(
+    { imu::xbus::MasterBid, imu::xbus::mid::MTData2, imu::xbus::encodeMTData2(d, p) });
 }
 
 void xbusSeeds(Seeds& s, const Motion& m)
 {
   using namespace imu::xbus;
-  auto add = [&](const std::string& name, unsigned char mode, const std::vector<std::uint8_t>& stream) {
-    s.add(name, std::string(1, static_cast<char>(mode)) + std::string(stream.begin(), stream.end()));
+  auto add = [&](
+               const std::string& name, unsigned char mode, const std::vector<std::uint8_t>& stream)
+  {
+    s.add(
+      name, std::string(1, static_cast<char>(mode)) + std::string(stream.begin(), stream.end()));
   };
-  const Precision precisions[] = { Precision::Float32, Precision::Fixed1220, Precision::Fixed1632, Precision::Float64 };
+  const Precision precisions[] = { Precision::Float32, Precision::Fixed1220, Precision::Fixed1632,
+    Precision::Float64 };
   for (std::size_t d = 0; d < m.points.size() && d < 3; ++d)
   {
     for (int p = 0; p < 4; ++p)
@@ -577,24 +603,28 @@ void xbusSeeds(Seeds& s, const Motion& m)
       std::vector<std::uint8_t> stream;
       for (std::size_t r = 0; r < m.values[d].size() && r < 12; ++r)
       {
-        const auto f = sampleFrame(m.values[d][r], static_cast<std::uint16_t>(65530 + r), precisions[p], p != 1);
+        const auto f =
+          sampleFrame(m.values[d][r], static_cast<std::uint16_t>(65530 + r), precisions[p], p != 1);
         stream.insert(stream.end(), f.begin(), f.end());
       }
-      add("xbus-" + m.points[d] + "-p" + std::to_string(p), static_cast<unsigned char>(d * 4 + p), stream);
+      add("xbus-" + m.points[d] + "-p" + std::to_string(p), static_cast<unsigned char>(d * 4 + p),
+        stream);
     }
   }
   // Protocol chatter: acknowledgements, device id, an error, an output
   // configuration, a long (extended-length) frame, garbage between frames.
   std::vector<std::uint8_t> chatter;
-  auto put = [&](std::uint8_t mid, const std::vector<std::uint8_t>& payload) {
+  auto put = [&](std::uint8_t mid, const std::vector<std::uint8_t>& payload)
+  {
     const auto f = encode({ MasterBid, mid, payload });
     chatter.insert(chatter.end(), f.begin(), f.end());
   };
   put(mid::GoToConfigAck, {});
   put(mid::DeviceID, { 0x03, 0x70, 0x04, 0xF2 });
   put(mid::ProductCode, { 'M', 'T', 'i', '-', '3', '0' });
-  put(mid::OutputConfigurationAck, encodeOutputConfiguration({ { did::PacketCounter, 0xFFFF },
-    { did::Quaternion, 100 }, { did::Acceleration, 100 }, { did::RateOfTurn, 100 }, { did::MagneticField, 100 } }));
+  put(mid::OutputConfigurationAck,
+    encodeOutputConfiguration({ { did::PacketCounter, 0xFFFF }, { did::Quaternion, 100 },
+      { did::Acceleration, 100 }, { did::RateOfTurn, 100 }, { did::MagneticField, 100 } }));
   put(mid::GoToMeasurementAck, {});
   put(mid::Error, { 0x04 });
   chatter.insert(chatter.end(), { 0x00, 0xFA, 0xFA, 0x12 });
@@ -609,7 +639,8 @@ void xbusSeeds(Seeds& s, const Motion& m)
     {
       MTData2 d;
       d.hasQuaternion = true;
-      d.quaternion = { { m.values[0][0][9], m.values[0][0][10], m.values[0][0][11], m.values[0][0][12] } };
+      d.quaternion = { { m.values[0][0][9], m.values[0][0][10], m.values[0][0][11],
+        m.values[0][0][12] } };
       std::vector<std::uint8_t> payload = encodeMTData2(d, Precision::Float64);
       payload[1] = static_cast<std::uint8_t>(payload[1] | coord);
       const auto f = encode({ MasterBid, mid::MTData2, payload });
@@ -627,8 +658,9 @@ void xbuscapSeeds(Seeds& s, const Motion& m)
     return;
   }
   const fs::path path = fs::path(imu::fuzz::scratchDir()) / "seed.xbuscap";
-  auto write = [&](const std::string& name, std::size_t devices, std::size_t rows, bool marks, Precision p,
-                 bool cut) {
+  auto write = [&](const std::string& name, std::size_t devices, std::size_t rows, bool marks,
+                 Precision p, bool cut)
+  {
     std::vector<imu::live::DeviceInfo> info;
     for (std::size_t d = 0; d < devices && d < m.points.size(); ++d)
     {
@@ -655,7 +687,8 @@ void xbuscapSeeds(Seeds& s, const Motion& m)
           w.write(static_cast<int>(d), 5000.0 + r / m.rate, f.data(), half);
           if (half < f.size())
           {
-            w.write(static_cast<int>(d), 5000.0 + r / m.rate + 1e-4, f.data() + half, f.size() - half);
+            w.write(
+              static_cast<int>(d), 5000.0 + r / m.rate + 1e-4, f.data() + half, f.size() - half);
           }
         }
       }
@@ -680,7 +713,9 @@ void xbuscapSeeds(Seeds& s, const Motion& m)
 void trignoSeeds(Seeds& s, const Motion& m)
 {
   const std::string T = imu::live::TrignoTerminator;
-  auto conversation = [&](const std::vector<int>& paired, bool legacy, const std::vector<int>& asked) {
+  auto conversation = [&](
+                        const std::vector<int>& paired, bool legacy, const std::vector<int>& asked)
+  {
     std::string c = std::string(imu::live::TrignoGreetingPrefix) + " 3.6.0 " + T;
     const std::vector<int>& slots = asked.empty() ? paired : asked;
     if (asked.empty())
@@ -709,7 +744,8 @@ void trignoSeeds(Seeds& s, const Motion& m)
     c += "OK" + T;
     return c;
   };
-  auto frames = [&](std::size_t count) {
+  auto frames = [&](std::size_t count)
+  {
     std::string f;
     for (std::size_t k = 0; k < count; ++k)
     {
@@ -735,15 +771,21 @@ void trignoSeeds(Seeds& s, const Motion& m)
     }
     return f;
   };
-  s.add("trigno-modern", joinParts({ std::string(1, '\0'), conversation({ 1, 2, 3 }, false, {}), frames(6) }));
-  s.add("trigno-legacy", joinParts({ std::string(1, '\1'), conversation({ 1, 5, 16 }, true, {}), frames(4) }));
-  s.add("trigno-asked", joinParts({ std::string("\2\4\2", 3), conversation({}, false, { 4, 2 }), frames(3) + "xyz",
-    "trigno4=pelvis,2=sternum" }));
-  s.add("trigno-all", joinParts({ std::string(1, '\0'),
-    conversation({ 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16 }, false, {}), frames(2) }));
+  s.add("trigno-modern",
+    joinParts({ std::string(1, '\0'), conversation({ 1, 2, 3 }, false, {}), frames(6) }));
+  s.add("trigno-legacy",
+    joinParts({ std::string(1, '\1'), conversation({ 1, 5, 16 }, true, {}), frames(4) }));
+  s.add("trigno-asked",
+    joinParts({ std::string("\2\4\2", 3), conversation({}, false, { 4, 2 }), frames(3) + "xyz",
+      "trigno4=pelvis,2=sternum" }));
+  s.add("trigno-all",
+    joinParts({ std::string(1, '\0'),
+      conversation({ 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16 }, false, {}),
+      frames(2) }));
 }
 
-bool build(const std::string& target, const fs::path& out, const fs::path& source, const fs::path& shared)
+bool build(
+  const std::string& target, const fs::path& out, const fs::path& source, const fs::path& shared)
 {
   Seeds s;
   s.dir = out;
@@ -778,7 +820,8 @@ bool build(const std::string& target, const fs::path& out, const fs::path& sourc
     {
       s.add("json-" + f.filename().string(), std::string(1, '\0') + readFile(f));
     }
-    s.add("json-depth-limit-3", std::string(1, static_cast<char>(0x83)) + "[[[1]], {\"a\": {\"b\": [2]}}]");
+    s.add("json-depth-limit-3",
+      std::string(1, static_cast<char>(0x83)) + "[[[1]], {\"a\": {\"b\": [2]}}]");
   }
   else if (target == "calibration")
   {
@@ -829,12 +872,14 @@ int main(int argc, char** argv)
   std::error_code ec;
   if (!fs::is_directory(shared, ec))
   {
-    std::fprintf(stderr, "imu_fuzz_seeds: no shared data at %s (its seeds are skipped)\n", shared.string().c_str());
+    std::fprintf(stderr, "imu_fuzz_seeds: no shared data at %s (its seeds are skipped)\n",
+      shared.string().c_str());
   }
   bool ok = true;
   if (target == "all")
   {
-    for (const char* t : { "bids", "bids_sidecar", "json_text", "calibration", "subject", "mapping", "xbus", "xbuscap", "trigno" })
+    for (const char* t : { "bids", "bids_sidecar", "json_text", "calibration", "subject", "mapping",
+           "xbus", "xbuscap", "trigno" })
     {
       ok = build(t, out / t, source, shared) && ok;
     }

@@ -10,7 +10,7 @@ Checked:
 - the window's columns are exactly time + <point>_ACCEL of the paired slots,
   mapped by the Mapping property (trigno3=forearm_left) and by order onto the
   thesis's points; every cell equals the emulator's documented generator,
-  re-implemented here from imu/Trigno.h (frame k, slot n: x = (k mod 4096)/64,
+  re-implemented here from imu/live/trigno/Trigno.h (frame k, slot n: x = (k mod 4096)/64,
   y = n/16, z = -1 g, sent as float32, times 9.80665 in double), frame k being
   session sample k; time = index / rate; SamplingFrequency = the rate;
 - a connection dropped by the emulator (--drop-after) is a DeviceLost warning
@@ -57,7 +57,7 @@ out_dir = os.path.join(imutest.OUTPUT_DIR, "base_station_trigno")
 
 
 def expected_acc(frames, slot):
-    """The emulator's default generator, from its documentation in imu/Trigno.h:
+    """The emulator's default generator, from its documentation in imu/live/trigno/Trigno.h:
     x = (k mod 4096) / 64, y = sensor / 16, z = -1 (g), as float32 on the wire;
     the driver converts the float32 value to m/s^2 in double precision."""
     k = np.asarray(frames, dtype=np.int64)

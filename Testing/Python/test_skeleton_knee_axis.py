@@ -4,7 +4,7 @@ Data/qmt-full-body: 16 IMUs without magnetometer; its shank sensors are worn
 turned about 110-120 deg around the shank from where the N-pose with
 per-sensor heading assumes them (sensor z lateral), so without the knee-axis
 calibration the walking knee flexion swings through about -58..48 deg (the
-wrong-side reading 2 x thigh rotation - flexion, see Core/include/imu/Skeleton.h).
+wrong-side reading 2 x thigh rotation - flexion, see Core/include/imu/body/Skeleton.h).
 The pipeline is imumocap.pipeline.real_skeleton: MotionBIDSReader ->
 IMUOrientationFusion (VQF offline, 6D) -> IMUSkeleton (N-pose, per-sensor heading,
 reference window QMT_REFERENCE_WINDOW) with FunctionalKneeAxis.

@@ -54,7 +54,8 @@ PathKind kindOfMode(mode_t m)
 std::string parentOf(const std::string& path)
 {
   const std::size_t slash = path.rfind('/');
-  return slash == std::string::npos ? std::string(".") : (slash == 0 ? std::string("/") : path.substr(0, slash));
+  return slash == std::string::npos ? std::string(".")
+                                    : (slash == 0 ? std::string("/") : path.substr(0, slash));
 }
 
 std::string baseOf(const std::string& path)
@@ -193,8 +194,9 @@ std::string readRegularFile(const std::string& path, std::uint64_t maxBytes)
   }
   if (static_cast<std::uint64_t>(st.st_size) > maxBytes)
   {
-    throw FileError(path, "is " + std::to_string(st.st_size) + " bytes, more than the " +
-        std::to_string(maxBytes) + " bytes such a file may have");
+    throw FileError(path,
+      "is " + std::to_string(st.st_size) + " bytes, more than the " + std::to_string(maxBytes) +
+        " bytes such a file may have");
   }
   // O_NONBLOCK: should a FIFO have replaced the file since stat(), open does not wait for a writer.
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
@@ -203,7 +205,8 @@ std::string readRegularFile(const std::string& path, std::uint64_t maxBytes)
     throw FileError(path, "cannot open it: " + systemReason(errno));
   }
   struct stat st2;
-  if (::fstat(fd, &st2) != 0 || !S_ISREG(st2.st_mode) || st2.st_ino != st.st_ino || st2.st_dev != st.st_dev)
+  if (::fstat(fd, &st2) != 0 || !S_ISREG(st2.st_mode) || st2.st_ino != st.st_ino ||
+    st2.st_dev != st.st_dev)
   {
     ::close(fd);
     throw FileError(path, "changed while it was being opened (no longer the same regular file)");
@@ -223,7 +226,8 @@ std::string readRegularFile(const std::string& path, std::uint64_t maxBytes)
         if (r > 0)
         {
           ::close(fd);
-          throw FileError(path, "grew beyond the " + std::to_string(maxBytes) + " bytes such a file may have");
+          throw FileError(
+            path, "grew beyond the " + std::to_string(maxBytes) + " bytes such a file may have");
         }
         break;
       }
@@ -256,18 +260,22 @@ AtomicFile::AtomicFile(const std::string& path)
 {
   if (isSymbolicLink(path))
   {
-    throw FileError(path, "is a symbolic link; refusing to write through it (it may point anywhere)");
+    throw FileError(
+      path, "is a symbolic link; refusing to write through it (it may point anywhere)");
   }
   const PathKind kind = pathKind(path);
   if (kind != PathKind::Missing && kind != PathKind::Regular)
   {
-    throw FileError(path, std::string("is ") + pathKindName(kind) + "; refusing to replace it with a file");
+    throw FileError(
+      path, std::string("is ") + pathKindName(kind) + "; refusing to replace it with a file");
   }
   std::random_device rd;
   char tag[32];
-  std::snprintf(tag, sizeof(tag), "%d-%08x", static_cast<int>(::getpid()), static_cast<unsigned>(rd()));
+  std::snprintf(
+    tag, sizeof(tag), "%d-%08x", static_cast<int>(::getpid()), static_cast<unsigned>(rd()));
   this->TempPath = parentOf(path) + "/." + baseOf(path) + ".tmp-" + tag;
-  this->Fd = ::open(this->TempPath.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  this->Fd =
+    ::open(this->TempPath.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (this->Fd < 0)
   {
     throw FileError(path, "cannot create it: " + systemReason(errno));

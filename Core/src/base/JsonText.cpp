@@ -82,7 +82,8 @@ public:
     const std::size_t start = this->keyStart();
     if (!f.names.insert(k).second)
     {
-      return this->fail(start, "the key \"" + text::printable(k) + "\" appears twice in one object (line " +
+      return this->fail(start,
+        "the key \"" + text::printable(k) + "\" appears twice in one object (line " +
           std::to_string(this->Keys[f.pointer + "/" + pointerToken(k)].line) +
           " has it already; which one counts would be a guess)");
     }
@@ -91,7 +92,8 @@ public:
     return true;
   }
 
-  bool parse_error(std::size_t position, const std::string& lastToken, const nlohmann::detail::exception& ex) override
+  bool parse_error(std::size_t position, const std::string& lastToken,
+    const nlohmann::detail::exception& ex) override
   {
     const std::size_t at = position > 0 ? position - 1 : 0;
     std::string what;
@@ -111,7 +113,8 @@ public:
       {
         sentence.resize(tail);
       }
-      what = "JSON " + text::printable(sentence, 200) + (lastToken.empty() ? std::string() : "; last read " + text::quote(lastToken));
+      what = "JSON " + text::printable(sentence, 200) +
+        (lastToken.empty() ? std::string() : "; last read " + text::quote(lastToken));
     }
     return this->fail(at, what);
   }
@@ -121,8 +124,8 @@ private:
   {
     json* value = nullptr;
     std::string pointer;
-    std::string key;          // objects: the member being read
-    std::size_t index = 0;    // arrays: the next element
+    std::string key;       // objects: the member being read
+    std::size_t index = 0; // arrays: the next element
     std::set<std::string> names;
   };
 
@@ -219,7 +222,8 @@ private:
   {
     if (this->Frames.size() >= this->MaxDepth)
     {
-      return this->fail(this->here(), "objects and arrays nested deeper than " + std::to_string(this->MaxDepth) +
+      return this->fail(this->here(),
+        "objects and arrays nested deeper than " + std::to_string(this->MaxDepth) +
           " levels (no file of this kind needs that many)");
     }
     Frame f;
@@ -238,8 +242,9 @@ private:
 } // namespace
 
 ParseError::ParseError(std::size_t line, std::size_t column, const std::string& message)
-  : imu::Error(line > 0 ? "line " + std::to_string(line) + ", column " + std::to_string(column) + ": " + message
-                        : message,
+  : imu::Error(line > 0
+        ? "line " + std::to_string(line) + ", column " + std::to_string(column) + ": " + message
+        : message,
       std::string(), line, column, message)
 {
 }

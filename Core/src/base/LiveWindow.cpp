@@ -49,7 +49,8 @@ bool isIdleLiveTable(const std::string& liveStream, const std::string& sessionId
 }
 
 bool liveWindowFromFields(const std::string& liveStream, const std::string& sessionId,
-  const std::string& firstSample, const std::string& sessionSamples, std::size_t rows, LiveWindow& window)
+  const std::string& firstSample, const std::string& sessionSamples, std::size_t rows,
+  LiveWindow& window)
 {
   if (liveStream != "1" || (sessionId.empty() && firstSample.empty() && sessionSamples.empty()))
   {
@@ -67,13 +68,14 @@ bool liveWindowFromFields(const std::string& liveStream, const std::string& sess
   }
   if (!parseSampleIndex(sessionSamples, total))
   {
-    throw std::invalid_argument(
-      "live table: field LiveSessionSamples '" + sessionSamples + "' is not a decimal sample count");
+    throw std::invalid_argument("live table: field LiveSessionSamples '" + sessionSamples +
+      "' is not a decimal sample count");
   }
   if (static_cast<long long>(rows) > total || first > total - static_cast<long long>(rows))
   {
     throw std::invalid_argument("live table: the window (LiveFirstSample " + firstSample + ", " +
-      std::to_string(rows) + " rows) ends after the session's LiveSessionSamples " + sessionSamples);
+      std::to_string(rows) + " rows) ends after the session's LiveSessionSamples " +
+      sessionSamples);
   }
   window.sessionId = sessionId;
   window.firstSample = first;
@@ -91,8 +93,8 @@ void applyFinalSamples(const std::string& liveFinalSamples, LiveWindow& window)
   long long v = 0;
   if (!parseSampleIndex(liveFinalSamples, v))
   {
-    throw std::invalid_argument(
-      "live table: field LiveFinalSamples '" + liveFinalSamples + "' is not a decimal sample index");
+    throw std::invalid_argument("live table: field LiveFinalSamples '" + liveFinalSamples +
+      "' is not a decimal sample index");
   }
   const long long rel = v - window.firstSample;
   window.finalRows = rel <= 0 ? 0 : std::min(window.rows, static_cast<std::size_t>(rel));
@@ -148,8 +150,8 @@ UpdatePlan IncrementalTracker::plan(
   }
   else if (this->Next > finalEnd)
   {
-    why << "the input is final only up to sample " << finalEnd << ", before the last processed sample "
-        << this->Next - 1;
+    why << "the input is final only up to sample " << finalEnd
+        << ", before the last processed sample " << this->Next - 1;
   }
   else if (time && this->HaveLastTime && this->Next > first &&
     !sameTime(time[static_cast<std::size_t>(this->Next - 1 - first)], this->LastTime))
@@ -177,7 +179,8 @@ void IncrementalTracker::commit(
   {
     throw std::invalid_argument("IncrementalTracker::commit: more final rows than the window has");
   }
-  const bool continued = this->Active && window.sessionId == this->Session && configKey == this->Config;
+  const bool continued =
+    this->Active && window.sessionId == this->Session && configKey == this->Config;
   this->Updates = continued ? this->Updates + 1 : 1;
   this->Active = true;
   this->Session = window.sessionId;

@@ -80,8 +80,8 @@ bool rowIsFinite(const double* values, int components, std::size_t row)
   return true;
 }
 
-bool interpolate(const std::vector<double>& t, const double* values, int components, double x,
-  double* out)
+bool interpolate(
+  const std::vector<double>& t, const double* values, int components, double x, double* out)
 {
   if (components <= 0)
   {
@@ -119,8 +119,8 @@ bool interpolate(const std::vector<double>& t, const std::vector<double>& values
   return interpolate(t, values.data(), components, x, out);
 }
 
-bool nearestFiniteRow(const double* values, int components, std::size_t rows, std::size_t from,
-  std::size_t& row)
+bool nearestFiniteRow(
+  const double* values, int components, std::size_t rows, std::size_t from, std::size_t& row)
 {
   if (!values || rows == 0 || components <= 0)
   {

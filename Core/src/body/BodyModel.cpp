@@ -205,15 +205,18 @@ std::vector<MarkerDefinition> markerSet(const SegmentLengths& L)
     const Segment arm = k == 0 ? UpperArmLeft : UpperArmRight;
     const Segment fore = k == 0 ? ForearmLeft : ForearmRight;
     m.push_back({ "toe" + sfx, foot, { L.foot, -L.ankleHeight + 0.02 * s, 0.0 } });
-    m.push_back({ "heel" + sfx, foot, { -0.038 * L.height - 0.01 * s, -L.ankleHeight + 0.03 * s, 0.0 } });
+    m.push_back(
+      { "heel" + sfx, foot, { -0.038 * L.height - 0.01 * s, -L.ankleHeight + 0.03 * s, 0.0 } });
     m.push_back({ "malleolus_lateral" + sfx, shank, { -0.005 * s, -L.shank, lat * 0.035 * s } });
-    m.push_back({ "malleolus_medial" + sfx, shank, { 0.005 * s, -L.shank + 0.01 * s, -lat * 0.03 * s } });
+    m.push_back(
+      { "malleolus_medial" + sfx, shank, { 0.005 * s, -L.shank + 0.01 * s, -lat * 0.03 * s } });
     m.push_back({ "condyle_lateral" + sfx, shank, { 0.0, -0.02 * s, lat * 0.045 * s } });
     m.push_back({ "condyle_medial" + sfx, shank, { 0.0, -0.02 * s, -lat * 0.045 * s } });
     m.push_back({ "trochanter" + sfx, thigh, { 0.0, -0.01 * s, lat * trochanterLateral } });
     m.push_back({ "asis" + sfx, Pelvis, { 0.05 * s, 0.09 * s, lat * 0.12 * s } });
     m.push_back({ "psis" + sfx, Pelvis, { -0.10 * s, 0.11 * s, lat * 0.045 * s } });
-    m.push_back({ "acromion" + sfx, scap, { -0.01 * s, 0.04 * s, lat * (L.shoulder + 0.005 * s) } });
+    m.push_back(
+      { "acromion" + sfx, scap, { -0.01 * s, 0.04 * s, lat * (L.shoulder + 0.005 * s) } });
     m.push_back({ "epicondyle_lateral" + sfx, arm, { 0.0, -L.upperArm, lat * 0.035 * s } });
     m.push_back({ "epicondyle_medial" + sfx, arm, { 0.0, -L.upperArm, -lat * 0.04 * s } });
     m.push_back({ "styloid_ulnar" + sfx, fore, { 0.0, -L.forearm, -lat * 0.025 * s } });
@@ -226,10 +229,10 @@ std::vector<MarkerDefinition> markerSet(const SegmentLengths& L)
 
 std::string landmarkName(Landmark l)
 {
-  static const char* const names[LandmarkCount] = { "pelvis", "hip_left", "hip_right",
-    "knee_left", "knee_right", "ankle_left", "ankle_right", "toe_left", "toe_right", "neck",
-    "shoulder_left", "shoulder_right", "elbow_left", "elbow_right", "wrist_left", "wrist_right",
-    "finger_left", "finger_right", "head_top" };
+  static const char* const names[LandmarkCount] = { "pelvis", "hip_left", "hip_right", "knee_left",
+    "knee_right", "ankle_left", "ankle_right", "toe_left", "toe_right", "neck", "shoulder_left",
+    "shoulder_right", "elbow_left", "elbow_right", "wrist_left", "wrist_right", "finger_left",
+    "finger_right", "head_top" };
   if (l < 0 || l >= LandmarkCount)
   {
     throw std::out_of_range("landmarkName: no such landmark");
@@ -239,7 +242,8 @@ std::string landmarkName(Landmark l)
 
 const std::vector<JointDefinition>& jointDefinitions(bool withNeck)
 {
-  static const std::vector<JointDefinition> base = [] {
+  static const std::vector<JointDefinition> base = []
+  {
     std::vector<JointDefinition> v;
     const std::array<std::string, 3> cardan = { "flexion", "abduction", "internal_rotation" };
     struct Limb
@@ -289,7 +293,8 @@ const std::vector<JointDefinition>& jointDefinitions(bool withNeck)
       { "flexion", "lateral_bending_right", "axial_rotation_left" } });
     return v;
   }();
-  static const std::vector<JointDefinition> withHead = [] {
+  static const std::vector<JointDefinition> withHead = []
+  {
     auto v = base;
     v.push_back({ "neck", Thorax, Head, JointSequence::CardanZXY, { -1.0, 1.0, 1.0 },
       { "flexion", "lateral_bending_right", "axial_rotation_left" } });

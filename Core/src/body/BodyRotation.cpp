@@ -81,7 +81,8 @@ Eigen::Vector3d vee(const Eigen::Matrix3d& M)
   return 0.5 * Eigen::Vector3d(M(2, 1) - M(1, 2), M(0, 2) - M(2, 0), M(1, 0) - M(0, 1));
 }
 
-Eigen::Quaterniond continuousQuaternion(const Eigen::Matrix3d& R, const Eigen::Quaterniond& previous)
+Eigen::Quaterniond continuousQuaternion(
+  const Eigen::Matrix3d& R, const Eigen::Quaterniond& previous)
 {
   Eigen::Quaterniond q(R);
   q.normalize();

@@ -40,10 +40,14 @@ double evaluate(const std::vector<Eigen::Vector3d>& w1, const std::vector<Eigen:
   const Eigen::Vector3d j1 = unitFromAngles(x[0], x[1]);
   const Eigen::Vector3d j2 = unitFromAngles(x[2], x[3]);
   // Derivatives of the unit vectors with respect to their two angles.
-  const Eigen::Vector3d dj1p(-std::sin(x[0]) * std::cos(x[1]), -std::sin(x[0]) * std::sin(x[1]), std::cos(x[0]));
-  const Eigen::Vector3d dj1a(-std::cos(x[0]) * std::sin(x[1]), std::cos(x[0]) * std::cos(x[1]), 0.0);
-  const Eigen::Vector3d dj2p(-std::sin(x[2]) * std::cos(x[3]), -std::sin(x[2]) * std::sin(x[3]), std::cos(x[2]));
-  const Eigen::Vector3d dj2a(-std::cos(x[2]) * std::sin(x[3]), std::cos(x[2]) * std::cos(x[3]), 0.0);
+  const Eigen::Vector3d dj1p(
+    -std::sin(x[0]) * std::cos(x[1]), -std::sin(x[0]) * std::sin(x[1]), std::cos(x[0]));
+  const Eigen::Vector3d dj1a(
+    -std::cos(x[0]) * std::sin(x[1]), std::cos(x[0]) * std::cos(x[1]), 0.0);
+  const Eigen::Vector3d dj2p(
+    -std::sin(x[2]) * std::cos(x[3]), -std::sin(x[2]) * std::sin(x[3]), std::cos(x[2]));
+  const Eigen::Vector3d dj2a(
+    -std::cos(x[2]) * std::sin(x[3]), std::cos(x[2]) * std::cos(x[3]), 0.0);
   double cost = 0.0;
   for (std::size_t k = 0; k < w1.size(); ++k)
   {
@@ -67,8 +71,8 @@ double evaluate(const std::vector<Eigen::Vector3d>& w1, const std::vector<Eigen:
 }
 
 /// Levenberg-Marquardt from x (Marquardt's scaling by diag(J^T J)).
-double levenbergMarquardt(const std::vector<Eigen::Vector3d>& w1, const std::vector<Eigen::Vector3d>& w2,
-  Eigen::Vector4d& x)
+double levenbergMarquardt(const std::vector<Eigen::Vector3d>& w1,
+  const std::vector<Eigen::Vector3d>& w2, Eigen::Vector4d& x)
 {
   const auto n = static_cast<Eigen::Index>(w1.size());
   Eigen::VectorXd e(n);
@@ -121,8 +125,8 @@ double levenbergMarquardt(const std::vector<Eigen::Vector3d>& w1, const std::vec
 }
 }
 
-HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1, const std::vector<Eigen::Vector3d>& gyro2,
-  double minRate, std::size_t maxSamples)
+HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
+  const std::vector<Eigen::Vector3d>& gyro2, double minRate, std::size_t maxSamples)
 {
   HingeAxisFit out;
   std::vector<std::size_t> use;
@@ -154,8 +158,8 @@ HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1, const std::
   // Starts: four directions per sensor (the three axes, tilted off the
   // spherical-coordinate poles, and a diagonal).
   const double tilt = 0.3;
-  const std::vector<Eigen::Vector2d> starts = { { 0.0 + tilt, 0.0 }, { tilt, M_PI / 2 }, { M_PI / 2 - tilt, 0.3 },
-    { std::asin(1.0 / std::sqrt(3.0)), M_PI / 4 } };
+  const std::vector<Eigen::Vector2d> starts = { { 0.0 + tilt, 0.0 }, { tilt, M_PI / 2 },
+    { M_PI / 2 - tilt, 0.3 }, { std::asin(1.0 / std::sqrt(3.0)), M_PI / 4 } };
   double best = std::numeric_limits<double>::infinity();
   Eigen::Vector4d bestX = Eigen::Vector4d::Zero();
   for (const auto& s1 : starts)
@@ -189,7 +193,8 @@ std::vector<Eigen::Vector3d> lowPassVectors(
   }
   const SosMatrix sos = butterworthSos(2, FilterBand::LowPass, cutoffHz, 0.0, samplingFrequencyHz);
   const std::size_t pad = sosfiltfiltDefaultPadding(sos);
-  std::vector<Eigen::Vector3d> out(v.size(), Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  std::vector<Eigen::Vector3d> out(
+    v.size(), Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
   std::vector<double> x, y;
   std::size_t i = 0;
   while (i < v.size())

@@ -206,12 +206,14 @@ SegmentLengths loadSubjectFile(const std::string& path, const SegmentLengths& ba
   for (auto it = j.begin(); it != j.end(); ++it)
   {
     const auto at = doc.where("/" + imu::jsontext::pointerToken(it.key()));
-    const std::string where = path + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) + ": ";
+    const std::string where =
+      path + ":" + std::to_string(at.line) + ":" + std::to_string(at.column) + ": ";
     const auto k = std::find(keys.begin(), keys.end(), it.key());
     if (k == keys.end())
     {
       throw SkeletonError(where + "unknown member " + imu::text::quote(it.key()) +
-        " (known: height, ankle_height, pelvis_width, trunk, shoulder, upper_arm, forearm, hand, thigh, shank, "
+        " (known: height, ankle_height, pelvis_width, trunk, shoulder, upper_arm, forearm, hand, "
+        "thigh, shank, "
         "foot, head)");
     }
     if (!it.value().is_number())
@@ -222,11 +224,12 @@ SegmentLengths loadSubjectFile(const std::string& path, const SegmentLengths& ba
     const double v = it.value().get<double>();
     // Human measures: a body of 0.3 to 3 m, no segment longer than 1.5 m.
     const bool height = it.key() == "height";
-    const double lo = height ? kMinBodyHeight : 0.0, hi = height ? kMaxBodyHeight : kMaxSegmentLength;
+    const double lo = height ? kMinBodyHeight : 0.0,
+                 hi = height ? kMaxBodyHeight : kMaxSegmentLength;
     if (!std::isfinite(v) || (height ? v < lo : v <= lo) || v > hi)
     {
-      throw SkeletonError(where + "'" + it.key() + "' must be " + (height ? "in [" + number(lo) + ", " : "in (0, ") +
-        number(hi) + "] m, got " + number(v));
+      throw SkeletonError(where + "'" + it.key() + "' must be " +
+        (height ? "in [" + number(lo) + ", " : "in (0, ") + number(hi) + "] m, got " + number(v));
     }
     *lengthField(L, static_cast<std::size_t>(k - keys.begin())) = v;
   }
@@ -278,7 +281,8 @@ Mapping parseMapping(const std::string& text, const Mapping& base, const std::st
   Mapping m = base;
   for (const auto& e : imu::text::parseEntries(text))
   {
-    const std::string where = source + ":" + std::to_string(e.at.line) + ":" + std::to_string(e.at.column) + ": ";
+    const std::string where =
+      source + ":" + std::to_string(e.at.line) + ":" + std::to_string(e.at.column) + ": ";
     if (!e.assignment)
     {
       throw SkeletonError(where + "expected segment=point, got '" + e.text + "'");
@@ -378,7 +382,8 @@ Figure assemble(const SegmentLengths& L, const std::array<Eigen::Matrix3d, Segme
   ok.fill(false);
   // Each step: the distal landmark = proximal landmark + length x segment axis,
   // valid when the proximal one is and the segment has an orientation.
-  auto link = [&](Landmark from, Landmark to, Segment s, const Eigen::Vector3d& v) {
+  auto link = [&](Landmark from, Landmark to, Segment s, const Eigen::Vector3d& v)
+  {
     if (ok[from] && valid[s])
     {
       p[to] = p[from] + R[s] * v;
@@ -462,7 +467,8 @@ Eigen::Vector3d toCardanXZY(const Eigen::Matrix3d& R)
   return { std::atan2(R(2, 1), R(1, 1)), b, std::atan2(R(0, 2), R(0, 0)) };
 }
 
-Eigen::Vector3d shoulderXZYDeg(int side, const Eigen::Matrix3d& thorax, const Eigen::Matrix3d& humerus)
+Eigen::Vector3d shoulderXZYDeg(
+  int side, const Eigen::Matrix3d& thorax, const Eigen::Matrix3d& humerus)
 {
   const Eigen::Vector3d raw = toCardanXZY(thorax.transpose() * humerus) / kDeg;
   const double s = side < 0 ? -1.0 : 1.0;
@@ -478,7 +484,8 @@ std::array<std::string, 3> jointComponents(const JointDefinition& j, ShoulderSeq
   return j.components;
 }
 
-Skeleton::Skeleton(const Options& options, const SignalTable& table, const ProgressFunction& progress)
+Skeleton::Skeleton(
+  const Options& options, const SignalTable& table, const ProgressFunction& progress)
   : Opt(options)
 {
   Opt.lengths = resolveLengths(options.lengths);
@@ -510,8 +517,9 @@ Skeleton::Skeleton(const Options& options, const SignalTable& table, const Progr
   if (std::none_of(table.signals.begin(), table.signals.end(),
         [](const Signal& sig) { return sig.type == "ORNT" && sig.components() == 4; }))
   {
-    throw SkeletonError("the input has no <point>_ORNT arrays (sensor orientations): put IMU Orientation "
-                        "Fusion between the recording and IMU Skeleton, or read a recording that has them");
+    throw SkeletonError(
+      "the input has no <point>_ORNT arrays (sensor orientations): put IMU Orientation "
+      "Fusion between the recording and IMU Skeleton, or read a recording that has them");
   }
 
   // Which signal serves which segment.
@@ -558,8 +566,9 @@ Skeleton::Skeleton(const Options& options, const SignalTable& table, const Progr
     }
     if (r0 >= r1)
     {
-      throw SkeletonError("ReferenceWindow [" + number(Opt.referenceStart) + ", " + number(Opt.referenceEnd) +
-        "] s holds no sample (the trial runs from " + number(Time.front()) + " to " + number(Time.back()) + " s)");
+      throw SkeletonError("ReferenceWindow [" + number(Opt.referenceStart) + ", " +
+        number(Opt.referenceEnd) + "] s holds no sample (the trial runs from " +
+        number(Time.front()) + " to " + number(Time.back()) + " s)");
     }
   }
 
@@ -607,7 +616,8 @@ Skeleton::Skeleton(const Options& options, const SignalTable& table, const Progr
       }
       if (n == 0)
       {
-        throw SkeletonError("sensor '" + c.point + "' has no valid orientation in the ReferenceWindow");
+        throw SkeletonError(
+          "sensor '" + c.point + "' has no valid orientation in the ReferenceWindow");
       }
       sum.normalize();
       const Eigen::Quaterniond mean(sum[0], sum[1], sum[2], sum[3]);
@@ -624,10 +634,11 @@ Skeleton::Skeleton(const Options& options, const SignalTable& table, const Progr
       c.referenceMotionDeg = worst;
       if (worst > Opt.referenceToleranceDeg)
       {
-        Warnings.push_back("sensor '" + c.point + "' (segment " + segmentName(c.segment) + ") rotates by " +
-          number(worst) + " deg during the ReferenceWindow [" + number(Opt.referenceStart) + ", " +
-          number(Opt.referenceEnd) + "] s: the subject is not still (tolerance " +
-          number(Opt.referenceToleranceDeg) + " deg)");
+        Warnings.push_back("sensor '" + c.point + "' (segment " + segmentName(c.segment) +
+          ") rotates by " + number(worst) + " deg during the ReferenceWindow [" +
+          number(Opt.referenceStart) + ", " + number(Opt.referenceEnd) +
+          "] s: the subject is not still (tolerance " + number(Opt.referenceToleranceDeg) +
+          " deg)");
       }
       // Gravity direction in sensor axes.
       ref[s].up = ref[s].R0.transpose() * eZ;
@@ -838,7 +849,8 @@ SignalTable Skeleton::jointAngles() const
         continue;
       }
       const Eigen::Matrix3d P = qp.toRotationMatrix(), C = qc.toRotationMatrix();
-      const Eigen::Vector3d a = (Opt.shoulder == ShoulderSequence::XZY && j.sequence == JointSequence::EulerYXY)
+      const Eigen::Vector3d a =
+        (Opt.shoulder == ShoulderSequence::XZY && j.sequence == JointSequence::EulerYXY)
         ? shoulderXZYDeg(segmentSide(j.child), P, C)
         : jointAnglesDeg(j, P, C);
       for (int c = 0; c < 3; ++c)
@@ -852,7 +864,8 @@ SignalTable Skeleton::jointAngles() const
   out.metadata["JointCoordinateSystems"] = Opt.shoulder == ShoulderSequence::XZY
     ? "ISB (Wu et al. 2002, 2005), Cardan Z-X-Y; shoulder X-Z-Y"
     : "ISB (Wu et al. 2002, 2005), Cardan Z-X-Y; shoulder Euler Y-X-Y";
-  out.metadata["IncludedAngle"] = "thesis eq. 3, atan2(|A x B|, A . B) between adjacent segment vectors";
+  out.metadata["IncludedAngle"] =
+    "thesis eq. 3, atan2(|A x B|, A . B) between adjacent segment vectors";
   return out;
 }
 

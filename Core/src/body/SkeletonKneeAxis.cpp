@@ -40,7 +40,8 @@ double percentile(std::vector<double> v, double p)
   {
     return kNaN;
   }
-  const auto k = static_cast<std::size_t>(std::lround(p / 100.0 * static_cast<double>(v.size() - 1)));
+  const auto k =
+    static_cast<std::size_t>(std::lround(p / 100.0 * static_cast<double>(v.size() - 1)));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }
@@ -70,29 +71,35 @@ Eigen::Vector3d row3(const Signal& s, std::size_t i)
 }
 }
 
-void Skeleton::calibrateKneeAxes(const SignalTable& table, const std::array<const Signal*, SegmentCount>& ornt,
-  const std::array<Eigen::Matrix3d, SegmentCount>& R0, const Eigen::Matrix3d& B, std::size_t r0, std::size_t r1)
+void Skeleton::calibrateKneeAxes(const SignalTable& table,
+  const std::array<const Signal*, SegmentCount>& ornt,
+  const std::array<Eigen::Matrix3d, SegmentCount>& R0, const Eigen::Matrix3d& B, std::size_t r0,
+  std::size_t r1)
 {
   const std::size_t rows = Time.size();
   const bool hasStart = std::isfinite(Opt.kneeAxisStart), hasEnd = std::isfinite(Opt.kneeAxisEnd);
   if (hasStart != hasEnd || (hasStart && !(Opt.kneeAxisEnd > Opt.kneeAxisStart)))
   {
-    throw SkeletonError("KneeAxisWindow [" + number(Opt.kneeAxisStart) + ", " + number(Opt.kneeAxisEnd) +
+    throw SkeletonError("KneeAxisWindow [" + number(Opt.kneeAxisStart) + ", " +
+      number(Opt.kneeAxisEnd) +
       "] s: give both ends, end after start (or neither: every row outside the reference window)");
   }
   if (!(Opt.kneeAxisLowPassHz >= 0.0))
   {
-    throw SkeletonError("knee-axis low-pass cutoff must be >= 0 Hz, got " + number(Opt.kneeAxisLowPassHz));
+    throw SkeletonError(
+      "knee-axis low-pass cutoff must be >= 0 Hz, got " + number(Opt.kneeAxisLowPassHz));
   }
   if (!(Opt.kneeAxisMinRangeDeg >= 0.0))
   {
-    throw SkeletonError("knee-axis minimum flexion range must be >= 0 deg, got " + number(Opt.kneeAxisMinRangeDeg));
+    throw SkeletonError(
+      "knee-axis minimum flexion range must be >= 0 deg, got " + number(Opt.kneeAxisMinRangeDeg));
   }
   // Window rows, thinned evenly to at most 20000 for the sign and range checks.
   std::vector<std::size_t> win;
   for (std::size_t i = 0; i < rows; ++i)
   {
-    if (hasStart ? (Time[i] >= Opt.kneeAxisStart && Time[i] <= Opt.kneeAxisEnd) : (i < r0 || i >= r1))
+    if (hasStart ? (Time[i] >= Opt.kneeAxisStart && Time[i] <= Opt.kneeAxisEnd)
+                 : (i < r0 || i >= r1))
     {
       win.push_back(i);
     }
@@ -103,7 +110,8 @@ void Skeleton::calibrateKneeAxes(const SignalTable& table, const std::array<cons
   {
     check.push_back(win[(k * win.size()) / nCheck]);
   }
-  auto calibrationOf = [this](Segment s) -> SegmentCalibration* {
+  auto calibrationOf = [this](Segment s) -> SegmentCalibration*
+  {
     for (auto& c : Calibration)
     {
       if (c.segment == s)
@@ -115,15 +123,18 @@ void Skeleton::calibrateKneeAxes(const SignalTable& table, const std::array<cons
   };
   const std::string windowText = hasStart
     ? "[" + number(Opt.kneeAxisStart) + ", " + number(Opt.kneeAxisEnd) + "] s"
-    : std::string(Opt.mounting == Mounting::Thesis ? "the whole trial" : "the trial outside the ReferenceWindow");
+    : std::string(Opt.mounting == Mounting::Thesis ? "the whole trial"
+                                                   : "the trial outside the ReferenceWindow");
 
   for (int k = 0; k < 2; ++k)
   {
-    const Segment th = static_cast<Segment>(ThighLeft + k), sh = static_cast<Segment>(ShankLeft + k);
+    const Segment th = static_cast<Segment>(ThighLeft + k),
+                  sh = static_cast<Segment>(ShankLeft + k);
     const std::string leg = k == 0 ? "left" : "right";
     KneeAxisCalibration kc;
     kc.side = k == 0 ? -1 : 1;
-    auto finish = [&](bool problem, const std::string& text) {
+    auto finish = [&](bool problem, const std::string& text)
+    {
       kc.message = "knee axis " + leg + ": " + text;
       (problem ? Warnings : Notes).push_back(kc.message);
       KneeAxes.push_back(kc);
@@ -139,7 +150,8 @@ void Skeleton::calibrateKneeAxes(const SignalTable& table, const std::array<cons
     const Signal* g2 = vector3(table, c2->point + "_GYRO");
     if (!g1 || !g2)
     {
-      finish(true, "no 3-component '" + (g1 ? c2->point : c1->point) + "_GYRO' array: mounting kept");
+      finish(
+        true, "no 3-component '" + (g1 ? c2->point : c1->point) + "_GYRO' array: mounting kept");
       continue;
     }
     // Low-passed over the whole trial (runs of finite samples), then the window's rows.
@@ -166,8 +178,9 @@ void Skeleton::calibrateKneeAxes(const SignalTable& table, const std::array<cons
     kc.rmsRateRadS = fit.rmsRate;
     if (!fit.ok || fit.samples < 100)
     {
-      finish(true, "too little knee motion in " + windowText + ": " + std::to_string(fit.samples) +
-        " samples with an angular rate of at least 0.2 rad/s (100 needed); mounting kept");
+      finish(true,
+        "too little knee motion in " + windowText + ": " + std::to_string(fit.samples) +
+          " samples with an angular rate of at least 0.2 rad/s (100 needed); mounting kept");
       continue;
     }
     // j1 from the thigh's trusted mounting: segment +Z (right on both sides).
@@ -181,12 +194,12 @@ void Skeleton::calibrateKneeAxes(const SignalTable& table, const std::array<cons
     kc.thighAxisInSegment = c1->sensorToSegment * j1;
     // The two candidates: j2 or -j2 onto segment +Z.
     double alpha = 0.0;
-    const Eigen::Matrix3d plusA = rotationAboutYOntoZ(c2->sensorToSegment * j2, &alpha) * c2->sensorToSegment;
+    const Eigen::Matrix3d plusA =
+      rotationAboutYOntoZ(c2->sensorToSegment * j2, &alpha) * c2->sensorToSegment;
     const Eigen::Matrix3d minusA = rotY(M_PI) * plusA;
     const bool perSensor = Opt.mounting == Mounting::NPosePerSensorHeading;
-    auto frameFor = [&](const Eigen::Matrix3d& A) -> Eigen::Matrix3d {
-      return perSensor ? Eigen::Matrix3d(B * A * R0[sh].transpose()) : c2->frameCorrection;
-    };
+    auto frameFor = [&](const Eigen::Matrix3d& A) -> Eigen::Matrix3d
+    { return perSensor ? Eigen::Matrix3d(B * A * R0[sh].transpose()) : c2->frameCorrection; };
     const Eigen::Matrix3d plusG = frameFor(plusA), minusG = frameFor(minusA);
     const JointDefinition& knee = jointDefinition("knee_" + leg);
     std::vector<double> flexPlus, flexMinus;
@@ -272,26 +285,29 @@ void Skeleton::calibrateKneeAxes(const SignalTable& table, const std::array<cons
     double rot = alpha / kDeg + (plus ? 0.0 : 180.0);
     rot = std::remainder(rot, 360.0);
     kc.rotationDeg = rot;
-    auto axisText = [](const Eigen::Vector3d& v) {
-      return "(" + number(v.x()) + ", " + number(v.y()) + ", " + number(v.z()) + ")";
-    };
+    auto axisText = [](const Eigen::Vector3d& v)
+    { return "(" + number(v.x()) + ", " + number(v.y()) + ", " + number(v.z()) + ")"; };
     const std::string facts = "fit over " + windowText + " (" + std::to_string(fit.samples) +
-      " samples, residual " + number(fit.rmsResidual) + " rad/s of RMS rate " + number(fit.rmsRate) +
-      " rad/s): thigh axis " + axisText(j1) + " in sensor axes = " + axisText(kc.thighAxisInSegment) +
-      " in segment axes, shank axis " + axisText(kc.shankAxis) + "; sign by " + kc.signRule +
-      (kc.signRule == "acceleration" ? " (rho " + number(kc.accelCorrelation) + ")" : std::string()) +
+      " samples, residual " + number(fit.rmsResidual) + " rad/s of RMS rate " +
+      number(fit.rmsRate) + " rad/s): thigh axis " + axisText(j1) +
+      " in sensor axes = " + axisText(kc.thighAxisInSegment) + " in segment axes, shank axis " +
+      axisText(kc.shankAxis) + "; sign by " + kc.signRule +
+      (kc.signRule == "acceleration" ? " (rho " + number(kc.accelCorrelation) + ")"
+                                     : std::string()) +
       "; flexion 5th-95th percentile " + number(kc.flexionP5) + " to " + number(kc.flexionP95) +
       " deg (other sign " + number(kc.otherSignP5) + " to " + number(kc.otherSignP95) + ")";
     if (kc.flexionP95 - kc.flexionP5 < Opt.kneeAxisMinRangeDeg)
     {
-      finish(true, "too little knee motion: flexion spans " + number(kc.flexionP95 - kc.flexionP5) + " deg (" +
-        number(Opt.kneeAxisMinRangeDeg) + " needed); mounting kept; " + facts);
+      finish(true,
+        "too little knee motion: flexion spans " + number(kc.flexionP95 - kc.flexionP5) + " deg (" +
+          number(Opt.kneeAxisMinRangeDeg) + " needed); mounting kept; " + facts);
       continue;
     }
     c2->sensorToSegment = plus ? plusA : minusA;
     c2->frameCorrection = plus ? plusG : minusG;
     kc.applied = true;
-    finish(false, "shank mounting turned " + number(kc.rotationDeg) + " deg about its long axis; " + facts);
+    finish(false,
+      "shank mounting turned " + number(kc.rotationDeg) + " deg about its long axis; " + facts);
   }
 }
 

@@ -12,8 +12,8 @@ namespace imu
 namespace stream
 {
 
-SkeletonStream::SkeletonStream(
-  const skeleton::Options& options, const SignalTable& calibrationTable, const skeleton::ProgressFunction& progress)
+SkeletonStream::SkeletonStream(const skeleton::Options& options,
+  const SignalTable& calibrationTable, const skeleton::ProgressFunction& progress)
   : Calibrated(new skeleton::Skeleton(options, calibrationTable, progress))
 {
   const skeleton::Options& o = this->Calibrated->options();
@@ -48,14 +48,15 @@ void SkeletonStream::process(
     const Signal* q = table.find(c.point + "_ORNT");
     if (!q || q->components() != 4 || q->values.size() != table.rows() * 4)
     {
-      throw skeleton::SkeletonError("the live table has no 4-component '" + c.point + "_ORNT' for segment '" +
-        skeleton::segmentName(c.segment) + "'");
+      throw skeleton::SkeletonError("the live table has no 4-component '" + c.point +
+        "_ORNT' for segment '" + skeleton::segmentName(c.segment) + "'");
     }
     const Eigen::Matrix3d At = c.sensorToSegment.transpose();
     Eigen::Quaterniond& prev = this->Previous[c.segment];
     for (std::size_t i = 0; i < n; ++i)
     {
-      Eigen::Quaterniond qi(q->at(from + i, 0), q->at(from + i, 1), q->at(from + i, 2), q->at(from + i, 3));
+      Eigen::Quaterniond qi(
+        q->at(from + i, 0), q->at(from + i, 1), q->at(from + i, 2), q->at(from + i, 3));
       const double norm = qi.norm();
       if (!std::isfinite(norm) || norm < 1e-9)
       {
@@ -82,13 +83,15 @@ void SkeletonStream::process(
       const auto& j = joints[k];
       const double* vp = rowQ + 4 * j.parent;
       const double* vc = rowQ + 4 * j.child;
-      if (!sk.hasSegment(j.parent) || !sk.hasSegment(j.child) || !std::isfinite(vp[0]) || !std::isfinite(vc[0]))
+      if (!sk.hasSegment(j.parent) || !sk.hasSegment(j.child) || !std::isfinite(vp[0]) ||
+        !std::isfinite(vc[0]))
       {
         continue;
       }
       const Eigen::Quaterniond qp(vp[0], vp[1], vp[2], vp[3]), qc(vc[0], vc[1], vc[2], vc[3]);
       const Eigen::Matrix3d P = qp.toRotationMatrix(), C = qc.toRotationMatrix();
-      const Eigen::Vector3d a = (o.shoulder == skeleton::ShoulderSequence::XZY && j.sequence == JointSequence::EulerYXY)
+      const Eigen::Vector3d a =
+        (o.shoulder == skeleton::ShoulderSequence::XZY && j.sequence == JointSequence::EulerYXY)
         ? skeleton::shoulderXZYDeg(segmentSide(j.child), P, C)
         : jointAnglesDeg(j, P, C);
       double* out = angles + i * this->Width + 4 * k;
@@ -114,7 +117,8 @@ skeleton::Figure SkeletonStream::figure(const double* segmentQuatRow) const
     R[s] = ok[s] ? Eigen::Quaterniond(v[0], v[1], v[2], v[3]).toRotationMatrix()
                  : Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());
   }
-  return skeleton::assemble(this->Calibrated->options().lengths, R, ok, this->Calibrated->options().root);
+  return skeleton::assemble(
+    this->Calibrated->options().lengths, R, ok, this->Calibrated->options().root);
 }
 
 } // namespace stream

@@ -52,8 +52,8 @@ void checkCutoff(double f, const char* what, double fs)
 {
   if (!(f > 0.0) || !(f < 0.5 * fs))
   {
-    throw std::invalid_argument(std::string(what) + " " + formatNumber(f) +
-      " Hz is outside (0, " + formatNumber(0.5 * fs) +
+    throw std::invalid_argument(std::string(what) + " " + formatNumber(f) + " Hz is outside (0, " +
+      formatNumber(0.5 * fs) +
       ") Hz: it must be above 0 and below the Nyquist frequency, half the sampling rate of " +
       formatNumber(fs) + " Hz");
   }
@@ -197,13 +197,15 @@ ComplexVector conjugateRepresentatives(ComplexVector z)
     return z;
   }
   const double tol = 100.0 * std::numeric_limits<double>::epsilon();
-  std::stable_sort(z.begin(), z.end(), [](const Complex& a, const Complex& b) {
-    if (a.real() != b.real())
+  std::stable_sort(z.begin(), z.end(),
+    [](const Complex& a, const Complex& b)
     {
-      return a.real() < b.real();
-    }
-    return std::abs(a.imag()) < std::abs(b.imag());
-  });
+      if (a.real() != b.real())
+      {
+        return a.real() < b.real();
+      }
+      return std::abs(a.imag()) < std::abs(b.imag());
+    });
   ComplexVector reals;
   ComplexVector positive;
   ComplexVector negative;
@@ -229,9 +231,8 @@ ComplexVector conjugateRepresentatives(ComplexVector z)
   // Runs of (nearly) equal real part are ordered by |imag| so that the two
   // halves line up pair by pair.
   const std::size_t m = positive.size();
-  const auto byImag = [](const Complex& a, const Complex& b) {
-    return std::abs(a.imag()) < std::abs(b.imag());
-  };
+  const auto byImag = [](const Complex& a, const Complex& b)
+  { return std::abs(a.imag()) < std::abs(b.imag()); };
   std::size_t start = 0;
   while (start < m)
   {
@@ -342,7 +343,8 @@ std::size_t countReal(const ComplexVector& v)
 /// state are local arrays the compiler keeps in registers (or spills to L1).
 /// `state` is laid out [k][section][2].
 template <int NS, int K>
-void passLanes(const SosMatrix& sos, double* const* lanes, std::size_t n, bool backward, double* state)
+void passLanes(
+  const SosMatrix& sos, double* const* lanes, std::size_t n, bool backward, double* state)
 {
   double b0[NS], b1[NS], b2[NS], a1[NS], a2[NS];
   for (int s = 0; s < NS; ++s)
@@ -566,8 +568,8 @@ ZpkFilter butterworthZpk(
   const double fs = samplingFrequencyHz;
   if (!std::isfinite(fs) || !(fs > 0.0))
   {
-    throw std::invalid_argument("Butterworth filter: the sampling rate " + formatNumber(fs) +
-      " Hz is not a positive number");
+    throw std::invalid_argument(
+      "Butterworth filter: the sampling rate " + formatNumber(fs) + " Hz is not a positive number");
   }
   if (order < 1 || order > MaxButterworthOrder)
   {
@@ -575,7 +577,8 @@ ZpkFilter butterworthZpk(
       " is outside 1.." + std::to_string(MaxButterworthOrder));
   }
   const bool twoEdges = band == FilterBand::BandPass || band == FilterBand::BandStop;
-  checkCutoff(cutoffHz, twoEdges ? "Butterworth filter: lower cutoff" : "Butterworth filter: cutoff", fs);
+  checkCutoff(
+    cutoffHz, twoEdges ? "Butterworth filter: lower cutoff" : "Butterworth filter: cutoff", fs);
   if (twoEdges)
   {
     checkCutoff(cutoff2Hz, "Butterworth filter: upper cutoff", fs);
@@ -830,7 +833,8 @@ void sosfiltInPlace(const SosMatrix& sos, double* x, std::size_t n, std::array<d
 void sosfiltfilt(const SosMatrix& sos, const double* x, double* y, std::size_t n, long padlen)
 {
   checkSos(sos);
-  const std::size_t edge = padlen < 0 ? sosfiltfiltDefaultPadding(sos) : static_cast<std::size_t>(padlen);
+  const std::size_t edge =
+    padlen < 0 ? sosfiltfiltDefaultPadding(sos) : static_cast<std::size_t>(padlen);
   if (n == 0 || n <= edge)
   {
     throw std::invalid_argument("sosfiltfilt: the signal length " + std::to_string(n) +

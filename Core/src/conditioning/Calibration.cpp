@@ -108,7 +108,8 @@ std::string methodName(AccelerometerMethod m)
 
 bool parseMethod(const std::string& name, MagnetometerMethod& m)
 {
-  for (auto v : { MagnetometerMethod::None, MagnetometerMethod::MinMax, MagnetometerMethod::Ellipsoid })
+  for (auto v :
+    { MagnetometerMethod::None, MagnetometerMethod::MinMax, MagnetometerMethod::Ellipsoid })
   {
     if (methodName(v) == name)
     {
@@ -282,7 +283,8 @@ double sphereCoverage(const std::vector<Eigen::Vector3d>& v, int bands, int sect
     const Eigen::Vector3d d = x / r;
     // Equal heights in z are equal areas (Archimedes), equal longitudes too.
     int band = static_cast<int>(std::floor((d.z() + 1.0) / 2.0 * bands));
-    int sector = static_cast<int>(std::floor((std::atan2(d.y(), d.x()) + M_PI) / (2.0 * M_PI) * sectors));
+    int sector =
+      static_cast<int>(std::floor((std::atan2(d.y(), d.x()) + M_PI) / (2.0 * M_PI) * sectors));
     band = std::min(std::max(band, 0), bands - 1);
     sector = std::min(std::max(sector, 0), sectors - 1);
     unsigned char& h = hit[static_cast<std::size_t>(band) * sectors + sector];
@@ -296,13 +298,14 @@ double sphereCoverage(const std::vector<Eigen::Vector3d>& v, int bands, int sect
 }
 
 // ---------------------------------------------------------------------------
-MagnetometerCalibration fitMinMax(const std::vector<Eigen::Vector3d>& raw, const MagnetometerOptions& options)
+MagnetometerCalibration fitMinMax(
+  const std::vector<Eigen::Vector3d>& raw, const MagnetometerOptions& options)
 {
   const auto m = finiteOnly(raw);
   if (m.size() < 2)
   {
-    throw CalibrationError("min/max needs at least 2 finite magnetometer samples, got " +
-      std::to_string(m.size()));
+    throw CalibrationError(
+      "min/max needs at least 2 finite magnetometer samples, got " + std::to_string(m.size()));
   }
   MagnetometerCalibration c;
   c.method = MagnetometerMethod::MinMax;
@@ -331,7 +334,8 @@ MagnetometerCalibration fitMinMax(const std::vector<Eigen::Vector3d>& raw, const
   return c;
 }
 
-MagnetometerCalibration fitEllipsoid(const std::vector<Eigen::Vector3d>& raw, const MagnetometerOptions& options)
+MagnetometerCalibration fitEllipsoid(
+  const std::vector<Eigen::Vector3d>& raw, const MagnetometerOptions& options)
 {
   const auto m = finiteOnly(raw);
   if (m.size() < 10)
@@ -379,8 +383,9 @@ MagnetometerCalibration fitEllipsoid(const std::vector<Eigen::Vector3d>& raw, co
   const double amax = ea.eigenvalues().cwiseAbs().maxCoeff();
   if (!(amax > 0.0) || ea.eigenvalues().cwiseAbs().minCoeff() < 1e-9 * amax)
   {
-    throw CalibrationError("the fitted quadric is degenerate (not an ellipsoid): the recording does "
-                           "not turn the sensor through enough directions");
+    throw CalibrationError(
+      "the fitted quadric is degenerate (not an ellipsoid): the recording does "
+      "not turn the sensor through enough directions");
   }
   const Eigen::Vector3d c = -A.ldlt().solve(beta);
   const double k = c.dot(A * c) - p[9];
@@ -415,12 +420,14 @@ MagnetometerCalibration fitEllipsoid(const std::vector<Eigen::Vector3d>& raw, co
 }
 
 // ---------------------------------------------------------------------------
-AccelerometerCalibration fitAccelerometer(const std::vector<Eigen::Vector3d>& rawMeans, double gravity)
+AccelerometerCalibration fitAccelerometer(
+  const std::vector<Eigen::Vector3d>& rawMeans, double gravity)
 {
   const auto means = finiteOnly(rawMeans);
   if (means.size() < 6)
   {
-    throw CalibrationError("the multi-position accelerometer fit needs at least 6 still positions, found " +
+    throw CalibrationError(
+      "the multi-position accelerometer fit needs at least 6 still positions, found " +
       std::to_string(means.size()));
   }
   if (!(gravity > 0.0))
@@ -442,8 +449,9 @@ AccelerometerCalibration fitAccelerometer(const std::vector<Eigen::Vector3d>& ra
   const double spread = svd.singularValues()[2] / std::sqrt(static_cast<double>(means.size()));
   if (spread < 0.2)
   {
-    throw CalibrationError("the still positions do not point in enough different directions (spread " +
-      num(spread) + " < 0.2): hold the sensor with each axis up and down");
+    throw CalibrationError(
+      "the still positions do not point in enough different directions (spread " + num(spread) +
+      " < 0.2): hold the sensor with each axis up and down");
   }
   // Gauss-Newton on r_i = |k o (a_i - b)| - g, x = (k, b).
   Eigen::Vector3d k = Eigen::Vector3d::Ones(), b = Eigen::Vector3d::Zero();
@@ -468,7 +476,8 @@ AccelerometerCalibration fitAccelerometer(const std::vector<Eigen::Vector3d>& ra
     Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(J);
     if (qr.rank() < 6)
     {
-      throw CalibrationError("the still positions do not determine offset and scale of all three axes");
+      throw CalibrationError(
+        "the still positions do not determine offset and scale of all three axes");
     }
     const Eigen::VectorXd dx = qr.solve(-r);
     k += dx.head<3>();
@@ -516,7 +525,8 @@ const Signal* find3(const SignalTable& t, const std::string& point, const std::s
 }
 }
 
-Calibration calibrate(const SignalTable& rec, const Options& options, const ProgressFunction& progress)
+Calibration calibrate(
+  const SignalTable& rec, const Options& options, const ProgressFunction& progress)
 {
   const std::size_t N = rec.rows();
   if (N == 0)
@@ -527,7 +537,8 @@ Calibration calibrate(const SignalTable& rec, const Options& options, const Prog
   {
     if (!std::isfinite(rec.time[i]) || (i > 0 && rec.time[i] < rec.time[i - 1]))
     {
-      throw CalibrationError("the calibration recording's time column is not finite and non-decreasing at row " +
+      throw CalibrationError(
+        "the calibration recording's time column is not finite and non-decreasing at row " +
         std::to_string(i) + " (t = " + num(rec.time[i], 10) + " s)");
     }
   }
@@ -542,7 +553,8 @@ Calibration calibrate(const SignalTable& rec, const Options& options, const Prog
     options.accelerometer != AccelerometerMethod::None;
   if (needStill && !(fs > 0.0))
   {
-    throw CalibrationError("the calibration recording has no sampling frequency and no time span to derive it from");
+    throw CalibrationError(
+      "the calibration recording has no sampling frequency and no time span to derive it from");
   }
   std::size_t wBegin = 0, wEnd = N;
   if (options.gyroscope == GyroscopeMethod::TimeWindow)
@@ -552,13 +564,14 @@ Calibration calibrate(const SignalTable& rec, const Options& options, const Prog
       throw CalibrationError("the gyroscope-bias time window [" + num(options.windowStart) + ", " +
         num(options.windowEnd) + "] s is empty (end must be after start)");
     }
-    wBegin = std::lower_bound(rec.time.begin(), rec.time.end(), options.windowStart) - rec.time.begin();
+    wBegin =
+      std::lower_bound(rec.time.begin(), rec.time.end(), options.windowStart) - rec.time.begin();
     wEnd = std::upper_bound(rec.time.begin(), rec.time.end(), options.windowEnd) - rec.time.begin();
     if (wEnd <= wBegin)
     {
       throw CalibrationError("the gyroscope-bias time window [" + num(options.windowStart) + ", " +
-        num(options.windowEnd) + "] s holds no sample (the recording spans [" + num(rec.time.front()) +
-        ", " + num(rec.time.back()) + "] s)");
+        num(options.windowEnd) + "] s holds no sample (the recording spans [" +
+        num(rec.time.front()) + ", " + num(rec.time.back()) + "] s)");
     }
   }
 
@@ -587,15 +600,17 @@ Calibration calibrate(const SignalTable& rec, const Options& options, const Prog
     {
       if (!magn)
       {
-        sc.warnings.push_back(point + ": no 3-component " + point + "_MAGN signal; magnetometer not calibrated");
+        sc.warnings.push_back(
+          point + ": no 3-component " + point + "_MAGN signal; magnetometer not calibrated");
       }
       else
       {
         try
         {
           const auto samples = rowsOf(*magn, 0, N);
-          sc.magn = options.magnetometer == MagnetometerMethod::MinMax ? fitMinMax(samples, options.magn)
-                                                                       : fitEllipsoid(samples, options.magn);
+          sc.magn = options.magnetometer == MagnetometerMethod::MinMax
+            ? fitMinMax(samples, options.magn)
+            : fitEllipsoid(samples, options.magn);
           if (sc.magn.coverage < options.magn.minimumCoverage)
           {
             sc.warnings.push_back(point + ": the magnetometer calibration covers only " +
@@ -615,7 +630,8 @@ Calibration calibrate(const SignalTable& rec, const Options& options, const Prog
     if (needStill && gyro)
     {
       const double* a = accel ? accel->values.data() : nullptr;
-      const StillDetection det = detectStill(gyro->values.data(), a, wBegin, wEnd, fs, options.still);
+      const StillDetection det =
+        detectStill(gyro->values.data(), a, wBegin, wEnd, fs, options.still);
       if (options.gyroscope == GyroscopeMethod::TimeWindow)
       {
         // Refuse a window in which the sensor moved.
@@ -643,12 +659,12 @@ Calibration calibrate(const SignalTable& rec, const Options& options, const Prog
           else
           {
             why = "the mean gyroscope norm reaches " + num(maxG) + " rad/s (threshold " +
-              num(options.still.gyroThreshold) + ") and the std of the accelerometer norm " + num(maxA) +
-              " m/s^2 (threshold " + num(options.still.accelThreshold) + ")";
+              num(options.still.gyroThreshold) + ") and the std of the accelerometer norm " +
+              num(maxA) + " m/s^2 (threshold " + num(options.still.accelThreshold) + ")";
           }
           throw CalibrationError(point + ": the sensor moved in the gyroscope-bias time window [" +
-            num(options.windowStart) + ", " + num(options.windowEnd) + "] s: from t = " +
-            num(rec.time[wBegin + firstMoving], 6) + " s " + why);
+            num(options.windowStart) + ", " + num(options.windowEnd) +
+            "] s: from t = " + num(rec.time[wBegin + firstMoving], 6) + " s " + why);
         }
         GyroscopeCalibration g;
         g.method = GyroscopeMethod::TimeWindow;
@@ -665,7 +681,8 @@ Calibration calibrate(const SignalTable& rec, const Options& options, const Prog
           var += (v - mean).cwiseAbs2();
         }
         g.offset = mean;
-        g.noiseStd = (var / static_cast<double>(std::max<std::size_t>(1, w.size() - 1))).cwiseSqrt();
+        g.noiseStd =
+          (var / static_cast<double>(std::max<std::size_t>(1, w.size() - 1))).cwiseSqrt();
         g.samples = w.size();
         g.windowStart = rec.time[wBegin];
         g.windowEnd = rec.time[wEnd - 1];
@@ -676,8 +693,8 @@ Calibration calibrate(const SignalTable& rec, const Options& options, const Prog
         if (det.segments.empty())
         {
           sc.warnings.push_back(point + ": gyroscope not calibrated: no still period of at least " +
-            num(options.still.minimumDuration) + " s found (longest still run " + num(det.longestStill, 3) +
-            " s); give a time window or relax the thresholds");
+            num(options.still.minimumDuration) + " s found (longest still run " +
+            num(det.longestStill, 3) + " s); give a time window or relax the thresholds");
         }
         else
         {
@@ -696,7 +713,8 @@ Calibration calibrate(const SignalTable& rec, const Options& options, const Prog
           }
           sc.gyro.method = GyroscopeMethod::AutoStill;
           sc.gyro.offset = mean;
-          sc.gyro.noiseStd = (var / static_cast<double>(std::max<std::size_t>(1, w.size() - 1))).cwiseSqrt();
+          sc.gyro.noiseStd =
+            (var / static_cast<double>(std::max<std::size_t>(1, w.size() - 1))).cwiseSqrt();
           sc.gyro.samples = w.size();
           sc.gyro.windowStart = rec.time[wBegin + seg.first];
           sc.gyro.windowEnd = rec.time[wBegin + seg.second - 1];
@@ -706,7 +724,8 @@ Calibration calibrate(const SignalTable& rec, const Options& options, const Prog
       {
         if (!accel)
         {
-          sc.warnings.push_back(point + ": no 3-component " + point + "_ACCEL signal; accelerometer not calibrated");
+          sc.warnings.push_back(
+            point + ": no 3-component " + point + "_ACCEL signal; accelerometer not calibrated");
         }
         else
         {

@@ -66,9 +66,9 @@ public:
       p = p.substr(0, p.rfind('/'));
       it = this->Doc.keys.find(p);
     }
-    const std::string at = it == this->Doc.keys.end()
-      ? std::string()
-      : " (line " + std::to_string(it->second.line) + ", column " + std::to_string(it->second.column) + ")";
+    const std::string at = it == this->Doc.keys.end() ? std::string()
+                                                      : " (line " +
+        std::to_string(it->second.line) + ", column " + std::to_string(it->second.column) + ")";
     // Keys are untrusted: no raw control byte (a NUL would cut the message short).
     const std::string p0 = path.empty() ? std::string("/") : path;
     const std::string shown = imu::text::printable(p0, p0.size());
@@ -85,7 +85,8 @@ public:
     return *it;
   }
 
-  void onlyMembers(const json& obj, const std::string& path, std::initializer_list<const char*> allowed) const
+  void onlyMembers(
+    const json& obj, const std::string& path, std::initializer_list<const char*> allowed) const
   {
     for (auto it = obj.begin(); it != obj.end(); ++it)
     {
@@ -193,7 +194,8 @@ public:
     }
     if (det < 0)
     {
-      this->fail(path, "the matrix mirrors the axes (determinant " + num(det) +
+      this->fail(path,
+        "the matrix mirrors the axes (determinant " + num(det) +
           "); a calibration matrix keeps their handedness");
     }
     return out;
@@ -213,7 +215,8 @@ public:
     const std::string u = this->string(this->member(obj, path, "unit"), path + "/unit");
     if (u != expected)
     {
-      this->fail(path + "/unit", "unit \"" + u + "\" is not \"" + expected + "\" (the contract unit)");
+      this->fail(
+        path + "/unit", "unit \"" + u + "\" is not \"" + expected + "\" (the contract unit)");
     }
   }
 
@@ -233,16 +236,16 @@ std::string toJson(const Calibration& calibration)
     const auto& m = s.magn;
     e["MAGN"] = { { "method", methodName(m.method) }, { "unit", "uT" }, { "offset", vec(m.offset) },
       { "matrix", mat(m.matrix) }, { "minimum", vec(m.minimum) }, { "maximum", vec(m.maximum) },
-      { "fieldMagnitude", m.fieldMagnitude }, { "residual", m.residual }, { "coverage", m.coverage },
-      { "samples", m.samples } };
+      { "fieldMagnitude", m.fieldMagnitude }, { "residual", m.residual },
+      { "coverage", m.coverage }, { "samples", m.samples } };
     const auto& g = s.gyro;
-    e["GYRO"] = { { "method", methodName(g.method) }, { "unit", "rad/s" }, { "offset", vec(g.offset) },
-      { "noiseStd", vec(g.noiseStd) }, { "windowStart", g.windowStart }, { "windowEnd", g.windowEnd },
-      { "samples", g.samples } };
+    e["GYRO"] = { { "method", methodName(g.method) }, { "unit", "rad/s" },
+      { "offset", vec(g.offset) }, { "noiseStd", vec(g.noiseStd) },
+      { "windowStart", g.windowStart }, { "windowEnd", g.windowEnd }, { "samples", g.samples } };
     const auto& a = s.accel;
-    e["ACCEL"] = { { "method", methodName(a.method) }, { "unit", "m/s^2" }, { "offset", vec(a.offset) },
-      { "matrix", mat(a.matrix) }, { "gravity", a.gravity }, { "residual", a.residual },
-      { "positions", a.positions } };
+    e["ACCEL"] = { { "method", methodName(a.method) }, { "unit", "m/s^2" },
+      { "offset", vec(a.offset) }, { "matrix", mat(a.matrix) }, { "gravity", a.gravity },
+      { "residual", a.residual }, { "positions", a.positions } };
     sensors[s.point] = e;
   }
   json doc = { { "format", kFormat }, { "version", kVersion }, { "source", calibration.source },
@@ -276,7 +279,8 @@ Calibration fromJson(const std::string& text, const std::string& where)
   const json& version = rd.member(doc, "", "version");
   if (!version.is_number_integer() || version.get<long long>() != kVersion)
   {
-    rd.fail("/version", "unsupported version (this build reads version " + std::to_string(kVersion) + ")");
+    rd.fail("/version",
+      "unsupported version (this build reads version " + std::to_string(kVersion) + ")");
   }
   Calibration cal;
   if (doc.contains("source"))
@@ -286,7 +290,8 @@ Calibration fromJson(const std::string& text, const std::string& where)
   const json& sensors = rd.member(doc, "", "sensors");
   if (!sensors.is_object())
   {
-    rd.fail("/sensors", std::string("expected an object keyed by tracked point, got ") + sensors.type_name());
+    rd.fail("/sensors",
+      std::string("expected an object keyed by tracked point, got ") + sensors.type_name());
   }
   for (auto it = sensors.begin(); it != sensors.end(); ++it)
   {
@@ -318,8 +323,9 @@ Calibration fromJson(const std::string& text, const std::string& where)
       {
         rd.fail(p, "expected an object");
       }
-      rd.onlyMembers(m, p, { "method", "unit", "offset", "matrix", "minimum", "maximum", "fieldMagnitude",
-                             "residual", "coverage", "samples" });
+      rd.onlyMembers(m, p,
+        { "method", "unit", "offset", "matrix", "minimum", "maximum", "fieldMagnitude", "residual",
+          "coverage", "samples" });
       if (!parseMethod(rd.string(rd.member(m, p, "method"), p + "/method"), sc.magn.method))
       {
         rd.fail(p + "/method", "unknown method (None, MinMax, Ellipsoid)");
@@ -349,7 +355,8 @@ Calibration fromJson(const std::string& text, const std::string& where)
       {
         rd.fail(p, "expected an object");
       }
-      rd.onlyMembers(g, p, { "method", "unit", "offset", "noiseStd", "windowStart", "windowEnd", "samples" });
+      rd.onlyMembers(
+        g, p, { "method", "unit", "offset", "noiseStd", "windowStart", "windowEnd", "samples" });
       if (!parseMethod(rd.string(rd.member(g, p, "method"), p + "/method"), sc.gyro.method))
       {
         rd.fail(p + "/method", "unknown method (None, AutoStill, TimeWindow)");
@@ -373,7 +380,8 @@ Calibration fromJson(const std::string& text, const std::string& where)
       {
         rd.fail(p, "expected an object");
       }
-      rd.onlyMembers(a, p, { "method", "unit", "offset", "matrix", "gravity", "residual", "positions" });
+      rd.onlyMembers(
+        a, p, { "method", "unit", "offset", "matrix", "gravity", "residual", "positions" });
       if (!parseMethod(rd.string(rd.member(a, p, "method"), p + "/method"), sc.accel.method))
       {
         rd.fail(p + "/method", "unknown method (None, MultiPosition)");
@@ -384,7 +392,8 @@ Calibration fromJson(const std::string& text, const std::string& where)
       const double inf = std::numeric_limits<double>::infinity();
       sc.accel.gravity = rd.number(a, p, "gravity", imu::kStandardGravity, 1e-9, inf);
       sc.accel.residual = rd.number(a, p, "residual", 0.0, 0.0, inf);
-      sc.accel.positions = static_cast<int>(std::min<std::size_t>(rd.count(a, p, "positions"), 1u << 30));
+      sc.accel.positions =
+        static_cast<int>(std::min<std::size_t>(rd.count(a, p, "positions"), 1u << 30));
     }
     cal.sensors.push_back(std::move(sc));
   }
@@ -410,7 +419,8 @@ Calibration loadJson(const std::string& fileName)
   std::string text;
   try
   {
-    text = imu::io::readRegularFile(fileName, 16u << 20); // a calibration of hundreds of sensors is < 1 MB
+    text = imu::io::readRegularFile(
+      fileName, 16u << 20); // a calibration of hundreds of sensors is < 1 MB
   }
   catch (const imu::io::FileError& e)
   {

@@ -36,7 +36,8 @@ const char* methodName(Method m)
 
 bool parseMethod(const std::string& name, Method& method)
 {
-  const Method all[] = { Method::Trust, Method::Madgwick, Method::Mahony, Method::VQF, Method::VQFOffline };
+  const Method all[] = { Method::Trust, Method::Madgwick, Method::Mahony, Method::VQF,
+    Method::VQFOffline };
   for (Method m : all)
   {
     const std::string ref = methodName(m);
@@ -47,7 +48,8 @@ bool parseMethod(const std::string& name, Method& method)
     bool same = true;
     for (std::size_t i = 0; i < ref.size() && same; ++i)
     {
-      same = std::tolower(static_cast<unsigned char>(ref[i])) == std::tolower(static_cast<unsigned char>(name[i]));
+      same = std::tolower(static_cast<unsigned char>(ref[i])) ==
+        std::tolower(static_cast<unsigned char>(name[i]));
     }
     if (same)
     {
@@ -66,7 +68,8 @@ void validate(const Samples& s)
   }
   if (!s.time || !s.gyr || !s.acc)
   {
-    throw std::invalid_argument("orientation fusion: time, gyroscope and accelerometer samples are required");
+    throw std::invalid_argument(
+      "orientation fusion: time, gyroscope and accelerometer samples are required");
   }
   for (std::size_t k = 0; k < s.n; ++k)
   {
@@ -80,8 +83,9 @@ void validate(const Samples& s)
     {
       std::ostringstream msg;
       msg.precision(17);
-      msg << "orientation fusion: time stamps must increase, but sample " << k << " (t = " << s.time[k]
-          << " s) does not come after sample " << k - 1 << " (t = " << s.time[k - 1] << " s)";
+      msg << "orientation fusion: time stamps must increase, but sample " << k
+          << " (t = " << s.time[k] << " s) does not come after sample " << k - 1
+          << " (t = " << s.time[k - 1] << " s)";
       throw std::invalid_argument(msg.str());
     }
   }
@@ -95,7 +99,8 @@ void validateContinuation(const Samples& chunk, double lastTime, std::size_t off
   }
   if (!chunk.time || !chunk.gyr || !chunk.acc)
   {
-    throw std::invalid_argument("orientation fusion: time, gyroscope and accelerometer samples are required");
+    throw std::invalid_argument(
+      "orientation fusion: time, gyroscope and accelerometer samples are required");
   }
   for (std::size_t k = 0; k < chunk.n; ++k)
   {
@@ -129,7 +134,8 @@ Eigen::Quaterniond tiltCorrected(const Eigen::Quaterniond& q, const Eigen::Vecto
   // Shortest rotation taking the measured up onto earth z, about the horizontal
   // axis upMeasured x z (for an upside-down reading Eigen picks some axis
   // orthogonal to both, still a horizontal one).
-  const Eigen::Quaterniond c = Eigen::Quaterniond::FromTwoVectors(upMeasured, Eigen::Vector3d::UnitZ());
+  const Eigen::Quaterniond c =
+    Eigen::Quaterniond::FromTwoVectors(upMeasured, Eigen::Vector3d::UnitZ());
   return (c * q).normalized();
 }
 

@@ -22,8 +22,8 @@ bool givenInitial(const std::array<double, 4>& q)
 /// ENU frame of q (Madgwick's magnetic distortion compensation: the field
 /// measured in the earth frame, its horizontal part put on North). False when
 /// the field is zero.
-bool referenceField(const Eigen::Quaterniond& q, const Eigen::Vector3d& m, Eigen::Vector3d& mUnit, double& bn,
-  double& bu)
+bool referenceField(const Eigen::Quaterniond& q, const Eigen::Vector3d& m, Eigen::Vector3d& mUnit,
+  double& bn, double& bu)
 {
   const double mn = m.norm();
   if (!(mn > 0.0))
@@ -39,8 +39,8 @@ bool referenceField(const Eigen::Quaterniond& q, const Eigen::Vector3d& m, Eigen
 
 } // namespace
 
-void madgwickGradient(const Eigen::Quaterniond& q, const Eigen::Vector3d& a, const Eigen::Vector3d* m,
-  double bn, double bu, double grad[4])
+void madgwickGradient(const Eigen::Quaterniond& q, const Eigen::Vector3d& a,
+  const Eigen::Vector3d* m, double bn, double bu, double grad[4])
 {
   const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
   // Gravity: f_g = R^T (0,0,1) - a, R^T (0,0,1) = third row of R(q).
@@ -68,8 +68,10 @@ void madgwickGradient(const Eigen::Quaterniond& q, const Eigen::Vector3d& a, con
   grad[0] += (2.0 * bn * z - 2.0 * bu * y) * fb0 + 2.0 * bu * x * fb1 - 2.0 * bn * x * fb2;
   grad[1] += (2.0 * bn * y + 2.0 * bu * z) * fb0 + (-4.0 * bn * x + 2.0 * bu * w) * fb1 +
     (-2.0 * bn * w - 4.0 * bu * x) * fb2;
-  grad[2] += (2.0 * bn * x - 2.0 * bu * w) * fb0 + 2.0 * bu * z * fb1 + (2.0 * bn * z - 4.0 * bu * y) * fb2;
-  grad[3] += (2.0 * bn * w + 2.0 * bu * x) * fb0 + (-4.0 * bn * z + 2.0 * bu * y) * fb1 + 2.0 * bn * y * fb2;
+  grad[2] +=
+    (2.0 * bn * x - 2.0 * bu * w) * fb0 + 2.0 * bu * z * fb1 + (2.0 * bn * z - 4.0 * bu * y) * fb2;
+  grad[3] +=
+    (2.0 * bn * w + 2.0 * bu * x) * fb0 + (-4.0 * bn * z + 2.0 * bu * y) * fb1 + 2.0 * bn * y * fb2;
 }
 
 namespace
@@ -142,11 +144,13 @@ void checkMahony(const MahonyParams& p)
 }
 
 /// Madgwick over already validated samples, continuing `state`.
-void madgwickChunk(const Samples& s, const MadgwickParams& p, ClassicLoopState& state, double* quatOut)
+void madgwickChunk(
+  const Samples& s, const MadgwickParams& p, ClassicLoopState& state, double* quatOut)
 {
   runSampleLoop(s, p.initial, state, quatOut,
     [&](Eigen::Quaterniond& q, const Eigen::Map<const Eigen::Vector3d>& w,
-      const Eigen::Map<const Eigen::Vector3d>& a, const Eigen::Vector3d& m, double dt) {
+      const Eigen::Map<const Eigen::Vector3d>& a, const Eigen::Vector3d& m, double dt)
+    {
       // Rate of change from the gyroscope: 1/2 q (x) (0, w).
       Eigen::Quaterniond dq = q * Eigen::Quaterniond(0.0, w.x(), w.y(), w.z());
       Eigen::Vector4d qdot = 0.5 * dq.coeffs(); // Eigen order x, y, z, w
@@ -174,12 +178,13 @@ void madgwickChunk(const Samples& s, const MadgwickParams& p, ClassicLoopState& 
 }
 
 /// Mahony over already validated samples, continuing `state` and the bias estimate.
-void mahonyChunk(
-  const Samples& s, const MahonyParams& p, ClassicLoopState& state, Eigen::Vector3d& bias, double* quatOut)
+void mahonyChunk(const Samples& s, const MahonyParams& p, ClassicLoopState& state,
+  Eigen::Vector3d& bias, double* quatOut)
 {
   runSampleLoop(s, p.initial, state, quatOut,
     [&](Eigen::Quaterniond& q, const Eigen::Map<const Eigen::Vector3d>& w,
-      const Eigen::Map<const Eigen::Vector3d>& a, const Eigen::Vector3d& m, double dt) {
+      const Eigen::Map<const Eigen::Vector3d>& a, const Eigen::Vector3d& m, double dt)
+    {
       // w_mes = sum of measured x estimated directions (sensor axes).
       Eigen::Vector3d e = Eigen::Vector3d::Zero();
       const double an = a.norm();

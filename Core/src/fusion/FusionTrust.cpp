@@ -22,7 +22,8 @@ double gyroTrustAxis(double rate, double fullScale)
 
 double gyroTrust(const double w[3], double fullScale)
 {
-  return (gyroTrustAxis(w[0], fullScale) + gyroTrustAxis(w[1], fullScale) + gyroTrustAxis(w[2], fullScale)) /
+  return (gyroTrustAxis(w[0], fullScale) + gyroTrustAxis(w[1], fullScale) +
+           gyroTrustAxis(w[2], fullScale)) /
     3.0;
 }
 
@@ -76,10 +77,10 @@ Eigen::Quaterniond slerpShortArc(const Eigen::Quaterniond& a, const Eigen::Quate
   T[0] = 1.0;
   U[0] = 1.0;
   // 1 / ((2n+2)(2n+3)) and 1 / ((2n+1)(2n+2)) as constants: no division per sample.
-  static constexpr double kT[9] = { 1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0, 1.0 / 72.0, 1.0 / 110.0, 1.0 / 156.0,
-    1.0 / 210.0, 1.0 / 272.0, 1.0 / 342.0 };
-  static constexpr double kU[9] = { 1.0 / 2.0, 1.0 / 12.0, 1.0 / 30.0, 1.0 / 56.0, 1.0 / 90.0, 1.0 / 132.0,
-    1.0 / 182.0, 1.0 / 240.0, 1.0 / 306.0 };
+  static constexpr double kT[9] = { 1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0, 1.0 / 72.0, 1.0 / 110.0,
+    1.0 / 156.0, 1.0 / 210.0, 1.0 / 272.0, 1.0 / 342.0 };
+  static constexpr double kU[9] = { 1.0 / 2.0, 1.0 / 12.0, 1.0 / 30.0, 1.0 / 56.0, 1.0 / 90.0,
+    1.0 / 132.0, 1.0 / 182.0, 1.0 / 240.0, 1.0 / 306.0 };
   for (int n = 0; n < 9; ++n)
   {
     const double m = 2.0 * n;
@@ -132,8 +133,8 @@ void trustChunk(const Samples& s, const TrustParams& p, TrustLoopState& state, d
     // stamps were checked by validate).
     const double* gk = s.gyr + 3 * k;
     const double* ak = s.acc + 3 * k;
-    double z = (gk[0] - gk[0]) + (gk[1] - gk[1]) + (gk[2] - gk[2]) + (ak[0] - ak[0]) + (ak[1] - ak[1]) +
-      (ak[2] - ak[2]);
+    double z = (gk[0] - gk[0]) + (gk[1] - gk[1]) + (gk[2] - gk[2]) + (ak[0] - ak[0]) +
+      (ak[1] - ak[1]) + (ak[2] - ak[2]);
     if (s.mag)
     {
       const double* mk = s.mag + 3 * k;
@@ -187,14 +188,17 @@ void trustChunk(const Samples& s, const TrustParams& p, TrustLoopState& state, d
       }
       if (!haveB)
       {
-        B = tiltCorrected(A, a); // 6D (or a degenerate field): tilt from the accelerometer, heading of A
+        B = tiltCorrected(
+          A, a); // 6D (or a degenerate field): tilt from the accelerometer, heading of A
       }
       double trust = 1.0;
       if (an2 > 0.0)
       {
         // Mean gyroscope trust: each axis clamp(b x - a x^2, 0, 1), x = |w_i| / w_max.
-        const double x0 = std::abs(w.x()) * invFs, x1 = std::abs(w.y()) * invFs, x2 = std::abs(w.z()) * invFs;
-        const double tg = std::clamp(x0 * (2.0 + M_SQRT2) - x0 * x0 * (0.5 * (3.0 + 2.0 * M_SQRT2)), 0.0, 1.0) +
+        const double x0 = std::abs(w.x()) * invFs, x1 = std::abs(w.y()) * invFs,
+                     x2 = std::abs(w.z()) * invFs;
+        const double tg =
+          std::clamp(x0 * (2.0 + M_SQRT2) - x0 * x0 * (0.5 * (3.0 + 2.0 * M_SQRT2)), 0.0, 1.0) +
           std::clamp(x1 * (2.0 + M_SQRT2) - x1 * x1 * (0.5 * (3.0 + 2.0 * M_SQRT2)), 0.0, 1.0) +
           std::clamp(x2 * (2.0 + M_SQRT2) - x2 * x2 * (0.5 * (3.0 + 2.0 * M_SQRT2)), 0.0, 1.0);
         trust = 0.5 * (tg * (1.0 / 3.0) + accelTrust(an * invG));

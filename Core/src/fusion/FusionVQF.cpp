@@ -67,16 +67,24 @@ constexpr double kSeriesX = 0.25;
 inline void sincHalf(double x2, double& sinc, double& cosx)
 {
   sinc = 1.0 +
-    x2 * (-1.0 / 6 +
-           x2 * (1.0 / 120 +
-                  x2 * (-1.0 / 5040 +
-                         x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 + x2 * (1.0 / 6227020800.0))))));
+    x2 *
+      (-1.0 / 6 +
+        x2 *
+          (1.0 / 120 +
+            x2 *
+              (-1.0 / 5040 +
+                x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 + x2 * (1.0 / 6227020800.0))))));
   cosx = 1.0 +
-    x2 * (-1.0 / 2 +
-           x2 * (1.0 / 24 +
-                  x2 * (-1.0 / 720 +
-                         x2 * (1.0 / 40320 +
-                                x2 * (-1.0 / 3628800 + x2 * (1.0 / 479001600.0 + x2 * (-1.0 / 87178291200.0)))))));
+    x2 *
+      (-1.0 / 2 +
+        x2 *
+          (1.0 / 24 +
+            x2 *
+              (-1.0 / 720 +
+                x2 *
+                  (1.0 / 40320 +
+                    x2 *
+                      (-1.0 / 3628800 + x2 * (1.0 / 479001600.0 + x2 * (-1.0 / 87178291200.0)))))));
 }
 // atan(r)/r for |r| <= kAtanR by its series up to r^12 (first omitted term
 // r^14/15 < 1e-19 relative); equals std::atan(r)/r to rounding.
@@ -84,8 +92,9 @@ constexpr double kAtanR = 0.05;
 inline double atanOverR(double r2)
 {
   return 1.0 +
-    r2 * (-1.0 / 3 +
-           r2 * (1.0 / 5 + r2 * (-1.0 / 7 + r2 * (1.0 / 9 + r2 * (-1.0 / 11 + r2 * (1.0 / 13))))));
+    r2 *
+    (-1.0 / 3 +
+      r2 * (1.0 / 5 + r2 * (-1.0 / 7 + r2 * (1.0 / 9 + r2 * (-1.0 / 11 + r2 * (1.0 / 13))))));
 }
 
 // State of a section that has settled at input x (unit DC gain).
@@ -104,8 +113,9 @@ VQFStream::VQFStream(const VQFParams& params)
     !(params.biasSigmaMotion > 0) || !(params.biasSigmaRest > 0) || !(params.biasSigmaInit > 0) ||
     !(params.magRejectionFactor >= 1))
   {
-    throw std::invalid_argument("VQFParams: time constants, sigmas and the rejection factor must be positive "
-                                "(the rejection factor at least 1)");
+    throw std::invalid_argument(
+      "VQFParams: time constants, sigmas and the rejection factor must be positive "
+      "(the rejection factor at least 1)");
   }
   const double s0 = params.biasSigmaInit * kDeg;
   for (int i = 0; i < 3; ++i)
@@ -180,7 +190,7 @@ void VQFStream::update(double dt, const double gyr[3], const double acc[3], cons
   this->S.LastDt = dt;
 }
 
-  // 1. strapdown integration of the bias-corrected rate over the step
+// 1. strapdown integration of the bias-corrected rate over the step
 void VQFStream::gyroscopeStep(double dt, const double gyr[3])
 {
   const double w[3] = { gyr[0] - this->S.B[0], gyr[1] - this->S.B[1], gyr[2] - this->S.B[2] };
@@ -220,8 +230,8 @@ VQFStream::Inclination VQFStream::accelerometerStep(double dt, const double acc[
     this->S.AccCoef.design(dt, p.tauAcc);
     this->S.RestCoef.design(dt, p.restFilterTau);
   }
-  const double ca[5] = { this->S.AccCoef.b0, this->S.AccCoef.b1, this->S.AccCoef.b2, this->S.AccCoef.a1,
-    this->S.AccCoef.a2 };
+  const double ca[5] = { this->S.AccCoef.b0, this->S.AccCoef.b1, this->S.AccCoef.b2,
+    this->S.AccCoef.a1, this->S.AccCoef.a2 };
   double accI[3];
   qrotate(this->S.QGyr, acc, accI);
   // The 6D orientation before correction gives the rows of R that enter the
@@ -233,7 +243,8 @@ VQFStream::Inclination VQFStream::accelerometerStep(double dt, const double acc[
   double rb[2];
   for (int r = 0; r < 2; ++r)
   {
-    rb[r] = rrows[3 * r] * this->S.B[0] + rrows[3 * r + 1] * this->S.B[1] + rrows[3 * r + 2] * this->S.B[2];
+    rb[r] = rrows[3 * r] * this->S.B[0] + rrows[3 * r + 1] * this->S.B[1] +
+      rrows[3 * r + 2] * this->S.B[2];
   }
   Inclination inc;
   double* const rLp = inc.rLp;
@@ -306,7 +317,9 @@ VQFStream::Inclination VQFStream::accelerometerStep(double dt, const double acc[
       double qc[4] = { an + accE[2], accE[1], -accE[0], 0.0 };
       if (qc[0] < 1e-9 * an)
       {
-        qc[0] = 0.0; qc[1] = 1.0; qc[2] = 0.0; // upside down: half turn about x
+        qc[0] = 0.0;
+        qc[1] = 1.0;
+        qc[2] = 0.0; // upside down: half turn about x
       }
       double qn[4];
       qmul(qc, this->S.QAcc, qn);
@@ -341,8 +354,8 @@ VQFStream::Inclination VQFStream::accelerometerStep(double dt, const double acc[
 double VQFStream::restStep(double dt, const double gyr[3], const double acc[3])
 {
   const VQFParams& p = this->P;
-  const double cr[5] = { this->S.RestCoef.b0, this->S.RestCoef.b1, this->S.RestCoef.b2, this->S.RestCoef.a1,
-    this->S.RestCoef.a2 };
+  const double cr[5] = { this->S.RestCoef.b0, this->S.RestCoef.b1, this->S.RestCoef.b2,
+    this->S.RestCoef.a1, this->S.RestCoef.a2 };
   if (!this->S.RestFilterStarted)
   {
     this->S.RestFilterStarted = true;
@@ -373,7 +386,7 @@ double VQFStream::restStep(double dt, const double gyr[3], const double acc[3])
   return lpG;
 }
 
-  // 4. bias: continuous-time Kalman filter (information per second)
+// 4. bias: continuous-time Kalman filter (information per second)
 void VQFStream::biasStep(double dt, const Inclination& inc, bool first)
 {
   const VQFParams& p = this->P;
@@ -477,8 +490,9 @@ void VQFStream::magnetometerStep(double dt, const double mag[3], double lowPasse
         }
       }
       // candidate for a new reference: a field that stays constant
-      if (this->S.MagCandNorm < 0.0 || !(std::abs(nl - this->S.MagCandNorm) < p.magNormTh * this->S.MagCandNorm &&
-                                        std::abs(dl - this->S.MagCandDip) < dipTh))
+      if (this->S.MagCandNorm < 0.0 ||
+        !(std::abs(nl - this->S.MagCandNorm) < p.magNormTh * this->S.MagCandNorm &&
+          std::abs(dl - this->S.MagCandDip) < dipTh))
       {
         this->S.MagCandNorm = nl;
         this->S.MagCandDip = dl;
@@ -494,7 +508,7 @@ void VQFStream::magnetometerStep(double dt, const double mag[3], double lowPasse
         }
       }
       if (this->S.MagRefNorm <= 0.0 ? this->S.MagCandT >= p.magNewFirstTime
-                                  : (this->S.MagDisturbed && this->S.MagCandT >= p.magNewTime))
+                                    : (this->S.MagDisturbed && this->S.MagCandT >= p.magNewTime))
       {
         accepted = this->S.MagRefNorm > 0.0;
         this->S.MagRefNorm = this->S.MagCandNorm;
@@ -589,7 +603,8 @@ void runStream(VQFStream& f, const Samples& in, double* quatOut, PassRecord* rec
   runStreamFrom(f, in, quatOut, rec, cursor);
 }
 
-void runStreamFrom(VQFStream& f, const Samples& in, double* quatOut, PassRecord* rec, StreamCursor& cursor)
+void runStreamFrom(
+  VQFStream& f, const Samples& in, double* quatOut, PassRecord* rec, StreamCursor& cursor)
 {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   double tPrev = cursor.tPrev;

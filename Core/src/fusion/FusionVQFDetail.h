@@ -82,8 +82,8 @@ inline void rotationRows01(const double* q, double* r)
 /// What the offline smoother keeps of a pass, per sample.
 struct PassRecord
 {
-  std::vector<double> bias;     ///< 3n, rad/s
-  std::vector<double> biasVar;  ///< 3n, diagonal of the bias covariance
+  std::vector<double> bias;                ///< 3n, rad/s
+  std::vector<double> biasVar;             ///< 3n, diagonal of the bias covariance
   std::vector<unsigned char> magDisturbed; ///< n
   std::vector<unsigned char> valid;        ///< n
   explicit PassRecord(std::size_t n)
@@ -116,7 +116,8 @@ struct StreamCursor
 /// runStream continuing from `cursor` (updated): runStream is this with the
 /// cursor {NaN, firstStep(in) or 0.01}; a live stream calls it chunk by chunk.
 /// `rec` indices are chunk-relative.
-void runStreamFrom(VQFStream& f, const Samples& in, double* quatOut, PassRecord* rec, StreamCursor& cursor);
+void runStreamFrom(
+  VQFStream& f, const Samples& in, double* quatOut, PassRecord* rec, StreamCursor& cursor);
 
 } // namespace vqfdetail
 } // namespace fusion

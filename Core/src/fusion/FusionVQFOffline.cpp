@@ -304,7 +304,9 @@ void runVQFOffline(const Samples& in, const VQFParams& p, double* quatOut)
       qa[3] = 0.0;
       if (qa[0] < 1e-9)
       {
-        qa[0] = 0.0; qa[1] = 1.0; qa[2] = 0.0;
+        qa[0] = 0.0;
+        qa[1] = 1.0;
+        qa[2] = 0.0;
       }
       qnormalize(qa);
     }

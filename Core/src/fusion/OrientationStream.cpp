@@ -91,16 +91,17 @@ std::unique_ptr<OrientationStream> makeOrientationStream(Method method, const Me
       return std::unique_ptr<OrientationStream>(
         new Adapter<TrustStream, Method::Trust>(params.trust ? *params.trust : TrustParams()));
     case Method::Madgwick:
-      return std::unique_ptr<OrientationStream>(
-        new Adapter<MadgwickStream, Method::Madgwick>(params.madgwick ? *params.madgwick : MadgwickParams()));
+      return std::unique_ptr<OrientationStream>(new Adapter<MadgwickStream, Method::Madgwick>(
+        params.madgwick ? *params.madgwick : MadgwickParams()));
     case Method::Mahony:
       return std::unique_ptr<OrientationStream>(
         new Adapter<MahonyStream, Method::Mahony>(params.mahony ? *params.mahony : MahonyParams()));
     case Method::VQF:
-      return std::unique_ptr<OrientationStream>(new VQFChunkStream(params.vqf ? *params.vqf : VQFParams()));
+      return std::unique_ptr<OrientationStream>(
+        new VQFChunkStream(params.vqf ? *params.vqf : VQFParams()));
     case Method::VQFOffline:
-      throw std::invalid_argument(
-        "orientation fusion: VQFOffline needs the whole recording and has no stream form (use VQF)");
+      throw std::invalid_argument("orientation fusion: VQFOffline needs the whole recording and "
+                                  "has no stream form (use VQF)");
   }
   throw std::invalid_argument("orientation fusion: unknown method");
 }

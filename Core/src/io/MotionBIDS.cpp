@@ -58,7 +58,8 @@ std::string locationPrefix(const std::string& file, std::size_t line, std::size_
 
 } // namespace
 
-Error::Error(const std::string& file, std::size_t line, std::size_t column, const std::string& message)
+Error::Error(
+  const std::string& file, std::size_t line, std::size_t column, const std::string& message)
   : imu::Error(locationPrefix(file, line, column) + message, file, line, column, message)
 {
 }
@@ -75,7 +76,8 @@ std::string formatNumber(double v, int digits)
     return formatNumber(v);
   }
   char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, std::min(digits, 17));
+  auto r =
+    std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, std::min(digits, 17));
   return std::string(buf, r.ptr);
 }
 
@@ -153,14 +155,15 @@ std::string readWholeFile(const std::string& path, std::uint64_t maxBytes)
 /// A name cell (channel name, type, tracked point, component, units) must be
 /// printable text: a control character (a NUL byte among them, which would
 /// cut the name short in VTK) would merge or corrupt arrays downstream.
-void checkPrintable(const std::string& path, std::size_t line, std::size_t column, std::string_view cell,
-  const char* what)
+void checkPrintable(const std::string& path, std::size_t line, std::size_t column,
+  std::string_view cell, const char* what)
 {
   for (unsigned char c : cell)
   {
     if (c < 0x20 || c == 0x7F)
     {
-      throw Error(path, line, column, std::string(what) + " " + cellText(cell) + " holds a control character");
+      throw Error(path, line, column,
+        std::string(what) + " " + cellText(cell) + " holds a control character");
     }
   }
 }
@@ -306,7 +309,8 @@ bool presentFile(const fs::path& p, const std::string& reportAs)
   }
   if (kind != io::PathKind::Regular)
   {
-    throw Error(p.string(), 0, 0, std::string("is ") + io::pathKindName(kind) + ", not a file (" + reportAs + ")");
+    throw Error(p.string(), 0, 0,
+      std::string("is ") + io::pathKindName(kind) + ", not a file (" + reportAs + ")");
   }
   return true;
 }
@@ -392,8 +396,8 @@ std::string siblingPath(const fs::path& dataDir, const Parts& parts, const std::
 
 /// Parses one sidecar; returns its top-level scalar fields as strings and the
 /// sampling frequency when the file has the key (NaN for "n/a").
-void readSidecar(const std::string& path, std::map<std::string, std::string>& fields,
-  bool& hasFs, double& fsValue)
+void readSidecar(
+  const std::string& path, std::map<std::string, std::string>& fields, bool& hasFs, double& fsValue)
 {
   const std::string text = readWholeFile(path, kMaxSidecarBytes);
   if (trimView(text).empty())
@@ -423,7 +427,8 @@ void readSidecar(const std::string& path, std::map<std::string, std::string>& fi
       if (c < 0x20 || c == 0x7F)
       {
         const jsontext::Position at = doc.where("/" + jsontext::pointerToken(it.key()));
-        throw Error(path, at.line, at.column, "the key " + text::quote(it.key()) + " holds a control character");
+        throw Error(path, at.line, at.column,
+          "the key " + text::quote(it.key()) + " holds a control character");
       }
     }
     if (it.key() == "SamplingFrequency")
@@ -441,8 +446,9 @@ void readSidecar(const std::string& path, std::map<std::string, std::string>& fi
       {
         const jsontext::Position at = doc.where("/" + jsontext::pointerToken(it.key()));
         throw Error(path, at.line, at.column,
-          "SamplingFrequency must be a number of Hz in [" + formatNumber(kMinSamplingFrequency) + ", " +
-            formatNumber(kMaxSamplingFrequency) + "] or \"n/a\", found " + jsontext::describe(v));
+          "SamplingFrequency must be a number of Hz in [" + formatNumber(kMinSamplingFrequency) +
+            ", " + formatNumber(kMaxSamplingFrequency) + "] or \"n/a\", found " +
+            jsontext::describe(v));
       }
     }
     if (v.is_string())
@@ -474,15 +480,18 @@ void readChannels(Recording& rec)
   const auto lines = splitLines(text);
   if (lines.empty())
   {
-    throw Error(path, 1, 0, "empty file (expected a header row: name, component, type, tracked_point, units)");
+    throw Error(path, 1, 0,
+      "empty file (expected a header row: name, component, type, tracked_point, units)");
   }
-  const std::size_t headerColumns = 1 + static_cast<std::size_t>(std::count(lines[0].begin(), lines[0].end(), '\t'));
+  const std::size_t headerColumns =
+    1 + static_cast<std::size_t>(std::count(lines[0].begin(), lines[0].end(), '\t'));
   if (headerColumns > kMaxChannelsColumns)
   {
     throw Error(path, 1, 0,
-      "the header row has " + std::to_string(headerColumns) + " columns; a channels.tsv has a few (name, "
-      "component, type, tracked_point, units, ...), more than " + std::to_string(kMaxChannelsColumns) +
-        " is not one");
+      "the header row has " + std::to_string(headerColumns) +
+        " columns; a channels.tsv has a few (name, "
+        "component, type, tracked_point, units, ...), more than " +
+        std::to_string(kMaxChannelsColumns) + " is not one");
   }
   const auto header = splitTabs(lines[0]);
   rec.channelsColumns.clear();
@@ -518,11 +527,13 @@ void readChannels(Recording& rec)
   for (std::size_t l = 1; l < lines.size(); ++l)
   {
     const std::size_t lineNo = l + 1;
-    const std::size_t columns = 1 + static_cast<std::size_t>(std::count(lines[l].begin(), lines[l].end(), '\t'));
+    const std::size_t columns =
+      1 + static_cast<std::size_t>(std::count(lines[l].begin(), lines[l].end(), '\t'));
     if (columns != header.size())
     {
       throw Error(path, lineNo, 0,
-        "row has " + std::to_string(columns) + " columns, the header row has " + std::to_string(header.size()));
+        "row has " + std::to_string(columns) + " columns, the header row has " +
+          std::to_string(header.size()));
     }
     const auto cells = splitTabs(lines[l]);
     for (std::size_t c = 0; c < cells.size(); ++c)
@@ -551,12 +562,14 @@ void readChannels(Recording& rec)
     {
       throw Error(path, lineNo, cType + 1,
         "type " + cellText(ch.type) + " of channel " + cellText(ch.name) +
-          " is not a Motion-BIDS type (upper-case letters and digits: ACCEL, GYRO, MAGN, ORNT, POS, VEL, "
+          " is not a Motion-BIDS type (upper-case letters and digits: ACCEL, GYRO, MAGN, ORNT, "
+          "POS, VEL, "
           "ANGACCEL, JNTANG, LATENCY, MISC)");
     }
     if (ch.component.empty())
     {
-      throw Error(path, lineNo, cComp + 1, "channel " + cellText(ch.name) + " has an empty component (use n/a)");
+      throw Error(path, lineNo, cComp + 1,
+        "channel " + cellText(ch.name) + " has an empty component (use n/a)");
     }
     auto dupName = nameLine.emplace(ch.name, lineNo);
     if (!dupName.second)
@@ -571,8 +584,8 @@ void readChannels(Recording& rec)
       if (!dup.second)
       {
         throw Error(path, lineNo, cComp + 1,
-          "duplicate (tracked_point, type, component) = (" + ch.trackedPoint + ", " + ch.type + ", " +
-            ch.component + ") for channel " + cellText(ch.name) + " (also on line " +
+          "duplicate (tracked_point, type, component) = (" + ch.trackedPoint + ", " + ch.type +
+            ", " + ch.component + ") for channel " + cellText(ch.name) + " (also on line " +
             std::to_string(dup.first->second) + ")");
       }
     }
@@ -583,7 +596,8 @@ void readChannels(Recording& rec)
       {
         throw Error(path, lineNo, cFs + 1,
           "sampling_frequency " + cellText(cells[cFs]) + " is not a number of Hz in [" +
-            formatNumber(kMinSamplingFrequency) + ", " + formatNumber(kMaxSamplingFrequency) + "] or n/a");
+            formatNumber(kMinSamplingFrequency) + ", " + formatNumber(kMaxSamplingFrequency) +
+            "] or n/a");
       }
       ch.samplingFrequency = v;
     }
@@ -597,7 +611,8 @@ void readChannels(Recording& rec)
     if (!findConversion(ch.type, ch.component, ch.units))
     {
       throw Error(path, lineNo, cUnits + 1,
-        "unknown unit " + cellText(ch.units) + " for type " + ch.type + " (channel " + ch.name + ")");
+        "unknown unit " + cellText(ch.units) + " for type " + ch.type + " (channel " + ch.name +
+          ")");
     }
     rec.channels.push_back(std::move(ch));
   }
@@ -626,7 +641,8 @@ void checkSamplingFrequency(Recording& rec, bool sidecarHasFs, const std::string
       {
         throw Error(rec.channelsPath, ch.line, cFs,
           "sampling_frequency " + formatNumber(ch.samplingFrequency) + " of channel " + ch.name +
-            " differs from SamplingFrequency " + formatNumber(ref) + " in " + fileNameOf(sidecarPath));
+            " differs from SamplingFrequency " + formatNumber(ref) + " in " +
+            fileNameOf(sidecarPath));
       }
     }
     else if (first && ch.samplingFrequency != first->samplingFrequency)
@@ -701,12 +717,13 @@ void readSamples(Recording& rec, const ProgressCallback& progress)
     const std::size_t lineNo = l + 1;
     const std::size_t row = l - firstData;
     const std::string_view line = lines[l];
-    const std::size_t columns = 1 + static_cast<std::size_t>(std::count(line.begin(), line.end(), '\t'));
+    const std::size_t columns =
+      1 + static_cast<std::size_t>(std::count(line.begin(), line.end(), '\t'));
     if (columns != n)
     {
       throw Error(path, lineNo, 0,
-        "row has " + std::to_string(columns) + " columns, " + fileNameOf(rec.channelsPath) + " lists " +
-          std::to_string(n) + " channels");
+        "row has " + std::to_string(columns) + " columns, " + fileNameOf(rec.channelsPath) +
+          " lists " + std::to_string(n) + " channels");
     }
     std::size_t start = 0;
     for (std::size_t c = 0; c < n; ++c)
@@ -730,7 +747,8 @@ void readSamples(Recording& rec, const ProgressCallback& progress)
         if (!std::isfinite(v))
         {
           throw Error(path, lineNo, c + 1,
-            "non-finite value " + cellText(cell) + " (channel " + ch.name + "; a missing value is n/a)");
+            "non-finite value " + cellText(cell) + " (channel " + ch.name +
+              "; a missing value is n/a)");
         }
         ch.values[row] = v;
       }
@@ -876,16 +894,19 @@ SignalTable toSignalTable(const Recording& rec)
   SignalTable table;
   const std::size_t rows = rec.rows;
   const std::size_t header = rec.hadHeaderRow ? 1 : 0;
-  const std::size_t cUnits = rec.channelsColumns.count("units") ? rec.channelsColumns.at("units") : 0;
+  const std::size_t cUnits =
+    rec.channelsColumns.count("units") ? rec.channelsColumns.at("units") : 0;
   const std::size_t cComp =
     rec.channelsColumns.count("component") ? rec.channelsColumns.at("component") : 0;
 
-  auto conversionOf = [&](const Channel& ch) {
+  auto conversionOf = [&](const Channel& ch)
+  {
     auto conv = findConversion(ch.type, ch.component, ch.units);
     if (!conv)
     {
       throw Error(rec.channelsPath, ch.line, cUnits,
-        "unknown unit " + cellText(ch.units) + " for type " + ch.type + " (channel " + ch.name + ")");
+        "unknown unit " + cellText(ch.units) + " for type " + ch.type + " (channel " + ch.name +
+          ")");
     }
     return *conv;
   };
@@ -917,14 +938,15 @@ SignalTable toSignalTable(const Recording& rec)
       if (!std::isfinite(t))
       {
         throw Error(rec.motionPath, i + 1 + header, timeChannel + 1,
-          "the LATENCY value " + formatNumber(v) + " " + ch.units + " is out of range as a time in seconds");
+          "the LATENCY value " + formatNumber(v) + " " + ch.units +
+            " is out of range as a time in seconds");
       }
       if (i > 0 && !(t > table.time[i - 1]))
       {
         throw Error(rec.motionPath, i + 1 + header, timeChannel + 1,
-          "the LATENCY channel " + ch.name + " used as time " + (t == table.time[i - 1] ? "repeats" : "goes back to") +
-            " " + formatNumber(v) + " after " + formatNumber(ch.values[i - 1]) +
-            " (sample times must increase)");
+          "the LATENCY channel " + ch.name + " used as time " +
+            (t == table.time[i - 1] ? "repeats" : "goes back to") + " " + formatNumber(v) +
+            " after " + formatNumber(ch.values[i - 1]) + " (sample times must increase)");
       }
       table.time[i] = t;
     }
@@ -975,7 +997,8 @@ SignalTable toSignalTable(const Recording& rec)
     if (prefix == "time")
     {
       throw Error(rec.channelsPath, firstOfGroup.line, 0,
-        "channel " + cellText(firstOfGroup.name) + " would become the array 'time', the time column's name");
+        "channel " + cellText(firstOfGroup.name) +
+          " would become the array 'time', the time column's name");
     }
     auto taken = signalLine.emplace(prefix, firstOfGroup.line);
     if (!taken.second)
@@ -1023,8 +1046,8 @@ SignalTable toSignalTable(const Recording& rec)
       if (!convs.empty() && conv.unit != convs.front().unit)
       {
         throw Error(rec.channelsPath, ch.line, cUnits,
-          "channel " + ch.name + " has unit " + cellText(conv.unit) + " but other channels of signal " +
-            prefix + " have " + cellText(convs.front().unit));
+          "channel " + ch.name + " has unit " + cellText(conv.unit) +
+            " but other channels of signal " + prefix + " have " + cellText(convs.front().unit));
       }
       std::string name;
       if (quatIndex(ch.component) >= 0)
@@ -1035,7 +1058,8 @@ SignalTable toSignalTable(const Recording& rec)
       {
         name = ch.component;
       }
-      else if (ch.name.size() > prefix.size() + 1 && ch.name.compare(0, prefix.size() + 1, prefix + "_") == 0)
+      else if (ch.name.size() > prefix.size() + 1 &&
+        ch.name.compare(0, prefix.size() + 1, prefix + "_") == 0)
       {
         name = ch.name.substr(prefix.size() + 1);
       }
@@ -1059,11 +1083,11 @@ SignalTable toSignalTable(const Recording& rec)
         const double x = f == 1.0 ? v[i] : v[i] * f;
         if (std::isinf(x))
         {
-          const std::size_t column =
-            static_cast<std::size_t>(chans[c] - rec.channels.data()) + 1; // channels are in file column order
+          const std::size_t column = static_cast<std::size_t>(chans[c] - rec.channels.data()) +
+            1; // channels are in file column order
           throw Error(rec.motionPath, i + 1 + header, column,
-            "the value " + formatNumber(v[i]) + " " + chans[c]->units + " of channel " + chans[c]->name +
-              " is out of range in " + convs[c].unit);
+            "the value " + formatNumber(v[i]) + " " + chans[c]->units + " of channel " +
+              chans[c]->name + " is out of range in " + convs[c].unit);
         }
         s.values[i * nc + c] = x;
       }
@@ -1174,8 +1198,9 @@ bool isUtf8(const std::string& s)
 /// kept them would be taken for a live window when read back.
 bool isLiveWindowField(const std::string& key)
 {
-  static const std::set<std::string> fields = { imu::livefield::Stream, imu::livefield::FirstSample, imu::livefield::FinalSamples,
-    imu::livefield::ProcessedSamples, imu::livefield::Streaming, imu::livefield::Status, imu::livefield::Events };
+  static const std::set<std::string> fields = { imu::livefield::Stream, imu::livefield::FirstSample,
+    imu::livefield::FinalSamples, imu::livefield::ProcessedSamples, imu::livefield::Streaming,
+    imu::livefield::Status, imu::livefield::Events };
   return fields.count(key) > 0;
 }
 
@@ -1187,13 +1212,16 @@ void checkWritableName(const std::string& path, const std::string& name, const s
   {
     if (c < 0x20 || c == 0x7F)
     {
-      throw Error(path, 0, 0, what + " " + cellText(name) + " holds a control character (a tab or a new line "
+      throw Error(path, 0, 0,
+        what + " " + cellText(name) +
+          " holds a control character (a tab or a new line "
           "would split it); it could not be read back");
     }
   }
   if (!name.empty() && (name.front() == ' ' || name.back() == ' '))
   {
-    throw Error(path, 0, 0, what + " " + cellText(name) + " begins or ends with a space, which reading trims");
+    throw Error(path, 0, 0,
+      what + " " + cellText(name) + " begins or ends with a space, which reading trims");
   }
 }
 
@@ -1205,7 +1233,8 @@ void checkNoLinksBelowRoot(const fs::path& dir, const std::string& reportPath)
   for (int level = 0; level < 3 && !cur.empty(); ++level)
   {
     const std::string name = cur.filename().string();
-    const bool bidsFolder = name == "motion" || name.rfind("ses-", 0) == 0 || name.rfind("sub-", 0) == 0;
+    const bool bidsFolder =
+      name == "motion" || name.rfind("ses-", 0) == 0 || name.rfind("sub-", 0) == 0;
     if (!bidsFolder)
     {
       break;
@@ -1213,7 +1242,8 @@ void checkNoLinksBelowRoot(const fs::path& dir, const std::string& reportPath)
     if (io::isSymbolicLink(cur.string()))
     {
       throw Error(reportPath, 0, 0,
-        "the folder " + cur.string() + " is a symbolic link; refusing to write through it (it may lead out of "
+        "the folder " + cur.string() +
+          " is a symbolic link; refusing to write through it (it may lead out of "
           "the dataset)");
     }
     cur = cur.parent_path();
@@ -1305,7 +1335,8 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
     if (!isUtf8(kv.first) || !isUtf8(kv.second))
     {
       throw Error(motionTsvPath, 0, 0,
-        "the metadata entry " + cellText(kv.first) + " is not UTF-8 text (JSON files hold UTF-8; convert it, "
+        "the metadata entry " + cellText(kv.first) +
+          " is not UTF-8 text (JSON files hold UTF-8; convert it, "
           "e.g. from Latin-1)");
     }
   }
@@ -1343,8 +1374,10 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
     if (!isTypeName(s.type))
     {
       throw Error(motionTsvPath, 0, 0,
-        "the column " + cellText(s.name()) + " is not named <point>_<TYPE> with a Motion-BIDS type (ACCEL, "
-          "GYRO, MAGN, ORNT, POS, VEL, ANGACCEL, JNTANG, MISC, ...): rename it, or leave it out of the export "
+        "the column " + cellText(s.name()) +
+          " is not named <point>_<TYPE> with a Motion-BIDS type (ACCEL, "
+          "GYRO, MAGN, ORNT, POS, VEL, ANGACCEL, JNTANG, MISC, ...): rename it, or leave it out of "
+          "the export "
           "(e.g. with Pass Arrays)");
     }
     checkWritableName(motionTsvPath, s.point, "the tracked point");
@@ -1358,7 +1391,8 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
       if (std::isinf(s.values[i]))
       {
         throw Error(motionTsvPath, 0, 0,
-          "signal " + s.name() + " is infinite in row " + std::to_string(i / static_cast<std::size_t>(nc)) +
+          "signal " + s.name() + " is infinite in row " +
+            std::to_string(i / static_cast<std::size_t>(nc)) +
             " (only finite values and n/a for missing ones can be written)");
       }
     }
@@ -1399,7 +1433,8 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
       if (!findConversion(o.type, o.component, o.units))
       {
         throw Error(channelsPath, 0, 0,
-          "unit " + cellText(o.units) + " of signal " + s.name() + " is not a unit of type " + s.type);
+          "unit " + cellText(o.units) + " of signal " + s.name() + " is not a unit of type " +
+            s.type);
       }
       ++perType[o.type];
       points.insert(o.point);
@@ -1415,19 +1450,20 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
   std::string channelsText = "name\tcomponent\ttype\ttracked_point\tunits\tsampling_frequency\n";
   for (const auto& c : channels)
   {
-    channelsText += c.name + '\t' + c.component + '\t' + c.type + '\t' + c.point + '\t' + c.units + '\t' +
-      fsText + '\n';
+    channelsText += c.name + '\t' + c.component + '\t' + c.type + '\t' + c.point + '\t' + c.units +
+      '\t' + fsText + '\n';
   }
   std::string jsonText;
   {
     nlohmann::ordered_json j;
-    auto meta = [&](const std::string& key, const std::string& fallback) {
+    auto meta = [&](const std::string& key, const std::string& fallback)
+    {
       auto it = table.metadata.find(key);
       return it != table.metadata.end() && !it->second.empty() ? it->second : fallback;
     };
     j["TaskName"] = meta("TaskName", task);
-    j["TrackingSystemName"] =
-      meta("TrackingSystemName", options.trackingSystemName.empty() ? tracksys : options.trackingSystemName);
+    j["TrackingSystemName"] = meta("TrackingSystemName",
+      options.trackingSystemName.empty() ? tracksys : options.trackingSystemName);
     if (regular)
     {
       j["SamplingFrequency"] = fsHz;
@@ -1515,7 +1551,8 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
   }
   catch (const fs::filesystem_error& e)
   {
-    throw Error(motionTsvPath, 0, 0, std::string("cannot create the folder: ") + e.code().message());
+    throw Error(
+      motionTsvPath, 0, 0, std::string("cannot create the folder: ") + e.code().message());
   }
   checkNoLinksBelowRoot(dir, motionTsvPath);
 
@@ -1537,7 +1574,8 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
     std::string line;
     char buf[64];
     const int digits = std::clamp(options.significantDigits, 0, 17);
-    auto put = [&](double v, bool exact) {
+    auto put = [&](double v, bool exact)
+    {
       if (std::isnan(v))
       {
         line += "n/a";
@@ -1573,7 +1611,8 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
       motionOut.write(line);
     }
   }
-  std::vector<io::AtomicFile*> all = { motionOut.file.get(), channelsOut.file.get(), jsonOut.file.get() };
+  std::vector<io::AtomicFile*> all = { motionOut.file.get(), channelsOut.file.get(),
+    jsonOut.file.get() };
   if (descriptionOut)
   {
     all.push_back(descriptionOut->file.get());

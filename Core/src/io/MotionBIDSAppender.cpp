@@ -37,7 +37,8 @@ Appender::~Appender()
   this->close();
 }
 
-void Appender::create(const std::string& motionPath, const SignalTable& first, const WriteOptions& options)
+void Appender::create(
+  const std::string& motionPath, const SignalTable& first, const WriteOptions& options)
 {
   this->close();
   this->MotionPath = motionPath;
@@ -45,7 +46,8 @@ void Appender::create(const std::string& motionPath, const SignalTable& first, c
   int fd = ::open(motionPath.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
   if (fd < 0)
   {
-    throw bids::Error(motionPath, 0, 0, "cannot reopen for appending: " + io::writeErrorReason(errno));
+    throw bids::Error(
+      motionPath, 0, 0, "cannot reopen for appending: " + io::writeErrorReason(errno));
   }
   if (::fdatasync(fd) != 0)
   {
@@ -111,10 +113,11 @@ bool Appender::reserve(off_t offset, std::size_t n)
   return r == 0 || errno == EOPNOTSUPP || errno == ENOSYS || errno == EINVAL;
 }
 
-std::size_t Appender::appendLines(const std::string& text, const std::vector<std::size_t>& lineEnds, std::string& why)
+std::size_t Appender::appendLines(
+  const std::string& text, const std::vector<std::size_t>& lineEnds, std::string& why)
 {
-  if (this->reserve(this->GoodSize, text.size()) && io::writeAll(this->Fd, text.data(), text.size()) &&
-    ::fdatasync(this->Fd) == 0)
+  if (this->reserve(this->GoodSize, text.size()) &&
+    io::writeAll(this->Fd, text.data(), text.size()) && ::fdatasync(this->Fd) == 0)
   {
     this->GoodSize += static_cast<off_t>(text.size());
     return lineEnds.size();
@@ -148,8 +151,8 @@ std::size_t Appender::appendLines(const std::string& text, const std::vector<std
   return lines;
 }
 
-void Appender::rewriteSidecar(
-  const std::string& jsonPath, bool final, double duration, const std::map<std::string, std::uint64_t>& counts)
+void Appender::rewriteSidecar(const std::string& jsonPath, bool final, double duration,
+  const std::map<std::string, std::uint64_t>& counts)
 {
   nlohmann::ordered_json j;
   {
@@ -181,7 +184,8 @@ void Appender::rewriteSidecar(
     if (!out)
     {
       const int err = errno;
-      throw bids::Error(tmp, 0, 0, "write error" + (err ? ": " + io::writeErrorReason(err) : std::string()));
+      throw bids::Error(
+        tmp, 0, 0, "write error" + (err ? ": " + io::writeErrorReason(err) : std::string()));
     }
   }
   std::error_code ec;
@@ -196,7 +200,8 @@ void Appender::addToScans(const std::string& scansPath, const std::string& scans
   const std::string& participantsPath, const std::string& subject)
 {
   auto appendLine = [](const std::string& path, const std::string& header, const std::string& line,
-                      const std::string& unlessContains) {
+                      const std::string& unlessContains)
+  {
     std::string old;
     {
       std::ifstream in(path, std::ios::binary);
@@ -227,7 +232,8 @@ void Appender::addToScans(const std::string& scansPath, const std::string& scans
       throw bids::Error(path, 0, 0, "write error");
     }
   };
-  appendLine(scansPath, "filename\tacq_time", scansName + "\t" + imu::text::utcNow("%Y-%m-%dT%H:%M:%S"), scansName + "\t");
+  appendLine(scansPath, "filename\tacq_time",
+    scansName + "\t" + imu::text::utcNow("%Y-%m-%dT%H:%M:%S"), scansName + "\t");
   appendLine(participantsPath, "participant_id", "sub-" + subject, "sub-" + subject + "\n");
 }
 

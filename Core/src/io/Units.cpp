@@ -15,7 +15,6 @@ namespace bids
 namespace
 {
 
-
 /// SI dimension exponents: length, time, plane angle, magnetic flux density.
 struct Dim
 {
@@ -64,11 +63,11 @@ const std::map<std::string, Symbol>& symbols()
 // Long names, matched case-insensitively, mapped onto a symbol of the table above.
 const std::map<std::string, std::string>& longNames()
 {
-  static const std::map<std::string, std::string> table = { { "deg", "deg" },
-    { "degree", "deg" }, { "degrees", "deg" }, { "rad", "rad" }, { "radian", "rad" },
-    { "radians", "rad" }, { "sec", "s" }, { "second", "s" }, { "seconds", "s" },
-    { "msec", "ms" }, { "gauss", "G" }, { "tesla", "T" }, { "meter", "m" }, { "meters", "m" },
-    { "metre", "m" }, { "metres", "m" }, { "dps", "dps" } };
+  static const std::map<std::string, std::string> table = { { "deg", "deg" }, { "degree", "deg" },
+    { "degrees", "deg" }, { "rad", "rad" }, { "radian", "rad" }, { "radians", "rad" },
+    { "sec", "s" }, { "second", "s" }, { "seconds", "s" }, { "msec", "ms" }, { "gauss", "G" },
+    { "tesla", "T" }, { "meter", "m" }, { "meters", "m" }, { "metre", "m" }, { "metres", "m" },
+    { "dps", "dps" } };
   return table;
 }
 
@@ -101,14 +100,14 @@ std::string lower(std::string s)
 bool asciiFold(const std::string& in, std::string& out)
 {
   static const std::array<std::pair<const char*, const char*>, 11> repl = { {
-    { "\xC2\xB0", "deg" }, // degree sign
-    { "\xC2\xBA", "deg" }, // masculine ordinal, often typed for the degree sign
-    { "\xC2\xB5", "u" },   // micro sign
-    { "\xCE\xBC", "u" },   // Greek small mu
-    { "\xC2\xB7", "*" },   // middle dot
+    { "\xC2\xB0", "deg" },   // degree sign
+    { "\xC2\xBA", "deg" },   // masculine ordinal, often typed for the degree sign
+    { "\xC2\xB5", "u" },     // micro sign
+    { "\xCE\xBC", "u" },     // Greek small mu
+    { "\xC2\xB7", "*" },     // middle dot
     { "\xE2\x8B\x85", "*" }, // dot operator
     { "\xE2\x81\xBB", "-" }, // superscript minus
-    { "\xC2\xB9", "1" },   // superscripts one, two, three
+    { "\xC2\xB9", "1" },     // superscripts one, two, three
     { "\xC2\xB2", "2" },
     { "\xC2\xB3", "3" },
     { "\xE2\x81\xB4", "4" },
@@ -157,8 +156,10 @@ bool parseUnit(const std::string& raw, double& scale, Dim& dim)
   std::size_t i = 0;
   bool divide = false;
   bool haveFactor = false;
-  auto isSep = [&](std::size_t k) {
-    return s[k] == ' ' || s[k] == '\t' || s[k] == '.' || (s[k] == '*' && (k + 1 >= s.size() || s[k + 1] != '*'));
+  auto isSep = [&](std::size_t k)
+  {
+    return s[k] == ' ' || s[k] == '\t' || s[k] == '.' ||
+      (s[k] == '*' && (k + 1 >= s.size() || s[k + 1] != '*'));
   };
   while (i < s.size())
   {
@@ -268,7 +269,8 @@ bool parseUnit(const std::string& raw, double& scale, Dim& dim)
 std::string dimString(const Dim& d)
 {
   std::string out;
-  auto add = [&](const char* n, int e) {
+  auto add = [&](const char* n, int e)
+  {
     if (e != 0)
     {
       out += n + std::to_string(e);

@@ -296,7 +296,8 @@ std::size_t Assembler::take(std::vector<Row>& out, std::int64_t upTo)
   }
   out.insert(out.end(), std::make_move_iterator(this->Pending.begin()),
     std::make_move_iterator(this->Pending.begin() + static_cast<std::ptrdiff_t>(count)));
-  this->Pending.erase(this->Pending.begin(), this->Pending.begin() + static_cast<std::ptrdiff_t>(count));
+  this->Pending.erase(
+    this->Pending.begin(), this->Pending.begin() + static_cast<std::ptrdiff_t>(count));
   this->NextRow = upTo;
   return count;
 }

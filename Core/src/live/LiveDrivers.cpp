@@ -119,7 +119,8 @@ void PacedDriver::run(Sink* sink)
         Event e;
         e.kind = Event::Kind::Info;
         e.hostTime = hostNow();
-        e.message = this->name() + ": end of the material after " + std::to_string(total) + " samples";
+        e.message =
+          this->name() + ": end of the material after " + std::to_string(total) + " samples";
         sink->onEvent(e);
         this->Finished = true;
         break;
@@ -175,7 +176,8 @@ SimulatedDriver::SimulatedDriver(const SimulatedOptions& options)
   this->Loop = options.loop;
 }
 
-SimulatedDriver::SimulatedDriver(std::shared_ptr<const sim::Result> trial, const SimulatedOptions& options)
+SimulatedDriver::SimulatedDriver(
+  std::shared_ptr<const sim::Result> trial, const SimulatedOptions& options)
   : Options(options)
   , Trial(std::move(trial))
 {
@@ -194,7 +196,8 @@ void SimulatedDriver::prepare()
   {
     try
     {
-      this->Trial = std::make_shared<const sim::Result>(sim::simulate(this->Options.simulation, this->Options.progress));
+      this->Trial = std::make_shared<const sim::Result>(
+        sim::simulate(this->Options.simulation, this->Options.progress));
     }
     catch (const std::exception& ex)
     {
@@ -247,27 +250,29 @@ void SimulatedDriver::prepare()
   for (std::size_t i = 0; i < this->Devices.size(); ++i)
   {
     const int device = static_cast<int>(i);
-    this->Parsers.push_back(std::make_unique<xbus::Parser>([this, device](const xbus::Frame& f) {
-      if (f.mid != xbus::mid::MTData2)
+    this->Parsers.push_back(std::make_unique<xbus::Parser>(
+      [this, device](const xbus::Frame& f)
       {
+        if (f.mid != xbus::mid::MTData2)
+        {
+          std::lock_guard<std::mutex> lock(this->StatsMutex);
+          ++this->Undecodable;
+          return;
+        }
+        xbus::MTData2 m;
+        xbus::ParserStats& ps = this->Parsers[device]->stats();
+        if (!xbus::decodeMTData2(f.payload, m, ps))
+        {
+          std::lock_guard<std::mutex> lock(this->StatsMutex);
+          ++this->Undecodable;
+          return;
+        }
+        // One time for the whole step (see LiveDrivers.h), not the hand-over time.
+        const Sample s = sampleFromMTData2(m, device, this->StepTime);
+        this->CurrentSink->onSample(s);
         std::lock_guard<std::mutex> lock(this->StatsMutex);
-        ++this->Undecodable;
-        return;
-      }
-      xbus::MTData2 m;
-      xbus::ParserStats& ps = this->Parsers[device]->stats();
-      if (!xbus::decodeMTData2(f.payload, m, ps))
-      {
-        std::lock_guard<std::mutex> lock(this->StatsMutex);
-        ++this->Undecodable;
-        return;
-      }
-      // One time for the whole step (see LiveDrivers.h), not the hand-over time.
-      const Sample s = sampleFromMTData2(m, device, this->StepTime);
-      this->CurrentSink->onSample(s);
-      std::lock_guard<std::mutex> lock(this->StatsMutex);
-      ++this->Delivered;
-    }));
+        ++this->Delivered;
+      }));
   }
 }
 
@@ -286,7 +291,8 @@ void SimulatedDriver::deliver(std::int64_t k, Sink& sink)
     m.hasSampleTimeFine = true;
     // SampleTimeFine counts 10 kHz ticks and wraps at 2^32, as on an MTi.
     m.sampleTimeFine = static_cast<std::uint32_t>(
-      static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * 10000.0 / rate)) & 0xFFFFFFFFu);
+      static_cast<std::uint64_t>(std::llround(static_cast<double>(k) * 10000.0 / rate)) &
+      0xFFFFFFFFu);
     if (finiteRow(ds.acc, row))
     {
       m.hasAcceleration = true;
@@ -391,9 +397,10 @@ void ReplayDriver::prepare()
   std::set<std::string> seen;
   for (const auto& s : this->Table.signals)
   {
-    const bool wanted = (s.type == "ACCEL" || s.type == "GYRO" || s.type == "MAGN") ? s.components() == 3
-      : s.type == "ORNT"                                                           ? s.components() == 4
-                                                                                   : false;
+    const bool wanted = (s.type == "ACCEL" || s.type == "GYRO" || s.type == "MAGN")
+      ? s.components() == 3
+      : s.type == "ORNT" ? s.components() == 4
+                         : false;
     if (wanted && !s.point.empty() && seen.insert(s.point).second)
     {
       points.push_back(s.point);
@@ -413,7 +420,8 @@ void ReplayDriver::prepare()
     d.product = "replay";
     this->Devices.push_back(d);
     DeviceSignals ds;
-    auto pick = [&](const char* type, int n) -> const Signal* {
+    auto pick = [&](const char* type, int n) -> const Signal*
+    {
       const Signal* s = this->Table.find(p + "_" + type);
       return s && s->components() == n ? s : nullptr;
     };
@@ -431,7 +439,8 @@ void ReplayDriver::prepare()
 
 void ReplayDriver::deliver(std::int64_t k, Sink& sink)
 {
-  const std::size_t row = static_cast<std::size_t>(k % static_cast<std::int64_t>(this->Table.rows()));
+  const std::size_t row =
+    static_cast<std::size_t>(k % static_cast<std::int64_t>(this->Table.rows()));
   const double stepTime = hostNow(); // one time for the whole step (see LiveDrivers.h)
   std::uint64_t sent = 0;
   for (std::size_t d = 0; d < this->Devices.size(); ++d)
@@ -442,7 +451,8 @@ void ReplayDriver::deliver(std::int64_t k, Sink& sink)
     s.hasCounter = true;
     s.counter = static_cast<std::uint32_t>(k & 0xFFFF);
     s.counterModulo = 65536;
-    auto take = [row](const Signal* sig, bool& has, double* out, int n) {
+    auto take = [row](const Signal* sig, bool& has, double* out, int n)
+    {
       has = finiteRow(sig, row);
       if (has)
       {

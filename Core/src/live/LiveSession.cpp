@@ -48,25 +48,20 @@ constexpr double NaN = std::numeric_limits<double>::quiet_NaN();
 bool isLabel(const std::string& s)
 {
   return !s.empty() &&
-    std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0; });
+    std::all_of(
+      s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0; });
 }
 
 bool isDigits(const std::string& s)
 {
   return !s.empty() &&
-    std::all_of(s.begin(), s.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; });
+    std::all_of(
+      s.begin(), s.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)) != 0; });
 }
-
-
-
 
 const char* const FieldSignal[4] = { "ACCEL", "GYRO", "MAGN", "ORNT" };
 
-
-
 } // namespace
-
-
 
 // ---------------------------------------------------------------------------
 
@@ -99,7 +94,8 @@ std::map<std::string, std::string> LiveSession::parseMapping(const std::string& 
   std::map<std::string, std::string> m;
   for (const auto& e : imu::text::parseEntries(text))
   {
-    const std::string which = "Mapping entry " + std::to_string(e.index) + " \"" + imu::text::printable(e.text) + "\"";
+    const std::string which =
+      "Mapping entry " + std::to_string(e.index) + " \"" + imu::text::printable(e.text) + "\"";
     if (!e.assignment)
     {
       throw DriverError(which + " is not of the form deviceId=point");
@@ -149,11 +145,13 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
   {
     if (!isLabel(o.subject))
     {
-      throw DriverError("the subject label \"" + o.subject + "\" must be letters and digits only (BIDS)");
+      throw DriverError(
+        "the subject label \"" + o.subject + "\" must be letters and digits only (BIDS)");
     }
     if (!o.session.empty() && !isLabel(o.session))
     {
-      throw DriverError("the session label \"" + o.session + "\" must be letters and digits only (BIDS)");
+      throw DriverError(
+        "the session label \"" + o.session + "\" must be letters and digits only (BIDS)");
     }
     if (!isLabel(o.task))
     {
@@ -165,8 +163,8 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
     }
     if (!isLabel(o.trackingSystem))
     {
-      throw DriverError(
-        "the tracking system label \"" + o.trackingSystem + "\" must be letters and digits only (BIDS)");
+      throw DriverError("the tracking system label \"" + o.trackingSystem +
+        "\" must be letters and digits only (BIDS)");
     }
     fs::path subDir = fs::path(o.recordingDirectory) / ("sub-" + o.subject);
     std::string stem = "sub-" + o.subject;
@@ -176,8 +174,10 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
       stem += "_ses-" + o.session;
     }
     const fs::path motionDir = subDir / "motion";
-    auto nameFor = [&](const std::string& run) {
-      return stem + "_task-" + o.task + "_run-" + run + "_tracksys-" + o.trackingSystem + "_motion.tsv";
+    auto nameFor = [&](const std::string& run)
+    {
+      return stem + "_task-" + o.task + "_run-" + run + "_tracksys-" + o.trackingSystem +
+        "_motion.tsv";
     };
     std::string run = o.run;
     if (run.empty())
@@ -200,7 +200,8 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
     fs::create_directories(motionDir, ec);
     if (ec)
     {
-      throw DriverError("cannot create the recording folder " + motionDir.string() + ": " + ec.message());
+      throw DriverError(
+        "cannot create the recording folder " + motionDir.string() + ": " + ec.message());
     }
     motionPath = (motionDir / nameFor(run)).string();
     scansPath = (subDir / (stem + "_scans.tsv")).string();
@@ -211,7 +212,8 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
   if (o.rawCapture && motionPath.empty())
   {
     // Before any session state is set: a refused start leaves no half session.
-    throw DriverError("a raw capture needs a recording directory: set RecordingDirectory, or turn RawCapture off");
+    throw DriverError(
+      "a raw capture needs a recording directory: set RecordingDirectory, or turn RawCapture off");
   }
 
   // Fresh session state.
@@ -243,7 +245,8 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
   if (o.rawCapture)
   {
     auto cap = std::make_unique<SessionCapture>();
-    cap->path = motionPath.substr(0, motionPath.size() - std::string("_motion.tsv").size()) + "_raw.xbuscap";
+    cap->path =
+      motionPath.substr(0, motionPath.size() - std::string("_motion.tsv").size()) + "_raw.xbuscap";
     this->CapturePath = cap->path;
     std::lock_guard<std::mutex> q(this->QueueMutex);
     this->Cap = std::move(cap);
@@ -262,7 +265,8 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
     this->clearSession();
     throw DriverError(driver->name() + " driver: " + ex.what());
   }
-  auto fail = [&](const std::string& sentence) {
+  auto fail = [&](const std::string& sentence)
+  {
     driver->stop();
     this->clearSession();
     throw DriverError(sentence);
@@ -327,7 +331,8 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
     auto rec = std::make_unique<SessionRecorder>();
     rec->motionPath = motionPath;
     rec->jsonPath = motionPath.substr(0, motionPath.size() - 4) + ".json";
-    rec->channelsPath = motionPath.substr(0, motionPath.size() - std::string("_motion.tsv").size()) + "_channels.tsv";
+    rec->channelsPath =
+      motionPath.substr(0, motionPath.size() - std::string("_motion.tsv").size()) + "_channels.tsv";
     rec->descriptionPath = (fs::path(o.recordingDirectory) / "dataset_description.json").string();
     rec->hadDescription = fs::exists(rec->descriptionPath);
     rec->rate = this->Rate;
@@ -484,8 +489,10 @@ void LiveSession::addRow(std::int64_t index, const double* cells, double arrival
   // most two memcpy; NaN counts per channel are kept up to date here (the
   // evicted row's subtracted), so window() need not scan for them.
   const std::size_t nd = this->Devices.size();
-  const std::size_t slot = static_cast<std::size_t>(index % static_cast<std::int64_t>(this->RingRows));
-  const bool evict = this->NextIndex - this->FirstIndex >= static_cast<std::int64_t>(this->RingRows);
+  const std::size_t slot =
+    static_cast<std::size_t>(index % static_cast<std::int64_t>(this->RingRows));
+  const bool evict =
+    this->NextIndex - this->FirstIndex >= static_cast<std::int64_t>(this->RingRows);
   for (std::size_t d = 0; d < nd; ++d)
   {
     for (int g = 0; g < 4; ++g)
@@ -595,9 +602,10 @@ void LiveSession::processDrained()
     if (!this->TheAssembler)
     {
       // The session's time zero is the arrival of its first sample.
-      const std::int64_t maxLagRows = static_cast<std::int64_t>(std::ceil(this->Active.maxLag * this->Rate));
-      this->TheAssembler = std::make_unique<Assembler>(
-        static_cast<int>(this->Devices.size()), this->Rate, s.hostTime, std::max<std::int64_t>(1, maxLagRows));
+      const std::int64_t maxLagRows =
+        static_cast<std::int64_t>(std::ceil(this->Active.maxLag * this->Rate));
+      this->TheAssembler = std::make_unique<Assembler>(static_cast<int>(this->Devices.size()),
+        this->Rate, s.hostTime, std::max<std::int64_t>(1, maxLagRows));
       if (this->TheDriver)
       {
         this->TheAssembler->setTimeScale(this->TheDriver->timeScale());
@@ -673,7 +681,8 @@ void LiveSession::reportLostSamples()
   }
   const std::uint64_t late = this->TheAssembler ? this->TheAssembler->lateSamples() : 0;
   const double now = hostNow();
-  if ((dropped == this->ReportedDropped && late == this->ReportedLate) || now - this->LostReportTime < 1.0)
+  if ((dropped == this->ReportedDropped && late == this->ReportedLate) ||
+    now - this->LostReportTime < 1.0)
   {
     return;
   }
@@ -681,13 +690,15 @@ void LiveSession::reportLostSamples()
   if (dropped > this->ReportedDropped)
   {
     what = std::to_string(dropped - this->ReportedDropped) +
-      " samples dropped: the session's queue was full because the pipeline was not updated for about 2 s "
+      " samples dropped: the session's queue was full because the pipeline was not updated for "
+      "about 2 s "
       "of stream (dragging a view pauses live updates; a script must keep polling)";
   }
   if (late > this->ReportedLate)
   {
     what += (what.empty() ? "" : "; ") + std::to_string(late - this->ReportedLate) +
-      " samples came later than MaxLag after their row and were left missing (raise MaxLag if the devices "
+      " samples came later than MaxLag after their row and were left missing (raise MaxLag if the "
+      "devices "
       "lag this much)";
   }
   Event e;
@@ -704,7 +715,8 @@ bool LiveSession::waitForRows(double timeoutSeconds)
 {
   using clock = std::chrono::steady_clock;
   const double t = std::isnan(timeoutSeconds) ? 0.0 : std::clamp(timeoutSeconds, 0.0, 60.0);
-  const auto deadline = clock::now() + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(t));
+  const auto deadline =
+    clock::now() + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(t));
   std::uint64_t stops = 0;
   {
     std::lock_guard<std::mutex> q(this->QueueMutex);
@@ -720,7 +732,8 @@ bool LiveSession::waitForRows(double timeoutSeconds)
     }
     std::unique_lock<std::mutex> q(this->QueueMutex);
     bool timedOut = false;
-    while (this->Queue.empty() && this->QueuedEvents.empty() && this->Accepting && this->StopCount == stops)
+    while (this->Queue.empty() && this->QueuedEvents.empty() && this->Accepting &&
+      this->StopCount == stops)
     {
       this->ConsumerWaiting = true;
       if (this->QueueReady.wait_until(q, deadline) == std::cv_status::timeout)
@@ -795,11 +808,16 @@ void LiveSession::stop()
   if (this->Rec)
   {
     const SessionStats st = this->stats();
-    this->Rec->finish({ { imu::livefield::SessionSamples, static_cast<std::uint64_t>(this->NextIndex) },
-                        { imu::livefield::SamplesReceived, st.samplesReceived }, { imu::livefield::SamplesDropped, st.samplesDropped },
-                        { imu::livefield::MissingCells, st.missingCells }, { imu::livefield::LateSamples, st.lateSamples },
-                        { imu::livefield::GapSamples, st.gapSamples }, { imu::livefield::PacketErrors, st.driver.packetErrors },
-                        { imu::livefield::Timeouts, st.driver.timeouts }, { imu::livefield::DeviceLosses, st.driver.deviceLosses } },
+    this->Rec->finish(
+      { { imu::livefield::SessionSamples, static_cast<std::uint64_t>(this->NextIndex) },
+        { imu::livefield::SamplesReceived, st.samplesReceived },
+        { imu::livefield::SamplesDropped, st.samplesDropped },
+        { imu::livefield::MissingCells, st.missingCells },
+        { imu::livefield::LateSamples, st.lateSamples },
+        { imu::livefield::GapSamples, st.gapSamples },
+        { imu::livefield::PacketErrors, st.driver.packetErrors },
+        { imu::livefield::Timeouts, st.driver.timeouts },
+        { imu::livefield::DeviceLosses, st.driver.deviceLosses } },
       this->NextIndex);
     std::lock_guard<std::mutex> r(this->Rec->mutex);
     this->Counters.rowsRecorded = this->Rec->written;
@@ -867,9 +885,9 @@ void LiveSession::reportRecording(bool stopping)
     Event e;
     e.kind = Event::Kind::RecordingFault;
     e.hostTime = hostNow();
-    e.message = error.empty()
-      ? "raw capture incomplete: " + std::to_string(dropped) + " bytes were not captured (the queue was full)"
-      : "raw capture stopped: " + error + ". " + this->CapturePath +
+    e.message = error.empty() ? "raw capture incomplete: " + std::to_string(dropped) +
+        " bytes were not captured (the queue was full)"
+                              : "raw capture stopped: " + error + ". " + this->CapturePath +
         " keeps every whole record before the fault (" + std::to_string(dropped) +
         " bytes not captured so far); the Motion-BIDS recording goes on";
     ++this->Counters.recordingFaults;
@@ -910,7 +928,8 @@ void LiveSession::window(SignalTable& out, std::vector<Event>* events)
   for (std::size_t i = 0; same && i < layout.size(); ++i)
   {
     const Signal& s = out.signals[i];
-    same = s.point == this->Devices[layout[i].first].point && s.type == FieldSignal[layout[i].second];
+    same =
+      s.point == this->Devices[layout[i].first].point && s.type == FieldSignal[layout[i].second];
   }
   if (!same)
   {
@@ -920,7 +939,8 @@ void LiveSession::window(SignalTable& out, std::vector<Event>* events)
       const int f = l.second;
       const int n = f == 3 ? 4 : 3;
       const std::string unit = f == 0 ? "m/s^2" : f == 1 ? "rad/s" : f == 2 ? this->MagUnit : "n/a";
-      out.addSignal(this->Devices[l.first].point, FieldSignal[f], unit, contractComponents(FieldSignal[f], n));
+      out.addSignal(
+        this->Devices[l.first].point, FieldSignal[f], unit, contractComponents(FieldSignal[f], n));
     }
   }
   out.samplingFrequency = this->Rate;
@@ -931,24 +951,28 @@ void LiveSession::window(SignalTable& out, std::vector<Event>* events)
   }
   out.missingPerChannel.clear();
   // Each signal is one block of the ring: at most two contiguous copies.
-  const std::size_t first =
-    this->RingRows ? static_cast<std::size_t>(this->FirstIndex % static_cast<std::int64_t>(this->RingRows)) : 0;
+  const std::size_t first = this->RingRows
+    ? static_cast<std::size_t>(this->FirstIndex % static_cast<std::int64_t>(this->RingRows))
+    : 0;
   const std::size_t head = std::min(rows, this->RingRows - first);
   for (std::size_t i = 0; i < layout.size(); ++i)
   {
     Signal& s = out.signals[i];
     const std::size_t n = layout[i].second == 3 ? 4 : 3;
-    const std::size_t channel = layout[i].first * Fields + 3 * static_cast<std::size_t>(layout[i].second);
+    const std::size_t channel =
+      layout[i].first * Fields + 3 * static_cast<std::size_t>(layout[i].second);
     s.values.resize(rows * n);
     const double* block = &this->Ring[channel * this->RingRows];
     std::copy(block + first * n, block + (first + head) * n, s.values.begin());
-    std::copy(block, block + (rows - head) * n, s.values.begin() + static_cast<std::ptrdiff_t>(head * n));
+    std::copy(
+      block, block + (rows - head) * n, s.values.begin() + static_cast<std::ptrdiff_t>(head * n));
     for (std::size_t c = 0; c < n; ++c)
     {
       const long long m = this->RingMissing[channel + c];
       if (m > 0)
       {
-        const std::string comp = layout[i].second == 3 ? "quat_" + s.componentNames[c] : s.componentNames[c];
+        const std::string comp =
+          layout[i].second == 3 ? "quat_" + s.componentNames[c] : s.componentNames[c];
         out.missingPerChannel[s.name() + "_" + comp] = m;
       }
     }
@@ -989,8 +1013,8 @@ void LiveSession::window(SignalTable& out, std::vector<Event>* events)
   std::string lines;
   for (const auto& e : ev)
   {
-    lines += std::string(eventKindName(e.kind)) + (e.device >= 0 ? " device " + std::to_string(e.device) : "") +
-      ": " + e.message + "\n";
+    lines += std::string(eventKindName(e.kind)) +
+      (e.device >= 0 ? " device " + std::to_string(e.device) : "") + ": " + e.message + "\n";
   }
   m[imu::livefield::Events] = lines;
   if (events)
@@ -1113,7 +1137,8 @@ bool LiveSession::rowTimes(std::int64_t index, double& arrival, double& inWindow
   {
     return false;
   }
-  const std::size_t slot = static_cast<std::size_t>(index % static_cast<std::int64_t>(this->RingRows));
+  const std::size_t slot =
+    static_cast<std::size_t>(index % static_cast<std::int64_t>(this->RingRows));
   arrival = this->RingArrival[slot];
   inWindow = this->RingInWindow[slot];
   return true;

@@ -47,7 +47,8 @@ void SessionCapture::mark(int device, double hostTime, bool lost)
   }
 }
 
-void SessionCapture::open(const std::vector<DeviceInfo>& devices, double rate, const std::string& magUnit, double start)
+void SessionCapture::open(
+  const std::vector<DeviceInfo>& devices, double rate, const std::string& magUnit, double start)
 {
   if (this->writer)
   {

@@ -63,7 +63,8 @@ struct SessionCapture
   void mark(int device, double hostTime, bool lost);
 
   /// Consumer thread: creates the file (at the first poll with a sample).
-  void open(const std::vector<DeviceInfo>& devices, double rate, const std::string& magUnit, double start);
+  void open(
+    const std::vector<DeviceInfo>& devices, double rate, const std::string& magUnit, double start);
 
   /// Consumer thread: writes the queue at most every `interval` s.
   void flush(double interval);

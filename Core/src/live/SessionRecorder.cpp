@@ -104,9 +104,12 @@ void SessionRecorder::record(std::int64_t padTo)
     ++this->faults;
     const double holdSeconds = static_cast<double>(this->maxHeldRows) / this->rate;
     this->event(Event::Kind::RecordingFault,
-      "recording paused at t = " + secondsText(static_cast<double>(this->fileRows) / this->rate) + ": " + why +
-        ". The file keeps every row before that; the rows from there on are held in memory (up to " +
-        secondsText(holdSeconds) + ") and written when the file system takes them again, rows beyond that " +
+      "recording paused at t = " + secondsText(static_cast<double>(this->fileRows) / this->rate) +
+        ": " + why +
+        ". The file keeps every row before that; the rows from there on are held in memory (up "
+        "to " +
+        secondsText(holdSeconds) +
+        ") and written when the file system takes them again, rows beyond that " +
         "become n/a rows. Free space on the disk (or raise the file-size limit) to resume.");
   }
   else if (ok && this->faulted)
@@ -115,9 +118,10 @@ void SessionRecorder::record(std::int64_t padTo)
     const std::uint64_t late = this->written - this->writtenAtFault;
     const std::uint64_t lost = this->notRecorded - this->notRecordedAtFault;
     this->event(Event::Kind::RecordingResumed,
-      "recording resumed after " + secondsText(hostNow() - this->faultHostTime) + " (from t = " +
-        secondsText(static_cast<double>(this->faultRow) / this->rate) + " of the session): " +
-        std::to_string(late) + " rows held meanwhile were written late, in order; " + std::to_string(lost) +
+      "recording resumed after " + secondsText(hostNow() - this->faultHostTime) +
+        " (from t = " + secondsText(static_cast<double>(this->faultRow) / this->rate) +
+        " of the session): " + std::to_string(late) +
+        " rows held meanwhile were written late, in order; " + std::to_string(lost) +
         " rows could not be held and are n/a rows in the file");
   }
 }
@@ -161,7 +165,8 @@ bool SessionRecorder::open(std::string& why)
   row[0] = 0.0;
   if (haveRow0)
   {
-    std::copy(this->held.begin(), this->held.begin() + static_cast<std::ptrdiff_t>(stride), row.begin());
+    std::copy(
+      this->held.begin(), this->held.begin() + static_cast<std::ptrdiff_t>(stride), row.begin());
   }
   errno = 0;
   try
@@ -170,7 +175,8 @@ bool SessionRecorder::open(std::string& why)
     wo.datasetName = "IMUMotionCapture live recording";
     this->file.create(this->motionPath, this->table(row, 1), wo);
     bids::Appender::rewriteSidecar(this->jsonPath, false, 0.0, {});
-    bids::Appender::addToScans(this->scansPath, this->scansName, this->participantsPath, this->subject);
+    bids::Appender::addToScans(
+      this->scansPath, this->scansName, this->participantsPath, this->subject);
   }
   catch (const std::exception& ex)
   {
@@ -182,7 +188,8 @@ bool SessionRecorder::open(std::string& why)
     }
     this->file.close();
     std::error_code ec;
-    for (const std::string& p : { this->motionPath, this->channelsPath, this->jsonPath, this->jsonPath + ".tmp" })
+    for (const std::string& p :
+      { this->motionPath, this->channelsPath, this->jsonPath, this->jsonPath + ".tmp" })
     {
       fs::remove(p, ec);
     }
@@ -262,7 +269,8 @@ bool SessionRecorder::append(std::int64_t padTo, std::string& why)
     ok = lines == this->lineEnds.size();
     chunk = ChunkRows;
   }
-  this->held.erase(this->held.begin(), this->held.begin() + static_cast<std::ptrdiff_t>(used * stride));
+  this->held.erase(
+    this->held.begin(), this->held.begin() + static_cast<std::ptrdiff_t>(used * stride));
   this->heldCount -= used;
   if (this->heldCount == 0 && this->held.capacity() > 4 * ChunkRows * stride)
   {
@@ -290,8 +298,12 @@ SignalTable SessionRecorder::table(const std::vector<double>& batch, std::size_t
         continue;
       }
       const int n = f == 3 ? 4 : 3;
-      const char* unit = f == 0 ? "m/s^2" : f == 1 ? "rad/s" : f == 2 ? this->magUnit.c_str() : "n/a";
-      Signal& s = t.addSignal(this->points[d], FieldSignal[f], unit, contractComponents(FieldSignal[f], n));
+      const char* unit = f == 0 ? "m/s^2"
+        : f == 1                ? "rad/s"
+        : f == 2                ? this->magUnit.c_str()
+                                : "n/a";
+      Signal& s =
+        t.addSignal(this->points[d], FieldSignal[f], unit, contractComponents(FieldSignal[f], n));
       for (std::size_t r = 0; r < rows; ++r)
       {
         const double* cells = &batch[r * this->stride() + 1 + d * Fields + 3 * f];
@@ -322,11 +334,11 @@ void SessionRecorder::finalise(std::int64_t endRows)
     {
       const std::int64_t missing = std::max<std::int64_t>(0, endRows - this->fileRows);
       this->event(Event::Kind::RecordingFault,
-        "recording incomplete: at stop it still could not be written (" + this->faultWhy + "): " +
-          this->motionPath + " holds the session's rows up to t = " +
+        "recording incomplete: at stop it still could not be written (" + this->faultWhy +
+          "): " + this->motionPath + " holds the session's rows up to t = " +
           secondsText(static_cast<double>(this->fileRows) / this->rate) + "; the last " +
-          std::to_string(missing) + " rows (to t = " + secondsText(static_cast<double>(endRows) / this->rate) +
-          ") are not in it");
+          std::to_string(missing) + " rows (to t = " +
+          secondsText(static_cast<double>(endRows) / this->rate) + ") are not in it");
     }
   }
   if (!this->opened)
@@ -337,7 +349,8 @@ void SessionRecorder::finalise(std::int64_t endRows)
   {
     counts[imu::livefield::RowsRecorded] = written;
     counts[imu::livefield::RowsNotRecorded] = notRecorded;
-    bids::Appender::rewriteSidecar(this->jsonPath, true, static_cast<double>(this->fileRows) / this->rate, counts);
+    bids::Appender::rewriteSidecar(
+      this->jsonPath, true, static_cast<double>(this->fileRows) / this->rate, counts);
   }
   catch (const std::exception& ex)
   {
@@ -345,8 +358,10 @@ void SessionRecorder::finalise(std::int64_t endRows)
     fs::remove(this->jsonPath + ".tmp", ec);
     std::lock_guard<std::mutex> lock(this->mutex);
     this->event(Event::Kind::RecordingFault,
-      std::string("the sidecar could not be completed at stop (it keeps its streaming form, without "
-                  "RecordingDuration): ") + ex.what());
+      std::string(
+        "the sidecar could not be completed at stop (it keeps its streaming form, without "
+        "RecordingDuration): ") +
+        ex.what());
   }
 }
 

@@ -56,8 +56,10 @@ struct SessionRecorder
   std::size_t pendingRows = 0;
   std::size_t heldRows = 0; ///< rows the thread holds, not written yet
   bool stopRequested = false;
-  std::int64_t endIndex = 0; ///< at stop: rows of the session (the file is padded with n/a rows to it)
-  std::map<std::string, std::uint64_t> finalCounts; ///< at stop: the session's counters, for the sidecar
+  std::int64_t endIndex =
+    0; ///< at stop: rows of the session (the file is padded with n/a rows to it)
+  std::map<std::string, std::uint64_t>
+    finalCounts;                 ///< at stop: the session's counters, for the sidecar
   std::uint64_t written = 0;     ///< rows written with their values
   std::uint64_t notRecorded = 0; ///< rows refused (hold full) or still unwritten at stop
   std::uint64_t faults = 0;      ///< RecordingFault events
@@ -77,10 +79,14 @@ struct SessionRecorder
   std::uint64_t writtenAtFault = 0, notRecordedAtFault = 0;
   std::string text;                  ///< scratch: the chunk being written
   std::vector<std::size_t> lineEnds; ///< scratch: end of each line in text
-  std::vector<std::size_t> heldAfter, dataAfter; ///< scratch: held rows / value rows used up to each line
+  std::vector<std::size_t> heldAfter,
+    dataAfter; ///< scratch: held rows / value rows used up to each line
 
   std::size_t devices() const { return this->points.size(); }
-  std::size_t stride() const { return 1 + this->devices() * static_cast<std::size_t>(LiveSession::Fields); }
+  std::size_t stride() const
+  {
+    return 1 + this->devices() * static_cast<std::size_t>(LiveSession::Fields);
+  }
 
   /// Consumer thread: queues row `index` (indices increase from push to push).
   void push(std::int64_t index, const double* cells);

@@ -22,7 +22,7 @@ namespace sim
 {
 namespace
 {
-constexpr double kStep = 1e-3; // s, finite-difference step of the analytic pose
+constexpr double kStep = 1e-3;        // s, finite-difference step of the analytic pose
 constexpr double kMaxSamples = 2.0e7; // rows x sensors guard (memory)
 
 // Phase timing constants (s) of the choreography.
@@ -38,13 +38,13 @@ constexpr double kTableDistance = 1.0; // m in front of the subject
 constexpr double kTableHeight = 0.75;  // m
 constexpr double kTableSpacing = 0.08; // m between neighbouring sensors
 constexpr int kTableColumns = 4;
-constexpr double kCalibRampMax = 2.0;  // s, clock ramp at each end of the rotation
-constexpr double kLift = 0.15;         // m, the hand lifts the sensor off the table
-constexpr double kWobble = 0.02;       // m, largest wander per axis while held
-constexpr double kTiltShape = 0.25;    // theta = 2 pi u + kTiltShape sin(4 pi u)
+constexpr double kCalibRampMax = 2.0;               // s, clock ramp at each end of the rotation
+constexpr double kLift = 0.15;                      // m, the hand lifts the sensor off the table
+constexpr double kWobble = 0.02;                    // m, largest wander per axis while held
+constexpr double kTiltShape = 0.25;                 // theta = 2 pi u + kTiltShape sin(4 pi u)
 constexpr double kTiltJitter = 15.0 * M_PI / 180.0; // rad, tipping plane off the field's
 constexpr double kSpinRateMin = 2.2, kSpinRateMax = 2.5; // rad/s
-constexpr double kRateBound = 3.0;     // rad/s, bound on |omega|
+constexpr double kRateBound = 3.0;                       // rad/s, bound on |omega|
 constexpr double kIrregularRate = 0.2; // rad/s, share of the bound for the harmonics
 
 std::string num(double v)
@@ -90,7 +90,8 @@ void validate(const Options& o)
   require(finite(o.markers.rate) && o.markers.rate >= 1.0 && o.markers.rate <= 10000.0,
     "MarkerRate must be in [1, 10000] Hz, got " + num(o.markers.rate));
   require(finite(o.headingDeg), "HeadingDeg must be finite");
-  require(finite(o.amplitudeVariation) && o.amplitudeVariation >= 0.0 && o.amplitudeVariation <= 0.5,
+  require(
+    finite(o.amplitudeVariation) && o.amplitudeVariation >= 0.0 && o.amplitudeVariation <= 0.5,
     "AmplitudeVariation must be in [0, 0.5], got " + num(o.amplitudeVariation));
   require(finite(o.timingVariation) && o.timingVariation >= 0.0 && o.timingVariation <= 0.5,
     "TimingVariation must be in [0, 0.5], got " + num(o.timingVariation));
@@ -114,7 +115,8 @@ void validate(const Options& o)
   requireNonNegative(e.magSoftIronStd, "MagSoftIronStd");
   requireNonNegative(e.magNoiseStd, "MagNoiseStd");
   require(e.magSoftIronStd <= 0.3, "MagSoftIronStd must be <= 0.3, got " + num(e.magSoftIronStd));
-  for (double v : { e.gyroFullScale, e.gyroLSB, e.accelFullScale, e.accelLSB, e.magFullScale, e.magLSB })
+  for (double v :
+    { e.gyroFullScale, e.gyroLSB, e.accelFullScale, e.accelLSB, e.magFullScale, e.magLSB })
   {
     require(finite(v), "full-scale and LSB values must be finite");
   }
@@ -251,7 +253,8 @@ std::string taskName(Task t)
 body::SegmentLengths resolveLengths(const BodyDimensions& d)
 {
   body::SegmentLengths L = body::winterSegmentLengths(d.height);
-  auto over = [](double& target, double value) {
+  auto over = [](double& target, double value)
+  {
     if (value > 0.0)
     {
       target = value;
@@ -423,12 +426,15 @@ void VirtualSubject::setupCalibration()
   table.col(2) = up;
   // The six faces a sensor can lie on: sensor axes in table coordinates.
   const std::array<Eigen::Matrix3d, 6> faces = { Eigen::Matrix3d::Identity(), body::rotX(M_PI),
-    body::rotX(0.5 * M_PI), body::rotX(-0.5 * M_PI), body::rotY(0.5 * M_PI), body::rotY(-0.5 * M_PI) };
+    body::rotX(0.5 * M_PI), body::rotX(-0.5 * M_PI), body::rotY(0.5 * M_PI),
+    body::rotY(-0.5 * M_PI) };
 
   const int n = this->sensorCount();
   const int rows = (n + kTableColumns - 1) / kTableColumns;
-  const Eigen::Vector3d centre = kTableDistance * anterior + Eigen::Vector3d(0.0, 0.0, kTableHeight);
-  // Angle rates that do not depend on the random choices: theta' <= 2 pi (1 + 2 kTiltShape) / tauEnd.
+  const Eigen::Vector3d centre =
+    kTableDistance * anterior + Eigen::Vector3d(0.0, 0.0, kTableHeight);
+  // Angle rates that do not depend on the random choices: theta' <= 2 pi (1 + 2 kTiltShape) /
+  // tauEnd.
   const double tiltRate = 2.0 * M_PI * (1.0 + 2.0 * kTiltShape) / tauEnd;
   // The tipping plane: the vertical plane of the earth's field, so that the
   // spin axis passes through gravity, the field and their opposites (the
@@ -441,8 +447,9 @@ void VirtualSubject::setupCalibration()
   {
     CalibrationMotion& c = this->Calib[i];
     const int col = i % kTableColumns, row = i / kTableColumns;
-    c.site = centre + kTableSpacing * ((col - 0.5 * (kTableColumns - 1)) * right +
-                                        (row - 0.5 * (rows - 1)) * anterior);
+    c.site = centre +
+      kTableSpacing *
+        ((col - 0.5 * (kTableColumns - 1)) * right + (row - 0.5 * (rows - 1)) * anterior);
     const int face = faceOf(rng);
     const int quarter = quarterOf(rng);
     c.rest = table * body::rotZ(0.5 * M_PI * quarter) * faces[face];
@@ -540,13 +547,15 @@ void VirtualSubject::calibrationPose(int i, double t, Eigen::Matrix3d& R, Eigen:
   {
     for (const Harmonic& h : c.angle[a])
     {
-      extra[a] += h.amplitude * (std::sin(2.0 * M_PI * h.frequency * u + h.phase) - std::sin(h.phase));
+      extra[a] +=
+        h.amplitude * (std::sin(2.0 * M_PI * h.frequency * u + h.phase) - std::sin(h.phase));
     }
   }
   const double chi = 2.0 * M_PI * c.spinTurns * u + extra[0];
   const double psi = extra[1];
   const double theta = 2.0 * M_PI * u + kTiltShape * std::sin(4.0 * M_PI * u) + extra[2];
-  R = body::rotZ(c.tiltAzimuth + psi) * body::rotY(theta) * body::rotZ(chi) * body::rotZ(-c.tiltAzimuth) * c.rest;
+  R = body::rotZ(c.tiltAzimuth + psi) * body::rotY(theta) * body::rotZ(chi) *
+    body::rotZ(-c.tiltAzimuth) * c.rest;
   Eigen::Vector3d held(0.0, 0.0, kLift);
   for (int a = 0; a < 3; ++a)
   {
@@ -639,8 +648,10 @@ body::BodyState VirtualSubject::state(double t) const
   {
     for (int k = 0; k < 3; ++k)
     {
-      swayF += this->SwayAmpF[k] * std::sin(2.0 * M_PI * this->SwayFreqF[k] * t + this->SwayPhaseF[k]);
-      swayR += this->SwayAmpR[k] * std::sin(2.0 * M_PI * this->SwayFreqR[k] * t + this->SwayPhaseR[k]);
+      swayF +=
+        this->SwayAmpF[k] * std::sin(2.0 * M_PI * this->SwayFreqF[k] * t + this->SwayPhaseF[k]);
+      swayR +=
+        this->SwayAmpR[k] * std::sin(2.0 * M_PI * this->SwayFreqR[k] * t + this->SwayPhaseR[k]);
     }
     st.feetOnGround = true;
   }
@@ -649,7 +660,8 @@ body::BodyState VirtualSubject::state(double t) const
   const Eigen::Matrix3d sideways = body::rotX(swayR * kDeg);
   st.pelvis = forward;
   st.pelvisPosition = Eigen::Vector3d(0.0, 0.0, this->Lengths.ankleHeight) +
-    (this->Lengths.thigh + this->Lengths.shank) * (this->BodyToEarth * forward * sideways * Eigen::Vector3d::UnitY());
+    (this->Lengths.thigh + this->Lengths.shank) *
+      (this->BodyToEarth * forward * sideways * Eigen::Vector3d::UnitY());
 
   for (int k = 0; k < 2; ++k)
   {
@@ -657,16 +669,19 @@ body::BodyState VirtualSubject::state(double t) const
     const int o = k; // left = 0, right = 1 within each joint pair
     // Humerus: axial = internal - plane so that at elevation 0 the humerus is
     // rotY(internal) whatever the plane: rotY(p) rotX(0) rotY(i - p) = rotY(i).
-    st.joint[body::UpperArmLeft + k] = body::jointRotation(
-      J[JShoulderL + o], Eigen::Vector3d(plane, elev[k], internal[k] - plane));
+    st.joint[body::UpperArmLeft + k] =
+      body::jointRotation(J[JShoulderL + o], Eigen::Vector3d(plane, elev[k], internal[k] - plane));
     // Scapular elevation with the arm (the shoulder joint rises).
     st.joint[body::ScapulaLeft + k] = body::rotX(-side * 0.12 * elev[k] * kDeg);
-    st.joint[body::ForearmLeft + k] = body::jointRotation(J[JElbowL + o], Eigen::Vector3d(elbow[k], 0, 0));
+    st.joint[body::ForearmLeft + k] =
+      body::jointRotation(J[JElbowL + o], Eigen::Vector3d(elbow[k], 0, 0));
     st.joint[body::HandLeft + k] = Eigen::Matrix3d::Identity();
     st.joint[body::ThighLeft + k] =
       sideways * body::jointRotation(J[JHipL + o], Eigen::Vector3d(hip[k], 0, 0));
-    st.joint[body::ShankLeft + k] = body::jointRotation(J[JKneeL + o], Eigen::Vector3d(knee[k], 0, 0));
-    st.joint[body::FootLeft + k] = body::jointRotation(J[JAnkleL + o], Eigen::Vector3d(ankle[k], 0, 0));
+    st.joint[body::ShankLeft + k] =
+      body::jointRotation(J[JKneeL + o], Eigen::Vector3d(knee[k], 0, 0));
+    st.joint[body::FootLeft + k] =
+      body::jointRotation(J[JAnkleL + o], Eigen::Vector3d(ankle[k], 0, 0));
   }
   st.joint[body::Thorax] = body::jointRotation(J[JTrunk], Eigen::Vector3d(trunk, 0, 0));
   st.joint[body::Head] = Eigen::Matrix3d::Identity();
@@ -682,7 +697,8 @@ Eigen::Vector3d VirtualSubject::fieldAt(const Eigen::Vector3d& p, double t) cons
 {
   const MagneticEnvironment& m = Opt.magnetic;
   Eigen::Vector3d field = m.earthField();
-  const bool inSpace = m.disturbanceRadius <= 0.0 || (p - m.disturbanceCentre).norm() < m.disturbanceRadius;
+  const bool inSpace =
+    m.disturbanceRadius <= 0.0 || (p - m.disturbanceCentre).norm() < m.disturbanceRadius;
   const bool inTime =
     m.disturbanceEnd <= m.disturbanceStart || (t >= m.disturbanceStart && t < m.disturbanceEnd);
   if (inSpace && inTime)
@@ -772,7 +788,8 @@ Result simulate(const Options& opt, const ProgressFunction& progress)
   r.truth = subject.truth();
   r.earthField = opt.magnetic.earthField();
 
-  auto initTable = [&](SignalTable& tab, std::size_t rows, double rate) {
+  auto initTable = [&](SignalTable& tab, std::size_t rows, double rate)
+  {
     tab.samplingFrequency = rate;
     tab.time.resize(rows);
     for (std::size_t k = 0; k < rows; ++k)
@@ -798,7 +815,8 @@ Result simulate(const Options& opt, const ProgressFunction& progress)
   const auto& joints = body::jointDefinitions(opt.includeHead);
   for (const auto& j : joints)
   {
-    r.jointAngles.addSignal(j.name, "JNTANG", "deg", { j.components[0], j.components[1], j.components[2] });
+    r.jointAngles.addSignal(
+      j.name, "JNTANG", "deg", { j.components[0], j.components[1], j.components[2] });
   }
   for (int l = 0; l < body::LandmarkCount; ++l)
   {
@@ -833,8 +851,10 @@ Result simulate(const Options& opt, const ProgressFunction& progress)
   }
   const std::size_t total = N + M;
   const std::size_t every = std::max<std::size_t>(1, total / 100);
-  auto report = [&](std::size_t done) {
-    if (progress && done % every == 0 && !progress(static_cast<double>(done) / std::max<std::size_t>(1, total)))
+  auto report = [&](std::size_t done)
+  {
+    if (progress && done % every == 0 &&
+      !progress(static_cast<double>(done) / std::max<std::size_t>(1, total)))
     {
       throw std::runtime_error("IMUVirtualSubject: aborted");
     }
@@ -851,12 +871,15 @@ Result simulate(const Options& opt, const ProgressFunction& progress)
       Signal& acc = r.imu.signals[3 * i];
       Signal& gyr = r.imu.signals[3 * i + 1];
       Signal& mag = r.imu.signals[3 * i + 2];
-      const Eigen::Vector3d m = tr.magSoftIron * (s.R.transpose() * subject.fieldAt(s.position, t)) + tr.magHardIron;
+      const Eigen::Vector3d m =
+        tr.magSoftIron * (s.R.transpose() * subject.fieldAt(s.position, t)) + tr.magHardIron;
       for (int c = 0; c < 3; ++c)
       {
         const double ng = normal(noiseRng), na = normal(noiseRng), nm = normal(noiseRng);
-        gyr.at(k, c) = sensorChannel(s.angularVelocity[c] + gyroBias[i][c] + gyroStd * ng, gyroFS, gyroLSB);
-        acc.at(k, c) = sensorChannel(s.specificForce[c] + tr.accelBias[c] + accelStd * na, accelFS, accelLSB);
+        gyr.at(k, c) =
+          sensorChannel(s.angularVelocity[c] + gyroBias[i][c] + gyroStd * ng, gyroFS, gyroLSB);
+        acc.at(k, c) =
+          sensorChannel(s.specificForce[c] + tr.accelBias[c] + accelStd * na, accelFS, accelLSB);
         mag.at(k, c) = sensorChannel(m[c] + magStd * nm, magFS, magLSB);
         gyroBias[i][c] += walkStd * normal(noiseRng);
       }
@@ -871,7 +894,8 @@ Result simulate(const Options& opt, const ProgressFunction& progress)
     const body::Pose P = subject.pose(t);
     for (std::size_t j = 0; j < joints.size(); ++j)
     {
-      const Eigen::Vector3d a = body::jointAnglesDeg(joints[j], P.R[joints[j].parent], P.R[joints[j].child]);
+      const Eigen::Vector3d a =
+        body::jointAnglesDeg(joints[j], P.R[joints[j].parent], P.R[joints[j].child]);
       for (int c = 0; c < 3; ++c)
       {
         r.jointAngles.signals[j].at(k, c) = a[c];
@@ -958,8 +982,8 @@ Result simulate(const Options& opt, const ProgressFunction& progress)
   r.imu.metadata["MagneticFieldEarth"] = vec(r.earthField);
   r.imu.metadata["MagneticDisturbance"] = vec(opt.magnetic.disturbance);
   r.imu.metadata["MountingMisalignmentDeg"] = num(opt.misalignmentDeg);
-  r.imu.metadata["SensorModel"] =
-    "gyro = omega + b(t) + n; accel = R^T(a - g) + b + n; magn = S R^T m + h + n; then saturation and quantisation";
+  r.imu.metadata["SensorModel"] = "gyro = omega + b(t) + n; accel = R^T(a - g) + b + n; magn = S "
+                                  "R^T m + h + n; then saturation and quantisation";
   r.orientation.metadata = common;
   r.orientation.metadata["TrackingSystemName"] = "IMUVirtualSubject ground truth";
   r.jointAngles.metadata = common;

@@ -37,7 +37,6 @@ using namespace net;
 namespace
 {
 
-
 std::string trim(const std::string& s)
 {
   return trimTrignoReply(s);
@@ -73,7 +72,8 @@ bool flushSome(EmuClient& c)
 
 std::array<float, 3> TrignoEmulator::defaultValue(std::uint64_t frame, int sensor)
 {
-  return { { static_cast<float>(frame % 4096) / 64.0f, static_cast<float>(sensor) / 16.0f, -1.0f } };
+  return { { static_cast<float>(frame % 4096) / 64.0f, static_cast<float>(sensor) / 16.0f,
+    -1.0f } };
 }
 
 TrignoEmulator::TrignoEmulator()
@@ -95,7 +95,8 @@ TrignoEmulator::TrignoEmulator(Config config)
   this->CommandListen = listenLoopback(this->CommandPort);
   this->AuxListen = listenLoopback(this->AuxPort);
   this->EmgListen = listenLoopback(this->EmgPort);
-  if (this->CommandListen < 0 || this->AuxListen < 0 || this->EmgListen < 0 || !makePipe(this->WakePipe))
+  if (this->CommandListen < 0 || this->AuxListen < 0 || this->EmgListen < 0 ||
+    !makePipe(this->WakePipe))
   {
     const std::string why = std::strerror(errno);
     closeFd(this->CommandListen);
@@ -201,19 +202,22 @@ void TrignoEmulator::serve()
   double stallUntil = -1.0; // > now: stalled
   const double rate = this->Cfg.rate;
 
-  auto closeClient = [](EmuClient& c) {
+  auto closeClient = [](EmuClient& c)
+  {
     closeFd(c.fd);
     c.in.clear();
     c.out.clear();
     c.closeAfterFlush = false;
   };
-  auto closeAllClients = [&]() {
+  auto closeAllClients = [&]()
+  {
     closeClient(cmd);
     closeClient(aux);
     closeClient(emg);
     this->Streaming = false;
   };
-  auto answer = [&](const std::string& command) -> std::string {
+  auto answer = [&](const std::string& command) -> std::string
+  {
     {
       std::lock_guard<std::mutex> lock(this->Mutex);
       this->Commands.push_back(command);
@@ -264,7 +268,8 @@ void TrignoEmulator::serve()
       return bigEndian ? "BIG" : "LITTLE";
     }
     const bool newer = command.rfind("BACKWARDS COMPATIBILITY", 0) == 0 ||
-      command.rfind("UPSAMPLE", 0) == 0 || command == "FRAME INTERVAL?" || command == "MAX SAMPLES AUX?";
+      command.rfind("UPSAMPLE", 0) == 0 || command == "FRAME INTERVAL?" ||
+      command == "MAX SAMPLES AUX?";
     if (newer && this->Cfg.legacy)
     {
       return "INVALID COMMAND";
@@ -310,7 +315,8 @@ void TrignoEmulator::serve()
     }
     return "INVALID COMMAND";
   };
-  auto frameBytes = [&](std::uint64_t k) {
+  auto frameBytes = [&](std::uint64_t k)
+  {
     std::string f;
     f.reserve(TrignoAuxFrameBytes);
     for (int s = 1; s <= TrignoSlots; ++s)
@@ -328,7 +334,8 @@ void TrignoEmulator::serve()
     return f;
   };
   // Sends what is buffered within a bound (used before closing on a fault).
-  auto drain = [&](EmuClient& c) {
+  auto drain = [&](EmuClient& c)
+  {
     const double deadline = hostNow() + 2.0;
     while (c.fd >= 0 && !c.out.empty() && hostNow() < deadline)
     {
@@ -478,7 +485,8 @@ void TrignoEmulator::serve()
       if (i == 0)
       {
         ++this->CommandConnections;
-        c.out = std::string("Delsys Trigno System Digital Protocol Version 3.6.0 ") + TrignoTerminator;
+        c.out =
+          std::string("Delsys Trigno System Digital Protocol Version 3.6.0 ") + TrignoTerminator;
       }
     }
     for (int i = 0; i < 3; ++i)

@@ -130,7 +130,8 @@ std::string describeDevice(const XBusEmulatorOptions& o, int k, std::uint32_t id
   s += std::string("E: ID_VENDOR_ID=") + vid + "\nE: ID_MODEL_ID=" + pid + "\n";
   s += std::string("E: ID_SERIAL=Xsens_MTi-30_") + idHex + "\n";
   s += "A: authorized=1\nA: bConfigurationValue=1\nA: bDeviceClass=00\nA: bDeviceProtocol=00\n";
-  s += "A: bDeviceSubClass=00\nA: bMaxPacketSize0=64\nA: bNumConfigurations=1\nA: bNumInterfaces= 1\n";
+  s +=
+    "A: bDeviceSubClass=00\nA: bMaxPacketSize0=64\nA: bNumConfigurations=1\nA: bNumInterfaces= 1\n";
   s += "A: bcdDevice=0100\nA: bmAttributes=80\nA: busnum=" + std::to_string(o.bus) + "\n";
   s += "A: dev=189:" + std::to_string(minor) + "\nA: devnum=" + std::to_string(devnum) + "\n";
   s += "A: devpath=" + std::to_string(k + 1) + "\n";
@@ -226,7 +227,8 @@ struct XBusEmulator::DeviceState
         for (std::size_t i = 0; i + 3 < payload.size(); i += 4)
         {
           const std::uint16_t did = static_cast<std::uint16_t>((payload[i] << 8) | payload[i + 1]);
-          const std::uint16_t hz = static_cast<std::uint16_t>((payload[i + 2] << 8) | payload[i + 3]);
+          const std::uint16_t hz =
+            static_cast<std::uint16_t>((payload[i + 2] << 8) | payload[i + 3]);
           this->config.emplace_back(did, hz);
           if (hz != 0xFFFF && hz != 0)
           {
@@ -378,8 +380,10 @@ struct XBusEmulator::DeviceState
     {
       return;
     }
-    const double elapsed = (g_get_monotonic_time() - this->t0) * 1e-6 * this->owner->Options.timeScale;
-    const std::uint64_t due = this->dueBase + static_cast<std::uint64_t>(std::floor(elapsed * this->rate)) + 1;
+    const double elapsed =
+      (g_get_monotonic_time() - this->t0) * 1e-6 * this->owner->Options.timeScale;
+    const std::uint64_t due =
+      this->dueBase + static_cast<std::uint64_t>(std::floor(elapsed * this->rate)) + 1;
     while (this->nextFrame < due && this->out.size() < room)
     {
       const std::uint64_t n = this->nextFrame++;
@@ -422,7 +426,8 @@ struct XBusEmulator::DeviceState
           case Fault::Truncated:
           {
             const auto whole = frame(MidMTData2, this->mtdata2(n, v, false));
-            this->out.insert(this->out.end(), whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(whole.size() / 2));
+            this->out.insert(this->out.end(), whole.begin(),
+              whole.begin() + static_cast<std::ptrdiff_t>(whole.size() / 2));
             break;
           }
           case Fault::DeviceError:
@@ -508,8 +513,9 @@ struct XBusEmulator::DeviceState
         {
           break;
         }
-        const std::uint32_t caps = USBDEVFS_CAP_BULK_CONTINUATION | USBDEVFS_CAP_NO_PACKET_SIZE_LIM |
-          USBDEVFS_CAP_REAP_AFTER_DISCONNECT | USBDEVFS_CAP_ZERO_PACKET;
+        const std::uint32_t caps = USBDEVFS_CAP_BULK_CONTINUATION |
+          USBDEVFS_CAP_NO_PACKET_SIZE_LIM | USBDEVFS_CAP_REAP_AFTER_DISCONNECT |
+          USBDEVFS_CAP_ZERO_PACKET;
         std::memcpy(d->data, &caps, sizeof(caps));
         g_object_unref(d);
         umockdev_ioctl_client_complete(client, 0, 0);
@@ -557,8 +563,8 @@ struct XBusEmulator::DeviceState
         }
         if (urb->buffer_length > 0)
         {
-          u.buffer = umockdev_ioctl_data_resolve(u.urb, offsetof(usbdevfs_urb, buffer),
-            static_cast<gsize>(urb->buffer_length), &error);
+          u.buffer = umockdev_ioctl_data_resolve(
+            u.urb, offsetof(usbdevfs_urb, buffer), static_cast<gsize>(urb->buffer_length), &error);
           if (!u.buffer)
           {
             g_object_unref(u.urb);
@@ -645,8 +651,10 @@ struct XBusEmulator::DeviceState
                 break; // nothing to send yet
               }
               const std::size_t n = std::min(cap, this->out.size());
-              std::copy(this->out.begin(), this->out.begin() + static_cast<std::ptrdiff_t>(n), it->buffer->data);
-              this->out.erase(this->out.begin(), this->out.begin() + static_cast<std::ptrdiff_t>(n));
+              std::copy(this->out.begin(), this->out.begin() + static_cast<std::ptrdiff_t>(n),
+                it->buffer->data);
+              this->out.erase(
+                this->out.begin(), this->out.begin() + static_cast<std::ptrdiff_t>(n));
               urb->status = 0;
               urb->actual_length = static_cast<int>(n);
             }
@@ -728,8 +736,8 @@ XBusEmulator::XBusEmulator(UMockdevTestbed* testbed, int devices, XBusEmulatorOp
     d->owner = this;
     d->index = k;
     d->id = this->Options.firstDeviceId + static_cast<std::uint32_t>(k);
-    d->sysfs = "/sys/devices/pci0000:00/0000:00:14.0/usb" + std::to_string(this->Options.bus) + "/" +
-      std::to_string(this->Options.bus) + "-" + std::to_string(k + 1);
+    d->sysfs = "/sys/devices/pci0000:00/0000:00:14.0/usb" + std::to_string(this->Options.bus) +
+      "/" + std::to_string(this->Options.bus) + "-" + std::to_string(k + 1);
     d->address = this->Options.firstAddress + k;
     d->devnode = this->nodePath(d->address);
     this->Devices.push_back(std::move(d));
@@ -830,7 +838,8 @@ void XBusEmulator::attach(int k)
     {
       g_error_free(error);
     }
-    throw std::runtime_error("XBusEmulator: cannot attach the ioctl handler to " + d.devnode + ": " + msg);
+    throw std::runtime_error(
+      "XBusEmulator: cannot attach the ioctl handler to " + d.devnode + ": " + msg);
   }
   d.attached = true;
 }
@@ -887,7 +896,8 @@ std::string XBusEmulator::sysfsPath(int device) const
 
 std::string XBusEmulator::description(int device) const
 {
-  return describeDevice(this->Options, device, this->deviceId(device), this->Devices.at(device)->address);
+  return describeDevice(
+    this->Options, device, this->deviceId(device), this->Devices.at(device)->address);
 }
 
 void XBusEmulator::unplug(int device)
@@ -993,9 +1003,11 @@ XBusEmulator::Values XBusEmulator::signal(int device, std::uint64_t n, double ra
   Values v;
   for (int i = 0; i < 3; ++i)
   {
-    v.acc[i] = static_cast<float>((i == 2 ? 9.81 : 0.0) + 2.0 * std::sin(2 * M_PI * (0.7 + 0.1 * i) * t + k));
+    v.acc[i] = static_cast<float>(
+      (i == 2 ? 9.81 : 0.0) + 2.0 * std::sin(2 * M_PI * (0.7 + 0.1 * i) * t + k));
     v.gyr[i] = static_cast<float>(1.5 * std::cos(2 * M_PI * (0.3 + 0.05 * i) * t + 0.5 * k + i));
-    v.mag[i] = static_cast<float>(0.4 * std::sin(2 * M_PI * 0.2 * t + 1.3 * i + k) + (i == 0 ? 0.2 : 0.0));
+    v.mag[i] =
+      static_cast<float>(0.4 * std::sin(2 * M_PI * 0.2 * t + 1.3 * i + k) + (i == 0 ? 0.2 : 0.0));
   }
   const double angle = 0.8 * std::sin(2 * M_PI * 0.25 * t + k);
   const double ax[3] = { 0.48, 0.6, 0.64 }; // unit axis

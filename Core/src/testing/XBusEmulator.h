@@ -22,9 +22,9 @@
 // truncated copy of the frame, an item with an unknown data id, an XBus
 // Error message, a flipped payload byte and a run of pseudo-random bytes.
 // A device can also hang mid-handshake (setHangAt: it stops answering at a
-// given command until it is power cycled). Devices can be unplugged (URBs complete with -ENODEV, the
-// sysfs device is removed with a "remove" uevent), re-plugged (new power-on
-// state: configuration mode, counter 0) and stalled (no data).
+// given command until it is power cycled). Devices can be unplugged (URBs complete with -ENODEV,
+// the sysfs device is removed with a "remove" uevent), re-plugged (new power-on state:
+// configuration mode, counter 0) and stalled (no data).
 //
 // Thread-safety: the ioctl handler runs on umockdev's worker thread; every
 // public method may be called from any thread.

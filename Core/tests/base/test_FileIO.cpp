@@ -26,7 +26,8 @@ namespace
 {
 std::string tempDir(const std::string& name)
 {
-  const auto dir = fs::temp_directory_path() / ("imu_fileio_" + name + "_" + std::to_string(::getpid()));
+  const auto dir =
+    fs::temp_directory_path() / ("imu_fileio_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
@@ -51,17 +52,22 @@ TEST(FileIO, SpecialFilesAreRefusedBeforeAnyRead)
   const std::string fifo = dir + "/x_motion.tsv";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   // Without a writer, opening a FIFO for reading would block forever.
-  auto m = std::async(std::launch::async, [&] { return messageOf([&] { imu::io::readRegularFile(fifo, 1000); }); });
-  ASSERT_EQ(m.wait_for(std::chrono::seconds(5)), std::future_status::ready) << "reading a FIFO hung";
+  auto m = std::async(
+    std::launch::async, [&] { return messageOf([&] { imu::io::readRegularFile(fifo, 1000); }); });
+  ASSERT_EQ(m.wait_for(std::chrono::seconds(5)), std::future_status::ready)
+    << "reading a FIFO hung";
   EXPECT_NE(m.get().find("is a FIFO (named pipe), not a file"), std::string::npos);
   EXPECT_FALSE(imu::io::isRegularFile(fifo));
   EXPECT_EQ(imu::io::pathKind(fifo), imu::io::PathKind::Fifo);
 
   const std::string zero = dir + "/zero.json";
   fs::create_symlink("/dev/zero", zero);
-  EXPECT_NE(messageOf([&] { imu::io::readRegularFile(zero, 1000); }).find("is a character device"), std::string::npos);
-  EXPECT_NE(messageOf([&] { imu::io::readRegularFile(dir, 1000); }).find("is a directory"), std::string::npos);
-  EXPECT_NE(messageOf([&] { imu::io::readRegularFile(dir + "/none", 1000); }).find("no such file"), std::string::npos);
+  EXPECT_NE(messageOf([&] { imu::io::readRegularFile(zero, 1000); }).find("is a character device"),
+    std::string::npos);
+  EXPECT_NE(messageOf([&] { imu::io::readRegularFile(dir, 1000); }).find("is a directory"),
+    std::string::npos);
+  EXPECT_NE(messageOf([&] { imu::io::readRegularFile(dir + "/none", 1000); }).find("no such file"),
+    std::string::npos);
   fs::remove_all(dir);
 }
 
@@ -75,7 +81,8 @@ TEST(FileIO, SizeIsBoundedAndContentExact)
     std::ofstream(f, std::ios::binary) << content;
   }
   EXPECT_EQ(imu::io::readRegularFile(f, 5000), content);
-  EXPECT_NE(messageOf([&] { imu::io::readRegularFile(f, 4999); }).find("more than the 4999 bytes"), std::string::npos);
+  EXPECT_NE(messageOf([&] { imu::io::readRegularFile(f, 4999); }).find("more than the 4999 bytes"),
+    std::string::npos);
   // Links to regular files are followed (a dataset may link its recordings).
   fs::create_symlink(f, dir + "/link.json");
   EXPECT_EQ(imu::io::readRegularFile(dir + "/link.json", 5000), content);
@@ -110,10 +117,13 @@ TEST(FileIO, AtomicFileReplacesOnlyOnCommit)
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
   // Symbolic links and special files are not written through.
   fs::create_symlink("/tmp/imu_fileio_elsewhere", dir + "/link.tsv");
-  EXPECT_NE(messageOf([&] { imu::io::AtomicFile a(dir + "/link.tsv"); }).find("symbolic link"), std::string::npos);
+  EXPECT_NE(messageOf([&] { imu::io::AtomicFile a(dir + "/link.tsv"); }).find("symbolic link"),
+    std::string::npos);
   fs::create_directory(dir + "/sub.tsv");
-  EXPECT_NE(messageOf([&] { imu::io::AtomicFile a(dir + "/sub.tsv"); }).find("is a directory"), std::string::npos);
-  EXPECT_NE(messageOf([&] { imu::io::AtomicFile a(dir + "/missing/x.tsv"); }).find("No such file"), std::string::npos);
+  EXPECT_NE(messageOf([&] { imu::io::AtomicFile a(dir + "/sub.tsv"); }).find("is a directory"),
+    std::string::npos);
+  EXPECT_NE(messageOf([&] { imu::io::AtomicFile a(dir + "/missing/x.tsv"); }).find("No such file"),
+    std::string::npos);
   fs::remove_all(dir);
 }
 
@@ -127,20 +137,22 @@ TEST(FileIO, AFullDiskLeavesTheOldFilesAndSaysWhy)
     std::ofstream(a) << "old a\n";
     std::ofstream(b) << "old b\n";
   }
-  const std::string msg = imu_test::inChildWithFileSizeLimit(4096, [&] {
-    try
+  const std::string msg = imu_test::inChildWithFileSizeLimit(4096,
+    [&]
     {
-      imu::io::AtomicFile fa(a), fb(b);
-      fa.write("small\n");
-      fb.write(std::string(1 << 16, 'x'));
-      imu::io::AtomicFile::commitAll({ &fa, &fb });
-    }
-    catch (const FileError& e)
-    {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
-  });
+      try
+      {
+        imu::io::AtomicFile fa(a), fb(b);
+        fa.write("small\n");
+        fb.write(std::string(1 << 16, 'x'));
+        imu::io::AtomicFile::commitAll({ &fa, &fb });
+      }
+      catch (const FileError& e)
+      {
+        return std::string(e.what());
+      }
+      return std::string("(no error)");
+    });
   EXPECT_NE(msg.find("b.tsv: write error: File too large"), std::string::npos) << msg;
   std::string line;
   std::ifstream ia(a), ib(b);
@@ -148,7 +160,8 @@ TEST(FileIO, AFullDiskLeavesTheOldFilesAndSaysWhy)
   EXPECT_EQ(line, "old a");
   std::getline(ib, line);
   EXPECT_EQ(line, "old b");
-  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2) << "temporary files left";
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2)
+    << "temporary files left";
   fs::remove_all(dir);
 }
 } // namespace

@@ -27,7 +27,8 @@ ParseError errorOf(const std::string& text, std::size_t depth = imu::jsontext::D
 
 TEST(JsonText, ParsesWhatNlohmannParsesAndRecordsKeyPositions)
 {
-  const std::string text = "{\n  \"a\": 1,\n  \"b\": {\"c\": [1, 2.5, \"x\", null, true]},\n  \"d~/e\": -3\n}\n";
+  const std::string text =
+    "{\n  \"a\": 1,\n  \"b\": {\"c\": [1, 2.5, \"x\", null, true]},\n  \"d~/e\": -3\n}\n";
   const auto doc = parse(text);
   EXPECT_EQ(doc.value, nlohmann::json::parse(text));
   ASSERT_EQ(doc.keys.count("/a"), 1u);
@@ -61,7 +62,8 @@ TEST(JsonText, NumbersOutOfRangeAreAnErrorNotAnException)
   EXPECT_EQ(e.line(), 1u);
   EXPECT_NE(e.message().find("1e400"), std::string::npos) << e.what();
   EXPECT_NE(e.message().find("range"), std::string::npos) << e.what();
-  EXPECT_NO_THROW(parse("[1.7976931348623157e308, 5e-324, -0.0, 1e-400]")); // 1e-400 underflows to 0
+  EXPECT_NO_THROW(
+    parse("[1.7976931348623157e308, 5e-324, -0.0, 1e-400]")); // 1e-400 underflows to 0
 }
 
 TEST(JsonText, NestingIsBounded)
@@ -112,7 +114,8 @@ TEST(JsonText, DescribeIsBoundedAndNeverRecurses)
     at = &at->back();
   }
   EXPECT_EQ(imu::jsontext::describe(deep), "an array (1 values)");
-  EXPECT_EQ(imu::jsontext::describe(nlohmann::json(std::string(100, 'x'))).size(), 12u + 40u + 3u + 1u); // the string "...40..."
+  EXPECT_EQ(imu::jsontext::describe(nlohmann::json(std::string(100, 'x'))).size(),
+    12u + 40u + 3u + 1u); // the string "...40..."
   EXPECT_EQ(imu::jsontext::describe(nlohmann::json(2.5)), "the number 2.5");
 }
 } // namespace

@@ -128,7 +128,8 @@ TEST(TimeSeries, InterpolateRejectsBadShapes)
   double out[3] = { 1.0, 1.0, 1.0 };
   EXPECT_FALSE(imu::interpolate({}, std::vector<double>{}, 1, 0.0, out));
   EXPECT_FALSE(imu::interpolate({ 0.0 }, static_cast<const double*>(nullptr), 1, 0.0, out));
-  EXPECT_FALSE(imu::interpolate({ 0.0, 1.0 }, { 1.0, 2.0, 3.0 }, 3, 0.5, out)); // 3 values, 2 rows x 3
+  EXPECT_FALSE(
+    imu::interpolate({ 0.0, 1.0 }, { 1.0, 2.0, 3.0 }, 3, 0.5, out)); // 3 values, 2 rows x 3
   EXPECT_TRUE(std::isnan(out[0]));
   EXPECT_FALSE(imu::interpolate({ 0.0 }, { 1.0 }, 0, 0.5, out));
 }

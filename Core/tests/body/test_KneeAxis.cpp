@@ -65,9 +65,9 @@ struct Leg
 
   struct State
   {
-    Eigen::Matrix3d Rt, Rs;      // segment-to-earth
-    Eigen::Vector3d wt, ws;      // segment angular velocity in segment axes (rad/s)
-    double flexion = 0.0;        // rad
+    Eigen::Matrix3d Rt, Rs; // segment-to-earth
+    Eigen::Vector3d wt, ws; // segment angular velocity in segment axes (rad/s)
+    double flexion = 0.0;   // rad
   };
 
   State at(double t) const
@@ -82,7 +82,8 @@ struct Leg
     const double r = ramp(t, &dr);
     const double w = 2.0 * M_PI * 0.8;
     const double f = r * kneeAmp * 0.5 * (1.0 - std::cos(w * t - 0.9));
-    const double df = dr * kneeAmp * 0.5 * (1.0 - std::cos(w * t - 0.9)) + r * kneeAmp * 0.5 * w * std::sin(w * t - 0.9);
+    const double df = dr * kneeAmp * 0.5 * (1.0 - std::cos(w * t - 0.9)) +
+      r * kneeAmp * 0.5 * w * std::sin(w * t - 0.9);
     State s;
     const Eigen::Matrix3d Rz = rotZ(phi), Rx = rotX(beta), Ry = rotY(gamma);
     s.Rt = rotZ(psi) * bodyFrame(0.0) * Rz * Rx * Ry;
@@ -90,8 +91,8 @@ struct Leg
     // Body-frame rate of a product of rotations: each factor's rate seen
     // through the factors to its right.
     s.wt = s.Rt.transpose() * Eigen::Vector3d::UnitZ() * dpsi +
-      (Rx * Ry).transpose() * Eigen::Vector3d::UnitZ() * dphi + Ry.transpose() * Eigen::Vector3d::UnitX() * dbeta +
-      Eigen::Vector3d::UnitY() * dgamma;
+      (Rx * Ry).transpose() * Eigen::Vector3d::UnitZ() * dphi +
+      Ry.transpose() * Eigen::Vector3d::UnitX() * dbeta + Eigen::Vector3d::UnitY() * dgamma;
     s.ws = rotZ(-f).transpose() * s.wt - Eigen::Vector3d::UnitZ() * df;
     s.flexion = f;
     return s;
@@ -112,7 +113,8 @@ struct Leg
   std::pair<Eigen::Vector3d, Eigen::Vector3d> accelerations(double t) const
   {
     const double h = 1e-3;
-    std::pair<Eigen::Vector3d, Eigen::Vector3d> a{ Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero() };
+    std::pair<Eigen::Vector3d, Eigen::Vector3d> a{ Eigen::Vector3d::Zero(),
+      Eigen::Vector3d::Zero() };
     const double c[5] = { -1.0, 16.0, -30.0, 16.0, -1.0 };
     for (int k = 0; k < 5; ++k)
     {
@@ -167,7 +169,8 @@ struct Synthetic
   std::vector<Eigen::Vector3d> gyro[2][2]; // [leg][thigh, shank]
 };
 
-Synthetic makeSynthetic(double kneeAmpDeg, unsigned seed, bool withAccel = true, bool commonEarth = false)
+Synthetic makeSynthetic(
+  double kneeAmpDeg, unsigned seed, bool withAccel = true, bool commonEarth = false)
 {
   Synthetic out;
   std::mt19937 rng(seed);
@@ -180,7 +183,8 @@ Synthetic makeSynthetic(double kneeAmpDeg, unsigned seed, bool withAccel = true,
   {
     out.table.time.push_back(static_cast<double>(k) / fs);
   }
-  const char* names[2][2] = { { "upper_leg_left", "lower_leg_left" }, { "upper_leg_right", "lower_leg_right" } };
+  const char* names[2][2] = { { "upper_leg_left", "lower_leg_left" },
+    { "upper_leg_right", "lower_leg_right" } };
   for (int leg = 0; leg < 2; ++leg)
   {
     Leg L;
@@ -239,7 +243,8 @@ Synthetic makeSynthetic(double kneeAmpDeg, unsigned seed, bool withAccel = true,
 Options legOptions(bool functional)
 {
   Options o;
-  o.mapping = defaultMapping({ "upper_leg_left", "lower_leg_left", "upper_leg_right", "lower_leg_right" }, false);
+  o.mapping = defaultMapping(
+    { "upper_leg_left", "lower_leg_left", "upper_leg_right", "lower_leg_right" }, false);
   o.mounting = Mounting::NPosePerSensorHeading;
   o.referenceStart = 0.0;
   o.referenceEnd = 0.9;
@@ -371,8 +376,9 @@ TEST(KneeAxis, TooLittleKneeMotionKeepsTheMountingWithAWarning)
   for (int leg = 0; leg < 2; ++leg)
   {
     EXPECT_FALSE(with.kneeAxes()[leg].applied) << with.kneeAxes()[leg].message;
-    EXPECT_LT((with.calibration()[2 + leg].sensorToSegment - without.calibration()[2 + leg].sensorToSegment)
-                .norm(),
+    EXPECT_LT(
+      (with.calibration()[2 + leg].sensorToSegment - without.calibration()[2 + leg].sensorToSegment)
+        .norm(),
       1e-12);
   }
   int warned = 0;
@@ -445,7 +451,8 @@ TEST(KneeAxis, VirtualSubjectTaskCWithShanksTurned115Degrees)
   o.mounting = Mounting::NPosePerSensorHeading;
   o.referenceStart = 0.2;
   o.referenceEnd = 1.8; // the still start, before the clap
-  auto rmse = [&](const Skeleton& sk, const char* joint, int c = 0) {
+  auto rmse = [&](const Skeleton& sk, const char* joint, int c = 0)
+  {
     const SignalTable a = sk.jointAngles();
     const Signal* got = a.find(std::string(joint) + "_JNTANG");
     const Signal* truth = r.jointAngles.find(std::string(joint) + "_JNTANG");
@@ -465,7 +472,8 @@ TEST(KneeAxis, VirtualSubjectTaskCWithShanksTurned115Degrees)
     const double off = rmse(without, joint), on = rmse(with, joint);
     std::printf("%s flexion RMSE: %.2f deg without, %.2f deg with the functional knee axis; "
                 "abduction %.2f / %.2f, rotation %.2f / %.2f\n",
-      joint, off, on, rmse(without, joint, 1), rmse(with, joint, 1), rmse(without, joint, 2), rmse(with, joint, 2));
+      joint, off, on, rmse(without, joint, 1), rmse(with, joint, 1), rmse(without, joint, 2),
+      rmse(with, joint, 2));
     // Task C flexes hip and knee together by 90 deg, so the shank stays
     // nearly vertical and its heading error shows only as about 1-1.6 deg
     // of flexion and 0.6-1 deg of ab/adduction RMSE (measured); corrected,
@@ -516,7 +524,8 @@ TEST(KneeAxis, LowPassRemovesSoftTissueWobbleBeforeTheFit)
   const Eigen::Vector3d j1 = syn.thighA[leg].transpose() * Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d j2 = syn.shankA[leg].transpose() * Eigen::Vector3d::UnitZ();
   const HingeAxisFit raw = fitHingeAxes(w1, w2);
-  const HingeAxisFit filtered = fitHingeAxes(lowPassVectors(w1, 100.0, 3.0), lowPassVectors(w2, 100.0, 3.0));
+  const HingeAxisFit filtered =
+    fitHingeAxes(lowPassVectors(w1, 100.0, 3.0), lowPassVectors(w2, 100.0, 3.0));
   std::printf("thigh axis error: raw %.1f deg, low-passed %.2f deg\n", axisErrorDeg(raw.j1, j1),
     axisErrorDeg(filtered.j1, j1));
   EXPECT_GT(axisErrorDeg(raw.j1, j1), 5.0);
@@ -525,7 +534,8 @@ TEST(KneeAxis, LowPassRemovesSoftTissueWobbleBeforeTheFit)
   // The filter itself, against the digital Butterworth magnitude (bilinear
   // transform): forward and backward, the gain at f is |H|^2 =
   // 1 / (1 + (tan(pi f / fs) / tan(pi fc / fs))^4) for order 2, phase zero.
-  auto gain = [](double f) {
+  auto gain = [](double f)
+  {
     const double r = std::tan(M_PI * f / 100.0) / std::tan(M_PI * 3.0 / 100.0);
     return 1.0 / (1.0 + std::pow(r, 4));
   };

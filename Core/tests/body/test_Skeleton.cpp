@@ -163,7 +163,8 @@ TEST(Skeleton, SubjectFile)
 
 TEST(Skeleton, HostileSubjectAndMappingFiles)
 {
-  auto errorOf = [](const std::function<void()>& f) {
+  auto errorOf = [](const std::function<void()>& f)
+  {
     try
     {
       f();
@@ -176,11 +177,14 @@ TEST(Skeleton, HostileSubjectAndMappingFiles)
   };
   const SegmentLengths base;
   // A body 1e308 m tall drew a skeleton 1e307 m wide.
-  std::string m = errorOf([&] { loadSubjectFile(writeTemp("tall.json", "{\n \"height\": 1e308\n}"), base); });
-  EXPECT_NE(m.find("tall.json:2:2: 'height' must be in [0.3, 3] m, got 1e+308"), std::string::npos) << m;
+  std::string m =
+    errorOf([&] { loadSubjectFile(writeTemp("tall.json", "{\n \"height\": 1e308\n}"), base); });
+  EXPECT_NE(m.find("tall.json:2:2: 'height' must be in [0.3, 3] m, got 1e+308"), std::string::npos)
+    << m;
   m = errorOf([&] { loadSubjectFile(writeTemp("thigh.json", "{\"thigh\": 2}"), base); });
   EXPECT_NE(m.find("'thigh' must be in (0, 1.5] m"), std::string::npos) << m;
-  m = errorOf([&] { loadSubjectFile(writeTemp("twice.json", "{\"height\": 1.7,\n\"height\": 1.8}"), base); });
+  m = errorOf(
+    [&] { loadSubjectFile(writeTemp("twice.json", "{\"height\": 1.7,\n\"height\": 1.8}"), base); });
   EXPECT_NE(m.find("twice.json:2:1:"), std::string::npos) << m;
   EXPECT_NE(m.find("appears twice"), std::string::npos) << m;
   m = errorOf([&] { loadSubjectFile(writeTemp("big.json", "{\"height\": 1e400}"), base); });
@@ -192,8 +196,10 @@ TEST(Skeleton, HostileSubjectAndMappingFiles)
   EXPECT_NE(m.find("is a directory, not a file"), std::string::npos) << m;
   const std::string fifo = dir + "/mapping.txt";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  auto f = std::async(std::launch::async, [&] { return errorOf([&] { loadSubjectFile(fifo, base); }); });
-  ASSERT_EQ(f.wait_for(std::chrono::seconds(10)), std::future_status::ready) << "a FIFO subject file hung";
+  auto f =
+    std::async(std::launch::async, [&] { return errorOf([&] { loadSubjectFile(fifo, base); }); });
+  ASSERT_EQ(f.wait_for(std::chrono::seconds(10)), std::future_status::ready)
+    << "a FIFO subject file hung";
   EXPECT_NE(f.get().find("is a FIFO (named pipe), not a file"), std::string::npos);
   const std::string zero = dir + "/zero.txt";
   std::filesystem::create_symlink("/dev/zero", zero);
@@ -201,7 +207,12 @@ TEST(Skeleton, HostileSubjectAndMappingFiles)
   EXPECT_NE(m.find("is a character device"), std::string::npos) << m;
   std::filesystem::remove_all(dir);
   // A point name with a NUL byte (it would cut the array name short in VTK).
-  m = errorOf([&] { parseMapping(std::string("pelvis=hip\nthigh_left=a") + '\0' + "b", defaultMapping({}, false), "map"); });
+  m = errorOf(
+    [&]
+    {
+      parseMapping(
+        std::string("pelvis=hip\nthigh_left=a") + '\0' + "b", defaultMapping({}, false), "map");
+    });
   EXPECT_NE(m.find("map:2:1: bad point name \"a\\x00b\""), std::string::npos) << m;
   // Line and column far into a long file are still exact.
   std::string many;
@@ -237,9 +248,10 @@ TEST(Skeleton, WithoutOrientationsOneErrorSaysWhatIsMissing)
 TEST(Skeleton, Mapping)
 {
   // The qmt recording's names: "pelvis" beside "lower_back", no scapula sensors.
-  const std::vector<std::string> qmt = { "pelvis", "lower_back", "sternum", "head", "upper_arm_left",
-    "forearm_left", "hand_left", "upper_arm_right", "forearm_right", "hand_right", "upper_leg_left",
-    "lower_leg_left", "foot_left", "upper_leg_right", "lower_leg_right", "foot_right" };
+  const std::vector<std::string> qmt = { "pelvis", "lower_back", "sternum", "head",
+    "upper_arm_left", "forearm_left", "hand_left", "upper_arm_right", "forearm_right", "hand_right",
+    "upper_leg_left", "lower_leg_left", "foot_left", "upper_leg_right", "lower_leg_right",
+    "foot_right" };
   Mapping m = defaultMapping(qmt, false);
   EXPECT_EQ(m[Pelvis], "pelvis");
   EXPECT_EQ(m[Thorax], "sternum");
@@ -248,8 +260,10 @@ TEST(Skeleton, Mapping)
   EXPECT_EQ(m[Head], "");
   EXPECT_EQ(defaultMapping({ "hip", "l_thigh", "upper_back" }, false)[ThighLeft], "l_thigh");
   EXPECT_EQ(defaultMapping({ "hip", "l_thigh", "upper_back" }, false)[Pelvis], "hip");
-  m = parseMapping("pelvis=lower_back, thigh_left = upper_leg_right;upper_leg_right=upper_leg_left\n"
-                   "# a comment, with commas\nforearm_left=", m, "prop");
+  m =
+    parseMapping("pelvis=lower_back, thigh_left = upper_leg_right;upper_leg_right=upper_leg_left\n"
+                 "# a comment, with commas\nforearm_left=",
+      m, "prop");
   EXPECT_EQ(m[Pelvis], "lower_back");
   EXPECT_EQ(m[ThighLeft], "upper_leg_right");
   EXPECT_EQ(m[ThighRight], "upper_leg_left");
@@ -261,7 +275,8 @@ TEST(Skeleton, Mapping)
   }
   catch (const SkeletonError& e)
   {
-    EXPECT_NE(std::string(e.what()).find("map.txt:2:3: unknown segment 'femur_left'"), std::string::npos)
+    EXPECT_NE(
+      std::string(e.what()).find("map.txt:2:3: unknown segment 'femur_left'"), std::string::npos)
       << e.what();
   }
   EXPECT_THROW(parseMapping("pelvis", m, "p"), SkeletonError);
@@ -280,7 +295,8 @@ TEST(Skeleton, AnatomicalPoseStandingFigure)
   const Figure f = assemble(L, R, ok, Root::PelvisFixed);
   const double hip = L.ankleHeight + L.shank + L.thigh;
   const double neck = hip + L.trunk;
-  auto expectAt = [&](Landmark l, double x, double y, double z) {
+  auto expectAt = [&](Landmark l, double x, double y, double z)
+  {
     EXPECT_TRUE(f.landmarkValid[l]) << landmarkName(l);
     EXPECT_NEAR((f.landmark[l] - Eigen::Vector3d(x, y, z)).norm(), 0.0, 1e-12) << landmarkName(l);
   };
@@ -318,9 +334,9 @@ TEST(Skeleton, ChainLengthsPreservedForAnyOrientations)
     std::array<bool, SegmentCount> ok;
     ok.fill(true);
     const Figure f = assemble(L, R, ok, trial % 2 ? Root::LowestPointOnGround : Root::PelvisFixed);
-    const double lengthOf[SegmentCount] = { L.pelvisWidth / 2, L.trunk, L.shoulder, L.shoulder, L.upperArm,
-      L.upperArm, L.forearm, L.forearm, L.hand, L.hand, L.thigh, L.thigh, L.shank, L.shank, L.foot, L.foot,
-      L.head };
+    const double lengthOf[SegmentCount] = { L.pelvisWidth / 2, L.trunk, L.shoulder, L.shoulder,
+      L.upperArm, L.upperArm, L.forearm, L.forearm, L.hand, L.hand, L.thigh, L.thigh, L.shank,
+      L.shank, L.foot, L.foot, L.head };
     for (int s = 0; s < SegmentCount; ++s)
     {
       const auto e = segmentEnds(static_cast<Segment>(s));
@@ -347,7 +363,8 @@ TEST(Skeleton, ChainLengthsPreservedForAnyOrientations)
 
 TEST(Skeleton, TrueOrientationsGiveGroundTruthAnglesAndCentres)
 {
-  for (sim::Task task : { sim::Task::ShoulderAbduction, sim::Task::ElbowFlexion, sim::Task::HipFlexion })
+  for (sim::Task task :
+    { sim::Task::ShoulderAbduction, sim::Task::ElbowFlexion, sim::Task::HipFlexion })
   {
     sim::Options so = subject(task, 2);
     so.includeHead = task == sim::Task::HipFlexion;
@@ -393,9 +410,13 @@ TEST(Skeleton, TrueOrientationsGiveGroundTruthAnglesAndCentres)
     // Interpolated time between two rows lies between the rows' figures.
     const double t = 0.5 * (r.orientation.time[100] + r.orientation.time[101]);
     const Figure mid = sk.figureAt(t), a = sk.figureAtRow(100), b = sk.figureAtRow(101);
-    const Eigen::Vector3d e = mid.landmark[LmWristLeft] - 0.5 * (a.landmark[LmWristLeft] + b.landmark[LmWristLeft]);
+    const Eigen::Vector3d e =
+      mid.landmark[LmWristLeft] - 0.5 * (a.landmark[LmWristLeft] + b.landmark[LmWristLeft]);
     EXPECT_LT(e.norm(), 1e-4);
-    EXPECT_EQ((sk.figureAt(r.orientation.time[57]).landmark[LmToeRight] - sk.figureAtRow(57).landmark[LmToeRight]).norm(), 0.0);
+    EXPECT_EQ((sk.figureAt(r.orientation.time[57]).landmark[LmToeRight] -
+                sk.figureAtRow(57).landmark[LmToeRight])
+                .norm(),
+      0.0);
   }
 }
 
@@ -529,7 +550,8 @@ TEST(Skeleton, NPoseRecoversMountingMisalignment)
     }
     EXPECT_LT((c.sensorToSegment * vs.sensorAxes(i).transpose() - D).norm(), 1e-9) << c.point;
   }
-  EXPECT_LT((D * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitY()).norm(), 1e-9); // about segment Y (up)
+  EXPECT_LT(
+    (D * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitY()).norm(), 1e-9); // about segment Y (up)
 }
 
 TEST(Skeleton, NPosePerSensorHeadingUndoesArbitraryEarthFrames)
@@ -546,7 +568,8 @@ TEST(Skeleton, NPosePerSensorHeadingUndoesArbitraryEarthFrames)
     const Eigen::Quaterniond turn(Eigen::AngleAxisd(u(rng), Eigen::Vector3d::UnitZ()));
     for (std::size_t k = 0; k < in.rows(); ++k)
     {
-      const Eigen::Quaterniond q = turn * Eigen::Quaterniond(s.at(k, 0), s.at(k, 1), s.at(k, 2), s.at(k, 3));
+      const Eigen::Quaterniond q =
+        turn * Eigen::Quaterniond(s.at(k, 0), s.at(k, 1), s.at(k, 2), s.at(k, 3));
       s.at(k, 0) = q.w();
       s.at(k, 1) = q.x();
       s.at(k, 2) = q.y();

@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Tests of incremental (live-stream) processing (imu/base/LiveWindow.h,
-// imu/fusion/OrientationStream.h, imu/body/SkeletonStream.h): the decisions of the tracker for every
-// reset rule, and that every online fusion method and the causal Butterworth
-// filter fed in chunks (of random sizes, including empty and single-sample
-// chunks) give exactly what the batch code gives over the concatenated
-// session, and that a rolling window processed with the tracker and a cache of
-// the previous output computes each sample once and reproduces the batch run.
+// imu/fusion/OrientationStream.h, imu/body/SkeletonStream.h): the decisions of the tracker for
+// every reset rule, and that every online fusion method and the causal Butterworth filter fed in
+// chunks (of random sizes, including empty and single-sample chunks) give exactly what the batch
+// code gives over the concatenated session, and that a rolling window processed with the tracker
+// and a cache of the previous output computes each sample once and reproduces the batch run.
 #include "imu/conditioning/Butterworth.h"
 #include "imu/fusion/Fusion.h"
 #include "imu/fusion/FusionClassic.h"
@@ -58,16 +57,21 @@ Recording makeRecording(std::size_t n, double fs, unsigned seed)
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   Recording r;
-  Eigen::Quaterniond q = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()));
+  Eigen::Quaterniond q =
+    Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()));
   const Eigen::Vector3d g(0.0, 0.0, 9.81), field(0.0, 22.0, -42.0), bias(0.01, -0.02, 0.005);
   for (std::size_t k = 0; k < n; ++k)
   {
     const double t = static_cast<double>(k) / fs;
-    const Eigen::Vector3d w(1.5 * std::sin(0.7 * t), 0.8 * std::sin(1.3 * t + 1.0), 2.0 * std::sin(0.4 * t + 2.0));
+    const Eigen::Vector3d w(
+      1.5 * std::sin(0.7 * t), 0.8 * std::sin(1.3 * t + 1.0), 2.0 * std::sin(0.4 * t + 2.0));
     const Eigen::Vector3d lin(0.5 * std::sin(3.0 * t), 0.0, 0.3 * std::cos(2.0 * t));
-    const Eigen::Vector3d a = q.conjugate() * (g + lin) + 0.05 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
-    const Eigen::Vector3d m = q.conjugate() * field + 0.5 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
-    const Eigen::Vector3d wm = w + bias + 0.01 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    const Eigen::Vector3d a =
+      q.conjugate() * (g + lin) + 0.05 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    const Eigen::Vector3d m =
+      q.conjugate() * field + 0.5 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    const Eigen::Vector3d wm =
+      w + bias + 0.01 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
     r.t.push_back(t);
     r.gyr.insert(r.gyr.end(), { wm.x(), wm.y(), wm.z() });
     r.acc.insert(r.acc.end(), { a.x(), a.y(), a.z() });
@@ -168,7 +172,8 @@ TEST(Streaming, ParseSampleIndex)
   EXPECT_TRUE(stream::parseSampleIndex(" 123456789012345678 ", v));
   EXPECT_EQ(v, 123456789012345678LL);
   v = 5;
-  for (const char* bad : { "", " ", "-1", "+1", "1.5", "1e3", "12a", "0x10", "1234567890123456789" })
+  for (const char* bad :
+    { "", " ", "-1", "+1", "1.5", "1e3", "12a", "0x10", "1234567890123456789" })
   {
     EXPECT_FALSE(stream::parseSampleIndex(bad, v)) << bad;
     EXPECT_EQ(v, 5) << bad;
@@ -197,7 +202,8 @@ TEST(Streaming, LiveWindowFromFields)
   EXPECT_EQ(w.sessionId, "s-7");
   EXPECT_EQ(w.firstSample, 250);
   EXPECT_EQ(w.rows, 1000u);
-  auto message = [](const char* id, const char* first, const char* total, std::size_t rows) {
+  auto message = [](const char* id, const char* first, const char* total, std::size_t rows)
+  {
     LiveWindow x;
     try
     {
@@ -275,10 +281,14 @@ TEST(Streaming, TrackerDecisions)
 
   // Every reset rule.
   EXPECT_TRUE(tr.plan({ "s2", 60, 110, 110 }, "cfg", at(60)).reset);
-  EXPECT_NE(tr.plan({ "s2", 60, 110, 110 }, "cfg", at(60)).reason.find("new session"), std::string::npos);
-  EXPECT_NE(tr.plan({ "s1", 60, 110, 110 }, "cfg2", at(60)).reason.find("parameters"), std::string::npos);
-  EXPECT_NE(tr.plan({ "s1", 59, 110, 110 }, "cfg", at(59)).reason.find("backwards"), std::string::npos);
-  EXPECT_NE(tr.plan({ "s1", 60, 90, 90 }, "cfg", at(60)).reason.find("backwards"), std::string::npos);
+  EXPECT_NE(
+    tr.plan({ "s2", 60, 110, 110 }, "cfg", at(60)).reason.find("new session"), std::string::npos);
+  EXPECT_NE(
+    tr.plan({ "s1", 60, 110, 110 }, "cfg2", at(60)).reason.find("parameters"), std::string::npos);
+  EXPECT_NE(
+    tr.plan({ "s1", 59, 110, 110 }, "cfg", at(59)).reason.find("backwards"), std::string::npos);
+  EXPECT_NE(
+    tr.plan({ "s1", 60, 90, 90 }, "cfg", at(60)).reason.find("backwards"), std::string::npos);
   const UpdatePlan gap = tr.plan({ "s1", 151, 100, 100 }, "cfg", at(151));
   EXPECT_TRUE(gap.reset);
   EXPECT_NE(gap.reason.find("samples 150 to 150 left the window"), std::string::npos) << gap.reason;
@@ -289,7 +299,8 @@ TEST(Streaming, TrackerDecisions)
   const UpdatePlan changed = tr.plan({ "s1", 60, 110, 110 }, "cfg", shifted.data());
   EXPECT_TRUE(changed.reset);
   EXPECT_NE(changed.reason.find("time of sample 149 changed"), std::string::npos) << changed.reason;
-  EXPECT_FALSE(tr.plan({ "s1", 60, 110, 110 }, "cfg", nullptr).reset); // no time column: not checked
+  EXPECT_FALSE(
+    tr.plan({ "s1", 60, 110, 110 }, "cfg", nullptr).reset); // no time column: not checked
 
   // Input rows not final yet (an upstream stage held them back): not computed.
   LiveWindow partial{ "s1", 60, 110, 100 };
@@ -329,16 +340,17 @@ TEST(Streaming, FusionChunksEqualBatch)
           ++nanRows;
           continue;
         }
-        const double norm =
-          std::sqrt(ref[4 * k] * ref[4 * k] + ref[4 * k + 1] * ref[4 * k + 1] + ref[4 * k + 2] * ref[4 * k + 2] +
-            ref[4 * k + 3] * ref[4 * k + 3]);
+        const double norm = std::sqrt(ref[4 * k] * ref[4 * k] + ref[4 * k + 1] * ref[4 * k + 1] +
+          ref[4 * k + 2] * ref[4 * k + 2] + ref[4 * k + 3] * ref[4 * k + 3]);
         ASSERT_NEAR(norm, 1.0, 1e-9) << methodName(m) << " row " << k;
       }
       EXPECT_GE(nanRows, 4u) << methodName(m);
       EXPECT_LE(nanRows, 5u) << methodName(m);
-      for (std::size_t maxChunk : { std::size_t(1), std::size_t(7), std::size_t(150), std::size_t(3000) })
+      for (std::size_t maxChunk :
+        { std::size_t(1), std::size_t(7), std::size_t(150), std::size_t(3000) })
       {
-        const std::vector<double> q = chunked(m, r, withMag, params, maxChunk, 11u + static_cast<unsigned>(maxChunk));
+        const std::vector<double> q =
+          chunked(m, r, withMag, params, maxChunk, 11u + static_cast<unsigned>(maxChunk));
         EXPECT_EQ(countDifferent(q, ref), 0u)
           << methodName(m) << (withMag ? " 9D" : " 6D") << ", chunks up to " << maxChunk;
       }
@@ -416,13 +428,15 @@ TEST(Streaming, BadChunks)
     }
     catch (const std::invalid_argument& e)
     {
-      EXPECT_NE(std::string(e.what()).find("sample 100 (t = 0.98999999999999999 s) does not come after sample 99"),
+      EXPECT_NE(std::string(e.what()).find(
+                  "sample 100 (t = 0.98999999999999999 s) does not come after sample 99"),
         std::string::npos)
         << e.what();
     }
     Recording nanTime = r;
     nanTime.t[120] = kNaN;
-    EXPECT_THROW(s->process(nanTime.samples(true, 100, 50), q.data()), std::invalid_argument) << methodName(m);
+    EXPECT_THROW(s->process(nanTime.samples(true, 100, 50), q.data()), std::invalid_argument)
+      << methodName(m);
   }
 }
 
@@ -451,7 +465,8 @@ TEST(Streaming, CausalButterworthChunksEqualBatch)
       for (InitialState init : { InitialState::SteadyState, InitialState::Zero })
       {
         std::vector<double> ref(x.size());
-        const GapSummary g = filterWithGaps(sos, FilterMode::Causal, init, x.data(), ref.data(), x.size());
+        const GapSummary g =
+          filterWithGaps(sos, FilterMode::Causal, init, x.data(), ref.data(), x.size());
         EXPECT_EQ(g.runs, 3u);
         EXPECT_EQ(g.gapSamples, 41u);
         CausalSosFilter f(sos, init);
@@ -506,7 +521,8 @@ TEST(Streaming, RollingWindowComputesEachSampleOnce)
     const std::size_t before = produced;
     produced = std::min(r.n(), produced + hop(rng));
     const std::size_t first = produced > window ? produced - window : 0;
-    const LiveWindow w{ "session-A", static_cast<long long>(first), produced - first, produced - first };
+    const LiveWindow w{ "session-A", static_cast<long long>(first), produced - first,
+      produced - first };
     const UpdatePlan p = tr.plan(w, "Mahony", r.t.data() + first);
     ASSERT_EQ(p.reset, updates == 0) << p.reason;
     if (p.reset)
@@ -514,8 +530,8 @@ TEST(Streaming, RollingWindowComputesEachSampleOnce)
       s = makeOrientationStream(Method::Mahony, params);
     }
     std::vector<double> out(4 * w.rows);
-    std::copy(previous.begin() + 4 * p.cacheOffset, previous.begin() + 4 * (p.cacheOffset + p.cachedRows),
-      out.begin());
+    std::copy(previous.begin() + 4 * p.cacheOffset,
+      previous.begin() + 4 * (p.cacheOffset + p.cachedRows), out.begin());
     const std::size_t used =
       s->process(r.samples(true, first + p.cachedRows, p.newRows), out.data() + 4 * p.cachedRows);
     ASSERT_EQ(used, p.newRows);
@@ -606,7 +622,8 @@ TEST(Streaming, SkeletonChunksEqualBatch)
     }
     for (std::size_t k = 0; k < live.calibrated().calibration().size(); ++k)
     {
-      EXPECT_EQ(live.calibrated().calibration()[k].sensorToSegment, batchSk.calibration()[k].sensorToSegment);
+      EXPECT_EQ(live.calibrated().calibration()[k].sensorToSegment,
+        batchSk.calibration()[k].sensorToSegment);
     }
     const std::size_t width = live.angleWidth();
     std::vector<double> angles(n * width), quats(n * body::SegmentCount * 4);

@@ -274,7 +274,7 @@ TEST(Butterworth, GapsAreKeptAndRunsFilteredSeparately)
   const auto summary = imu::filterWithGaps(
     sos, imu::FilterMode::ZeroPhase, imu::InitialState::SteadyState, x.data(), y.data(), x.size());
   EXPECT_EQ(summary.gapSamples, 10u + 5u + 15u + 1u + 1u + 1u);
-  EXPECT_EQ(summary.runs, 6u); // [0,100) [110,295) [300,305) [320,399) [400] [402,699)
+  EXPECT_EQ(summary.runs, 6u);      // [0,100) [110,295) [300,305) [320,399) [400] [402,699)
   EXPECT_EQ(summary.shortRuns, 2u); // the 5-sample run and the single sample
   for (std::size_t i = 0; i < x.size(); ++i)
   {
@@ -310,8 +310,8 @@ TEST(Butterworth, GapsAreKeptAndRunsFilteredSeparately)
   c[50] = NaN;
   c[51] = NaN;
   std::vector<double> cy(c.size());
-  imu::filterWithGaps(sos, imu::FilterMode::ZeroPhase, imu::InitialState::SteadyState, c.data(),
-    cy.data(), c.size());
+  imu::filterWithGaps(
+    sos, imu::FilterMode::ZeroPhase, imu::InitialState::SteadyState, c.data(), cy.data(), c.size());
   for (std::size_t i = 0; i < c.size(); ++i)
   {
     if (i == 50 || i == 51)
@@ -372,8 +372,9 @@ TEST(Butterworth, StridedAndMultiChannelAgreeWithSingleChannel)
 
 TEST(Butterworth, BadParametersAreErrorsNamingTheSamplingRate)
 {
-  const auto expectError = [](int n, imu::FilterBand band, double f1, double f2, double fs,
-                             const std::string& part) {
+  const auto expectError =
+    [](int n, imu::FilterBand band, double f1, double f2, double fs, const std::string& part)
+  {
     try
     {
       imu::butterworthSos(n, band, f1, f2, fs);

@@ -139,7 +139,8 @@ SignalTable tableOf(const std::string& point, double fs, const std::vector<Eigen
     t.time.push_back(static_cast<double>(i) / fs);
   }
   t.samplingFrequency = fs;
-  auto add = [&](const char* type, const char* unit, const std::vector<Eigen::Vector3d>* v) {
+  auto add = [&](const char* type, const char* unit, const std::vector<Eigen::Vector3d>* v)
+  {
     if (!v)
     {
       return;
@@ -172,15 +173,16 @@ sim::Options subjectOptions(sim::Task task, unsigned seed)
 /// The true still intervals of each sensor of a virtual-subject trial: runs
 /// of samples whose true angular rate is below 1e-3 rad/s and true
 /// acceleration below 1e-2 m/s^2 (from the subject's analytic kinematics).
-std::vector<std::vector<std::pair<double, double>>> trueStill(const sim::VirtualSubject& vs,
-  const std::vector<double>& time)
+std::vector<std::vector<std::pair<double, double>>> trueStill(
+  const sim::VirtualSubject& vs, const std::vector<double>& time)
 {
   std::vector<std::vector<std::pair<double, double>>> out(vs.sensorCount());
   std::vector<double> runStart(vs.sensorCount(), -1.0);
   for (std::size_t k = 0; k <= time.size(); ++k)
   {
     const bool end = k == time.size();
-    const auto kin = end ? std::vector<sim::VirtualSubject::SensorKinematics>() : vs.sensors(time[k]);
+    const auto kin =
+      end ? std::vector<sim::VirtualSubject::SensorKinematics>() : vs.sensors(time[k]);
     for (int i = 0; i < vs.sensorCount(); ++i)
     {
       const bool still =
@@ -308,7 +310,8 @@ TEST(Calibration, EllipsoidRecoversVirtualSubjectDistortion)
   {
     const sim::SensorTruth& tr = vs.truth()[i];
     const Trajectory traj = tumble(100 + i, 3600, 60.0, false);
-    const auto m = magnetometer(traj, earth, tr.magSoftIron, tr.magHardIron, noise, so.errors.magLSB, 200 + i);
+    const auto m =
+      magnetometer(traj, earth, tr.magSoftIron, tr.magHardIron, noise, so.errors.magLSB, 200 + i);
     MagnetometerOptions opt;
     opt.fieldMagnitude = earth.norm();
     const MagnetometerCalibration c = fitEllipsoid(m, opt);
@@ -338,15 +341,17 @@ TEST(Calibration, EllipsoidRecoversVirtualSubjectDistortion)
     EXPECT_GT(c.coverage, 0.85) << tr.point;
     EXPECT_EQ(c.samples, m.size());
   }
-  std::cout << "worst offset error " << worstOffset << " uT, worst matrix error " << worstMatrix << "\n";
+  std::cout << "worst offset error " << worstOffset << " uT, worst matrix error " << worstMatrix
+            << "\n";
 
   // Automatic radius: det S = 1 (volume kept), same shape.
   const sim::SensorTruth& tr = vs.truth()[0];
-  const auto m = magnetometer(tumble(7, 3600, 60.0, false), earth, tr.magSoftIron, tr.magHardIron, noise,
-    so.errors.magLSB, 8);
+  const auto m = magnetometer(tumble(7, 3600, 60.0, false), earth, tr.magSoftIron, tr.magHardIron,
+    noise, so.errors.magLSB, 8);
   const MagnetometerCalibration a = fitEllipsoid(m, MagnetometerOptions());
   EXPECT_NEAR(a.matrix.determinant(), 1.0, 1e-9);
-  const Eigen::Matrix3d shape = tr.magSoftIron.inverse() / std::cbrt(tr.magSoftIron.inverse().determinant());
+  const Eigen::Matrix3d shape =
+    tr.magSoftIron.inverse() / std::cbrt(tr.magSoftIron.inverse().determinant());
   EXPECT_LT((a.matrix - shape).cwiseAbs().maxCoeff(), 0.005);
 }
 
@@ -403,8 +408,8 @@ TEST(Calibration, PlanarRotationGivesLowCoverageWarning)
   EXPECT_NE(e.sensors[0].warnings[0].find("forearm_left"), std::string::npos);
 
   // A full tumbling gives no warning.
-  const auto full =
-    magnetometer(tumble(9, 1800, 60.0, false), earth, Eigen::Matrix3d::Identity(), Eigen::Vector3d(3, -4, 8), 0.3, 0.15, 6);
+  const auto full = magnetometer(tumble(9, 1800, 60.0, false), earth, Eigen::Matrix3d::Identity(),
+    Eigen::Vector3d(3, -4, 8), 0.3, 0.15, 6);
   const Calibration f = calibrate(tableOf("forearm_left", 60.0, nullptr, nullptr, &full), o);
   EXPECT_TRUE(f.sensors[0].warnings.empty());
   EXPECT_GT(f.sensors[0].magn.coverage, o.magn.minimumCoverage);
@@ -428,7 +433,8 @@ TEST(Calibration, StillDetectionFindsTheSubjectsStillPhases)
     // Every sensor is truly still for the first 2 s (before the clap).
     EXPECT_EQ(still[i].front().first, 0.0) << name;
     EXPECT_GE(still[i].front().second, 1.95) << name;
-    const StillDetection d = detectStill(g->values.data(), a->values.data(), 0, r.imu.rows(), 60.0, opt);
+    const StillDetection d =
+      detectStill(g->values.data(), a->values.data(), 0, r.imu.rows(), 60.0, opt);
     ASSERT_FALSE(d.segments.empty()) << name;
     EXPECT_EQ(d.segments.front().first, 0u) << name;
     const double end = r.imu.time[d.segments.front().second - 1];
@@ -493,7 +499,8 @@ TEST(Calibration, StillDetectionFindsTheSubjectsStillPhases)
     const Signal* g = q.imu.find(name + "_GYRO");
     const Signal* a = q.imu.find(name + "_ACCEL");
     ASSERT_TRUE(g && a) << name;
-    const StillDetection d = detectStill(g->values.data(), a->values.data(), 0, q.imu.rows(), 60.0, opt);
+    const StillDetection d =
+      detectStill(g->values.data(), a->values.data(), 0, q.imu.rows(), 60.0, opt);
     ASSERT_FALSE(d.segments.empty()) << name;
     EXPECT_EQ(d.segments.front().first, 0u) << name;
     EXPECT_GT(q.imu.time[d.segments.front().second - 1], 1.5) << name;
@@ -547,7 +554,8 @@ TEST(Calibration, GyroBiasFromTheSubjectsStillStart)
     {
       EXPECT_NEAR(s.gyro.offset[k], r.truth[i].gyroBias[k], tol) << s.point << " axis " << k;
       // The still samples' spread is the noise plus quantisation (LSB^2 / 12).
-      const double expectedStd = std::sqrt(sigma * sigma + so.errors.gyroLSB * so.errors.gyroLSB / 12.0);
+      const double expectedStd =
+        std::sqrt(sigma * sigma + so.errors.gyroLSB * so.errors.gyroLSB / 12.0);
       EXPECT_NEAR(s.gyro.noiseStd[k], expectedStd, 0.25 * expectedStd) << s.point;
     }
   }
@@ -582,7 +590,8 @@ TEST(Calibration, GyroTimeWindowStillAcceptedMovedRefused)
     EXPECT_EQ(s.gyro.samples, 85u); // rows 12 .. 96 (t = 0.2 .. 1.6 s at 60 Hz)
     EXPECT_NEAR(s.gyro.windowStart, 0.2, 1e-9);
     EXPECT_NEAR(s.gyro.windowEnd, 1.6, 1e-9);
-    const double tol = 4.0 * sigma / std::sqrt(85.0) + 4.0 * so.errors.gyroBiasRandomWalk * std::sqrt(1.6);
+    const double tol =
+      4.0 * sigma / std::sqrt(85.0) + 4.0 * so.errors.gyroBiasRandomWalk * std::sqrt(1.6);
     EXPECT_LT((s.gyro.offset - r.truth[i].gyroBias).cwiseAbs().maxCoeff(), tol) << s.point;
   }
   // The window [1, 4] s holds the clap (2 s to 2.8 s): refused.
@@ -639,7 +648,8 @@ TEST(Calibration, AccelerometerMultiPosition)
   std::normal_distribution<double> normal(0.0, 1.0);
   const double noiseA = 2.0e-3 * std::sqrt(fs), noiseG = 1.75e-4 * std::sqrt(fs);
   std::vector<Eigen::Vector3d> acc, gyr;
-  auto sample = [&](const Eigen::Quaterniond& qq, const Eigen::Vector3d& w) {
+  auto sample = [&](const Eigen::Quaterniond& qq, const Eigen::Vector3d& w)
+  {
     const Eigen::Vector3d f = qq.toRotationMatrix().transpose() * Eigen::Vector3d(0, 0, g);
     Eigen::Vector3d a = D.asDiagonal() * f + b, ww = w;
     for (int c = 0; c < 3; ++c)
@@ -662,8 +672,10 @@ TEST(Calibration, AccelerometerMultiPosition)
       for (int k = 0; k < 100; ++k)
       {
         const double u = (k + 0.5) / 100.0;
-        const double s = 0.5 - 0.5 * std::cos(M_PI * u), ds = 0.5 * M_PI * std::sin(M_PI * u); // per unit u
-        sample(q[p].slerp(s, q[p + 1]), turn.axis() * turn.angle() * ds); // rate in sensor axes, rad/s (1 s turn)
+        const double s = 0.5 - 0.5 * std::cos(M_PI * u),
+                     ds = 0.5 * M_PI * std::sin(M_PI * u); // per unit u
+        sample(q[p].slerp(s, q[p + 1]),
+          turn.axis() * turn.angle() * ds); // rate in sensor axes, rad/s (1 s turn)
       }
     }
   }
@@ -675,7 +687,8 @@ TEST(Calibration, AccelerometerMultiPosition)
   const Calibration c = calibrate(t, o);
   ASSERT_EQ(c.sensors.size(), 1u);
   const auto& a = c.sensors[0].accel;
-  ASSERT_EQ(a.method, AccelerometerMethod::MultiPosition) << (c.sensors[0].warnings.empty() ? "" : c.sensors[0].warnings[0]);
+  ASSERT_EQ(a.method, AccelerometerMethod::MultiPosition)
+    << (c.sensors[0].warnings.empty() ? "" : c.sensors[0].warnings[0]);
   EXPECT_EQ(a.positions, 8);
   // Each position mean has noise 0.0200 / sqrt(~150) = 0.0016 m/s^2.
   EXPECT_LT((a.offset - b).cwiseAbs().maxCoeff(), 0.01);
@@ -695,8 +708,9 @@ TEST(Calibration, AccelerometerMultiPosition)
   EXPECT_EQ(cw.sensors[0].gyro.method, GyroscopeMethod::TimeWindow);
   // Fewer positions: a warning naming the sensor, not a wrong result.
   EXPECT_THROW(fitAccelerometer({ { 0, 0, g }, { 0, 0, -g }, { g, 0, 0 } }), CalibrationError);
-  const std::vector<Eigen::Vector3d> samePlane = { { 0, 0, g }, { 0, 0, -g }, { g, 0, 0 }, { -g, 0, 0 },
-    { g / std::sqrt(2.0), 0, g / std::sqrt(2.0) }, { -g / std::sqrt(2.0), 0, g / std::sqrt(2.0) } };
+  const std::vector<Eigen::Vector3d> samePlane = { { 0, 0, g }, { 0, 0, -g }, { g, 0, 0 },
+    { -g, 0, 0 }, { g / std::sqrt(2.0), 0, g / std::sqrt(2.0) },
+    { -g / std::sqrt(2.0), 0, g / std::sqrt(2.0) } };
   EXPECT_THROW(fitAccelerometer(samePlane), CalibrationError);
 }
 
@@ -745,13 +759,15 @@ TEST(Calibration, JsonRoundTripIsExact)
   const sim::Options so = subjectOptions(sim::Task::ShoulderAbduction, 5);
   const sim::VirtualSubject vs(so);
   const sim::SensorTruth& tr = vs.truth()[2];
-  const auto m = magnetometer(tumble(1, 1200, 60.0, false), so.magnetic.earthField(), tr.magSoftIron,
-    tr.magHardIron, 0.3, 0.15, 2);
-  Calibration cal = calibrate(tableOf(tr.point, 60.0, nullptr, nullptr, &m), [] {
-    Options o;
-    o.gyroscope = GyroscopeMethod::None;
-    return o;
-  }());
+  const auto m = magnetometer(tumble(1, 1200, 60.0, false), so.magnetic.earthField(),
+    tr.magSoftIron, tr.magHardIron, 0.3, 0.15, 2);
+  Calibration cal = calibrate(tableOf(tr.point, 60.0, nullptr, nullptr, &m),
+    []
+    {
+      Options o;
+      o.gyroscope = GyroscopeMethod::None;
+      return o;
+    }());
   SensorCalibration extra;
   extra.point = "odd/name~x"; // JSON pointer escaping
   extra.gyro.method = GyroscopeMethod::AutoStill;
@@ -845,13 +861,14 @@ std::string jsonError(const std::string& text)
 TEST(Calibration, MalformedJsonNamesFileAndPath)
 {
   const auto message = jsonError;
-  const std::string head = "{\"format\": \"IMUMotionCapture calibration\", \"version\": 1, \"sensors\": ";
-  auto expectHas = [](const std::string& msg, const std::string& part) {
-    EXPECT_NE(msg.find(part), std::string::npos) << "'" << part << "' not in: " << msg;
-  };
+  const std::string head =
+    "{\"format\": \"IMUMotionCapture calibration\", \"version\": 1, \"sensors\": ";
+  auto expectHas = [](const std::string& msg, const std::string& part)
+  { EXPECT_NE(msg.find(part), std::string::npos) << "'" << part << "' not in: " << msg; };
   // Syntax: the stray '}' is on line 3, column 14 (counted by hand; for a
   // one-character token the last character read is the token itself).
-  std::string msg = message("{\n  \"format\": \"IMUMotionCapture calibration\",\n  \"version\": }\n");
+  std::string msg =
+    message("{\n  \"format\": \"IMUMotionCapture calibration\",\n  \"version\": }\n");
   expectHas(msg, "cal.json: line 3, column 14");
   expectHas(msg, "syntax error");
   msg = message("");
@@ -862,31 +879,42 @@ TEST(Calibration, MalformedJsonNamesFileAndPath)
   expectHas(msg, "cal.json: /format");
   msg = message("{\"format\": \"IMUMotionCapture calibration\", \"version\": 2, \"sensors\": {}}");
   expectHas(msg, "cal.json: /version");
-  msg = message(head + "{\"pelvis\": {\"MAGN\": {\"method\": \"MinMax\", \"unit\": \"uT\", \"offset\": [1, 2], "
-                       "\"matrix\": [[1,0,0],[0,1,0],[0,0,1]]}}}}");
+  msg = message(head +
+    "{\"pelvis\": {\"MAGN\": {\"method\": \"MinMax\", \"unit\": \"uT\", \"offset\": [1, 2], "
+    "\"matrix\": [[1,0,0],[0,1,0],[0,0,1]]}}}}");
   expectHas(msg, "cal.json: /sensors/pelvis/MAGN/offset: expected an array of 3 numbers");
-  msg = message(head + "{\"pelvis\": {\"MAGN\": {\"method\": \"MinMax\", \"unit\": \"uT\", \"offset\": [1, 2, \"3\"], "
-                       "\"matrix\": [[1,0,0],[0,1,0],[0,0,1]]}}}}");
+  msg = message(head +
+    "{\"pelvis\": {\"MAGN\": {\"method\": \"MinMax\", \"unit\": \"uT\", \"offset\": [1, 2, \"3\"], "
+    "\"matrix\": [[1,0,0],[0,1,0],[0,0,1]]}}}}");
   expectHas(msg, "cal.json: /sensors/pelvis/MAGN/offset/2: expected a number, got string");
-  msg = message(head + "{\"pelvis\": {\"MAGN\": {\"method\": \"MinMax\", \"unit\": \"uT\", \"offset\": [1, 2, 3], "
-                       "\"matrix\": [[1,0,0],[0,1,0],[0,0,null]]}}}}");
+  msg = message(head +
+    "{\"pelvis\": {\"MAGN\": {\"method\": \"MinMax\", \"unit\": \"uT\", \"offset\": [1, 2, 3], "
+    "\"matrix\": [[1,0,0],[0,1,0],[0,0,null]]}}}}");
   expectHas(msg, "cal.json: /sensors/pelvis/MAGN/matrix/2/2: expected a number, got null");
-  msg = message(head + "{\"pelvis\": {\"MAGN\": {\"method\": \"MinMax\", \"unit\": \"uT\", \"offset\": [1, 2, 3], "
-                       "\"matrix\": [[1,0,0],[0,0,0],[0,0,1]]}}}}");
+  msg = message(head +
+    "{\"pelvis\": {\"MAGN\": {\"method\": \"MinMax\", \"unit\": \"uT\", \"offset\": [1, 2, 3], "
+    "\"matrix\": [[1,0,0],[0,0,0],[0,0,1]]}}}}");
   expectHas(msg, "cal.json: /sensors/pelvis/MAGN/matrix: the matrix is singular");
-  msg = message(head + "{\"pelvis\": {\"GYRO\": {\"method\": \"Mean\", \"unit\": \"rad/s\", \"offset\": [1, 2, 3]}}}}");
+  msg = message(head +
+    "{\"pelvis\": {\"GYRO\": {\"method\": \"Mean\", \"unit\": \"rad/s\", \"offset\": [1, 2, "
+    "3]}}}}");
   expectHas(msg, "cal.json: /sensors/pelvis/GYRO/method: unknown method");
-  msg = message(head + "{\"pelvis\": {\"GYRO\": {\"method\": \"AutoStill\", \"unit\": \"deg/s\", \"offset\": [1, 2, 3]}}}}");
+  msg = message(head +
+    "{\"pelvis\": {\"GYRO\": {\"method\": \"AutoStill\", \"unit\": \"deg/s\", \"offset\": [1, 2, "
+    "3]}}}}");
   expectHas(msg, "cal.json: /sensors/pelvis/GYRO/unit: unit \"deg/s\"");
-  msg = message(head + "{\"pelvis\": {\"GYRO\": {\"method\": \"AutoStill\", \"unit\": \"rad/s\"}}}}");
+  msg =
+    message(head + "{\"pelvis\": {\"GYRO\": {\"method\": \"AutoStill\", \"unit\": \"rad/s\"}}}}");
   expectHas(msg, "cal.json: /sensors/pelvis/GYRO: missing member \"offset\"");
-  msg = message(head + "{\"pelvis\": {\"GYRO\": {\"method\": \"AutoStill\", \"unit\": \"rad/s\", \"offset\": [0,0,0], "
-                       "\"samples\": -4}}}}");
+  msg = message(head +
+    "{\"pelvis\": {\"GYRO\": {\"method\": \"AutoStill\", \"unit\": \"rad/s\", \"offset\": [0,0,0], "
+    "\"samples\": -4}}}}");
   expectHas(msg, "cal.json: /sensors/pelvis/GYRO/samples: expected a non-negative integer");
   msg = message(head + "{\"a/b\": {\"GYRO \": {}}}}");
   expectHas(msg, "cal.json: /sensors/a~1b/GYRO : unknown member");
-  msg = message(head + "{\"pelvis\": {\"MAGN\": {\"method\": \"MinMax\", \"unit\": \"uT\", \"offset\": [1, 2, 3], "
-                       "\"matrix\": [[1,0,0],[0,1,0],[0,0,1]], \"coverage\": 1.5}}}}");
+  msg = message(head +
+    "{\"pelvis\": {\"MAGN\": {\"method\": \"MinMax\", \"unit\": \"uT\", \"offset\": [1, 2, 3], "
+    "\"matrix\": [[1,0,0],[0,1,0],[0,0,1]], \"coverage\": 1.5}}}}");
   expectHas(msg, "cal.json: /sensors/pelvis/MAGN/coverage: value 1.5 outside [0, 1]");
   msg = message(head + "[]}");
   expectHas(msg, "cal.json: /sensors: expected an object keyed by tracked point");
@@ -916,14 +944,16 @@ TEST(Calibration, MalformedJsonNamesFileAndPath)
 TEST(Calibration, HostileJsonIsAnErrorNamingTheFile)
 {
   const auto message = jsonError;
-  auto expectHas = [](const std::string& msg, const std::string& part) {
-    EXPECT_NE(msg.find(part), std::string::npos) << "'" << part << "' not in: " << msg;
-  };
-  const std::string head = "{\"format\": \"IMUMotionCapture calibration\", \"version\": 1, \"sensors\": ";
-  const std::string gyro = "{\"GYRO\": {\"method\": \"AutoStill\", \"unit\": \"rad/s\", \"offset\": [0, 0, 0]}}";
+  auto expectHas = [](const std::string& msg, const std::string& part)
+  { EXPECT_NE(msg.find(part), std::string::npos) << "'" << part << "' not in: " << msg; };
+  const std::string head =
+    "{\"format\": \"IMUMotionCapture calibration\", \"version\": 1, \"sensors\": ";
+  const std::string gyro =
+    "{\"GYRO\": {\"method\": \"AutoStill\", \"unit\": \"rad/s\", \"offset\": [0, 0, 0]}}";
   // One number out of range used to abort the process (an uncaught out_of_range).
-  std::string msg = message(head + "{\"pelvis\": {\"GYRO\": {\"method\": \"AutoStill\", \"unit\": \"rad/s\", "
-                                   "\"offset\": [0, 1e400, 0]}}}}");
+  std::string msg = message(head +
+    "{\"pelvis\": {\"GYRO\": {\"method\": \"AutoStill\", \"unit\": \"rad/s\", "
+    "\"offset\": [0, 1e400, 0]}}}}");
   expectHas(msg, "cal.json: line 1, column");
   expectHas(msg, "1e400 is out of the range of a double");
   // Two entries for one sensor: which one counts would be a guess.
@@ -931,10 +961,12 @@ TEST(Calibration, HostileJsonIsAnErrorNamingTheFile)
   expectHas(msg, "cal.json: line 2, column 2");
   expectHas(msg, "\"pelvis\" appears twice");
   // Matrices that are no calibration: infinite determinant, a mirror.
-  const std::string magn = "{\"pelvis\": {\"MAGN\": {\"method\": \"Ellipsoid\", \"unit\": \"uT\", \"offset\": [1, 2, 3], "
-                           "\"matrix\": ";
+  const std::string magn =
+    "{\"pelvis\": {\"MAGN\": {\"method\": \"Ellipsoid\", \"unit\": \"uT\", \"offset\": [1, 2, 3], "
+    "\"matrix\": ";
   msg = message(head + magn + "[[1e200,0,0],[0,1e200,0],[0,0,1e200]]}}}}");
-  expectHas(msg, "/sensors/pelvis/MAGN/matrix/0/0: matrix entry 1e+200 outside [-1e6, 1e6]"); // det would be inf
+  expectHas(msg,
+    "/sensors/pelvis/MAGN/matrix/0/0: matrix entry 1e+200 outside [-1e6, 1e6]"); // det would be inf
   msg = message(head + magn + "[[-1,0,0],[0,1,0],[0,0,1]]}}}}");
   expectHas(msg, "/sensors/pelvis/MAGN/matrix: the matrix mirrors the axes (determinant -1)");
   expectHas(msg, "(line 1, column"); // where the member is in the text
@@ -943,25 +975,30 @@ TEST(Calibration, HostileJsonIsAnErrorNamingTheFile)
   expectHas(msg, "nested deeper than 64 levels");
   // A NUL byte in a tracked point's name.
   msg = message(head + "{\"pel\\u0000vis\": " + gyro + "}}");
-  expectHas(msg, "cal.json: /sensors/pel\\x00vis: the tracked-point name holds a control character");
+  expectHas(
+    msg, "cal.json: /sensors/pel\\x00vis: the tracked-point name holds a control character");
 
   // Files that are not files: refused before any read (a FIFO would block).
-  const auto dir = std::filesystem::temp_directory_path() / ("imu_cal_fifo_" + std::to_string(::getpid()));
+  const auto dir =
+    std::filesystem::temp_directory_path() / ("imu_cal_fifo_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string fifo = (dir / "cal.json").string();
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  auto f = std::async(std::launch::async, [&] {
-    try
+  auto f = std::async(std::launch::async,
+    [&]
     {
-      loadJson(fifo);
-    }
-    catch (const CalibrationError& e)
-    {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  });
-  ASSERT_EQ(f.wait_for(std::chrono::seconds(10)), std::future_status::ready) << "loading a FIFO hung";
+      try
+      {
+        loadJson(fifo);
+      }
+      catch (const CalibrationError& e)
+      {
+        return std::string(e.what());
+      }
+      return std::string("no error");
+    });
+  ASSERT_EQ(f.wait_for(std::chrono::seconds(10)), std::future_status::ready)
+    << "loading a FIFO hung";
   expectHas(f.get(), "is a FIFO (named pipe), not a file");
   try
   {

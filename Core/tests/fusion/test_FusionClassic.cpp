@@ -41,7 +41,8 @@ double inclinationDeg(const Eigen::Quaterniond& est, const Eigen::Quaterniond& t
 struct Columns
 {
   std::vector<double> t, gyr, acc, mag;
-  void push(double time, const Eigen::Vector3d& w, const Eigen::Vector3d& a, const Eigen::Vector3d& m)
+  void push(
+    double time, const Eigen::Vector3d& w, const Eigen::Vector3d& a, const Eigen::Vector3d& m)
   {
     t.push_back(time);
     gyr.insert(gyr.end(), { w.x(), w.y(), w.z() });
@@ -100,7 +101,8 @@ TEST(FusionClassic, MadgwickGradientMatchesFiniteDifferences)
   const Eigen::Vector3d a = Eigen::Vector3d(0.3, -0.2, 0.9).normalized();
   const Eigen::Vector3d m = Eigen::Vector3d(-0.5, 0.4, -0.7).normalized();
   const double bn = 0.46, bu = -0.88;
-  auto objective = [&](const Eigen::Vector4d& c, bool withMag) {
+  auto objective = [&](const Eigen::Vector4d& c, bool withMag)
+  {
     const Eigen::Quaterniond q(c[0], c[1], c[2], c[3]);
     const Eigen::Matrix3d R = q.toRotationMatrix(); // polynomial form, valid for |q| = 1
     double e = 0.5 * (R.transpose() * Eigen::Vector3d::UnitZ() - a).squaredNorm();
@@ -172,7 +174,8 @@ TEST(FusionClassic, ConvergeFromWrongStart)
   const std::vector<double>& truth = r.orientation.find(point + "_ORNT")->values;
   const std::size_t n = c.t.size();
   const Eigen::Quaterniond wrong =
-    Eigen::Quaterniond(Eigen::AngleAxisd(40 * kDeg, Eigen::Vector3d(1, 0.5, 1).normalized())) * qAt(truth, 0);
+    Eigen::Quaterniond(Eigen::AngleAxisd(40 * kDeg, Eigen::Vector3d(1, 0.5, 1).normalized())) *
+    qAt(truth, 0);
   const char* names[] = { "Madgwick", "Mahony" };
   int i = 0;
   for (Runner run : { &madgwick, &mahony })
@@ -186,8 +189,9 @@ TEST(FusionClassic, ConvergeFromWrongStart)
       double worst = 0.0;
       for (std::size_t k = n - 500; k < n; ++k)
       {
-        worst = std::max(worst, withMag ? angleBetween(qAt(q, k), qAt(truth, k)) / kDeg
-                                        : inclinationDeg(qAt(q, k), qAt(truth, k)));
+        worst = std::max(worst,
+          withMag ? angleBetween(qAt(q, k), qAt(truth, k)) / kDeg
+                  : inclinationDeg(qAt(q, k), qAt(truth, k)));
       }
       std::printf("%s %s from a 40 deg error: worst error over the last 5 s %.4f deg\n", names[i],
         withMag ? "9D" : "6D", worst);
@@ -214,7 +218,8 @@ TEST(FusionClassic, MahonySteadyStateUnderBias)
   p.kp = 0.5;
   p.ki = 0.0;
   runMahony(c.samples(false), p, q.data());
-  EXPECT_NEAR(inclinationDeg(qAt(q, n - 1), Eigen::Quaterniond::Identity()), std::asin(b / p.kp) / kDeg, 1e-3);
+  EXPECT_NEAR(inclinationDeg(qAt(q, n - 1), Eigen::Quaterniond::Identity()),
+    std::asin(b / p.kp) / kDeg, 1e-3);
   p.ki = 0.05;
   runMahony(c.samples(false), p, q.data());
   EXPECT_LT(inclinationDeg(qAt(q, n - 1), Eigen::Quaterniond::Identity()), 1e-3);
@@ -345,8 +350,8 @@ TEST(FusionClassic, VirtualSubjectAccuracy)
       count += n;
     }
     const double rmsMadgwick = std::sqrt(sum[0] / count), rmsMahony = std::sqrt(sum[1] / count);
-    std::printf("virtual subject, %s: Madgwick RMSE %.2f deg, Mahony %.2f deg%s\n", withMag ? "9D" : "6D",
-      rmsMadgwick, rmsMahony, withMag ? "" : " (inclination)");
+    std::printf("virtual subject, %s: Madgwick RMSE %.2f deg, Mahony %.2f deg%s\n",
+      withMag ? "9D" : "6D", rmsMadgwick, rmsMahony, withMag ? "" : " (inclination)");
     // Measured: 9D Madgwick 1.87, Mahony 2.51; 6D 1.81, 1.89 (virtual subject of 4f018aa).
     EXPECT_LT(rmsMadgwick, 2.3);
     EXPECT_LT(rmsMahony, withMag ? 3.0 : 2.35);

@@ -43,7 +43,8 @@ struct Sensor
     s.mag = withMag && !mag.empty() ? mag.data() : nullptr;
     return s;
   }
-  void push(double time, const Eigen::Vector3d& w, const Eigen::Vector3d& a, const Eigen::Vector3d& m)
+  void push(
+    double time, const Eigen::Vector3d& w, const Eigen::Vector3d& a, const Eigen::Vector3d& m)
   {
     t.push_back(time);
     gyr.insert(gyr.end(), { w.x(), w.y(), w.z() });
@@ -63,7 +64,8 @@ Sensor fromTable(const SignalTable& t, const std::string& point)
 }
 
 /// RMS of the rotation angle (deg) between estimate and truth over rows [from, n).
-double rmsAngle(const std::vector<double>& est, const std::vector<double>& truth, std::size_t from = 0)
+double rmsAngle(
+  const std::vector<double>& est, const std::vector<double>& truth, std::size_t from = 0)
 {
   double sum = 0.0;
   std::size_t count = 0;
@@ -98,9 +100,9 @@ double rmsInclination(const std::vector<double>& est, const std::vector<double>&
 TEST(FusionTrust, GyroTrustQuadraticByHand)
 {
   const double wmax = 2000.0 * kDeg;
-  EXPECT_DOUBLE_EQ(gyroTrustAxis(0.0, wmax), 0.0);                  // noise: trust B
-  EXPECT_NEAR(gyroTrustAxis(wmax, wmax), 0.5, 1e-15);               // full scale: one half
-  EXPECT_NEAR(gyroTrustAxis(-wmax, wmax), 0.5, 1e-15);              // |w|
+  EXPECT_DOUBLE_EQ(gyroTrustAxis(0.0, wmax), 0.0);     // noise: trust B
+  EXPECT_NEAR(gyroTrustAxis(wmax, wmax), 0.5, 1e-15);  // full scale: one half
+  EXPECT_NEAR(gyroTrustAxis(-wmax, wmax), 0.5, 1e-15); // |w|
   EXPECT_NEAR(gyroTrustAxis((2.0 - std::sqrt(2.0)) * wmax, wmax), 1.0, 1e-15); // the maximum
   // Half full scale by hand: (2 + sqrt2)/2 - (3 + 2 sqrt2)/8 = (5 + 2 sqrt2)/8 = 0.97855339...
   EXPECT_NEAR(gyroTrustAxis(0.5 * wmax, wmax), 0.978553390593274, 1e-14);
@@ -127,7 +129,7 @@ TEST(FusionTrust, AccelTrustEquationOne)
   // 1.1 g: 1 - 1/1.1^20, 1.1^20 = 6.7274999493256 -> 0.851356...
   EXPECT_NEAR(accelTrust(1.1), 1.0 - 1.0 / 6.7274999493256, 1e-12);
   EXPECT_NEAR(accelTrust(1.1), 0.8514, 5e-5);
-  EXPECT_NEAR(accelTrust(0.9), accelTrust(1.1), 1e-15); // |1 - |a||
+  EXPECT_NEAR(accelTrust(0.9), accelTrust(1.1), 1e-15);       // |1 - |a||
   EXPECT_NEAR(accelTrust(0.0), 1.0 - 1.0 / 1048576.0, 1e-15); // free fall: 1 - 2^-20
   EXPECT_NEAR(accelTrust(1.01), 1.0 - std::pow(1.01, -20.0), 1e-14);
 }
@@ -140,7 +142,8 @@ TEST(FusionTrust, SlerpEndpointsAndMidpoint)
   EXPECT_LT(angleBetween(slerpShortest(B, A, 1.0), A), 1e-7);
   // The midpoint is half the way: B * (B^-1 A)^(1/2), built with AngleAxis.
   const Eigen::AngleAxisd rel(B.conjugate() * A);
-  const Eigen::Quaterniond mid = B * Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * rel.angle(), rel.axis()));
+  const Eigen::Quaterniond mid =
+    B * Eigen::Quaterniond(Eigen::AngleAxisd(0.5 * rel.angle(), rel.axis()));
   EXPECT_LT(angleBetween(slerpShortest(B, A, 0.5), mid), 1e-7);
   // The sign of A does not matter (shorter arc).
   Eigen::Quaterniond minusA = A;
@@ -157,14 +160,16 @@ TEST(FusionTrust, SlerpVsSphericalAngles)
   // vector; the claim in FusionTrust.h: equal at the ends, exactly equal for a
   // swing within a meridian plane, equal to first order otherwise.
   const Eigen::Vector3d seg = Eigen::Vector3d::UnitX(); // segment axis in sensor coordinates
-  auto angles = [](const Eigen::Vector3d& v, double& th, double& ph) {
+  auto angles = [](const Eigen::Vector3d& v, double& th, double& ph)
+  {
     th = std::atan2(v.y(), v.x());
     ph = std::atan2(v.z(), std::hypot(v.x(), v.y()));
   };
   auto fromAngles = [](double th, double ph) {
     return Eigen::Vector3d(std::cos(ph) * std::cos(th), std::cos(ph) * std::sin(th), std::sin(ph));
   };
-  auto worst = [&](const Eigen::Quaterniond& B, const Eigen::Quaterniond& A) {
+  auto worst = [&](const Eigen::Quaterniond& B, const Eigen::Quaterniond& A)
+  {
     double thA, phA, thB, phB;
     angles(A * seg, thA, phA);
     angles(B * seg, thB, phB);
@@ -181,17 +186,22 @@ TEST(FusionTrust, SlerpVsSphericalAngles)
   // Pure swing in the meridian plane of azimuth 30 deg (axis horizontal, normal to it).
   const Eigen::Quaterniond base(Eigen::AngleAxisd(30 * kDeg, Eigen::Vector3d::UnitZ()));
   const Eigen::Vector3d meridianNormal = base * Eigen::Vector3d::UnitY();
-  const Eigen::Quaterniond Bm = Eigen::Quaterniond(Eigen::AngleAxisd(-20 * kDeg, meridianNormal)) * base;
-  const Eigen::Quaterniond Am = Eigen::Quaterniond(Eigen::AngleAxisd(-45 * kDeg, meridianNormal)) * base;
+  const Eigen::Quaterniond Bm =
+    Eigen::Quaterniond(Eigen::AngleAxisd(-20 * kDeg, meridianNormal)) * base;
+  const Eigen::Quaterniond Am =
+    Eigen::Quaterniond(Eigen::AngleAxisd(-45 * kDeg, meridianNormal)) * base;
   EXPECT_LT(worst(Bm, Am), 1e-6);
   // General pairs at 40 deg elevation, separated by gamma about a generic axis:
   // the difference shrinks with gamma^2 (second order).
-  const Eigen::Quaterniond B0 = Eigen::Quaterniond(Eigen::AngleAxisd(-40 * kDeg, meridianNormal)) * base;
+  const Eigen::Quaterniond B0 =
+    Eigen::Quaterniond(Eigen::AngleAxisd(-40 * kDeg, meridianNormal)) * base;
   const Eigen::Vector3d axis = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
   const double d5 = worst(B0, Eigen::Quaterniond(Eigen::AngleAxisd(5 * kDeg, axis)) * B0);
   const double d1 = worst(B0, Eigen::Quaterniond(Eigen::AngleAxisd(1 * kDeg, axis)) * B0);
-  std::printf("slerp vs spherical-angle interpolation of the segment direction: %.2g deg (1 deg apart), "
-              "%.2g deg (5 deg apart)\n", d1, d5);
+  std::printf(
+    "slerp vs spherical-angle interpolation of the segment direction: %.2g deg (1 deg apart), "
+    "%.2g deg (5 deg apart)\n",
+    d1, d5);
   EXPECT_LT(d5, 0.1);
   EXPECT_LT(d1, 0.005);
   EXPECT_NEAR(d5 / d1, 25.0, 5.0); // quadratic in the separation
@@ -200,8 +210,10 @@ TEST(FusionTrust, SlerpVsSphericalAngles)
 TEST(FusionTrust, OrientationFromAccMagMatchesRotation)
 {
   // A sensor turned by R (sensor-to-earth) reads R^T of the earth vectors.
-  const Eigen::Vector3d g(0, 0, kGravity), field(0.0, 22.0, -42.0); // ENU, field to the north and down
-  for (const Eigen::Vector3d& ax : { Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(-1, 0.2, 0) })
+  const Eigen::Vector3d g(0, 0, kGravity),
+    field(0.0, 22.0, -42.0); // ENU, field to the north and down
+  for (const Eigen::Vector3d& ax :
+    { Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(-1, 0.2, 0) })
   {
     for (double ang : { 0.0, 0.4, 2.0, 3.1 })
     {
@@ -226,9 +238,11 @@ TEST(FusionTrust, TiltCorrectionKeepsHeading)
   // Estimate with heading 70 deg and a wrong tilt; the accelerometer of a
   // sensor with heading 70 deg tilted by 10 deg about its x axis.
   const Eigen::Quaterniond yaw(Eigen::AngleAxisd(70 * kDeg, Eigen::Vector3d::UnitZ()));
-  const Eigen::Quaterniond truth = yaw * Eigen::Quaterniond(Eigen::AngleAxisd(10 * kDeg, Eigen::Vector3d::UnitX()));
+  const Eigen::Quaterniond truth =
+    yaw * Eigen::Quaterniond(Eigen::AngleAxisd(10 * kDeg, Eigen::Vector3d::UnitX()));
   const Eigen::Vector3d acc = truth.conjugate() * Eigen::Vector3d(0, 0, kGravity);
-  const Eigen::Quaterniond wrong = yaw * Eigen::Quaterniond(Eigen::AngleAxisd(-15 * kDeg, Eigen::Vector3d::UnitX()));
+  const Eigen::Quaterniond wrong =
+    yaw * Eigen::Quaterniond(Eigen::AngleAxisd(-15 * kDeg, Eigen::Vector3d::UnitX()));
   EXPECT_LT(angleBetween(tiltCorrected(wrong, acc), truth), 1e-7);
   // Pure tilt from identity (the 6D start): the up axis agrees and the
   // correction axis is horizontal.
@@ -260,8 +274,8 @@ TEST(FusionTrust, TrapezoidExactForLinearRate)
     ASSERT_LT(angleBetween(at(q, k), truth), 1e-9) << "sample " << k;
   }
   // Helper directly: one step with w0 = 0, w1 = 2 over 0.5 s turns by 0.5 rad.
-  const Eigen::Quaterniond r = integrateTrapezoid(Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(),
-    Eigen::Vector3d(0, 0, 2.0), 0.5);
+  const Eigen::Quaterniond r = integrateTrapezoid(
+    Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 2.0), 0.5);
   EXPECT_NEAR(Eigen::AngleAxisd(r).angle(), 0.5, 1e-14);
 }
 
@@ -269,7 +283,8 @@ TEST(FusionTrust, AtRestExactlyB)
 {
   // Still sensor, ideal readings: gyro trust 0 and accel trust 0, so every
   // estimate is B, the acc/mag orientation (here the known truth).
-  const Eigen::Quaterniond truth(Eigen::AngleAxisd(2.2, Eigen::Vector3d(0.2, -1, 0.4).normalized()));
+  const Eigen::Quaterniond truth(
+    Eigen::AngleAxisd(2.2, Eigen::Vector3d(0.2, -1, 0.4).normalized()));
   const Eigen::Vector3d a = truth.conjugate() * Eigen::Vector3d(0, 0, kGravity);
   const Eigen::Vector3d m = truth.conjugate() * Eigen::Vector3d(0, 22, -42);
   Sensor s;
@@ -333,16 +348,18 @@ TEST(FusionTrust, SixDimensionalHeadingFromGyro)
   for (int k = 0; k < 300; ++k)
   {
     const double t = k * dt;
-    const Eigen::Quaterniond R = Eigen::Quaterniond(Eigen::AngleAxisd(t, Eigen::Vector3d::UnitZ())) * tilt;
+    const Eigen::Quaterniond R =
+      Eigen::Quaterniond(Eigen::AngleAxisd(t, Eigen::Vector3d::UnitZ())) * tilt;
     // body rate of a rotation about earth z: R^T z
-    s.push(t, R.conjugate() * Eigen::Vector3d::UnitZ(), R.conjugate() * Eigen::Vector3d(0, 0, kGravity),
-      Eigen::Vector3d::Zero());
+    s.push(t, R.conjugate() * Eigen::Vector3d::UnitZ(),
+      R.conjugate() * Eigen::Vector3d(0, 0, kGravity), Eigen::Vector3d::Zero());
   }
   std::vector<double> q(4 * 300), truth(4 * 300);
   runTrust(s.samples(false), TrustParams(), q.data());
   for (int k = 0; k < 300; ++k)
   {
-    const Eigen::Quaterniond R = Eigen::Quaterniond(Eigen::AngleAxisd(k * dt, Eigen::Vector3d::UnitZ())) * tilt;
+    const Eigen::Quaterniond R =
+      Eigen::Quaterniond(Eigen::AngleAxisd(k * dt, Eigen::Vector3d::UnitZ())) * tilt;
     storeQuat(R, truth.data() + 4 * k);
   }
   EXPECT_LT(rmsInclination(q, truth), 1e-6);
@@ -357,7 +374,8 @@ TEST(FusionTrust, RejectsBadInput)
   s.push(0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 9.8), Eigen::Vector3d(0, 20, -40));
   s.push(0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 9.8), Eigen::Vector3d(0, 20, -40));
   std::vector<double> q(8);
-  EXPECT_THROW(runTrust(s.samples(), TrustParams(), q.data()), std::invalid_argument); // time not increasing
+  EXPECT_THROW(
+    runTrust(s.samples(), TrustParams(), q.data()), std::invalid_argument); // time not increasing
   s.t[1] = 0.01;
   TrustParams p;
   p.gyroFullScale = 0.0;
@@ -385,11 +403,11 @@ sim::Options subject(sim::Task task, bool ideal)
 
 struct TrialErrors
 {
-  double total = 0.0;       ///< RMS over sensors and samples (deg)
-  double repetitions = 0.0; ///< the same between the claps (the task's repetitions)
-  double accMagOnly = 0.0;  ///< B alone (no gyroscope), whole trial
+  double total = 0.0;         ///< RMS over sensors and samples (deg)
+  double repetitions = 0.0;   ///< the same between the claps (the task's repetitions)
+  double accMagOnly = 0.0;    ///< B alone (no gyroscope), whole trial
   double inclination6D = 0.0; ///< 6D run: inclination error
-  double worst = 0.0;       ///< worst sensor's total RMS
+  double worst = 0.0;         ///< worst sensor's total RMS
 };
 
 /// The Trust method on every sensor of a simulated trial.
@@ -456,9 +474,11 @@ TEST(FusionTrust, VirtualSubjectIdealSensors)
          Expect{ sim::Task::ElbowFlexion, 18.5, 3.2 }, Expect{ sim::Task::HipFlexion, 18.5, 3.8 } })
   {
     const TrialErrors e = trialErrors(subject(x.task, true));
-    std::printf("Trust, %s, ideal sensors: total RMSE %.2f deg (between claps %.2f, worst sensor %.2f; "
-                "acc/mag alone %.2f), 6D inclination %.2f\n",
-      sim::taskName(x.task).c_str(), e.total, e.repetitions, e.worst, e.accMagOnly, e.inclination6D);
+    std::printf(
+      "Trust, %s, ideal sensors: total RMSE %.2f deg (between claps %.2f, worst sensor %.2f; "
+      "acc/mag alone %.2f), 6D inclination %.2f\n",
+      sim::taskName(x.task).c_str(), e.total, e.repetitions, e.worst, e.accMagOnly,
+      e.inclination6D);
     EXPECT_LT(e.total, x.total);
     EXPECT_LT(e.repetitions, x.repetitions);
     EXPECT_LT(e.total, e.accMagOnly); // the gyroscope helps
@@ -471,8 +491,10 @@ TEST(FusionTrust, VirtualSubjectConsumerSensors)
   // calibration: B inherits the magnetometer's hard iron (up to tens of
   // degrees of heading). Measured 31.3 deg; threshold with margin.
   const TrialErrors e = trialErrors(subject(sim::Task::ShoulderAbduction, false));
-  std::printf("Trust, ShoulderAbduction, uncalibrated consumer sensors: total RMSE %.2f deg (worst %.2f), "
-              "6D inclination %.2f\n", e.total, e.worst, e.inclination6D);
+  std::printf(
+    "Trust, ShoulderAbduction, uncalibrated consumer sensors: total RMSE %.2f deg (worst %.2f), "
+    "6D inclination %.2f\n",
+    e.total, e.worst, e.inclination6D);
   EXPECT_LT(e.total, 40.0);
   EXPECT_LT(e.inclination6D, 15.0);
 }

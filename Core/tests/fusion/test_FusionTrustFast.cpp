@@ -22,7 +22,8 @@ TEST(FusionTrustFast, SlerpShortArcEqualsEigenSlerp)
   {
     const Eigen::Quaterniond a = Eigen::Quaterniond(U(gen), U(gen), U(gen), U(gen)).normalized();
     const Eigen::Vector3d axis = Eigen::Vector3d(U(gen), U(gen), U(gen)).normalized();
-    const double angle = std::pow(10.0, L(gen)); // 1e-12 .. 3.2 rad: both the series and the fallback
+    const double angle =
+      std::pow(10.0, L(gen)); // 1e-12 .. 3.2 rad: both the series and the fallback
     Eigen::Quaterniond b = a * Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis));
     if (i % 2)
     {
@@ -51,11 +52,14 @@ TEST(FusionTrustFast, RunTrustEqualsPlainReimplementation)
   {
     t[k] = k / fs + (k > 2000 ? 0.2 : 0.0);
     const double tk = t[k];
-    const Eigen::Vector3d w(3.0 * std::sin(0.9 * tk), 2.0 * std::sin(0.7 * tk + 0.5), 4.0 * std::sin(0.5 * tk + 2.0));
+    const Eigen::Vector3d w(
+      3.0 * std::sin(0.9 * tk), 2.0 * std::sin(0.7 * tk + 0.5), 4.0 * std::sin(0.5 * tk + 2.0));
     q = (q * quatFromRotationVector(w / fs)).normalized();
-    const Eigen::Vector3d a = q.conjugate() * Eigen::Vector3d(1.5 * std::sin(1.3 * tk), 0.0, kGravity) +
+    const Eigen::Vector3d a =
+      q.conjugate() * Eigen::Vector3d(1.5 * std::sin(1.3 * tk), 0.0, kGravity) +
       0.05 * Eigen::Vector3d(N(gen), N(gen), N(gen));
-    const Eigen::Vector3d m = q.conjugate() * Eigen::Vector3d(0.0, 22.0, -42.0) + Eigen::Vector3d(N(gen), N(gen), N(gen));
+    const Eigen::Vector3d m =
+      q.conjugate() * Eigen::Vector3d(0.0, 22.0, -42.0) + Eigen::Vector3d(N(gen), N(gen), N(gen));
     for (int i = 0; i < 3; ++i)
     {
       gyr[3 * k + i] = w[i] + 0.01 * N(gen);
@@ -99,7 +103,8 @@ TEST(FusionTrustFast, RunTrustEqualsPlainReimplementation)
       const Eigen::Quaterniond A = integrateTrapezoid(r, wPrev, w, t[k] - tPrev);
       Eigen::Quaterniond B;
       ASSERT_TRUE(orientationFromAccMag(a, m, B));
-      const double tr = 0.5 * (gyroTrust(w.data(), p.gyroFullScale) + accelTrust(a.norm() / p.gravity));
+      const double tr =
+        0.5 * (gyroTrust(w.data(), p.gyroFullScale) + accelTrust(a.norm() / p.gravity));
       next = B.slerp(tr, A);
     }
     r = next;

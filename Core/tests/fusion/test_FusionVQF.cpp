@@ -51,7 +51,8 @@ struct Trial
 /// One sensor of a simulated trial with a calibrated magnetometer (no hard or
 /// soft iron; the default gyroscope bias, noise and drift stay).
 Trial simulateTrial(const std::string& point, sim::Task task, int reps, double rate, unsigned seed,
-  const Eigen::Vector3d& disturbance = Eigen::Vector3d::Zero(), double distStart = 0, double distEnd = 0)
+  const Eigen::Vector3d& disturbance = Eigen::Vector3d::Zero(), double distStart = 0,
+  double distEnd = 0)
 {
   sim::Options o;
   o.task = task;
@@ -99,7 +100,8 @@ Errors errors(const std::vector<double>& q, const Trial& t, double t0, double t1
       continue;
     }
     const Eigen::Quaterniond qe(q[4 * i], q[4 * i + 1], q[4 * i + 2], q[4 * i + 3]);
-    const Eigen::Quaterniond qt(t.truth[4 * i], t.truth[4 * i + 1], t.truth[4 * i + 2], t.truth[4 * i + 3]);
+    const Eigen::Quaterniond qt(
+      t.truth[4 * i], t.truth[4 * i + 1], t.truth[4 * i + 2], t.truth[4 * i + 3]);
     const Eigen::Quaterniond d = qe * qt.inverse();
     const double tot = 2.0 * std::acos(std::min(1.0, std::abs(d.w())));
     const double head = 2.0 * std::atan(std::abs(d.z() / d.w()));
@@ -132,7 +134,8 @@ double inclinationRmse(const std::vector<double>& q, const Trial& t, double t0)
       continue;
     }
     const Eigen::Quaterniond qe(q[4 * i], q[4 * i + 1], q[4 * i + 2], q[4 * i + 3]);
-    const Eigen::Quaterniond qt(t.truth[4 * i], t.truth[4 * i + 1], t.truth[4 * i + 2], t.truth[4 * i + 3]);
+    const Eigen::Quaterniond qt(
+      t.truth[4 * i], t.truth[4 * i + 1], t.truth[4 * i + 2], t.truth[4 * i + 3]);
     const Eigen::Vector3d ze = qe.conjugate() * Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d zt = qt.conjugate() * Eigen::Vector3d::UnitZ();
     const double a = std::atan2(ze.cross(zt).norm(), ze.dot(zt));

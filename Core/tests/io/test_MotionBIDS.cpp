@@ -38,8 +38,10 @@ namespace
 constexpr double kDegToRad = 0.017453292519943295;
 
 const std::string kFixtures = std::string(IMU_SOURCE_DIR) + "/Testing/Data/motionbids/ds1";
-const std::string kImuMotion = kFixtures + "/sub-01/motion/sub-01_task-walk_tracksys-imu_motion.tsv";
-const std::string kImuChannels = kFixtures + "/sub-01/motion/sub-01_task-walk_tracksys-imu_channels.tsv";
+const std::string kImuMotion =
+  kFixtures + "/sub-01/motion/sub-01_task-walk_tracksys-imu_motion.tsv";
+const std::string kImuChannels =
+  kFixtures + "/sub-01/motion/sub-01_task-walk_tracksys-imu_channels.tsv";
 const std::string kOpticalMotion =
   kFixtures + "/sub-01/motion/sub-01_task-walk_tracksys-optical_motion.tsv";
 
@@ -65,8 +67,8 @@ public:
   TempDir()
   {
     std::random_device rd;
-    this->Path = fs::temp_directory_path() /
-      ("imu_bids_" + std::to_string(rd()) + "_" + std::to_string(rd()));
+    this->Path =
+      fs::temp_directory_path() / ("imu_bids_" + std::to_string(rd()) + "_" + std::to_string(rd()));
     fs::create_directories(this->Path);
   }
   ~TempDir()
@@ -314,7 +316,8 @@ TEST(MotionBIDSErrors, MissingChannelsFileNamesTheExpectedPath)
   fs::remove(tmp.path() / "sub-01_task-t_tracksys-imu_channels.tsv");
   const auto e = expectError(motion);
   EXPECT_EQ(e.file(), motion);
-  EXPECT_NE(std::string(e.what()).find((tmp.path() / "sub-01_task-t_tracksys-imu_channels.tsv").string()),
+  EXPECT_NE(
+    std::string(e.what()).find((tmp.path() / "sub-01_task-t_tracksys-imu_channels.tsv").string()),
     std::string::npos)
     << e.what();
 }
@@ -325,7 +328,8 @@ TEST(MotionBIDSErrors, MissingSidecarAndMissingData)
   const std::string motion = MiniRecording().write(tmp.path());
   fs::remove(tmp.path() / "sub-01_task-t_tracksys-imu_motion.json");
   auto e = expectError(motion);
-  EXPECT_NE(std::string(e.what()).find("sub-01_task-t_tracksys-imu_motion.json"), std::string::npos);
+  EXPECT_NE(
+    std::string(e.what()).find("sub-01_task-t_tracksys-imu_motion.json"), std::string::npos);
   MiniRecording().write(tmp.path());
   fs::remove(motion);
   e = expectError((tmp.path() / "sub-01_task-t_tracksys-imu_channels.tsv").string());
@@ -341,7 +345,9 @@ TEST(MotionBIDSErrors, ColumnCountDiffersFromChannelCount)
   EXPECT_EQ(fs::path(e.file()).filename(), "sub-01_task-t_tracksys-imu_motion.tsv");
   EXPECT_EQ(e.line(), 2u);
   EXPECT_EQ(e.column(), 0u);
-  EXPECT_EQ(std::string(e.what()).rfind("sub-01_task-t_tracksys-imu_motion.tsv:2: row has 3 columns", 0), 0u)
+  EXPECT_EQ(
+    std::string(e.what()).rfind("sub-01_task-t_tracksys-imu_motion.tsv:2: row has 3 columns", 0),
+    0u)
     << e.what();
 }
 
@@ -376,7 +382,8 @@ TEST(MotionBIDSErrors, InconsistentSamplingFrequency)
   EXPECT_EQ(fs::path(e.file()).filename(), "sub-01_task-t_tracksys-imu_channels.tsv");
   EXPECT_EQ(e.line(), 3u);
   EXPECT_EQ(e.column(), 6u);
-  EXPECT_NE(std::string(e.what()).find("differs from SamplingFrequency 50 in sub-01_task-t_tracksys-imu_motion.json"),
+  EXPECT_NE(std::string(e.what()).find(
+              "differs from SamplingFrequency 50 in sub-01_task-t_tracksys-imu_motion.json"),
     std::string::npos)
     << e.what();
   // A sidecar SamplingFrequency that is neither a number nor "n/a".
@@ -437,7 +444,8 @@ TEST(MotionBIDSErrors, MissingRequiredColumn)
   const auto e = expectError(m.write(tmp.path()));
   EXPECT_EQ(fs::path(e.file()).filename(), "sub-01_task-t_tracksys-imu_channels.tsv");
   EXPECT_EQ(e.line(), 1u);
-  EXPECT_STREQ(e.what(), "sub-01_task-t_tracksys-imu_channels.tsv:1: missing required column 'units'");
+  EXPECT_STREQ(
+    e.what(), "sub-01_task-t_tracksys-imu_channels.tsv:1: missing required column 'units'");
 }
 
 TEST(MotionBIDSErrors, RaggedChannelsRow)
@@ -449,7 +457,8 @@ TEST(MotionBIDSErrors, RaggedChannelsRow)
                "pelvis_ACCEL_y\ty\tACCEL\tpelvis\n";
   const auto e = expectError(m.write(tmp.path()));
   EXPECT_EQ(e.line(), 3u);
-  EXPECT_NE(std::string(e.what()).find("row has 4 columns, the header row has 5"), std::string::npos);
+  EXPECT_NE(
+    std::string(e.what()).find("row has 4 columns, the header row has 5"), std::string::npos);
 }
 
 TEST(MotionBIDSErrors, DuplicatePointTypeComponent)
@@ -738,9 +747,10 @@ TEST(MotionBIDSWrite, RoundTripIsBitIdentical)
   EXPECT_NE(channels.find("\nlatency\tn/a\tLATENCY\tn/a\ts\t60\n"), std::string::npos);
   EXPECT_NE(channels.find("\nupper_arm_left_ORNT_quat_w\tquat_w\tORNT\tupper_arm_left\tn/a\t60\n"),
     std::string::npos);
-  EXPECT_NE(channels.find("\nknee_left_JNTANG\tn/a\tJNTANG\tknee_left\tdeg\t60\n"), std::string::npos);
-  const auto j = nlohmann::json::parse(
-    slurp((motion.parent_path() / "sub-07_ses-2_task-reach_run-1_tracksys-imu_motion.json").string()));
+  EXPECT_NE(
+    channels.find("\nknee_left_JNTANG\tn/a\tJNTANG\tknee_left\tdeg\t60\n"), std::string::npos);
+  const auto j = nlohmann::json::parse(slurp(
+    (motion.parent_path() / "sub-07_ses-2_task-reach_run-1_tracksys-imu_motion.json").string()));
   EXPECT_EQ(j.at("TaskName"), "reach");
   EXPECT_EQ(j.at("SamplingFrequency"), 60.0);
   EXPECT_EQ(j.at("TrackingSystemName"), "Xsens MVN");
@@ -750,7 +760,8 @@ TEST(MotionBIDSWrite, RoundTripIsBitIdentical)
   EXPECT_EQ(j.at("TrackedPointsCount"), 2);
   EXPECT_DOUBLE_EQ(j.at("RecordingDuration").get<double>(), 2.0 / 3.0); // 40 samples at 60 Hz
   EXPECT_FALSE(j.contains("SourceFile"));
-  const auto dd = nlohmann::json::parse(slurp((tmp.path() / "ds" / "dataset_description.json").string()));
+  const auto dd =
+    nlohmann::json::parse(slurp((tmp.path() / "ds" / "dataset_description.json").string()));
   EXPECT_EQ(dd.at("BIDSVersion"), "1.9.0");
   EXPECT_EQ(dd.at("DatasetType"), "raw");
   EXPECT_TRUE(dd.at("Name").is_string());
@@ -770,8 +781,10 @@ TEST(MotionBIDSWrite, SeveralTrackingSystemsAndIrregularSampling)
   imu::bids::write((dir / "sub-01_task-walk_tracksys-imu_motion.tsv").string(), imuTable);
   imu::bids::write((dir / "sub-01_task-walk_tracksys-optical_motion.tsv").string(), optical);
 
-  const imu::SignalTable a = imu::bids::read((dir / "sub-01_task-walk_tracksys-imu_motion.tsv").string());
-  const imu::SignalTable b = imu::bids::read((dir / "sub-01_task-walk_tracksys-optical_motion.tsv").string());
+  const imu::SignalTable a =
+    imu::bids::read((dir / "sub-01_task-walk_tracksys-imu_motion.tsv").string());
+  const imu::SignalTable b =
+    imu::bids::read((dir / "sub-01_task-walk_tracksys-optical_motion.tsv").string());
   expectBitIdentical(imuTable, a);
   expectBitIdentical(optical, b);
   EXPECT_TRUE(std::isnan(b.samplingFrequency));
@@ -785,7 +798,8 @@ TEST(MotionBIDSWrite, RejectsBadPathsAndTables)
 {
   TempDir tmp;
   const imu::SignalTable t = makeTable(3);
-  auto expectWriteError = [&](const std::string& path, const imu::SignalTable& table) {
+  auto expectWriteError = [&](const std::string& path, const imu::SignalTable& table)
+  {
     try
     {
       imu::bids::write(path, table);
@@ -864,17 +878,19 @@ namespace
 /// Reads on another thread; fails the test instead of hanging.
 std::string errorWithin(const std::string& path, int seconds = 10)
 {
-  auto f = std::async(std::launch::async, [path] {
-    try
+  auto f = std::async(std::launch::async,
+    [path]
     {
-      imu::bids::read(path);
-    }
-    catch (const imu::bids::Error& e)
-    {
-      return std::string(e.what());
-    }
-    return std::string("(read without error)");
-  });
+      try
+      {
+        imu::bids::read(path);
+      }
+      catch (const imu::bids::Error& e)
+      {
+        return std::string(e.what());
+      }
+      return std::string("(read without error)");
+    });
   if (f.wait_for(std::chrono::seconds(seconds)) != std::future_status::ready)
   {
     ADD_FAILURE() << "reading " << path << " hung";
@@ -916,7 +932,8 @@ TEST(MotionBIDSHostile, DuplicateKeysAndOutOfRangeNumbersInTheSidecar)
 {
   TempDir tmp;
   MiniRecording m;
-  m.json = "{\n  \"SamplingFrequency\": 0,\n  \"TaskName\": \"t\",\n  \"SamplingFrequency\": 250\n}\n";
+  m.json =
+    "{\n  \"SamplingFrequency\": 0,\n  \"TaskName\": \"t\",\n  \"SamplingFrequency\": 250\n}\n";
   auto e = expectError(m.write(tmp.path()));
   EXPECT_EQ(e.line(), 4u);
   EXPECT_EQ(e.column(), 3u);
@@ -1028,8 +1045,8 @@ TEST(MotionBIDSHostile, NamesThatWouldCollideOrBeCutShortAreErrors)
   EXPECT_NE(e.message().find("not a Motion-BIDS type"), std::string::npos) << e.what();
   // Points differing only after a NUL byte would have become one VTK array.
   m.channels = std::string("name\tcomponent\ttype\ttracked_point\tunits\tsampling_frequency\n"
-                           "a1\tx\tACCEL\ta") + '\0' + "1\tm/s^2\t50\n" +
-    "a2\tx\tACCEL\ta" + '\0' + "2\tm/s^2\t50\n";
+                           "a1\tx\tACCEL\ta") +
+    '\0' + "1\tm/s^2\t50\n" + "a2\tx\tACCEL\ta" + '\0' + "2\tm/s^2\t50\n";
   e = expectError(m.write(tmp.path()));
   EXPECT_EQ(e.line(), 2u);
   EXPECT_EQ(e.column(), 4u);
@@ -1056,7 +1073,8 @@ TEST(MotionBIDSHostile, SpecialFilesAreRefusedBeforeAnyRead)
   fs::remove(channels);
   ASSERT_EQ(::mkfifo(channels.c_str(), 0600), 0);
   what = errorWithin(motion);
-  EXPECT_NE(what.find("sub-01_task-t_tracksys-imu_channels.tsv: is a FIFO"), std::string::npos) << what;
+  EXPECT_NE(what.find("sub-01_task-t_tracksys-imu_channels.tsv: is a FIFO"), std::string::npos)
+    << what;
   fs::remove(channels);
   fs::create_directory(channels);
   what = errorWithin(motion);
@@ -1075,8 +1093,10 @@ TEST(MotionBIDSHostile, NoUnrelatedAncestorIsTakenForTheDatasetRoot)
   // A recording whose dataset has no dataset_description.json, inside a
   // folder tree that has one further up (another dataset, a home folder).
   TempDir tmp;
-  spit(tmp.path() / "dataset_description.json", "{\"Name\": \"other\", \"BIDSVersion\": \"1.9.0\"}");
-  spit(tmp.path() / "task-t_tracksys-imu_motion.json", "{\"Manufacturer\": \"from another dataset\"}");
+  spit(
+    tmp.path() / "dataset_description.json", "{\"Name\": \"other\", \"BIDSVersion\": \"1.9.0\"}");
+  spit(
+    tmp.path() / "task-t_tracksys-imu_motion.json", "{\"Manufacturer\": \"from another dataset\"}");
   spit(tmp.path() / "task-t_tracksys-imu_channels.tsv", MiniRecording().channels);
   const fs::path dir = tmp.path() / "projects" / "study" / "sub-01" / "motion";
   MiniRecording m;
@@ -1084,8 +1104,10 @@ TEST(MotionBIDSHostile, NoUnrelatedAncestorIsTakenForTheDatasetRoot)
   imu::SignalTable t = imu::bids::read(motion);
   EXPECT_EQ(t.metadata.count("Manufacturer"), 0u) << "inherited from an unrelated folder";
   // Its own root, once it has a description, is inherited from.
-  spit(tmp.path() / "projects" / "study" / "dataset_description.json", "{\"Name\": \"s\", \"BIDSVersion\": \"1.9.0\"}");
-  spit(tmp.path() / "projects" / "study" / "task-t_tracksys-imu_motion.json", "{\"Manufacturer\": \"ours\"}");
+  spit(tmp.path() / "projects" / "study" / "dataset_description.json",
+    "{\"Name\": \"s\", \"BIDSVersion\": \"1.9.0\"}");
+  spit(tmp.path() / "projects" / "study" / "task-t_tracksys-imu_motion.json",
+    "{\"Manufacturer\": \"ours\"}");
   t = imu::bids::read(motion);
   EXPECT_EQ(t.metadata.at("Manufacturer"), "ours");
 }
@@ -1126,7 +1148,8 @@ TEST(MotionBIDSHostile, TheWriterRefusesWhatWouldNotReadBackAndWritesNothing)
   TempDir tmp;
   const fs::path dir = tmp.path() / "sub-01" / "motion";
   const std::string path = (dir / "sub-01_task-t_tracksys-imu_motion.tsv").string();
-  auto bad = [&](const std::function<void(imu::SignalTable&)>& spoil, const char* says) {
+  auto bad = [&](const std::function<void(imu::SignalTable&)>& spoil, const char* says)
+  {
     imu::SignalTable t = makeTable(5);
     spoil(t);
     const std::string what = writeError(path, t);
@@ -1137,10 +1160,14 @@ TEST(MotionBIDSHostile, TheWriterRefusesWhatWouldNotReadBackAndWritesNothing)
   bad([](imu::SignalTable& t) { t.signals[0].point = "left\tknee"; }, "holds a control character");
   bad([](imu::SignalTable& t) { t.signals[0].point = "knee\n"; }, "holds a control character");
   bad([](imu::SignalTable& t) { t.signals[0].point = "knee "; }, "ends with a space");
-  bad([](imu::SignalTable& t) { t.time[2] = std::numeric_limits<double>::quiet_NaN(); }, "must be finite and increase");
-  bad([](imu::SignalTable& t) { t.time[3] = std::numeric_limits<double>::infinity(); }, "must be finite and increase");
+  bad([](imu::SignalTable& t) { t.time[2] = std::numeric_limits<double>::quiet_NaN(); },
+    "must be finite and increase");
+  bad([](imu::SignalTable& t) { t.time[3] = std::numeric_limits<double>::infinity(); },
+    "must be finite and increase");
   bad([](imu::SignalTable& t) { t.time[3] = t.time[2]; }, "must be finite and increase");
-  bad([](imu::SignalTable& t) { t.signals[0].values[4] = -std::numeric_limits<double>::infinity(); }, "is infinite");
+  bad([](imu::SignalTable& t)
+    { t.signals[0].values[4] = -std::numeric_limits<double>::infinity(); },
+    "is infinite");
 }
 
 TEST(MotionBIDSHostile, AFailedExportLeavesThePreviousDatasetIntact)
@@ -1160,8 +1187,10 @@ TEST(MotionBIDSHostile, AFailedExportLeavesThePreviousDatasetIntact)
   }
   // A larger export in a child whose file-size limit (RLIMIT_FSIZE, standing
   // in for a full disk) stops it mid-way.
-  const std::string what = imu_test::inChildWithFileSizeLimit(20000, [&] { return writeError(path, makeTable(5000)); });
-  EXPECT_NE(what.find("write error: File too large"), std::string::npos) << what; // the system's reason
+  const std::string what =
+    imu_test::inChildWithFileSizeLimit(20000, [&] { return writeError(path, makeTable(5000)); });
+  EXPECT_NE(what.find("write error: File too large"), std::string::npos)
+    << what; // the system's reason
   std::map<std::string, std::string> after;
   for (const auto& f : fs::recursive_directory_iterator(tmp.path()))
   {
@@ -1181,7 +1210,8 @@ TEST(MotionBIDSHostile, SymbolicLinksInTheRecordingFolderAreNotFollowed)
   fs::create_directories(outside);
   fs::create_directories(tmp.path() / "ds" / "sub-01");
   fs::create_directory_symlink(outside, tmp.path() / "ds" / "sub-01" / "motion");
-  const std::string path = (tmp.path() / "ds" / "sub-01" / "motion" / "sub-01_task-t_tracksys-imu_motion.tsv").string();
+  const std::string path =
+    (tmp.path() / "ds" / "sub-01" / "motion" / "sub-01_task-t_tracksys-imu_motion.tsv").string();
   const std::string what = writeError(path, makeTable(5));
   EXPECT_NE(what.find("is a symbolic link"), std::string::npos) << what;
   EXPECT_TRUE(fs::is_empty(outside));
@@ -1191,7 +1221,8 @@ TEST(MotionBIDSHostile, SymbolicLinksInTheRecordingFolderAreNotFollowed)
   fs::create_symlink(outside / "victim.json",
     tmp.path() / "ds" / "sub-01" / "motion" / "sub-01_task-t_tracksys-imu_motion.json");
   const std::string what2 = writeError(path, makeTable(5));
-  EXPECT_NE(what2.find("is a symbolic link; refusing to write through it"), std::string::npos) << what2;
+  EXPECT_NE(what2.find("is a symbolic link; refusing to write through it"), std::string::npos)
+    << what2;
   EXPECT_TRUE(fs::is_empty(outside));
 }
 
@@ -1207,15 +1238,18 @@ TEST(MotionBIDSHostile, AnExportedLiveWindowIsARecordingWhenReadBack)
   t.metadata["LiveFirstSample"] = "120";
   t.metadata["LiveSessionSamples"] = "125";
   t.metadata["LiveEvents"] = "Info: started\n";
-  const std::string path = (tmp.path() / "sub-01" / "motion" / "sub-01_task-t_tracksys-imu_motion.tsv").string();
+  const std::string path =
+    (tmp.path() / "sub-01" / "motion" / "sub-01_task-t_tracksys-imu_motion.tsv").string();
   imu::bids::write(path, t);
-  const auto j = nlohmann::json::parse(slurp((tmp.path() / "sub-01" / "motion" / "sub-01_task-t_tracksys-imu_motion.json").string()));
+  const auto j = nlohmann::json::parse(
+    slurp((tmp.path() / "sub-01" / "motion" / "sub-01_task-t_tracksys-imu_motion.json").string()));
   EXPECT_FALSE(j.contains("LiveStream"));
   EXPECT_FALSE(j.contains("LiveFirstSample"));
   EXPECT_FALSE(j.contains("LiveEvents"));
   EXPECT_EQ(j.at("LiveSessionId"), "20261216T000000Z-0001"); // provenance stays
   MiniRecording m;
-  m.json = "{\"TaskName\": \"t\", \"SamplingFrequency\": 50, \"LiveStream\": \"1\", \"LiveFirstSample\": \"0\"}";
+  m.json = "{\"TaskName\": \"t\", \"SamplingFrequency\": 50, \"LiveStream\": \"1\", "
+           "\"LiveFirstSample\": \"0\"}";
   const imu::SignalTable r = imu::bids::read(m.write(tmp.path()));
   EXPECT_EQ(r.metadata.count("LiveStream"), 0u);
 }

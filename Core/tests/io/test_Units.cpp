@@ -53,7 +53,8 @@ TEST(Units, AccelerationSpellings)
 TEST(Units, AngularRateAndAcceleration)
 {
   EXPECT_EQ(factorOf("GYRO", "x", "rad/s"), 1.0);
-  for (const char* u : { "deg/s", "dps", "DPS", "\xC2\xB0/s", "deg s-1", "degrees/second", "deg/sec" })
+  for (const char* u :
+    { "deg/s", "dps", "DPS", "\xC2\xB0/s", "deg s-1", "degrees/second", "deg/sec" })
   {
     EXPECT_DOUBLE_EQ(factorOf("GYRO", "y", u), kDegToRad) << u;
     EXPECT_EQ(unitOf("GYRO", "y", u), "rad/s") << u;
@@ -130,7 +131,8 @@ TEST(Units, MagneticField)
 
 TEST(Units, UnknownAndOtherTypes)
 {
-  for (const char* u : { "furlong", "m/s^", "m//s", "/s", "m^99", "m/s^-", "\xFF\xFE", "m\xC3\xA9" })
+  for (const char* u :
+    { "furlong", "m/s^", "m//s", "/s", "m^99", "m/s^-", "\xFF\xFE", "m\xC3\xA9" })
   {
     EXPECT_FALSE(known("ACCEL", "x", u)) << u;
   }

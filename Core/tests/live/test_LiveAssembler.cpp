@@ -18,7 +18,8 @@ namespace
 {
 
 /// A sample whose acc/gyr/mag values identify device and tag.
-Sample makeSample(int device, double hostTime, std::uint32_t counter, double tag, bool withCounter = true)
+Sample makeSample(
+  int device, double hostTime, std::uint32_t counter, double tag, bool withCounter = true)
 {
   Sample s;
   s.device = device;

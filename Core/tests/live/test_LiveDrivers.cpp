@@ -388,7 +388,8 @@ TEST(LiveDrivers, ReplayReportsAnUnreadableFile)
   }
   catch (const DriverError& e)
   {
-    EXPECT_NE(std::string(e.what()).find("sub-01_task-x_tracksys-imu"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sub-01_task-x_tracksys-imu"), std::string::npos)
+      << e.what();
   }
   // A malformed row: the reader's file:line:column reaches the user.
   SignalTable t;

@@ -197,7 +197,8 @@ RowKind rowKind(const SignalTable& t, std::size_t r)
       return RowKind::Bad;
     }
     const double k = static_cast<double>(r);
-    const double want[6] = { static_cast<double>(d), k, 1.0, k / 10.0, 0.0, -static_cast<double>(d) };
+    const double want[6] = { static_cast<double>(d), k, 1.0, k / 10.0, 0.0,
+      -static_cast<double>(d) };
     for (int c = 0; c < 3; ++c)
     {
       const double got[2] = { acc->at(r, c), gyr->at(r, c) };
@@ -248,7 +249,8 @@ Census census(const SignalTable& t)
 
 std::string tempDir(const std::string& name)
 {
-  const auto dir = fs::temp_directory_path() / ("imu_recfault_" + name + "_" + std::to_string(::getpid()));
+  const auto dir =
+    fs::temp_directory_path() / ("imu_recfault_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
@@ -366,7 +368,8 @@ void snapshot(std::ostream& os, const std::string& path)
   try
   {
     const Census c = census(bids::read(path));
-    os << "snapshotRows " << c.rows << "\nsnapshotValues " << c.values << "\nsnapshotTimeOk " << c.timeOk << "\n";
+    os << "snapshotRows " << c.rows << "\nsnapshotValues " << c.values << "\nsnapshotTimeOk "
+       << c.timeOk << "\n";
   }
   catch (const std::exception& ex)
   {
@@ -390,7 +393,8 @@ std::string describe(const ChildResult& c)
   std::ostringstream os;
   if (WIFSIGNALED(c.status))
   {
-    os << "the child was killed by signal " << WTERMSIG(c.status) << " (" << strsignal(WTERMSIG(c.status)) << ")";
+    os << "the child was killed by signal " << WTERMSIG(c.status) << " ("
+       << strsignal(WTERMSIG(c.status)) << ")";
   }
   else
   {
@@ -432,28 +436,30 @@ TEST(LiveRecordingFaults, FileSizeLimitPausesThenEveryRowIsWrittenInOrder)
 {
   const std::string dir = tempDir("fsize");
   const rlim_t limit = 48 * 1024;
-  const ChildResult c = inChild(limit, [&](std::ostream& os) {
-    Feeder f(recordingOptions(dir));
-    if (!f.until(Event::Kind::RecordingFault))
+  const ChildResult c = inChild(limit,
+    [&](std::ostream& os)
     {
-      throw std::runtime_error("no RecordingFault event");
-    }
-    os << "rowsAtFault " << f.Session.sessionSamples() << "\n";
-    // Let the recorder settle on the fault (it retries every 10 ms), then
-    // look at the file while the stream goes on.
-    f.rows(400);
-    snapshot(os, f.Session.motionPath());
-    os << "heldDuringFault " << f.Session.stats().rowsHeld << "\n";
-    os << "streamingDuringFault " << f.Session.streaming() << "\n";
-    raiseFileSizeLimit();
-    if (!f.until(Event::Kind::RecordingResumed))
-    {
-      throw std::runtime_error("no RecordingResumed event");
-    }
-    f.rows(200);
-    f.stop();
-    reportSession(os, f);
-  });
+      Feeder f(recordingOptions(dir));
+      if (!f.until(Event::Kind::RecordingFault))
+      {
+        throw std::runtime_error("no RecordingFault event");
+      }
+      os << "rowsAtFault " << f.Session.sessionSamples() << "\n";
+      // Let the recorder settle on the fault (it retries every 10 ms), then
+      // look at the file while the stream goes on.
+      f.rows(400);
+      snapshot(os, f.Session.motionPath());
+      os << "heldDuringFault " << f.Session.stats().rowsHeld << "\n";
+      os << "streamingDuringFault " << f.Session.streaming() << "\n";
+      raiseFileSizeLimit();
+      if (!f.until(Event::Kind::RecordingResumed))
+      {
+        throw std::runtime_error("no RecordingResumed event");
+      }
+      f.rows(200);
+      f.stop();
+      reportSession(os, f);
+    });
   ASSERT_TRUE(exitedCleanly(c)) << describe(c);
   const Report& r = c.report;
   // Mid-fault: a readable file, every row with its values, up to the limit.
@@ -469,12 +475,14 @@ TEST(LiveRecordingFaults, FileSizeLimitPausesThenEveryRowIsWrittenInOrder)
   // Reported once each; the message names the cause.
   EXPECT_EQ(num(r, "faultEvents"), 1u) << c.text;
   EXPECT_EQ(num(r, "resumedEvents"), 1u) << c.text;
-  EXPECT_EQ(num(r, "errorEvents"), 0u) << "a recording fault must not be an Error (that stops the stream)";
+  EXPECT_EQ(num(r, "errorEvents"), 0u)
+    << "a recording fault must not be an Error (that stops the stream)";
   EXPECT_EQ(num(r, "recordingFaults"), 1u);
   EXPECT_NE(r.at("fault0").find("File too large"), std::string::npos) << r.at("fault0");
   EXPECT_NE(r.at("fault0").find("RLIMIT_FSIZE"), std::string::npos) << r.at("fault0");
   EXPECT_NE(r.at("fault0").find("recording paused at t = "), std::string::npos) << r.at("fault0");
-  EXPECT_NE(r.at("resumed0").find(" 0 rows could not be held"), std::string::npos) << r.at("resumed0");
+  EXPECT_NE(r.at("resumed0").find(" 0 rows could not be held"), std::string::npos)
+    << r.at("resumed0");
   // The finished file: every row of the session, in order, with its values.
   const std::uint64_t rows = num(r, "sessionRows");
   EXPECT_EQ(num(r, "rowsRecorded"), rows);
@@ -499,30 +507,32 @@ TEST(LiveRecordingFaults, FileSizeLimitPausesThenEveryRowIsWrittenInOrder)
 TEST(LiveRecordingFaults, RowsBeyondTheHoldBecomeNaRowsInTheirPlace)
 {
   const std::string dir = tempDir("hold");
-  const ChildResult c = inChild(32 * 1024, [&](std::ostream& os) {
-    SessionOptions o = recordingOptions(dir);
-    o.recordingHoldBytes = 1; // the minimum: 1000 rows
-    Feeder f(o);
-    if (!f.until(Event::Kind::RecordingFault))
+  const ChildResult c = inChild(32 * 1024,
+    [&](std::ostream& os)
     {
-      throw std::runtime_error("no RecordingFault event");
-    }
-    f.rows(3000); // 1000 held, the rest beyond the hold
-    os << "notRecordedDuringFault " << f.Session.stats().rowsNotRecorded << "\n";
-    os << "heldDuringFault " << f.Session.stats().rowsHeld << "\n";
-    raiseFileSizeLimit();
-    // From here 1,000 rows/s: the 1,000-row hold covers a recorder thread
-    // kept off the cores for up to 1 s by a busy machine.
-    f.PauseMs = 20;
-    if (!f.until(Event::Kind::RecordingResumed))
-    {
-      throw std::runtime_error("no RecordingResumed event");
-    }
-    os << "notRecordedAtResume " << f.Session.stats().rowsNotRecorded << "\n";
-    f.rows(300);
-    f.stop();
-    reportSession(os, f);
-  });
+      SessionOptions o = recordingOptions(dir);
+      o.recordingHoldBytes = 1; // the minimum: 1000 rows
+      Feeder f(o);
+      if (!f.until(Event::Kind::RecordingFault))
+      {
+        throw std::runtime_error("no RecordingFault event");
+      }
+      f.rows(3000); // 1000 held, the rest beyond the hold
+      os << "notRecordedDuringFault " << f.Session.stats().rowsNotRecorded << "\n";
+      os << "heldDuringFault " << f.Session.stats().rowsHeld << "\n";
+      raiseFileSizeLimit();
+      // From here 1,000 rows/s: the 1,000-row hold covers a recorder thread
+      // kept off the cores for up to 1 s by a busy machine.
+      f.PauseMs = 20;
+      if (!f.until(Event::Kind::RecordingResumed))
+      {
+        throw std::runtime_error("no RecordingResumed event");
+      }
+      os << "notRecordedAtResume " << f.Session.stats().rowsNotRecorded << "\n";
+      f.rows(300);
+      f.stop();
+      reportSession(os, f);
+    });
   ASSERT_TRUE(exitedCleanly(c)) << describe(c);
   const Report& r = c.report;
   EXPECT_EQ(num(r, "heldDuringFault"), 1000u) << c.text;
@@ -534,7 +544,8 @@ TEST(LiveRecordingFaults, RowsBeyondTheHoldBecomeNaRowsInTheirPlace)
   EXPECT_EQ(num(r, "faultEvents"), 1u);
   EXPECT_EQ(num(r, "resumedEvents"), 1u);
   EXPECT_EQ(num(r, "notRecordedAtResume"), lost) << "nothing lost after the resume";
-  EXPECT_NE(r.at("resumed0").find(" " + std::to_string(lost) + " rows could not be held and are n/a rows"),
+  EXPECT_NE(
+    r.at("resumed0").find(" " + std::to_string(lost) + " rows could not be held and are n/a rows"),
     std::string::npos)
     << r.at("resumed0");
   const std::uint64_t rows = num(r, "sessionRows");
@@ -569,16 +580,18 @@ TEST(LiveRecordingFaults, LimitStillReachedAtStopKeepsEveryRowBeforeTheFault)
 {
   const std::string dir = tempDir("stopfull");
   const rlim_t limit = 24 * 1024;
-  const ChildResult c = inChild(limit, [&](std::ostream& os) {
-    Feeder f(recordingOptions(dir));
-    if (!f.until(Event::Kind::RecordingFault))
+  const ChildResult c = inChild(limit,
+    [&](std::ostream& os)
     {
-      throw std::runtime_error("no RecordingFault event");
-    }
-    f.rows(300);
-    f.stop();
-    reportSession(os, f);
-  });
+      Feeder f(recordingOptions(dir));
+      if (!f.until(Event::Kind::RecordingFault))
+      {
+        throw std::runtime_error("no RecordingFault event");
+      }
+      f.rows(300);
+      f.stop();
+      reportSession(os, f);
+    });
   ASSERT_TRUE(exitedCleanly(c)) << describe(c);
   const Report& r = c.report;
   const std::uint64_t rows = num(r, "sessionRows");
@@ -594,7 +607,8 @@ TEST(LiveRecordingFaults, LimitStillReachedAtStopKeepsEveryRowBeforeTheFault)
   EXPECT_EQ(num(r, "faultEvents"), 2u) << "the fault, then the incomplete recording at stop";
   EXPECT_EQ(num(r, "resumedEvents"), 0u);
   EXPECT_NE(r.at("fault1").find("recording incomplete"), std::string::npos) << r.at("fault1");
-  EXPECT_NE(r.at("fault1").find("the last " + std::to_string(rows - cs.rows) + " rows"), std::string::npos)
+  EXPECT_NE(
+    r.at("fault1").find("the last " + std::to_string(rows - cs.rows) + " rows"), std::string::npos)
     << r.at("fault1");
   const auto j = sidecar(path);
   ASSERT_TRUE(j.is_object());
@@ -608,30 +622,35 @@ TEST(LiveRecordingFaults, LimitStillReachedAtStopKeepsEveryRowBeforeTheFault)
 TEST(LiveRecordingFaults, FaultBeforeTheFirstRowCreatesTheDatasetLater)
 {
   const std::string dir = tempDir("first");
-  const ChildResult c = inChild(200, [&](std::ostream& os) {
-    Feeder f(recordingOptions(dir));
-    if (!f.until(Event::Kind::RecordingFault))
+  const ChildResult c = inChild(200,
+    [&](std::ostream& os)
     {
-      throw std::runtime_error("no RecordingFault event");
-    }
-    f.rows(100);
-    const std::string path = f.Session.motionPath();
-    os << "motionExistsDuringFault " << fs::exists(path) << "\n";
-    os << "channelsExistDuringFault "
-       << fs::exists(path.substr(0, path.size() - std::string("_motion.tsv").size()) + "_channels.tsv") << "\n";
-    raiseFileSizeLimit();
-    if (!f.until(Event::Kind::RecordingResumed))
-    {
-      throw std::runtime_error("no RecordingResumed event");
-    }
-    f.stop();
-    reportSession(os, f);
-  });
+      Feeder f(recordingOptions(dir));
+      if (!f.until(Event::Kind::RecordingFault))
+      {
+        throw std::runtime_error("no RecordingFault event");
+      }
+      f.rows(100);
+      const std::string path = f.Session.motionPath();
+      os << "motionExistsDuringFault " << fs::exists(path) << "\n";
+      os << "channelsExistDuringFault "
+         << fs::exists(
+              path.substr(0, path.size() - std::string("_motion.tsv").size()) + "_channels.tsv")
+         << "\n";
+      raiseFileSizeLimit();
+      if (!f.until(Event::Kind::RecordingResumed))
+      {
+        throw std::runtime_error("no RecordingResumed event");
+      }
+      f.stop();
+      reportSession(os, f);
+    });
   ASSERT_TRUE(exitedCleanly(c)) << describe(c);
   const Report& r = c.report;
   EXPECT_EQ(num(r, "motionExistsDuringFault"), 0u) << c.text;
   EXPECT_EQ(num(r, "channelsExistDuringFault"), 0u) << c.text;
-  EXPECT_NE(r.at("fault0").find("cannot create the recording"), std::string::npos) << r.at("fault0");
+  EXPECT_NE(r.at("fault0").find("cannot create the recording"), std::string::npos)
+    << r.at("fault0");
   EXPECT_NE(r.at("fault0").find("File too large"), std::string::npos) << r.at("fault0");
   const std::uint64_t rows = num(r, "sessionRows");
   const Census cs = census(bids::read(motionPathIn(dir)));
@@ -758,64 +777,72 @@ TEST(LiveRecordingFaults, RawCaptureFaultIsReportedOnceAndItsFileStillDecodes)
   so.loop = true;
   auto trial = std::make_shared<const sim::Result>(sim::simulate(so.simulation));
   const rlim_t limit = 200 * 1024;
-  const ChildResult c = inChild(limit, [&](std::ostream& os) {
-    SessionOptions o = recordingOptions(dir);
-    o.rawCapture = true;
-    LiveSession session(o);
-    session.start(std::make_unique<SimulatedDriver>(trial, so));
-    std::vector<Event> events;
-    auto count = [&](const std::string& what) {
-      std::size_t n = 0;
-      for (const auto& e : events)
+  const ChildResult c = inChild(limit,
+    [&](std::ostream& os)
+    {
+      SessionOptions o = recordingOptions(dir);
+      o.rawCapture = true;
+      LiveSession session(o);
+      session.start(std::make_unique<SimulatedDriver>(trial, so));
+      std::vector<Event> events;
+      auto count = [&](const std::string& what)
       {
-        n += e.kind == Event::Kind::RecordingFault && e.message.find(what) != std::string::npos;
-      }
-      return n;
-    };
-    auto pollFor = [&](const std::function<bool()>& done) {
-      const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-      while (!done() && std::chrono::steady_clock::now() < end)
-      {
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-        session.poll();
-        for (auto& e : session.takeEvents())
+        std::size_t n = 0;
+        for (const auto& e : events)
         {
-          events.push_back(e);
+          n += e.kind == Event::Kind::RecordingFault && e.message.find(what) != std::string::npos;
         }
-      }
-      return done();
-    };
-    if (!pollFor([&] { return count("raw capture stopped") > 0 && count("recording paused") > 0; }))
-    {
-      throw std::runtime_error("the capture and the recording did not both reach the limit");
-    }
-    raiseFileSizeLimit();
-    if (!pollFor([&] {
-          for (const auto& e : events)
+        return n;
+      };
+      auto pollFor = [&](const std::function<bool()>& done)
+      {
+        const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+        while (!done() && std::chrono::steady_clock::now() < end)
+        {
+          std::this_thread::sleep_for(std::chrono::milliseconds(10));
+          session.poll();
+          for (auto& e : session.takeEvents())
           {
-            if (e.kind == Event::Kind::RecordingResumed)
-            {
-              return true;
-            }
+            events.push_back(e);
           }
-          return false;
-        }))
-    {
-      throw std::runtime_error("no RecordingResumed event");
-    }
-    session.stop();
-    for (auto& e : session.takeEvents())
-    {
-      events.push_back(e);
-    }
-    const SessionStats st = session.stats();
-    os << "captureFaults " << count("raw capture") << "\n";
-    os << "sessionRows " << session.sessionSamples() << "\n";
-    os << "rowsRecorded " << st.rowsRecorded << "\nrowsNotRecorded " << st.rowsNotRecorded << "\n";
-    os << "samplesDropped " << st.samplesDropped << "\n";
-    os << "capturePath " << session.capturePath() << "\n";
-    os << "motionPath " << session.motionPath() << "\n";
-  });
+        }
+        return done();
+      };
+      if (!pollFor(
+            [&] { return count("raw capture stopped") > 0 && count("recording paused") > 0; }))
+      {
+        throw std::runtime_error("the capture and the recording did not both reach the limit");
+      }
+      raiseFileSizeLimit();
+      if (!pollFor(
+            [&]
+            {
+              for (const auto& e : events)
+              {
+                if (e.kind == Event::Kind::RecordingResumed)
+                {
+                  return true;
+                }
+              }
+              return false;
+            }))
+      {
+        throw std::runtime_error("no RecordingResumed event");
+      }
+      session.stop();
+      for (auto& e : session.takeEvents())
+      {
+        events.push_back(e);
+      }
+      const SessionStats st = session.stats();
+      os << "captureFaults " << count("raw capture") << "\n";
+      os << "sessionRows " << session.sessionSamples() << "\n";
+      os << "rowsRecorded " << st.rowsRecorded << "\nrowsNotRecorded " << st.rowsNotRecorded
+         << "\n";
+      os << "samplesDropped " << st.samplesDropped << "\n";
+      os << "capturePath " << session.capturePath() << "\n";
+      os << "motionPath " << session.motionPath() << "\n";
+    });
   ASSERT_TRUE(exitedCleanly(c)) << describe(c);
   const Report& r = c.report;
   EXPECT_EQ(num(r, "captureFaults"), 1u) << c.text;
@@ -889,7 +916,8 @@ TEST(LiveRecordingFaults, EveryDeviceGoneLeavesNaRowsNotATimeJump)
   session.stop();
   const std::int64_t rows = session.sessionSamples();
   const SignalTable rec = bids::read(session.motionPath());
-  ASSERT_EQ(static_cast<std::int64_t>(rec.rows()), rows) << "one file row per session row, the gap included";
+  ASSERT_EQ(static_cast<std::int64_t>(rec.rows()), rows)
+    << "one file row per session row, the gap included";
   std::size_t values = 0, na = 0, other = 0;
   std::int64_t backAt = -1;
   for (std::size_t r = 0; r < rec.rows(); ++r)
@@ -909,7 +937,8 @@ TEST(LiveRecordingFaults, EveryDeviceGoneLeavesNaRowsNotATimeJump)
     {
       backAt = backAt < 0 ? static_cast<std::int64_t>(r) : backAt;
       // After the return: sample k = r - backAt of device 1, acc (1, k, 1).
-      other += acc->at(r, 0) == 1.0 && acc->at(r, 1) == static_cast<double>(r - backAt) && acc->at(r, 2) == 1.0;
+      other += acc->at(r, 0) == 1.0 && acc->at(r, 1) == static_cast<double>(r - backAt) &&
+        acc->at(r, 2) == 1.0;
     }
   }
   EXPECT_EQ(values, 100u);

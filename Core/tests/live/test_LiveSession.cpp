@@ -104,7 +104,8 @@ private:
 
 std::string tempDir(const std::string& name)
 {
-  const auto dir = fs::temp_directory_path() / ("imu_session_" + name + "_" + std::to_string(::getpid()));
+  const auto dir =
+    fs::temp_directory_path() / ("imu_session_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
@@ -292,8 +293,8 @@ TEST(LiveSession, FullQueueDropsAndCountsWithoutBlocking)
   ASSERT_EQ(std::count_if(events.begin(), events.end(),
               [](const Event& e) { return e.kind == Event::Kind::SamplesLost; }),
     1);
-  const auto lost = std::find_if(
-    events.begin(), events.end(), [](const Event& e) { return e.kind == Event::Kind::SamplesLost; });
+  const auto lost = std::find_if(events.begin(), events.end(),
+    [](const Event& e) { return e.kind == Event::Kind::SamplesLost; });
   EXPECT_NE(lost->message.find("150 samples dropped"), std::string::npos) << lost->message;
   session.poll();
   EXPECT_TRUE(session.takeEvents().empty()) << "no new loss, no new event";
@@ -315,7 +316,8 @@ TEST(LiveSession, FullQueueDropsAndCountsWithoutBlocking)
 
 TEST(LiveSession, WithoutASessionTheWindowIsTheIdleTable)
 {
-  auto expectIdle = [](LiveSession& session, const char* when) {
+  auto expectIdle = [](LiveSession& session, const char* when)
+  {
     SignalTable w;
     w.time = { 1.0, 2.0 }; // stale content must not survive
     session.window(w);
@@ -336,12 +338,14 @@ TEST(LiveSession, WithoutASessionTheWindowIsTheIdleTable)
   SessionOptions o;
   o.windowLength = 3600.0;
   session.setOptions(o);
-  EXPECT_THROW(session.start(std::make_unique<ManualDriver>(16, 2000.0)), DriverError); // would not fit
+  EXPECT_THROW(
+    session.start(std::make_unique<ManualDriver>(16, 2000.0)), DriverError); // would not fit
   expectIdle(session, "after a window too large");
   o.windowLength = 1.0;
   o.mapping = "dev0=pelvis;dev1=pelvis";
   session.setOptions(o);
-  EXPECT_THROW(session.start(std::make_unique<ManualDriver>(3, 60.0)), DriverError); // two on one point
+  EXPECT_THROW(
+    session.start(std::make_unique<ManualDriver>(3, 60.0)), DriverError); // two on one point
   expectIdle(session, "after two devices on one point");
   EXPECT_THROW(session.start(std::make_unique<ManualDriver>(2, 0.0)), DriverError); // no rate
   expectIdle(session, "after a driver without a rate");
@@ -424,7 +428,8 @@ double asFloat(double v)
 
 /// Counts cells of `t` (rows from session index `first`) that differ from
 /// the float32 of the simulation's row (first + r) % rows.
-std::size_t mismatches(const SignalTable& t, std::int64_t first, const sim::Result& trial, bool quat)
+std::size_t mismatches(
+  const SignalTable& t, std::int64_t first, const sim::Result& trial, bool quat)
 {
   std::size_t bad = 0;
   const std::size_t rows = trial.imu.rows();
@@ -512,7 +517,8 @@ TEST(LiveSession, SimulatedStationEndToEndWithRecording)
 
   // The recording: the reader's view equals the simulation.
   const std::string path = session.motionPath();
-  EXPECT_EQ(fs::path(path).filename().string(), "sub-01_ses-lab_task-abduction_run-1_tracksys-imu_motion.tsv");
+  EXPECT_EQ(fs::path(path).filename().string(),
+    "sub-01_ses-lab_task-abduction_run-1_tracksys-imu_motion.tsv");
   const SignalTable rec = bids::read(path);
   ASSERT_EQ(static_cast<std::int64_t>(rec.rows()), rows);
   EXPECT_EQ(mismatches(rec, 0, *trial, true), 0u);
@@ -533,7 +539,8 @@ TEST(LiveSession, SimulatedStationEndToEndWithRecording)
   std::ifstream scans(dir + "/sub-01/ses-lab/sub-01_ses-lab_scans.tsv");
   std::stringstream ss;
   ss << scans.rdbuf();
-  EXPECT_NE(ss.str().find("motion/" + fs::path(path).filename().string() + "\t"), std::string::npos) << ss.str();
+  EXPECT_NE(ss.str().find("motion/" + fs::path(path).filename().string() + "\t"), std::string::npos)
+    << ss.str();
   EXPECT_TRUE(fs::exists(dir + "/dataset_description.json"));
   EXPECT_TRUE(fs::exists(dir + "/participants.tsv"));
 
@@ -565,7 +572,8 @@ TEST(LiveSession, RecordingKilledMidwayIsReadable)
     LiveSession session(o);
     try
     {
-      session.start(std::make_unique<SimulatedDriver>(std::make_shared<const sim::Result>(trial), so));
+      session.start(
+        std::make_unique<SimulatedDriver>(std::make_shared<const sim::Result>(trial), so));
     }
     catch (...)
     {
@@ -692,8 +700,10 @@ TEST(LiveSession, TrignoStationThroughTheSessionWithoutHoles)
       {
         k0 = k - static_cast<long long>(r);
       }
-      const auto v = TrignoEmulator::defaultValue(static_cast<std::uint64_t>(k0 + static_cast<long long>(r)), slot[d]);
-      bad += acc->at(r, 0) != static_cast<double>(v[0]) * g || acc->at(r, 1) != static_cast<double>(v[1]) * g ||
+      const auto v = TrignoEmulator::defaultValue(
+        static_cast<std::uint64_t>(k0 + static_cast<long long>(r)), slot[d]);
+      bad += acc->at(r, 0) != static_cast<double>(v[0]) * g ||
+        acc->at(r, 1) != static_cast<double>(v[1]) * g ||
         acc->at(r, 2) != static_cast<double>(v[2]) * g;
       ++filled;
     }
@@ -723,14 +733,16 @@ TEST(LiveSession, WaitForRowsWakesOnRowsTimesOutWithoutDataAndReturnsOnStop)
   // A device thread sends rows 0..10 of both devices while the consumer
   // waits: every return is true (no timeout can be reached in 20 s) until
   // the rows complete; rows come in without poll() being called.
-  std::thread device([drv] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20)); // let the consumer sleep first
-    for (std::uint32_t k = 0; k <= 10; ++k)
+  std::thread device(
+    [drv]
     {
-      drv->push(0, k, T0 + k / 100.0);
-      drv->push(1, k, T0 + k / 100.0 + 1e-4);
-    }
-  });
+      std::this_thread::sleep_for(std::chrono::milliseconds(20)); // let the consumer sleep first
+      for (std::uint32_t k = 0; k <= 10; ++k)
+      {
+        drv->push(0, k, T0 + k / 100.0);
+        drv->push(1, k, T0 + k / 100.0 + 1e-4);
+      }
+    });
   int waits = 0;
   bool allTrue = true;
   while (session.sessionSamples() < 10 && waits < 1000)
@@ -765,10 +777,12 @@ TEST(LiveSession, WaitForRowsWakesOnRowsTimesOutWithoutDataAndReturnsOnStop)
   EXPECT_EQ(session.sessionSamples(), rows);
 
   // An event alone wakes the consumer too (true: new data to show).
-  std::thread lost([drv] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    drv->event(Event::Kind::Info, 1, "test event");
-  });
+  std::thread lost(
+    [drv]
+    {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      drv->event(Event::Kind::Info, 1, "test event");
+    });
   const bool woke = session.waitForRows(20.0);
   lost.join();
   EXPECT_TRUE(woke);
@@ -778,7 +792,8 @@ TEST(LiveSession, WaitForRowsWakesOnRowsTimesOutWithoutDataAndReturnsOnStop)
 
   // stop() from another thread ends a long wait with false.
   auto waiter = std::async(std::launch::async, [&session] { return session.waitForRows(60.0); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(50)); // usually asleep by now; either order must work
+  std::this_thread::sleep_for(
+    std::chrono::milliseconds(50)); // usually asleep by now; either order must work
   session.stop();
   ASSERT_EQ(waiter.wait_for(std::chrono::seconds(10)), std::future_status::ready);
   EXPECT_FALSE(waiter.get());

@@ -107,10 +107,13 @@ TEST(VirtualSubject, FramesAndMountingInAnatomicalPose)
     const auto kin = vs.sensors(0.5);
     // Written out by hand from the spec: facing North, right = East; facing
     // East (heading 90), right = South.
-    const Eigen::Vector3d fwd = heading == 0.0 ? Eigen::Vector3d(0, 1, 0) : Eigen::Vector3d(1, 0, 0);
-    const Eigen::Vector3d right = heading == 0.0 ? Eigen::Vector3d(1, 0, 0) : Eigen::Vector3d(0, -1, 0);
+    const Eigen::Vector3d fwd =
+      heading == 0.0 ? Eigen::Vector3d(0, 1, 0) : Eigen::Vector3d(1, 0, 0);
+    const Eigen::Vector3d right =
+      heading == 0.0 ? Eigen::Vector3d(1, 0, 0) : Eigen::Vector3d(0, -1, 0);
     const Eigen::Vector3d up(0, 0, 1), ex(1, 0, 0), ez(0, 0, 1);
-    auto R = [&](const std::string& name) {
+    auto R = [&](const std::string& name)
+    {
       for (int i = 0; i < vs.sensorCount(); ++i)
       {
         if (vs.sensorName(i) == name)
@@ -146,10 +149,13 @@ TEST(VirtualSubject, FramesAndMountingInAnatomicalPose)
     const body::Pose P = vs.pose(0.5);
     EXPECT_NEAR(P.landmark[body::LmHipLeft].z(), 0.530 * 1.75, 1e-9);
     EXPECT_NEAR(P.landmark[body::LmShoulderRight].z(), 0.818 * 1.75, 1e-9);
-    EXPECT_NEAR(P.landmark[body::LmFingerRight].z(), 0.377 * 1.75, 0.002 * 1.75); // Winter's fractions sum to 0.378
+    EXPECT_NEAR(P.landmark[body::LmFingerRight].z(), 0.377 * 1.75,
+      0.002 * 1.75); // Winter's fractions sum to 0.378
     EXPECT_NEAR(P.landmark[body::LmAnkleRight].z(), 0.039 * 1.75, 1e-9);
-    EXPECT_NEAR((P.landmark[body::LmShoulderRight] - P.landmark[body::LmShoulderLeft]).norm(), 0.259 * 1.75, 1e-9);
-    EXPECT_GT((P.landmark[body::LmShoulderRight] - P.landmark[body::LmShoulderLeft]).dot(right), 0.0);
+    EXPECT_NEAR((P.landmark[body::LmShoulderRight] - P.landmark[body::LmShoulderLeft]).norm(),
+      0.259 * 1.75, 1e-9);
+    EXPECT_GT(
+      (P.landmark[body::LmShoulderRight] - P.landmark[body::LmShoulderLeft]).dot(right), 0.0);
     EXPECT_GT((P.landmark[body::LmToeLeft] - P.landmark[body::LmAnkleLeft]).dot(fwd), 0.0);
   }
 }
@@ -164,17 +170,22 @@ TEST(VirtualSubject, ClinicalSignConventionsByGeometry)
   {
     const double side = k == 0 ? -1.0 : 1.0;
     const std::string s = k == 0 ? "_left" : "_right";
-    auto posed = [&](body::Segment seg, const std::string& joint, const Eigen::Vector3d& a) {
+    auto posed = [&](body::Segment seg, const std::string& joint, const Eigen::Vector3d& a)
+    {
       body::BodyState st;
       st.pelvisPosition = Eigen::Vector3d(0, 0, 0.93);
       st.joint[seg] = body::jointRotation(body::jointDefinition(joint + s), a);
       return body::forwardKinematics(L, st, RB);
     };
-    const body::Pose rest = body::forwardKinematics(L, [] {
-      body::BodyState st;
-      st.pelvisPosition = Eigen::Vector3d(0, 0, 0.93);
-      return st;
-    }(), RB);
+    const body::Pose rest = body::forwardKinematics(
+      L,
+      []
+      {
+        body::BodyState st;
+        st.pelvisPosition = Eigen::Vector3d(0, 0, 0.93);
+        return st;
+      }(),
+      RB);
     const int K = body::LmKneeLeft + k, A = body::LmAnkleLeft + k, E = body::LmElbowLeft + k,
               W = body::LmWristLeft + k, T = body::LmToeLeft + k;
     const body::Segment thigh = k == 0 ? body::ThighLeft : body::ThighRight;
@@ -184,17 +195,24 @@ TEST(VirtualSubject, ClinicalSignConventionsByGeometry)
     const body::Segment fore = k == 0 ? body::ForearmLeft : body::ForearmRight;
     // Hip flexion: knee moves anterior; abduction: lateral; internal rotation: toes medial.
     EXPECT_GT((posed(thigh, "hip", { 30, 0, 0 }).landmark[K] - rest.landmark[K]).dot(X), 0.1) << s;
-    EXPECT_GT(side * (posed(thigh, "hip", { 0, 30, 0 }).landmark[K] - rest.landmark[K]).dot(Z), 0.1) << s;
-    EXPECT_LT(side * (posed(thigh, "hip", { 0, 0, 30 }).landmark[T] - rest.landmark[T]).dot(Z), -0.05) << s;
+    EXPECT_GT(side * (posed(thigh, "hip", { 0, 30, 0 }).landmark[K] - rest.landmark[K]).dot(Z), 0.1)
+      << s;
+    EXPECT_LT(
+      side * (posed(thigh, "hip", { 0, 0, 30 }).landmark[T] - rest.landmark[T]).dot(Z), -0.05)
+      << s;
     // Knee flexion: ankle moves posterior.
-    EXPECT_LT((posed(shank, "knee", { 30, 0, 0 }).landmark[A] - rest.landmark[A]).dot(X), -0.1) << s;
+    EXPECT_LT((posed(shank, "knee", { 30, 0, 0 }).landmark[A] - rest.landmark[A]).dot(X), -0.1)
+      << s;
     // Ankle dorsiflexion: toes up.
     EXPECT_GT((posed(foot, "ankle", { 30, 0, 0 }).landmark[T] - rest.landmark[T]).z(), 0.05) << s;
     // Elbow flexion: wrist anterior.
     EXPECT_GT((posed(fore, "elbow", { 30, 0, 0 }).landmark[W] - rest.landmark[W]).dot(X), 0.1) << s;
     // Shoulder: plane 0 elevation 30 = abduction (elbow lateral); plane 90 = flexion (anterior).
-    EXPECT_GT(side * (posed(arm, "shoulder", { 0, 30, 0 }).landmark[E] - rest.landmark[E]).dot(Z), 0.1) << s;
-    EXPECT_GT((posed(arm, "shoulder", { 90, 30, -90 }).landmark[E] - rest.landmark[E]).dot(X), 0.1) << s;
+    EXPECT_GT(
+      side * (posed(arm, "shoulder", { 0, 30, 0 }).landmark[E] - rest.landmark[E]).dot(Z), 0.1)
+      << s;
+    EXPECT_GT((posed(arm, "shoulder", { 90, 30, -90 }).landmark[E] - rest.landmark[E]).dot(X), 0.1)
+      << s;
     // Shoulder internal rotation with the elbow flexed: the hand swings medially.
     body::BodyState st;
     st.pelvisPosition = Eigen::Vector3d(0, 0, 0.93);
@@ -348,9 +366,11 @@ TEST(VirtualSubject, GyroscopeMatchesAnalyticElbowRate)
   const Signal& gr = sig(r.imu, "forearm_right_GYRO");
   const Phase& ph = vs.phases()[1];
   ASSERT_EQ(ph.kind, Phase::Repetition);
-  auto dS = [](double u) {
-    return u <= 0.0 || u >= 1.0 ? 0.0
-                                : 140 * std::pow(u, 3) - 420 * std::pow(u, 4) + 420 * std::pow(u, 5) - 140 * std::pow(u, 6);
+  auto dS = [](double u)
+  {
+    return u <= 0.0 || u >= 1.0
+      ? 0.0
+      : 140 * std::pow(u, 3) - 420 * std::pow(u, 4) + 420 * std::pow(u, 5) - 140 * std::pow(u, 6);
   };
   double peak = 0.0;
   for (std::size_t k = 0; k < r.imu.rows(); ++k)
@@ -381,13 +401,17 @@ TEST(VirtualSubject, AccelerometerMatchesAnalyticCircularMotion)
   o.naturalMotion = false;
   const VirtualSubject vs(o);
   const Phase& ph = vs.phases()[1];
-  auto dS = [](double u) {
-    return u <= 0.0 || u >= 1.0 ? 0.0
-                                : 140 * std::pow(u, 3) - 420 * std::pow(u, 4) + 420 * std::pow(u, 5) - 140 * std::pow(u, 6);
+  auto dS = [](double u)
+  {
+    return u <= 0.0 || u >= 1.0
+      ? 0.0
+      : 140 * std::pow(u, 3) - 420 * std::pow(u, 4) + 420 * std::pow(u, 5) - 140 * std::pow(u, 6);
   };
-  auto d2S = [](double u) {
-    return u <= 0.0 || u >= 1.0 ? 0.0
-                                : 420 * std::pow(u, 2) - 1680 * std::pow(u, 3) + 2100 * std::pow(u, 4) - 840 * std::pow(u, 5);
+  auto d2S = [](double u)
+  {
+    return u <= 0.0 || u >= 1.0
+      ? 0.0
+      : 420 * std::pow(u, 2) - 1680 * std::pow(u, 3) + 2100 * std::pow(u, 4) - 840 * std::pow(u, 5);
   };
   const int forearmRight = 7;
   ASSERT_EQ(vs.sensorName(forearmRight), "forearm_right");
@@ -399,10 +423,13 @@ TEST(VirtualSubject, AccelerometerMatchesAnalyticCircularMotion)
     const double amp = 90.0 * kDeg * ph.amplitude;
     const double u = (t - ph.start) / ph.up, v = (t - ph.start - ph.up - ph.hold) / ph.down;
     const Eigen::Vector3d w(amp * dS(u) / ph.up - amp * dS(v) / ph.down, 0, 0);
-    const Eigen::Vector3d al(amp * d2S(u) / (ph.up * ph.up) - amp * d2S(v) / (ph.down * ph.down), 0, 0);
+    const Eigen::Vector3d al(
+      amp * d2S(u) / (ph.up * ph.up) - amp * d2S(v) / (ph.down * ph.down), 0, 0);
     const Eigen::Vector3d a = al.cross(r) + w.cross(w.cross(r));
     EXPECT_LT((s.acceleration - a).norm(), 1e-5) << t;
-    EXPECT_LT((s.specificForce - s.R.transpose() * (a + Eigen::Vector3d(0, 0, kGravity))).norm(), 1e-5) << t;
+    EXPECT_LT(
+      (s.specificForce - s.R.transpose() * (a + Eigen::Vector3d(0, 0, kGravity))).norm(), 1e-5)
+      << t;
     peak = std::max(peak, a.norm());
   }
   EXPECT_GT(peak, 0.5);
@@ -453,8 +480,10 @@ TEST(VirtualSubject, AccelerometerDoubleIntegratesToPosition)
     ASSERT_GE(idx, 0);
     const Signal& f = sig(r.imu, std::string(pt) + "_ACCEL");
     const Signal& q = sig(r.orientation, std::string(pt) + "_ORNT");
-    auto accel = [&](std::size_t k) {
-      return Eigen::Vector3d(quat(q, k).toRotationMatrix() * row3(f, k) + Eigen::Vector3d(0, 0, -kGravity));
+    auto accel = [&](std::size_t k)
+    {
+      return Eigen::Vector3d(
+        quat(q, k).toRotationMatrix() * row3(f, k) + Eigen::Vector3d(0, 0, -kGravity));
     };
     Eigen::Vector3d p = vs.sensors(r.imu.time[k0])[idx].position;
     Eigen::Vector3d v = Eigen::Vector3d::Zero();
@@ -483,9 +512,9 @@ TEST(VirtualSubject, TaskPeaksAndGeometricAngles)
     const char* joint;
     int component;
   };
-  for (const Case& c : { Case{ Task::ShoulderAbduction, "shoulder", 1 },
-         Case{ Task::ElbowFlexion, "elbow", 0 }, Case{ Task::HipFlexion, "hip", 0 },
-         Case{ Task::HipFlexion, "knee", 0 } })
+  for (const Case& c :
+    { Case{ Task::ShoulderAbduction, "shoulder", 1 }, Case{ Task::ElbowFlexion, "elbow", 0 },
+      Case{ Task::HipFlexion, "hip", 0 }, Case{ Task::HipFlexion, "knee", 0 } })
   {
     Options o = ideal(c.task, 4, 100);
     o.speed = 2.0;
@@ -495,7 +524,8 @@ TEST(VirtualSubject, TaskPeaksAndGeometricAngles)
     {
       const std::string sfx = side;
       const Signal& ang = sig(r.jointAngles, std::string(c.joint) + sfx + "_JNTANG");
-      auto P = [&](const std::string& n, std::size_t k) { return row3(sig(r.jointCentres, n + "_POS"), k); };
+      auto P = [&](const std::string& n, std::size_t k)
+      { return row3(sig(r.jointCentres, n + "_POS"), k); };
       double peak = 0.0;
       for (std::size_t k = 0; k < r.jointAngles.rows(); ++k)
       {
@@ -510,11 +540,14 @@ TEST(VirtualSubject, TaskPeaksAndGeometricAngles)
         double geo = 0.0;
         if (c.task == Task::ShoulderAbduction)
         {
-          geo = angleBetween(P("elbow" + sfx, k) - P("shoulder" + sfx, k), P("pelvis", k) - P("neck", k));
+          geo = angleBetween(
+            P("elbow" + sfx, k) - P("shoulder" + sfx, k), P("pelvis", k) - P("neck", k));
         }
         else if (c.task == Task::ElbowFlexion)
         {
-          geo = 180.0 - angleBetween(P("shoulder" + sfx, k) - P("elbow" + sfx, k), P("wrist" + sfx, k) - P("elbow" + sfx, k));
+          geo = 180.0 -
+            angleBetween(P("shoulder" + sfx, k) - P("elbow" + sfx, k),
+              P("wrist" + sfx, k) - P("elbow" + sfx, k));
         }
         else if (std::string(c.joint) == "hip")
         {
@@ -522,7 +555,9 @@ TEST(VirtualSubject, TaskPeaksAndGeometricAngles)
         }
         else
         {
-          geo = 180.0 - angleBetween(P("hip" + sfx, k) - P("knee" + sfx, k), P("ankle" + sfx, k) - P("knee" + sfx, k));
+          geo = 180.0 -
+            angleBetween(
+              P("hip" + sfx, k) - P("knee" + sfx, k), P("ankle" + sfx, k) - P("knee" + sfx, k));
         }
         ASSERT_NEAR(a, geo, 1e-6) << c.joint << sfx << " t=" << t;
       }
@@ -541,7 +576,8 @@ TEST(VirtualSubject, ClapSpikesElbowAndShoulder)
   for (const char* side : { "_left", "_right" })
   {
     EXPECT_NEAR(sig(r.jointAngles, std::string("elbow") + side + "_JNTANG").at(k, 0), 90.0, 1e-6);
-    EXPECT_NEAR(sig(r.jointAngles, std::string("shoulder") + side + "_JNTANG").at(k, 1), 40.0, 1e-6);
+    EXPECT_NEAR(
+      sig(r.jointAngles, std::string("shoulder") + side + "_JNTANG").at(k, 1), 40.0, 1e-6);
   }
   const Eigen::Vector3d l = row3(sig(r.jointCentres, "finger_left_POS"), k);
   const Eigen::Vector3d rr = row3(sig(r.jointCentres, "finger_right_POS"), k);
@@ -562,14 +598,15 @@ TEST(VirtualSubject, MarkersAreRigidOnTheirSegments)
     names.insert(d.name);
   }
   EXPECT_EQ(names.size(), 30u);
-  for (const char* n : { "toe_left", "heel_right", "malleolus_lateral_left", "malleolus_medial_right",
-         "condyle_lateral_left", "condyle_medial_right", "trochanter_left", "asis_right", "psis_left",
-         "acromion_right", "epicondyle_lateral_left", "epicondyle_medial_right", "styloid_ulnar_left",
-         "styloid_radial_right", "c7", "t10" })
+  for (const char* n : { "toe_left", "heel_right", "malleolus_lateral_left",
+         "malleolus_medial_right", "condyle_lateral_left", "condyle_medial_right",
+         "trochanter_left", "asis_right", "psis_left", "acromion_right", "epicondyle_lateral_left",
+         "epicondyle_medial_right", "styloid_ulnar_left", "styloid_radial_right", "c7", "t10" })
   {
     EXPECT_TRUE(names.count(n)) << n;
   }
-  auto anchors = [](body::Segment s) -> std::pair<std::string, std::string> {
+  auto anchors = [](body::Segment s) -> std::pair<std::string, std::string>
+  {
     const std::string sfx = body::segmentSide(s) < 0 ? "_left" : "_right";
     switch (s)
     {
@@ -688,7 +725,8 @@ TEST(VirtualSubject, MagnetometerHardAndSoftIron)
     for (std::size_t k = 0; k < r.imu.rows(); k += 7)
     {
       const Eigen::Vector3d expect =
-        tr.magSoftIron * (quat(q, k).toRotationMatrix().transpose() * r.earthField) + tr.magHardIron;
+        tr.magSoftIron * (quat(q, k).toRotationMatrix().transpose() * r.earthField) +
+        tr.magHardIron;
       EXPECT_LT((row3(b, k) - expect).norm(), 1e-9) << tr.point;
     }
   }
@@ -714,7 +752,8 @@ TEST(VirtualSubject, MagneticDisturbanceInSpaceAndTime)
     {
       const bool on = std::string(pt) == "foot_left" && k == 120;
       const Eigen::Vector3d field = on ? Eigen::Vector3d(m + o.magnetic.disturbance) : m;
-      EXPECT_LT((row3(b, k) - quat(q, k).toRotationMatrix().transpose() * field).norm(), 1e-9) << pt << k;
+      EXPECT_LT((row3(b, k) - quat(q, k).toRotationMatrix().transpose() * field).norm(), 1e-9)
+        << pt << k;
     }
   }
 }
@@ -745,7 +784,8 @@ TEST(VirtualSubject, GyroBiasNoiseAndDrift)
     {
       var += (row3(g, k) - mean).squaredNorm() / (3.0 * n - 3.0);
     }
-    EXPECT_LT((mean - tr.gyroBias).cwiseAbs().maxCoeff(), 5.0 * expectStd / std::sqrt(n)) << tr.point;
+    EXPECT_LT((mean - tr.gyroBias).cwiseAbs().maxCoeff(), 5.0 * expectStd / std::sqrt(n))
+      << tr.point;
     EXPECT_NEAR(std::sqrt(var), expectStd, 0.15 * expectStd) << tr.point;
     EXPECT_GT(tr.gyroBias.norm(), 0.0);
   }
@@ -890,7 +930,8 @@ TEST(VirtualSubject, QuietStandingSwaysWithFeetFlat)
 
 TEST(VirtualSubject, RejectsBadOptions)
 {
-  auto bad = [](auto mutate) {
+  auto bad = [](auto mutate)
+  {
     Options o;
     mutate(o);
     EXPECT_THROW(VirtualSubject{ o }, std::invalid_argument);
@@ -919,7 +960,8 @@ TEST(VirtualSubject, BodyLengthOverrides)
   const VirtualSubject vs(o);
   const body::Pose P = vs.pose(0.0);
   EXPECT_NEAR((P.landmark[body::LmKneeLeft] - P.landmark[body::LmHipLeft]).norm(), 0.50, 1e-12);
-  EXPECT_NEAR((P.landmark[body::LmAnkleLeft] - P.landmark[body::LmKneeLeft]).norm(), 0.246 * 1.60, 1e-12);
+  EXPECT_NEAR(
+    (P.landmark[body::LmAnkleLeft] - P.landmark[body::LmKneeLeft]).norm(), 0.246 * 1.60, 1e-12);
   EXPECT_NEAR(P.landmark[body::LmAnkleLeft].z(), 0.039 * 1.60, 1e-12);
 }
 
@@ -946,7 +988,8 @@ double sphereCoverage(const std::vector<Eigen::Vector3d>& dirs)
   {
     const Eigen::Vector3d v = d.normalized();
     const int band = std::min(7, static_cast<int>((v.z() + 1.0) * 4.0));
-    const int sector = std::min(15, static_cast<int>((std::atan2(v.y(), v.x()) + M_PI) / (2.0 * M_PI) * 16.0));
+    const int sector =
+      std::min(15, static_cast<int>((std::atan2(v.y(), v.x()) + M_PI) / (2.0 * M_PI) * 16.0));
     cells.insert(band * 16 + sector);
   }
   return cells.size() / 128.0;
@@ -1016,7 +1059,8 @@ TEST(VirtualSubjectCalibration, TimelineTableAndStillSubject)
     mean += k.position / 16.0;
   }
   mean -= ke[16].position / 16.0; // the 17th starts a fifth row
-  EXPECT_LT((mean - Eigen::Vector3d(0.96, 0.0, 0.75)).norm(), 1e-12) << mean.transpose(); // rows centred over 5
+  EXPECT_LT((mean - Eigen::Vector3d(0.96, 0.0, 0.75)).norm(), 1e-12)
+    << mean.transpose(); // rows centred over 5
 }
 
 TEST(VirtualSubjectCalibration, GyroscopeIntegratesToGroundTruth)
@@ -1081,8 +1125,10 @@ TEST(VirtualSubjectCalibration, AccelerometerDoubleIntegratesToPosition)
     const std::string pt = vs.sensorName(idx);
     const Signal& f = sig(r.imu, pt + "_ACCEL");
     const Signal& q = sig(r.orientation, pt + "_ORNT");
-    auto accel = [&](std::size_t k) {
-      return Eigen::Vector3d(quat(q, k).toRotationMatrix() * row3(f, k) + Eigen::Vector3d(0, 0, -kGravity));
+    auto accel = [&](std::size_t k)
+    {
+      return Eigen::Vector3d(
+        quat(q, k).toRotationMatrix() * row3(f, k) + Eigen::Vector3d(0, 0, -kGravity));
     };
     Eigen::Vector3d p = vs.sensors(r.imu.time[k0])[idx].position;
     Eigen::Vector3d v = Eigen::Vector3d::Zero();
@@ -1148,9 +1194,11 @@ TEST(VirtualSubjectCalibration, StillPhasesReadGravityAndBias)
   const Result r = simulate(o);
   const double fs = o.samplingRate;
   const std::size_t n1 = static_cast<std::size_t>(o.calibration.stillBefore * fs) - 1;
-  const std::size_t a2 = static_cast<std::size_t>((o.calibration.stillBefore + o.calibration.rotation) * fs) + 2;
+  const std::size_t a2 =
+    static_cast<std::size_t>((o.calibration.stillBefore + o.calibration.rotation) * fs) + 2;
   const std::size_t n2 = r.imu.rows() - a2;
-  auto mean = [&](const Signal& s, std::size_t from, std::size_t count) {
+  auto mean = [&](const Signal& s, std::size_t from, std::size_t count)
+  {
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
     for (std::size_t k = from; k < from + count; ++k)
     {
@@ -1212,14 +1260,14 @@ TEST(VirtualSubjectCalibration, MinMaxCalibrationRecoversHardIron)
       hi = hi.cwiseMax(row3(b, k));
     }
     const Eigen::Vector3d centre = 0.5 * (lo + hi);
-    EXPECT_LT((centre - tr.magHardIron).cwiseAbs().maxCoeff(), 1.5) << tr.point << " "
-                                                                    << centre.transpose() << " vs "
-                                                                    << tr.magHardIron.transpose();
+    EXPECT_LT((centre - tr.magHardIron).cwiseAbs().maxCoeff(), 1.5)
+      << tr.point << " " << centre.transpose() << " vs " << tr.magHardIron.transpose();
     worst = std::max(worst, (centre - tr.magHardIron).cwiseAbs().maxCoeff());
     largest = std::max(largest, tr.magHardIron.cwiseAbs().maxCoeff());
   }
   EXPECT_GT(largest, 20.0) << "offsets much larger than the recovery error";
-  std::printf("min/max hard-iron recovery: worst error %.3f uT, largest offset %.1f uT\n", worst, largest);
+  std::printf(
+    "min/max hard-iron recovery: worst error %.3f uT, largest offset %.1f uT\n", worst, largest);
 }
 
 TEST(VirtualSubjectCalibration, SameTruthAsTheOtherTasks)
@@ -1235,7 +1283,8 @@ TEST(VirtualSubjectCalibration, SameTruthAsTheOtherTasks)
       o.repetitions = 1;
       o.task = Task::SensorCalibration;
       const VirtualSubject calib(o);
-      for (Task other : { Task::QuietStanding, Task::ShoulderAbduction, Task::ElbowFlexion, Task::HipFlexion })
+      for (Task other :
+        { Task::QuietStanding, Task::ShoulderAbduction, Task::ElbowFlexion, Task::HipFlexion })
       {
         o.task = other;
         const VirtualSubject vs(o);
@@ -1288,14 +1337,16 @@ TEST(VirtualSubjectCalibration, MagneticDisturbanceByPosition)
     {
       const bool on = i == 3 && k != 700;
       const Eigen::Vector3d field = on ? Eigen::Vector3d(m + o.magnetic.disturbance) : m;
-      EXPECT_LT((row3(b, k) - quat(q, k).toRotationMatrix().transpose() * field).norm(), 1e-9) << pt << " " << k;
+      EXPECT_LT((row3(b, k) - quat(q, k).toRotationMatrix().transpose() * field).norm(), 1e-9)
+        << pt << " " << k;
     }
   }
 }
 
 TEST(VirtualSubjectCalibration, RejectsBadOptions)
 {
-  auto bad = [](auto mutate) {
+  auto bad = [](auto mutate)
+  {
     Options o;
     o.task = Task::SensorCalibration;
     mutate(o);

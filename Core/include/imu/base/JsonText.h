@@ -69,7 +69,6 @@ std::string pointerToken(const std::string& key);
 /// containers (no dump of untrusted nesting).
 std::string describe(const nlohmann::json& value);
 
-
 } // namespace jsontext
 } // namespace imu
 

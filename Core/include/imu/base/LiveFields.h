@@ -18,7 +18,7 @@ constexpr const char SessionId[] = "LiveSessionId";           ///< unique per se
 constexpr const char FirstSample[] = "LiveFirstSample";       ///< session index of row 0
 constexpr const char SessionSamples[] = "LiveSessionSamples"; ///< samples the session has produced
 // What an incremental stage did (written by each stage on its output).
-constexpr const char FinalSamples[] = "LiveFinalSamples";         ///< first session index not final yet
+constexpr const char FinalSamples[] = "LiveFinalSamples"; ///< first session index not final yet
 constexpr const char ProcessedSamples[] = "LiveProcessedSamples"; ///< rows computed by this update
 
 // The session's state and counters (the base station's output).

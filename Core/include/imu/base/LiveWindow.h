@@ -37,9 +37,9 @@ namespace stream
 /// Where the current live window lies in its session.
 struct LiveWindow
 {
-  std::string sessionId;    ///< unique per session (LiveSessionId)
+  std::string sessionId;     ///< unique per session (LiveSessionId)
   long long firstSample = 0; ///< session index of row 0 (LiveFirstSample)
-  std::size_t rows = 0;     ///< rows in the window
+  std::size_t rows = 0;      ///< rows in the window
   /// Rows [0, finalRows) hold final input; the rest an upstream stage has not
   /// computed yet (field LiveFinalSamples, see applyFinalSamples). = rows
   /// unless told otherwise.
@@ -73,7 +73,8 @@ bool isIdleLiveTable(const std::string& liveStream, const std::string& sessionId
  * ends after the samples the session has produced.
  */
 bool liveWindowFromFields(const std::string& liveStream, const std::string& sessionId,
-  const std::string& firstSample, const std::string& sessionSamples, std::size_t rows, LiveWindow& window);
+  const std::string& firstSample, const std::string& sessionSamples, std::size_t rows,
+  LiveWindow& window);
 
 /**
  * An incremental stage that could not compute every row of its window yet
@@ -90,11 +91,12 @@ void applyFinalSamples(const std::string& liveFinalSamples, LiveWindow& window);
 /// What one update of an incremental stage has to do.
 struct UpdatePlan
 {
-  bool reset = false;          ///< the state starts afresh; nothing is copied
-  std::string reason;          ///< why it was reset (empty when it continues)
-  std::size_t cachedRows = 0;  ///< rows [0, cachedRows) come from the previous output
-  std::size_t cacheOffset = 0; ///< row r of the window is row r + cacheOffset of the previous output
-  std::size_t newRows = 0;     ///< rows [cachedRows, cachedRows + newRows) are computed now
+  bool reset = false;         ///< the state starts afresh; nothing is copied
+  std::string reason;         ///< why it was reset (empty when it continues)
+  std::size_t cachedRows = 0; ///< rows [0, cachedRows) come from the previous output
+  std::size_t cacheOffset =
+    0;                     ///< row r of the window is row r + cacheOffset of the previous output
+  std::size_t newRows = 0; ///< rows [cachedRows, cachedRows + newRows) are computed now
   /// Rows after those (the input is not final there: NaN, computed later).
   std::size_t pendingRows = 0;
 };

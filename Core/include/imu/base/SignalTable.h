@@ -27,9 +27,9 @@ namespace imu
 /// values[row * components + c].
 struct Signal
 {
-  std::string point; ///< tracked point, e.g. "upper_arm_left"
-  std::string type;  ///< Motion-BIDS type, e.g. "ACCEL"
-  std::string unit;  ///< unit of the stored values (contract unit, see above)
+  std::string point;                       ///< tracked point, e.g. "upper_arm_left"
+  std::string type;                        ///< Motion-BIDS type, e.g. "ACCEL"
+  std::string unit;                        ///< unit of the stored values (contract unit, see above)
   std::vector<std::string> componentNames; ///< e.g. {"x","y","z"} or {"w","x","y","z"}
   std::vector<double> values;
 

@@ -50,8 +50,8 @@ Bracket bracket(const std::vector<double>& t, double x);
  * samples both must be valid. When invalid, out is filled with NaN. Returns
  * false for an empty series or components < 1. O(log n).
  */
-bool interpolate(const std::vector<double>& t, const double* values, int components, double x,
-  double* out);
+bool interpolate(
+  const std::vector<double>& t, const double* values, int components, double x, double* out);
 
 /// The same for a vector of values; false too when it holds fewer than t.size() rows.
 bool interpolate(const std::vector<double>& t, const std::vector<double>& values, int components,
@@ -66,8 +66,8 @@ bool rowIsFinite(const double* values, int components, std::size_t row);
  * leaves row unchanged) when no row is finite. Used to place a point at a
  * NaN-free fallback position.
  */
-bool nearestFiniteRow(const double* values, int components, std::size_t rows, std::size_t from,
-  std::size_t& row);
+bool nearestFiniteRow(
+  const double* values, int components, std::size_t rows, std::size_t from, std::size_t& row);
 
 /**
  * Empty when t is usable as a time column (every entry finite, non-decreasing);

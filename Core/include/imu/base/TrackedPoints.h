@@ -19,7 +19,8 @@ inline const std::vector<std::string>& trackedPointNames(bool withHead = false)
     "shoulder_right", "upper_arm_left", "upper_arm_right", "forearm_left", "forearm_right",
     "hand_left", "hand_right", "upper_leg_left", "upper_leg_right", "lower_leg_left",
     "lower_leg_right", "foot_left", "foot_right" };
-  static const std::vector<std::string> seventeen = [] {
+  static const std::vector<std::string> seventeen = []
+  {
     auto v = sixteen;
     v.push_back("head");
     return v;

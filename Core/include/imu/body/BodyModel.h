@@ -120,18 +120,18 @@ std::string segmentPointName(Segment s);
 /// Segment lengths in metres (see the header comment for the definitions).
 struct SegmentLengths
 {
-  double height = 1.75;      ///< body height H
-  double ankleHeight = 0.0;  ///< ankle joint above the floor
-  double pelvisWidth = 0.0;  ///< hip joint centre separation
-  double trunk = 0.0;        ///< mid-hip to neck base
-  double shoulder = 0.0;     ///< neck base to shoulder joint
-  double upperArm = 0.0;     ///< shoulder to elbow
-  double forearm = 0.0;      ///< elbow to wrist
-  double hand = 0.0;         ///< wrist to finger tip
-  double thigh = 0.0;        ///< hip to knee
-  double shank = 0.0;        ///< knee to ankle
-  double foot = 0.0;         ///< ankle to toe tip
-  double head = 0.0;         ///< neck base to head top
+  double height = 1.75;     ///< body height H
+  double ankleHeight = 0.0; ///< ankle joint above the floor
+  double pelvisWidth = 0.0; ///< hip joint centre separation
+  double trunk = 0.0;       ///< mid-hip to neck base
+  double shoulder = 0.0;    ///< neck base to shoulder joint
+  double upperArm = 0.0;    ///< shoulder to elbow
+  double forearm = 0.0;     ///< elbow to wrist
+  double hand = 0.0;        ///< wrist to finger tip
+  double thigh = 0.0;       ///< hip to knee
+  double shank = 0.0;       ///< knee to ankle
+  double foot = 0.0;        ///< ankle to toe tip
+  double head = 0.0;        ///< neck base to head top
 };
 
 /// Bounds of human measures (m) that subject files and properties must keep:
@@ -224,7 +224,7 @@ Eigen::Matrix3d bodyFrame(double headingDeg);
 /// The configuration that forwardKinematics turns into a pose.
 struct BodyState
 {
-  Eigen::Matrix3d pelvis = Eigen::Matrix3d::Identity(); ///< pelvis relative to the body frame
+  Eigen::Matrix3d pelvis = Eigen::Matrix3d::Identity();     ///< pelvis relative to the body frame
   Eigen::Vector3d pelvisPosition = Eigen::Vector3d::Zero(); ///< mid-hip, earth frame (m)
   /// Each segment relative to its orientationParent() (pelvis entry unused).
   std::array<Eigen::Matrix3d, SegmentCount> joint;
@@ -248,7 +248,8 @@ struct Pose
 };
 
 /// Chains the segments from the pelvis (thesis ch. IV).
-Pose forwardKinematics(const SegmentLengths& L, const BodyState& state, const Eigen::Matrix3d& bodyToEarth);
+Pose forwardKinematics(
+  const SegmentLengths& L, const BodyState& state, const Eigen::Matrix3d& bodyToEarth);
 
 } // namespace body
 } // namespace imu

@@ -48,7 +48,8 @@ Eigen::Vector3d vee(const Eigen::Matrix3d& M);
 /// Quaternion of R on the same hemisphere as `previous` (q and -q are the same
 /// rotation; choosing the sign closest to the previous sample keeps a sampled
 /// orientation signal continuous). Result is normalised.
-Eigen::Quaterniond continuousQuaternion(const Eigen::Matrix3d& R, const Eigen::Quaterniond& previous);
+Eigen::Quaterniond continuousQuaternion(
+  const Eigen::Matrix3d& R, const Eigen::Quaterniond& previous);
 
 /// Angle (rad) of the rotation taking a to b (sign-agnostic, in [0, pi]).
 double rotationAngle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);

@@ -54,15 +54,16 @@ struct HingeAxisFit
   Eigen::Vector3d j1 = Eigen::Vector3d::UnitZ(); ///< unit axis in sensor-1 axes (sign arbitrary)
   Eigen::Vector3d j2 = Eigen::Vector3d::UnitZ(); ///< unit axis in sensor-2 axes (sign arbitrary)
   double rmsResidual = std::numeric_limits<double>::quiet_NaN(); ///< sqrt(C / samples), rad/s
-  double rmsRate = std::numeric_limits<double>::quiet_NaN(); ///< RMS of |w1| and |w2| over the used samples, rad/s
-  std::size_t samples = 0; ///< samples used (after skipping and thinning)
-  bool ok = false;         ///< false: fewer than 20 usable samples (axes left at z)
+  double rmsRate =
+    std::numeric_limits<double>::quiet_NaN(); ///< RMS of |w1| and |w2| over the used samples, rad/s
+  std::size_t samples = 0;                    ///< samples used (after skipping and thinning)
+  bool ok = false; ///< false: fewer than 20 usable samples (axes left at z)
 };
 
 /// Least-squares hinge axes from paired angular rates (rad/s, each in its
 /// sensor's axes); pairs with a non-finite component are skipped.
-HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1, const std::vector<Eigen::Vector3d>& gyro2,
-  double minRate = 0.2, std::size_t maxSamples = 20000);
+HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
+  const std::vector<Eigen::Vector3d>& gyro2, double minRate = 0.2, std::size_t maxSamples = 20000);
 
 /// Zero-phase low-pass (2nd-order Butterworth forward and backward, so 4th
 /// order in magnitude) of each component, per run of finite samples (a run

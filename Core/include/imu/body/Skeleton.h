@@ -35,9 +35,9 @@
 //   and x axes the more horizontal one to the horizontal direction the
 //   nominal mounting gives it (TRIAD). The rotation of the sensor about the
 //   vertical is not observable in one pose; it comes from that axis of the
-//   nominal mounting (so a sensor worn with x up instead of down is fine). G_s = B A_s R_s0^T makes the
-//   segment equal the body frame B (heading referenceHeadingDeg, NaN: 0) in
-//   the reference pose, whatever the sensor's earth frame.
+//   nominal mounting (so a sensor worn with x up instead of down is fine). G_s = B A_s R_s0^T makes
+//   the segment equal the body frame B (heading referenceHeadingDeg, NaN: 0) in the reference pose,
+//   whatever the sensor's earth frame.
 // FUNCTIONAL KNEE AXIS (Options::functionalKneeAxis, default off). The
 // per-sensor-heading mounting cannot see how a sensor is turned about the
 // vertical; for a shank sensor worn off its nominal side (the qmt
@@ -201,41 +201,50 @@ enum class ShoulderSequence : int
 struct Options
 {
   body::SegmentLengths lengths = body::winterSegmentLengths(1.75); ///< resolved, all > 0
-  Mapping mapping;                 ///< see defaultMapping
+  Mapping mapping;                                                 ///< see defaultMapping
   Mounting mounting = Mounting::Thesis;
-  double referenceStart = 0.0;     ///< s, reference (N-pose) window
-  double referenceEnd = 1.0;       ///< s
+  double referenceStart = 0.0;        ///< s, reference (N-pose) window
+  double referenceEnd = 1.0;          ///< s
   double referenceToleranceDeg = 3.0; ///< warn above this much rotation in the window
   double referenceHeadingDeg = std::numeric_limits<double>::quiet_NaN(); ///< NaN: estimate
   Root root = Root::PelvisFixed;
   ShoulderSequence shoulder = ShoulderSequence::YXY;
   bool includeHead = false;
   bool functionalKneeAxis = false; ///< fit the knee hinge axes (see header)
-  double kneeAxisStart = std::numeric_limits<double>::quiet_NaN(); ///< s; NaN: all rows outside the reference window
-  double kneeAxisEnd = std::numeric_limits<double>::quiet_NaN();   ///< s
-  double kneeAxisMinRangeDeg = 20.0; ///< less knee flexion range (5th-95th percentile) in the window: no correction
-  double kneeAxisLowPassHz = 3.0;    ///< zero-phase low-pass of the gyroscopes before the fit (0: none; imu/body/KneeAxis.h)
+  double kneeAxisStart =
+    std::numeric_limits<double>::quiet_NaN(); ///< s; NaN: all rows outside the reference window
+  double kneeAxisEnd = std::numeric_limits<double>::quiet_NaN(); ///< s
+  double kneeAxisMinRangeDeg =
+    20.0; ///< less knee flexion range (5th-95th percentile) in the window: no correction
+  double kneeAxisLowPassHz =
+    3.0; ///< zero-phase low-pass of the gyroscopes before the fit (0: none; imu/body/KneeAxis.h)
 };
 
 /// What the functional knee-axis calibration did for one leg.
 struct KneeAxisCalibration
 {
-  int side = 0;          ///< -1 left, +1 right
-  bool applied = false;  ///< false: the shank kept its mounting (see message)
-  Eigen::Vector3d thighAxis = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()); ///< j1, thigh sensor axes
-  Eigen::Vector3d shankAxis = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()); ///< j2, shank sensor axes (signed)
-  Eigen::Vector3d thighAxisInSegment = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()); ///< A_thigh j1
-  double rmsResidualRadS = std::numeric_limits<double>::quiet_NaN(); ///< fit residual
-  double rmsRateRadS = std::numeric_limits<double>::quiet_NaN();     ///< RMS angular rate of the used samples
-  std::size_t samples = 0;     ///< samples in the fit
-  double rotationDeg = 0.0;    ///< rotation of the shank mounting about its Y axis
-  double accelCorrelation = std::numeric_limits<double>::quiet_NaN(); ///< rho of the sign choice (per-sensor heading)
-  std::string signRule;        ///< "earth-frame axes", "acceleration", "hyperextension prior"
-  double flexionP5 = std::numeric_limits<double>::quiet_NaN();  ///< deg, chosen sign, over the window
-  double flexionP95 = std::numeric_limits<double>::quiet_NaN(); ///< deg
-  double otherSignP5 = std::numeric_limits<double>::quiet_NaN(); ///< deg, the rejected sign
+  int side = 0;         ///< -1 left, +1 right
+  bool applied = false; ///< false: the shank kept its mounting (see message)
+  Eigen::Vector3d thighAxis =
+    Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()); ///< j1, thigh sensor axes
+  Eigen::Vector3d shankAxis = Eigen::Vector3d::Constant(
+    std::numeric_limits<double>::quiet_NaN()); ///< j2, shank sensor axes (signed)
+  Eigen::Vector3d thighAxisInSegment =
+    Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()); ///< A_thigh j1
+  double rmsResidualRadS = std::numeric_limits<double>::quiet_NaN();     ///< fit residual
+  double rmsRateRadS =
+    std::numeric_limits<double>::quiet_NaN(); ///< RMS angular rate of the used samples
+  std::size_t samples = 0;                    ///< samples in the fit
+  double rotationDeg = 0.0;                   ///< rotation of the shank mounting about its Y axis
+  double accelCorrelation =
+    std::numeric_limits<double>::quiet_NaN(); ///< rho of the sign choice (per-sensor heading)
+  std::string signRule; ///< "earth-frame axes", "acceleration", "hyperextension prior"
+  double flexionP5 =
+    std::numeric_limits<double>::quiet_NaN(); ///< deg, chosen sign, over the window
+  double flexionP95 = std::numeric_limits<double>::quiet_NaN();   ///< deg
+  double otherSignP5 = std::numeric_limits<double>::quiet_NaN();  ///< deg, the rejected sign
   double otherSignP95 = std::numeric_limits<double>::quiet_NaN(); ///< deg
-  std::string message;         ///< one line for a person
+  std::string message;                                            ///< one line for a person
 };
 
 /// What the calibration found for one mapped segment.
@@ -264,7 +273,8 @@ std::pair<body::Landmark, body::Landmark> segmentEnds(body::Segment s);
 body::Segment landmarkSegment(body::Landmark l);
 
 /// Chain assembly (see header): segments with valid[s] false stop their chain.
-Figure assemble(const body::SegmentLengths& L, const std::array<Eigen::Matrix3d, body::SegmentCount>& R,
+Figure assemble(const body::SegmentLengths& L,
+  const std::array<Eigen::Matrix3d, body::SegmentCount>& R,
   const std::array<bool, body::SegmentCount>& valid, Root root);
 
 /// gamma = atan2(|A x B|, A . B) in degrees (thesis eq. 3).
@@ -276,7 +286,8 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> includedAngleVectors(
 Eigen::Matrix3d fromCardanXZY(const Eigen::Vector3d& abc);
 Eigen::Vector3d toCardanXZY(const Eigen::Matrix3d& R);
 /// Shoulder X-Z-Y clinical angles (deg): abduction, flexion, axial_rotation.
-Eigen::Vector3d shoulderXZYDeg(int side, const Eigen::Matrix3d& thorax, const Eigen::Matrix3d& humerus);
+Eigen::Vector3d shoulderXZYDeg(
+  int side, const Eigen::Matrix3d& thorax, const Eigen::Matrix3d& humerus);
 /// Component names of a joint's three-axis angles for the chosen shoulder sequence.
 std::array<std::string, 3> jointComponents(const body::JointDefinition& j, ShoulderSequence s);
 
@@ -333,9 +344,10 @@ private:
 
   bool rowQuaternion(std::size_t row, int s, Eigen::Quaterniond& q) const;
   /// The functional knee-axis step (header comment); R0: window-mean sensor orientations.
-  void calibrateKneeAxes(const SignalTable& table, const std::array<const Signal*, body::SegmentCount>& ornt,
-    const std::array<Eigen::Matrix3d, body::SegmentCount>& R0, const Eigen::Matrix3d& B, std::size_t r0,
-    std::size_t r1);
+  void calibrateKneeAxes(const SignalTable& table,
+    const std::array<const Signal*, body::SegmentCount>& ornt,
+    const std::array<Eigen::Matrix3d, body::SegmentCount>& R0, const Eigen::Matrix3d& B,
+    std::size_t r0, std::size_t r1);
 };
 
 } // namespace skeleton

@@ -63,7 +63,8 @@ public:
    * and joint angles (deg) to angles[row * angleWidth() + c], row relative to
    * `from`, NaN where a sensor or row is missing.
    */
-  void process(const SignalTable& table, std::size_t from, std::size_t n, double* segmentQuat, double* angles);
+  void process(
+    const SignalTable& table, std::size_t from, std::size_t n, double* segmentQuat, double* angles);
 
   /// The stick figure of one row from its segment quaternions (as Skeleton::figureAtRow).
   skeleton::Figure figure(const double* segmentQuatRow) const;

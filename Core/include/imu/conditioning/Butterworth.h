@@ -143,7 +143,10 @@ public:
   /// `outStride`); `in` and `out` may be the same memory.
   void process(const double* in, double* out, std::size_t n, std::size_t inStride = 1,
     std::size_t outStride = 1);
-  void process(std::vector<double>& inOut) { this->process(inOut.data(), inOut.data(), inOut.size()); }
+  void process(std::vector<double>& inOut)
+  {
+    this->process(inOut.data(), inOut.data(), inOut.size());
+  }
 
   const SosMatrix& sos() const { return this->Sos; }
   InitialState initialState() const { return this->Initial; }
@@ -207,7 +210,8 @@ struct GapSummary
  * length - 1 for short runs), non-finite samples copied unchanged.
  */
 GapSummary filterWithGaps(const SosMatrix& sos, FilterMode mode, InitialState initial,
-  const double* in, double* out, std::size_t n, std::size_t inStride = 1, std::size_t outStride = 1);
+  const double* in, double* out, std::size_t n, std::size_t inStride = 1,
+  std::size_t outStride = 1);
 
 } // namespace imu
 

@@ -115,14 +115,14 @@ bool parseMethod(const std::string& name, AccelerometerMethod& m);
 struct MagnetometerCalibration
 {
   MagnetometerMethod method = MagnetometerMethod::None;
-  Eigen::Vector3d offset = Eigen::Vector3d::Zero();      ///< b, uT
-  Eigen::Matrix3d matrix = Eigen::Matrix3d::Identity();  ///< S (dimensionless)
-  Eigen::Vector3d minimum = Eigen::Vector3d::Zero();     ///< per-axis minimum of the raw samples, uT
-  Eigen::Vector3d maximum = Eigen::Vector3d::Zero();     ///< per-axis maximum, uT
-  double fieldMagnitude = 0.0; ///< R, uT: |m_corr| of an ideal sample
-  double residual = 0.0;       ///< RMS of |m_corr| - R over the samples, uT
-  double coverage = 0.0;       ///< fraction of the sphere's cells visited, [0, 1]
-  std::size_t samples = 0;     ///< samples used
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();     ///< b, uT
+  Eigen::Matrix3d matrix = Eigen::Matrix3d::Identity(); ///< S (dimensionless)
+  Eigen::Vector3d minimum = Eigen::Vector3d::Zero();    ///< per-axis minimum of the raw samples, uT
+  Eigen::Vector3d maximum = Eigen::Vector3d::Zero();    ///< per-axis maximum, uT
+  double fieldMagnitude = 0.0;                          ///< R, uT: |m_corr| of an ideal sample
+  double residual = 0.0;   ///< RMS of |m_corr| - R over the samples, uT
+  double coverage = 0.0;   ///< fraction of the sphere's cells visited, [0, 1]
+  std::size_t samples = 0; ///< samples used
 };
 
 struct GyroscopeCalibration
@@ -130,8 +130,8 @@ struct GyroscopeCalibration
   GyroscopeMethod method = GyroscopeMethod::None;
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();   ///< b_g, rad/s
   Eigen::Vector3d noiseStd = Eigen::Vector3d::Zero(); ///< per-axis std of the still samples, rad/s
-  double windowStart = 0.0; ///< s, first still sample used
-  double windowEnd = 0.0;   ///< s, last still sample used
+  double windowStart = 0.0;                           ///< s, first still sample used
+  double windowEnd = 0.0;                             ///< s, last still sample used
   std::size_t samples = 0;
 };
 
@@ -140,9 +140,9 @@ struct AccelerometerCalibration
   AccelerometerMethod method = AccelerometerMethod::None;
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();     ///< b_a, m/s^2
   Eigen::Matrix3d matrix = Eigen::Matrix3d::Identity(); ///< K (dimensionless)
-  double gravity = kStandardGravity;  ///< g the positions were fitted to, m/s^2
-  double residual = 0.0;     ///< RMS of |a_corr| - g over the position means, m/s^2
-  int positions = 0;         ///< still positions used
+  double gravity = kStandardGravity;                    ///< g the positions were fitted to, m/s^2
+  double residual = 0.0; ///< RMS of |a_corr| - g over the position means, m/s^2
+  int positions = 0;     ///< still positions used
 };
 
 /// Everything known about one tracked point's sensor.
@@ -173,9 +173,10 @@ struct StillOptions
 
 struct StillDetection
 {
-  std::vector<unsigned char> still;   ///< per sample of the analysed range, 1 = still
-  std::vector<double> gyroMeanNorm;   ///< per sample: window mean of |w|, rad/s (NaN: invalid window)
-  std::vector<double> accelNormStd;   ///< per sample: window std of |a|, m/s^2 (NaN: invalid; 0 without accel)
+  std::vector<unsigned char> still; ///< per sample of the analysed range, 1 = still
+  std::vector<double> gyroMeanNorm; ///< per sample: window mean of |w|, rad/s (NaN: invalid window)
+  std::vector<double>
+    accelNormStd; ///< per sample: window std of |a|, m/s^2 (NaN: invalid; 0 without accel)
   /// Maximal runs [begin, end) of still samples lasting at least
   /// minimumDuration (rows relative to the analysed range's first row).
   std::vector<std::pair<std::size_t, std::size_t>> segments;
@@ -192,11 +193,11 @@ StillDetection detectStill(const double* gyro, const double* accel, std::size_t 
 
 struct MagnetometerOptions
 {
-  double fieldMagnitude = 0.0;    ///< R in uT; <= 0: automatic (see header)
-  int coverageBands = 8;          ///< equal-height z bands of the sphere partition
-  int coverageSectors = 16;       ///< longitude sectors
-  double minimumCoverage = 0.5;   ///< below: a warning
-  double maximumAxisRatio = 3.0;  ///< longest / shortest semi-axis accepted by the ellipsoid fit
+  double fieldMagnitude = 0.0;   ///< R in uT; <= 0: automatic (see header)
+  int coverageBands = 8;         ///< equal-height z bands of the sphere partition
+  int coverageSectors = 16;      ///< longitude sectors
+  double minimumCoverage = 0.5;  ///< below: a warning
+  double maximumAxisRatio = 3.0; ///< longest / shortest semi-axis accepted by the ellipsoid fit
 };
 
 /// Fraction of the cells of the equal-area partition (bands x sectors) hit by
@@ -205,24 +206,27 @@ double sphereCoverage(const std::vector<Eigen::Vector3d>& v, int bands, int sect
 
 /// The thesis's per-axis min/max centring. Throws CalibrationError on fewer
 /// than 2 finite samples.
-MagnetometerCalibration fitMinMax(const std::vector<Eigen::Vector3d>& m, const MagnetometerOptions& options);
+MagnetometerCalibration fitMinMax(
+  const std::vector<Eigen::Vector3d>& m, const MagnetometerOptions& options);
 
 /// Least-squares ellipsoid (see header). Throws CalibrationError when there
 /// are fewer than 10 finite samples or the quadric is not an acceptable ellipsoid.
-MagnetometerCalibration fitEllipsoid(const std::vector<Eigen::Vector3d>& m, const MagnetometerOptions& options);
+MagnetometerCalibration fitEllipsoid(
+  const std::vector<Eigen::Vector3d>& m, const MagnetometerOptions& options);
 
 /// Multi-position accelerometer fit to |K (a_i - b)| = gravity from the
 /// still-position means. Throws CalibrationError for fewer than 6 positions,
 /// positions that do not span 3D, or no convergence.
-AccelerometerCalibration fitAccelerometer(const std::vector<Eigen::Vector3d>& means, double gravity = kStandardGravity);
+AccelerometerCalibration fitAccelerometer(
+  const std::vector<Eigen::Vector3d>& means, double gravity = kStandardGravity);
 
 struct Options
 {
   MagnetometerMethod magnetometer = MagnetometerMethod::Ellipsoid;
   GyroscopeMethod gyroscope = GyroscopeMethod::AutoStill;
   AccelerometerMethod accelerometer = AccelerometerMethod::None;
-  double windowStart = 0.0; ///< s, GyroscopeMethod::TimeWindow
-  double windowEnd = 0.0;   ///< s
+  double windowStart = 0.0;          ///< s, GyroscopeMethod::TimeWindow
+  double windowEnd = 0.0;            ///< s
   double gravity = kStandardGravity; ///< m/s^2, for the accelerometer fit
   StillOptions still;
   MagnetometerOptions magn;
@@ -241,8 +245,8 @@ using ProgressFunction = std::function<void(double)>;
  * frequency, a time window that is empty or in which a sensor moved (the
  * message names the window, the sensor and the measured motion).
  */
-Calibration calibrate(const SignalTable& recording, const Options& options,
-  const ProgressFunction& progress = {});
+Calibration calibrate(
+  const SignalTable& recording, const Options& options, const ProgressFunction& progress = {});
 
 /// Applies the calibration in place to the table's ACCEL, GYRO and MAGN
 /// signals of every point that has an entry (methods None are skipped).

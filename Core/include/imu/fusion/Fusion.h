@@ -26,15 +26,16 @@ namespace fusion
 struct Samples
 {
   std::size_t n = 0;
-  const double* time = nullptr; ///< s, n values, increasing (non-uniform allowed: use the actual dt)
-  const double* gyr = nullptr;  ///< rad/s, 3n
-  const double* acc = nullptr;  ///< m/s^2, 3n (specific force: reads +g upward at rest)
-  const double* mag = nullptr;  ///< any unit, 3n, or nullptr for 6D (no magnetometer)
+  const double* time =
+    nullptr;                   ///< s, n values, increasing (non-uniform allowed: use the actual dt)
+  const double* gyr = nullptr; ///< rad/s, 3n
+  const double* acc = nullptr; ///< m/s^2, 3n (specific force: reads +g upward at rest)
+  const double* mag = nullptr; ///< any unit, 3n, or nullptr for 6D (no magnetometer)
 };
 
-/// Output: quatOut[4n], w,x,y,z, unit, sensor-to-earth. Earth frame: East-North-Up when mag is given;
-/// without mag z up and heading arbitrary (the initial heading of the sensor is 0).
-/// A NaN input row gives a NaN output row; the estimate holds through the gap and recovers after it.
+/// Output: quatOut[4n], w,x,y,z, unit, sensor-to-earth. Earth frame: East-North-Up when mag is
+/// given; without mag z up and heading arbitrary (the initial heading of the sensor is 0). A NaN
+/// input row gives a NaN output row; the estimate holds through the gap and recovers after it.
 enum class Method
 {
   Trust,
@@ -123,7 +124,8 @@ inline void storeNaN(double* out)
 /// sample alone, earth East-North-Up: up = a/|a|, east = normalize(m x up),
 /// north = up x east; the rows of the rotation matrix are east, north, up in
 /// sensor axes. Returns false (q untouched) when |a| = 0 or m is parallel to a.
-inline bool orientationFromAccMag(const Eigen::Vector3d& acc, const Eigen::Vector3d& mag, Eigen::Quaterniond& q)
+inline bool orientationFromAccMag(
+  const Eigen::Vector3d& acc, const Eigen::Vector3d& mag, Eigen::Quaterniond& q)
 {
   const double an2 = acc.squaredNorm();
   const double mn2 = mag.squaredNorm();
@@ -198,7 +200,8 @@ inline Eigen::Quaterniond integrateTrapezoid(
 /// sin(th) = sqrt(1 - cos^2), th = atan2(sin, cos) and
 /// sin((1-t) th) = sin(th) cos(t th) - cos(th) sin(t th): one atan2 and one
 /// sin/cos pair per call.
-inline Eigen::Quaterniond slerpShortest(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, double t)
+inline Eigen::Quaterniond slerpShortest(
+  const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, double t)
 {
   double d = a.dot(b);
   Eigen::Vector4d bc = b.coeffs();

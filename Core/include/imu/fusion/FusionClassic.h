@@ -67,8 +67,8 @@ struct MahonyParams
 /// Madgwick's objective gradient grad = J^T f (4 values, order w, x, y, z) at q
 /// for the unit measured directions a (and m, nullptr for 6D) with the ENU
 /// reference field (0, bn, bu) (ignored for 6D). Exposed for its test.
-void madgwickGradient(const Eigen::Quaterniond& q, const Eigen::Vector3d& a, const Eigen::Vector3d* m,
-  double bn, double bu, double grad[4]);
+void madgwickGradient(const Eigen::Quaterniond& q, const Eigen::Vector3d& a,
+  const Eigen::Vector3d* m, double bn, double bu, double grad[4]);
 
 /// Madgwick's filter on one sensor. Throws std::invalid_argument for bad samples
 /// (validate) or beta < 0.
@@ -84,7 +84,7 @@ struct ClassicLoopState
 {
   bool started = false; ///< a usable sample has been seen
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-  double tPrev = 0.0;   ///< time of the last usable sample
+  double tPrev = 0.0; ///< time of the last usable sample
 };
 
 /**

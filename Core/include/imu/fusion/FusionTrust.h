@@ -80,7 +80,8 @@ double accelTrust(double normInG);
 /// rest is below 1e-16 (no sqrt, no division, no branch for a vanishing arc;
 /// the derivation is in FusionTrust.cpp). Longer arcs fall back to
 /// slerpShortest. Tested against Eigen's slerp (tests/test_FusionTrustFast.cpp).
-Eigen::Quaterniond slerpShortArc(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, double t);
+Eigen::Quaterniond slerpShortArc(
+  const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, double t);
 
 /// The Trust method on one sensor: quatOut[4n] (see imu/fusion/Fusion.h for the
 /// conventions, gaps and the 6D case). Throws std::invalid_argument for bad

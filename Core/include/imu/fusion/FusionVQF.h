@@ -64,8 +64,8 @@ namespace fusion
 /// Parameters. Defaults are physically motivated (see the header comment).
 struct VQFParams
 {
-  double tauAcc = 3.0;  ///< s, accelerometer low-pass / inclination correction time constant
-  double tauMag = 9.0;  ///< s, magnetometer heading correction time constant
+  double tauAcc = 3.0; ///< s, accelerometer low-pass / inclination correction time constant
+  double tauMag = 9.0; ///< s, magnetometer heading correction time constant
   bool restBiasEstEnabled = true;
   bool motionBiasEstEnabled = true;
   bool magDistRejectionEnabled = true;
@@ -75,28 +75,28 @@ struct VQFParams
   double biasForgettingTime = 100.0; ///< s, time for the uncertainty to grow by biasSigmaInit
   double biasClip = 2.0;             ///< deg/s, largest bias estimate
   double biasSigmaMotion = 0.1;      ///< deg/s, std of the motion bias measurement (over tauAcc)
-  double biasSigmaRest = 0.03;       ///< deg/s, std of the rest bias measurement (over restFilterTau)
+  double biasSigmaRest = 0.03; ///< deg/s, std of the rest bias measurement (over restFilterTau)
 
   // Rest detection
-  double restMinT = 1.5;       ///< s
-  double restFilterTau = 0.5;  ///< s
-  double restThGyr = 2.0;      ///< deg/s
-  double restThAcc = 0.5;      ///< m/s^2
+  double restMinT = 1.5;      ///< s
+  double restFilterTau = 0.5; ///< s
+  double restThGyr = 2.0;     ///< deg/s
+  double restThAcc = 0.5;     ///< m/s^2
 
   // Magnetic disturbance detection
-  double magCurrentTau = 0.05;       ///< s, low-pass of the current norm and dip
-  double magRefTau = 20.0;           ///< s, adaptation of the reference norm and dip
-  double magNormTh = 0.1;            ///< relative norm deviation regarded as disturbed
+  double magCurrentTau = 0.05; ///< s, low-pass of the current norm and dip
+  double magRefTau = 20.0;     ///< s, adaptation of the reference norm and dip
+  double magNormTh = 0.1;      ///< relative norm deviation regarded as disturbed
   /// deg, dip deviation regarded as disturbed (the earth field's dip is constant in a room; the
   /// inclination estimate is good to about 1 deg, so 7 deg leaves margin and still catches
   /// fields bent by a nearby magnet whose norm stays within magNormTh)
   double magDipTh = 7.0;
-  double magNewTime = 20.0;          ///< s, a new constant field is accepted after this
-  double magNewFirstTime = 5.0;      ///< s, the same for the first field
-  double magNewMinGyr = 20.0;        ///< deg/s, new-field time only counts while rotating
-  double magMinUndisturbedTime = 0.5;///< s, undisturbed this long ends a disturbance
-  double magMaxRejectionTime = 60.0; ///< s, longest full rejection
-  double magRejectionFactor = 2.0;   ///< gain divisor after that (and recovery rate)
+  double magNewTime = 20.0;           ///< s, a new constant field is accepted after this
+  double magNewFirstTime = 5.0;       ///< s, the same for the first field
+  double magNewMinGyr = 20.0;         ///< deg/s, new-field time only counts while rotating
+  double magMinUndisturbedTime = 0.5; ///< s, undisturbed this long ends a disturbance
+  double magMaxRejectionTime = 60.0;  ///< s, longest full rejection
+  double magRejectionFactor = 2.0;    ///< gain divisor after that (and recovery rate)
   /// deg, offline only: smallest heading residual regarded as an outlier
   double magOutlierFloor = 5.0;
 };
@@ -146,12 +146,15 @@ struct VQFState
   double B[3] = {};
   double Pb[3][3] = {};
   // magnetometer
-  double MagK = 0.0; double MagKDt = -1.0;
+  double MagK = 0.0;
+  double MagKDt = -1.0;
   // 1 - exp(-dt/magCurrentTau), 1 - exp(-dt/magRefTau) for the step MagLpDt
-  double MagKCur = 0.0, MagKRef = 0.0; double MagLpDt = -1.0;
+  double MagKCur = 0.0, MagKRef = 0.0;
+  double MagLpDt = -1.0;
   double MagInitN = 0.0;
   bool MagHeadingStarted = false;
-  double MagNormLp = 0.0, MagDipLp = 0.0; bool MagLpStarted = false;
+  double MagNormLp = 0.0, MagDipLp = 0.0;
+  bool MagLpStarted = false;
   double MagRefNorm = 0.0, MagRefDip = 0.0;
   double MagCandNorm = -1.0, MagCandDip = 0.0, MagCandT = 0.0;
   double MagUndisturbedT = 0.0;

@@ -78,7 +78,7 @@ struct Channel
   double samplingFrequency = std::numeric_limits<double>::quiet_NaN();
   /// Other columns of channels.tsv (header name -> cell).
   std::map<std::string, std::string> extra;
-  std::size_t line = 0; ///< line of this channel in channels.tsv
+  std::size_t line = 0;       ///< line of this channel in channels.tsv
   std::vector<double> values; ///< the column of motion.tsv, in the file's units
   long long missing = 0;      ///< number of n/a cells
 };
@@ -151,7 +151,8 @@ struct WriteOptions
  * Parent folders are created. Throws Error on failure (unwritable path, a unit
  * unknown for its type, a signal whose size does not match the time column).
  */
-void write(const std::string& motionTsvPath, const SignalTable& table, const WriteOptions& options = {});
+void write(
+  const std::string& motionTsvPath, const SignalTable& table, const WriteOptions& options = {});
 
 /// Shortest decimal form of `v` that std::from_chars reads back bit-identically
 /// ("n/a" for NaN).

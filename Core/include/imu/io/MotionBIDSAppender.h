@@ -48,7 +48,8 @@ public:
   /// them. Returns the lines now in the file: all of them, or on failure
   /// (`why`: the file and the system's reason) the ones that fitted, the
   /// part of a line that did not being cut back.
-  std::size_t appendLines(const std::string& text, const std::vector<std::size_t>& lineEnds, std::string& why);
+  std::size_t appendLines(
+    const std::string& text, const std::vector<std::size_t>& lineEnds, std::string& why);
 
   /// Closes motion.tsv (every batch was synced when written).
   void close();
@@ -60,8 +61,8 @@ public:
   /// Rewrites the sidecar `jsonPath` atomically: without RecordingDuration
   /// (final = false, a recording still growing), or with `duration` seconds
   /// and the `counts` members added (final = true). Throws bids::Error.
-  static void rewriteSidecar(
-    const std::string& jsonPath, bool final, double duration, const std::map<std::string, std::uint64_t>& counts);
+  static void rewriteSidecar(const std::string& jsonPath, bool final, double duration,
+    const std::map<std::string, std::uint64_t>& counts);
 
   /// Adds the recording to the subject's scans.tsv (`scansName`, acq_time
   /// now, UTC) and the subject to the root's participants.tsv, each unless

@@ -40,8 +40,8 @@ double hostNow();
 /// One tracked point as the driver found it.
 struct DeviceInfo
 {
-  std::string id;      ///< stable device id, e.g. the XBus device id "037004F2" or "trigno3"
-  std::string point;   ///< tracked-point name in the output (default: from the mapping, else the id)
+  std::string id;    ///< stable device id, e.g. the XBus device id "037004F2" or "trigno3"
+  std::string point; ///< tracked-point name in the output (default: from the mapping, else the id)
   std::string product; ///< e.g. "MTi-30", "Trigno Avanti", "virtual"
 };
 
@@ -57,7 +57,8 @@ struct Sample
   std::array<double, 3> acc{ { 0, 0, 0 } }; ///< m/s^2, sensor axes
   std::array<double, 3> gyr{ { 0, 0, 0 } }; ///< rad/s
   std::array<double, 3> mag{ { 0, 0, 0 } }; ///< uT or the device's unit (DriverInfo::magUnit)
-  std::array<double, 4> quat{ { 1, 0, 0, 0 } }; ///< w, x, y, z, sensor-to-ENU (device's own estimate)
+  std::array<double, 4> quat{ { 1, 0, 0,
+    0 } }; ///< w, x, y, z, sensor-to-ENU (device's own estimate)
 };
 
 /// Something the user must hear about (shown as a warning in ParaView).
@@ -71,13 +72,14 @@ struct Event
     /// A lost device (or a device that may be one) is back on the bus but its
     /// handshake failed (e.g. it stopped answering mid-way); retried, said once.
     RejoinFailed,
-    Timeout,        ///< a device sent nothing for the stall timeout
-    PacketError,    ///< malformed / bad-checksum / unknown packets were skipped (counts in message)
-    Error,          ///< the stream cannot go on
+    Timeout,     ///< a device sent nothing for the stall timeout
+    PacketError, ///< malformed / bad-checksum / unknown packets were skipped (counts in message)
+    Error,       ///< the stream cannot go on
     /// The recording (or raw capture) could not be written (disk full, file-size
     /// limit, I/O error); streaming goes on, rows are held or counted (LiveSession.h).
     RecordingFault,
-    RecordingResumed, ///< the recording is written again after a RecordingFault (what was lost in message)
+    RecordingResumed, ///< the recording is written again after a RecordingFault (what was lost in
+                      ///< message)
     /// Samples that reached the session but not the window and the recording:
     /// the queue overflowed (the consumer did not poll for about 2 s of
     /// stream) or a sample came later than MaxLag (counts in message).
@@ -109,9 +111,9 @@ public:
 /// Counters a driver keeps (monotonic since start()).
 struct DriverStats
 {
-  std::uint64_t samples = 0;        ///< samples delivered
-  std::uint64_t packetErrors = 0;   ///< packets skipped (bad checksum, length, id, truncated...)
-  std::uint64_t counterGaps = 0;    ///< samples missing by the device counters
+  std::uint64_t samples = 0;      ///< samples delivered
+  std::uint64_t packetErrors = 0; ///< packets skipped (bad checksum, length, id, truncated...)
+  std::uint64_t counterGaps = 0;  ///< samples missing by the device counters
   std::uint64_t timeouts = 0;
   std::uint64_t deviceLosses = 0;
 };
@@ -163,7 +165,7 @@ class Assembler
 public:
   struct Row
   {
-    std::int64_t index = 0;                 ///< sample index in the session (time = index / rate)
+    std::int64_t index = 0;                  ///< sample index in the session (time = index / rate)
     std::vector<std::array<double, 9>> data; ///< per device: acc, gyr, mag (NaN when missing)
     std::vector<std::array<double, 4>> quat; ///< per device: device orientation (NaN when missing)
   };

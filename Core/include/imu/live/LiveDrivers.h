@@ -157,7 +157,7 @@ private:
   };
   std::vector<DeviceSignals> Signals;
   std::vector<std::unique_ptr<xbus::Parser>> Parsers; ///< one per device, worker thread only
-  xbus::ParserStats Decoded; ///< summed counters, under StatsMutex
+  xbus::ParserStats Decoded;                          ///< summed counters, under StatsMutex
   std::uint64_t Undecodable = 0; ///< frames that failed decodeMTData2 or had another MID
   // Scratch of the worker thread.
   Sink* CurrentSink = nullptr;

@@ -50,14 +50,13 @@
 // biomechanist expects of a Motion-BIDS file: one uniform time base with the
 // missing samples marked n/a (the reader counts them), never rows silently
 // left out and never a time column that jumps. The same holds for rows the
-// recorder could not keep up with, and for any row index it never received. If the disk is still full at
-// stop(), the held rows are counted as not recorded and the sidecar keeps
-// its streaming form if it cannot be replaced. SIGXFSZ, which the kernel
-// sends to a thread writing past RLIMIT_FSIZE and whose default action ends
-// the process, is blocked in the recorder's thread (and around the raw
-// capture's writes): the write then fails with EFBIG, handled like a full
-// disk. The raw capture stops at its first fault (its file is cut back to
-// the last whole record, reported once); the Motion-BIDS recording goes on.
+// recorder could not keep up with, and for any row index it never received. If the disk is still
+// full at stop(), the held rows are counted as not recorded and the sidecar keeps its streaming
+// form if it cannot be replaced. SIGXFSZ, which the kernel sends to a thread writing past
+// RLIMIT_FSIZE and whose default action ends the process, is blocked in the recorder's thread (and
+// around the raw capture's writes): the write then fails with EFBIG, handled like a full disk. The
+// raw capture stops at its first fault (its file is cut back to the last whole record, reported
+// once); the Motion-BIDS recording goes on.
 //
 // THREADS: onSample/onEvent/onRawBytes may be called from any thread; start,
 // stop, poll, waitForRows, window and the getters from one consumer thread at
@@ -107,10 +106,10 @@ struct SessionOptions
   std::string mapping;
   /// Root of the Motion-BIDS dataset to record into; empty = no recording.
   std::string recordingDirectory;
-  std::string subject = "01"; ///< BIDS sub label (letters and digits)
-  std::string session;        ///< BIDS ses label, may be empty
-  std::string task = "live";  ///< BIDS task label
-  std::string run;            ///< BIDS run index (digits); empty = first free
+  std::string subject = "01";         ///< BIDS sub label (letters and digits)
+  std::string session;                ///< BIDS ses label, may be empty
+  std::string task = "live";          ///< BIDS task label
+  std::string run;                    ///< BIDS run index (digits); empty = first free
   std::string trackingSystem = "imu"; ///< tracksys label
   /// Also write every device byte with its arrival time beside the recording
   /// (..._raw.xbuscap, the format of imu/live/xbus/XBusCapture.h, flushed like the
@@ -237,7 +236,6 @@ public:
   static constexpr int Fields = 13;
 
 private:
-
   SessionOptions Options; ///< for the next start()
   SessionOptions Active;  ///< of the running session
 
@@ -276,7 +274,8 @@ private:
   /// Per device and signal group (acc, gyr, mag, quat) a block of RingRows x
   /// components, at (device * Fields + 3 * group) * RingRows.
   std::vector<double> Ring;
-  std::vector<long long> RingMissing; ///< NaN cells in the window per channel (device * Fields + field)
+  std::vector<long long>
+    RingMissing; ///< NaN cells in the window per channel (device * Fields + field)
   std::vector<double> RingArrival;  ///< per slot
   std::vector<double> RingInWindow; ///< per slot
   std::int64_t NextIndex = 0;       ///< session index of the next row (= rows produced)

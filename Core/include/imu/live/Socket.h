@@ -31,7 +31,8 @@ bool makePipe(int fds[2]);
 /// Connects to host:port within timeout seconds; returns the (non-blocking)
 /// socket or -1 with the reason in error. A byte on wakeFd ends the wait
 /// (throws Interrupted).
-int connectTcp(const std::string& host, int port, double timeout, std::string& error, int wakeFd = -1);
+int connectTcp(
+  const std::string& host, int port, double timeout, std::string& error, int wakeFd = -1);
 /// Sends all bytes within timeout seconds; false on error or timeout.
 bool sendAll(int fd, const std::string& data, double timeout);
 /// A listening socket on 127.0.0.1 at `port` (0: the system chooses, and

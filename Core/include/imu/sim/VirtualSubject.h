@@ -96,14 +96,13 @@
 // stops at rest). Three random harmonics (whole periods of tau_end) on each of
 // chi, psi and theta make the motion irregular and vanish at both ends, so the
 // sensor ends exactly as it started, flat on the same face. The bound
-// |omega| <= |chi'| + |theta'| + |psi'| is kept <= 3 rad/s (hand rotation). The sensor is lifted 15 cm off its place with the
-// same ramp and wanders a little (three sines of up to 2 cm per axis) while
-// rotating. Sensor errors, drift and noise are as in every task and the truth
-// (Result::truth) is the same per seed for every task (a calibration from
-// task 4 applies to tasks 0-3 of the same seed); the mounting misalignment
-// has no effect off the body (its truth is still reported). The magnetic
-// disturbance acts by the sensors' actual positions on and above the table.
-// Orientation output: the sensors' true orientations.
+// |omega| <= |chi'| + |theta'| + |psi'| is kept <= 3 rad/s (hand rotation). The sensor is lifted 15
+// cm off its place with the same ramp and wanders a little (three sines of up to 2 cm per axis)
+// while rotating. Sensor errors, drift and noise are as in every task and the truth (Result::truth)
+// is the same per seed for every task (a calibration from task 4 applies to tasks 0-3 of the same
+// seed); the mounting misalignment has no effect off the body (its truth is still reported). The
+// magnetic disturbance acts by the sensors' actual positions on and above the table. Orientation
+// output: the sensors' true orientations.
 //
 // Same options and seed give identical output.
 #ifndef imu_VirtualSubject_h
@@ -162,34 +161,35 @@ body::SegmentLengths resolveLengths(const BodyDimensions& d);
 /// (MPU-9250-class: 16-bit, +-2000 deg/s, +-16 g, AK8963-class magnetometer).
 struct SensorErrors
 {
-  bool ideal = false;                        ///< true: no error at all
-  double gyroNoiseDensity = 1.75e-4;         ///< rad/s/sqrt(Hz) (0.01 deg/s/sqrt(Hz))
-  double gyroBiasStd = 8.7e-3;               ///< rad/s (0.5 deg/s)
-  double gyroBiasRandomWalk = 3.0e-5;        ///< rad/s/sqrt(s)
-  double gyroFullScale = 2000.0 * M_PI / 180.0;            ///< rad/s
-  double gyroLSB = 2000.0 / 32768.0 * M_PI / 180.0;        ///< rad/s
-  double accelNoiseDensity = 2.0e-3;         ///< m/s^2/sqrt(Hz) (about 200 ug/sqrt(Hz))
-  double accelBiasStd = 0.05;                ///< m/s^2
-  double accelFullScale = 16.0 * kGravity;   ///< m/s^2
-  double accelLSB = 16.0 * kGravity / 32768.0; ///< m/s^2
-  double magHardIronStd = 10.0;              ///< uT
-  double magSoftIronStd = 0.02;              ///< dimensionless
-  double magNoiseStd = 0.3;                  ///< uT per sample
-  double magFullScale = 4900.0;              ///< uT
-  double magLSB = 0.15;                      ///< uT
+  bool ideal = false;                               ///< true: no error at all
+  double gyroNoiseDensity = 1.75e-4;                ///< rad/s/sqrt(Hz) (0.01 deg/s/sqrt(Hz))
+  double gyroBiasStd = 8.7e-3;                      ///< rad/s (0.5 deg/s)
+  double gyroBiasRandomWalk = 3.0e-5;               ///< rad/s/sqrt(s)
+  double gyroFullScale = 2000.0 * M_PI / 180.0;     ///< rad/s
+  double gyroLSB = 2000.0 / 32768.0 * M_PI / 180.0; ///< rad/s
+  double accelNoiseDensity = 2.0e-3;                ///< m/s^2/sqrt(Hz) (about 200 ug/sqrt(Hz))
+  double accelBiasStd = 0.05;                       ///< m/s^2
+  double accelFullScale = 16.0 * kGravity;          ///< m/s^2
+  double accelLSB = 16.0 * kGravity / 32768.0;      ///< m/s^2
+  double magHardIronStd = 10.0;                     ///< uT
+  double magSoftIronStd = 0.02;                     ///< dimensionless
+  double magNoiseStd = 0.3;                         ///< uT per sample
+  double magFullScale = 4900.0;                     ///< uT
+  double magLSB = 0.15;                             ///< uT
 };
 
 /// Earth's field and an optional local disturbance.
 struct MagneticEnvironment
 {
-  double horizontal = 22.0;       ///< uT
-  double inclinationDeg = 62.35;  ///< dip below the horizon (+ down); 22 uT & 62.35 deg -> (0, 22, -42)
-  double declinationDeg = 0.0;    ///< horizontal field east of North
-  Eigen::Vector3d disturbance = Eigen::Vector3d::Zero();          ///< uT, earth frame
+  double horizontal = 22.0; ///< uT
+  double inclinationDeg =
+    62.35; ///< dip below the horizon (+ down); 22 uT & 62.35 deg -> (0, 22, -42)
+  double declinationDeg = 0.0;                           ///< horizontal field east of North
+  Eigen::Vector3d disturbance = Eigen::Vector3d::Zero(); ///< uT, earth frame
   Eigen::Vector3d disturbanceCentre = Eigen::Vector3d(0, 0, 1.0); ///< m, earth frame
-  double disturbanceRadius = 0.0; ///< m; <= 0: every sensor
-  double disturbanceStart = 0.0;  ///< s
-  double disturbanceEnd = 0.0;    ///< s; <= start: the whole trial
+  double disturbanceRadius = 0.0;                                 ///< m; <= 0: every sensor
+  double disturbanceStart = 0.0;                                  ///< s
+  double disturbanceEnd = 0.0;                                    ///< s; <= start: the whole trial
   /// The undisturbed field in the earth frame (ENU, uT).
   Eigen::Vector3d earthField() const;
 };
@@ -215,11 +215,11 @@ struct Options
 {
   Task task = Task::ShoulderAbduction;
   int repetitions = 10;
-  double speed = 1.0;             ///< 1: one repetition takes about 4 s
+  double speed = 1.0; ///< 1: one repetition takes about 4 s
   unsigned int seed = 1;
-  double samplingRate = 60.0;     ///< IMU rate, Hz (the thesis's system)
-  double headingDeg = 0.0;        ///< facing, deg clockwise from North
-  bool includeHead = false;       ///< the optional 17th sensor
+  double samplingRate = 60.0;       ///< IMU rate, Hz (the thesis's system)
+  double headingDeg = 0.0;          ///< facing, deg clockwise from North
+  bool includeHead = false;         ///< the optional 17th sensor
   double amplitudeVariation = 0.03; ///< relative std of repetition amplitudes
   double timingVariation = 0.05;    ///< relative std of repetition durations
   bool naturalMotion = true;        ///< slight motion of the other joints
@@ -235,9 +235,9 @@ struct Options
 struct SensorTruth
 {
   std::string point;
-  Eigen::Vector3d gyroBias = Eigen::Vector3d::Zero();   ///< rad/s at t = 0 (drifts afterwards)
-  Eigen::Vector3d accelBias = Eigen::Vector3d::Zero();  ///< m/s^2
-  Eigen::Vector3d magHardIron = Eigen::Vector3d::Zero(); ///< uT
+  Eigen::Vector3d gyroBias = Eigen::Vector3d::Zero();        ///< rad/s at t = 0 (drifts afterwards)
+  Eigen::Vector3d accelBias = Eigen::Vector3d::Zero();       ///< m/s^2
+  Eigen::Vector3d magHardIron = Eigen::Vector3d::Zero();     ///< uT
   Eigen::Matrix3d magSoftIron = Eigen::Matrix3d::Identity(); ///< S in S m + h
   Eigen::Quaterniond misalignment = Eigen::Quaterniond::Identity(); ///< actual = nominal * this
 };
@@ -251,7 +251,7 @@ struct Result
   SignalTable markers;      ///< time, <marker>_POS at markers.rate
   SignalTable jointCentres; ///< time, <landmark>_POS at samplingRate
   std::vector<SensorTruth> truth;
-  double duration = 0.0;    ///< s; rows = floor(duration * rate)
+  double duration = 0.0;                                ///< s; rows = floor(duration * rate)
   Eigen::Vector3d earthField = Eigen::Vector3d::Zero(); ///< uT, ENU
 };
 
@@ -266,13 +266,13 @@ struct Phase
     Clap,
     Repetition
   } kind;
-  double start;     ///< s
-  double up;        ///< s, duration of the movement out
-  double hold;      ///< s
-  double down;      ///< s, duration of the movement back
-  double amplitude; ///< factor on the nominal amplitude
-  double amplitude2;///< second factor (task C: knee)
-  int side;         ///< task C: +1 right, -1 left; else 0
+  double start;      ///< s
+  double up;         ///< s, duration of the movement out
+  double hold;       ///< s
+  double down;       ///< s, duration of the movement back
+  double amplitude;  ///< factor on the nominal amplitude
+  double amplitude2; ///< second factor (task C: knee)
+  int side;          ///< task C: +1 right, -1 left; else 0
   double end() const { return start + up + hold + down; }
 };
 
@@ -305,11 +305,11 @@ public:
   /// True kinematics of one sensor at time t.
   struct SensorKinematics
   {
-    Eigen::Matrix3d R;              ///< sensor-to-earth
-    Eigen::Vector3d position;       ///< m, earth
-    Eigen::Vector3d angularVelocity;///< rad/s, sensor axes
-    Eigen::Vector3d acceleration;   ///< m/s^2, earth
-    Eigen::Vector3d specificForce;  ///< m/s^2, sensor axes: R^T (a - g)
+    Eigen::Matrix3d R;               ///< sensor-to-earth
+    Eigen::Vector3d position;        ///< m, earth
+    Eigen::Vector3d angularVelocity; ///< rad/s, sensor axes
+    Eigen::Vector3d acceleration;    ///< m/s^2, earth
+    Eigen::Vector3d specificForce;   ///< m/s^2, sensor axes: R^T (a - g)
   };
   /// All sensors at time t (derivatives by finite differences of the pose, see above).
   std::vector<SensorKinematics> sensors(double t) const;
@@ -336,10 +336,10 @@ private:
   {
     Eigen::Matrix3d rest = Eigen::Matrix3d::Identity(); ///< on the table
     Eigen::Vector3d site = Eigen::Vector3d::Zero();     ///< on the table (m)
-    double tiltAzimuth = 0.0; ///< psi0 (rad)
-    double spinTurns = 0.0;   ///< n (signed)
-    std::array<std::array<Harmonic, 3>, 3> angle{}; ///< on chi, psi, theta
-    std::array<std::array<Harmonic, 3>, 3> wobble{}; ///< on earth x, y, z
+    double tiltAzimuth = 0.0;                           ///< psi0 (rad)
+    double spinTurns = 0.0;                             ///< n (signed)
+    std::array<std::array<Harmonic, 3>, 3> angle{};     ///< on chi, psi, theta
+    std::array<std::array<Harmonic, 3>, 3> wobble{};    ///< on earth x, y, z
   };
   /// Warped clock of the rotation: tau (s) and its rate at t.
   void calibrationClock(double t, double& tau, double& rate) const;
@@ -361,8 +361,8 @@ private:
   std::vector<body::Segment> SensorSegment;
   std::vector<Eigen::Vector3d> SensorSite;
   std::vector<CalibrationMotion> Calib; ///< task 4 only
-  double CalibRamp = 0.0;   ///< s, clock ramp at both ends of the rotation
-  double CalibTauEnd = 0.0; ///< s, tau at the end of the rotation
+  double CalibRamp = 0.0;               ///< s, clock ramp at both ends of the rotation
+  double CalibTauEnd = 0.0;             ///< s, tau at the end of the rotation
 };
 
 /// Runs the whole trial. Throws std::invalid_argument for bad options and

@@ -39,8 +39,6 @@ using namespace net;
 namespace
 {
 
-
-
 std::string formatSeconds(double s)
 {
   char buf[32];
@@ -56,8 +54,8 @@ std::string formatSeconds(double s)
 struct TrignoDriver::Connection
 {
   int cmd = -1, aux = -1, emg = -1;
-  std::string cmdBuffer;            ///< received command-port bytes not yet a reply
-  std::size_t emgPending = 0;       ///< bytes of a partial EMG frame
+  std::string cmdBuffer;      ///< received command-port bytes not yet a reply
+  std::size_t emgPending = 0; ///< bytes of a partial EMG frame
 };
 
 TrignoDriver::TrignoDriver(TrignoOptions options)
@@ -196,11 +194,13 @@ std::string readReply(int fd, std::string& buffer, double timeout, int wakeFd,
       const ssize_t n = ::recv(fd, chunk, sizeof(chunk), 0);
       if (n == 0)
       {
-        throw DriverError("Delsys Trigno at " + where + ": the server closed the connection (waiting for the answer to " + what + ")");
+        throw DriverError("Delsys Trigno at " + where +
+          ": the server closed the connection (waiting for the answer to " + what + ")");
       }
       if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)
       {
-        throw DriverError("Delsys Trigno at " + where + ": " + std::strerror(errno) + " (waiting for the answer to " + what + ")");
+        throw DriverError("Delsys Trigno at " + where + ": " + std::strerror(errno) +
+          " (waiting for the answer to " + what + ")");
       }
       if (n > 0)
       {
@@ -223,8 +223,10 @@ void TrignoDriver::handshake(Connection& c, bool first)
   {
     throw DriverError("Delsys Trigno: cannot connect to the command port " + where + ": " + error);
   }
-  const std::string greeting = trimTrignoReply(readReply(c.cmd, c.cmdBuffer, o.replyTimeout, wake, "the connection (greeting)", where));
-  auto ask = [&](const std::string& command) {
+  const std::string greeting = trimTrignoReply(
+    readReply(c.cmd, c.cmdBuffer, o.replyTimeout, wake, "the connection (greeting)", where));
+  auto ask = [&](const std::string& command)
+  {
     if (!sendAll(c.cmd, command + TrignoTerminator, o.replyTimeout))
     {
       throw DriverError("Delsys Trigno at " + where + ": cannot send " + command);
@@ -243,7 +245,8 @@ void TrignoDriver::handshake(Connection& c, bool first)
   }
   // Between the queries and START: the rate must not have changed across a
   // reconnection, and the data ports are connected.
-  auto connectData = [&](const TrignoSetup& setup) {
+  auto connectData = [&](const TrignoSetup& setup)
+  {
     if (!first)
     {
       const double before = this->rate();
@@ -256,14 +259,16 @@ void TrignoDriver::handshake(Connection& c, bool first)
     c.aux = connectTcp(o.host, o.auxPort, o.connectTimeout, error, wake);
     if (c.aux < 0)
     {
-      throw DriverError("Delsys Trigno: cannot connect to the auxiliary data port " + this->endpoint(o.auxPort) + ": " + error);
+      throw DriverError("Delsys Trigno: cannot connect to the auxiliary data port " +
+        this->endpoint(o.auxPort) + ": " + error);
     }
     if (o.emgPort > 0)
     {
       c.emg = connectTcp(o.host, o.emgPort, o.connectTimeout, error, wake);
       if (c.emg < 0)
       {
-        throw DriverError("Delsys Trigno: cannot connect to the EMG data port " + this->endpoint(o.emgPort) + ": " + error);
+        throw DriverError("Delsys Trigno: cannot connect to the EMG data port " +
+          this->endpoint(o.emgPort) + ": " + error);
       }
     }
   };
@@ -295,21 +300,25 @@ void TrignoDriver::start(Sink& sink)
   }
   const TrignoOptions& o = this->Options;
   auto validPort = [](int p) { return p >= 1 && p <= 65535; };
-  if (!validPort(o.commandPort) || !validPort(o.auxPort) || (o.emgPort != 0 && !validPort(o.emgPort)))
+  if (!validPort(o.commandPort) || !validPort(o.auxPort) ||
+    (o.emgPort != 0 && !validPort(o.emgPort)))
   {
-    throw DriverError("Delsys Trigno: a port is outside 1..65535 (command " + std::to_string(o.commandPort) +
-      ", aux " + std::to_string(o.auxPort) + ", EMG " + std::to_string(o.emgPort) + ")");
+    throw DriverError("Delsys Trigno: a port is outside 1..65535 (command " +
+      std::to_string(o.commandPort) + ", aux " + std::to_string(o.auxPort) + ", EMG " +
+      std::to_string(o.emgPort) + ")");
   }
   for (std::size_t i = 0; i < o.sensors.size(); ++i)
   {
     if (o.sensors[i] < 1 || o.sensors[i] > TrignoSlots)
     {
-      throw DriverError("Delsys Trigno: sensor " + std::to_string(o.sensors[i]) + " is outside 1..16");
+      throw DriverError(
+        "Delsys Trigno: sensor " + std::to_string(o.sensors[i]) + " is outside 1..16");
     }
-    if (std::find(o.sensors.begin(), o.sensors.begin() + static_cast<std::ptrdiff_t>(i), o.sensors[i]) !=
-      o.sensors.begin() + static_cast<std::ptrdiff_t>(i))
+    if (std::find(o.sensors.begin(), o.sensors.begin() + static_cast<std::ptrdiff_t>(i),
+          o.sensors[i]) != o.sensors.begin() + static_cast<std::ptrdiff_t>(i))
     {
-      throw DriverError("Delsys Trigno: sensor " + std::to_string(o.sensors[i]) + " is listed twice");
+      throw DriverError(
+        "Delsys Trigno: sensor " + std::to_string(o.sensors[i]) + " is listed twice");
     }
   }
   for (double t : { o.connectTimeout, o.replyTimeout, o.stallTimeout, o.reconnectInterval })
@@ -411,8 +420,10 @@ void TrignoDriver::worker()
       }
       this->closeAll(c);
       ++this->DeviceLosses;
-      this->emit(Event::Kind::DeviceLost, "Delsys Trigno at " + this->endpoint(this->Options.commandPort) +
-        ": connection lost; reconnecting every " + formatSeconds(this->Options.reconnectInterval) + " s");
+      this->emit(Event::Kind::DeviceLost,
+        "Delsys Trigno at " + this->endpoint(this->Options.commandPort) +
+          ": connection lost; reconnecting every " +
+          formatSeconds(this->Options.reconnectInterval) + " s");
       std::string lastError;
       while (!this->StopRequested.load())
       {
@@ -477,27 +488,29 @@ bool TrignoDriver::streamUntilLost(Connection& c)
   // Grace for the aux bytes still in flight when the other ports ended.
   const double goneGrace = std::min(0.2, o.stallTimeout);
 
-  auto reportErrors = [&](double now, bool force) {
+  auto reportErrors = [&](double now, bool force)
+  {
     const std::uint64_t total = this->PacketErrors.load();
     if (total != reportedErrors && (force || now - lastErrorReport >= 1.0))
     {
-      this->emit(Event::Kind::PacketError, "Delsys Trigno at " + where + ": " +
-          std::to_string(total - reportedErrors) + " malformed sample(s) skipped (" +
-          std::to_string(total) + " in the session)");
+      this->emit(Event::Kind::PacketError,
+        "Delsys Trigno at " + where + ": " + std::to_string(total - reportedErrors) +
+          " malformed sample(s) skipped (" + std::to_string(total) + " in the session)");
       reportedErrors = total;
       lastErrorReport = now;
     }
   };
 
   // The connection is lost: a partial frame left is a truncated frame.
-  auto lost = [&](double now) {
+  auto lost = [&](double now)
+  {
     const std::size_t partial = aux.dropPartial();
     if (partial > 0)
     {
       ++this->PacketErrors;
-      this->emit(Event::Kind::PacketError, "Delsys Trigno at " + where + ": truncated frame (" +
-          std::to_string(partial) + " of " + std::to_string(TrignoAuxFrameBytes) +
-          " bytes) at the end of the connection");
+      this->emit(Event::Kind::PacketError,
+        "Delsys Trigno at " + where + ": truncated frame (" + std::to_string(partial) + " of " +
+          std::to_string(TrignoAuxFrameBytes) + " bytes) at the end of the connection");
       reportedErrors = this->PacketErrors.load();
     }
     reportErrors(now, true);
@@ -576,10 +589,12 @@ bool TrignoDriver::streamUntilLost(Connection& c)
         }
         // Counted per sample, as they are delivered (stats() is read meanwhile).
         const TrignoAuxDecoder::Counts counts =
-          aux.feed(chunk.data(), static_cast<std::size_t>(k), now, [this](const Sample& s) {
-            this->TheSink->onSample(s);
-            ++this->Samples;
-          });
+          aux.feed(chunk.data(), static_cast<std::size_t>(k), now,
+            [this](const Sample& s)
+            {
+              this->TheSink->onSample(s);
+              ++this->Samples;
+            });
         this->PacketErrors += counts.packetErrors;
         this->CounterGaps += counts.counterGaps;
         reportErrors(now, false);
@@ -593,8 +608,8 @@ bool TrignoDriver::streamUntilLost(Connection& c)
     {
       stalled = true;
       ++this->Timeouts;
-      this->emit(Event::Kind::Timeout, "Delsys Trigno at " + where + ": no data for " +
-          formatSeconds(o.stallTimeout) + " s");
+      this->emit(Event::Kind::Timeout,
+        "Delsys Trigno at " + where + ": no data for " + formatSeconds(o.stallTimeout) + " s");
     }
   }
   return false;

@@ -42,14 +42,14 @@ std::string printable(const std::string& s)
 bool isPrintable(const std::string& s)
 {
   return std::all_of(s.begin(), s.end(),
-    [](char c) { return static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7F; });
+    [](char c)
+    { return static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7F; });
 }
 
 /// Parses a whole string as a finite double (C locale digits only).
 bool parseNumber(const std::string& s, double& value)
 {
-  if (s.empty() || s.size() > 40 ||
-    s.find_first_not_of("0123456789.+-eE") != std::string::npos)
+  if (s.empty() || s.size() > 40 || s.find_first_not_of("0123456789.+-eE") != std::string::npos)
   {
     return false;
   }
@@ -131,7 +131,8 @@ std::vector<std::pair<int, std::string>> parseTrignoMapping(const std::string& m
     }
     if (point.empty() || !isPrintable(point) || point.find_first_of(" \t,;=") != std::string::npos)
     {
-      throw DriverError("Delsys Trigno: mapping entry '" + printable(e.text) + "' has no valid point name");
+      throw DriverError(
+        "Delsys Trigno: mapping entry '" + printable(e.text) + "' has no valid point name");
     }
     for (const auto& p : out)
     {
@@ -159,14 +160,15 @@ std::string trimTrignoReply(const std::string& s)
   return s.substr(b, s.find_last_not_of(ws) - b + 1);
 }
 
-bool takeTrignoReply(std::string& buffer, std::string& reply, const std::string& what, const std::string& where)
+bool takeTrignoReply(
+  std::string& buffer, std::string& reply, const std::string& what, const std::string& where)
 {
   const std::size_t terminator = std::strlen(Terminator);
   const auto end = buffer.find(Terminator);
   // A terminator starting within the first MaxReplyBytes + 1 bytes ends an
   // acceptable reply; without one there, no acceptable reply can follow.
-  const bool tooLong = end == std::string::npos ? buffer.size() >= MaxReplyBytes + terminator
-                                                : end > MaxReplyBytes;
+  const bool tooLong =
+    end == std::string::npos ? buffer.size() >= MaxReplyBytes + terminator : end > MaxReplyBytes;
   if (tooLong)
   {
     throw DriverError("Delsys Trigno at " + where + ": the answer to " + what + " exceeds " +
@@ -187,14 +189,16 @@ TrignoSetup negotiateTrigno(const std::string& greeting, const std::vector<int>&
 {
   if (greeting.rfind(TrignoGreetingPrefix, 0) != 0)
   {
-    throw DriverError("Delsys Trigno at " + where + ": unexpected greeting '" + printable(greeting) +
-      "' (is this a Trigno Control Utility?)");
+    throw DriverError("Delsys Trigno at " + where + ": unexpected greeting '" +
+      printable(greeting) + "' (is this a Trigno Control Utility?)");
   }
-  auto bad = [&](const std::string& command, const std::string& reply, const std::string& expected) {
-    return DriverError("Delsys Trigno at " + where + ": " + command + " answered '" + printable(reply) +
-      "' (expected " + expected + ")");
+  auto bad = [&](const std::string& command, const std::string& reply, const std::string& expected)
+  {
+    return DriverError("Delsys Trigno at " + where + ": " + command + " answered '" +
+      printable(reply) + "' (expected " + expected + ")");
   };
-  auto yesNo = [&](const std::string& command) {
+  auto yesNo = [&](const std::string& command)
+  {
     const std::string r = ask(command);
     if (r == "YES")
     {
@@ -229,7 +233,8 @@ TrignoSetup negotiateTrigno(const std::string& greeting, const std::vector<int>&
     {
       if (!yesNo("SENSOR " + std::to_string(n) + " PAIRED?"))
       {
-        throw DriverError("Delsys Trigno at " + where + ": sensor " + std::to_string(n) + " is not paired");
+        throw DriverError(
+          "Delsys Trigno at " + where + ": sensor " + std::to_string(n) + " is not paired");
       }
     }
   }
@@ -237,8 +242,9 @@ TrignoSetup negotiateTrigno(const std::string& greeting, const std::vector<int>&
   {
     const std::string command = "SENSOR " + std::to_string(n) + " TYPE?";
     const std::string r = ask(command);
-    if (r.empty() || r.size() > 8 || r.find_first_not_of(
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789") != std::string::npos)
+    if (r.empty() || r.size() > 8 ||
+      r.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789") !=
+        std::string::npos)
     {
       throw bad(command, r, "a sensor type letter");
     }
@@ -257,7 +263,8 @@ TrignoSetup negotiateTrigno(const std::string& greeting, const std::vector<int>&
     const std::string r = ask(command);
     if (r.find("INVALID") != std::string::npos)
     {
-      setup.notes.push_back(std::string("the server does not know '") + command + "' (a legacy server)");
+      setup.notes.push_back(
+        std::string("the server does not know '") + command + "' (a legacy server)");
     }
     else if (r.find("OK") == std::string::npos)
     {
@@ -271,7 +278,8 @@ TrignoSetup negotiateTrigno(const std::string& greeting, const std::vector<int>&
     const std::string r = ask("FRAME INTERVAL?");
     if (r.find("INVALID") != std::string::npos)
     {
-      setup.notes.push_back("the server does not know 'FRAME INTERVAL?': the legacy 13.5 ms frame is assumed");
+      setup.notes.push_back(
+        "the server does not know 'FRAME INTERVAL?': the legacy 13.5 ms frame is assumed");
     }
     else if (!parseNumber(r, interval) || !(interval > 0.0) || interval > 10.0)
     {
@@ -282,9 +290,11 @@ TrignoSetup negotiateTrigno(const std::string& greeting, const std::vector<int>&
     const std::string r = ask("MAX SAMPLES AUX?");
     if (r.find("INVALID") != std::string::npos)
     {
-      setup.notes.push_back("the server does not know 'MAX SAMPLES AUX?': the legacy 2 samples per frame are assumed");
+      setup.notes.push_back(
+        "the server does not know 'MAX SAMPLES AUX?': the legacy 2 samples per frame are assumed");
     }
-    else if (!parseNumber(r, perFrame) || perFrame < 1 || perFrame > 1000 || perFrame != std::floor(perFrame))
+    else if (!parseNumber(r, perFrame) || perFrame < 1 || perFrame > 1000 ||
+      perFrame != std::floor(perFrame))
     {
       throw bad("MAX SAMPLES AUX?", r, "a number of samples per frame");
     }
@@ -292,8 +302,8 @@ TrignoSetup negotiateTrigno(const std::string& greeting, const std::vector<int>&
   setup.rate = perFrame / interval;
   if (!(setup.rate >= 1.0 && setup.rate <= 10000.0))
   {
-    throw DriverError("Delsys Trigno at " + where + ": auxiliary rate " + std::to_string(setup.rate) +
-      " Hz (MAX SAMPLES AUX / FRAME INTERVAL) is outside 1..10000 Hz");
+    throw DriverError("Delsys Trigno at " + where + ": auxiliary rate " +
+      std::to_string(setup.rate) + " Hz (MAX SAMPLES AUX / FRAME INTERVAL) is outside 1..10000 Hz");
   }
   if (beforeStart)
   {
@@ -318,7 +328,8 @@ std::vector<DeviceInfo> trignoDevices(const TrignoSetup& setup, const std::strin
   {
     DeviceInfo d;
     d.id = "trigno" + std::to_string(setup.slots[i]);
-    d.product = "Trigno sensor type " + (i < setup.types.size() ? setup.types[i] : std::string("?"));
+    d.product =
+      "Trigno sensor type " + (i < setup.types.size() ? setup.types[i] : std::string("?"));
     d.point = i < thesis.size() ? thesis[i] : d.id;
     for (const auto& m : entries)
     {
@@ -340,7 +351,8 @@ TrignoAuxDecoder::TrignoAuxDecoder(std::vector<int> slots, double rate)
   {
     if (n < 1 || n > TrignoSlots)
     {
-      throw std::invalid_argument("TrignoAuxDecoder: slot " + std::to_string(n) + " is outside 1..16");
+      throw std::invalid_argument(
+        "TrignoAuxDecoder: slot " + std::to_string(n) + " is outside 1..16");
     }
   }
   if (!(rate > 0.0) || !std::isfinite(rate))

@@ -56,8 +56,8 @@ std::string upper(std::string s)
   return s;
 }
 
-bool matches(const std::vector<std::pair<std::uint16_t, std::uint16_t>>& ids,
-  std::uint16_t vendor, std::uint16_t product)
+bool matches(const std::vector<std::pair<std::uint16_t, std::uint16_t>>& ids, std::uint16_t vendor,
+  std::uint16_t product)
 {
   for (const auto& id : ids)
   {
@@ -262,9 +262,8 @@ struct UsbXBusDriver::Impl
       d.previousParsers = p;
     }
     Device* dp = &d;
-    d.parser.reset(new xbus::Parser([this, dp](const xbus::Frame& f) {
-      this->onFrame(*dp, f, this->CurrentArrival);
-    }));
+    d.parser.reset(new xbus::Parser(
+      [this, dp](const xbus::Frame& f) { this->onFrame(*dp, f, this->CurrentArrival); }));
   }
   double CurrentArrival = 0.0;
 
@@ -292,9 +291,10 @@ struct UsbXBusDriver::Impl
     f.payload = payload;
     std::vector<std::uint8_t> bytes = xbus::encode(f);
     int sent = 0;
-    const unsigned timeoutMs = static_cast<unsigned>(std::max(1.0, this->Options.commandTimeout * 1000));
-    const int r = libusb_bulk_transfer(d.handle, d.epOut, bytes.data(), static_cast<int>(bytes.size()),
-      &sent, timeoutMs);
+    const unsigned timeoutMs =
+      static_cast<unsigned>(std::max(1.0, this->Options.commandTimeout * 1000));
+    const int r = libusb_bulk_transfer(
+      d.handle, d.epOut, bytes.data(), static_cast<int>(bytes.size()), &sent, timeoutMs);
     if (r != 0 || sent != static_cast<int>(bytes.size()))
     {
       throw DriverError(this->label(d) + ": sending " + xbus::midName(mid) + " failed (" +
@@ -303,13 +303,14 @@ struct UsbXBusDriver::Impl
   }
 
   /// Sends a command and waits for the reply MID; returns its payload.
-  std::vector<std::uint8_t> command(Device& d, std::uint8_t mid,
-    const std::vector<std::uint8_t>& payload, std::uint8_t replyMid)
+  std::vector<std::uint8_t> command(
+    Device& d, std::uint8_t mid, const std::vector<std::uint8_t>& payload, std::uint8_t replyMid)
   {
     d.replies.clear();
     this->send(d, mid, payload);
     const double deadline = hostNow() + this->Options.commandTimeout;
-    std::vector<unsigned char> buf(static_cast<std::size_t>(std::max(64, this->Options.transferSize)));
+    std::vector<unsigned char> buf(
+      static_cast<std::size_t>(std::max(64, this->Options.transferSize)));
     while (true)
     {
       for (std::size_t i = 0; i < d.replies.size(); ++i)
@@ -337,14 +338,16 @@ struct UsbXBusDriver::Impl
       }
       if (this->StopRequested)
       {
-        throw DriverError(this->label(d) + ": stopped while waiting for the reply to " + xbus::midName(mid));
+        throw DriverError(
+          this->label(d) + ": stopped while waiting for the reply to " + xbus::midName(mid));
       }
       int got = 0;
       // Read in slices of at most 100 ms so that stop() is never kept waiting
       // by a handshake (a rejoin runs on the worker thread).
-      const unsigned ms = static_cast<unsigned>(std::max(1.0, std::ceil(std::min(left, 0.1) * 1000)));
-      const int r = libusb_bulk_transfer(d.handle, d.epIn, buf.data(), static_cast<int>(buf.size()),
-        &got, ms);
+      const unsigned ms =
+        static_cast<unsigned>(std::max(1.0, std::ceil(std::min(left, 0.1) * 1000)));
+      const int r =
+        libusb_bulk_transfer(d.handle, d.epIn, buf.data(), static_cast<int>(buf.size()), &got, ms);
       if (got > 0)
       {
         this->feed(d, buf.data(), static_cast<std::size_t>(got), hostNow());
@@ -416,7 +419,8 @@ struct UsbXBusDriver::Impl
     {
       d.handle = nullptr;
       throw DriverError(this->label(d) + ": cannot open it (" + libusb_error_name(r) +
-        (r == LIBUSB_ERROR_ACCESS ? "; check the udev rules / permissions of /dev/bus/usb" : "") + ")");
+        (r == LIBUSB_ERROR_ACCESS ? "; check the udev rules / permissions of /dev/bus/usb" : "") +
+        ")");
     }
     r = libusb_claim_interface(d.handle, d.interfaceNumber);
     if (r != 0)
@@ -717,7 +721,8 @@ struct UsbXBusDriver::Impl
       bool inUse = this->Foreign.count(where) > 0;
       for (const auto& d : this->Devices)
       {
-        inUse = inUse || (d->state != State::Closed && d->bus == where.first && d->address == where.second);
+        inUse = inUse ||
+          (d->state != State::Closed && d->bus == where.first && d->address == where.second);
       }
       if (inUse)
       {
@@ -785,8 +790,10 @@ struct UsbXBusDriver::Impl
             os << "a matching USB device at bus " << where.first << " address " << where.second
                << " (perhaps a lost device back) could not be identified";
           }
-          os << ": " << what << ". It is tried again every " << formatSeconds(this->Options.hotplugInterval)
-             << "; unplug it and plug it in again if it stays " << (unanswered ? "silent" : "refused");
+          os << ": " << what << ". It is tried again every "
+             << formatSeconds(this->Options.hotplugInterval)
+             << "; unplug it and plug it in again if it stays "
+             << (unanswered ? "silent" : "refused");
           this->emit(Event::Kind::RejoinFailed, target ? target->index : -1, os.str());
         }
         this->closeProbe(probe);
@@ -883,7 +890,8 @@ struct UsbXBusDriver::Impl
         f.mid = xbus::mid::GoToConfig;
         auto bytes = xbus::encode(f);
         int sent = 0;
-        libusb_bulk_transfer(d->handle, d->epOut, bytes.data(), static_cast<int>(bytes.size()), &sent, 200);
+        libusb_bulk_transfer(
+          d->handle, d->epOut, bytes.data(), static_cast<int>(bytes.size()), &sent, 200);
       }
       if (d->state == State::Losing)
       {
@@ -897,7 +905,8 @@ struct UsbXBusDriver::Impl
       }
     }
     const double deadline = hostNow() + this->Options.stopTimeout;
-    auto pending = [this] {
+    auto pending = [this]
+    {
       int n = 0;
       for (auto& d : this->Devices)
       {
@@ -956,7 +965,8 @@ UsbXBusDriver::~UsbXBusDriver()
 std::vector<std::pair<std::uint16_t, std::uint16_t>> UsbXBusDriver::outputConfiguration(
   const UsbXBusOptions& options)
 {
-  const auto hz = static_cast<std::uint16_t>(std::lround(std::min(2000.0, std::max(1.0, options.rate))));
+  const auto hz =
+    static_cast<std::uint16_t>(std::lround(std::min(2000.0, std::max(1.0, options.rate))));
   std::vector<std::pair<std::uint16_t, std::uint16_t>> items;
   items.emplace_back(xbus::did::PacketCounter, 0xFFFF);
   items.emplace_back(xbus::did::SampleTimeFine, 0xFFFF);
@@ -1010,9 +1020,9 @@ std::vector<UsbXBusListing> listUsbXBusDevices(
     libusb_free_device_list(list, 1);
   }
   libusb_exit(ctx);
-  std::sort(out.begin(), out.end(), [](const UsbXBusListing& a, const UsbXBusListing& b) {
-    return std::make_pair(a.bus, a.address) < std::make_pair(b.bus, b.address);
-  });
+  std::sort(out.begin(), out.end(),
+    [](const UsbXBusListing& a, const UsbXBusListing& b)
+    { return std::make_pair(a.bus, a.address) < std::make_pair(b.bus, b.address); });
   return out;
 }
 
@@ -1028,12 +1038,14 @@ void UsbXBusDriver::start(Sink& sink)
   if (!(o.stallTimeout > 0) || !(o.commandTimeout > 0) || !(o.hotplugInterval > 0) ||
     !(o.errorReportInterval >= 0) || !(o.stopTimeout > 0))
   {
-    throw DriverError("USB XBus: stall timeout, command timeout, hot-plug interval and stop timeout "
-                      "must be positive (and the error report interval not negative)");
+    throw DriverError(
+      "USB XBus: stall timeout, command timeout, hot-plug interval and stop timeout "
+      "must be positive (and the error report interval not negative)");
   }
   if (!o.acceleration && !o.rateOfTurn && !o.magneticField && !o.quaternion)
   {
-    throw DriverError("USB XBus: no signal selected (acceleration, rate of turn, magnetic field, quaternion)");
+    throw DriverError(
+      "USB XBus: no signal selected (acceleration, rate of turn, magnetic field, quaternion)");
   }
   auto p = std::make_unique<Impl>();
   p->Options = this->Options;
@@ -1062,10 +1074,12 @@ void UsbXBusDriver::start(Sink& sink)
         found.push_back(list[i]);
       }
     }
-    std::sort(found.begin(), found.end(), [](libusb_device* a, libusb_device* b) {
-      return std::make_pair(libusb_get_bus_number(a), libusb_get_device_address(a)) <
-        std::make_pair(libusb_get_bus_number(b), libusb_get_device_address(b));
-    });
+    std::sort(found.begin(), found.end(),
+      [](libusb_device* a, libusb_device* b)
+      {
+        return std::make_pair(libusb_get_bus_number(a), libusb_get_device_address(a)) <
+          std::make_pair(libusb_get_bus_number(b), libusb_get_device_address(b));
+      });
     try
     {
       for (libusb_device* dev : found)

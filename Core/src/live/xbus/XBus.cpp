@@ -148,7 +148,8 @@ void writeValue(std::vector<std::uint8_t>& out, double v, Precision precision)
       }
       const std::int64_t fixed = static_cast<std::int64_t>(scaled);
       // Arithmetic split: frac = fixed mod 2^32 (non-negative), whole = floor.
-      const std::int64_t whole = (fixed >= 0) ? fixed / 4294967296LL : -((-fixed + 4294967295LL) / 4294967296LL);
+      const std::int64_t whole =
+        (fixed >= 0) ? fixed / 4294967296LL : -((-fixed + 4294967295LL) / 4294967296LL);
       const std::uint32_t frac = static_cast<std::uint32_t>(fixed - whole * 4294967296LL);
       put32(out, frac);
       put16(out, static_cast<std::uint16_t>(static_cast<std::int16_t>(whole)));
@@ -195,8 +196,8 @@ std::vector<std::uint8_t> encode(const Frame& frame)
   const std::size_t n = frame.payload.size();
   if (n > 0xFFFF)
   {
-    throw std::invalid_argument("XBus: payload of " + std::to_string(n) +
-      " bytes exceeds the protocol's 65535");
+    throw std::invalid_argument(
+      "XBus: payload of " + std::to_string(n) + " bytes exceeds the protocol's 65535");
   }
   std::vector<std::uint8_t> out;
   out.reserve(n + LongHeader + 1);
@@ -366,7 +367,8 @@ bool decodeMTData2(
   out = MTData2();
   const std::size_t n = payload.size();
   std::size_t pos = 0;
-  auto fail = [&](const std::string& why) {
+  auto fail = [&](const std::string& why)
+  {
     ++stats.malformedData;
     if (error)
     {
@@ -395,7 +397,8 @@ bool decodeMTData2(
     const std::uint16_t type = static_cast<std::uint16_t>(id & did::TypeMask);
     const Precision precision = static_cast<Precision>(id & 0x3);
     const unsigned coordinates = (id >> 2) & 0x3; // 0 ENU, 1 NED, 2 NWU
-    auto wrongSize = [&](std::size_t expected) {
+    auto wrongSize = [&](std::size_t expected)
+    {
       char idText[8];
       std::snprintf(idText, sizeof(idText), "0x%04X", id);
       return fail("item " + std::string(idText) + " at " + offsetText(pos) + " has " +
@@ -504,7 +507,8 @@ std::vector<std::uint8_t> encodeMTData2(const MTData2& data, Precision precision
   std::vector<std::uint8_t> out;
   const std::uint16_t format = static_cast<std::uint16_t>(precision);
   const std::size_t vs = valueSize(precision);
-  auto item = [&](std::uint16_t id, const double* values, int count) {
+  auto item = [&](std::uint16_t id, const double* values, int count)
+  {
     put16(out, static_cast<std::uint16_t>(id | format));
     out.push_back(static_cast<std::uint8_t>(vs * static_cast<std::size_t>(count)));
     for (int k = 0; k < count; ++k)

@@ -119,8 +119,8 @@ CaptureWriter::CaptureWriter(const std::string& path, const std::vector<live::De
 {
   if (devices.empty() || devices.size() >= ControlDevice)
   {
-    throw std::invalid_argument(path + ": a capture needs 1 to 65534 devices, not " +
-      std::to_string(devices.size()));
+    throw std::invalid_argument(
+      path + ": a capture needs 1 to 65534 devices, not " + std::to_string(devices.size()));
   }
   if (!(rate > 0.0) || !std::isfinite(rate))
   {
@@ -137,8 +137,7 @@ CaptureWriter::CaptureWriter(const std::string& path, const std::vector<live::De
     }
     list.push_back({ { "id", d.id }, { "point", d.point }, { "product", d.product } });
   }
-  const double start =
-    std::isfinite(sessionStartHostTime) ? sessionStartHostTime : live::hostNow();
+  const double start = std::isfinite(sessionStartHostTime) ? sessionStartHostTime : live::hostNow();
   nlohmann::json header = { { "format", "xbuscap" }, { "version", 1 }, { "rate", rate },
     { "magUnit", magUnit }, { "sessionStart", start }, { "devices", list } };
   // dump() escapes control characters, so the header stays on one line;
@@ -147,8 +146,8 @@ CaptureWriter::CaptureWriter(const std::string& path, const std::vector<live::De
     header.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
   if (text.size() > MaxHeaderBytes)
   {
-    throw std::invalid_argument(path + ": the capture header exceeds " +
-      std::to_string(MaxHeaderBytes) + " bytes");
+    throw std::invalid_argument(
+      path + ": the capture header exceeds " + std::to_string(MaxHeaderBytes) + " bytes");
   }
   this->File = std::fopen(path.c_str(), "wb");
   if (!this->File)
@@ -209,8 +208,8 @@ void CaptureWriter::write(int device, double hostTime, const std::uint8_t* data,
 {
   if (device < 0 || static_cast<std::size_t>(device) >= this->Devices)
   {
-    throw std::invalid_argument(this->Path + ": no device " + std::to_string(device) +
-      " in the capture");
+    throw std::invalid_argument(
+      this->Path + ": no device " + std::to_string(device) + " in the capture");
   }
   if (!std::isfinite(hostTime))
   {
@@ -219,7 +218,8 @@ void CaptureWriter::write(int device, double hostTime, const std::uint8_t* data,
   std::lock_guard<std::mutex> lock(this->Mutex);
   while (n > 0)
   {
-    const std::uint32_t chunk = static_cast<std::uint32_t>(std::min<std::size_t>(n, MaxRecordBytes));
+    const std::uint32_t chunk =
+      static_cast<std::uint32_t>(std::min<std::size_t>(n, MaxRecordBytes));
     this->record(static_cast<std::uint16_t>(device), hostTime, data, chunk);
     data += chunk;
     n -= chunk;
@@ -230,8 +230,8 @@ void CaptureWriter::mark(int device, double hostTime, bool lost)
 {
   if (device < 0 || static_cast<std::size_t>(device) >= this->Devices)
   {
-    throw std::invalid_argument(this->Path + ": no device " + std::to_string(device) +
-      " in the capture");
+    throw std::invalid_argument(
+      this->Path + ": no device " + std::to_string(device) + " in the capture");
   }
   if (!std::isfinite(hostTime))
   {
@@ -270,8 +270,8 @@ void CaptureWriter::close()
   this->File = nullptr;
   if (!flushed || !closed)
   {
-    throw std::runtime_error(this->Path + ": cannot close the capture: " +
-      (flushed ? systemReason() : reason));
+    throw std::runtime_error(
+      this->Path + ": cannot close the capture: " + (flushed ? systemReason() : reason));
   }
 }
 
@@ -318,17 +318,19 @@ constexpr double MaxArrivalSpread = 1.0e6;
 
 } // namespace
 
-SignalTable readCapture(const std::string& path, CaptureReport& report, const ProgressCallback& progress)
+SignalTable readCapture(
+  const std::string& path, CaptureReport& report, const ProgressCallback& progress)
 {
   report = CaptureReport();
-  auto error = [&](std::uint64_t offset, const std::string& why) {
-    return std::runtime_error(path + ": byte " + std::to_string(offset) + ": " + why);
-  };
+  auto error = [&](std::uint64_t offset, const std::string& why)
+  { return std::runtime_error(path + ": byte " + std::to_string(offset) + ": " + why); };
   if (io::pathKind(path) != io::PathKind::Regular)
   {
     const io::PathKind kind = io::pathKind(path);
     throw std::runtime_error(path + ": " +
-      (kind == io::PathKind::Missing ? std::string("no such file") : std::string("is ") + io::pathKindName(kind) + ", not a file"));
+      (kind == io::PathKind::Missing
+          ? std::string("no such file")
+          : std::string("is ") + io::pathKindName(kind) + ", not a file"));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in)
@@ -336,12 +338,14 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
     throw std::runtime_error(path + ": cannot open: " + systemReason());
   }
   in.seekg(0, std::ios::end);
-  const std::uint64_t fileSize = static_cast<std::uint64_t>(std::max<std::streamoff>(0, in.tellg()));
+  const std::uint64_t fileSize =
+    static_cast<std::uint64_t>(std::max<std::streamoff>(0, in.tellg()));
   in.seekg(0, std::ios::beg);
 
   // A line ending in '\n' of at most `limit` bytes (newline included);
   // false at end of file or when longer.
-  auto readLine = [&](std::string& line, std::size_t limit) {
+  auto readLine = [&](std::string& line, std::size_t limit)
+  {
     line.clear();
     char c;
     while (line.size() < limit && in.get(c))
@@ -361,16 +365,18 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
   {
     if (line.rfind("XBUSCAP ", 0) == 0)
     {
-      throw error(0, "unsupported capture version \"" + line.substr(0, 20) + "\" (this reader reads \"" +
-          magic + "\")");
+      throw error(0,
+        "unsupported capture version \"" + line.substr(0, 20) + "\" (this reader reads \"" + magic +
+          "\")");
     }
     throw error(0, "not an XBus capture (the first line must be \"" + magic + "\")");
   }
   const std::uint64_t headerAt = magic.size() + 1;
   if (!readLine(line, MaxHeaderBytes))
   {
-    throw error(headerAt, in.eof() ? "the header line is cut off (no newline)"
-                                   : "the header line exceeds " + std::to_string(MaxHeaderBytes) + " bytes");
+    throw error(headerAt,
+      in.eof() ? "the header line is cut off (no newline)"
+               : "the header line exceeds " + std::to_string(MaxHeaderBytes) + " bytes");
   }
   const std::uint64_t recordsAt = headerAt + line.size() + 1;
 
@@ -381,7 +387,8 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
   }
   catch (const jsontext::ParseError& e)
   {
-    throw error(headerAt + (e.column() > 0 ? e.column() - 1 : 0), "bad header JSON: " + e.message());
+    throw error(
+      headerAt + (e.column() > 0 ? e.column() - 1 : 0), "bad header JSON: " + e.message());
   }
   auto headerError = [&](const std::string& why) { return error(headerAt, "bad header: " + why); };
   if (!header.is_object())
@@ -393,10 +400,11 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
   {
     throw headerError("\"format\" must be \"xbuscap\" and \"version\" 1");
   }
-  if (!header.contains("rate") || !header["rate"].is_number() || !(header["rate"].get<double>() >= 1e-3) ||
-    !(header["rate"].get<double>() <= MaxCaptureRate))
+  if (!header.contains("rate") || !header["rate"].is_number() ||
+    !(header["rate"].get<double>() >= 1e-3) || !(header["rate"].get<double>() <= MaxCaptureRate))
   {
-    throw headerError("\"rate\" must be a number of Hz in [0.001, 10000] (XBus devices sample at most 2 kHz)");
+    throw headerError(
+      "\"rate\" must be a number of Hz in [0.001, 10000] (XBus devices sample at most 2 kHz)");
   }
   report.rate = header["rate"].get<double>();
   report.magUnit = "a.u."; // XBus's own unit when the header does not say
@@ -428,7 +436,8 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
     }
     live::DeviceInfo info;
     info.id = d["id"].get<std::string>();
-    auto printable = [](const std::string& t) {
+    auto printable = [](const std::string& t)
+    {
       for (unsigned char c : t)
       {
         if (c < 0x20 || c == 0x7F)
@@ -444,7 +453,8 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
       {
         if (!d[key].is_string())
         {
-          throw headerError(std::string("device \"") + info.id + "\": \"" + key + "\" must be a string");
+          throw headerError(
+            std::string("device \"") + info.id + "\": \"" + key + "\" must be a string");
         }
         (std::string(key) == "point" ? info.point : info.product) = d[key].get<std::string>();
       }
@@ -460,7 +470,8 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
     if (!printable(info.id) || !printable(info.point) || !printable(info.product))
     {
       // A NUL byte would cut the names short downstream and merge devices.
-      throw headerError("device " + text::quote(info.id) + ": the id, point or product holds a control character");
+      throw headerError(
+        "device " + text::quote(info.id) + ": the id, point or product holds a control character");
     }
     if (!points.insert(info.point).second)
     {
@@ -491,7 +502,8 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
       const std::uint16_t device = getLE16(head);
       const double hostTime = getLEDouble(head + 2);
       const std::uint32_t length = getLE32(head + 10);
-      if (length > MaxRecordBytes || at + RecordHeaderBytes + length > fileSize || !std::isfinite(hostTime))
+      if (length > MaxRecordBytes || at + RecordHeaderBytes + length > fileSize ||
+        !std::isfinite(hostTime))
       {
         break;
       }
@@ -513,19 +525,30 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
   if (std::isfinite(firstArrival) && firstArrival - report.sessionStart > 1.0 &&
     std::fabs(firstArrival - report.sessionStart) <= MaxArrivalSpread)
   {
-    rowOffset = static_cast<std::int64_t>(std::floor((firstArrival - report.sessionStart - 1.0) * report.rate));
+    rowOffset = static_cast<std::int64_t>(
+      std::floor((firstArrival - report.sessionStart - 1.0) * report.rate));
   }
   const double assemblyStart = report.sessionStart + static_cast<double>(rowOffset) / report.rate;
   const std::uint64_t cellBound = CellsPerRecordByte * recordBytes + CellFloor;
-  if (std::isfinite(lastArrival) && std::fabs(lastArrival - report.sessionStart) <= MaxArrivalSpread)
+  if (std::isfinite(lastArrival) &&
+    std::fabs(lastArrival - report.sessionStart) <= MaxArrivalSpread)
   {
     const double spanRows = std::ceil((lastArrival - assemblyStart) * report.rate) + 2.0;
     if (spanRows * static_cast<double>(nDevices) > static_cast<double>(cellBound))
     {
-      throw error(recordsAt, "the records' arrival times span " + std::to_string(lastArrival - assemblyStart) +
-          " s, " + std::to_string(static_cast<std::uint64_t>(spanRows)) + " rows of " + std::to_string(nDevices) +
-          " devices at " + [&] { std::ostringstream os; os << report.rate; return os.str(); }() + " Hz, more than the " +
-          std::to_string(recordBytes) + " bytes of device data can fill (damaged capture)");
+      throw error(
+        recordsAt,
+        "the records' arrival times span " + std::to_string(lastArrival - assemblyStart) + " s, " +
+          std::to_string(static_cast<std::uint64_t>(spanRows)) + " rows of " +
+          std::to_string(nDevices) + " devices at " +
+          [&]
+          {
+            std::ostringstream os;
+            os << report.rate;
+            return os.str();
+          }() +
+          " Hz, more than the " + std::to_string(recordBytes) +
+          " bytes of device data can fill (damaged capture)");
     }
   }
 
@@ -533,7 +556,8 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
   report.records.assign(nDevices, 0);
   report.samples.assign(nDevices, 0);
   std::size_t warningsDropped = 0;
-  auto warn = [&](const std::string& text) {
+  auto warn = [&](const std::string& text)
+  {
     if (report.warnings.size() < MaxWarnings)
     {
       report.warnings.push_back(text);
@@ -549,11 +573,13 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
   std::vector<DeviceColumns> columns(nDevices);
   std::vector<double> times;
   std::vector<live::Assembler::Row> rows;
-  auto collect = [&]() {
+  auto collect = [&]()
+  {
     if ((times.size() + rows.size()) * nDevices > 2 * cellBound)
     {
-      throw error(report.bytesRead, "the packet counters claim " + std::to_string(times.size() + rows.size()) +
-          " rows of " + std::to_string(nDevices) + " devices, more than the " + std::to_string(recordBytes) +
+      throw error(report.bytesRead,
+        "the packet counters claim " + std::to_string(times.size() + rows.size()) + " rows of " +
+          std::to_string(nDevices) + " devices, more than the " + std::to_string(recordBytes) +
           " bytes of device data can fill (damaged capture)");
     }
     for (const auto& row : rows)
@@ -589,57 +615,64 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
   std::deque<Parser> parsers;
   for (std::size_t d = 0; d < nDevices; ++d)
   {
-    parsers.emplace_back([&, d](const Frame& frame) {
-      ParserStats& stats = parsers[d].stats();
-      if (frame.mid == mid::MTData2)
+    parsers.emplace_back(
+      [&, d](const Frame& frame)
       {
-        MTData2 m;
-        std::string why;
-        if (!decodeMTData2(frame.payload, m, stats, &why))
+        ParserStats& stats = parsers[d].stats();
+        if (frame.mid == mid::MTData2)
         {
-          warn(report.devices[d].point + ": " + why + " (message skipped)");
-          return;
-        }
-        const live::Sample s = live::sampleFromMTData2(m, static_cast<int>(d), arrival);
-        if (s.hasCounter)
-        {
-          CounterState& cs = counters[d];
-          const std::uint64_t modulo = s.counterModulo == 0 ? (std::uint64_t(1) << 32) : s.counterModulo;
-          if (cs.have)
+          MTData2 m;
+          std::string why;
+          if (!decodeMTData2(frame.payload, m, stats, &why))
           {
-            const std::uint64_t delta = (std::uint64_t(s.counter) % modulo + modulo - cs.counter % modulo) % modulo;
-            const double allowed = 2.0 * std::max(0.0, arrival - cs.arrival) * report.rate + report.rate + 16.0;
-            if (delta <= modulo / 2 && static_cast<double>(delta) > allowed)
-            {
-              throw error(offset, "device " + text::quote(report.devices[d].point) + ": the packet counter jumps " +
-                  std::to_string(delta) + " samples ahead within " + std::to_string(arrival - cs.arrival) +
-                  " s of arrival time (damaged capture)");
-            }
+            warn(report.devices[d].point + ": " + why + " (message skipped)");
+            return;
           }
-          cs.have = true;
-          cs.counter = s.counter;
-          cs.arrival = arrival;
+          const live::Sample s = live::sampleFromMTData2(m, static_cast<int>(d), arrival);
+          if (s.hasCounter)
+          {
+            CounterState& cs = counters[d];
+            const std::uint64_t modulo =
+              s.counterModulo == 0 ? (std::uint64_t(1) << 32) : s.counterModulo;
+            if (cs.have)
+            {
+              const std::uint64_t delta =
+                (std::uint64_t(s.counter) % modulo + modulo - cs.counter % modulo) % modulo;
+              const double allowed =
+                2.0 * std::max(0.0, arrival - cs.arrival) * report.rate + report.rate + 16.0;
+              if (delta <= modulo / 2 && static_cast<double>(delta) > allowed)
+              {
+                throw error(offset,
+                  "device " + text::quote(report.devices[d].point) + ": the packet counter jumps " +
+                    std::to_string(delta) + " samples ahead within " +
+                    std::to_string(arrival - cs.arrival) + " s of arrival time (damaged capture)");
+              }
+            }
+            cs.have = true;
+            cs.counter = s.counter;
+            cs.arrival = arrival;
+          }
+          DeviceColumns& c = columns[d];
+          c.acc = c.acc || s.hasAcc;
+          c.gyr = c.gyr || s.hasGyr;
+          c.mag = c.mag || s.hasMag;
+          c.quat = c.quat || s.hasQuat;
+          assembler.add(s);
+          ++report.samples[d];
         }
-        DeviceColumns& c = columns[d];
-        c.acc = c.acc || s.hasAcc;
-        c.gyr = c.gyr || s.hasGyr;
-        c.mag = c.mag || s.hasMag;
-        c.quat = c.quat || s.hasQuat;
-        assembler.add(s);
-        ++report.samples[d];
-      }
-      else if (frame.mid == mid::Error)
-      {
-        warn(report.devices[d].point + ": the device reported error " +
-          (frame.payload.empty() ? std::string("(no code)") : hex2(frame.payload[0])));
-      }
-      else if (midName(frame.mid).rfind("0x", 0) == 0)
-      {
-        ++stats.unknownMid; // the parser delivers every valid frame; unknown ones are counted here
-      }
-      // Other known MIDs (acknowledgements, device id...) are protocol
-      // chatter around the measurement and carry no samples.
-    });
+        else if (frame.mid == mid::Error)
+        {
+          warn(report.devices[d].point + ": the device reported error " +
+            (frame.payload.empty() ? std::string("(no code)") : hex2(frame.payload[0])));
+        }
+        else if (midName(frame.mid).rfind("0x", 0) == 0)
+        {
+          ++stats
+              .unknownMid; // the parser delivers every valid frame; unknown ones are counted here
+        }
+        // Other known MIDs (acknowledgements, device id...) are protocol
+        // chatter around the measurement and carry no samples.
+      });
   }
 
   std::uint64_t nextProgress = 0;
@@ -657,9 +690,9 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
     if (got < sizeof(head))
     {
       report.cutOff = true;
-      warn(path + ": byte " + std::to_string(offset) + ": the capture ends inside a record header (" +
-        std::to_string(got) + " of " + std::to_string(sizeof(head)) +
-        " bytes); read up to the last whole record");
+      warn(path + ": byte " + std::to_string(offset) +
+        ": the capture ends inside a record header (" + std::to_string(got) + " of " +
+        std::to_string(sizeof(head)) + " bytes); read up to the last whole record");
       break;
     }
     const std::uint16_t device = getLE16(head);
@@ -667,7 +700,8 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
     const std::uint32_t length = getLE32(head + 10);
     if (device != ControlDevice && device >= nDevices)
     {
-      throw error(offset, "record of device " + std::to_string(device) + " but the header lists " +
+      throw error(offset,
+        "record of device " + std::to_string(device) + " but the header lists " +
           std::to_string(nDevices));
     }
     if (!std::isfinite(hostTime))
@@ -676,17 +710,21 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
     }
     if (std::fabs(hostTime - report.sessionStart) > MaxArrivalSpread)
     {
-      throw error(offset + 2, "record arrival time " + std::to_string(hostTime) +
-          " s is implausibly far from the session start " + std::to_string(report.sessionStart) + " s");
+      throw error(offset + 2,
+        "record arrival time " + std::to_string(hostTime) +
+          " s is implausibly far from the session start " + std::to_string(report.sessionStart) +
+          " s");
     }
     if (length > MaxRecordBytes)
     {
-      throw error(offset + 10, "record length " + std::to_string(length) + " exceeds " +
-          std::to_string(MaxRecordBytes) + " bytes");
+      throw error(offset + 10,
+        "record length " + std::to_string(length) + " exceeds " + std::to_string(MaxRecordBytes) +
+          " bytes");
     }
     if (device == ControlDevice && length != 3)
     {
-      throw error(offset + 10, "control record of " + std::to_string(length) + " bytes (expected 3)");
+      throw error(
+        offset + 10, "control record of " + std::to_string(length) + " bytes (expected 3)");
     }
     buffer.resize(length);
     in.read(reinterpret_cast<char*>(buffer.data()), static_cast<std::streamsize>(length));
@@ -704,8 +742,9 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
       const std::uint16_t which = getLE16(buffer.data());
       if (which >= nDevices || buffer[2] > 1)
       {
-        throw error(offset + RecordHeaderBytes, "control record for device " + std::to_string(which) +
-            " with state " + std::to_string(buffer[2]) + " (devices: " + std::to_string(nDevices) +
+        throw error(offset + RecordHeaderBytes,
+          "control record for device " + std::to_string(which) + " with state " +
+            std::to_string(buffer[2]) + " (devices: " + std::to_string(nDevices) +
             ", states 0 or 1)");
       }
       assembler.setLost(which, buffer[2] == 1);
@@ -752,15 +791,17 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
     const ParserStats& s = report.parser[d];
     if (s.errors() > 0)
     {
-      warn(report.devices[d].point + ": skipped " + std::to_string(s.badChecksum) + " bad checksum, " +
-        std::to_string(s.badLength) + " bad length, " + std::to_string(s.truncated) + " truncated, " +
-        std::to_string(s.unknownMid) + " unknown message, " + std::to_string(s.unknownDataId) +
-        " unknown data id, " + std::to_string(s.malformedData) + " malformed data");
+      warn(report.devices[d].point + ": skipped " + std::to_string(s.badChecksum) +
+        " bad checksum, " + std::to_string(s.badLength) + " bad length, " +
+        std::to_string(s.truncated) + " truncated, " + std::to_string(s.unknownMid) +
+        " unknown message, " + std::to_string(s.unknownDataId) + " unknown data id, " +
+        std::to_string(s.malformedData) + " malformed data");
     }
   }
   if (report.gapSamples > 0)
   {
-    warn(std::to_string(report.gapSamples) + " sample(s) missing by the packet counters (left empty)");
+    warn(
+      std::to_string(report.gapSamples) + " sample(s) missing by the packet counters (left empty)");
   }
   if (warningsDropped > 0)
   {
@@ -782,8 +823,8 @@ SignalTable readCapture(const std::string& path, CaptureReport& report, const Pr
         continue;
       }
       const std::string unit = k == 0 ? "m/s^2" : k == 1 ? "rad/s" : k == 2 ? report.magUnit : "";
-      Signal& s = table.addSignal(report.devices[d].point, types[k], unit,
-        contractComponents(types[k], k == 3 ? 4 : 3));
+      Signal& s = table.addSignal(
+        report.devices[d].point, types[k], unit, contractComponents(types[k], k == 3 ? 4 : 3));
       s.values = std::move(c.values[k]);
       // Missing counts per channel, named like Motion-BIDS channels
       // ("<point>_<TYPE>_<component>").

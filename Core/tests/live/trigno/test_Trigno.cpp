@@ -102,8 +102,8 @@ public:
   }
   std::size_t eventsOf(Event::Kind kind) const
   {
-    return static_cast<std::size_t>(std::count_if(this->Events.begin(), this->Events.end(),
-      [kind](const Event& e) { return e.kind == kind; }));
+    return static_cast<std::size_t>(std::count_if(
+      this->Events.begin(), this->Events.end(), [kind](const Event& e) { return e.kind == kind; }));
   }
   /// Samples of `device` after the first event of `kind` (unlocked).
   std::size_t countAfter(Event::Kind kind, int device) const
@@ -156,7 +156,8 @@ void expectValues(const Sample& s, std::uint64_t frame, int slot)
   const auto v = testValue(frame, slot);
   for (int j = 0; j < 3; ++j)
   {
-    EXPECT_DOUBLE_EQ(s.acc[static_cast<std::size_t>(j)], static_cast<double>(v[static_cast<std::size_t>(j)]) * kG)
+    EXPECT_DOUBLE_EQ(
+      s.acc[static_cast<std::size_t>(j)], static_cast<double>(v[static_cast<std::size_t>(j)]) * kG)
       << "frame " << frame << " slot " << slot << " axis " << j;
   }
 }
@@ -189,9 +190,8 @@ TEST(Trigno, StreamsTheValuesTheEmulatorSent)
   RecordingSink sink;
   driver.start(sink);
   EXPECT_TRUE(driver.running());
-  ASSERT_TRUE(sink.waitFor([&] {
-    return sink.countOf(0) >= 120 && sink.countOf(1) >= 120 && sink.countOf(2) >= 120;
-  }));
+  ASSERT_TRUE(sink.waitFor(
+    [&] { return sink.countOf(0) >= 120 && sink.countOf(1) >= 120 && sink.countOf(2) >= 120; }));
   driver.stop();
   EXPECT_FALSE(driver.running());
 
@@ -241,7 +241,8 @@ TEST(Trigno, StreamsTheValuesTheEmulatorSent)
   {
     EXPECT_TRUE(contains(cmds, "SENSOR " + std::to_string(n) + " PAIRED?")) << n;
   }
-  const auto at = [&](const std::string& c) { return std::find(cmds.begin(), cmds.end(), c) - cmds.begin(); };
+  const auto at = [&](const std::string& c)
+  { return std::find(cmds.begin(), cmds.end(), c) - cmds.begin(); };
   ASSERT_TRUE(contains(cmds, "ENDIAN LITTLE"));
   ASSERT_TRUE(contains(cmds, "START"));
   ASSERT_TRUE(contains(cmds, "STOP"));
@@ -259,7 +260,8 @@ TEST(Trigno, ChosenSensorsAndMapping)
   TrignoDriver driver(o);
   RecordingSink sink;
   driver.start(sink);
-  ASSERT_TRUE(sink.waitFor([&] { return sink.countOf(0) >= 50 && sink.countOf(1) >= 50 && sink.countOf(2) >= 50; }));
+  ASSERT_TRUE(sink.waitFor(
+    [&] { return sink.countOf(0) >= 50 && sink.countOf(1) >= 50 && sink.countOf(2) >= 50; }));
   driver.stop();
   const auto devices = driver.devices();
   ASSERT_EQ(devices.size(), 3u);
@@ -328,8 +330,8 @@ TEST(Trigno, MappingParser)
   EXPECT_EQ(m[1], (std::pair<int, std::string>(4, "sternum")));
   EXPECT_EQ(m[2], (std::pair<int, std::string>(16, "head")));
   EXPECT_TRUE(imu::live::parseTrignoMapping("").empty());
-  const char* bad[] = { "trigno3=pelvis,foo", "17=pelvis", "0=pelvis", "trignoX=pelvis", "3=",
-    "3=pel vis", "3=pelvis;trigno3=sternum", "=pelvis", "123=pelvis" };
+  const char* bad[] = { "trigno3=pelvis,foo", "17=pelvis", "0=pelvis", "trignoX=pelvis",
+    "3=", "3=pel vis", "3=pelvis;trigno3=sternum", "=pelvis", "123=pelvis" };
   for (const char* b : bad)
   {
     EXPECT_THROW(imu::live::parseTrignoMapping(b), DriverError) << b;
@@ -370,17 +372,21 @@ TEST(Trigno, DisconnectIsReportedAndTheStationRejoins)
   TrignoDriver driver(fastOptions(emu));
   RecordingSink sink;
   driver.start(sink);
-  ASSERT_TRUE(sink.waitFor([&] {
-    return sink.countAfter(Event::Kind::DeviceRejoined, 0) >= 60 &&
-      sink.countAfter(Event::Kind::DeviceRejoined, 1) >= 60;
-  }));
+  ASSERT_TRUE(sink.waitFor(
+    [&]
+    {
+      return sink.countAfter(Event::Kind::DeviceRejoined, 0) >= 60 &&
+        sink.countAfter(Event::Kind::DeviceRejoined, 1) >= 60;
+    }));
   driver.stop();
 
   const auto events = sink.events();
   EXPECT_EQ(countKind(events, Event::Kind::DeviceLost), 1u);
   EXPECT_EQ(countKind(events, Event::Kind::DeviceRejoined), 1u);
-  const auto lost = std::find_if(events.begin(), events.end(), [](const Event& e) { return e.kind == Event::Kind::DeviceLost; });
-  const auto back = std::find_if(events.begin(), events.end(), [](const Event& e) { return e.kind == Event::Kind::DeviceRejoined; });
+  const auto lost = std::find_if(
+    events.begin(), events.end(), [](const Event& e) { return e.kind == Event::Kind::DeviceLost; });
+  const auto back = std::find_if(events.begin(), events.end(),
+    [](const Event& e) { return e.kind == Event::Kind::DeviceRejoined; });
   EXPECT_LT(lost - events.begin(), back - events.begin());
   EXPECT_EQ(lost->device, -1); // the whole station
   EXPECT_EQ(driver.stats().deviceLosses, 1u);
@@ -441,7 +447,8 @@ TEST(Trigno, DisconnectIsReportedAndTheStationRejoins)
       const auto& cell = rows[r].data[static_cast<std::size_t>(d)];
       if (inGap)
       {
-        EXPECT_TRUE(std::isnan(cell[0]) && std::isnan(cell[1]) && std::isnan(cell[2])) << "row " << r;
+        EXPECT_TRUE(std::isnan(cell[0]) && std::isnan(cell[1]) && std::isnan(cell[2]))
+          << "row " << r;
       }
       else if (r < std::min(s0.size(), s1.size()) + (rejoinRow - 61))
       {
@@ -478,7 +485,8 @@ TEST(Trigno, StallIsATimeoutNotALoss)
     ASSERT_EQ(s[i].counter, i); // TCP lost nothing: no gap is invented either
     expectValues(s[i], i, 3);
   }
-  const auto timeout = std::find_if(events.begin(), events.end(), [](const Event& e) { return e.kind == Event::Kind::Timeout; });
+  const auto timeout = std::find_if(
+    events.begin(), events.end(), [](const Event& e) { return e.kind == Event::Kind::Timeout; });
   EXPECT_GT(timeout->hostTime, s[40].hostTime);
   EXPECT_LT(timeout->hostTime, s[41].hostTime);
 }
@@ -496,10 +504,13 @@ TEST(Trigno, TruncatedFrameIsCountedAndTheStationRejoins)
   EXPECT_EQ(st.packetErrors, 1u);
   EXPECT_EQ(st.deviceLosses, 1u);
   const auto events = sink.events();
-  const auto pe = std::find_if(events.begin(), events.end(), [](const Event& e) { return e.kind == Event::Kind::PacketError; });
+  const auto pe = std::find_if(events.begin(), events.end(),
+    [](const Event& e) { return e.kind == Event::Kind::PacketError; });
   ASSERT_NE(pe, events.end());
-  EXPECT_NE(pe->message.find("truncated frame (100 of 192 bytes)"), std::string::npos) << pe->message;
-  const auto lost = std::find_if(events.begin(), events.end(), [](const Event& e) { return e.kind == Event::Kind::DeviceLost; });
+  EXPECT_NE(pe->message.find("truncated frame (100 of 192 bytes)"), std::string::npos)
+    << pe->message;
+  const auto lost = std::find_if(
+    events.begin(), events.end(), [](const Event& e) { return e.kind == Event::Kind::DeviceLost; });
   ASSERT_NE(lost, events.end());
   for (int d = 0; d < 2; ++d)
   {
@@ -519,8 +530,8 @@ TEST(Trigno, TruncatedFrameIsCountedAndTheStationRejoins)
 
 TEST(Trigno, GarbageRepliesAreErrorsNamingTheCommand)
 {
-  for (const std::string prefix : { "START", "FRAME INTERVAL?", "MAX SAMPLES AUX?", "SENSOR 2 PAIRED?",
-         "SENSOR 1 TYPE?", "ENDIAN LITTLE", "UPSAMPLE OFF" })
+  for (const std::string prefix : { "START", "FRAME INTERVAL?", "MAX SAMPLES AUX?",
+         "SENSOR 2 PAIRED?", "SENSOR 1 TYPE?", "ENDIAN LITTLE", "UPSAMPLE OFF" })
   {
     TrignoEmulator emu(config({ 1, 2 }));
     emu.garbageReplyTo(prefix);
@@ -690,7 +701,9 @@ TEST(Trigno, EmulatorSpeaksTheProtocol)
         const auto v = testValue(k, slot);
         for (int j = 0; j < 3; ++j)
         {
-          const double got = ieee32(&bytes[192 * k + 12 * static_cast<std::size_t>(slot - 1) + 4 * static_cast<std::size_t>(j)], big);
+          const double got = ieee32(&bytes[192 * k + 12 * static_cast<std::size_t>(slot - 1) +
+                                      4 * static_cast<std::size_t>(j)],
+            big);
           EXPECT_EQ(got, paired ? static_cast<double>(v[static_cast<std::size_t>(j)]) : 0.0)
             << "frame " << k << " slot " << slot << " axis " << j << (big ? " big" : " little");
         }
@@ -719,13 +732,15 @@ public:
     EXPECT_EQ(::listen(Fd, 4), 0);
     ::getsockname(Fd, reinterpret_cast<sockaddr*>(&a), &len);
     Port = ntohs(a.sin_port);
-    Thread = std::thread([this, greeting] {
-      Client = ::accept(Fd, nullptr, nullptr);
-      if (Client >= 0 && !greeting.empty())
+    Thread = std::thread(
+      [this, greeting]
       {
-        (void)!::send(Client, greeting.data(), greeting.size(), MSG_NOSIGNAL);
-      }
-    });
+        Client = ::accept(Fd, nullptr, nullptr);
+        if (Client >= 0 && !greeting.empty())
+        {
+          (void)!::send(Client, greeting.data(), greeting.size(), MSG_NOSIGNAL);
+        }
+      });
   }
   ~FakeServer()
   {
@@ -762,7 +777,8 @@ TEST(Trigno, WrongOrMissingGreeting)
     TrignoDriver driver(o);
     RecordingSink sink;
     const std::string e = errorOf(driver, sink);
-    EXPECT_NE(e.find("no answer to the connection (greeting) within 0.30 s"), std::string::npos) << e;
+    EXPECT_NE(e.find("no answer to the connection (greeting) within 0.30 s"), std::string::npos)
+      << e;
     EXPECT_NE(e.find("127.0.0.1:" + std::to_string(server.Port)), std::string::npos) << e;
   }
 }
@@ -770,7 +786,8 @@ TEST(Trigno, WrongOrMissingGreeting)
 TEST(Trigno, ImplausibleValuesAreSkippedAndCounted)
 {
   auto cfg = config({ 1, 2 });
-  cfg.generator = [](std::uint64_t k, int sensor) {
+  cfg.generator = [](std::uint64_t k, int sensor)
+  {
     auto v = testValue(k, sensor);
     if (sensor == 2 && k == 10)
       v[1] = std::numeric_limits<float>::quiet_NaN();
@@ -784,11 +801,17 @@ TEST(Trigno, ImplausibleValuesAreSkippedAndCounted)
   TrignoDriver driver(fastOptions(emu));
   RecordingSink sink;
   driver.start(sink);
-  ASSERT_TRUE(sink.waitFor([&] { return sink.countOf(0) >= 60 && sink.countOf(1) >= 60 && sink.eventsOf(Event::Kind::PacketError) >= 1; }));
+  ASSERT_TRUE(sink.waitFor(
+    [&]
+    {
+      return sink.countOf(0) >= 60 && sink.countOf(1) >= 60 &&
+        sink.eventsOf(Event::Kind::PacketError) >= 1;
+    }));
   driver.stop();
   EXPECT_EQ(driver.stats().packetErrors, 3u);
   EXPECT_GE(countKind(sink.events(), Event::Kind::PacketError), 1u);
-  auto counters = [&](int d) {
+  auto counters = [&](int d)
+  {
     std::vector<std::uint32_t> c;
     for (const auto& s : sink.samplesOf(d))
       c.push_back(s.counter);
@@ -872,7 +895,7 @@ TEST(Trigno, StopWhileStalledOrReconnecting)
     RecordingSink sink;
     driver.start(sink);
     ASSERT_TRUE(sink.waitFor([&] { return sink.countOf(0) >= 5; }));
-    emu.refuseConnections();                   // new connections refused; the open ones go on
+    emu.refuseConnections();                    // new connections refused; the open ones go on
     emu.dropAfterFrames(emu.framesSent() + 40); // then the station goes away
     ASSERT_TRUE(sink.waitFor([&] { return sink.eventsOf(Event::Kind::DeviceLost) >= 1; }));
     // Reconnection attempts fail (reported once as Info) until stop().
@@ -881,7 +904,8 @@ TEST(Trigno, StopWhileStalledOrReconnecting)
     EXPECT_FALSE(driver.running());
     EXPECT_EQ(driver.reconnections(), 0u);
     const auto events = sink.events();
-    const auto info = std::find_if(events.begin(), events.end(), [](const Event& e) { return e.kind == Event::Kind::Info; });
+    const auto info = std::find_if(
+      events.begin(), events.end(), [](const Event& e) { return e.kind == Event::Kind::Info; });
     ASSERT_NE(info, events.end());
     EXPECT_NE(info->message.find("refused"), std::string::npos) << info->message;
   }

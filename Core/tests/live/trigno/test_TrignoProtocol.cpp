@@ -102,7 +102,8 @@ std::vector<std::uint8_t> frames(std::size_t first, std::size_t count)
 
 TEST(TrignoProtocol, RepliesAreTheSameInAnyChunking)
 {
-  const std::string stream = "Delsys Trigno System Digital Protocol Version 3.6.0 " + T + "YES" + T + T + " OK \t" + T;
+  const std::string stream =
+    "Delsys Trigno System Digital Protocol Version 3.6.0 " + T + "YES" + T + T + " OK \t" + T;
   std::vector<std::string> whole;
   {
     std::string buffer = stream, reply;
@@ -146,7 +147,8 @@ TEST(TrignoProtocol, AnOverlongReplyIsRefusedWhateverTheChunking)
   // ... and as soon as no acceptable reply can follow, without waiting for more.
   {
     std::string buffer(max + 3, 'a'), reply;
-    EXPECT_FALSE(imu::live::takeTrignoReply(buffer, reply, "x", Where)); // "\r\n\r\n" could still start at max
+    EXPECT_FALSE(
+      imu::live::takeTrignoReply(buffer, reply, "x", Where)); // "\r\n\r\n" could still start at max
     buffer.push_back('a');
     try
     {
@@ -166,7 +168,9 @@ TEST(TrignoProtocol, HandshakeFindsThePairedSlotsAndTheRate)
   Server s = modernServer({ 2, 5, 16 });
   int before = 0;
   const TrignoSetup setup = imu::live::negotiateTrigno(
-    greeting(), {}, std::ref(s), [&](const TrignoSetup& t) {
+    greeting(), {}, std::ref(s),
+    [&](const TrignoSetup& t)
+    {
       ++before;
       EXPECT_EQ(t.slots, (std::vector<int>{ 2, 5, 16 }));
       EXPECT_NE(s.asked.back(), "START");
@@ -191,7 +195,8 @@ TEST(TrignoProtocol, HandshakeFindsThePairedSlotsAndTheRate)
 
 TEST(TrignoProtocol, HandshakeRefusesAnswersThatDoNotFit)
 {
-  auto refused = [](Server s, const std::string& fragment, const std::vector<int>& slots = {}) {
+  auto refused = [](Server s, const std::string& fragment, const std::vector<int>& slots = {})
+  {
     try
     {
       imu::live::negotiateTrigno(greeting(), slots, std::ref(s), {}, Where);
@@ -212,7 +217,7 @@ TEST(TrignoProtocol, HandshakeRefusesAnswersThatDoNotFit)
   refused(modernServer({ 1 }, "1e400"), "FRAME INTERVAL?");
   refused(modernServer({ 1 }, "nan"), "FRAME INTERVAL?");
   refused(modernServer({ 1 }, "0.0135", "2.5"), "MAX SAMPLES AUX?");
-  refused(modernServer({ 1 }, "10", "1"), "outside 1..10000 Hz");    // 0.1 Hz
+  refused(modernServer({ 1 }, "10", "1"), "outside 1..10000 Hz");      // 0.1 Hz
   refused(modernServer({ 1 }, "1e-6", "1000"), "outside 1..10000 Hz"); // 1 GHz
   {
     Server s = modernServer({ 1 });
@@ -230,7 +235,8 @@ TEST(TrignoProtocol, HandshakeRefusesAnswersThatDoNotFit)
 TEST(TrignoProtocol, LegacyServerFallsBackWithNotes)
 {
   Server s;
-  s.replies = { "YES", "A", "OK", "INVALID COMMAND", "INVALID COMMAND", "INVALID COMMAND", "INVALID COMMAND", "OK" };
+  s.replies = { "YES", "A", "OK", "INVALID COMMAND", "INVALID COMMAND", "INVALID COMMAND",
+    "INVALID COMMAND", "OK" };
   const TrignoSetup setup = imu::live::negotiateTrigno(greeting(), { 7 }, std::ref(s), {}, Where);
   EXPECT_EQ(setup.slots, (std::vector<int>{ 7 }));
   EXPECT_DOUBLE_EQ(setup.rate, 2.0 / 0.0135);
@@ -244,7 +250,8 @@ TEST(TrignoProtocol, FramesInAnyChunkingGiveTheSameSamples)
   const std::vector<std::uint8_t> bytes = frames(0, 5);
   std::vector<Sample> whole;
   TrignoAuxDecoder a(slots, 148.0);
-  const auto c = a.feed(bytes.data(), bytes.size(), 10.0, [&](const Sample& s) { whole.push_back(s); });
+  const auto c =
+    a.feed(bytes.data(), bytes.size(), 10.0, [&](const Sample& s) { whole.push_back(s); });
   EXPECT_EQ(c.frames, 5u);
   EXPECT_EQ(c.samples, 15u);
   EXPECT_EQ(c.packetErrors, 0u);
@@ -255,7 +262,8 @@ TEST(TrignoProtocol, FramesInAnyChunkingGiveTheSameSamples)
     const int slot = slots[i % 3];
     EXPECT_EQ(whole[i].device, static_cast<int>(i % 3));
     EXPECT_EQ(whole[i].counter, k);
-    EXPECT_EQ(whole[i].acc[0], (static_cast<double>(k) + slot / 32.0) * imu::live::TrignoStandardGravity);
+    EXPECT_EQ(
+      whole[i].acc[0], (static_cast<double>(k) + slot / 32.0) * imu::live::TrignoStandardGravity);
     EXPECT_EQ(whole[i].acc[1], -slot * imu::live::TrignoStandardGravity);
   }
   // 7-byte pieces: frames straddle every feed.
@@ -288,7 +296,8 @@ TEST(TrignoProtocol, ImplausibleValuesArePacketErrorsAndAPartialFrameIsDropped)
   TrignoAuxDecoder d({ 1, 2 }, 100.0);
   std::vector<Sample> got;
   bytes.resize(bytes.size() + 10, 0); // a partial third frame
-  const auto c = d.feed(bytes.data(), bytes.size(), 1.0, [&](const Sample& s) { got.push_back(s); });
+  const auto c =
+    d.feed(bytes.data(), bytes.size(), 1.0, [&](const Sample& s) { got.push_back(s); });
   EXPECT_EQ(c.frames, 2u);
   EXPECT_EQ(c.samples, 2u);
   EXPECT_EQ(c.packetErrors, 2u);
@@ -314,5 +323,6 @@ TEST(TrignoProtocol, ARejoinCountsTheFramesTheTimeAccountsFor)
   EXPECT_EQ(got[2].counter, 50u);
   EXPECT_EQ(d.nextFrame(), 51u);
   EXPECT_THROW(TrignoAuxDecoder({ 0 }, 100.0), std::invalid_argument);
-  EXPECT_THROW(TrignoAuxDecoder({ 1 }, std::numeric_limits<double>::infinity()), std::invalid_argument);
+  EXPECT_THROW(
+    TrignoAuxDecoder({ 1 }, std::numeric_limits<double>::infinity()), std::invalid_argument);
 }

@@ -159,8 +159,8 @@ std::vector<int> emulatorOf(const imu::live::LiveSession& s, const XBusEmulator&
 
 /// Sample number n of emulated device `emu` whose values are the row's, at
 /// most `limit`; -1 if none.
-long long sampleNumberOf(const imu::SignalTable& t, const std::string& point, std::size_t row, int emu,
-  double rate, long long limit)
+long long sampleNumberOf(const imu::SignalTable& t, const std::string& point, std::size_t row,
+  int emu, double rate, long long limit)
 {
   const imu::Signal* acc = t.find(point + "_ACCEL");
   for (long long n = 0; acc && n < limit; ++n)
@@ -174,8 +174,8 @@ long long sampleNumberOf(const imu::SignalTable& t, const std::string& point, st
   return -1;
 }
 
-bool rowIs(const imu::SignalTable& t, const std::string& point, std::size_t row, int emu, std::uint64_t n,
-  double rate)
+bool rowIs(const imu::SignalTable& t, const std::string& point, std::size_t row, int emu,
+  std::uint64_t n, double rate)
 {
   const auto v = XBusEmulator::signal(emu, n, rate);
   const imu::Signal* acc = t.find(point + "_ACCEL");
@@ -224,7 +224,8 @@ struct Run
   long long sample;
   std::size_t length;
 };
-std::vector<Run> runsOf(const imu::SignalTable& t, const std::string& point, int emu, double rate, long long search)
+std::vector<Run> runsOf(
+  const imu::SignalTable& t, const std::string& point, int emu, double rate, long long search)
 {
   std::vector<Run> runs;
   std::size_t r = 0;
@@ -252,7 +253,8 @@ std::vector<Run> runsOf(const imu::SignalTable& t, const std::string& point, int
           run = Run{ r, restart, 0 };
           continue;
         }
-        ADD_FAILURE() << point << " row " << r << " is not sample " << run.sample + static_cast<long long>(run.length)
+        ADD_FAILURE() << point << " row " << r << " is not sample "
+                      << run.sample + static_cast<long long>(run.length)
                       << " of its connection (a value invented, repeated or out of order)";
         return runs;
       }
@@ -271,7 +273,8 @@ protected:
   {
     this->Testbed = umockdev_testbed_new();
     ASSERT_TRUE(umockdev_in_mock_environment()) << "needs libumockdev-preload";
-    this->Dir = (fs::temp_directory_path() / ("imu_usb_faults_" + std::to_string(::getpid()))).string();
+    this->Dir =
+      (fs::temp_directory_path() / ("imu_usb_faults_" + std::to_string(::getpid()))).string();
     fs::remove_all(this->Dir);
   }
   void TearDown() override
@@ -325,11 +328,12 @@ TEST_F(UsbFaults, HundredUnplugsAndReplugsInOneSession)
   for (int c = 1; c <= cycles; ++c)
   {
     emu.unplug(1);
-    ASSERT_TRUE(ps.pollUntil([&] { return ps.count(Event::Kind::DeviceLost, victim) == static_cast<std::size_t>(c); }))
+    ASSERT_TRUE(ps.pollUntil(
+      [&] { return ps.count(Event::Kind::DeviceLost, victim) == static_cast<std::size_t>(c); }))
       << "cycle " << c << ": no DeviceLost";
     emu.replug(1);
-    ASSERT_TRUE(
-      ps.pollUntil([&] { return ps.count(Event::Kind::DeviceRejoined, victim) == static_cast<std::size_t>(c); }))
+    ASSERT_TRUE(ps.pollUntil(
+      [&] { return ps.count(Event::Kind::DeviceRejoined, victim) == static_cast<std::size_t>(c); }))
       << "cycle " << c << ": no DeviceRejoined";
     const auto sent = emu.log(1).framesSent;
     ASSERT_TRUE(ps.pollUntil([&] { return emu.log(1).framesSent >= sent + 10; })) << "cycle " << c;
@@ -364,7 +368,8 @@ TEST_F(UsbFaults, HundredUnplugsAndReplugsInOneSession)
   EXPECT_EQ(st.driver.packetErrors, 0u);
   EXPECT_EQ(st.samplesDropped, 0u);
   EXPECT_EQ(st.rowsNotRecorded, 0u);
-  EXPECT_GE(emu.log(1).connections, static_cast<std::uint64_t>(cycles) + 1) << "the node was opened at every return";
+  EXPECT_GE(emu.log(1).connections, static_cast<std::uint64_t>(cycles) + 1)
+    << "the node was opened at every return";
 
   // The recording: every row; the others consecutive from start to end, the
   // victim one run per connection (101), each exactly its samples from 0.
@@ -383,7 +388,8 @@ TEST_F(UsbFaults, HundredUnplugsAndReplugsInOneSession)
     EXPECT_EQ(runs.size(), static_cast<std::size_t>(cycles) + 1) << "one run per connection";
     for (std::size_t k = 1; k < runs.size(); ++k)
     {
-      EXPECT_LE(runs[k].sample, 5) << "connection " << k << " starts at the re-plugged device's first samples";
+      EXPECT_LE(runs[k].sample, 5)
+        << "connection " << k << " starts at the re-plugged device's first samples";
       EXPECT_GE(runs[k].length, 3u) << "connection " << k;
     }
   }
@@ -448,7 +454,8 @@ TEST_F(UsbFaults, BurstOfCorruptedPacketsIsCountedAndNothingIsInvented)
   const std::uint64_t generated = log.framesGenerated;
   const auto st = ps.Session.stats();
   EXPECT_EQ(st.driver.deviceLosses, 0u);
-  EXPECT_GE(st.driver.packetErrors, corrupted.size()) << "every corrupted frame is a counted packet error";
+  EXPECT_GE(st.driver.packetErrors, corrupted.size())
+    << "every corrupted frame is a counted packet error";
   // Every corrupted frame is lost; noise may take a frame with it (a false
   // preamble whose random length and checksum happen to fit: the protocol
   // has no escaping), so lost frames are a superset within the burst.
@@ -507,13 +514,15 @@ TEST_F(UsbFaults, BurstOfCorruptedPacketsIsCountedAndNothingIsInvented)
     }
     else if (!rowIs(rec, p, r, 1, n, opt.rate))
     {
-      ADD_FAILURE() << "row " << r << " of " << p << " is not frame " << n << ": a value invented or corrupted";
+      ADD_FAILURE() << "row " << r << " of " << p << " is not frame " << n
+                    << ": a value invented or corrupted";
       break;
     }
     ++checked;
   }
   EXPECT_EQ(corruptedLost, corrupted.size()) << "a corrupted frame was delivered";
-  EXPECT_EQ(nanRows, st.driver.counterGaps) << "every lost frame is a NaN row, every NaN row a counted gap";
+  EXPECT_EQ(nanRows, st.driver.counterGaps)
+    << "every lost frame is a NaN row, every NaN row a counted gap";
   EXPECT_GE(checked, static_cast<std::size_t>(to + 50 - static_cast<std::uint64_t>(n0)));
   emu.stop();
 }
@@ -530,7 +539,8 @@ TEST_F(UsbFaults, DeviceHangingMidHandshakeAtStartIsNamedAndReleased)
   emu.start();
   imu::live::UsbXBusOptions opt;
   opt.rate = 100;
-  opt.commandTimeout = 2.0; // the hang is found whatever the bound; a loaded machine needs room for the others
+  opt.commandTimeout =
+    2.0; // the hang is found whatever the bound; a loaded machine needs room for the others
   imu::live::SessionOptions so;
   PolledSession ps(so);
   const std::size_t fdsBefore = deviceNodesOpen();
@@ -607,7 +617,8 @@ TEST_F(UsbFaults, DeviceHangingMidHandshakeOnItsReturnIsReportedOnceAndRetried)
     << "the hang on return was not reported";
   const std::string msg = ps.first(Event::Kind::RejoinFailed);
   EXPECT_NE(msg.find(emu.deviceIdHex(1)), std::string::npos) << msg;
-  EXPECT_NE(msg.find("is back on the bus but could not be configured again"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("is back on the bus but could not be configured again"), std::string::npos)
+    << msg;
   EXPECT_NE(msg.find("did not answer SetOutputConfiguration"), std::string::npos) << msg;
   // Retried (GoToConfig again and again), not reported again.
   const std::size_t commands = emu.log(1).commands.size();
@@ -618,7 +629,8 @@ TEST_F(UsbFaults, DeviceHangingMidHandshakeOnItsReturnIsReportedOnceAndRetried)
   EXPECT_EQ(ps.count(Event::Kind::RejoinFailed, victim), 1u);
   EXPECT_EQ(ps.countAll(Event::Kind::RejoinFailed), 1u) << "retries are not reported again";
   EXPECT_EQ(ps.count(Event::Kind::DeviceRejoined, victim), 0u);
-  EXPECT_GT(ps.Session.sessionSamples(), samplesAtHang + 50) << "the session stalled during the retries";
+  EXPECT_GT(ps.Session.sessionSamples(), samplesAtHang + 50)
+    << "the session stalled during the retries";
   // The others streamed through it without a hole.
   {
     imu::SignalTable w;
@@ -627,7 +639,8 @@ TEST_F(UsbFaults, DeviceHangingMidHandshakeOnItsReturnIsReportedOnceAndRetried)
     {
       if (i != victim)
       {
-        EXPECT_EQ(runsOf(w, devices[i].point, emuOf[i], opt.rate, 5000).size(), 1u) << devices[i].point;
+        EXPECT_EQ(runsOf(w, devices[i].point, emuOf[i], opt.rate, 5000).size(), 1u)
+          << devices[i].point;
       }
     }
   }
@@ -657,8 +670,9 @@ int main(int argc, char** argv)
   const char* preload = std::getenv("LD_PRELOAD");
   if (!listing && !(preload && std::strstr(preload, "libumockdev-preload")))
   {
-    std::fprintf(stderr, "imu_usb_fault_tests: not running under umockdev (LD_PRELOAD=libumockdev-preload.so.0 "
-                         "or umockdev-wrapper): skipped\n");
+    std::fprintf(stderr,
+      "imu_usb_fault_tests: not running under umockdev (LD_PRELOAD=libumockdev-preload.so.0 "
+      "or umockdev-wrapper): skipped\n");
     return 77;
   }
   return RUN_ALL_TESTS();

@@ -30,7 +30,8 @@ namespace
 
 /// Finds n (sample number of emulated device `emu`) whose acceleration is
 /// the row's; -1 if none in [0, limit).
-long long sampleNumberOf(const imu::Signal& acc, std::size_t row, int emu, double rate, long long limit)
+long long sampleNumberOf(
+  const imu::Signal& acc, std::size_t row, int emu, double rate, long long limit)
 {
   for (long long n = 0; n < limit; ++n)
   {
@@ -77,7 +78,8 @@ std::size_t checkTable(const imu::SignalTable& t, const std::vector<std::string>
       continue;
     }
     const long long n0 = sampleNumberOf(*acc, r0, emuOf[i], rate, 100000);
-    EXPECT_GE(n0, 0) << what << ": row " << r0 << " of " << points[i] << " is no sample the emulator sent";
+    EXPECT_GE(n0, 0) << what << ": row " << r0 << " of " << points[i]
+                     << " is no sample the emulator sent";
     if (n0 < 0)
     {
       continue;
@@ -90,11 +92,13 @@ std::size_t checkTable(const imu::SignalTable& t, const std::vector<std::string>
     EXPECT_LE(t.rows() - last, maxTrailing) << what << ": missing rows at the end of " << points[i];
     for (std::size_t r = r0; r < last; ++r)
     {
-      const auto v = XBusEmulator::signal(emuOf[i], static_cast<std::uint64_t>(n0) + (r - r0), rate);
+      const auto v =
+        XBusEmulator::signal(emuOf[i], static_cast<std::uint64_t>(n0) + (r - r0), rate);
       bool same = true;
       for (int c = 0; c < 3; ++c)
       {
-        same = same && acc->at(r, c) == v.acc[c] && gyr->at(r, c) == v.gyr[c] && mag->at(r, c) == v.mag[c];
+        same = same && acc->at(r, c) == v.acc[c] && gyr->at(r, c) == v.gyr[c] &&
+          mag->at(r, c) == v.mag[c];
       }
       for (int c = 0; c < 4; ++c)
       {
@@ -177,7 +181,8 @@ TEST(UsbLiveSession, WindowRecordingAndCaptureHoldWhatTheEmulatorSent)
     EXPECT_EQ(rec.rows(), static_cast<std::size_t>(session.sessionSamples()));
     // Leading rows: the handshake of the later devices (< 1 s); trailing rows:
     // less than the lag bound (1 s).
-    EXPECT_GE(checkTable(rec, points, emuOf, opt.rate, "recording", 100, 100), 3 * (rec.rows() - 200));
+    EXPECT_GE(
+      checkTable(rec, points, emuOf, opt.rate, "recording", 100, 100), 3 * (rec.rows() - 200));
 
     // The raw capture: an XBus capture file (imu/live/xbus/XBusCapture.h) decodes to
     // the same values; a verbatim per-device byte file holds the
@@ -204,7 +209,8 @@ TEST(UsbLiveSession, WindowRecordingAndCaptureHoldWhatTheEmulatorSent)
         capPoints.push_back(d.point);
       }
       EXPECT_EQ(capPoints, points);
-      EXPECT_GE(checkTable(cap, capPoints, emuOf, opt.rate, "capture", 100, 100), 3 * (rec.rows() - 200));
+      EXPECT_GE(
+        checkTable(cap, capPoints, emuOf, opt.rate, "capture", 100, 100), 3 * (rec.rows() - 200));
     }
     else
     {
@@ -213,7 +219,8 @@ TEST(UsbLiveSession, WindowRecordingAndCaptureHoldWhatTheEmulatorSent)
       ASSERT_EQ(capPath.substr(capPath.size() - suffix.size()), suffix) << capPath;
       for (int i = 0; i < 3; ++i)
       {
-        const std::string path = capPath.substr(0, capPath.size() - suffix.size()) + std::to_string(i) + "_raw.bin";
+        const std::string path =
+          capPath.substr(0, capPath.size() - suffix.size()) + std::to_string(i) + "_raw.bin";
         std::vector<std::uint8_t> bytes;
         std::FILE* f = std::fopen(path.c_str(), "rb");
         ASSERT_NE(f, nullptr) << path;

@@ -76,9 +76,9 @@ struct Timeline
 {
   std::mutex mutex;
   std::vector<std::vector<EmulatedValues>> samples; ///< per emulated device, per subject row
-  std::vector<std::int64_t> offset;                 ///< o_d: session row of frame 0 (-1: not seen yet)
-  std::vector<std::int64_t> newestFrame;            ///< newest frame number generated (-1: none)
-  std::int64_t start = -1;                          ///< M (-1: not yet: the standing sample)
+  std::vector<std::int64_t> offset;      ///< o_d: session row of frame 0 (-1: not seen yet)
+  std::vector<std::int64_t> newestFrame; ///< newest frame number generated (-1: none)
+  std::int64_t start = -1;               ///< M (-1: not yet: the standing sample)
   std::uint64_t calls = 0;
 
   EmulatedValues at(int device, std::uint64_t n)
@@ -107,7 +107,8 @@ struct Timeline
 /// A subject sample of one sensor as the emulator puts it on the wire:
 /// float32, magnetic field in XBus's arbitrary units (1 = earth's field),
 /// quaternion with w >= 0.
-EmulatedValues wireValues(const imu::sim::Result& r, const std::string& point, std::size_t row, double fieldNorm)
+EmulatedValues wireValues(
+  const imu::sim::Result& r, const std::string& point, std::size_t row, double fieldNorm)
 {
   const imu::Signal& acc = *r.imu.find(point + "_ACCEL");
   const imu::Signal& gyr = *r.imu.find(point + "_GYRO");
@@ -225,13 +226,14 @@ TEST(UsbSkeleton, SixteenEmulatedMTisGiveTheVirtualSubjectsJointAngles)
   {
     for (std::size_t i = 0; i < N; ++i)
     {
-      timeline.samples[static_cast<std::size_t>(k)].push_back(wireValues(subject, pointOf[k], i, fieldNorm));
+      timeline.samples[static_cast<std::size_t>(k)].push_back(
+        wireValues(subject, pointOf[k], i, fieldNorm));
     }
   }
 
   UMockdevTestbed* testbed = umockdev_testbed_new();
   ASSERT_TRUE(umockdev_in_mock_environment());
-  imu::SignalTable all; // every session row, collected poll by poll
+  imu::SignalTable all;   // every session row, collected poll by poll
   std::vector<int> emuOf; // session device -> emulated device
   std::vector<imu::live::DeviceInfo> devices;
   imu::live::SessionStats stats;
@@ -306,7 +308,8 @@ TEST(UsbSkeleton, SixteenEmulatedMTisGiveTheVirtualSubjectsJointAngles)
           std::int64_t m = 0;
           for (int k = 0; k < kDevices; ++k)
           {
-            m = std::max(m, timeline.offset[static_cast<std::size_t>(k)] +
+            m = std::max(m,
+              timeline.offset[static_cast<std::size_t>(k)] +
                 timeline.newestFrame[static_cast<std::size_t>(k)] + 1);
           }
           timeline.start = M = m;
@@ -330,7 +333,8 @@ TEST(UsbSkeleton, SixteenEmulatedMTisGiveTheVirtualSubjectsJointAngles)
   }
   g_object_unref(testbed);
 
-  EXPECT_FALSE(missedRows) << "a window started after the rows collected so far (" << polls << " polls)";
+  EXPECT_FALSE(missedRows) << "a window started after the rows collected so far (" << polls
+                           << " polls)";
   EXPECT_EQ(changedCells, 0u) << "rows changed between consecutive windows";
   ASSERT_GE(M, 0) << "the devices' first rows were never seen";
   const std::size_t end = static_cast<std::size_t>(M) + N; // rows [0, end) show the whole subject
@@ -366,7 +370,8 @@ TEST(UsbSkeleton, SixteenEmulatedMTisGiveTheVirtualSubjectsJointAngles)
       bool same = true;
       for (int c = 0; c < 3; ++c)
       {
-        same = same && acc->at(r, c) == v.acc[c] && gyr->at(r, c) == v.gyr[c] && mag->at(r, c) == v.mag[c];
+        same = same && acc->at(r, c) == v.acc[c] && gyr->at(r, c) == v.gyr[c] &&
+          mag->at(r, c) == v.mag[c];
       }
       for (int c = 0; c < 4; ++c)
       {
@@ -377,8 +382,8 @@ TEST(UsbSkeleton, SixteenEmulatedMTisGiveTheVirtualSubjectsJointAngles)
         std::string cells;
         for (int c = 0; c < 3; ++c)
         {
-          cells += " acc " + std::to_string(acc->at(r, c)) + "/" + std::to_string(v.acc[c]) + " gyr " +
-            std::to_string(gyr->at(r, c)) + "/" + std::to_string(v.gyr[c]) + " mag " +
+          cells += " acc " + std::to_string(acc->at(r, c)) + "/" + std::to_string(v.acc[c]) +
+            " gyr " + std::to_string(gyr->at(r, c)) + "/" + std::to_string(v.gyr[c]) + " mag " +
             std::to_string(mag->at(r, c)) + "/" + std::to_string(v.mag[c]);
         }
         for (int c = 0; c < 4; ++c)
@@ -386,8 +391,8 @@ TEST(UsbSkeleton, SixteenEmulatedMTisGiveTheVirtualSubjectsJointAngles)
           cells += " q " + std::to_string(q->at(r, c)) + "/" + std::to_string(v.quat[c]);
         }
         ADD_FAILURE() << p << " row " << r << " is not subject row "
-                      << Timeline::subjectRow(static_cast<std::int64_t>(r), M, N) << " (decoded/sent:" << cells
-                      << ")";
+                      << Timeline::subjectRow(static_cast<std::int64_t>(r), M, N)
+                      << " (decoded/sent:" << cells << ")";
       }
     }
     EXPECT_EQ(bad, 0u) << p;
@@ -418,7 +423,8 @@ TEST(UsbSkeleton, SixteenEmulatedMTisGiveTheVirtualSubjectsJointAngles)
   const double u = std::ldexp(1.0, -24);
   const double eps = 4.0 * u * (1.0 + 1e-6) + 1e-10; // rad, relative rotation of a joint
   const double maxFactor = 1000.0;
-  std::size_t checkedRows = 0, checkedValues = 0, singularSkipped = 0, cardanSkipped = 0, worstRow = 0;
+  std::size_t checkedRows = 0, checkedValues = 0, singularSkipped = 0, cardanSkipped = 0,
+              worstRow = 0;
   double worstRatio = 0.0; // largest |error| / bound
   std::string worstWhat;
   ASSERT_EQ(subject.jointAngles.signals.size(), imu::body::jointDefinitions(false).size());
@@ -457,8 +463,9 @@ TEST(UsbSkeleton, SixteenEmulatedMTisGiveTheVirtualSubjectsJointAngles)
         {
           worstRatio = ratio;
           worstRow = r;
-          worstWhat = truth.name() + "[" + std::to_string(c) + "] " + std::to_string(got->at(r, c)) +
-            " vs " + std::to_string(truth.at(t, c)) + " (bound " + std::to_string(bound) + " deg)";
+          worstWhat = truth.name() + "[" + std::to_string(c) + "] " +
+            std::to_string(got->at(r, c)) + " vs " + std::to_string(truth.at(t, c)) + " (bound " +
+            std::to_string(bound) + " deg)";
         }
         ++checkedValues;
       }
@@ -480,8 +487,9 @@ TEST(UsbSkeleton, SixteenEmulatedMTisGiveTheVirtualSubjectsJointAngles)
     maxFlexion = std::max(maxFlexion, elbow->at(r, 0));
   }
   EXPECT_GT(maxFlexion, 80.0);
-  std::printf("rows %zu (M %lld, first complete %zu), values checked %zu, singular skipped %zu, worst "
-              "error / bound %.3g (%s), emulator callbacks %llu\n",
-    end - firstComplete, static_cast<long long>(M), firstComplete, checkedValues, singularSkipped, worstRatio,
-    worstWhat.c_str(), static_cast<unsigned long long>(timeline.calls));
+  std::printf(
+    "rows %zu (M %lld, first complete %zu), values checked %zu, singular skipped %zu, worst "
+    "error / bound %.3g (%s), emulator callbacks %llu\n",
+    end - firstComplete, static_cast<long long>(M), firstComplete, checkedValues, singularSkipped,
+    worstRatio, worstWhat.c_str(), static_cast<unsigned long long>(timeline.calls));
 }

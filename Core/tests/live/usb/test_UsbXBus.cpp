@@ -115,7 +115,6 @@ public:
   std::map<int, std::int64_t> MaxCounter;
 };
 
-
 /// A testbed per test (each gtest case runs in its own process under ctest).
 class UsbXBus : public ::testing::Test
 {
@@ -176,14 +175,15 @@ void expectSample(const Sample& s, int emu, std::uint64_t n, const imu::live::Us
 /// hand from the protocol: id, rate big-endian; counter and time at 0xFFFF).
 std::vector<std::uint8_t> expectedConfiguration(int hz, bool quat)
 {
-  const std::uint8_t hi = static_cast<std::uint8_t>(hz >> 8), lo = static_cast<std::uint8_t>(hz & 0xFF);
+  const std::uint8_t hi = static_cast<std::uint8_t>(hz >> 8),
+                     lo = static_cast<std::uint8_t>(hz & 0xFF);
   if (quat)
   {
-    return { 0x10, 0x20, 0xFF, 0xFF, 0x10, 0x60, 0xFF, 0xFF, 0x20, 0x10, hi, lo, 0x40, 0x20, hi, lo, 0x80,
-      0x20, hi, lo, 0xC0, 0x20, hi, lo };
+    return { 0x10, 0x20, 0xFF, 0xFF, 0x10, 0x60, 0xFF, 0xFF, 0x20, 0x10, hi, lo, 0x40, 0x20, hi, lo,
+      0x80, 0x20, hi, lo, 0xC0, 0x20, hi, lo };
   }
-  std::vector<std::uint8_t> p = { 0x10, 0x20, 0xFF, 0xFF, 0x10, 0x60, 0xFF, 0xFF, 0x40, 0x20, hi, lo,
-    0x80, 0x20, hi, lo, 0xC0, 0x20, hi, lo };
+  std::vector<std::uint8_t> p = { 0x10, 0x20, 0xFF, 0xFF, 0x10, 0x60, 0xFF, 0xFF, 0x40, 0x20, hi,
+    lo, 0x80, 0x20, hi, lo, 0xC0, 0x20, hi, lo };
   return p;
 }
 
@@ -228,16 +228,19 @@ void streamAndCheck(UMockdevTestbed* testbed, int devices)
     EXPECT_EQ(infos[i].point, names[i]); // by order onto the thesis's points
   }
   const std::size_t want = 40;
-  EXPECT_TRUE(sink.waitFor([&] {
-    for (int i = 0; i < devices; ++i)
+  EXPECT_TRUE(sink.waitFor(
+    [&]
     {
-      if (sink.countSamples(i) < want)
+      for (int i = 0; i < devices; ++i)
       {
-        return false;
+        if (sink.countSamples(i) < want)
+        {
+          return false;
+        }
       }
-    }
-    return true;
-  })) << "the emulated devices did not deliver " << want << " samples each";
+      return true;
+    }))
+    << "the emulated devices did not deliver " << want << " samples each";
   driver.stop();
   EXPECT_FALSE(driver.running());
 
@@ -288,7 +291,8 @@ void streamAndCheck(UMockdevTestbed* testbed, int devices)
     scanFrames(sink.Raw[i], mids, rawCounters);
     ASSERT_FALSE(mids.empty());
     EXPECT_EQ(mids[0], 0x11) << "GoToMeasurementAck first";
-    EXPECT_EQ(static_cast<std::size_t>(std::count(mids.begin(), mids.end(), 0x36)), mids.size() - 1);
+    EXPECT_EQ(
+      static_cast<std::size_t>(std::count(mids.begin(), mids.end(), 0x36)), mids.size() - 1);
     for (const auto& s : sink.Samples)
     {
       if (s.device == i)
@@ -338,8 +342,8 @@ bool reachedCounter(const CollectingSink& sink, int device, std::uint32_t counte
 
 /// Checks that one device's samples are exactly the counters 0..last minus
 /// `lost`, in order, each with the values the emulator sent.
-void expectCounters(const std::vector<Sample>& samples, int emu, const std::set<std::uint32_t>& lost,
-  const imu::live::UsbXBusOptions& opt)
+void expectCounters(const std::vector<Sample>& samples, int emu,
+  const std::set<std::uint32_t>& lost, const imu::live::UsbXBusOptions& opt)
 {
   ASSERT_FALSE(samples.empty());
   std::uint32_t expected = 0;
@@ -379,9 +383,11 @@ TEST_F(UsbXBus, UnpluggedDeviceIsLostAndRejoins)
     victim = map[i] == 1 ? i : victim;
   }
   ASSERT_GE(victim, 0);
-  ASSERT_TRUE(sink.waitFor([&] {
-    return sink.countSamples(0) >= 20 && sink.countSamples(1) >= 20 && sink.countSamples(2) >= 20;
-  }));
+  ASSERT_TRUE(sink.waitFor(
+    [&]
+    {
+      return sink.countSamples(0) >= 20 && sink.countSamples(1) >= 20 && sink.countSamples(2) >= 20;
+    }));
 
   const auto opensBefore = emu.log(1).connections;
   emu.unplug(1);
@@ -397,21 +403,24 @@ TEST_F(UsbXBus, UnpluggedDeviceIsLostAndRejoins)
     victimBefore = before[victim];
   }
   // The other devices go on streaming while it is away.
-  ASSERT_TRUE(sink.waitFor([&] {
-    for (int i = 0; i < 3; ++i)
+  ASSERT_TRUE(sink.waitFor(
+    [&]
     {
-      if (i != victim && sink.countSamples(i) < before[i] + 30)
+      for (int i = 0; i < 3; ++i)
       {
-        return false;
+        if (i != victim && sink.countSamples(i) < before[i] + 30)
+        {
+          return false;
+        }
       }
-    }
-    return true;
-  }));
+      return true;
+    }));
   EXPECT_EQ(sink.lockedCountSamples(victim), victimBefore) << "samples from an unplugged device";
   EXPECT_TRUE(driver.deviceStats()[victim].lost);
 
   emu.replug(1);
-  ASSERT_TRUE(sink.waitFor([&] { return sink.countEvents(Event::Kind::DeviceRejoined, victim) == 1; }))
+  ASSERT_TRUE(
+    sink.waitFor([&] { return sink.countEvents(Event::Kind::DeviceRejoined, victim) == 1; }))
     << "no DeviceRejoined event";
   ASSERT_TRUE(sink.waitFor([&] { return sink.countSamples(victim) >= victimBefore + 20; }));
   driver.stop();
@@ -448,8 +457,10 @@ TEST_F(UsbXBus, UnpluggedDeviceIsLostAndRejoins)
     }
   }
   ASSERT_EQ(rejoinedAt, victimBefore);
-  const std::vector<Sample> first(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(rejoinedAt));
-  const std::vector<Sample> second(all.begin() + static_cast<std::ptrdiff_t>(rejoinedAt), all.end());
+  const std::vector<Sample> first(
+    all.begin(), all.begin() + static_cast<std::ptrdiff_t>(rejoinedAt));
+  const std::vector<Sample> second(
+    all.begin() + static_cast<std::ptrdiff_t>(rejoinedAt), all.end());
   expectCounters(first, 1, {}, opt);
   expectCounters(second, 1, {}, opt);
   // The DeviceRejoined event came before the first sample after the return.
@@ -525,7 +536,8 @@ TEST_F(UsbXBus, RejoinGoesByDeviceIdNotAddress)
   EXPECT_EQ(driver.devices().size(), 1u);
   EXPECT_EQ(emu.address(0), 9);
   const auto mids0 = commandMids(emu.log(0));
-  EXPECT_EQ(std::count(mids0.begin(), mids0.end(), 0xC0), 2) << "configured at start and after the return";
+  EXPECT_EQ(std::count(mids0.begin(), mids0.end(), 0xC0), 2)
+    << "configured at start and after the return";
   EXPECT_EQ(commandMids(emu.log(1)), probed);
   std::lock_guard<std::mutex> lock(sink.Mutex);
   for (const auto& smp : sink.Samples)
@@ -533,8 +545,11 @@ TEST_F(UsbXBus, RejoinGoesByDeviceIdNotAddress)
     EXPECT_EQ(smp.device, 0);
   }
   const auto all = samplesOf(sink, 0);
-  expectCounters(std::vector<Sample>(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(before)), 0, {}, opt);
-  expectCounters(std::vector<Sample>(all.begin() + static_cast<std::ptrdiff_t>(before), all.end()), 0, {}, opt);
+  expectCounters(
+    std::vector<Sample>(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(before)), 0, {},
+    opt);
+  expectCounters(
+    std::vector<Sample>(all.begin() + static_cast<std::ptrdiff_t>(before), all.end()), 0, {}, opt);
   emu.stop();
 }
 
@@ -636,7 +651,8 @@ TEST_F(UsbXBus, StalledDeviceTimesOutOnce)
   ASSERT_TRUE(sink.waitFor([&] { return sink.countEvents(Event::Kind::Timeout, 0) >= t0 + 1; }))
     << "no Timeout event";
   // Three more stall timeouts of silence: still one event for this stall.
-  EXPECT_FALSE(sink.waitFor([&] { return sink.countEvents(Event::Kind::Timeout, 0) >= t0 + 2; }, 1.2));
+  EXPECT_FALSE(
+    sink.waitFor([&] { return sink.countEvents(Event::Kind::Timeout, 0) >= t0 + 2; }, 1.2));
   EXPECT_EQ(sink.lockedCountEvents(Event::Kind::Timeout, 0), t0 + 1);
   const std::size_t atRecovery = sink.lockedCountSamples(0);
   const std::size_t infos = sink.lockedCountEvents(Event::Kind::Info, 0);
@@ -774,8 +790,8 @@ TEST_F(UsbXBus, MappingNamesTrackedPoints)
   ASSERT_TRUE(sink.waitFor([&] { return sink.countSamples(2) >= 5; }));
   driver.stop();
   EXPECT_EQ(emu.log(0).outputConfiguration,
-    std::vector<std::uint8_t>({ 0x10, 0x20, 0xFF, 0xFF, 0x10, 0x60, 0xFF, 0xFF, 0x80, 0x20, 0x00, 0x64,
-      0xC0, 0x20, 0x00, 0x64 }));
+    std::vector<std::uint8_t>({ 0x10, 0x20, 0xFF, 0xFF, 0x10, 0x60, 0xFF, 0xFF, 0x80, 0x20, 0x00,
+      0x64, 0xC0, 0x20, 0x00, 0x64 }));
   std::lock_guard<std::mutex> lock(sink.Mutex);
   for (int i = 0; i < 3; ++i)
   {
@@ -797,16 +813,19 @@ TEST_F(UsbXBus, SixteenDevicesAt1000HzLoseNothing)
   imu::live::UsbXBusDriver driver(opt);
   driver.start(sink);
   ASSERT_EQ(driver.devices().size(), 16u);
-  ASSERT_TRUE(sink.waitFor([&] {
-    for (int i = 0; i < 16; ++i)
+  ASSERT_TRUE(sink.waitFor(
+    [&]
     {
-      if (!reachedCounter(sink, i, 1000))
+      for (int i = 0; i < 16; ++i)
       {
-        return false;
+        if (!reachedCounter(sink, i, 1000))
+        {
+          return false;
+        }
       }
-    }
-    return true;
-  }, 15.0));
+      return true;
+    },
+    15.0));
   driver.stop();
   const auto st = driver.stats();
   EXPECT_EQ(st.counterGaps, 0u);
@@ -872,8 +891,9 @@ int main(int argc, char** argv)
   const char* preload = std::getenv("LD_PRELOAD");
   if (!listing && !(preload && std::strstr(preload, "libumockdev-preload")))
   {
-    std::fprintf(stderr, "imu_usb_tests: not running under umockdev (LD_PRELOAD=libumockdev-preload.so.0 "
-                         "or umockdev-wrapper): skipped\n");
+    std::fprintf(stderr,
+      "imu_usb_tests: not running under umockdev (LD_PRELOAD=libumockdev-preload.so.0 "
+      "or umockdev-wrapper): skipped\n");
     return 77;
   }
   return RUN_ALL_TESTS();

@@ -116,14 +116,17 @@ bool decode(const Bytes& payload, MTData2& out, ParserStats& stats, std::string*
 TEST(XBus, ChecksumOfHandComputedFrames)
 {
   // GoToConfig: FF + 30 + 00 = 0x12F; 0x100 - 0x2F = 0xD1.
-  EXPECT_EQ(imu::xbus::encode({ 0xFF, imu::xbus::mid::GoToConfig, {} }), (Bytes{ 0xFA, 0xFF, 0x30, 0x00, 0xD1 }));
+  EXPECT_EQ(imu::xbus::encode({ 0xFF, imu::xbus::mid::GoToConfig, {} }),
+    (Bytes{ 0xFA, 0xFF, 0x30, 0x00, 0xD1 }));
   // GoToMeasurement: FF + 10 = 0x10F -> 0xF1.
   EXPECT_EQ(imu::xbus::encode({ 0xFF, imu::xbus::mid::GoToMeasurement, {} }),
     (Bytes{ 0xFA, 0xFF, 0x10, 0x00, 0xF1 }));
   // ReqDID: FF + 00 + 00 = 0xFF -> 0x01.
-  EXPECT_EQ(imu::xbus::encode({ 0xFF, imu::xbus::mid::ReqDID, {} }), (Bytes{ 0xFA, 0xFF, 0x00, 0x00, 0x01 }));
+  EXPECT_EQ(imu::xbus::encode({ 0xFF, imu::xbus::mid::ReqDID, {} }),
+    (Bytes{ 0xFA, 0xFF, 0x00, 0x00, 0x01 }));
   // SetOutputConfiguration {0x1020 @ 0xFFFF}: FF+C0+04+10+20+FF+FF = 0x3F1 -> 0x0F.
-  EXPECT_EQ(imu::xbus::encode({ 0xFF, imu::xbus::mid::SetOutputConfiguration, { 0x10, 0x20, 0xFF, 0xFF } }),
+  EXPECT_EQ(
+    imu::xbus::encode({ 0xFF, imu::xbus::mid::SetOutputConfiguration, { 0x10, 0x20, 0xFF, 0xFF } }),
     (Bytes{ 0xFA, 0xFF, 0xC0, 0x04, 0x10, 0x20, 0xFF, 0xFF, 0x0F }));
   const Bytes body = { 0xFF, 0x30, 0x00, 0xD1 };
   EXPECT_EQ(imu::xbus::checksum(body.data(), 3), 0xD1);
@@ -349,7 +352,8 @@ TEST(XBus, Float32ValuesHandComputed)
   append(payload, mtdataItem(0x4020, { 0x3F, 0x80, 0, 0, 0xC0, 0x20, 0, 0, 0x3F, 0, 0, 0 }));
   append(payload, mtdataItem(0x8020, { 0xC0, 0x20, 0, 0, 0x3F, 0, 0, 0, 0x3F, 0x80, 0, 0 }));
   append(payload, mtdataItem(0xC020, { 0x3F, 0, 0, 0, 0x3F, 0x80, 0, 0, 0xC0, 0x20, 0, 0 }));
-  append(payload, mtdataItem(0x2010, { 0x3F, 0, 0, 0, 0x3F, 0, 0, 0, 0x3F, 0, 0, 0, 0x3F, 0, 0, 0 }));
+  append(
+    payload, mtdataItem(0x2010, { 0x3F, 0, 0, 0, 0x3F, 0, 0, 0, 0x3F, 0, 0, 0, 0x3F, 0, 0, 0 }));
   MTData2 d;
   ParserStats stats;
   ASSERT_TRUE(decode(payload, d, stats));
@@ -369,17 +373,20 @@ TEST(XBus, FixedPointAndDoubleHandComputed)
   MTData2 d;
   ParserStats stats;
   // 12.20: 1.5 * 2^20 = 0x00180000; -1.25 * 2^20 = -0x140000 = 0xFFEC0000; 0.
-  ASSERT_TRUE(decode(mtdataItem(0x4021, { 0x00, 0x18, 0, 0, 0xFF, 0xEC, 0, 0, 0, 0, 0, 0 }), d, stats));
+  ASSERT_TRUE(
+    decode(mtdataItem(0x4021, { 0x00, 0x18, 0, 0, 0xFF, 0xEC, 0, 0, 0, 0, 0, 0 }), d, stats));
   EXPECT_EQ(d.acceleration, (std::array<double, 3>{ { 1.5, -1.25, 0.0 } }));
   // 16.32 (fraction uint32 first, then int16): 1.5 = 80000000 0001;
   // -1.25 = -2 + 0.75 = C0000000 FFFE; 0.25 = 40000000 0000.
-  ASSERT_TRUE(decode(mtdataItem(0x8022,
-                       { 0x80, 0, 0, 0, 0x00, 0x01, 0xC0, 0, 0, 0, 0xFF, 0xFE, 0x40, 0, 0, 0, 0, 0 }),
-    d, stats));
+  ASSERT_TRUE(
+    decode(mtdataItem(
+             0x8022, { 0x80, 0, 0, 0, 0x00, 0x01, 0xC0, 0, 0, 0, 0xFF, 0xFE, 0x40, 0, 0, 0, 0, 0 }),
+      d, stats));
   EXPECT_EQ(d.rateOfTurn, (std::array<double, 3>{ { 1.5, -1.25, 0.25 } }));
   // float64: 1.5 = 3FF8000000000000, -0.25 = BFD0000000000000, 2 = 4000000000000000.
-  ASSERT_TRUE(decode(mtdataItem(0xC023,
-                       { 0x3F, 0xF8, 0, 0, 0, 0, 0, 0, 0xBF, 0xD0, 0, 0, 0, 0, 0, 0, 0x40, 0, 0, 0, 0, 0, 0, 0 }),
+  ASSERT_TRUE(decode(
+    mtdataItem(0xC023,
+      { 0x3F, 0xF8, 0, 0, 0, 0, 0, 0, 0xBF, 0xD0, 0, 0, 0, 0, 0, 0, 0x40, 0, 0, 0, 0, 0, 0, 0 }),
     d, stats));
   EXPECT_EQ(d.magneticField, (std::array<double, 3>{ { 1.5, -0.25, 2.0 } }));
   EXPECT_EQ(stats.errors(), 0u);
@@ -400,7 +407,8 @@ TEST(XBus, EncodeDecodeRoundTripEveryPrecision)
   in.rateOfTurn = { { -0.0625, 1.5, -2.0 } };
   in.hasMagneticField = true;
   in.magneticField = { { 0.25, 0.75, -1.0 } };
-  for (Precision p : { Precision::Float32, Precision::Fixed1220, Precision::Fixed1632, Precision::Float64 })
+  for (Precision p :
+    { Precision::Float32, Precision::Fixed1220, Precision::Fixed1632, Precision::Float64 })
   {
     const Bytes payload = imu::xbus::encodeMTData2(in, p);
     // 2 integer items (5 + 7 bytes) + 4 + 3 x 3 values of the precision.
@@ -483,7 +491,8 @@ TEST(XBus, NedAndNwuQuaternionsBecomeEnu)
     1, 0, 0,            // N = x_NWU
     0, 0, 1;            // U = z_NWU
   const Eigen::Quaterniond q =
-    Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -2, 0.5).normalized())).normalized();
+    Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -2, 0.5).normalized()))
+      .normalized();
   for (int coords : { 1, 2 })
   {
     MTData2 in;
@@ -495,7 +504,8 @@ TEST(XBus, NedAndNwuQuaternionsBecomeEnu)
     MTData2 out;
     ParserStats stats;
     ASSERT_TRUE(decode(payload, out, stats));
-    const Eigen::Quaterniond r(out.quaternion[0], out.quaternion[1], out.quaternion[2], out.quaternion[3]);
+    const Eigen::Quaterniond r(
+      out.quaternion[0], out.quaternion[1], out.quaternion[2], out.quaternion[3]);
     const Eigen::Matrix3d expected = (coords == 1 ? nedToEnu : nwuToEnu) * q.toRotationMatrix();
     EXPECT_LT((r.toRotationMatrix() - expected).cwiseAbs().maxCoeff(), 1e-12) << coords;
     EXPECT_NEAR(r.norm(), 1.0, 1e-12);
@@ -514,7 +524,8 @@ TEST(XBus, OutputConfiguration)
   const std::vector<std::pair<std::uint16_t, std::uint16_t>> items = { { 0x1020, 0xFFFF },
     { 0x4020, 100 }, { 0xC020, 100 } };
   const Bytes payload = imu::xbus::encodeOutputConfiguration(items);
-  EXPECT_EQ(payload, (Bytes{ 0x10, 0x20, 0xFF, 0xFF, 0x40, 0x20, 0x00, 0x64, 0xC0, 0x20, 0x00, 0x64 }));
+  EXPECT_EQ(
+    payload, (Bytes{ 0x10, 0x20, 0xFF, 0xFF, 0x40, 0x20, 0x00, 0x64, 0xC0, 0x20, 0x00, 0x64 }));
   std::vector<std::pair<std::uint16_t, std::uint16_t>> back;
   ASSERT_TRUE(imu::xbus::decodeOutputConfiguration(payload, back));
   EXPECT_EQ(back, items);
@@ -533,7 +544,9 @@ TEST(XBus, FuzzedStreamsNeverCrashAndYieldOnlyValidFrames)
     d.hasAcceleration = d.hasRateOfTurn = d.hasMagneticField = true;
     d.acceleration = { { 0.1 * i, -9.8, 0.5 } };
     d.hasQuaternion = (i % 2 == 0);
-    append(clean, imu::xbus::encode({ 0xFF, 0x36, imu::xbus::encodeMTData2(d, static_cast<Precision>(i % 4)) }));
+    append(clean,
+      imu::xbus::encode(
+        { 0xFF, 0x36, imu::xbus::encodeMTData2(d, static_cast<Precision>(i % 4)) }));
     if (i % 5 == 0)
     {
       append(clean, imu::xbus::encode({ 0xFF, 0x31, {} }));

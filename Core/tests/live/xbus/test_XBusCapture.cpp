@@ -28,7 +28,8 @@ namespace
 
 std::string tempPath(const std::string& name)
 {
-  return ::testing::TempDir() + "imu_capture_" + std::to_string(::getpid()) + "_" + name + ".xbuscap";
+  return ::testing::TempDir() + "imu_capture_" + std::to_string(::getpid()) + "_" + name +
+    ".xbuscap";
 }
 
 /// Values chosen by the test for (device, packet): exact in float32.
@@ -73,7 +74,8 @@ Bytes readFile(const std::string& path)
 void writeFile(const std::string& path, const Bytes& bytes)
 {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(
+    reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
 }
 
 /// Expects `what()` of readCapture(path) to contain every fragment.
@@ -121,7 +123,8 @@ std::vector<Bytes> writeSession(const std::string& path, int packets, unsigned s
       const std::size_t n =
         (p == 0 || p == packets - 1) ? pending[d].size() : rng() % (pending[d].size() + 1);
       writer.write(d, t, pending[d].data(), n);
-      sent[d].insert(sent[d].end(), pending[d].begin(), pending[d].begin() + static_cast<std::ptrdiff_t>(n));
+      sent[d].insert(
+        sent[d].end(), pending[d].begin(), pending[d].begin() + static_cast<std::ptrdiff_t>(n));
       pending[d].erase(pending[d].begin(), pending[d].begin() + static_cast<std::ptrdiff_t>(n));
     }
   }
@@ -137,7 +140,8 @@ TEST(XBusCapture, RoundTripThroughTheLiveDecoder)
   writeSession(path, 200, 5);
   CaptureReport report;
   std::vector<double> progress;
-  const imu::SignalTable table = imu::xbus::readCapture(path, report, [&](double f) { progress.push_back(f); });
+  const imu::SignalTable table =
+    imu::xbus::readCapture(path, report, [&](double f) { progress.push_back(f); });
   ASSERT_EQ(report.devices.size(), 3u);
   EXPECT_EQ(report.devices[2].point, "00B40003"); // empty point: the id
   EXPECT_EQ(report.rate, 100.0);
@@ -270,7 +274,8 @@ TEST(XBusCapture, KilledMidRecordReadsUpToTheLastWholeRecord)
     ASSERT_EQ(table.rows(), 5u);
     EXPECT_EQ(table.find("pelvis_GYRO")->at(4, 2), value(0, 4, 5));
     ASSERT_FALSE(report.warnings.empty());
-    EXPECT_NE(report.warnings[0].find("last whole record"), std::string::npos) << report.warnings[0];
+    EXPECT_NE(report.warnings[0].find("last whole record"), std::string::npos)
+      << report.warnings[0];
     EXPECT_NE(report.warnings[0].find("byte " + std::to_string(afterFive)), std::string::npos)
       << report.warnings[0];
   }
@@ -291,7 +296,8 @@ TEST(XBusCapture, DamagedFilesGiveErrorsNamingTheOffset)
     EXPECT_EQ(imu::xbus::readCapture(path, report).rows(), 0u); // a capture without records
   }
 
-  auto withRecord = [&](std::uint16_t device, double t, std::uint32_t length, std::size_t dataBytes) {
+  auto withRecord = [&](std::uint16_t device, double t, std::uint32_t length, std::size_t dataBytes)
+  {
     Bytes b = empty;
     b.push_back(static_cast<std::uint8_t>(device & 0xFF));
     b.push_back(static_cast<std::uint8_t>(device >> 8));
@@ -322,7 +328,8 @@ TEST(XBusCapture, DamagedFilesGiveErrorsNamingTheOffset)
   writeFile(path, { 'P', 'K', 3, 4, '\n' });
   expectReadError(path, { "byte 0", "not an XBus capture" });
   const std::string magic = "XBUSCAP 1\n";
-  auto withHeader = [&](const std::string& header) {
+  auto withHeader = [&](const std::string& header)
+  {
     Bytes b(magic.begin(), magic.end());
     b.insert(b.end(), header.begin(), header.end());
     return b;
@@ -330,11 +337,13 @@ TEST(XBusCapture, DamagedFilesGiveErrorsNamingTheOffset)
   writeFile(path, withHeader("{\"format\": \"xbuscap\", \"version\": 1, \"rate\": 100,,}\n"));
   // The second comma is the 49th character of the header line.
   expectReadError(path, { "byte " + std::to_string(magic.size() + 48), "bad header JSON" });
-  writeFile(path, withHeader("{\"format\":\"xbuscap\",\"version\":1,\"rate\":-5,\"sessionStart\":0,"
-                             "\"devices\":[{\"id\":\"a\"}]}\n"));
+  writeFile(path,
+    withHeader("{\"format\":\"xbuscap\",\"version\":1,\"rate\":-5,\"sessionStart\":0,"
+               "\"devices\":[{\"id\":\"a\"}]}\n"));
   expectReadError(path, { "byte 10", "\"rate\"" });
-  writeFile(path, withHeader("{\"format\":\"xbuscap\",\"version\":1,\"rate\":100,\"sessionStart\":0,"
-                             "\"devices\":[{\"id\":\"a\"},{\"id\":\"b\",\"point\":\"a\"}]}\n"));
+  writeFile(path,
+    withHeader("{\"format\":\"xbuscap\",\"version\":1,\"rate\":100,\"sessionStart\":0,"
+               "\"devices\":[{\"id\":\"a\"},{\"id\":\"b\",\"point\":\"a\"}]}\n"));
   expectReadError(path, { "two devices map to the point \"a\"" });
   writeFile(path, withHeader("{\"format\":\"xbuscap\",\"version\":1"));
   expectReadError(path, { "cut off" });
@@ -407,20 +416,22 @@ TEST(XBusCapture, WriterFromSeveralThreads)
     std::vector<std::thread> threads;
     for (int d = 0; d < 4; ++d)
     {
-      threads.emplace_back([&writer, d] {
-        for (int p = 0; p < 500; ++p)
+      threads.emplace_back(
+        [&writer, d]
         {
-          const Bytes f = frameFor(d, p, static_cast<std::uint16_t>(p), false);
-          // Two halves per frame: records of one device stay in order.
-          const std::size_t half = f.size() / 2;
-          writer.write(d, 0.0, f.data(), half);
-          writer.write(d, 0.0, f.data() + half, f.size() - half);
-          if (p % 100 == 0)
+          for (int p = 0; p < 500; ++p)
           {
-            writer.flush();
+            const Bytes f = frameFor(d, p, static_cast<std::uint16_t>(p), false);
+            // Two halves per frame: records of one device stay in order.
+            const std::size_t half = f.size() / 2;
+            writer.write(d, 0.0, f.data(), half);
+            writer.write(d, 0.0, f.data() + half, f.size() - half);
+            if (p % 100 == 0)
+            {
+              writer.flush();
+            }
           }
-        }
-      });
+        });
     }
     for (auto& t : threads)
     {
@@ -456,7 +467,8 @@ TEST(XBusCapture, WriterRejectsBadArguments)
   const std::string path = tempPath("args");
   EXPECT_THROW(CaptureWriter(path, {}, 100.0, "a.u."), std::invalid_argument);
   EXPECT_THROW(CaptureWriter(path, threeDevices(), 0.0, "a.u."), std::invalid_argument);
-  EXPECT_THROW(CaptureWriter(path, { { "a", "p", "" }, { "b", "p", "" } }, 100.0, "a.u."), std::invalid_argument);
+  EXPECT_THROW(CaptureWriter(path, { { "a", "p", "" }, { "b", "p", "" } }, 100.0, "a.u."),
+    std::invalid_argument);
   CaptureWriter writer(path, threeDevices(), 100.0, "a.u.");
   const Bytes f = { 1, 2, 3 };
   EXPECT_THROW(writer.write(3, 0.0, f.data(), f.size()), std::invalid_argument);
@@ -527,7 +539,8 @@ TEST(XBusCapture, MutatedCapturesNeverCrash)
 // gigabytes allocated.
 TEST(XBusCapture, HostileCapturesAreBoundedByTheirOwnData)
 {
-  auto devices = [](int n) {
+  auto devices = [](int n)
+  {
     std::vector<imu::live::DeviceInfo> d;
     for (int i = 0; i < n; ++i)
     {
@@ -549,7 +562,8 @@ TEST(XBusCapture, HostileCapturesAreBoundedByTheirOwnData)
   EXPECT_LE(t.rows(), 102u) << "rows for one sample";
   ASSERT_GE(t.rows(), 1u);
   EXPECT_NEAR(t.time.back(), 1000.0, 0.011);
-  const auto& acc = t.signals[0].values; // p3's ACCEL is the first signal (the only device that sent)
+  const auto& acc =
+    t.signals[0].values; // p3's ACCEL is the first signal (the only device that sent)
   EXPECT_EQ(acc[(t.rows() - 1) * 3], value(3, 0, 0));
   std::remove(late.c_str());
 
@@ -578,7 +592,8 @@ TEST(XBusCapture, HostileCapturesAreBoundedByTheirOwnData)
       w.write(0, 0.01 * p, f.data(), f.size());
     }
   }
-  expectReadError(jumps, { "byte ", "packet counter jumps 32768 samples ahead", "damaged capture" });
+  expectReadError(
+    jumps, { "byte ", "packet counter jumps 32768 samples ahead", "damaged capture" });
   std::remove(jumps.c_str());
 
   // A real gap (the device silent for 5 s, counter on by 500) is fine.
@@ -599,35 +614,41 @@ TEST(XBusCapture, HostileCapturesAreBoundedByTheirOwnData)
 
   // Header: an implausible rate, a NUL byte in a device id.
   const std::string bad = tempPath("badheader");
-  auto header = [&](const std::string& h) {
+  auto header = [&](const std::string& h)
+  {
     const std::string text = "XBUSCAP 1\n" + h + "\n";
     writeFile(bad, Bytes(text.begin(), text.end()));
   };
-  header("{\"format\":\"xbuscap\",\"version\":1,\"rate\":1e300,\"sessionStart\":0,\"devices\":[{\"id\":\"a\"}]}");
+  header("{\"format\":\"xbuscap\",\"version\":1,\"rate\":1e300,\"sessionStart\":0,\"devices\":[{"
+         "\"id\":\"a\"}]}");
   expectReadError(bad, { "byte 10", "[0.001, 10000]" });
   header("{\"format\":\"xbuscap\",\"version\":1,\"rate\":100,\"sessionStart\":0,"
          "\"devices\":[{\"id\":\"a\\u0000b\"},{\"id\":\"a\\u0000c\"}]}");
   expectReadError(bad, { "control character" });
-  header("{\"format\":\"xbuscap\",\"version\":1,\"rate\":100,\"rate\":50,\"sessionStart\":0,\"devices\":[{\"id\":\"a\"}]}");
+  header("{\"format\":\"xbuscap\",\"version\":1,\"rate\":100,\"rate\":50,\"sessionStart\":0,"
+         "\"devices\":[{\"id\":\"a\"}]}");
   expectReadError(bad, { "appears twice" });
   std::remove(bad.c_str());
 
   // A FIFO named like a capture: refused at once (opening it would block).
   const std::string fifo = tempPath("fifo");
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  auto f = std::async(std::launch::async, [&] {
-    CaptureReport r;
-    try
+  auto f = std::async(std::launch::async,
+    [&]
     {
-      imu::xbus::readCapture(fifo, r);
-    }
-    catch (const std::runtime_error& e)
-    {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
-  });
-  ASSERT_EQ(f.wait_for(std::chrono::seconds(10)), std::future_status::ready) << "reading a FIFO hung";
+      CaptureReport r;
+      try
+      {
+        imu::xbus::readCapture(fifo, r);
+      }
+      catch (const std::runtime_error& e)
+      {
+        return std::string(e.what());
+      }
+      return std::string("(no error)");
+    });
+  ASSERT_EQ(f.wait_for(std::chrono::seconds(10)), std::future_status::ready)
+    << "reading a FIFO hung";
   EXPECT_NE(f.get().find("is a FIFO (named pipe), not a file"), std::string::npos);
   std::remove(fifo.c_str());
 }

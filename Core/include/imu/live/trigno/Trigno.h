@@ -69,9 +69,9 @@ struct TrignoOptions
   /// "id=point" entries separated by commas or semicolons, id being "trignoN"
   /// or "N"; unmapped sensors take the thesis's 16 points by order, else the id.
   std::string mapping;
-  double connectTimeout = 2.0; ///< s, per TCP connection attempt
-  double replyTimeout = 2.0;   ///< s, for the greeting and each command reply
-  double stallTimeout = 1.0;   ///< s without a byte on the aux port: Event::Timeout
+  double connectTimeout = 2.0;    ///< s, per TCP connection attempt
+  double replyTimeout = 2.0;      ///< s, for the greeting and each command reply
+  double stallTimeout = 1.0;      ///< s without a byte on the aux port: Event::Timeout
   double reconnectInterval = 0.5; ///< s between reconnection attempts
 };
 

@@ -66,7 +66,8 @@ constexpr std::uint32_t TrignoFrameCounterModulo = 0x80000000u;
 /// longer than TrignoMaxReplyBytes throws DriverError naming `what` (the
 /// command answered) and `where` (host:port), whether its terminator has
 /// arrived or not, so the outcome never depends on how the bytes were split.
-bool takeTrignoReply(std::string& buffer, std::string& reply, const std::string& what, const std::string& where);
+bool takeTrignoReply(
+  std::string& buffer, std::string& reply, const std::string& what, const std::string& where);
 
 /// A reply without surrounding white space (spaces, tabs, CR, LF).
 std::string trimTrignoReply(const std::string& reply);

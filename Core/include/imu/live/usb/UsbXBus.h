@@ -93,10 +93,10 @@ std::vector<UsbXBusListing> listUsbXBusDevices(
 /// Per-device counters (monotonic since start()).
 struct UsbXBusDeviceStats
 {
-  std::uint64_t bytes = 0;        ///< bytes received on bulk IN while streaming
-  std::uint64_t samples = 0;      ///< MTData2 messages decoded into samples
-  std::uint64_t counterGaps = 0;  ///< samples missing by the packet counter
-  std::uint64_t deviceErrors = 0; ///< XBus Error (0x42) messages received
+  std::uint64_t bytes = 0;         ///< bytes received on bulk IN while streaming
+  std::uint64_t samples = 0;       ///< MTData2 messages decoded into samples
+  std::uint64_t counterGaps = 0;   ///< samples missing by the packet counter
+  std::uint64_t deviceErrors = 0;  ///< XBus Error (0x42) messages received
   std::uint64_t otherMessages = 0; ///< valid frames with a MID not expected while streaming
   std::uint64_t timeouts = 0;
   std::uint64_t losses = 0;

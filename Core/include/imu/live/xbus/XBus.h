@@ -100,16 +100,16 @@ std::uint8_t checksum(const std::uint8_t* fromBid, std::size_t count);
 /// What the parser and the MTData2 decoder counted (all since construction).
 struct ParserStats
 {
-  std::uint64_t bytes = 0;          ///< bytes fed
-  std::uint64_t frames = 0;         ///< frames with a valid checksum
-  std::uint64_t badChecksum = 0;    ///< complete frames whose checksum failed
-  std::uint64_t badLength = 0;      ///< declared length > MaxPayload or malformed extended length
-  std::uint64_t truncated = 0;      ///< frames cut off (by finish(), or by a new preamble
-                                    ///< detected inside a frame that then failed its checksum)
-  std::uint64_t unknownMid = 0;     ///< valid frames with a MID this code does not handle
-  std::uint64_t unknownDataId = 0;  ///< MTData2 items with an unexpected data id (skipped)
-  std::uint64_t malformedData = 0;  ///< MTData2 payloads whose items overrun or have a wrong size
-  std::uint64_t bytesSkipped = 0;   ///< bytes discarded while searching for a preamble
+  std::uint64_t bytes = 0;         ///< bytes fed
+  std::uint64_t frames = 0;        ///< frames with a valid checksum
+  std::uint64_t badChecksum = 0;   ///< complete frames whose checksum failed
+  std::uint64_t badLength = 0;     ///< declared length > MaxPayload or malformed extended length
+  std::uint64_t truncated = 0;     ///< frames cut off (by finish(), or by a new preamble
+                                   ///< detected inside a frame that then failed its checksum)
+  std::uint64_t unknownMid = 0;    ///< valid frames with a MID this code does not handle
+  std::uint64_t unknownDataId = 0; ///< MTData2 items with an unexpected data id (skipped)
+  std::uint64_t malformedData = 0; ///< MTData2 payloads whose items overrun or have a wrong size
+  std::uint64_t bytesSkipped = 0;  ///< bytes discarded while searching for a preamble
   /// Sum of the error counters (everything but bytes and frames).
   std::uint64_t errors() const
   {
@@ -179,7 +179,8 @@ bool decodeMTData2(const std::vector<std::uint8_t>& payload, MTData2& out, Parse
 
 /// Encodes an MTData2 payload with the present items in the given precision
 /// (packet counter and sample time are integers). For emulators and tests.
-std::vector<std::uint8_t> encodeMTData2(const MTData2& data, Precision precision = Precision::Float32);
+std::vector<std::uint8_t> encodeMTData2(
+  const MTData2& data, Precision precision = Precision::Float32);
 
 /// SetOutputConfiguration payload: N x (uint16 data id, uint16 rate in Hz).
 std::vector<std::uint8_t> encodeOutputConfiguration(

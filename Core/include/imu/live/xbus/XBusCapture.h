@@ -110,10 +110,10 @@ struct CaptureReport
   std::vector<live::DeviceInfo> devices; ///< from the header (point filled)
   double rate = 0.0;                     ///< Hz
   std::string magUnit;
-  double sessionStart = 0.0;             ///< hostTime of row 0
-  std::vector<ParserStats> parser;       ///< per device; unknownMid counted by the reader
-  std::vector<std::uint64_t> records;    ///< data records per device
-  std::vector<std::uint64_t> samples;    ///< MTData2 samples per device
+  double sessionStart = 0.0;          ///< hostTime of row 0
+  std::vector<ParserStats> parser;    ///< per device; unknownMid counted by the reader
+  std::vector<std::uint64_t> records; ///< data records per device
+  std::vector<std::uint64_t> samples; ///< MTData2 samples per device
   std::uint64_t controlRecords = 0;
   std::uint64_t gapSamples = 0;   ///< Assembler: samples missing by the counters
   std::uint64_t lateSamples = 0;  ///< Assembler: dropped (repeated, or behind the lag bound)
