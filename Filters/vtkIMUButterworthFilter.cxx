@@ -489,15 +489,7 @@ int vtkIMUButterworthFilter::RequestData(
 
   std::ostringstream what;
   what.precision(10);
-  what << imu::filterBandName(Band(this->FilterType)) << " Butterworth, order " << this->Order;
-  if (this->FilterType == BAND_PASS || this->FilterType == BAND_STOP)
-  {
-    what << ", band " << this->CutoffFrequency << " - " << this->CutoffFrequency2 << " Hz";
-  }
-  else
-  {
-    what << ", cutoff " << this->CutoffFrequency << " Hz";
-  }
+  what << this->DesignText();
   what << ", sampling rate " << fs << " Hz (" << rateSource << "), " << sos.size()
        << " second-order sections; ";
   if (mode == imu::FilterMode::ZeroPhase)
@@ -530,6 +522,22 @@ int vtkIMUButterworthFilter::RequestData(
 
   AddSosArray(fieldData, sos);
   return 1;
+}
+
+std::string vtkIMUButterworthFilter::DesignText() const
+{
+  std::ostringstream what;
+  what.precision(10);
+  what << imu::filterBandName(Band(this->FilterType)) << " Butterworth, order " << this->Order;
+  if (this->FilterType == BAND_PASS || this->FilterType == BAND_STOP)
+  {
+    what << ", band " << this->CutoffFrequency << " - " << this->CutoffFrequency2 << " Hz";
+  }
+  else
+  {
+    what << ", cutoff " << this->CutoffFrequency << " Hz";
+  }
+  return what.str();
 }
 
 int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkFieldData* fieldData,
@@ -654,15 +662,7 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
 
   std::ostringstream what;
   what.precision(10);
-  what << imu::filterBandName(Band(this->FilterType)) << " Butterworth, order " << this->Order;
-  if (this->FilterType == BAND_PASS || this->FilterType == BAND_STOP)
-  {
-    what << ", band " << this->CutoffFrequency << " - " << this->CutoffFrequency2 << " Hz";
-  }
-  else
-  {
-    what << ", cutoff " << this->CutoffFrequency << " Hz";
-  }
+  what << this->DesignText();
   what << ", sampling rate " << fs << " Hz (" << rateSource << "), " << in.Sos.size()
        << " second-order sections; live stream (session '" << window.sessionId
        << "'): causal one pass (scipy sosfilt, "

@@ -201,6 +201,8 @@ protected:
 private:
   vtkIMUButterworthFilter(const vtkIMUButterworthFilter&) = delete;
   /// The live (incremental) path of RequestData; the state is in Internals.
+  /// "LowPass Butterworth, order 2, cutoff 6 Hz": the design, for the field-data report.
+  std::string DesignText() const;
   int RequestLive(vtkTable* input, vtkTable* output, vtkFieldData* fieldData, double fs,
     const std::string& rateSource, const std::vector<std::string>& names);
   struct vtkInternals;
