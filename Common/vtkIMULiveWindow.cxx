@@ -13,6 +13,10 @@
 
 vtkIMULiveWindow::Input vtkIMULiveWindow::Read(vtkTable* table)
 {
+  if (!table)
+  {
+    return Input::Recorded;
+  }
   if (vtkIMUTableConversion::IsIdleLiveTable(table))
   {
     return Input::Idle;

@@ -9,7 +9,7 @@
 // its first write fault the capture stops: its file is cut back to the last
 // whole record (decodable), the fault is reported once, and later bytes are
 // counted as not captured.
-// Private to the live stage (src/live/): LiveSession owns one of each.
+// Private to the live stage (src/live/); a LiveSession owns it.
 #ifndef imu_SessionCapture_h
 #define imu_SessionCapture_h
 

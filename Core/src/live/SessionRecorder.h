@@ -6,7 +6,7 @@
 // in session-index order) -> the file. File row k is session sample k: a row
 // index without a row (refused because the hold was full, or skipped by the
 // session) is written as an n/a row, so the file never jumps in time.
-// Private to the live stage (src/live/): LiveSession owns one of each.
+// Private to the live stage (src/live/); a LiveSession owns it.
 #ifndef imu_SessionRecorder_h
 #define imu_SessionRecorder_h
 
