@@ -40,6 +40,7 @@ imu_stage(fusion
 imu_stage(body
   SOURCES src/body/BodyModel.cpp src/body/BodyRotation.cpp src/body/KneeAxis.cpp src/body/Skeleton.cpp
           src/body/SkeletonKneeAxis.cpp
+          src/body/SkeletonFunctional.cpp
           src/body/SkeletonStream.cpp
   DEPENDS imu_fusion)
 imu_stage(sim

@@ -184,6 +184,117 @@ HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
   return out;
 }
 
+PlanarHingeFit fitPlanarHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
+  const std::vector<Eigen::Vector3d>& gyro2, const Eigen::Vector3d& u1, const Eigen::Vector3d& u2,
+  double minRate, std::size_t maxSamples, double maxSigmaDeg)
+{
+  PlanarHingeFit out;
+  std::vector<std::size_t> use;
+  const std::size_t n = std::min(gyro1.size(), gyro2.size());
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    if (gyro1[k].allFinite() && gyro2[k].allFinite() &&
+      std::max(gyro1[k].norm(), gyro2[k].norm()) >= minRate)
+    {
+      use.push_back(k);
+    }
+  }
+  const std::size_t m = std::min(use.size(), std::max<std::size_t>(maxSamples, 1));
+  out.samples = m;
+  if (m < 20 || !(u1.norm() > 0.0) || !(u2.norm() > 0.0))
+  {
+    return out;
+  }
+  // Plane bases: a_i, b_i perpendicular to u_i.
+  auto basis = [](const Eigen::Vector3d& u, Eigen::Vector3d& a, Eigen::Vector3d& b)
+  {
+    const Eigen::Vector3d un = u.normalized();
+    const Eigen::Vector3d t = std::abs(un.x()) < 0.9 ? Eigen::Vector3d::UnitX()
+                                                      : Eigen::Vector3d::UnitY();
+    a = (t - t.dot(un) * un).normalized();
+    b = un.cross(a);
+  };
+  Eigen::Vector3d a1, b1, a2, b2;
+  basis(u1, a1, b1);
+  basis(u2, a2, b2);
+  // |w x j|^2 = |w|^2 - (w.j)^2, with w.j = cos(t) (w.a) + sin(t) (w.b): per sample
+  // only |w|^2, w.a and w.b are needed.
+  std::vector<Eigen::Vector3d> p1(m), p2(m);
+  double rate2 = 0.0;
+  for (std::size_t i = 0; i < m; ++i)
+  {
+    const std::size_t k = use[(i * use.size()) / m];
+    const Eigen::Vector3d& w1 = gyro1[k];
+    const Eigen::Vector3d& w2 = gyro2[k];
+    p1[i] = { w1.squaredNorm(), w1.dot(a1), w1.dot(b1) };
+    p2[i] = { w2.squaredNorm(), w2.dot(a2), w2.dot(b2) };
+    rate2 += 0.5 * (p1[i][0] + p2[i][0]);
+  }
+  auto cost = [&](double t1, double t2)
+  {
+    const double c1 = std::cos(t1), s1 = std::sin(t1), c2 = std::cos(t2), s2 = std::sin(t2);
+    double c = 0.0;
+    for (std::size_t i = 0; i < m; ++i)
+    {
+      const double d1 = c1 * p1[i][1] + s1 * p1[i][2], d2 = c2 * p2[i][1] + s2 * p2[i][2];
+      const double e = std::sqrt(std::max(0.0, p1[i][0] - d1 * d1)) -
+        std::sqrt(std::max(0.0, p2[i][0] - d2 * d2));
+      c += e * e;
+    }
+    return c;
+  };
+  double best = std::numeric_limits<double>::infinity(), bt1 = 0.0, bt2 = 0.0;
+  const double deg = M_PI / 180.0;
+  for (int i = 0; i < 36; ++i)
+  {
+    for (int k = 0; k < 36; ++k)
+    {
+      const double c = cost(i * 5.0 * deg, k * 5.0 * deg);
+      if (c < best)
+      {
+        best = c;
+        bt1 = i * 5.0 * deg;
+        bt2 = k * 5.0 * deg;
+      }
+    }
+  }
+  for (double step : { 0.5, 0.05 })
+  {
+    const double c1 = bt1, c2 = bt2;
+    for (int i = -10; i <= 10; ++i)
+    {
+      for (int k = -10; k <= 10; ++k)
+      {
+        const double t1 = c1 + i * step * deg, t2 = c2 + k * step * deg;
+        const double c = cost(t1, t2);
+        if (c < best)
+        {
+          best = c;
+          bt1 = t1;
+          bt2 = t2;
+        }
+      }
+    }
+  }
+  const double md = static_cast<double>(m);
+  const double s2 = std::max(best / md, 0.005 * 0.005);
+  auto sigma = [&](double c45)
+  {
+    const double k = (c45 - best) / md / (M_PI / 4.0 * M_PI / 4.0);
+    return k > 0.0 ? std::sqrt(s2 / k) / deg : std::numeric_limits<double>::infinity();
+  };
+  out.sigma1Deg = sigma(std::min(cost(bt1 + 45.0 * deg, bt2), cost(bt1 - 45.0 * deg, bt2)));
+  out.sigma2Deg = sigma(std::min(cost(bt1, bt2 + 45.0 * deg), cost(bt1, bt2 - 45.0 * deg)));
+  out.determined1 = out.sigma1Deg <= maxSigmaDeg;
+  out.determined2 = out.sigma2Deg <= maxSigmaDeg;
+  out.j1 = std::cos(bt1) * a1 + std::sin(bt1) * b1;
+  out.j2 = std::cos(bt2) * a2 + std::sin(bt2) * b2;
+  out.rmsResidual = std::sqrt(best / static_cast<double>(m));
+  out.rmsRate = std::sqrt(rate2 / static_cast<double>(m));
+  out.ok = true;
+  return out;
+}
+
 std::vector<Eigen::Vector3d> lowPassVectors(
   const std::vector<Eigen::Vector3d>& v, double samplingFrequencyHz, double cutoffHz)
 {

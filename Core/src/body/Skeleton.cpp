@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "imu/base/Constants.h"
 #include "imu/body/Skeleton.h"
+#include "SkeletonDetail.h"
 
 #include "imu/body/BodyRotation.h"
 #include "imu/base/FileIO.h"
@@ -23,6 +24,8 @@ namespace imu
 namespace skeleton
 {
 using namespace imu::body;
+
+using namespace imu::skeleton::detail;
 
 namespace
 {
@@ -57,58 +60,6 @@ bool hasControlCharacter(const std::string& s)
     }
   }
   return false;
-}
-
-/// Home segment of a tracked point (whose name it carries), or -1.
-int homeSegment(const std::string& point)
-{
-  const std::string c = canonicalTrackedPoint(point);
-  const auto& names = trackedPointNames(true);
-  for (std::size_t i = 0; i < names.size(); ++i)
-  {
-    if (names[i] == c)
-    {
-      return static_cast<int>(i);
-    }
-  }
-  return -1;
-}
-
-/// The rotation about earth z (heading angle, rad, counter-clockwise) closest to N.
-double headingOf(const Eigen::Matrix3d& N)
-{
-  return std::atan2(N(1, 0) - N(0, 1), N(0, 0) + N(1, 1));
-}
-
-/// Smallest rotation taking unit a to unit b.
-Eigen::Matrix3d swing(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
-{
-  return Eigen::Quaterniond::FromTwoVectors(a, b).toRotationMatrix();
-}
-
-/// Mounting from gravity (TRIAD, two-vector attitude): the sensor's up
-/// direction u (sensor axes) maps exactly to the segment's superior axis e_Y;
-/// of the sensor's z axis ("away from the body") and x axis, the more
-/// horizontal one keeps the horizontal direction the nominal mounting gives
-/// it. So a sensor worn upside down along the segment (x up instead of down)
-/// is still found, unlike with the smallest rotation from the nominal one.
-Eigen::Matrix3d inclinationMounting(const Eigen::Matrix3d& nominal, const Eigen::Vector3d& up)
-{
-  const Eigen::Vector3d u = up.normalized();
-  const int axis = std::abs(u.z()) <= std::abs(u.x()) ? 2 : 0;
-  const Eigen::Vector3d a = Eigen::Vector3d::Unit(axis);
-  Eigen::Vector3d d = nominal * a; // where the nominal mounting puts that axis
-  const Eigen::Vector3d hs = (a - a.dot(u) * u).normalized();
-  Eigen::Vector3d hd = d - d.dot(eY) * eY;
-  if (hd.norm() < 1e-6)
-  {
-    return swing(nominal * u, eY) * nominal; // nominal axis vertical: keep the smallest rotation
-  }
-  hd.normalize();
-  Eigen::Matrix3d S, T;
-  S << u, hs, u.cross(hs);
-  T << eY, hd, eY.cross(hd);
-  return T * S.transpose();
 }
 
 // Order of SegmentLengths fields for the subject file.
@@ -547,9 +498,32 @@ Skeleton::Skeleton(
     Have[s] = true;
   }
 
-  // Reference window rows.
+  // Reference window rows (detected: the first still second of the trial).
   std::size_t r0 = rows, r1 = 0;
-  if (Opt.mounting != Mounting::Thesis)
+  const bool detect = !std::isfinite(Opt.referenceStart) || !std::isfinite(Opt.referenceEnd);
+  if (!(Opt.stillRate > 0.0))
+  {
+    throw SkeletonError("the still-pose rate threshold must be > 0 rad/s, got " +
+      number(Opt.stillRate));
+  }
+  if (detect && Opt.mounting != Mounting::Thesis)
+  {
+    if (!detectStillWindow(table, r0, r1))
+    {
+      throw SkeletonError("no still pose found to calibrate on: no stretch of at least 1 s in "
+                          "which every mapped sensor turns slower than " +
+        number(Opt.stillRate) +
+        " rad/s; give the ReferenceWindow (the seconds in which the subject stands in the "
+        "anatomical pose)");
+    }
+    RefStart = Time[r0];
+    RefEnd = Time[r1 - 1];
+    Opt.referenceStart = RefStart;
+    Opt.referenceEnd = RefEnd;
+    Notes.push_back("reference window detected: the subject stands still from " +
+      number(RefStart) + " to " + number(RefEnd) + " s");
+  }
+  else if (Opt.mounting != Mounting::Thesis)
   {
     if (!(Opt.referenceEnd >= Opt.referenceStart))
     {
@@ -570,6 +544,8 @@ Skeleton::Skeleton(
         number(Opt.referenceEnd) + "] s holds no sample (the trial runs from " +
         number(Time.front()) + " to " + number(Time.back()) + " s)");
     }
+    RefStart = Opt.referenceStart;
+    RefEnd = Opt.referenceEnd;
   }
 
   // Per mapped segment: reference orientation (window mean) and mounting.
@@ -632,6 +608,28 @@ Skeleton::Skeleton(
         }
       }
       c.referenceMotionDeg = worst;
+      if (worst > Opt.referenceToleranceDeg && Opt.mounting == Mounting::Functional)
+      {
+        // The calibration would take a moving sensor's mean as its pose: refused.
+        double peak = 0.0;
+        if (const Signal* g = vector3(table, c.point + "_GYRO"))
+        {
+          for (std::size_t i = r0; i < r1; ++i)
+          {
+            const Eigen::Vector3d w = row3(*g, i);
+            if (w.allFinite())
+            {
+              peak = std::max(peak, w.norm());
+            }
+          }
+        }
+        throw SkeletonError("sensor '" + c.point + "' (segment " + segmentName(c.segment) +
+          ") moved during the reference window [" + number(Opt.referenceStart) + ", " +
+          number(Opt.referenceEnd) + "] s: it rotates by " + number(worst) + " deg" +
+          (peak > 0.0 ? " at up to " + number(peak / kDeg) + " deg/s" : std::string()) +
+          " (tolerance " + number(Opt.referenceToleranceDeg) +
+          " deg); give a ReferenceWindow in which the subject stands still");
+      }
       if (worst > Opt.referenceToleranceDeg)
       {
         Warnings.push_back("sensor '" + c.point + "' (segment " + segmentName(c.segment) +
@@ -642,7 +640,7 @@ Skeleton::Skeleton(
       }
       // Gravity direction in sensor axes.
       ref[s].up = ref[s].R0.transpose() * eZ;
-      if (Opt.mounting == Mounting::NPosePerSensorHeading)
+      if (Opt.mounting == Mounting::NPosePerSensorHeading || Opt.mounting == Mounting::Functional)
       {
         const Signal* acc = table.find(c.point + "_ACCEL");
         if (acc && acc->components() == 3 && acc->values.size() == rows * 3)
@@ -708,10 +706,28 @@ Skeleton::Skeleton(
         c.sensorToSegment = inclinationMounting(r.nominal, r.up);
         c.frameCorrection = B * c.sensorToSegment * r.R0.transpose();
         break;
+      case Mounting::Functional:
+        break; // below
     }
   }
+  if (Opt.mounting == Mounting::Functional)
+  {
+    std::array<Eigen::Matrix3d, SegmentCount> R0, nominal;
+    std::array<Eigen::Vector3d, SegmentCount> up;
+    for (int s = 0; s < SegmentCount; ++s)
+    {
+      R0[s] = ref[s].R0;
+      nominal[s] = ref[s].nominal;
+      up[s] = ref[s].up;
+    }
+    calibrateFunctional(table, ornt, R0, up, nominal, r0, r1);
+  }
+  else if (Opt.mounting == Mounting::Thesis)
+  {
+    checkNominalMounting(table, ornt);
+  }
 
-  if (Opt.functionalKneeAxis)
+  if (Opt.functionalKneeAxis && Opt.mounting != Mounting::Functional)
   {
     std::array<Eigen::Matrix3d, SegmentCount> R0;
     for (int s = 0; s < SegmentCount; ++s)

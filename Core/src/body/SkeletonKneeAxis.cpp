@@ -6,6 +6,7 @@
 // axis so the knee flexes about that axis.
 #include "imu/base/Constants.h"
 #include "imu/body/Skeleton.h"
+#include "SkeletonDetail.h"
 
 #include "imu/base/Text.h"
 #include "imu/body/BodyRotation.h"
@@ -30,46 +31,7 @@ const double kNaN = std::numeric_limits<double>::quiet_NaN();
 using imu::text::number;
 } // namespace
 
-namespace
-{
-/// The p-th percentile (0..100) of finite values (NaN if none); reorders v.
-double percentile(std::vector<double> v, double p)
-{
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty())
-  {
-    return kNaN;
-  }
-  const auto k =
-    static_cast<std::size_t>(std::lround(p / 100.0 * static_cast<double>(v.size() - 1)));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-
-bool sensorRotation(const Signal& q, std::size_t i, Eigen::Matrix3d& R)
-{
-  Eigen::Quaterniond qi(q.at(i, 0), q.at(i, 1), q.at(i, 2), q.at(i, 3));
-  const double n = qi.norm();
-  if (!std::isfinite(n) || n < 1e-9)
-  {
-    return false;
-  }
-  qi.coeffs() /= n;
-  R = qi.toRotationMatrix();
-  return true;
-}
-
-const Signal* vector3(const SignalTable& table, const std::string& name)
-{
-  const Signal* s = table.find(name);
-  return s && s->components() == 3 && s->values.size() == table.rows() * 3 ? s : nullptr;
-}
-
-Eigen::Vector3d row3(const Signal& s, std::size_t i)
-{
-  return { s.at(i, 0), s.at(i, 1), s.at(i, 2) };
-}
-}
+using namespace imu::skeleton::detail;
 
 void Skeleton::calibrateKneeAxes(const SignalTable& table,
   const std::array<const Signal*, SegmentCount>& ornt,

@@ -65,6 +65,32 @@ struct HingeAxisFit
 HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
   const std::vector<Eigen::Vector3d>& gyro2, double minRate = 0.2, std::size_t maxSamples = 20000);
 
+/// Result of fitPlanarHingeAxes.
+struct PlanarHingeFit : HingeAxisFit
+{
+  /// Standard error (deg) of each axis' angle in its plane: sqrt(s^2 / k) with s^2 the
+  /// residual variance per sample and k the cost's curvature per sample along that
+  /// angle (Gauss-Newton), measured from the cost 45 deg away: k = (C45 - C) / (pi/4)^2.
+  double sigma1Deg = std::numeric_limits<double>::infinity();
+  double sigma2Deg = std::numeric_limits<double>::infinity();
+  bool determined1 = false; ///< sigma1Deg <= maxSigmaDeg
+  bool determined2 = false; ///< sigma2Deg <= maxSigmaDeg
+};
+
+/// The hinge fit above with each axis constrained to the plane perpendicular to a
+/// given unit direction (u1, u2, sensor axes: the segments' long axes in the pose,
+/// from gravity), so one angle per sensor: j_i = cos(t_i) a_i + sin(t_i) b_i with
+/// (a_i, b_i) an orthonormal basis of that plane. Where the free fit has a family of
+/// equal-cost axes (a parent that turns about one axis only, or not at all, leaves j1
+/// on a cone), the plane picks the flexion axis out of it. Minimised by a grid search
+/// over (t1, t2) (5 deg steps over [0, 180) each: the cost is even in each axis),
+/// refined twice on finer grids around the best point (hand-written, two parameters).
+/// A side is `determined` when its standard error is at most maxSigmaDeg (the residual
+/// taken at least 0.005 rad/s RMS, so noise-free data do not claim infinite precision).
+PlanarHingeFit fitPlanarHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
+  const std::vector<Eigen::Vector3d>& gyro2, const Eigen::Vector3d& u1, const Eigen::Vector3d& u2,
+  double minRate = 0.2, std::size_t maxSamples = 3000, double maxSigmaDeg = 2.0);
+
 /// Zero-phase low-pass (2nd-order Butterworth forward and backward, so 4th
 /// order in magnitude) of each component, per run of finite samples (a run
 /// too short for the filter's padding becomes NaN); cutoffHz <= 0 or not

@@ -185,7 +185,8 @@ enum class Mounting : int
 {
   Thesis = 0,
   NPose = 1,
-  NPosePerSensorHeading = 2
+  NPosePerSensorHeading = 2,
+  Functional = 3 ///< any placement: gravity in the pose + hinge axes from motion (header)
 };
 enum class Root : int
 {
@@ -203,8 +204,9 @@ struct Options
   body::SegmentLengths lengths = body::winterSegmentLengths(1.75); ///< resolved, all > 0
   Mapping mapping;                                                 ///< see defaultMapping
   Mounting mounting = Mounting::Thesis;
-  double referenceStart = 0.0;        ///< s, reference (N-pose) window
-  double referenceEnd = 1.0;          ///< s
+  double referenceStart = 0.0; ///< s, reference (N-pose) window; NaN (either end): detected
+  double referenceEnd = 1.0;   ///< s
+  double stillRate = 0.3; ///< rad/s: the largest gyroscope rate of a still pose (detection)
   double referenceToleranceDeg = 3.0; ///< warn above this much rotation in the window
   double referenceHeadingDeg = std::numeric_limits<double>::quiet_NaN(); ///< NaN: estimate
   Root root = Root::PelvisFixed;
@@ -216,6 +218,9 @@ struct Options
   double kneeAxisEnd = std::numeric_limits<double>::quiet_NaN(); ///< s
   double kneeAxisMinRangeDeg =
     20.0; ///< less knee flexion range (5th-95th percentile) in the window: no correction
+  /// Functional mounting: points whose orientation has its own heading (fused without a
+  /// magnetometer) while the others share one earth frame.
+  std::vector<std::string> ownHeadingPoints;
   double kneeAxisLowPassHz =
     3.0; ///< zero-phase low-pass of the gyroscopes before the fit (0: none; imu/body/KneeAxis.h)
 };
@@ -255,6 +260,29 @@ struct SegmentCalibration
   Eigen::Matrix3d sensorToSegment = Eigen::Matrix3d::Identity(); ///< A_s
   Eigen::Matrix3d frameCorrection = Eigen::Matrix3d::Identity(); ///< G_s
   double referenceMotionDeg = 0.0; ///< largest rotation from the window mean (N-pose modes)
+  /// Functional mounting: where the segment's axes came from ("gravity + knee_left hinge", ...).
+  std::string method;
+  /// Functional mounting: RMS residual (rad/s) of the fit that fixed the segment's turn
+  /// about its long axis (hinge or rigid neighbour); NaN: not fitted.
+  double fitResidualRadS = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// What the functional calibration did at one hinge-like joint (Mounting::Functional).
+struct HingeCalibration
+{
+  std::string joint;    ///< "knee_left", "elbow_right", "hip_left", "ankle_right"
+  bool applied = false; ///< false: too little motion or no fit; the pose-only estimate is kept
+  Eigen::Vector3d parentAxis = Eigen::Vector3d::Constant(
+    std::numeric_limits<double>::quiet_NaN()); ///< flexion axis, parent sensor axes (signed)
+  Eigen::Vector3d childAxis = Eigen::Vector3d::Constant(
+    std::numeric_limits<double>::quiet_NaN()); ///< flexion axis, child sensor axes (signed)
+  double rmsResidualRadS = std::numeric_limits<double>::quiet_NaN(); ///< hinge fit residual
+  double rmsRateRadS = std::numeric_limits<double>::quiet_NaN();     ///< RMS rate used
+  std::size_t samples = 0;
+  std::string signRule; ///< "acceleration", "earth-frame axes", "hyperextension prior"
+  double flexionP5 = std::numeric_limits<double>::quiet_NaN();  ///< deg, chosen signs
+  double flexionP95 = std::numeric_limits<double>::quiet_NaN(); ///< deg
+  std::string message; ///< one line for a person
 };
 
 /// The stick figure at one time.
@@ -312,6 +340,14 @@ public:
   const std::vector<SegmentCalibration>& calibration() const { return Calibration; }
   /// Functional knee-axis results, left then right (empty when the option is off).
   const std::vector<KneeAxisCalibration>& kneeAxes() const { return KneeAxes; }
+  /// Functional calibration per hinge-like joint (Mounting::Functional; else empty).
+  const std::vector<HingeCalibration>& hinges() const { return Hinges; }
+  /// Reference window used (s; detected when Options gave NaN).
+  double referenceStart() const { return RefStart; }
+  double referenceEnd() const { return RefEnd; }
+  /// Functional mounting: true when the sensors' pose headings agreed (a shared earth
+  /// frame, e.g. magnetometers), so segments without a hinge took their heading from it.
+  bool sharedEarthFrame() const { return Shared; }
   /// Informational lines (what a calibration did); problems are in warnings().
   const std::vector<std::string>& notes() const { return Notes; }
   /// Facing used for the reference body frame (deg clockwise from North; NaN in Thesis mode).
@@ -339,7 +375,11 @@ private:
   std::vector<std::string> Warnings;
   std::vector<SegmentCalibration> Calibration;
   std::vector<KneeAxisCalibration> KneeAxes;
+  std::vector<HingeCalibration> Hinges;
   std::vector<std::string> Notes;
+  double RefStart = std::numeric_limits<double>::quiet_NaN();
+  double RefEnd = std::numeric_limits<double>::quiet_NaN();
+  bool Shared = false;
   double HeadingDeg = std::numeric_limits<double>::quiet_NaN();
 
   bool rowQuaternion(std::size_t row, int s, Eigen::Quaterniond& q) const;
@@ -348,6 +388,21 @@ private:
     const std::array<const Signal*, body::SegmentCount>& ornt,
     const std::array<Eigen::Matrix3d, body::SegmentCount>& R0, const Eigen::Matrix3d& B,
     std::size_t r0, std::size_t r1);
+  /// Mounting::Functional (header comment); R0 window-mean sensor orientations, up the
+  /// gravity direction in sensor axes, nominal the thesis mounting per segment.
+  void calibrateFunctional(const SignalTable& table,
+    const std::array<const Signal*, body::SegmentCount>& ornt,
+    const std::array<Eigen::Matrix3d, body::SegmentCount>& R0,
+    const std::array<Eigen::Vector3d, body::SegmentCount>& up,
+    const std::array<Eigen::Matrix3d, body::SegmentCount>& nominal, std::size_t r0,
+    std::size_t r1);
+  /// The first still stretch of the trial (all mapped sensors' GYRO below stillRate for at
+  /// least 1 s); false if none. Rows [r0, r1).
+  bool detectStillWindow(const SignalTable& table, std::size_t& r0, std::size_t& r1) const;
+  /// Thesis mounting: warns, naming the sensors, where gravity in the first still pose is
+  /// far from the segment's long axis the nominal mounting assumes.
+  void checkNominalMounting(
+    const SignalTable& table, const std::array<const Signal*, body::SegmentCount>& ornt);
 };
 
 } // namespace skeleton

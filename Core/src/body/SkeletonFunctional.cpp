@@ -1,0 +1,732 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The skeleton's placement-agnostic calibration (Mounting::Functional, see the
+// FUNCTIONAL MOUNTING paragraph of imu/body/Skeleton.h) and the still-pose
+// detection that finds the reference window when none is given.
+#include "imu/body/Skeleton.h"
+#include "SkeletonDetail.h"
+
+#include "imu/base/Constants.h"
+#include "imu/base/Text.h"
+#include "imu/body/BodyRotation.h"
+#include "imu/body/KneeAxis.h"
+
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace imu
+{
+namespace skeleton
+{
+using namespace imu::body;
+using namespace imu::skeleton::detail;
+
+namespace
+{
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+using imu::text::number;
+
+std::string axisText(const Eigen::Vector3d& v)
+{
+  return "(" + number(v.x()) + ", " + number(v.y()) + ", " + number(v.z()) + ")";
+}
+
+/// A hinge-like joint of the functional calibration, in the order they are fitted: the
+/// true hinges first (their flexion has one sign, which fixes the axes' direction), then
+/// the joints whose axis is anchored on a segment a hinge already fixed.
+struct HingeJoint
+{
+  const char* name;
+  Segment parent, child;
+  double rangeFactor; ///< times kneeAxisMinRangeDeg: the flexion range needed
+  bool flexionPrior;  ///< flexion is mostly positive (not so at the ankle)
+};
+const HingeJoint kHinges[] = {
+  { "knee_left", ThighLeft, ShankLeft, 1.0, true },
+  { "knee_right", ThighRight, ShankRight, 1.0, true },
+  { "elbow_left", UpperArmLeft, ForearmLeft, 1.0, true },
+  { "elbow_right", UpperArmRight, ForearmRight, 1.0, true },
+  { "hip_left", Pelvis, ThighLeft, 0.5, true },
+  { "hip_right", Pelvis, ThighRight, 0.5, true },
+  { "ankle_left", ShankLeft, FootLeft, 0.5, false },
+  { "ankle_right", ShankRight, FootRight, 0.5, false },
+};
+} // namespace
+
+bool Skeleton::detectStillWindow(const SignalTable& table, std::size_t& r0, std::size_t& r1) const
+{
+  const std::size_t rows = Time.size();
+  std::vector<const Signal*> gyros;
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    if (Have[s])
+    {
+      if (const Signal* g = vector3(table, Opt.mapping[s] + "_GYRO"))
+      {
+        gyros.push_back(g);
+      }
+    }
+  }
+  // Per row the largest rate of any sensor; without gyroscopes the rate between
+  // consecutive orientations.
+  std::vector<double> rate(rows, kNaN);
+  for (std::size_t i = 0; i < rows; ++i)
+  {
+    double worst = 0.0;
+    bool any = false;
+    for (const Signal* g : gyros)
+    {
+      const Eigen::Vector3d w = row3(*g, i);
+      if (w.allFinite())
+      {
+        worst = std::max(worst, w.norm());
+        any = true;
+      }
+    }
+    if (gyros.empty() && i > 0)
+    {
+      for (int s = 0; s < SegmentCount; ++s)
+      {
+        const Signal* q = Have[s] ? table.find(Opt.mapping[s] + "_ORNT") : nullptr;
+        Eigen::Matrix3d Ra, Rb;
+        if (q && sensorRotation(*q, i - 1, Ra) && sensorRotation(*q, i, Rb) &&
+          Time[i] > Time[i - 1])
+        {
+          const double angle = Eigen::AngleAxisd(Ra.transpose() * Rb).angle();
+          worst = std::max(worst, angle / (Time[i] - Time[i - 1]));
+          any = true;
+        }
+      }
+    }
+    rate[i] = any ? worst : kNaN;
+  }
+  // The first run of still rows lasting at least 1 s; 0.1 s trimmed at both ends, at most
+  // 3 s used (a long quiet start adds nothing but drift).
+  std::size_t runStart = 0;
+  bool inRun = false;
+  for (std::size_t i = 0; i <= rows; ++i)
+  {
+    const bool still = i < rows && std::isfinite(rate[i]) && rate[i] < Opt.stillRate;
+    if (still && !inRun)
+    {
+      runStart = i;
+      inRun = true;
+    }
+    if (!still && inRun)
+    {
+      inRun = false;
+      const double t0 = Time[runStart], t1 = Time[i - 1];
+      if (t1 - t0 >= 1.0)
+      {
+        const double a = t0 + 0.1, b = std::min(t1 - 0.1, a + 3.0);
+        r0 = rows;
+        r1 = 0;
+        for (std::size_t k = runStart; k < i; ++k)
+        {
+          if (Time[k] >= a && Time[k] <= b)
+          {
+            r0 = std::min(r0, k);
+            r1 = k + 1;
+          }
+        }
+        if (r0 < r1)
+        {
+          return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+void Skeleton::checkNominalMounting(
+  const SignalTable& table, const std::array<const Signal*, SegmentCount>& ornt)
+{
+  std::size_t r0 = 0, r1 = 0;
+  if (!detectStillWindow(table, r0, r1))
+  {
+    return; // no still pose: nothing to compare with
+  }
+  std::string list;
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    if (!Have[s])
+    {
+      continue;
+    }
+    // Up in sensor axes: the mean specific force, else from the orientations.
+    Eigen::Vector3d u = Eigen::Vector3d::Zero();
+    if (const Signal* acc = vector3(table, Opt.mapping[s] + "_ACCEL"))
+    {
+      for (std::size_t i = r0; i < r1; ++i)
+      {
+        const Eigen::Vector3d a = row3(*acc, i);
+        if (a.allFinite())
+        {
+          u += a;
+        }
+      }
+    }
+    if (u.norm() < 1e-6)
+    {
+      for (std::size_t i = r0; i < r1; ++i)
+      {
+        Eigen::Matrix3d R;
+        if (sensorRotation(*ornt[s], i, R))
+        {
+          u += R.transpose().col(2);
+        }
+      }
+    }
+    if (u.norm() < 1e-6)
+    {
+      continue;
+    }
+    const int home = homeSegment(Opt.mapping[s]);
+    const Eigen::Matrix3d nominal = sensorMounting(static_cast<Segment>(home >= 0 ? home : s));
+    const Eigen::Vector3d longAxis = nominal.transpose() * Eigen::Vector3d::UnitY();
+    const double angle = std::acos(std::clamp(u.normalized().dot(longAxis), -1.0, 1.0)) / kDeg;
+    if (angle > 30.0)
+    {
+      list += (list.empty() ? "'" : ", '") + Opt.mapping[s] + "' (" + number(angle) + " deg)";
+    }
+  }
+  if (!list.empty())
+  {
+    Warnings.push_back("the thesis's nominal mounting does not fit these sensors: in the still "
+                       "pose from " +
+      number(Time[r0]) + " to " + number(Time[r1 - 1]) +
+      " s gravity is far from the long axis it assumes for " + list +
+      "; they are not worn the thesis's way: use Mounting = N-pose + functional");
+  }
+}
+
+void Skeleton::calibrateFunctional(const SignalTable& table,
+  const std::array<const Signal*, SegmentCount>& ornt,
+  const std::array<Eigen::Matrix3d, SegmentCount>& R0,
+  const std::array<Eigen::Vector3d, SegmentCount>& up,
+  const std::array<Eigen::Matrix3d, SegmentCount>& nominal, std::size_t r0, std::size_t r1)
+{
+  const std::size_t rows = Time.size();
+  const bool hasStart = std::isfinite(Opt.kneeAxisStart), hasEnd = std::isfinite(Opt.kneeAxisEnd);
+  if (hasStart != hasEnd || (hasStart && !(Opt.kneeAxisEnd > Opt.kneeAxisStart)))
+  {
+    throw SkeletonError("FunctionalWindow [" + number(Opt.kneeAxisStart) + ", " +
+      number(Opt.kneeAxisEnd) +
+      "] s: give both ends, end after start (or neither: every row outside the reference window)");
+  }
+  std::vector<std::size_t> win;
+  for (std::size_t i = 0; i < rows; ++i)
+  {
+    if (hasStart ? (Time[i] >= Opt.kneeAxisStart && Time[i] <= Opt.kneeAxisEnd)
+                 : (i < r0 || i >= r1))
+    {
+      win.push_back(i);
+    }
+  }
+  std::vector<std::size_t> check;
+  const std::size_t nCheck = std::min<std::size_t>(win.size(), 5000);
+  for (std::size_t k = 0; k < nCheck; ++k)
+  {
+    check.push_back(win[(k * win.size()) / nCheck]);
+  }
+  const std::string windowText = hasStart
+    ? "[" + number(Opt.kneeAxisStart) + ", " + number(Opt.kneeAxisEnd) + "] s"
+    : std::string("the trial outside the reference window");
+  const double fs = rows > 1 ? static_cast<double>(rows - 1) / (Time.back() - Time.front()) : 0.0;
+
+  // Pose-only estimate: the long axis from gravity, the turn about it nominal.
+  std::array<Eigen::Matrix3d, SegmentCount> A;
+  std::array<bool, SegmentCount> fixed{};
+  std::array<std::string, SegmentCount> how;
+  std::array<double, SegmentCount> residual;
+  residual.fill(kNaN);
+  const Eigen::Matrix3d B0 = bodyFrame(0.0);
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    A[s] = Have[s] ? inclinationMounting(nominal[s], up[s]) : Eigen::Matrix3d::Identity();
+  }
+  auto frameOf = [&](int s, const Eigen::Matrix3d& As) -> Eigen::Matrix3d
+  { return B0 * As * R0[s].transpose(); };
+
+  // Low-passed gyroscopes (whole trial, then the window's rows), per segment on demand.
+  std::map<int, std::vector<Eigen::Vector3d>> gyroCache;
+  auto gyroOf = [&](int s) -> const std::vector<Eigen::Vector3d>*
+  {
+    auto it = gyroCache.find(s);
+    if (it != gyroCache.end())
+    {
+      return it->second.empty() ? nullptr : &it->second;
+    }
+    std::vector<Eigen::Vector3d> w;
+    if (const Signal* g = vector3(table, Opt.mapping[s] + "_GYRO"))
+    {
+      std::vector<Eigen::Vector3d> all(rows);
+      for (std::size_t i = 0; i < rows; ++i)
+      {
+        all[i] = row3(*g, i);
+      }
+      all = lowPassVectors(all, fs, Opt.kneeAxisLowPassHz);
+      w.reserve(win.size());
+      for (std::size_t i : win)
+      {
+        w.push_back(all[i]);
+      }
+    }
+    auto& slot = gyroCache[s];
+    slot = std::move(w);
+    return slot.empty() ? nullptr : &slot;
+  };
+
+  std::vector<std::string> tooLittle; // joints whose motion fixed no axis
+  for (const HingeJoint& hj : kHinges)
+  {
+    const int p = hj.parent, c = hj.child;
+    if (!Have[p] || !Have[c] || (fixed[p] && fixed[c]))
+    {
+      continue; // no sensor on one side, or nothing left to calibrate
+    }
+    HingeCalibration hc;
+    hc.joint = hj.name;
+    auto finish = [&](bool problem, const std::string& text)
+    {
+      hc.message = std::string(hj.name) + ": " + text;
+      if (problem)
+      {
+        tooLittle.push_back(hj.name);
+      }
+      Notes.push_back(hc.message);
+      Hinges.push_back(hc);
+    };
+    const auto* w1 = gyroOf(p);
+    const auto* w2 = gyroOf(c);
+    if (!w1 || !w2)
+    {
+      finish(true,
+        "no 3-component '" + Opt.mapping[w1 ? c : p] +
+          "_GYRO' array: the flexion axis is not fitted, keeping the pose-only estimate");
+      continue;
+    }
+    // The flexion axis is across the segments: in the plane perpendicular to their long
+    // axes, which are vertical in the pose (imu/body/KneeAxis.h, fitPlanarHingeAxes).
+    const PlanarHingeFit fit = fitPlanarHingeAxes(*w1, *w2, up[p], up[c]);
+    hc.samples = fit.samples;
+    hc.rmsResidualRadS = fit.rmsResidual;
+    hc.rmsRateRadS = fit.rmsRate;
+    const bool move1 = fit.ok && fit.determined1 && !fixed[p];
+    const bool move2 = fit.ok && fit.determined2 && !fixed[c];
+    if (!fit.ok || fit.samples < 100 || (!move1 && !move2))
+    {
+      finish(true,
+        "too little motion in " + windowText + " to fix the flexion axis (" +
+          std::to_string(fit.samples) +
+          " samples with an angular rate of at least 0.2 rad/s, 100 needed" +
+          (fit.ok && fit.samples >= 100 ? "; the axis is not determined by them" : "") +
+          "): keeping the pose-only estimate");
+      continue;
+    }
+    if (fit.rmsResidual > 0.5 * fit.rmsRate)
+    {
+      finish(true,
+        "the motion is not a hinge's (residual " + number(fit.rmsResidual) + " of RMS rate " +
+          number(fit.rmsRate) + " rad/s): keeping the pose-only estimate");
+      continue;
+    }
+    // Sign candidates: a side the fit may move takes +j or -j onto its +Z; a side that is
+    // fixed already or not determined by this fit keeps its mounting.
+    struct Candidate
+    {
+      double s1, s2;
+      Eigen::Matrix3d A1, A2, G1, G2;
+      double p1 = kNaN, p5 = kNaN, p50 = kNaN, p99 = kNaN, rho = kNaN, dot = 0.0;
+    };
+    std::vector<Candidate> cands;
+    const double keptS1 = (A[p] * fit.j1).z() >= 0.0 ? 1.0 : -1.0;
+    const double keptS2 = (A[c] * fit.j2).z() >= 0.0 ? 1.0 : -1.0;
+    for (double s1 : { 1.0, -1.0 })
+    {
+      for (double s2 : { 1.0, -1.0 })
+      {
+        if ((!move1 && s1 != keptS1) || (!move2 && s2 != keptS2))
+        {
+          continue;
+        }
+        Candidate k;
+        k.s1 = s1;
+        k.s2 = s2;
+        k.A1 = move1 ? Eigen::Matrix3d(rotationAboutYOntoZ(A[p] * (s1 * fit.j1)) * A[p]) : A[p];
+        k.A2 = move2 ? Eigen::Matrix3d(rotationAboutYOntoZ(A[c] * (s2 * fit.j2)) * A[c]) : A[c];
+        k.G1 = frameOf(p, k.A1);
+        k.G2 = frameOf(c, k.A2);
+        cands.push_back(k);
+      }
+    }
+    const JointDefinition& jd = jointDefinition(hj.name);
+    const Signal* f1 = vector3(table, Opt.mapping[p] + "_ACCEL");
+    const Signal* f2 = vector3(table, Opt.mapping[c] + "_ACCEL");
+    for (auto& k : cands)
+    {
+      std::vector<double> flex;
+      flex.reserve(check.size());
+      Eigen::Vector2d m1 = Eigen::Vector2d::Zero(), m2 = Eigen::Vector2d::Zero();
+      double q11 = 0.0, q22 = 0.0, q12 = 0.0;
+      std::size_t nAcc = 0, nDot = 0;
+      for (std::size_t i : check)
+      {
+        Eigen::Matrix3d Rs1, Rs2;
+        if (!sensorRotation(*ornt[p], i, Rs1) || !sensorRotation(*ornt[c], i, Rs2))
+        {
+          continue;
+        }
+        flex.push_back(jointAnglesDeg(jd, k.G1 * Rs1 * k.A1.transpose(),
+          k.G2 * Rs2 * k.A2.transpose())[0]);
+        k.dot += (Rs1 * (k.s1 * fit.j1)).dot(Rs2 * (k.s2 * fit.j2));
+        ++nDot;
+        if (f1 && f2)
+        {
+          const Eigen::Vector3d a1 = row3(*f1, i), a2 = row3(*f2, i);
+          if (a1.allFinite() && a2.allFinite())
+          {
+            const Eigen::Vector2d h1 = (k.G1 * Rs1 * a1).head<2>();
+            const Eigen::Vector2d h2 = (k.G2 * Rs2 * a2).head<2>();
+            m1 += h1;
+            m2 += h2;
+            q11 += h1.squaredNorm();
+            q22 += h2.squaredNorm();
+            q12 += h1.dot(h2);
+            ++nAcc;
+          }
+        }
+      }
+      k.dot = nDot ? k.dot / static_cast<double>(nDot) : 0.0;
+      if (nAcc > 10)
+      {
+        const double n = static_cast<double>(nAcc);
+        const double c11 = q11 - m1.squaredNorm() / n, c22 = q22 - m2.squaredNorm() / n;
+        const double c12 = q12 - m1.dot(m2) / n;
+        k.rho = c11 > 0.0 && c22 > 0.0 ? c12 / std::sqrt(c11 * c22) : kNaN;
+      }
+      k.p1 = percentile(flex, 1.0);
+      k.p5 = percentile(flex, 5.0);
+      k.p50 = percentile(flex, 50.0);
+      k.p99 = percentile(flex, 99.0);
+    }
+    if (cands.empty() || !std::isfinite(cands.front().p50))
+    {
+      finish(true,
+        "no valid orientations of '" + Opt.mapping[p] + "' and '" + Opt.mapping[c] + "' in " +
+          windowText + ": keeping the pose-only estimate");
+      continue;
+    }
+    // Per relative sign (s1 s2) the candidate with the most positive flexion: flexion
+    // (knee, elbow, hip) is mostly positive, so the both-flipped twin (both segments
+    // turned 180 deg about their long axes) reads it negative.
+    auto bestOf = [&](double rel) -> const Candidate*
+    {
+      const Candidate* best = nullptr;
+      for (const auto& k : cands)
+      {
+        if (k.s1 * k.s2 == rel && (!best || k.p50 + k.p99 > best->p50 + best->p99))
+        {
+          best = &k;
+        }
+      }
+      return best;
+    };
+    const Candidate* plus = bestOf(1.0);
+    const Candidate* minus = bestOf(-1.0);
+    const Candidate* chosen = plus ? plus : minus;
+    // A side kept because the fit cannot determine it has an arbitrary turn: the relative
+    // sign means nothing then, only the flexion's direction does.
+    const bool undeterminedSide = (!move1 && !fixed[p]) || (!move2 && !fixed[c]);
+    if (plus && minus && undeterminedSide && !hj.flexionPrior)
+    {
+      finish(true,
+        "the axis direction is not determined: '" + Opt.mapping[move1 ? c : p] +
+          "' is not calibrated and the joint's flexion has no usual sign; keeping the "
+          "pose-only estimate");
+      continue;
+    }
+    if (plus && minus && undeterminedSide)
+    {
+      chosen = plus->p50 + plus->p99 >= minus->p50 + minus->p99 ? plus : minus;
+      hc.signRule = "the most positive flexion";
+    }
+    else if (plus && minus)
+    {
+      // The relative sign: the segments' horizontal accelerations move together (the
+      // wrong sign turns the child's frame 180 deg about the vertical), else the joint
+      // does not hyperextend; the raw axes' agreement (meaningful only for sensors
+      // sharing an earth frame, not known yet) decides only when the prior cannot.
+      if (std::isfinite(plus->rho) && std::abs(plus->rho) >= 0.3)
+      {
+        chosen = plus->rho > 0.0 ? plus : minus;
+        hc.signRule = "acceleration (rho " + number(chosen->rho) + ")";
+      }
+      else if (std::abs(plus->p5 - minus->p5) >= 5.0 || std::abs(plus->dot) < 0.95)
+      {
+        chosen = plus->p5 >= minus->p5 ? plus : minus;
+        hc.signRule = "hyperextension prior";
+      }
+      else
+      {
+        chosen = plus->dot > 0.0 ? plus : minus;
+        hc.signRule = "earth-frame axes (dot " + number(chosen->dot) + ")";
+      }
+    }
+    else
+    {
+      hc.signRule = "the most positive flexion";
+    }
+    hc.parentAxis = chosen->s1 * fit.j1;
+    hc.childAxis = chosen->s2 * fit.j2;
+    hc.flexionP5 = chosen->p1;
+    hc.flexionP95 = chosen->p99;
+    const std::string facts = "fit over " + windowText + " (" + std::to_string(fit.samples) +
+      " samples, residual " + number(fit.rmsResidual) + " of RMS rate " + number(fit.rmsRate) +
+      " rad/s): axis " + axisText(hc.parentAxis) + " in '" + Opt.mapping[p] + "' (+-" +
+      number(fit.sigma1Deg) + " deg" + (move1 ? "" : ", kept") + "), " + axisText(hc.childAxis) +
+      " in '" + Opt.mapping[c] + "' (+-" + number(fit.sigma2Deg) + " deg" +
+      (move2 ? "" : ", kept") + ") (sensor axes); sign by " + hc.signRule +
+      "; flexion 1st-99th percentile " + number(chosen->p1) + " to " + number(chosen->p99) +
+      " deg";
+    const double needed = Opt.kneeAxisMinRangeDeg * hj.rangeFactor;
+    if (chosen->p99 - chosen->p1 < needed)
+    {
+      finish(true,
+        "too little motion to fix the flexion axis: flexion spans " +
+          number(chosen->p99 - chosen->p1) + " deg (" + number(needed) +
+          " needed); keeping the pose-only estimate; " + facts);
+      continue;
+    }
+    if (move1)
+    {
+      A[p] = chosen->A1;
+      fixed[p] = true;
+      how[p] = std::string("gravity + ") + hj.name + " flexion axis";
+      residual[p] = fit.rmsResidual;
+    }
+    if (move2)
+    {
+      A[c] = chosen->A2;
+      fixed[c] = true;
+      how[c] = std::string("gravity + ") + hj.name + " flexion axis";
+      residual[c] = fit.rmsResidual;
+    }
+    hc.applied = true;
+    finish(false, facts);
+  }
+  if (!tooLittle.empty())
+  {
+    std::string list;
+    for (const auto& j : tooLittle)
+    {
+      list += (list.empty() ? "" : ", ") + j;
+    }
+    Warnings.push_back("functional calibration: too little motion to fix the flexion axis at " +
+      list + " (see the notes); the pose-only estimate is kept there");
+  }
+
+  // Rigid neighbours: a segment without a hinge that moves with a calibrated neighbour
+  // (hand with forearm, foot with shank, head or scapula with thorax) takes the direction of
+  // that neighbour's flexion axis through their relative sensor rotation C (Kabsch/SVD of
+  // the paired rates, w_free = C^T w_fixed); then gravity fixes the rest. Repeated until
+  // nothing changes, so a chain passes it on.
+  for (bool changed = true; changed;)
+  {
+    changed = false;
+    for (const JointDefinition& jd : jointDefinitions(true))
+    {
+      const int a = jd.parent, b = jd.child;
+      if (!Have[a] || !Have[b] || fixed[a] == fixed[b])
+      {
+        continue;
+      }
+      const int known = fixed[a] ? a : b, free = fixed[a] ? b : a;
+      const auto* wk = gyroOf(known);
+      const auto* wf = gyroOf(free);
+      if (!wk || !wf)
+      {
+        continue;
+      }
+      Eigen::Matrix3d W = Eigen::Matrix3d::Zero();
+      double rate2 = 0.0;
+      std::size_t n = 0;
+      for (std::size_t i = 0; i < wk->size(); ++i)
+      {
+        const Eigen::Vector3d& x = (*wk)[i];
+        const Eigen::Vector3d& y = (*wf)[i];
+        if (x.allFinite() && y.allFinite() && std::max(x.norm(), y.norm()) >= 0.2)
+        {
+          W += y * x.transpose();
+          rate2 += x.squaredNorm();
+          ++n;
+        }
+      }
+      if (n < 100)
+      {
+        continue;
+      }
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(W, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+      D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+      const Eigen::Matrix3d Ct = svd.matrixU() * D * svd.matrixV().transpose(); // y = Ct x
+      double err2 = 0.0;
+      for (std::size_t i = 0; i < wk->size(); ++i)
+      {
+        const Eigen::Vector3d& x = (*wk)[i];
+        const Eigen::Vector3d& y = (*wf)[i];
+        if (x.allFinite() && y.allFinite() && std::max(x.norm(), y.norm()) >= 0.2)
+        {
+          err2 += (y - Ct * x).squaredNorm();
+        }
+      }
+      const double rel = std::sqrt(err2 / rate2);
+      const Eigen::Vector3d sv = svd.singularValues();
+      const Eigen::Vector3d zKnown = A[known].transpose() * Eigen::Vector3d::UnitZ();
+      // One rotation axis (sv2 << sv1) maps only that axis: the known Z must be it.
+      const bool determined =
+        sv[1] > 0.1 * sv[0] || std::abs(zKnown.dot(svd.matrixV().col(0))) > 0.9;
+      if (rel > 0.25 || !determined)
+      {
+        continue;
+      }
+      const Eigen::Vector3d zFree = Ct * zKnown;
+      const double tilt = std::asin(std::min(1.0, std::abs(zFree.dot(up[free])))) / kDeg;
+      if (tilt > 30.0)
+      {
+        continue;
+      }
+      A[free] = rotationAboutYOntoZ(A[free] * zFree) * A[free];
+      fixed[free] = true;
+      residual[free] = std::sqrt(err2 / static_cast<double>(n));
+      how[free] = "gravity + moves with " + segmentName(static_cast<Segment>(known)) +
+        " (rate residual " + number(100.0 * rel) + " %)";
+      changed = true;
+    }
+  }
+
+  // Shared earth frame? Each fixed segment's frame in the pose, in its sensor's earth
+  // frame, has a heading; with magnetometers (one earth frame) they agree.
+  std::vector<int> fixedSegs;
+  std::vector<double> headings;
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    const bool own = std::find(Opt.ownHeadingPoints.begin(), Opt.ownHeadingPoints.end(),
+                       Opt.mapping[s]) != Opt.ownHeadingPoints.end();
+    if (Have[s] && fixed[s] && !own)
+    {
+      fixedSegs.push_back(s);
+      headings.push_back(headingOf(R0[s] * A[s].transpose() * B0.transpose()));
+    }
+  }
+  // The largest group within 10 deg of one of them.
+  std::size_t bestCount = 0;
+  double bestMean = 0.0;
+  for (double h : headings)
+  {
+    double sx = 0.0, sy = 0.0;
+    std::size_t n = 0;
+    for (double g : headings)
+    {
+      if (std::abs(std::remainder(g - h, 2.0 * M_PI)) <= 10.0 * kDeg)
+      {
+        sx += std::cos(g);
+        sy += std::sin(g);
+        ++n;
+      }
+    }
+    if (n > bestCount)
+    {
+      bestCount = n;
+      bestMean = std::atan2(sy, sx);
+    }
+  }
+  Shared = bestCount >= 2 && 2 * bestCount > headings.size();
+  if (std::isfinite(Opt.referenceHeadingDeg))
+  {
+    HeadingDeg = Opt.referenceHeadingDeg;
+  }
+  else
+  {
+    // headingOf is counter-clockwise about up; the facing is clockwise from North.
+    HeadingDeg = Shared ? -bestMean / kDeg : 0.0;
+  }
+  const Eigen::Matrix3d B = bodyFrame(HeadingDeg);
+  std::vector<std::string> undetermined;
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    if (!Have[s])
+    {
+      continue;
+    }
+    const double dev = fixed[s]
+      ? std::remainder(headingOf(R0[s] * A[s].transpose() * B.transpose()), 2.0 * M_PI) / kDeg
+      : 0.0;
+    const bool own = std::find(Opt.ownHeadingPoints.begin(), Opt.ownHeadingPoints.end(),
+                       Opt.mapping[s]) != Opt.ownHeadingPoints.end();
+    if (Shared && own && fixed[s])
+    {
+      // Declared outside the shared frame (e.g. a foot whose magnetometer the fusion did
+      // not use): its fitted mounting stands.
+      how[s] += "; own earth frame (its facing is " + number(dev) + " deg from the others')";
+      continue;
+    }
+    if (Shared && !own)
+    {
+      // One earth frame: in the pose every segment equals the body frame, so the pose
+      // gives each mounting exactly, A = B^T R0 (N-pose), once the facing is known; the
+      // fitted axes served to find the facing. Their disagreement with it is reported.
+      if (fixed[s])
+      {
+        how[s] += " gave a facing " + number(dev) + " deg from the body's";
+      }
+      else
+      {
+        how[s] = "gravity";
+      }
+      how[s] += "; mounting from the pose in the shared earth frame";
+      A[s] = B.transpose() * R0[s];
+      continue;
+    }
+    if (fixed[s])
+    {
+      continue;
+    }
+    how[s] = "gravity only; turn about the long axis assumed nominal";
+    undetermined.push_back(Opt.mapping[s]);
+  }
+  if (!undetermined.empty())
+  {
+    std::string list;
+    for (const auto& u : undetermined)
+    {
+      list += (list.empty() ? "'" : ", '") + u + "'";
+    }
+    Warnings.push_back("functional calibration: the turn about the segment's long axis of " +
+      list +
+      " is not determined by the data (no flexion of an adjacent hinge in " + windowText +
+      (fixedSegs.empty() ? std::string()
+                         : std::string(", and the calibrated sensors share no earth frame")) +
+      "): the thesis's nominal placement is assumed there");
+  }
+  for (auto& cal : Calibration)
+  {
+    const int s = cal.segment;
+    cal.sensorToSegment = A[s];
+    // Every segment equals the body frame in the pose (aligns each sensor's earth frame;
+    // a rotation about the vertical, near identity for a shared frame).
+    cal.frameCorrection = B * A[s] * R0[s].transpose();
+    cal.method = how[s];
+    cal.fitResidualRadS = residual[s];
+    Notes.push_back("segment " + segmentName(cal.segment) + " ('" + cal.point + "'): " + how[s]);
+  }
+}
+
+} // namespace skeleton
+} // namespace imu

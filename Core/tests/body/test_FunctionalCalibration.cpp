@@ -1,0 +1,245 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The placement-agnostic calibration (Mounting::Functional, imu/body/Skeleton.h)
+// on the virtual subject with sensors re-worn anywhere around their segments,
+// against the subject's true joint angles.
+#include "imu/base/Constants.h"
+#include "imu/body/BodyRotation.h"
+#include "imu/body/Skeleton.h"
+#include "imu/sim/VirtualSubject.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+using namespace imu;
+using namespace imu::body;
+using namespace imu::skeleton;
+
+namespace
+{
+void putQuat(Signal& q, std::size_t k, const Eigen::Matrix3d& R)
+{
+  const Eigen::Quaterniond v(R);
+  q.values[k * 4 + 0] = v.w();
+  q.values[k * 4 + 1] = v.x();
+  q.values[k * 4 + 2] = v.y();
+  q.values[k * 4 + 3] = v.z();
+}
+void put3(Signal& s, std::size_t k, const Eigen::Vector3d& v)
+{
+  for (int c = 0; c < 3; ++c)
+  {
+    s.values[k * 3 + c] = v[c];
+  }
+}
+Eigen::Vector3d get3(const Signal& s, std::size_t k)
+{
+  return { s.at(k, 0), s.at(k, 1), s.at(k, 2) };
+}
+
+/// The trial's signals and true orientations with every sensor re-worn: turned about
+/// the segment's long axis by a random angle, then tilted by up to `tiltDeg` about a
+/// random horizontal axis of the segment (sensor axes M: R' = R M, w' = M^T w,
+/// f' = M^T f, m' = M^T m; the accelerometer's lever-arm change is ignored). With
+/// `ownHeading` each sensor's orientation is also given in its own earth frame, turned
+/// about the vertical by a random angle (orientations without a shared heading, as a
+/// 6D filter gives).
+SignalTable rewear(const sim::Result& r, unsigned seed, double tiltDeg, bool ownHeading,
+  std::vector<double>* turnsDeg = nullptr)
+{
+  SignalTable in = r.imu;
+  for (const auto& s : r.orientation.signals)
+  {
+    in.signals.push_back(s);
+  }
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const auto& s : r.orientation.signals)
+  {
+    Segment seg;
+    if (!parseSegment(s.point, seg))
+    {
+      ADD_FAILURE() << "unknown point " << s.point;
+      continue;
+    }
+    const Eigen::Matrix3d A = sensorMounting(seg);
+    const double turn = 2.0 * M_PI * u(rng);
+    const double tiltAxis = 2.0 * M_PI * u(rng), tilt = tiltDeg * kDeg * u(rng);
+    const Eigen::Vector3d axis(std::cos(tiltAxis), 0.0, std::sin(tiltAxis));
+    // Worn axes in segment coordinates: A' = T rotY(turn) A.
+    const Eigen::Matrix3d worn = Eigen::AngleAxisd(tilt, axis).toRotationMatrix() * rotY(turn) * A;
+    const Eigen::Matrix3d M = A.transpose() * worn; // R_seg = R A^T = R' worn^T: R' = R M
+    const Eigen::Matrix3d H = rotZ(ownHeading ? 2.0 * M_PI * u(rng) : 0.0);
+    if (turnsDeg)
+    {
+      turnsDeg->push_back(turn / kDeg);
+    }
+    Signal* q = in.find(s.point + "_ORNT");
+    Signal* g = in.find(s.point + "_GYRO");
+    Signal* f = in.find(s.point + "_ACCEL");
+    Signal* m = in.find(s.point + "_MAGN");
+    for (std::size_t k = 0; k < in.rows(); ++k)
+    {
+      const Eigen::Quaterniond qk(q->at(k, 0), q->at(k, 1), q->at(k, 2), q->at(k, 3));
+      putQuat(*q, k, H * qk.toRotationMatrix() * M);
+      put3(*g, k, M.transpose() * get3(*g, k));
+      put3(*f, k, M.transpose() * get3(*f, k));
+      if (m)
+      {
+        put3(*m, k, M.transpose() * get3(*m, k));
+      }
+    }
+  }
+  return in;
+}
+
+struct JointError
+{
+  std::string name;
+  double rmse = 0.0; ///< deg, worst component
+  double r = 1.0;    ///< Pearson r of the main (largest-range) component
+};
+
+/// Per joint: worst-component RMSE and the main component's correlation.
+std::vector<JointError> compare(const Skeleton& sk, const sim::Result& r)
+{
+  std::vector<JointError> out;
+  const SignalTable a = sk.jointAngles();
+  for (const auto& j : jointDefinitions(false))
+  {
+    const Signal* got = a.find(j.name + "_JNTANG");
+    const Signal* truth = r.jointAngles.find(j.name + "_JNTANG");
+    if (!got || !truth)
+    {
+      continue;
+    }
+    JointError e;
+    e.name = j.name;
+    double bestRange = -1.0;
+    for (int c = 0; c < 3; ++c)
+    {
+      double s = 0.0, lo = 1e9, hi = -1e9;
+      double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+      std::size_t n = 0;
+      for (std::size_t k = 0; k < a.rows(); ++k)
+      {
+        const double x = got->at(k, c), y = truth->at(k, c);
+        if (!std::isfinite(x) || !std::isfinite(y))
+        {
+          continue;
+        }
+        // Shoulder plane of elevation is undefined at zero elevation (ISB): skip it there.
+        if (j.name.rfind("shoulder", 0) == 0 && c != 1 &&
+          std::abs(truth->at(k, 1)) < 20.0)
+        {
+          continue;
+        }
+        const double d = std::remainder(x - y, 360.0);
+        s += d * d;
+        lo = std::min(lo, y);
+        hi = std::max(hi, y);
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        syy += y * y;
+        sxy += x * y;
+        ++n;
+      }
+      if (n == 0)
+      {
+        continue;
+      }
+      if (std::getenv("IMU_TEST_VERBOSE"))
+      {
+        std::printf("    %s[%d] %.2f\n", j.name.c_str(), c, std::sqrt(s / static_cast<double>(n)));
+      }
+      e.rmse = std::max(e.rmse, std::sqrt(s / static_cast<double>(n)));
+      if (hi - lo > bestRange)
+      {
+        bestRange = hi - lo;
+        const double nn = static_cast<double>(n);
+        const double cxy = sxy - sx * sy / nn, cxx = sxx - sx * sx / nn, cyy = syy - sy * sy / nn;
+        e.r = hi - lo > 10.0 && cxx > 0 && cyy > 0 ? cxy / std::sqrt(cxx * cyy) : 1.0;
+      }
+    }
+    out.push_back(e);
+  }
+  return out;
+}
+
+Options functionalOptions(const sim::Result& r, const sim::Options& so)
+{
+  Options o;
+  std::vector<std::string> pts;
+  for (const auto& s : r.orientation.signals)
+  {
+    pts.push_back(s.point);
+  }
+  o.mapping = defaultMapping(pts, false);
+  o.lengths = sim::resolveLengths(so.body);
+  o.mounting = Mounting::Functional;
+  if (const char* lp = std::getenv("IMU_TEST_LP"))
+  {
+    o.kneeAxisLowPassHz = std::atof(lp);
+  }
+  o.referenceStart = std::numeric_limits<double>::quiet_NaN(); // detect the still pose
+  o.referenceEnd = std::numeric_limits<double>::quiet_NaN();
+  return o;
+}
+} // namespace
+
+/// Tasks B (elbows) and C (hips and knees), sensors anywhere around their segments and
+/// tilted up to 30 deg, with one earth frame and with each sensor's own heading: every
+/// joint within 1.5 deg RMSE (worst component), r >= 0.995 where it moves.
+TEST(FunctionalCalibration, AnyPlacementTasksBAndC)
+{
+  for (sim::Task task : { sim::Task::ElbowFlexion, sim::Task::HipFlexion })
+  {
+    for (unsigned seed = 1; seed <= 3; ++seed)
+    {
+      sim::Options so;
+      so.task = task;
+      so.repetitions = 4;
+      so.seed = seed;
+      const sim::Result r = sim::simulate(so);
+      for (bool own : { false, true })
+      {
+        const SignalTable in = rewear(r, 100 + seed, 30.0, own);
+        const Skeleton sk(functionalOptions(r, so), in);
+        double worst = 0.0, worstR = 1.0;
+        std::string worstJoint;
+        for (const auto& e : compare(sk, r))
+        {
+          if (e.rmse > worst)
+          {
+            worst = e.rmse;
+            worstJoint = e.name;
+          }
+          worstR = std::min(worstR, e.r);
+          EXPECT_LT(e.rmse, 1.5) << sim::taskName(task) << " seed " << seed
+                                 << (own ? " own heading " : " shared ") << e.name;
+          EXPECT_GE(e.r, 0.995) << sim::taskName(task) << " seed " << seed << e.name;
+        }
+        std::printf("%s seed %u %s: worst joint %s %.2f deg, lowest r %.4f\n",
+          sim::taskName(task).c_str(), seed, own ? "own heading" : "shared frame",
+          worstJoint.c_str(), worst, worstR);
+        for (const auto& w : sk.warnings())
+        {
+          std::printf("  warning: %s\n", w.c_str());
+        }
+        if (std::getenv("IMU_TEST_VERBOSE"))
+        {
+          for (const auto& w : sk.notes())
+          {
+            std::printf("  note: %s\n", w.c_str());
+          }
+        }
+      }
+    }
+  }
+}
