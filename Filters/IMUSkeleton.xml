@@ -53,24 +53,25 @@
         <FileListDomain name="files"/>
         <Documentation>Optional text file of "segment=point" lines ('#' comments), applied before Mapping.</Documentation>
       </StringVectorProperty>
-      <IntVectorProperty name="Mounting" command="SetMounting" number_of_elements="1" default_values="0">
+      <IntVectorProperty name="Mounting" command="SetMounting" number_of_elements="1" default_values="3">
         <EnumerationDomain name="enum">
           <Entry value="0" text="Thesis"/>
           <Entry value="1" text="NPose"/>
           <Entry value="2" text="NPosePerSensorHeading"/>
+          <Entry value="3" text="NPoseFunctional"/>
         </EnumerationDomain>
-        <Documentation>Sensor-to-segment rotation. Thesis: the nominal mounting (sensor x along the segment, z away from the body; the pelvis sensor's x along the hips). N-pose calibration: the subject stands in the anatomical pose (arms hanging, palms forward) during ReferenceWindow; each sensor's rotation on its segment is measured there (sensors sharing one earth frame, e.g. with a magnetometer). Per-sensor heading: for orientations without a common heading (no magnetometer, or an unknown frame): inclination on the segment from gravity (ACCEL), heading from the nominal mounting, and each sensor's frame aligned to the body's.</Documentation>
+        <Documentation>Sensor-to-segment rotation. NPoseFunctional (default, any placement): each segment's long axis from gravity in the still pose (ReferenceWindow, detected by default), its flexion axis from the gyroscopes over the rest of the trial (hinge fits at knees, elbows, hips and ankles, Seel, Raisch and Schauer 2014, constrained to the segments' transverse plane; hands, feet or head moving rigidly with a calibrated neighbour take its axis); the body's facing from those axes, so sensors sharing one earth frame (magnetometers) take their whole mounting from the pose, and sensors without one keep the fitted axes with their earth frames aligned in the pose. What could not be determined is a warning naming the joint or sensor; the CalibrationNotes field data of JointAngles say what was found and how well. A sensor moving in the reference window is an error naming it. Without a still pose it falls back to the thesis mounting with a warning. Thesis: the nominal mounting (sensor x along the segment, z away from the body; the pelvis sensor's x along the hips); warns, naming the sensors, when gravity in a still pose contradicts it. NPose: the subject stands in the anatomical pose (arms hanging, palms forward) during ReferenceWindow; each sensor's rotation on its segment is measured there (sensors sharing one earth frame), the facing from the nominal mounting. Per-sensor heading: inclination on the segment from gravity (ACCEL), heading from the nominal mounting, and each sensor's frame aligned to the body's.</Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="ReferenceWindow" command="SetReferenceWindow" number_of_elements="2" default_values="0 1">
-        <Documentation>Start and end in s of the still reference (N-pose) window used by the calibrations.</Documentation>
+      <DoubleVectorProperty name="ReferenceWindow" command="SetReferenceWindow" number_of_elements="2" default_values="0 0">
+        <Documentation>Start and end in s of the still reference (N-pose) window used by the calibrations. An end not after the start (default 0 0) detects it: the first stretch of at least 1 s in which every mapped sensor's gyroscope stays below 0.3 rad/s (0.1 s trimmed at both ends, at most 3 s used); live, the calibration then waits for the first 10 s of the session.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="ReferenceTolerance" command="SetReferenceTolerance" number_of_elements="1" default_values="3" panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0" max="180"/>
-        <Documentation>A sensor rotating by more than this many degrees within ReferenceWindow gives a warning with the angle (the subject was not still).</Documentation>
+        <Documentation>A sensor rotating by more than this many degrees within ReferenceWindow gives a warning with the angle (the subject was not still); with NPoseFunctional it is an error naming the sensor, the angle and its rate.</Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="EstimateHeading" command="SetEstimateHeading" number_of_elements="1" default_values="1" panel_visibility="advanced">
         <BooleanDomain name="bool"/>
-        <Documentation>N-pose calibration: estimate the subject's facing in the reference pose from the sensors (mean heading fitting the nominal mounting); off: use ReferenceHeading.</Documentation>
+        <Documentation>N-pose calibration: estimate the subject's facing in the reference pose from the sensors (NPose: mean heading fitting the nominal mounting; NPoseFunctional: from the fitted flexion axes); off: use ReferenceHeading.</Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="ReferenceHeading" command="SetReferenceHeading" number_of_elements="1" default_values="0" panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="-360" max="360"/>
@@ -99,7 +100,7 @@
         <Documentation>Functional knee-axis calibration: per leg the knee hinge axis is fitted by least squares from the thigh and shank gyroscopes (point_GYRO; Seel, Raisch and Schauer, Sensors 14(4), 2014) over KneeAxisWindow, and the shank sensor's mounting is turned about the shank's long axis so that this axis is the segment's flexion axis (ISB Z, to the subject's right); the thigh's mounting is trusted. For sensors worn turned around the shank, which the N-pose with per-sensor heading cannot see. The axis sign comes from the shared earth frame, or without one from the correlation of the thigh's and shank's horizontal accelerations (point_ACCEL), else from the knee not hyperextending. Too little knee motion in the window keeps the mounting with a warning; the JointAngles field data KneeAxisLeft/KneeAxisRight say what was done.</Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="KneeAxisWindow" command="SetKneeAxisWindow" number_of_elements="2" default_values="0 0">
-        <Documentation>Start and end in s of the knee-axis fit (a part of the trial where the knees flex, e.g. walking); an end not after the start (default 0 0) uses every sample outside ReferenceWindow.</Documentation>
+        <Documentation>Start and end in s of the knee-axis fit and of NPoseFunctional's functional movements (a part of the trial where the joints flex, e.g. walking); an end not after the start (default 0 0) uses every sample outside ReferenceWindow.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="KneeAxisMinimumRange" command="SetKneeAxisMinimumRange" number_of_elements="1" default_values="20" panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0" max="180"/>

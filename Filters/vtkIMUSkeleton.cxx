@@ -182,10 +182,19 @@ void vtkIMUSkeleton::FillOptions(const imu::SignalTable& table, imu::skeleton::O
   }
   o.mapping = sk::parseMapping(this->Mapping, o.mapping, "property Mapping");
   o.mounting = static_cast<sk::Mounting>(this->Mounting);
-  o.referenceStart = this->ReferenceWindow[0];
-  o.referenceEnd = this->ReferenceWindow[1];
+  if (this->ReferenceWindow[1] > this->ReferenceWindow[0])
+  {
+    o.referenceStart = this->ReferenceWindow[0];
+    o.referenceEnd = this->ReferenceWindow[1];
+  }
+  else
+  {
+    // Detected: the first still second of the trial.
+    o.referenceStart = o.referenceEnd = std::numeric_limits<double>::quiet_NaN();
+  }
   o.referenceToleranceDeg = this->ReferenceTolerance;
-  o.referenceHeadingDeg = (this->EstimateHeading && this->Mounting == MOUNTING_NPOSE)
+  o.referenceHeadingDeg = (this->EstimateHeading &&
+                            (this->Mounting == MOUNTING_NPOSE || this->Mounting == MOUNTING_FUNCTIONAL))
     ? std::numeric_limits<double>::quiet_NaN()
     : this->ReferenceHeading;
   o.root = static_cast<sk::Root>(this->Root);
@@ -199,6 +208,55 @@ void vtkIMUSkeleton::FillOptions(const imu::SignalTable& table, imu::skeleton::O
   o.kneeAxisMinRangeDeg = this->KneeAxisMinimumRange;
   o.kneeAxisLowPassHz = this->KneeAxisLowPass;
 }
+
+namespace
+{
+/// Live, with a detected reference window: seconds of session the calibration waits for.
+constexpr double LiveDetectionSeconds = 10.0;
+
+/// What the calibration found, in the joint-angle table's field data: the facing, the
+/// reference window used, per segment the mounting, the motion in the window and (the
+/// functional mounting) how its axes were found and the fit's residual, and every note
+/// and warning as lines.
+void WriteCalibrationFields(vtkFieldData* fd, const imu::skeleton::Skeleton& model)
+{
+  namespace sk = imu::skeleton;
+  const double heading = model.referenceHeadingDeg();
+  vtkIMUTableConversion::AddFieldDoubles(fd, "ReferenceHeading", &heading, 1);
+  const double window[2] = { model.referenceStart(), model.referenceEnd() };
+  vtkIMUTableConversion::AddFieldDoubles(fd, "ReferenceWindowUsed", window, 2);
+  for (const auto& c : model.calibration())
+  {
+    double m9[9];
+    for (int r = 0; r < 3; ++r)
+    {
+      for (int k = 0; k < 3; ++k)
+      {
+        m9[3 * r + k] = c.sensorToSegment(r, k);
+      }
+    }
+    const std::string p = sk::segmentName(c.segment) + "_";
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "SENSOR_TO_SEGMENT", m9, 9);
+    vtkIMUTableConversion::AddFieldDoubles(fd, p + "REFERENCE_MOTION", &c.referenceMotionDeg, 1);
+    if (!c.method.empty())
+    {
+      vtkIMUTableConversion::SetFieldString(fd, p + "CALIBRATION", c.method);
+      vtkIMUTableConversion::AddFieldDoubles(fd, p + "FIT_RESIDUAL", &c.fitResidualRadS, 1);
+    }
+  }
+  auto lines = [](const std::vector<std::string>& v)
+  {
+    std::string out;
+    for (const auto& l : v)
+    {
+      out += (out.empty() ? "" : "\n") + l;
+    }
+    return out;
+  };
+  vtkIMUTableConversion::SetFieldString(fd, "CalibrationNotes", lines(model.notes()));
+  vtkIMUTableConversion::SetFieldString(fd, "CalibrationWarnings", lines(model.warnings()));
+}
+} // namespace
 
 std::string vtkIMUSkeleton::PropertyKey()
 {
@@ -256,23 +314,7 @@ std::string vtkIMUSkeleton::Build(vtkTable* input)
     }
     vtkIMUTableConversion::ToVTK(angles, this->JointAngles);
     this->UpdateProgress(0.9);
-    vtkFieldData* fd = this->JointAngles->GetFieldData();
-    const double heading = this->Model->referenceHeadingDeg();
-    vtkIMUTableConversion::AddFieldDoubles(fd, "ReferenceHeading", &heading, 1);
-    for (const auto& c : this->Model->calibration())
-    {
-      double m9[9];
-      for (int r = 0; r < 3; ++r)
-      {
-        for (int k = 0; k < 3; ++k)
-        {
-          m9[3 * r + k] = c.sensorToSegment(r, k);
-        }
-      }
-      const std::string p = sk::segmentName(c.segment) + "_";
-      vtkIMUTableConversion::AddFieldDoubles(fd, p + "SENSOR_TO_SEGMENT", m9, 9);
-      vtkIMUTableConversion::AddFieldDoubles(fd, p + "REFERENCE_MOTION", &c.referenceMotionDeg, 1);
-    }
+    WriteCalibrationFields(this->JointAngles->GetFieldData(), *this->Model);
   }
   catch (const std::exception& e)
   {
@@ -568,7 +610,11 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
     const double t1 = finalRows > 0 ? table.time[finalRows - 1] : -1.0;
     // The thesis's mounting uses no data: calibrated with the first window.
     const bool needsReference = this->Mounting != MOUNTING_THESIS;
-    if (finalRows == 0 || (needsReference && t1 < refEnd))
+    // A detected reference window (end not after start): calibrate on the first
+    // LiveDetectionSeconds of the session, which hold the still pose and the first movements.
+    const bool detect = !(refEnd > refStart);
+    const double waitUntil = detect ? t0 + LiveDetectionSeconds : refEnd;
+    if (finalRows == 0 || (needsReference && t1 < waitUntil))
     {
       // Not yet: nothing is final, every row is computed after the calibration.
       in.Live.Commit(key, 0, table.time.data());
@@ -578,11 +624,11 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
       vtkIMUTableConversion::ToVTK(empty, angles);
       copyLiveFields(angles->GetFieldData(), 0, 0);
       vtkIMUTableConversion::SetFieldString(angles->GetFieldData(), "SkeletonLive",
-        "waiting for the reference window (until " + std::to_string(refEnd) + " s) to calibrate");
+        "waiting for the reference window (until " + std::to_string(waitUntil) + " s) to calibrate");
       output->Initialize();
       return 1;
     }
-    if (needsReference && t0 > refStart)
+    if (needsReference && !detect && t0 > refStart)
     {
       in.Clear();
       std::ostringstream msg;
@@ -668,22 +714,7 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
   }
   vtkIMUTableConversion::ToVTK(out, angles);
   vtkFieldData* fd = angles->GetFieldData();
-  const double heading = in.Stream->calibrated().referenceHeadingDeg();
-  vtkIMUTableConversion::AddFieldDoubles(fd, "ReferenceHeading", &heading, 1);
-  for (const auto& c : in.Stream->calibrated().calibration())
-  {
-    double m9[9];
-    for (int r = 0; r < 3; ++r)
-    {
-      for (int k = 0; k < 3; ++k)
-      {
-        m9[3 * r + k] = c.sensorToSegment(r, k);
-      }
-    }
-    const std::string p = sk::segmentName(c.segment) + "_";
-    vtkIMUTableConversion::AddFieldDoubles(fd, p + "SENSOR_TO_SEGMENT", m9, 9);
-    vtkIMUTableConversion::AddFieldDoubles(fd, p + "REFERENCE_MOTION", &c.referenceMotionDeg, 1);
-  }
+  WriteCalibrationFields(fd, in.Stream->calibrated());
   copyLiveFields(fd, plan.newRows, plan.cachedRows + plan.newRows);
   std::ostringstream what;
   what << "calibrated from the live window starting at session sample " << in.CalibratedAt << "; "

@@ -89,7 +89,8 @@ public:
   {
     MOUNTING_THESIS = 0,
     MOUNTING_NPOSE = 1,
-    MOUNTING_NPOSE_PER_SENSOR_HEADING = 2
+    MOUNTING_NPOSE_PER_SENSOR_HEADING = 2,
+    MOUNTING_FUNCTIONAL = 3
   };
   enum RootModes
   {
@@ -156,13 +157,15 @@ public:
 
   ///@{
   /// 0 Thesis, 1 N-pose calibration, 2 N-pose calibration with per-sensor
-  /// heading (no magnetometer). Default 0.
-  vtkSetClampMacro(Mounting, int, 0, 2);
+  /// heading (no magnetometer), 3 N-pose + functional (any placement: gravity in
+  /// the still pose, flexion axes from the motion; imu/body/Skeleton.h). Default 3.
+  vtkSetClampMacro(Mounting, int, 0, 3);
   vtkGetMacro(Mounting, int);
   ///@}
 
   ///@{
-  /// Reference (N-pose) window, start and end in s. Default 0, 1.
+  /// Reference (N-pose) window, start and end in s; an end not after the start
+  /// (default 0, 0) detects the first still second of the trial.
   vtkSetVector2Macro(ReferenceWindow, double);
   vtkGetVector2Macro(ReferenceWindow, double);
   ///@}
@@ -272,8 +275,8 @@ protected:
   std::string SubjectFile;
   std::string Mapping;
   std::string MappingFile;
-  int Mounting = MOUNTING_THESIS;
-  double ReferenceWindow[2] = { 0.0, 1.0 };
+  int Mounting = MOUNTING_FUNCTIONAL;
+  double ReferenceWindow[2] = { 0.0, 0.0 };
   double ReferenceTolerance = 3.0;
   double ReferenceHeading = 0.0;
   bool EstimateHeading = true;

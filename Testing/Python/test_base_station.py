@@ -69,7 +69,7 @@ src = IMUBaseStation(Driver=0, Rate=RATE, SimulatedTask=2, SimulatedRepetitions=
                      RecordingDirectory=out_dir, Task="elbow", Streaming=1)
 flt = IMUButterworthFilter(Input=src, Mode=0, CutoffFrequency=10.0)  # noqa: F821
 fus = IMUOrientationFusion(Input=flt)  # noqa: F821
-skel = IMUSkeleton(Input=fus)  # noqa: F821
+skel = IMUSkeleton(Input=fus, Mounting=0)  # noqa: F821  (thesis: calibrated at once)
 src.UpdatePipeline()
 obj = src.GetClientSideObject()
 check.check(obj.IsStreaming(), "streaming after the first update")

@@ -32,7 +32,7 @@ def pipeline(**station):
         "calibration": IMUCalibration(Input=src),  # noqa: F821
     }
     stages["fusion"] = IMUOrientationFusion(Input=stages["butterworth"])  # noqa: F821
-    stages["skeleton"] = IMUSkeleton(Input=stages["fusion"])  # noqa: F821
+    stages["skeleton"] = IMUSkeleton(Input=stages["fusion"], Mounting=0)  # noqa: F821
     stages["points"] = IMUPointsFromTable(Input=src)  # noqa: F821
     return src, stages
 

@@ -47,7 +47,7 @@ src = IMUBaseStation(Driver=0, Rate=RATE, SimulatedTask=2, SimulatedRepetitions=
                      RecordingDirectory=out_dir, Task="fault", Streaming=0)
 flt = IMUButterworthFilter(Input=src, Mode=0, CutoffFrequency=10.0)  # noqa: F821
 fus = IMUOrientationFusion(Input=flt)  # noqa: F821
-skel = IMUSkeleton(Input=fus)  # noqa: F821
+skel = IMUSkeleton(Input=fus, Mounting=0)  # noqa: F821  (thesis: calibrated at once)
 obj = src.GetClientSideObject()
 station = imutest.Messages(obj)
 stages = {name: imutest.Messages(p.GetClientSideObject())

@@ -460,7 +460,8 @@ for seconds in (10, 100, 1000):
     fu = imumocap.vtkIMUOrientationFusion()
     fu.SetMethod(1)
     fu.SetInputConnection(bw.GetOutputPort())
-    sk = imumocap.vtkIMUSkeleton()  # the thesis's mounting: calibrated with the first window
+    sk = imumocap.vtkIMUSkeleton()
+    sk.SetMounting(0)  # the thesis's mounting: calibrated with the first window
     sk.SetInputConnection(fu.GetOutputPort())
     Events(sk)  # the segments without a sensor are warned about at the calibration
     per_update, totals, ok, prev_end = [], [0, 0, 0], True, 0

@@ -147,7 +147,7 @@ except ImportError:
 # 2. Mounting misalignment and N-pose calibration ---------------------------
 vs.MountingMisalignment = 8.0
 vs.Task = 2
-sk2 = IMUSkeleton(Input=orient, IncludeHead=1)
+sk2 = IMUSkeleton(Input=orient, IncludeHead=1, Mounting=0)  # the thesis mounting first
 truth, _ = table_arrays(vs, 2)
 got, _ = table_arrays(sk2, 1)
 thesis = max(angle_error(got, truth, n) for n in truth if n != "time")

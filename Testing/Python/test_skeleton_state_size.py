@@ -28,7 +28,7 @@ os.makedirs(imutest.OUTPUT_DIR, exist_ok=True)
 RATE = float(os.environ.get("IMU_STATE_TEST_RATE", "30"))
 start = time.time()
 vs = IMUVirtualSubject(Task=0, Repetitions=900, SamplingRate=RATE, MarkerRate=1)
-sk = IMUSkeleton(Input=OutputPort(vs, 1))
+sk = IMUSkeleton(Input=OutputPort(vs, 1), Mounting=0)  # the thesis mounting (as documented above)
 sk.UpdatePipeline(1800.0)
 built = time.time() - start
 orient = vs.GetClientSideObject().GetOutputDataObject(1)

@@ -508,7 +508,17 @@ Skeleton::Skeleton(
   }
   if (detect && Opt.mounting != Mounting::Thesis)
   {
-    if (!detectStillWindow(table, r0, r1))
+    if (!detectStillWindow(table, r0, r1) && Opt.mounting == Mounting::Functional)
+    {
+      // The default path on a recording without a still start: say so, use the thesis's.
+      Warnings.push_back("no still pose found to calibrate on (no stretch of at least 1 s in "
+                         "which every mapped sensor turns slower than " +
+        number(Opt.stillRate) +
+        " rad/s): the thesis's nominal mounting is used instead; give the ReferenceWindow "
+        "(the seconds in which the subject stands in the anatomical pose) to calibrate");
+      Opt.mounting = Mounting::Thesis;
+    }
+    else if (r0 >= r1)
     {
       throw SkeletonError("no still pose found to calibrate on: no stretch of at least 1 s in "
                           "which every mapped sensor turns slower than " +
@@ -516,12 +526,15 @@ Skeleton::Skeleton(
         " rad/s; give the ReferenceWindow (the seconds in which the subject stands in the "
         "anatomical pose)");
     }
-    RefStart = Time[r0];
-    RefEnd = Time[r1 - 1];
-    Opt.referenceStart = RefStart;
-    Opt.referenceEnd = RefEnd;
-    Notes.push_back("reference window detected: the subject stands still from " +
-      number(RefStart) + " to " + number(RefEnd) + " s");
+    if (Opt.mounting != Mounting::Thesis)
+    {
+      RefStart = Time[r0];
+      RefEnd = Time[r1 - 1];
+      Opt.referenceStart = RefStart;
+      Opt.referenceEnd = RefEnd;
+      Notes.push_back("reference window detected: the subject stands still from " +
+        number(RefStart) + " to " + number(RefEnd) + " s");
+    }
   }
   else if (Opt.mounting != Mounting::Thesis)
   {

@@ -648,6 +648,48 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     }
   }
   Shared = bestCount >= 2 && 2 * bestCount > headings.size();
+  bool nominalFacing = false;
+  if (fixedSegs.empty())
+  {
+    // No axis fitted at all (a trial without joint motion): the sensors' pose headings
+    // under their nominal placement; when most agree (worn the thesis's way, one earth
+    // frame) that is the facing, as the N-pose calibration estimates it.
+    std::vector<double> nominalHeadings;
+    for (int s = 0; s < SegmentCount; ++s)
+    {
+      if (Have[s])
+      {
+        nominalHeadings.push_back(headingOf(R0[s] * A[s].transpose() * B0.transpose()));
+      }
+    }
+    for (double h : nominalHeadings)
+    {
+      double sx = 0.0, sy = 0.0;
+      std::size_t n = 0;
+      for (double g : nominalHeadings)
+      {
+        if (std::abs(std::remainder(g - h, 2.0 * M_PI)) <= 10.0 * kDeg)
+        {
+          sx += std::cos(g);
+          sy += std::sin(g);
+          ++n;
+        }
+      }
+      if (n > bestCount)
+      {
+        bestCount = n;
+        bestMean = std::atan2(sy, sx);
+      }
+    }
+    Shared = nominalFacing = bestCount >= 2 && 2 * bestCount > nominalHeadings.size();
+    if (nominalFacing)
+    {
+      Notes.push_back("functional calibration: no axis fitted; " + std::to_string(bestCount) +
+        " of " + std::to_string(nominalHeadings.size()) +
+        " sensors agree on the facing under the thesis's nominal placement (within 10 deg), "
+        "so they are taken to share one earth frame");
+    }
+  }
   if (std::isfinite(Opt.referenceHeadingDeg))
   {
     HeadingDeg = Opt.referenceHeadingDeg;
