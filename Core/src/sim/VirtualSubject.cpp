@@ -47,6 +47,101 @@ constexpr double kSpinRateMin = 2.2, kSpinRateMax = 2.5; // rad/s
 constexpr double kRateBound = 3.0;                       // rad/s, bound on |omega|
 constexpr double kIrregularRate = 0.2; // rad/s, share of the bound for the harmonics
 
+// Walking (task 5; model choices, see the header's WALKING).
+constexpr double kStrideSeconds = 1.1;  // s per stride at Speed 1
+constexpr double kWalkingSpeed = 1.2;   // m/s at Speed 1
+constexpr double kPelvisBob = 0.0125;   // m, vertical oscillation amplitude (2.5 cm peak to peak)
+constexpr double kPelvisDrop = 0.03;    // m, mean lowering of the pelvis while walking
+constexpr double kPelvisSway = 0.02;    // m, sideways towards the stance leg
+constexpr double kPelvisRotation = 4.0; // deg about the vertical
+constexpr double kPelvisObliquity = 3.0;  // deg, the swing side drops
+constexpr double kPelvisTilt = 1.5;       // deg, anterior tilt twice per stride
+constexpr double kTrunkCounter = 1.6;     // thorax axial rotation / pelvic rotation (opposite)
+constexpr double kHipAbduction = 5.0;     // deg, adduction in stance, abduction in swing
+constexpr double kHipRotation = 4.0;      // deg, internal in stance
+constexpr double kArmSwingMean = 3.0, kArmSwing = 16.0;  // deg shoulder flexion
+constexpr double kElbowMean = 22.0, kElbowSwing = 7.5;   // deg elbow flexion
+// Sagittal gait curves (deg) over the gait cycle c in [0, 1) from heel
+// strike: a0 + sum_h a_h cos(2 pi h c) + b_h sin(2 pi h c), six harmonics
+// fitted (least squares = the discrete Fourier series of 2000 samples) to the
+// piecewise-linear interpolation of key points read off the normative adult
+// curves of Winter (1991) and Perry & Burnfield (2010): hip (0 28, 10 26,
+// 20 18, 30 9, 40 0, 50 -9, 55 -10, 60 -5, 70 12, 80 26, 87 30, 95 29);
+// knee (0 3, 5 10, 13 17, 20 13, 30 7, 40 4, 48 8, 55 20, 60 35, 65 50,
+// 71 60, 75 58, 80 50, 85 36, 90 20, 95 8); ankle (0 0, 6 -6, 12 -2, 20 3,
+// 30 6, 40 9, 48 10, 55 5, 60 -6, 64 -15, 68 -11, 75 -3, 82 1, 90 1) in
+// (% of the cycle, deg). The fits: hip -9.8 (53 %) .. 29.8 (89 %); knee 4.5
+// at heel strike, loading-response peak 16.1 (13 %), 4.6 (39 %), swing peak
+// 59.2 (72 %); ankle -13.0 (66 %) .. 9.7 (48 %).
+struct GaitCurve
+{
+  double a0;
+  double ab[6][2];
+};
+constexpr GaitCurve kHipCurve = { 13.3950, { { 18.4166, -1.8954 }, { -3.3926, -2.2690 },
+                                              { 0.0014, 1.2987 }, { -0.4047, -0.2459 },
+                                              { -0.0772, 0.3422 }, { 0.0336, -0.1235 } } };
+constexpr GaitCurve kKneeCurve = { 21.8500, { { -2.1764, -20.8009 }, { -12.9121, 6.4114 },
+                                               { -0.5685, 3.4231 }, { -0.9900, 0.1276 },
+                                               { -0.5674, 0.2615 }, { -0.0843, -0.0193 } } };
+constexpr GaitCurve kAnkleCurve = { 0.7100, { { -2.4817, 4.7105 }, { 1.6521, -5.3200 },
+                                               { -2.9575, -0.1646 }, { 1.6778, 0.2556 },
+                                               { 0.1471, -1.2184 }, { 0.0011, 0.3314 } } };
+
+double gait(const GaitCurve& g, double c)
+{
+  double v = g.a0;
+  for (int h = 0; h < 6; ++h)
+  {
+    const double w = 2.0 * M_PI * (h + 1) * c;
+    v += g.ab[h][0] * std::cos(w) + g.ab[h][1] * std::sin(w);
+  }
+  return v;
+}
+
+// Soft-tissue wobble (model choices, see the header's SOFT TISSUE).
+constexpr double kTissueRise = 0.004;    // s, envelope rise constant
+constexpr double kTissueDecay = 0.05;    // s, envelope decay constant
+constexpr double kTissueHorizon = 1.5;   // s; beyond, the envelope is below 1e-13
+constexpr double kTissueTilt = 0.3;      // tilt amplitude / axial amplitude
+constexpr double kTissueArm = 0.3;       // arm amplitude / leg amplitude
+
+// Envelope (1 - exp(-s / rise))^4 exp(-s / decay) for s > 0, else 0.
+double tissueEnvelope(double s)
+{
+  if (s <= 0.0)
+  {
+    return 0.0;
+  }
+  const double r = 1.0 - std::exp(-s / kTissueRise);
+  return r * r * r * r * std::exp(-s / kTissueDecay);
+}
+
+// Its maximum: at exp(-s / rise) = x = q / (4 + q), q = rise / decay.
+double tissueEnvelopePeak()
+{
+  const double q = kTissueRise / kTissueDecay;
+  const double x = q / (4.0 + q);
+  return tissueEnvelope(-kTissueRise * std::log(x));
+}
+
+bool isLimb(body::Segment s)
+{
+  return s == body::UpperArmLeft || s == body::UpperArmRight || s == body::ForearmLeft ||
+    s == body::ForearmRight || s == body::ThighLeft || s == body::ThighRight ||
+    s == body::ShankLeft || s == body::ShankRight;
+}
+
+// Sensor axes from x and z (segment coordinates), y = z x x.
+Eigen::Matrix3d axesFrom(const Eigen::Vector3d& x, const Eigen::Vector3d& z)
+{
+  Eigen::Matrix3d m;
+  m.col(0) = x;
+  m.col(1) = z.cross(x);
+  m.col(2) = z;
+  return m;
+}
+
 std::string num(double v)
 {
   char buf[64];
@@ -80,7 +175,14 @@ void requireNonNegative(double v, const char* name)
 void validate(const Options& o)
 {
   const int task = static_cast<int>(o.task);
-  require(task >= 0 && task <= 4, "Task must be 0..4, got " + std::to_string(task));
+  require(task >= 0 && task <= 5, "Task must be 0..5, got " + std::to_string(task));
+  const int placement = static_cast<int>(o.placement);
+  require(placement >= 0 && placement <= 4,
+    "Placement must be 0..4, got " + std::to_string(placement));
+  require(finite(o.placementTiltDeg) && o.placementTiltDeg >= 0.0 && o.placementTiltDeg <= 30.0,
+    "PlacementTilt must be in [0, 30] deg, got " + num(o.placementTiltDeg));
+  require(finite(o.softTissueDeg) && o.softTissueDeg >= 0.0 && o.softTissueDeg <= 20.0,
+    "SoftTissue must be in [0, 20] deg, got " + num(o.softTissueDeg));
   require(o.repetitions >= 0 && o.repetitions <= 1000,
     "Repetitions must be in [0, 1000], got " + std::to_string(o.repetitions));
   require(finite(o.speed) && o.speed >= 0.1 && o.speed <= 10.0,
@@ -128,6 +230,10 @@ void validate(const Options& o)
   require(m.disturbance.allFinite() && m.disturbanceCentre.allFinite() &&
       finite(m.disturbanceRadius) && finite(m.disturbanceStart) && finite(m.disturbanceEnd),
     "magnetic disturbance parameters must be finite");
+  require(m.floorDisturbance.allFinite(), "MagFloorDisturbance must be finite");
+  require(finite(m.floorDisturbanceHeight) && m.floorDisturbanceHeight >= 0.01 &&
+      m.floorDisturbanceHeight <= 10.0,
+    "MagFloorDisturbanceHeight must be in [0.01, 10] m, got " + num(m.floorDisturbanceHeight));
   const CalibrationOptions& c = o.calibration;
   require(finite(c.stillBefore) && c.stillBefore >= 0.0 && c.stillBefore <= 600.0,
     "CalibrationStillBefore must be in [0, 600] s, got " + num(c.stillBefore));
@@ -157,6 +263,32 @@ double bump(const Phase& ph, double t)
     return 1.0;
   }
   return 1.0 - smoothStep7((u - ph.up - ph.hold) / ph.down);
+}
+
+// Walking blend at tau strides into the walk of n strides: in over the first
+// stride, out over the last, S(tau) (1 - S(tau - n + 1)).
+double walkBlend(double tau, int n)
+{
+  return smoothStep7(tau) * (1.0 - smoothStep7(tau - n + 1.0));
+}
+
+// Integral of walkBlend over [k, k + u] (u in [0, 1]): a polynomial of
+// degree <= 14 there, integrated exactly by the 8-point Gauss-Legendre rule.
+double walkBlendIntegral(int k, double u, int n)
+{
+  static const double x[4] = { 0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
+    0.9602898564975363 };
+  static const double w[4] = { 0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
+    0.1012285362903763 };
+  double sum = 0.0;
+  for (int j = 0; j < 4; ++j)
+  {
+    for (double sign : { -1.0, 1.0 })
+    {
+      sum += w[j] * walkBlend(k + 0.5 * u * (1.0 + sign * x[j]), n);
+    }
+  }
+  return 0.5 * u * sum;
 }
 
 // Integral of the smooth step from 0 to u: 7u^5 - 14u^6 + 10u^7 - 2.5u^8
@@ -246,6 +378,26 @@ std::string taskName(Task t)
       return "HipFlexion";
     case Task::SensorCalibration:
       return "SensorCalibration";
+    case Task::Walking:
+      return "Walking";
+  }
+  return "Unknown";
+}
+
+std::string placementName(Placement p)
+{
+  switch (p)
+  {
+    case Placement::Thesis:
+      return "Thesis";
+    case Placement::Front:
+      return "Front";
+    case Placement::Lateral:
+      return "Lateral";
+    case Placement::Posterior:
+      return "Posterior";
+    case Placement::Random:
+      return "Random";
   }
   return "Unknown";
 }
@@ -301,6 +453,19 @@ VirtualSubject::VirtualSubject(const Options& options)
     this->RepBegin = c.stillBefore;
     this->RepEnd = c.stillBefore + c.rotation;
     this->Duration = this->RepEnd + c.stillAfter;
+  }
+  else if (Opt.task == Task::Walking)
+  {
+    // Still, Repetitions strides, still; no claps, no random timing.
+    this->Stride = kStrideSeconds / Opt.speed;
+    this->RepBegin = kStillStart;
+    for (int i = 0; i < Opt.repetitions; ++i)
+    {
+      this->Phases.push_back({ Phase::Repetition, this->RepBegin + i * this->Stride, this->Stride,
+        0.0, 0.0, 1.0, 1.0, 0 });
+    }
+    this->RepEnd = this->RepBegin + Opt.repetitions * this->Stride;
+    this->Duration = this->RepEnd + kStillEnd;
   }
   else
   {
@@ -394,11 +559,232 @@ VirtualSubject::VirtualSubject(const Options& options)
     this->Axes.push_back(body::sensorMounting(seg) * tr.misalignment.toRotationMatrix());
     this->SensorSegment.push_back(seg);
     this->SensorSite.push_back(body::sensorSite(seg, this->Lengths));
+    this->SensorNormal.push_back(body::sensorMounting(seg).col(2));
   }
+  this->setupPlacement();
   if (this->offBody())
   {
     this->setupCalibration();
   }
+  if (Opt.task == Task::Walking)
+  {
+    this->setupWalking();
+  }
+  // Soft-tissue excitations.
+  if (Opt.task == Task::Walking)
+  {
+    for (int k = 0; k <= Opt.repetitions; ++k)
+    {
+      for (int side : { 1, -1 })
+      {
+        const double t = this->RepBegin + (k + (side > 0 ? 0.0 : 0.5)) * this->Stride;
+        double blend = 0.0, distance = 0.0;
+        this->walkingProgress(t, blend, distance);
+        if (blend > 0.0)
+        {
+          this->TissueEvents.push_back({ t, side, blend });
+        }
+      }
+    }
+  }
+  else
+  {
+    for (const Phase& ph : this->Phases)
+    {
+      if (ph.kind == Phase::Repetition)
+      {
+        this->TissueEvents.push_back({ ph.start, 0, 1.0 });
+        this->TissueEvents.push_back({ ph.end(), 0, 1.0 });
+      }
+    }
+  }
+}
+
+void VirtualSubject::setupPlacement()
+{
+  // RandomSeed stream 6; five numbers per sensor whatever the options, so
+  // that changing the placement or the tilt keeps the other draws.
+  std::seed_seq placementSeed{ Opt.seed, 6u };
+  std::mt19937_64 rng(placementSeed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Placement pl = Opt.placement;
+  for (int i = 0; i < this->sensorCount(); ++i)
+  {
+    const int quarter = std::min(3, static_cast<int>(4.0 * unit(rng)));
+    const double around = 2.0 * M_PI * unit(rng);  // about the limb's long axis
+    const double inPlane = 2.0 * M_PI * unit(rng); // about the surface normal
+    const double tilt = Opt.placementTiltDeg * kDeg * unit(rng);
+    const double tiltAzimuth = 2.0 * M_PI * unit(rng);
+    if (pl == Placement::Thesis && Opt.placementTiltDeg <= 0.0)
+    {
+      continue; // the nominal mounting, bit for bit as before
+    }
+    const body::Segment seg = this->SensorSegment[i];
+    const Eigen::Matrix3d nominal = body::sensorMounting(seg);
+    Eigen::Matrix3d A = nominal;
+    Eigen::Vector3d site = this->SensorSite[i];
+    Eigen::Vector3d normal = nominal.col(2);
+    if (pl != Placement::Thesis)
+    {
+      if (isLimb(seg))
+      {
+        // On the surface at the nominal distance from the bone line (the
+        // segment's Y axis), at the nominal height.
+        const double radius = std::abs(site.z());
+        const double side = body::segmentSide(seg);
+        switch (pl)
+        {
+          case Placement::Front:
+            normal = Eigen::Vector3d::UnitX();
+            break;
+          case Placement::Lateral:
+            normal = side * Eigen::Vector3d::UnitZ();
+            break;
+          case Placement::Posterior:
+            normal = -Eigen::Vector3d::UnitX();
+            break;
+          default: // Random
+            normal = body::rotY(around) * Eigen::Vector3d::UnitX();
+            break;
+        }
+        site = Eigen::Vector3d(0.0, site.y(), 0.0) + radius * normal;
+        A = axesFrom(-Eigen::Vector3d::UnitY(), normal);
+      }
+      // Turned on the surface: a random quarter turn (Front, Lateral,
+      // Posterior) or any angle (Random).
+      A = A * body::rotZ(pl == Placement::Random ? inPlane : 0.5 * M_PI * quarter);
+    }
+    if (tilt > 0.0)
+    {
+      const Eigen::Vector3d axis =
+        std::cos(tiltAzimuth) * A.col(0) + std::sin(tiltAzimuth) * A.col(1);
+      A = Eigen::AngleAxisd(tilt, axis.normalized()).toRotationMatrix() * A;
+    }
+    SensorTruth& tr = this->Truth[i];
+    this->Axes[i] = A * tr.misalignment.toRotationMatrix();
+    tr.misalignment = Eigen::Quaterniond(nominal.transpose() * this->Axes[i]).normalized();
+    this->SensorSite[i] = site;
+    this->SensorNormal[i] = normal;
+  }
+}
+
+void VirtualSubject::setupWalking()
+{
+  // Distance at each stride's start.
+  const double scale = kWalkingSpeed * Opt.speed * this->Stride;
+  this->StrideDistance.assign(Opt.repetitions + 1, 0.0);
+  for (int k = 0; k < Opt.repetitions; ++k)
+  {
+    this->StrideDistance[k + 1] =
+      this->StrideDistance[k] + scale * walkBlendIntegral(k, 1.0, Opt.repetitions);
+  }
+}
+
+void VirtualSubject::walkingProgress(double t, double& blend, double& distance) const
+{
+  const int n = Opt.repetitions;
+  const double tau = (t - this->RepBegin) / this->Stride;
+  if (n == 0 || tau <= 0.0)
+  {
+    blend = 0.0;
+    distance = 0.0;
+    return;
+  }
+  if (tau >= n)
+  {
+    blend = 0.0;
+    distance = this->StrideDistance[n];
+    return;
+  }
+  const int k = std::min(n - 1, static_cast<int>(std::floor(tau)));
+  blend = walkBlend(tau, n);
+  distance = this->StrideDistance[k] +
+    kWalkingSpeed * Opt.speed * this->Stride * walkBlendIntegral(k, tau - k, n);
+}
+
+body::BodyState VirtualSubject::walkingState(double t) const
+{
+  const auto& J = body::jointDefinitions(true);
+  double b = 0.0, distance = 0.0;
+  this->walkingProgress(t, b, distance);
+  body::BodyState st;
+  // Gait phase of the right leg (0 at its heel strike); the left is half a
+  // stride later. Before and after the strides b = 0: the anatomical pose.
+  const double c = (t - this->RepBegin) / this->Stride;
+  const double w = 2.0 * M_PI * c;
+  const double rot = b * kPelvisRotation * std::cos(w);   // deg, right side forward at c = 0
+  const double obl = -b * kPelvisObliquity * std::sin(w); // deg, + right side down
+  const double tilt = b * kPelvisTilt * std::cos(2.0 * w); // deg, + anterior
+  st.pelvis = body::rotY(rot * kDeg) * body::rotX(obl * kDeg) * body::rotZ(-tilt * kDeg);
+  const double vertical = b * (-kPelvisDrop - kPelvisBob * std::cos(2.0 * w - 0.2 * M_PI));
+  const double sideways = b * kPelvisSway * std::sin(w); // + right
+  st.pelvisPosition = Eigen::Vector3d(0.0, 0.0,
+                        this->Lengths.ankleHeight + this->Lengths.thigh + this->Lengths.shank) +
+    distance * this->BodyToEarth.col(0) + sideways * this->BodyToEarth.col(2) +
+    vertical * Eigen::Vector3d::UnitZ();
+  for (int k = 0; k < 2; ++k)
+  {
+    const double ck = k == 0 ? c + 0.5 : c; // left, right
+    const double wk = 2.0 * M_PI * ck;
+    const double hip = b * gait(kHipCurve, ck);
+    const double abduction = -b * kHipAbduction * std::cos(wk - 2.0 * M_PI * 0.17);
+    const double internal = b * kHipRotation * std::cos(wk - 2.0 * M_PI * 0.2);
+    st.joint[body::ThighLeft + k] =
+      body::jointRotation(J[JHipL + k], Eigen::Vector3d(hip, abduction, internal));
+    st.joint[body::ShankLeft + k] =
+      body::jointRotation(J[JKneeL + k], Eigen::Vector3d(b * gait(kKneeCurve, ck), 0, 0));
+    st.joint[body::FootLeft + k] =
+      body::jointRotation(J[JAnkleL + k], Eigen::Vector3d(b * gait(kAnkleCurve, ck), 0, 0));
+    // Arms swing opposite to the leg of their side: forward (flexion about
+    // the segment Z, the same sense on both sides) while that leg is behind.
+    const double flexion = b * (kArmSwingMean - kArmSwing * std::cos(wk));
+    st.joint[body::UpperArmLeft + k] = body::rotZ(flexion * kDeg);
+    const double elbow = b * (kElbowMean - kElbowSwing * std::cos(wk));
+    st.joint[body::ForearmLeft + k] =
+      body::jointRotation(J[JElbowL + k], Eigen::Vector3d(elbow, 0, 0));
+  }
+  // The thorax counter-rotates (in space opposite to the pelvis) and
+  // compensates the obliquity and tilt; the head keeps facing forward.
+  st.joint[body::Thorax] = body::rotZ(tilt * kDeg) * body::rotX(-0.8 * obl * kDeg) *
+    body::rotY(-kTrunkCounter * rot * kDeg);
+  st.joint[body::Head] = body::rotY((kTrunkCounter - 1.0) * rot * kDeg);
+  return st;
+}
+
+void VirtualSubject::softTissue(int i, double t, Eigen::Matrix3d& W, Eigen::Vector3d& site) const
+{
+  W = Eigen::Matrix3d::Identity();
+  site = this->SensorSite[i];
+  const body::Segment seg = this->SensorSegment[i];
+  if (Opt.softTissueDeg <= 0.0 || this->offBody() || !isLimb(seg))
+  {
+    return;
+  }
+  const bool leg = seg == body::ThighLeft || seg == body::ThighRight || seg == body::ShankLeft ||
+    seg == body::ShankRight;
+  const bool thigh = seg == body::ThighLeft || seg == body::ThighRight;
+  const bool upperArm = seg == body::UpperArmLeft || seg == body::UpperArmRight;
+  const double frequency = leg ? (thigh ? 16.0 : 19.0) : (upperArm ? 14.0 : 17.0); // Hz
+  const int side = body::segmentSide(seg);
+  double axial = 0.0, rock = 0.0;
+  for (const TissueEvent& e : this->TissueEvents)
+  {
+    const double s = t - e.time;
+    if (s <= 0.0 || s > kTissueHorizon || (leg && e.side != 0 && e.side != side))
+    {
+      continue;
+    }
+    const double env = e.amplitude * tissueEnvelope(s);
+    axial += env * std::sin(2.0 * M_PI * frequency * s);
+    rock += env * std::cos(2.0 * M_PI * frequency * s);
+  }
+  const double amplitude = Opt.softTissueDeg * kDeg * (leg ? 1.0 : kTissueArm) / tissueEnvelopePeak();
+  // About the bone line (the segment's Y axis through its origin) and rocking
+  // about the surface tangent around the limb through the sensor.
+  const Eigen::Matrix3d Ry = body::rotY(amplitude * axial);
+  const Eigen::Vector3d tangent = Eigen::Vector3d::UnitY().cross(this->SensorNormal[i]).normalized();
+  W = Ry * Eigen::AngleAxisd(kTissueTilt * amplitude * rock, tangent).toRotationMatrix();
+  site = Ry * this->SensorSite[i];
 }
 
 void VirtualSubject::setupCalibration()
@@ -569,6 +955,10 @@ void VirtualSubject::calibrationPose(int i, double t, Eigen::Matrix3d& R, Eigen:
 
 body::BodyState VirtualSubject::state(double t) const
 {
+  if (Opt.task == Task::Walking)
+  {
+    return this->walkingState(t);
+  }
   const auto& J = body::jointDefinitions(true);
   const bool natural = Opt.naturalMotion;
   std::array<double, 2> elev{}, internal{}, elbow{}, hip{}, knee{}, ankle{};
@@ -621,6 +1011,7 @@ body::BodyState VirtualSubject::state(double t) const
           }
           case Task::QuietStanding:
           case Task::SensorCalibration: // no phases: never reached
+          case Task::Walking:           // walkingState: never reached
             break;
         }
       }
@@ -705,6 +1096,11 @@ Eigen::Vector3d VirtualSubject::fieldAt(const Eigen::Vector3d& p, double t) cons
   {
     field += m.disturbance;
   }
+  if (!m.floorDisturbance.isZero(0.0))
+  {
+    const double z = std::max(0.0, p.z()) / m.floorDisturbanceHeight;
+    field += m.floorDisturbance / (1.0 + z * z * z);
+  }
   return field;
 }
 
@@ -747,22 +1143,43 @@ std::vector<VirtualSubject::SensorKinematics> VirtualSubject::sensors(double t) 
     P[j] = this->pose(t + (j - 2) * kStep);
   }
   std::vector<SensorKinematics> out(this->Truth.size());
+  const bool wobble = Opt.softTissueDeg > 0.0;
   for (std::size_t i = 0; i < this->Truth.size(); ++i)
   {
     const body::Segment seg = this->SensorSegment[i];
     std::array<Eigen::Matrix3d, 5> R;
     std::array<Eigen::Vector3d, 5> p;
-    for (int j = 0; j < 5; ++j)
+    Eigen::Vector3d site = this->SensorSite[i];
+    if (wobble)
     {
-      R[j] = P[j].R[seg] * this->Axes[i];
-      p[j] = P[j].toEarth(seg, this->SensorSite[i]) - P[2].toEarth(seg, this->SensorSite[i]);
+      // The sensor moving on the soft tissue (see SOFT TISSUE).
+      std::array<Eigen::Matrix3d, 5> W;
+      std::array<Eigen::Vector3d, 5> x;
+      for (int j = 0; j < 5; ++j)
+      {
+        this->softTissue(static_cast<int>(i), t + (j - 2) * kStep, W[j], x[j]);
+      }
+      site = x[2];
+      for (int j = 0; j < 5; ++j)
+      {
+        R[j] = P[j].R[seg] * W[j] * this->Axes[i];
+        p[j] = P[j].toEarth(seg, x[j]) - P[2].toEarth(seg, site);
+      }
+    }
+    else
+    {
+      for (int j = 0; j < 5; ++j)
+      {
+        R[j] = P[j].R[seg] * this->Axes[i];
+        p[j] = P[j].toEarth(seg, this->SensorSite[i]) - P[2].toEarth(seg, this->SensorSite[i]);
+      }
     }
     const Eigen::Matrix3d Rdot = (R[0] - 8.0 * R[1] + 8.0 * R[3] - R[4]) / (12.0 * kStep);
     const Eigen::Vector3d acc =
       (-p[4] + 16.0 * p[3] - 30.0 * p[2] + 16.0 * p[1] - p[0]) / (12.0 * kStep * kStep);
     SensorKinematics& k = out[i];
     k.R = R[2];
-    k.position = P[2].toEarth(seg, this->SensorSite[i]);
+    k.position = P[2].toEarth(seg, site);
     k.angularVelocity = body::vee(R[2].transpose() * Rdot);
     k.acceleration = acc;
     k.specificForce = R[2].transpose() * (acc - gravity);
@@ -1009,6 +1426,38 @@ Result simulate(const Options& opt, const ProgressFunction& progress)
     r.imu.metadata["TaskDescription"] =
       "sensors off the body on a table 1 m in front of the subject: still, rotated through all "
       "directions by hand, still (thesis ch. V); the subject stands still in the anatomical pose";
+  }
+  // The placement, wobble, floor disturbance and walking keys only when used,
+  // so that the other trials' metadata stay as they were.
+  std::map<std::string, std::string> extra;
+  if (opt.placement != Placement::Thesis || opt.placementTiltDeg > 0.0)
+  {
+    extra["Placement"] = placementName(opt.placement);
+    extra["PlacementTiltDeg"] = num(opt.placementTiltDeg);
+  }
+  if (opt.softTissueDeg > 0.0)
+  {
+    extra["SoftTissueDeg"] = num(opt.softTissueDeg);
+  }
+  if (!opt.magnetic.floorDisturbance.isZero(0.0))
+  {
+    r.imu.metadata["MagneticFloorDisturbance"] = vec(opt.magnetic.floorDisturbance);
+    r.imu.metadata["MagneticFloorDisturbanceHeight"] = num(opt.magnetic.floorDisturbanceHeight);
+  }
+  if (opt.task == Task::Walking)
+  {
+    extra["StrideDuration"] = num(subject.strideDuration());
+    extra["WalkingSpeed"] = num(kWalkingSpeed * opt.speed);
+    r.imu.metadata["TaskDescription"] =
+      "level walking in the facing direction: 2 s still in the anatomical pose, Repetitions "
+      "strides blended in and out over the first and last, 2 s still";
+  }
+  for (SignalTable* tab : { &r.imu, &r.orientation, &r.jointAngles, &r.jointCentres, &r.markers })
+  {
+    for (const auto& kv : extra)
+    {
+      tab->metadata[kv.first] = kv.second;
+    }
   }
   if (progress)
   {

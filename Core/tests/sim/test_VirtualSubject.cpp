@@ -1356,7 +1356,7 @@ TEST(VirtualSubjectCalibration, RejectsBadOptions)
   bad([](Options& o) { o.calibration.rotation = std::nan(""); });
   bad([](Options& o) { o.calibration.stillBefore = -1.0; });
   bad([](Options& o) { o.calibration.stillAfter = 601.0; });
-  bad([](Options& o) { o.task = static_cast<Task>(5); });
+  bad([](Options& o) { o.task = static_cast<Task>(6); });
   Options fine;
   fine.task = Task::SensorCalibration;
   fine.calibration = { 0.0, 10.0, 0.0 };

@@ -131,11 +131,24 @@ enum class Task : int
   ShoulderAbduction = 1, ///< task A
   ElbowFlexion = 2,      ///< task B
   HipFlexion = 3,        ///< task C
-  SensorCalibration = 4  ///< off the body: still, rotated, still (thesis ch. V)
+  SensorCalibration = 4, ///< off the body: still, rotated, still (thesis ch. V)
+  Walking = 5            ///< level walking, Repetitions strides (see WALKING)
 };
 /// "QuietStanding", "ShoulderAbduction", "ElbowFlexion", "HipFlexion",
-/// "SensorCalibration".
+/// "SensorCalibration", "Walking".
 std::string taskName(Task t);
+
+/// Where the sensors sit on their segments (see SENSOR PLACEMENT).
+enum class Placement : int
+{
+  Thesis = 0,    ///< the nominal mounting of body::sensorMounting
+  Front = 1,     ///< limb sensors on the anterior surface (z = segment +X)
+  Lateral = 2,   ///< limb sensors on the lateral surface (z = lateral)
+  Posterior = 3, ///< limb sensors on the back of the limb (z = segment -X)
+  Random = 4     ///< anywhere around the limb, any in-plane orientation
+};
+/// "Thesis", "Front", "Lateral", "Posterior", "Random".
+std::string placementName(Placement p);
 
 constexpr double kGravity = kStandardGravity; ///< m/s^2 (imu/base/Constants.h)
 
@@ -190,6 +203,10 @@ struct MagneticEnvironment
   double disturbanceRadius = 0.0;                                 ///< m; <= 0: every sensor
   double disturbanceStart = 0.0;                                  ///< s
   double disturbanceEnd = 0.0;                                    ///< s; <= start: the whole trial
+  /// Disturbance near the floor (uT, earth frame, its value at z = 0), seen
+  /// at height z as floorDisturbance / (1 + (z / floorDisturbanceHeight)^3).
+  Eigen::Vector3d floorDisturbance = Eigen::Vector3d::Zero();
+  double floorDisturbanceHeight = 0.2; ///< m, in [0.01, 10]
   /// The undisturbed field in the earth frame (ENU, uT).
   Eigen::Vector3d earthField() const;
 };
@@ -224,6 +241,9 @@ struct Options
   double timingVariation = 0.05;    ///< relative std of repetition durations
   bool naturalMotion = true;        ///< slight motion of the other joints
   double misalignmentDeg = 0.0;     ///< std of the sensor mounting error
+  Placement placement = Placement::Thesis; ///< where the sensors sit (SENSOR PLACEMENT)
+  double placementTiltDeg = 0.0; ///< max tilt off the surface, uniform in [0, this], 0..30
+  double softTissueDeg = 0.0;    ///< amplitude of the soft-tissue wobble, 0..20
   BodyDimensions body;
   SensorErrors errors;
   MagneticEnvironment magnetic;
@@ -296,8 +316,32 @@ public:
   int sensorCount() const { return static_cast<int>(Truth.size()); }
   const std::string& sensorName(int i) const { return Truth[i].point; }
   const std::vector<SensorTruth>& truth() const { return Truth; }
-  /// Actual sensor axes in segment coordinates (mounting x misalignment).
+  /// Actual sensor axes in segment coordinates (placement x tilt x
+  /// misalignment; without the soft-tissue wobble).
   const Eigen::Matrix3d& sensorAxes(int i) const { return Axes[i]; }
+  /// Segment carrying sensor i.
+  body::Segment sensorSegment(int i) const { return SensorSegment[i]; }
+  /// Where sensor i sits (m, segment coordinates; without the wobble).
+  const Eigen::Vector3d& sensorSite(int i) const { return SensorSite[i]; }
+  /// The skin's outward normal under sensor i (segment coordinates): the
+  /// sensor's z before the tilt and the misalignment.
+  const Eigen::Vector3d& sensorNormal(int i) const { return SensorNormal[i]; }
+  /// Walking: the duration of one stride (s); 0 for the other tasks.
+  double strideDuration() const { return Stride; }
+  /// Times of the soft-tissue excitations (s): walking the heel strikes
+  /// (side -1 left, +1 right), the other tasks each repetition's start and
+  /// end (side 0); empty for task 4.
+  struct TissueEvent
+  {
+    double time;
+    int side;
+    double amplitude; ///< factor on softTissueDeg (the walking blend at the heel strike)
+  };
+  const std::vector<TissueEvent>& tissueEvents() const { return TissueEvents; }
+  /// Soft-tissue wobble of sensor i at t: the sensor's rotation on its
+  /// segment W (segment coordinates; sensor-to-earth is R_segment W axes) and
+  /// its site (segment coordinates). Identity and sensorSite(i) when off.
+  void softTissue(int i, double t, Eigen::Matrix3d& W, Eigen::Vector3d& site) const;
 
   body::BodyState state(double t) const;
   body::Pose pose(double t) const;
@@ -346,6 +390,12 @@ private:
   /// Orientation and position of sensor i at t (task 4).
   void calibrationPose(int i, double t, Eigen::Matrix3d& R, Eigen::Vector3d& p) const;
   void setupCalibration();
+  void setupPlacement();
+  void setupWalking();
+  /// Walking: the blend b in [0, 1] (0 in the anatomical pose) and the
+  /// distance walked (m) at t.
+  void walkingProgress(double t, double& blend, double& distance) const;
+  body::BodyState walkingState(double t) const;
 
   Options Opt;
   body::SegmentLengths Lengths;
@@ -360,6 +410,10 @@ private:
   std::vector<Eigen::Matrix3d> Axes;
   std::vector<body::Segment> SensorSegment;
   std::vector<Eigen::Vector3d> SensorSite;
+  std::vector<Eigen::Vector3d> SensorNormal;
+  std::vector<TissueEvent> TissueEvents;
+  double Stride = 0.0;                 ///< s, walking
+  std::vector<double> StrideDistance; ///< m walked at each stride's start (walking)
   std::vector<CalibrationMotion> Calib; ///< task 4 only
   double CalibRamp = 0.0;               ///< s, clock ramp at both ends of the rotation
   double CalibTauEnd = 0.0;             ///< s, tau at the end of the rotation
