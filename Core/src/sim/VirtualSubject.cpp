@@ -50,12 +50,12 @@ constexpr double kIrregularRate = 0.2; // rad/s, share of the bound for the harm
 // Walking (task 5; model choices, see the header's WALKING).
 constexpr double kStrideSeconds = 1.1;  // s per stride at Speed 1
 constexpr double kWalkingSpeed = 1.2;   // m/s at Speed 1
-constexpr double kPelvisBob = 0.0125;   // m, vertical oscillation amplitude (2.5 cm peak to peak)
-constexpr double kPelvisDrop = 0.03;    // m, mean lowering of the pelvis while walking
+constexpr int kHeightSamples = 240;     // gait-cycle samples of the pelvis-height fit
 constexpr double kPelvisSway = 0.02;    // m, sideways towards the stance leg
 constexpr double kPelvisRotation = 4.0; // deg about the vertical
 constexpr double kPelvisObliquity = 3.0;  // deg, the swing side drops
 constexpr double kPelvisTilt = 1.5;       // deg, anterior tilt twice per stride
+constexpr double kPelvisTiltMean = 10.0;  // deg, mean anterior tilt while walking
 constexpr double kTrunkCounter = 1.6;     // thorax axial rotation / pelvic rotation (opposite)
 constexpr double kHipAbduction = 5.0;     // deg, adduction in stance, abduction in swing
 constexpr double kHipRotation = 4.0;      // deg, internal in stance
@@ -100,13 +100,14 @@ double gait(const GaitCurve& g, double c)
 }
 
 // Soft-tissue wobble (model choices, see the header's SOFT TISSUE).
-constexpr double kTissueRise = 0.004;    // s, envelope rise constant
+constexpr double kTissuePower = 6.0;     // envelope onset ~ s^6 (C5)
+constexpr double kTissueRise = 0.01;     // s, envelope rise constant
 constexpr double kTissueDecay = 0.05;    // s, envelope decay constant
 constexpr double kTissueHorizon = 1.5;   // s; beyond, the envelope is below 1e-13
 constexpr double kTissueTilt = 0.3;      // tilt amplitude / axial amplitude
 constexpr double kTissueArm = 0.3;       // arm amplitude / leg amplitude
 
-// Envelope (1 - exp(-s / rise))^4 exp(-s / decay) for s > 0, else 0.
+// Envelope (1 - exp(-s / rise))^6 exp(-s / decay) for s > 0, else 0.
 double tissueEnvelope(double s)
 {
   if (s <= 0.0)
@@ -114,14 +115,15 @@ double tissueEnvelope(double s)
     return 0.0;
   }
   const double r = 1.0 - std::exp(-s / kTissueRise);
-  return r * r * r * r * std::exp(-s / kTissueDecay);
+  const double r3 = r * r * r;
+  return r3 * r3 * std::exp(-s / kTissueDecay);
 }
 
-// Its maximum: at exp(-s / rise) = x = q / (4 + q), q = rise / decay.
+// Its maximum: at exp(-s / rise) = x = q / (6 + q), q = rise / decay.
 double tissueEnvelopePeak()
 {
   const double q = kTissueRise / kTissueDecay;
-  const double x = q / (4.0 + q);
+  const double x = q / (kTissuePower + q);
   return tissueEnvelope(-kTissueRise * std::log(x));
 }
 
@@ -678,6 +680,32 @@ void VirtualSubject::setupWalking()
     this->StrideDistance[k + 1] =
       this->StrideDistance[k] + scale * walkBlendIntegral(k, 1.0, Opt.repetitions);
   }
+  // The pelvis height over the gait cycle (at full amplitude): the lowest
+  // sole point of the two feet (heel and toe tip, on the floor when standing)
+  // is brought to the floor, approximated by its mean and second harmonic
+  // (twice per stride: the two steps are mirror images), fitted by the
+  // discrete Fourier series of kHeightSamples samples.
+  this->PelvisHeight.fill(0.0);
+  const body::SegmentLengths& L = this->Lengths;
+  const Eigen::Vector3d heel(-0.038 * L.height, -L.ankleHeight, 0.0);
+  const Eigen::Vector3d toe(L.foot, -L.ankleHeight, 0.0);
+  std::array<double, 3> fit{};
+  for (int j = 0; j < kHeightSamples; ++j)
+  {
+    const double c = static_cast<double>(j) / kHeightSamples;
+    const body::Pose P =
+      body::forwardKinematics(L, this->walkingStateAt(c, 1.0, 0.0), this->BodyToEarth);
+    double lowest = std::numeric_limits<double>::infinity();
+    for (body::Segment foot : { body::FootLeft, body::FootRight })
+    {
+      lowest = std::min({ lowest, P.toEarth(foot, heel).z(), P.toEarth(foot, toe).z() });
+    }
+    const double w = 2.0 * M_PI * c;
+    fit[0] -= lowest / kHeightSamples;
+    fit[1] -= 2.0 * lowest * std::cos(2.0 * w) / kHeightSamples;
+    fit[2] -= 2.0 * lowest * std::sin(2.0 * w) / kHeightSamples;
+  }
+  this->PelvisHeight = fit;
 }
 
 void VirtualSubject::walkingProgress(double t, double& blend, double& distance) const
@@ -704,19 +732,24 @@ void VirtualSubject::walkingProgress(double t, double& blend, double& distance) 
 
 body::BodyState VirtualSubject::walkingState(double t) const
 {
-  const auto& J = body::jointDefinitions(true);
   double b = 0.0, distance = 0.0;
   this->walkingProgress(t, b, distance);
-  body::BodyState st;
   // Gait phase of the right leg (0 at its heel strike); the left is half a
   // stride later. Before and after the strides b = 0: the anatomical pose.
-  const double c = (t - this->RepBegin) / this->Stride;
+  return this->walkingStateAt((t - this->RepBegin) / this->Stride, b, distance);
+}
+
+body::BodyState VirtualSubject::walkingStateAt(double c, double b, double distance) const
+{
+  const auto& J = body::jointDefinitions(true);
+  body::BodyState st;
   const double w = 2.0 * M_PI * c;
   const double rot = b * kPelvisRotation * std::cos(w);   // deg, right side forward at c = 0
   const double obl = -b * kPelvisObliquity * std::sin(w); // deg, + right side down
-  const double tilt = b * kPelvisTilt * std::cos(2.0 * w); // deg, + anterior
+  const double tilt = b * (kPelvisTiltMean + kPelvisTilt * std::cos(2.0 * w)); // deg, + anterior
   st.pelvis = body::rotY(rot * kDeg) * body::rotX(obl * kDeg) * body::rotZ(-tilt * kDeg);
-  const double vertical = b * (-kPelvisDrop - kPelvisBob * std::cos(2.0 * w - 0.2 * M_PI));
+  const std::array<double, 3>& H = this->PelvisHeight;
+  const double vertical = b * (H[0] + H[1] * std::cos(2.0 * w) + H[2] * std::sin(2.0 * w));
   const double sideways = b * kPelvisSway * std::sin(w); // + right
   st.pelvisPosition = Eigen::Vector3d(0.0, 0.0,
                         this->Lengths.ankleHeight + this->Lengths.thigh + this->Lengths.shank) +

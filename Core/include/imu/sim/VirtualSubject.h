@@ -396,6 +396,9 @@ private:
   /// distance walked (m) at t.
   void walkingProgress(double t, double& blend, double& distance) const;
   body::BodyState walkingState(double t) const;
+  /// Walking at gait phase c (strides from the first right heel strike),
+  /// blend b and distance walked.
+  body::BodyState walkingStateAt(double c, double b, double distance) const;
 
   Options Opt;
   body::SegmentLengths Lengths;
@@ -414,6 +417,7 @@ private:
   std::vector<TissueEvent> TissueEvents;
   double Stride = 0.0;                 ///< s, walking
   std::vector<double> StrideDistance; ///< m walked at each stride's start (walking)
+  std::array<double, 3> PelvisHeight{}; ///< walking: mean, cos and sin of harmonic 2 (m)
   std::vector<CalibrationMotion> Calib; ///< task 4 only
   double CalibRamp = 0.0;               ///< s, clock ramp at both ends of the rotation
   double CalibTauEnd = 0.0;             ///< s, tau at the end of the rotation
