@@ -6,9 +6,11 @@
         short_help="Simulated person wearing 16 IMUs performing the thesis's tasks."
         long_help="Simulates the thesis's 16 (optionally 17) body-worn IMUs with physically consistent signals, ground truth and optical markers.">
         The virtual subject stands at the origin of an East-North-Up frame and performs quiet standing or the
-        thesis's tasks A, B or C (Hahn and Marr 2017, ch. VI), or the sensor calibration of ch. V before the
+        thesis's tasks A, B or C (Hahn and Marr 2017, ch. VI), the sensor calibration of ch. V before the
         sensors are put on (task 4: the sensors on a table 1 m in front of the subject, still, rotated by hand
-        through all directions, still; the subject stands still in the anatomical pose). Outputs: 0 IMU (time, point_ACCEL m/s^2,
+        through all directions, still; the subject stands still in the anatomical pose), or walks (task 5).
+        Placement, PlacementTilt and SoftTissue put the sensors elsewhere on their segments and let them move
+        on the soft tissue; MagFloorDisturbance disturbs the magnetic field near the floor. Outputs: 0 IMU (time, point_ACCEL m/s^2,
         point_GYRO rad/s, point_MAGN uT; the true sensor errors in field data), 1 Orientation (true point_ORNT,
         w x y z sensor-to-earth), 2 JointAngles (joint_JNTANG, degrees, ISB conventions), 3 Markers (the 30
         optical markers, m, at MarkerRate), 4 JointCentres (the stick figure, m). Segment frames follow the ISB
@@ -22,8 +24,9 @@
           <Entry value="2" text="ElbowFlexion"/>
           <Entry value="3" text="HipFlexion"/>
           <Entry value="4" text="SensorCalibration"/>
+          <Entry value="5" text="Walking"/>
         </EnumerationDomain>
-        <Documentation>The movement performed. Tasks 0-3 start and end in the anatomical pose with a clap (2 s still, clap, 1 s still, repetitions, 1 s still, clap, 2 s still). Quiet standing: postural sway; A: bilateral shoulder abduction/adduction to 90 deg in the frontal plane; B: bilateral elbow flexion/extension to 90 deg; C: hip flexion/extension to 90 deg with the knee flexing to about 90 deg, alternating legs, right first (Hahn and Marr 2017, ch. VI). Sensor calibration (ch. V, before the sensors are put on): the 16 (17) sensors lie flat on random faces in a grid 8 cm apart on a table 1 m in front of the subject at 0.75 m; still for CalibrationStillBefore (gyroscope zero offset), then each is lifted 15 cm and rotated smoothly by hand for CalibrationRotation (a spin of up to 2.5 rad/s about the axis that was up while that axis tips over through a full turn in the vertical plane of the earth's field +-15 deg, with random irregularities; |rate| at most 3 rad/s), so that every axis reads all directions of gravity and the field (magnetometer min/max or ellipsoid calibration), then put back as it was and still for CalibrationStillAfter. The sensor errors are the same per RandomSeed as in the other tasks, so a calibration from task 4 applies to tasks 0-3; the subject stands still in the anatomical pose (joint angles 0, markers and joint centres constant); Repetitions, Speed, AmplitudeVariation, TimingVariation and NaturalMotion do not apply.</Documentation>
+        <Documentation>The movement performed. Tasks 0-3 start and end in the anatomical pose with a clap (2 s still, clap, 1 s still, repetitions, 1 s still, clap, 2 s still). Quiet standing: postural sway; A: bilateral shoulder abduction/adduction to 90 deg in the frontal plane; B: bilateral elbow flexion/extension to 90 deg; C: hip flexion/extension to 90 deg with the knee flexing to about 90 deg, alternating legs, right first (Hahn and Marr 2017, ch. VI). Sensor calibration (ch. V, before the sensors are put on): the 16 (17) sensors lie flat on random faces in a grid 8 cm apart on a table 1 m in front of the subject at 0.75 m; still for CalibrationStillBefore (gyroscope zero offset), then each is lifted 15 cm and rotated smoothly by hand for CalibrationRotation (a spin of up to 2.5 rad/s about the axis that was up while that axis tips over through a full turn in the vertical plane of the earth's field +-15 deg, with random irregularities; |rate| at most 3 rad/s), so that every axis reads all directions of gravity and the field (magnetometer min/max or ellipsoid calibration), then put back as it was and still for CalibrationStillAfter. The sensor errors are the same per RandomSeed as in the other tasks, so a calibration from task 4 applies to tasks 0-3; the subject stands still in the anatomical pose (joint angles 0, markers and joint centres constant); Repetitions, Speed, AmplitudeVariation, TimingVariation and NaturalMotion do not apply. Walking (task 5): 2 s still in the anatomical pose (the N-pose of a sensor-to-segment calibration), then Repetitions strides (one stride about 1.1 s / Speed, the pelvis moving forward in the facing direction at about 1.2 m/s x Speed) with normative sagittal hip, knee and ankle angles (smooth Fourier fits to Winter's and Perry's curves: hip -10 to 30 deg, knee 5 to 59 deg with the 16 deg loading-response flexion, ankle -13 to 10 deg), small hip ab/adduction and rotation, pelvic rotation, obliquity and tilt, trunk counter-rotation, arm swing (shoulder flexion -13 to 19 deg, elbow 15 to 30 deg); left and right half a stride apart; blended in over the first stride and out over the last; then 2 s still. The pelvis height follows the legs so that the lower foot is near the floor (within a few cm: no exact floor contact is modelled). No claps; AmplitudeVariation, TimingVariation and NaturalMotion do not apply.</Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="CalibrationStillBefore" command="SetCalibrationStillBefore" number_of_elements="1" default_values="10">
         <DoubleRangeDomain name="range" min="0" max="600"/>
@@ -80,6 +83,24 @@
       <DoubleVectorProperty name="MountingMisalignment" command="SetMountingMisalignment" number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" min="0" max="45"/>
         <Documentation>Standard deviation in degrees of a random rotation of each sensor on its segment.</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="Placement" command="SetPlacement" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Thesis"/>
+          <Entry value="1" text="Front"/>
+          <Entry value="2" text="Lateral"/>
+          <Entry value="3" text="Posterior"/>
+          <Entry value="4" text="Random"/>
+        </EnumerationDomain>
+        <Documentation>Where the sensors sit on their segments. Thesis: the thesis's mounting (x along the segment, z away from the body; limb sensors on the lateral side). Front, Lateral, Posterior: the upper arm, forearm, thigh and shank sensors on the anterior (z = segment +X), lateral or posterior (z = segment -X) surface at the nominal height and distance from the bone, each turned on the surface by a random quarter turn (x down, across or up); the trunk, scapula, hand, foot and head sensors keep their nominal surface with a random quarter turn. Random: every limb sensor anywhere around its limb (a uniform angle about the long axis) and every sensor turned on its surface by a uniform angle. The draws come from a RandomSeed stream of their own (the other outputs are unchanged); the actual mounting relative to the thesis's is &lt;point&gt;_MOUNTING_MISALIGNMENT.</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="PlacementTilt" command="SetPlacementTilt" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="30"/>
+        <Documentation>Largest tilt in degrees of a sensor off its surface (the skin's curvature, straps): uniform in [0, PlacementTilt] about a random axis in the surface plane, per sensor and RandomSeed; applies to every Placement.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SoftTissue" command="SetSoftTissue" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="20"/>
+        <Documentation>Amplitude in degrees of the soft-tissue wobble: at each heel strike (walking) or at each repetition's start and end (tasks 1-3) the thigh and shank sensors (upper arm and forearm at 0.3 of it) turn on their segment about its long axis in a damped oscillation (thigh 16 Hz, shank 19 Hz, upper arm 14 Hz, forearm 17 Hz; rising over about 30 ms, decaying with 50 ms) and rock 0.3 times as much about the surface tangent. The segments and so the joint angles, joint centres and markers do not change; the gyroscope, accelerometer and orientation of the sensors include it. 0 = off.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="GyroNoiseDensity" command="SetGyroNoiseDensity" number_of_elements="1" default_values="0.000175">
         <DoubleRangeDomain name="range" min="0" max="1"/>
@@ -167,6 +188,13 @@
         <DoubleRangeDomain name="range" min="0" max="100000"/>
         <Documentation>End of the disturbance window in s; End &lt;= Start means the whole trial.</Documentation>
       </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagFloorDisturbance" command="SetMagFloorDisturbance" number_of_elements="3" default_values="0 0 0">
+        <Documentation>Magnetic disturbance near the floor (steel in the floor, force plates) in uT, earth frame, its value at z = 0; a sensor at height z sees MagFloorDisturbance / (1 + (z / MagFloorDisturbanceHeight)^3). Added to the earth's field and the local disturbance; 0 0 0 = off.</Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagFloorDisturbanceHeight" command="SetMagFloorDisturbanceHeight" number_of_elements="1" default_values="0.2">
+        <DoubleRangeDomain name="range" min="0.01" max="10"/>
+        <Documentation>Height scale of the floor disturbance in m: at this height it has fallen to half. With 0.2 m the foot sensors see about 96 %, the shanks about 25 %, the thighs about 2 % and the trunk below 0.5 %.</Documentation>
+      </DoubleVectorProperty>
       <DoubleVectorProperty name="MarkerRate" command="SetMarkerRate" number_of_elements="1" default_values="100">
         <DoubleRangeDomain name="range" min="1" max="10000"/>
         <Documentation>Optical marker sampling rate in Hz (the thesis's Qualisys Oqus: 100 Hz).</Documentation>
@@ -214,6 +242,9 @@
       <PropertyGroup label="Sensor errors">
         <Property name="IdealSensors"/>
         <Property name="MountingMisalignment"/>
+        <Property name="Placement"/>
+        <Property name="PlacementTilt"/>
+        <Property name="SoftTissue"/>
         <Property name="GyroNoiseDensity"/>
         <Property name="GyroBiasStd"/>
         <Property name="GyroBiasRandomWalk"/>
@@ -236,6 +267,8 @@
         <Property name="MagDisturbanceRadius"/>
         <Property name="MagDisturbanceStart"/>
         <Property name="MagDisturbanceEnd"/>
+        <Property name="MagFloorDisturbance"/>
+        <Property name="MagFloorDisturbanceHeight"/>
       </PropertyGroup>
       <PropertyGroup label="Markers">
         <Property name="MarkerRate"/>

@@ -71,6 +71,9 @@ int vtkIMUVirtualSubject::RequestData(
   o.calibration.rotation = this->CalibrationRotation;
   o.calibration.stillAfter = this->CalibrationStillAfter;
   o.misalignmentDeg = this->MountingMisalignment;
+  o.placement = static_cast<imu::sim::Placement>(this->Placement);
+  o.placementTiltDeg = this->PlacementTilt;
+  o.softTissueDeg = this->SoftTissue;
   o.body.height = this->BodyHeight;
   o.body.pelvisWidth = this->PelvisWidth;
   o.body.trunk = this->TrunkLength;
@@ -107,6 +110,8 @@ int vtkIMUVirtualSubject::RequestData(
   m.disturbanceRadius = this->MagDisturbanceRadius;
   m.disturbanceStart = this->MagDisturbanceStart;
   m.disturbanceEnd = this->MagDisturbanceEnd;
+  m.floorDisturbance = Eigen::Vector3d(this->MagFloorDisturbance);
+  m.floorDisturbanceHeight = this->MagFloorDisturbanceHeight;
   o.markers.rate = this->MarkerRate;
   o.markers.noiseStd = this->MarkerNoiseStd;
   o.markers.gapRate = this->MarkerGapRate;
@@ -199,6 +204,10 @@ void vtkIMUVirtualSubject::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "HeadLength: " << this->HeadLength << "\n";
   os << indent << "IdealSensors: " << this->IdealSensors << "\n";
   os << indent << "MountingMisalignment: " << this->MountingMisalignment << "\n";
+  os << indent << "Placement: " << this->Placement << " ("
+     << imu::sim::placementName(static_cast<imu::sim::Placement>(this->Placement)) << ")\n";
+  os << indent << "PlacementTilt: " << this->PlacementTilt << "\n";
+  os << indent << "SoftTissue: " << this->SoftTissue << "\n";
   os << indent << "GyroNoiseDensity: " << this->GyroNoiseDensity << "\n";
   os << indent << "GyroBiasStd: " << this->GyroBiasStd << "\n";
   os << indent << "GyroBiasRandomWalk: " << this->GyroBiasRandomWalk << "\n";
@@ -223,6 +232,9 @@ void vtkIMUVirtualSubject::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "MagDisturbanceRadius: " << this->MagDisturbanceRadius << "\n";
   os << indent << "MagDisturbanceStart: " << this->MagDisturbanceStart << "\n";
   os << indent << "MagDisturbanceEnd: " << this->MagDisturbanceEnd << "\n";
+  os << indent << "MagFloorDisturbance: " << this->MagFloorDisturbance[0] << " "
+     << this->MagFloorDisturbance[1] << " " << this->MagFloorDisturbance[2] << "\n";
+  os << indent << "MagFloorDisturbanceHeight: " << this->MagFloorDisturbanceHeight << "\n";
   os << indent << "MarkerRate: " << this->MarkerRate << "\n";
   os << indent << "MarkerNoiseStd: " << this->MarkerNoiseStd << "\n";
   os << indent << "MarkerGapRate: " << this->MarkerGapRate << "\n";

@@ -28,6 +28,11 @@
  * sensors on and above a table 1 m in front of the subject, who stands still
  * in the anatomical pose (JointAngles 0, Markers and JointCentres constant);
  * the true sensor errors are the same as in tasks 0-3 for the same seed.
+ * Task 5 (walking) starts and ends with 2 s still in the anatomical pose
+ * (the N-pose) around Repetitions strides of level walking in the facing
+ * direction. Placement, PlacementTilt and SoftTissue move the sensors on
+ * their segments (for testing placement-agnostic sensor-to-segment
+ * calibrations); MagFloorDisturbance disturbs the field near the floor.
  */
 #ifndef vtkIMUVirtualSubject_h
 #define vtkIMUVirtualSubject_h
@@ -57,8 +62,10 @@ public:
   /// 3 (C) hip flexion alternating legs, 4 sensor calibration (the sensors
   /// off the body on a table in front of the standing subject: still,
   /// rotated by hand through all directions, still; see the Calibration*
-  /// durations and Core/include/imu/sim/VirtualSubject.h). Default 1.
-  vtkSetClampMacro(Task, int, 0, 4);
+  /// durations and Core/include/imu/sim/VirtualSubject.h), 5 walking (2 s
+  /// still in the anatomical pose, Repetitions strides of about 1.1 s /
+  /// Speed at 1.2 m/s x Speed, 2 s still). Default 1.
+  vtkSetClampMacro(Task, int, 0, 5);
   vtkGetMacro(Task, int);
   ///@}
 
@@ -169,6 +176,35 @@ public:
   ///@}
 
   ///@{
+  /// Where the sensors sit on their segments: 0 Thesis (the nominal
+  /// mounting, default), 1 Front (upper arm, forearm, thigh and shank
+  /// sensors on the anterior surface, z = segment +X), 2 Lateral (z =
+  /// lateral), 3 Posterior (z = segment -X), 4 Random (anywhere around the
+  /// limb, any orientation on the surface). Trunk, scapula, hand, foot and
+  /// head sensors keep their surface. With 1-3 each sensor is turned on the
+  /// surface by a random quarter turn, with 4 (also the trunk, hand, foot and
+  /// head sensors) by a random angle (RandomSeed).
+  vtkSetClampMacro(Placement, int, 0, 4);
+  vtkGetMacro(Placement, int);
+  ///@}
+
+  ///@{
+  /// Largest tilt (deg) of a sensor off its surface: uniform in [0,
+  /// PlacementTilt] about a random axis in the surface plane. Default 0.
+  vtkSetClampMacro(PlacementTilt, double, 0.0, 30.0);
+  vtkGetMacro(PlacementTilt, double);
+  ///@}
+
+  ///@{
+  /// Amplitude (deg) of the soft-tissue wobble of the limb sensors at each
+  /// heel strike (walking) or repetition start and end: a damped 14-19 Hz
+  /// rotation about the segment's long axis (arms 0.3 of it) and a 0.3 times
+  /// smaller rocking; the segments do not move. Default 0 (off).
+  vtkSetClampMacro(SoftTissue, double, 0.0, 20.0);
+  vtkGetMacro(SoftTissue, double);
+  ///@}
+
+  ///@{
   /// Gyroscope: white noise density (rad/s/sqrt(Hz)), constant bias std
   /// (rad/s), bias random walk (rad/s/sqrt(s)), full scale (rad/s) and LSB
   /// (rad/s); 0 disables each.
@@ -243,6 +279,18 @@ public:
   ///@}
 
   ///@{
+  /// Disturbance near the floor: MagFloorDisturbance (uT, earth frame, its
+  /// value at z = 0; default 0 = off) seen at height z as
+  /// MagFloorDisturbance / (1 + (z / MagFloorDisturbanceHeight)^3)
+  /// (MagFloorDisturbanceHeight in m, default 0.2: the feet see nearly all
+  /// of it, the shanks about a quarter, the trunk almost nothing).
+  vtkSetVector3Macro(MagFloorDisturbance, double);
+  vtkGetVector3Macro(MagFloorDisturbance, double);
+  vtkSetClampMacro(MagFloorDisturbanceHeight, double, 0.01, 10.0);
+  vtkGetMacro(MagFloorDisturbanceHeight, double);
+  ///@}
+
+  ///@{
   /// Optical markers: rate (Hz, default 100), noise std per coordinate (m,
   /// default 0.0002), gaps started per marker and second (default 0) and mean
   /// gap length (s, default 0.2).
@@ -291,6 +339,9 @@ protected:
 
   bool IdealSensors = false;
   double MountingMisalignment = 0.0;
+  int Placement = 0;
+  double PlacementTilt = 0.0;
+  double SoftTissue = 0.0;
   double GyroNoiseDensity = 1.75e-4;
   double GyroBiasStd = 8.7e-3;
   double GyroBiasRandomWalk = 3.0e-5;
@@ -313,6 +364,8 @@ protected:
   double MagDisturbanceRadius = 0.0;
   double MagDisturbanceStart = 0.0;
   double MagDisturbanceEnd = 0.0;
+  double MagFloorDisturbance[3] = { 0.0, 0.0, 0.0 };
+  double MagFloorDisturbanceHeight = 0.2;
 
   double MarkerRate = 100.0;
   double MarkerNoiseStd = 0.0002;

@@ -262,7 +262,7 @@ check.check(np.array_equal(np.asarray(i3.RowData["hand_left_ACCEL"]), np.asarray
 TRUTHS = (("GYRO_BIAS", 3), ("ACCEL_BIAS", 3), ("MAGN_HARDIRON", 3), ("MAGN_SOFTIRON", 9),
           ("MOUNTING_MISALIGNMENT", 4))
 domain = src.SMProxy.GetProperty("Task").FindDomain("vtkSMEnumerationDomain")
-check.check(domain is not None and domain.GetNumberOfEntries() == 5 and domain.GetEntryValue(4) == 4,
+check.check(domain is not None and domain.GetNumberOfEntries() == 6 and domain.GetEntryValue(4) == 4,
             "Task enumeration offers 4 (sensor calibration)")
 for name, value in (("CalibrationStillBefore", 10.0), ("CalibrationRotation", 40.0), ("CalibrationStillAfter", 5.0)):
     check.check(abs(src.SMProxy.GetProperty(name).GetElement(0) - value) < 1e-12, "default %s = %g" % (name, value))
@@ -307,6 +307,72 @@ for s in SENSORS:
                 % (s, np.max(np.abs(centre - h))))
     check.check(np.max(np.abs(A - shape)) < 0.01 * np.max(np.abs(shape)), "%s ellipsoid shape = soft iron" % s)
 
+# 4b. Task 5 (walking) with sensors anywhere on the limbs, tilted, wobbling on
+#     the soft tissue, and a magnetic disturbance near the floor.
+check.check(domain.GetEntryValue(5) == 5 and domain.GetEntryText(5) == "Walking", "Task enumeration offers 5 (walking)")
+pdomain = src.SMProxy.GetProperty("Placement").FindDomain("vtkSMEnumerationDomain")
+check.check(pdomain is not None and [pdomain.GetEntryText(i) for i in range(pdomain.GetNumberOfEntries())]
+            == ["Thesis", "Front", "Lateral", "Posterior", "Random"], "Placement enumeration")
+for name, value in (("Placement", [0]), ("PlacementTilt", [0.0]), ("SoftTissue", [0.0]),
+                    ("MagFloorDisturbance", [0.0, 0.0, 0.0]), ("MagFloorDisturbanceHeight", [0.2])):
+    prop = src.SMProxy.GetProperty(name)
+    got = [prop.GetElement(i) for i in range(prop.GetNumberOfElements())]
+    check.check(np.allclose(got, value, atol=1e-15), "default %s = %s (got %s)" % (name, value, got))
+common = dict(Task=5, Repetitions=6, SamplingRate=100.0, MarkerRate=100.0, IdealSensors=1, RandomSeed=2,
+              Placement=4, PlacementTilt=10.0, MagFloorDisturbance=[0.0, 20.0, -38.0])
+walk = IMUVirtualSubject(SoftTissue=3.0, **common)  # noqa: F821
+walk.UpdatePipeline()
+tables5, duration5 = check_outputs(walk, "task 5", 100.0, 100.0, SENSORS, JOINTS)
+imu5_table, imu5 = tables5["IMU"]
+check.check(abs(duration5 - (4.0 + 6 * 1.1)) < 1e-9, "walking lasts 2 + 6 x 1.1 + 2 s (%g)" % duration5)
+check.check(field_string(imu5_table, "TaskName") == "Walking", "TaskName Walking")
+check.check(field_string(imu5_table, "Placement") == "Random", "Placement in the metadata")
+pelvis = np.asarray(tables5["JointCentres"][1].RowData["pelvis_POS"])
+# Heading 0 faces North (+y); 6 strides of 1.32 m, the first and last blended (half each).
+check.check(abs(pelvis[-1, 1] - pelvis[0, 1] - 1.2 * 1.1 * 5) < 1e-6 and abs(pelvis[-1, 0] - pelvis[0, 0]) < 1e-9,
+            "the pelvis walks 6.6 m North (%.4f)" % (pelvis[-1, 1] - pelvis[0, 1]))
+knee = np.asarray(tables5["JointAngles"][1].RowData["knee_right_JNTANG"])[:, 0]
+check.check(55.0 < knee.max() < 65.0, "knee flexion peaks at %.1f deg in swing" % knee.max())
+orn5 = tables5["Orientation"][1]
+m5 = field_tuple(imu5_table, "MagneticFieldEarth")
+# At rest (first 1.5 s): the thigh sensor is where the reported mounting says:
+# R = (body frame) (thesis mounting: x = -Y, z = +Z) q, heading 0: X = +y, Y = +z, Z = +x.
+q = field_tuple(imu5_table, "upper_leg_right_MOUNTING_MISALIGNMENT")
+w, x, y, z = q
+Q = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+              [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+              [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+M0 = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # columns x, y, z in ENU
+o = np.asarray(orn5.RowData["upper_leg_right_ORNT"])[10]
+w, x, y, z = o
+R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+              [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+              [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+check.check(np.max(np.abs(R - M0 @ Q)) < 1e-9, "placed thigh sensor = thesis mounting x reported misalignment")
+check.check(np.degrees(np.arccos(min(1.0, abs(q[0])))) * 2 > 1.0, "the random placement moved the thigh sensor")
+acc = np.asarray(imu5.RowData["upper_leg_right_ACCEL"])[10]
+check.check(np.max(np.abs(acc - R.T @ np.array([0, 0, 9.80665]))) < 1e-6, "at rest the accelerometer reads R^T(-g)")
+# The floor disturbance: the foot's field is strongly disturbed, the sternum's hardly.
+def field_error(point):
+    o = np.asarray(orn5.RowData[point + "_ORNT"])[10]
+    w, x, y, z = o
+    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                  [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                  [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    return np.linalg.norm(np.asarray(imu5.RowData[point + "_MAGN"])[10] - R.T @ m5)
+check.check(field_error("foot_left") > 35.0, "foot sees the floor disturbance (%.1f uT)" % field_error("foot_left"))
+check.check(field_error("sternum") < 0.2, "sternum hardly (%.3f uT)" % field_error("sternum"))
+# The soft tissue moves the sensors, not the segments.
+still = IMUVirtualSubject(SoftTissue=0.0, **common)  # noqa: F821
+still.UpdatePipeline()
+ang_still = servermanager.Fetch(still, idx=2)
+imu_still = dsa.WrapDataObject(servermanager.Fetch(still, idx=0))
+check.check(all(np.array_equal(np.asarray(tables5["JointAngles"][1].RowData[j + "_JNTANG"]),
+                               np.asarray(dsa.WrapDataObject(ang_still).RowData[j + "_JNTANG"])) for j in JOINTS),
+            "soft tissue leaves the joint angles unchanged")
+dg = np.max(np.abs(np.asarray(imu5.RowData["lower_leg_left_GYRO"]) - np.asarray(imu_still.RowData["lower_leg_left_GYRO"])))
+check.check(dg > 1.0, "soft tissue shakes the shank's gyroscope (%.2f rad/s)" % dg)
+
 # 5. Bad options: an error event naming the problem, empty outputs, no crash.
 import imumocap  # noqa: E402
 
@@ -320,5 +386,7 @@ check.check(len(errors) == 1, "too long a trial reports an error (%d)" % len(err
 check.check(alg.GetOutput(0).GetNumberOfRows() == 0, "no output after the error")
 check.check("SamplingRate: 10000" in str(alg), "PrintSelf lists the properties")
 check.check("CalibrationRotation: 40" in str(alg), "PrintSelf lists the calibration durations")
+check.check("Placement: 0 (Thesis)" in str(alg) and "MagFloorDisturbanceHeight: 0.2" in str(alg),
+            "PrintSelf lists the placement and the floor disturbance")
 
 check.done()

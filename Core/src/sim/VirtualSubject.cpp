@@ -48,19 +48,19 @@ constexpr double kRateBound = 3.0;                       // rad/s, bound on |ome
 constexpr double kIrregularRate = 0.2; // rad/s, share of the bound for the harmonics
 
 // Walking (task 5; model choices, see the header's WALKING).
-constexpr double kStrideSeconds = 1.1;  // s per stride at Speed 1
-constexpr double kWalkingSpeed = 1.2;   // m/s at Speed 1
-constexpr int kHeightSamples = 240;     // gait-cycle samples of the pelvis-height fit
-constexpr double kPelvisSway = 0.02;    // m, sideways towards the stance leg
-constexpr double kPelvisRotation = 4.0; // deg about the vertical
-constexpr double kPelvisObliquity = 3.0;  // deg, the swing side drops
-constexpr double kPelvisTilt = 1.5;       // deg, anterior tilt twice per stride
-constexpr double kPelvisTiltMean = 10.0;  // deg, mean anterior tilt while walking
-constexpr double kTrunkCounter = 1.6;     // thorax axial rotation / pelvic rotation (opposite)
-constexpr double kHipAbduction = 5.0;     // deg, adduction in stance, abduction in swing
-constexpr double kHipRotation = 4.0;      // deg, internal in stance
-constexpr double kArmSwingMean = 3.0, kArmSwing = 16.0;  // deg shoulder flexion
-constexpr double kElbowMean = 22.0, kElbowSwing = 7.5;   // deg elbow flexion
+constexpr double kStrideSeconds = 1.1;   // s per stride at Speed 1
+constexpr double kWalkingSpeed = 1.2;    // m/s at Speed 1
+constexpr int kHeightSamples = 240;      // gait-cycle samples of the pelvis-height fit
+constexpr double kPelvisSway = 0.02;     // m, sideways towards the stance leg
+constexpr double kPelvisRotation = 4.0;  // deg about the vertical
+constexpr double kPelvisObliquity = 3.0; // deg, the swing side drops
+constexpr double kPelvisTilt = 1.5;      // deg, anterior tilt twice per stride
+constexpr double kPelvisTiltMean = 10.0; // deg, mean anterior tilt while walking
+constexpr double kTrunkCounter = 1.6;    // thorax axial rotation / pelvic rotation (opposite)
+constexpr double kHipAbduction = 5.0;    // deg, adduction in stance, abduction in swing
+constexpr double kHipRotation = 4.0;     // deg, internal in stance
+constexpr double kArmSwingMean = 3.0, kArmSwing = 16.0; // deg shoulder flexion
+constexpr double kElbowMean = 22.0, kElbowSwing = 7.5;  // deg elbow flexion
 // Sagittal gait curves (deg) over the gait cycle c in [0, 1) from heel
 // strike: a0 + sum_h a_h cos(2 pi h c) + b_h sin(2 pi h c), six harmonics
 // fitted (least squares = the discrete Fourier series of 2000 samples) to the
@@ -78,15 +78,15 @@ struct GaitCurve
   double a0;
   double ab[6][2];
 };
-constexpr GaitCurve kHipCurve = { 13.3950, { { 18.4166, -1.8954 }, { -3.3926, -2.2690 },
-                                              { 0.0014, 1.2987 }, { -0.4047, -0.2459 },
-                                              { -0.0772, 0.3422 }, { 0.0336, -0.1235 } } };
-constexpr GaitCurve kKneeCurve = { 21.8500, { { -2.1764, -20.8009 }, { -12.9121, 6.4114 },
-                                               { -0.5685, 3.4231 }, { -0.9900, 0.1276 },
-                                               { -0.5674, 0.2615 }, { -0.0843, -0.0193 } } };
-constexpr GaitCurve kAnkleCurve = { 0.7100, { { -2.4817, 4.7105 }, { 1.6521, -5.3200 },
-                                               { -2.9575, -0.1646 }, { 1.6778, 0.2556 },
-                                               { 0.1471, -1.2184 }, { 0.0011, 0.3314 } } };
+constexpr GaitCurve kHipCurve = { 13.3950,
+  { { 18.4166, -1.8954 }, { -3.3926, -2.2690 }, { 0.0014, 1.2987 }, { -0.4047, -0.2459 },
+    { -0.0772, 0.3422 }, { 0.0336, -0.1235 } } };
+constexpr GaitCurve kKneeCurve = { 21.8500,
+  { { -2.1764, -20.8009 }, { -12.9121, 6.4114 }, { -0.5685, 3.4231 }, { -0.9900, 0.1276 },
+    { -0.5674, 0.2615 }, { -0.0843, -0.0193 } } };
+constexpr GaitCurve kAnkleCurve = { 0.7100,
+  { { -2.4817, 4.7105 }, { 1.6521, -5.3200 }, { -2.9575, -0.1646 }, { 1.6778, 0.2556 },
+    { 0.1471, -1.2184 }, { 0.0011, 0.3314 } } };
 
 double gait(const GaitCurve& g, double c)
 {
@@ -100,12 +100,12 @@ double gait(const GaitCurve& g, double c)
 }
 
 // Soft-tissue wobble (model choices, see the header's SOFT TISSUE).
-constexpr double kTissuePower = 6.0;     // envelope onset ~ s^6 (C5)
-constexpr double kTissueRise = 0.01;     // s, envelope rise constant
-constexpr double kTissueDecay = 0.05;    // s, envelope decay constant
-constexpr double kTissueHorizon = 1.5;   // s; beyond, the envelope is below 1e-13
-constexpr double kTissueTilt = 0.3;      // tilt amplitude / axial amplitude
-constexpr double kTissueArm = 0.3;       // arm amplitude / leg amplitude
+constexpr double kTissuePower = 6.0;   // envelope onset ~ s^6 (C5)
+constexpr double kTissueRise = 0.01;   // s, envelope rise constant
+constexpr double kTissueDecay = 0.05;  // s, envelope decay constant
+constexpr double kTissueHorizon = 1.5; // s; beyond, the envelope is below 1e-13
+constexpr double kTissueTilt = 0.3;    // tilt amplitude / axial amplitude
+constexpr double kTissueArm = 0.3;     // arm amplitude / leg amplitude
 
 // Envelope (1 - exp(-s / rise))^6 exp(-s / decay) for s > 0, else 0.
 double tissueEnvelope(double s)
@@ -179,8 +179,8 @@ void validate(const Options& o)
   const int task = static_cast<int>(o.task);
   require(task >= 0 && task <= 5, "Task must be 0..5, got " + std::to_string(task));
   const int placement = static_cast<int>(o.placement);
-  require(placement >= 0 && placement <= 4,
-    "Placement must be 0..4, got " + std::to_string(placement));
+  require(
+    placement >= 0 && placement <= 4, "Placement must be 0..4, got " + std::to_string(placement));
   require(finite(o.placementTiltDeg) && o.placementTiltDeg >= 0.0 && o.placementTiltDeg <= 30.0,
     "PlacementTilt must be in [0, 30] deg, got " + num(o.placementTiltDeg));
   require(finite(o.softTissueDeg) && o.softTissueDeg >= 0.0 && o.softTissueDeg <= 20.0,
@@ -811,11 +811,13 @@ void VirtualSubject::softTissue(int i, double t, Eigen::Matrix3d& W, Eigen::Vect
     axial += env * std::sin(2.0 * M_PI * frequency * s);
     rock += env * std::cos(2.0 * M_PI * frequency * s);
   }
-  const double amplitude = Opt.softTissueDeg * kDeg * (leg ? 1.0 : kTissueArm) / tissueEnvelopePeak();
+  const double amplitude =
+    Opt.softTissueDeg * kDeg * (leg ? 1.0 : kTissueArm) / tissueEnvelopePeak();
   // About the bone line (the segment's Y axis through its origin) and rocking
   // about the surface tangent around the limb through the sensor.
   const Eigen::Matrix3d Ry = body::rotY(amplitude * axial);
-  const Eigen::Vector3d tangent = Eigen::Vector3d::UnitY().cross(this->SensorNormal[i]).normalized();
+  const Eigen::Vector3d tangent =
+    Eigen::Vector3d::UnitY().cross(this->SensorNormal[i]).normalized();
   W = Ry * Eigen::AngleAxisd(kTissueTilt * amplitude * rock, tangent).toRotationMatrix();
   site = Ry * this->SensorSite[i];
 }

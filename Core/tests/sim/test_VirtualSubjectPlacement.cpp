@@ -117,7 +117,8 @@ double accelMismatch(const VirtualSubject& vs, const Result& r, double t0, doubl
       continue;
     }
     const auto a = vs.sensors(t - h), b = vs.sensors(t), c = vs.sensors(t + h);
-    const auto a2 = fivePoint ? vs.sensors(t - 2 * h) : a, c2 = fivePoint ? vs.sensors(t + 2 * h) : c;
+    const auto a2 = fivePoint ? vs.sensors(t - 2 * h) : a,
+               c2 = fivePoint ? vs.sensors(t + 2 * h) : c;
     for (int i = 0; i < vs.sensorCount(); ++i)
     {
       const Eigen::Vector3d p0 = b[i].position;
@@ -126,8 +127,8 @@ double accelMismatch(const VirtualSubject& vs, const Result& r, double t0, doubl
                             16.0 * (c[i].position - p0) - (c2[i].position - p0)) /
             (12.0 * h * h))
         : Eigen::Vector3d((a[i].position - 2.0 * p0 + c[i].position) / (h * h));
-      const Eigen::Matrix3d R = quat(sig(r.orientation, vs.sensorName(i) + "_ORNT"), k)
-                                  .toRotationMatrix();
+      const Eigen::Matrix3d R =
+        quat(sig(r.orientation, vs.sensorName(i) + "_ORNT"), k).toRotationMatrix();
       const Eigen::Vector3d f = R.transpose() * (acc - g);
       worst = std::max(worst, (f - row3(sig(r.imu, vs.sensorName(i) + "_ACCEL"), k)).norm());
     }
@@ -164,8 +165,8 @@ TEST(VirtualSubjectPlacement, SurfaceNormalsSitesAndTilt)
 {
   const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(),
                         Z = Eigen::Vector3d::UnitZ();
-  for (Placement pl :
-    { Placement::Thesis, Placement::Front, Placement::Lateral, Placement::Posterior, Placement::Random })
+  for (Placement pl : { Placement::Thesis, Placement::Front, Placement::Lateral,
+         Placement::Posterior, Placement::Random })
   {
     for (double tiltMax : { 0.0, 20.0 })
     {
@@ -339,8 +340,8 @@ TEST(VirtualSubjectPlacement, SignalsConsistentForEveryPlacement)
       const double s = vs.lengths().height / 1.75;
       const Eigen::Vector3d site(0.08 * s, -0.5 * vs.lengths().thigh, 0.0);
       const double t = vs.phases()[1].start + 0.7;
-      EXPECT_LT((vs.sensors(t)[i].position - vs.pose(t).toEarth(body::ThighRight, site)).norm(),
-        1e-12);
+      EXPECT_LT(
+        (vs.sensors(t)[i].position - vs.pose(t).toEarth(body::ThighRight, site)).norm(), 1e-12);
     }
   }
 }
@@ -400,7 +401,8 @@ TEST(VirtualSubjectWalking, PelvisAdvancesAtTheWalkingSpeed)
     // Strides 1..6 are at full speed: 6 strides of v T.
     const std::size_t k0 = static_cast<std::size_t>(std::lround((2.0 + T) * 200));
     const std::size_t k1 = static_cast<std::size_t>(std::lround((2.0 + 7 * T) * 200));
-    const double v = (row3(pelvis, k1) - row3(pelvis, k0)).dot(fwd) / (r.imu.time[k1] - r.imu.time[k0]);
+    const double v =
+      (row3(pelvis, k1) - row3(pelvis, k0)).dot(fwd) / (r.imu.time[k1] - r.imu.time[k0]);
     EXPECT_NEAR(v, 1.2 * 0.8, 1e-3) << heading;
     // Total distance: the blended first and last strides each add half a
     // stride (the integral of the 7th-order step over a stride is 1/2).
@@ -470,10 +472,10 @@ TEST(VirtualSubjectWalking, NormativeJointAnglesHalfAStrideApart)
   const auto dip = std::min_element(knee.begin() + 30, knee.begin() + 50);
   EXPECT_GT(*bump, 12.0); // the loading-response flexion, about 15 deg
   EXPECT_LT(*bump, 20.0);
-  EXPECT_LT(*dip, *bump - 8.0); // extension in mid-stance
+  EXPECT_LT(*dip, *bump - 8.0);       // extension in mid-stance
   EXPECT_GT(bump - knee.begin(), 8);  // after heel strike ...
   EXPECT_LT(bump - knee.begin(), 22); // ... within the loading response
-  EXPECT_LT(knee[0], 8.0); // nearly straight at heel strike
+  EXPECT_LT(knee[0], 8.0);            // nearly straight at heel strike
   EXPECT_LT(hipMin, -5.0);
   EXPECT_GT(hipMin, -15.0);
   EXPECT_GT(hipMax, 25.0);
@@ -512,7 +514,10 @@ TEST(VirtualSubjectWalking, SignalsPhysicallyConsistent)
   const Signal& f = sig(r.imu, "foot_right_ACCEL");
   const Signal& q = sig(r.orientation, "foot_right_ORNT");
   auto accel = [&](std::size_t k)
-  { return Eigen::Vector3d(quat(q, k).toRotationMatrix() * row3(f, k) - Eigen::Vector3d(0, 0, kGravity)); };
+  {
+    return Eigen::Vector3d(
+      quat(q, k).toRotationMatrix() * row3(f, k) - Eigen::Vector3d(0, 0, kGravity));
+  };
   const std::size_t k0 = 1500, k1 = r.imu.rows() - 1500;
   Eigen::Vector3d p = vs.sensors(r.imu.time[k0]).at(foot).position, v = Eigen::Vector3d::Zero();
   for (std::size_t k = k0; k < k1; ++k)
@@ -578,13 +583,15 @@ TEST(VirtualSubjectSoftTissue, SensorsWobbleSegmentsDoNot)
     EXPECT_EQ(wobble(pt, gd), 0.0) << pt;
     EXPECT_EQ(gd, 0.0) << pt;
   }
-  for (const char* pt : { "upper_leg_left", "upper_leg_right", "lower_leg_left", "lower_leg_right" })
+  for (const char* pt :
+    { "upper_leg_left", "upper_leg_right", "lower_leg_left", "lower_leg_right" })
   {
     const double worst = wobble(pt, gd);
     EXPECT_GT(worst, 3.75) << pt; // the envelope's peak is the amplitude
     EXPECT_LT(worst, 5.25) << pt;
     EXPECT_GT(gd, 5.0) << pt << " (rad/s: 5 deg at 16-19 Hz)";
-    std::printf("soft tissue 5 deg: %s turns up to %.2f deg on the segment, gyro differs by up to %.1f rad/s\n",
+    std::printf("soft tissue 5 deg: %s turns up to %.2f deg on the segment, gyro differs by up to "
+                "%.1f rad/s\n",
       pt, worst, gd);
   }
   for (const char* pt : { "upper_arm_left", "forearm_right" })
@@ -596,7 +603,9 @@ TEST(VirtualSubjectSoftTissue, SensorsWobbleSegmentsDoNot)
   // Still exactly at the start and, 1.5 s after the last excitation, at the end.
   for (std::size_t k : { std::size_t(0), std::size_t(1999), b.imu.rows() - 1 })
   {
-    EXPECT_TRUE(row3(sig(a.imu, "lower_leg_left_GYRO"), k) == row3(sig(b.imu, "lower_leg_left_GYRO"), k)) << k;
+    EXPECT_TRUE(
+      row3(sig(a.imu, "lower_leg_left_GYRO"), k) == row3(sig(b.imu, "lower_leg_left_GYRO"), k))
+      << k;
   }
   // The signals with the wobble stay consistent.
   for (const char* pt : { "upper_leg_right", "lower_leg_left", "forearm_right" })
@@ -644,7 +653,8 @@ TEST(VirtualSubjectSoftTissue, AtRepetitionStartsAndEnds)
   EXPECT_TRUE(W == Eigen::Matrix3d::Identity());
   // The sensor slides around the bone line: its distance from it is kept.
   vs.softTissue(i, ph.start + 0.02, W, site);
-  EXPECT_NEAR(std::hypot(site.x(), site.z()), std::hypot(vs.sensorSite(i).x(), vs.sensorSite(i).z()), 1e-12);
+  EXPECT_NEAR(
+    std::hypot(site.x(), site.z()), std::hypot(vs.sensorSite(i).x(), vs.sensorSite(i).z()), 1e-12);
   EXPECT_GT((site - vs.sensorSite(i)).norm(), 1e-3);
 }
 
@@ -663,7 +673,8 @@ TEST(VirtualSubjectFloorField, FeetDisturbedTrunkNot)
     const Eigen::Vector3d m = row3(sig(r.imu, pt + "_MAGN"), 25); // t = 0.5 s
     // The formula: d / (1 + (z / h)^3) at the sensor's height.
     const double z = kin[i].position.z() / 0.2;
-    const Eigen::Vector3d expected = kin[i].R.transpose() * (earth + o.magnetic.floorDisturbance / (1 + z * z * z));
+    const Eigen::Vector3d expected =
+      kin[i].R.transpose() * (earth + o.magnetic.floorDisturbance / (1 + z * z * z));
     EXPECT_LT((m - expected).norm(), 1e-9) << pt;
     return std::abs(m.norm() - earth.norm());
   };

@@ -234,13 +234,13 @@ struct Options
   int repetitions = 10;
   double speed = 1.0; ///< 1: one repetition takes about 4 s
   unsigned int seed = 1;
-  double samplingRate = 60.0;       ///< IMU rate, Hz (the thesis's system)
-  double headingDeg = 0.0;          ///< facing, deg clockwise from North
-  bool includeHead = false;         ///< the optional 17th sensor
-  double amplitudeVariation = 0.03; ///< relative std of repetition amplitudes
-  double timingVariation = 0.05;    ///< relative std of repetition durations
-  bool naturalMotion = true;        ///< slight motion of the other joints
-  double misalignmentDeg = 0.0;     ///< std of the sensor mounting error
+  double samplingRate = 60.0;              ///< IMU rate, Hz (the thesis's system)
+  double headingDeg = 0.0;                 ///< facing, deg clockwise from North
+  bool includeHead = false;                ///< the optional 17th sensor
+  double amplitudeVariation = 0.03;        ///< relative std of repetition amplitudes
+  double timingVariation = 0.05;           ///< relative std of repetition durations
+  bool naturalMotion = true;               ///< slight motion of the other joints
+  double misalignmentDeg = 0.0;            ///< std of the sensor mounting error
   Placement placement = Placement::Thesis; ///< where the sensors sit (SENSOR PLACEMENT)
   double placementTiltDeg = 0.0; ///< max tilt off the surface, uniform in [0, this], 0..30
   double softTissueDeg = 0.0;    ///< amplitude of the soft-tissue wobble, 0..20
@@ -415,8 +415,8 @@ private:
   std::vector<Eigen::Vector3d> SensorSite;
   std::vector<Eigen::Vector3d> SensorNormal;
   std::vector<TissueEvent> TissueEvents;
-  double Stride = 0.0;                 ///< s, walking
-  std::vector<double> StrideDistance; ///< m walked at each stride's start (walking)
+  double Stride = 0.0;                  ///< s, walking
+  std::vector<double> StrideDistance;   ///< m walked at each stride's start (walking)
   std::array<double, 3> PelvisHeight{}; ///< walking: mean, cos and sin of harmonic 2 (m)
   std::vector<CalibrationMotion> Calib; ///< task 4 only
   double CalibRamp = 0.0;               ///< s, clock ramp at both ends of the rotation
