@@ -541,6 +541,25 @@ TEST(VirtualSubjectWalking, SignalsPhysicallyConsistent)
   EXPECT_GT(lowest, -0.05);
   std::printf("walking: lowest right heel/toe marker %.3f m (standing: heel %.3f, toe %.3f)\n",
     lowest, heel.at(0, 2), toe.at(0, 2));
+  // The lower of the two feet's sole points (heel, toe tip; on the floor
+  // standing) over the full-amplitude stride: near the floor.
+  const body::SegmentLengths& L = vs.lengths();
+  const Eigen::Vector3d heelSole(-0.038 * L.height, -L.ankleHeight, 0.0),
+    toeSole(L.foot, -L.ankleHeight, 0.0);
+  double soleLo = 1e9, soleHi = -1e9;
+  for (double t = 2.0 + vs.strideDuration(); t < 2.0 + 2.0 * vs.strideDuration(); t += 0.002)
+  {
+    const body::Pose P = vs.pose(t);
+    const double z =
+      std::min({ P.toEarth(body::FootLeft, heelSole).z(), P.toEarth(body::FootLeft, toeSole).z(),
+        P.toEarth(body::FootRight, heelSole).z(), P.toEarth(body::FootRight, toeSole).z() });
+    soleLo = std::min(soleLo, z);
+    soleHi = std::max(soleHi, z);
+  }
+  EXPECT_GT(soleLo, -0.02);
+  EXPECT_LT(soleHi, 0.02);
+  std::printf(
+    "walking: the lower foot's lowest sole point between %.3f and %.3f m\n", soleLo, soleHi);
 }
 
 TEST(VirtualSubjectSoftTissue, SensorsWobbleSegmentsDoNot)

@@ -9,7 +9,7 @@
 // ISB (X anterior, Y superior/proximal, Z right), quaternions scalar-first
 // sensor-to-earth.
 //
-// MOTION. Every task starts and ends in the anatomical pose with a clap:
+// MOTION. Every task but 4 and 5 starts and ends in the anatomical pose with a clap:
 //   2 s still, clap (0.8 s), 1 s still, repetitions, 1 s still, clap, 2 s still.
 // A clap is a quick bilateral shoulder flexion (plane of elevation 100 deg,
 // elevation 40 deg, internal rotation 30 deg) with 90 deg elbow flexion that
@@ -23,7 +23,8 @@
 //   2 (B) bilateral elbow flexion/extension to 90 deg;
 //   3 (C) hip flexion/extension to 90 deg with knee flexion to 90 deg,
 //     alternating legs, right first (Repetitions = total, so 10 = 5 per leg);
-//   4 sensor calibration (see SENSOR CALIBRATION below; no claps).
+//   4 sensor calibration (see SENSOR CALIBRATION below; no claps);
+//   5 walking (see WALKING below; no claps).
 // One repetition lasts 4 s / Speed (42 % out, 8 % hold, 42 % back, 8 % rest),
 // each varied by RandomSeed-driven amplitude (relative std
 // `amplitudeVariation`, clamped to +-15 %) and duration (`timingVariation`,
@@ -103,6 +104,94 @@
 // seed); the mounting misalignment has no effect off the body (its truth is still reported). The
 // magnetic disturbance acts by the sensors' actual positions on and above the table. Orientation
 // output: the sensors' true orientations.
+//
+// WALKING (task 5). 2 s still in the anatomical pose (the N-pose of a
+// sensor-to-segment calibration), Repetitions strides of T = 1.1 s / Speed,
+// 2 s still; duration 4 s + Repetitions T; repetitionsBegin/End() bound the
+// strides; phases() holds one Repetition per stride (start, up = T). The
+// gait phase of the right leg is c = (t - 2 s) / T (0 at each right heel
+// strike), the left leg's c + 1/2. Every gait quantity is b(t) x its curve,
+// b = S(c) (1 - S(c - Repetitions + 1)) with S = smoothStep7: in over the first
+// stride, out over the last (C3 in time; b = 0 and the pose exactly
+// anatomical outside the strides). Curves (deg, clinical signs of
+// body/BodyModel.h):
+//   hip flexion, knee flexion, ankle dorsiflexion: six-harmonic Fourier
+//     series fitted to normative adult curves (Winter 1991, Perry & Burnfield
+//     2010; key points and coefficients in VirtualSubject.cpp): hip -9.8 (53 %
+//     of the cycle) .. 29.8 (89 %); knee 4.5 at heel strike, loading-response
+//     peak 16.1 (13 %), 4.6 in mid-stance (39 %), swing peak 59.2 (72 %);
+//     ankle -13.0 (66 %) .. 9.7 (48 %);
+//   hip abduction -5 cos(2 pi (c - 0.17)) (adduction in stance), internal
+//     rotation 4 cos(2 pi (c - 0.2));
+//   shoulder flexion (about the segment Z, relative to the thorax) 3 - 16
+//     cos(2 pi c), elbow flexion 22 - 7.5 cos(2 pi c): each arm swings
+//     forward while its leg is behind;
+//   pelvis (relative to the body frame) rotY(4 cos(2 pi c)) rotX(-3 sin(2 pi
+//     c)) rotZ(-(10 + 1.5 cos(4 pi c))): rotation (right side forward at the
+//     right heel strike), obliquity (the swing side drops), anterior tilt
+//     (a mean 10 deg: the normative hip angles are relative to the tilted
+//     pelvis); thorax relative to the pelvis rotZ(tilt) rotX(-0.8 obliquity)
+//     rotY(-1.6 rotation) (upright, counter-rotating), head relative to the
+//     thorax rotY(0.6 rotation) (facing forward); scapulae, hands still;
+//   pelvis position: forward in the facing direction by the integral of
+//     1.2 m/s x Speed x b (exact: Gauss-Legendre on each stride's
+//     polynomial), 2 cm x b sin(2 pi c) to the right, and b (h0 + h1 cos(4 pi
+//     c) + h2 sin(4 pi c)) vertically, the mean and second harmonic of the
+//     height that puts the lowest heel or toe-tip sole point of the two feet
+//     on the floor (fitted at construction over 240 samples of a cycle; about
+//     2.3 cm peak to peak, lowest at the double supports).
+// The feet do not make exact floor contacts: at full amplitude the lower
+// foot's lowest sole point stays within 1.2 cm of the floor (measured by the
+// tests; it slides a little), the swing toe may graze it, and in the blended
+// first and last strides the heel and toe markers reach 2.5 cm below it; no
+// ground reaction is modelled. Amplitude/TimingVariation and NaturalMotion
+// have no effect.
+//
+// SENSOR PLACEMENT (Options::placement, placementTiltDeg; RandomSeed stream
+// 6, five numbers per sensor whatever the options). Limb segments are the
+// upper arms, forearms, thighs and shanks (long axis Y, the bone line the
+// segment's Y axis); the others (pelvis, thorax, scapulae, hands, feet, head)
+// keep their nominal surface and site in every placement.
+//   Thesis:    body::sensorMounting and body::sensorSite (limb sensors lateral).
+//   Front:     limb sensor z = +X (anterior), Lateral: z = lateral (-Z left,
+//              +Z right), Posterior: z = -X; x = -Y (distal) before the turn
+//              below; site (0, y0, 0) + r z with y0 and r = |z0| of the nominal
+//              site (the same height and skin depth).
+//   Random:    limb sensor z = rotY(phi) X, phi uniform in [0, 2 pi) (anywhere
+//              around the limb), site as above.
+// Then the sensor turns about its z (the surface normal): Front, Lateral,
+// Posterior by a random quarter turn (x distal, across, proximal, across);
+// Random by a uniform angle in [0, 2 pi) (every segment). Then it tilts by
+// theta uniform in [0, placementTiltDeg] about the axis cos(a) x + sin(a) y
+// (a uniform; in the surface plane), so the angle between z and the surface
+// normal is theta; then MountingMisalignmentDeg as before (about the sensor's
+// axes). sensorAxes(i) is the result, sensorSite(i) the site, sensorNormal(i)
+// the normal; SensorTruth::misalignment = sensorMounting^T sensorAxes
+// (actual = nominal x misalignment, relative to the thesis's mounting).
+// Thesis without tilt keeps the nominal axes bit for bit.
+//
+// SOFT TISSUE (Options::softTissueDeg = A; 0 = off). Excitations: walking the
+// heel strikes (right at c = 0, 1, ..., left at c = 1/2, 3/2, ..., each with
+// the factor b at that time), the other tasks 1-3 each repetition's start and
+// end (factor 1; none for quiet standing and task 4). Each limb sensor turns
+// on its segment by W = rotY(alpha) R(tangent, beta), tangent = Y x normal:
+//   alpha = A k sum_e b_e E(t - t_e) sin(2 pi f (t - t_e)) / E_max,
+//   beta  = 0.3 A k sum_e b_e E(t - t_e) cos(2 pi f (t - t_e)) / E_max,
+//   E(s) = (1 - exp(-s / 10 ms))^6 exp(-s / 50 ms) for s > 0 (0 before: the
+//   onset is C5; peak at 34 ms, E_max its value);
+// thigh f = 16 Hz, shank 19 Hz (k = 1, excited by the heel strikes of their
+// side), upper arm 14 Hz, forearm 17 Hz (k = 0.3, by every heel strike).
+// The sensor's rotation is R_segment W sensorAxes and its position the
+// segment point W sensorSite (it slides around the bone line and rocks about
+// itself); the segments, joint angles, joint centres and markers are
+// unchanged, the gyroscope, accelerometer, magnetometer and orientation
+// include it. At h = 1 ms the 5-point differences are exact to 3e-4 of the
+// wobble's acceleration (measured by the tests).
+//
+// FLOOR DISTURBANCE. MagneticEnvironment::floorDisturbance d (uT, earth frame)
+// adds d / (1 + (max(z, 0) / floorDisturbanceHeight)^3) at height z (any
+// task, always on; with the default height 0.2 m the feet see about 96 % of
+// d, the shanks 25 %, the thighs 2 %, the trunk below 0.5 %).
 //
 // Same options and seed give identical output.
 #ifndef imu_VirtualSubject_h
