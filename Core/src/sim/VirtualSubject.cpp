@@ -100,7 +100,6 @@ double gait(const GaitCurve& g, double c)
 }
 
 // Soft-tissue wobble (model choices, see the header's SOFT TISSUE).
-constexpr double kTissuePower = 6.0;   // envelope onset ~ s^6 (C5)
 constexpr double kTissueRise = 0.01;   // s, envelope rise constant
 constexpr double kTissueDecay = 0.05;  // s, envelope decay constant
 constexpr double kTissueHorizon = 1.5; // s; beyond, the envelope is below 1e-13
@@ -119,12 +118,29 @@ double tissueEnvelope(double s)
   return r3 * r3 * std::exp(-s / kTissueDecay);
 }
 
-// Its maximum: at exp(-s / rise) = x = q / (6 + q), q = rise / decay.
-double tissueEnvelopePeak()
+// Tissue frequencies (Hz): thigh, shank, upper arm, forearm.
+constexpr double kTissueFrequency[4] = { 16.0, 19.0, 14.0, 17.0 };
+
+// The peak of E(s) |sin(2 pi f s)| for each frequency (on a 10 us grid over
+// the first 0.3 s, the peak lies near 30 ms), so that one excitation turns
+// the sensor by exactly the amplitude about the long axis.
+double tissuePeak(int which)
 {
-  const double q = kTissueRise / kTissueDecay;
-  const double x = q / (kTissuePower + q);
-  return tissueEnvelope(-kTissueRise * std::log(x));
+  static const std::array<double, 4> peaks = []
+  {
+    std::array<double, 4> p{};
+    for (int k = 0; k < 4; ++k)
+    {
+      for (int j = 1; j <= 30000; ++j)
+      {
+        const double s = 1e-5 * j;
+        p[k] = std::max(
+          p[k], tissueEnvelope(s) * std::abs(std::sin(2.0 * M_PI * kTissueFrequency[k] * s)));
+      }
+    }
+    return p;
+  }();
+  return peaks[which];
 }
 
 bool isLimb(body::Segment s)
@@ -797,7 +813,8 @@ void VirtualSubject::softTissue(int i, double t, Eigen::Matrix3d& W, Eigen::Vect
     seg == body::ShankRight;
   const bool thigh = seg == body::ThighLeft || seg == body::ThighRight;
   const bool upperArm = seg == body::UpperArmLeft || seg == body::UpperArmRight;
-  const double frequency = leg ? (thigh ? 16.0 : 19.0) : (upperArm ? 14.0 : 17.0); // Hz
+  const int which = leg ? (thigh ? 0 : 1) : (upperArm ? 2 : 3);
+  const double frequency = kTissueFrequency[which];
   const int side = body::segmentSide(seg);
   double axial = 0.0, rock = 0.0;
   for (const TissueEvent& e : this->TissueEvents)
@@ -811,8 +828,7 @@ void VirtualSubject::softTissue(int i, double t, Eigen::Matrix3d& W, Eigen::Vect
     axial += env * std::sin(2.0 * M_PI * frequency * s);
     rock += env * std::cos(2.0 * M_PI * frequency * s);
   }
-  const double amplitude =
-    Opt.softTissueDeg * kDeg * (leg ? 1.0 : kTissueArm) / tissueEnvelopePeak();
+  const double amplitude = Opt.softTissueDeg * kDeg * (leg ? 1.0 : kTissueArm) / tissuePeak(which);
   // About the bone line (the segment's Y axis through its origin) and rocking
   // about the surface tangent around the limb through the sensor.
   const Eigen::Matrix3d Ry = body::rotY(amplitude * axial);

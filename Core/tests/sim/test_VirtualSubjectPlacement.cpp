@@ -606,8 +606,8 @@ TEST(VirtualSubjectSoftTissue, SensorsWobbleSegmentsDoNot)
     { "upper_leg_left", "upper_leg_right", "lower_leg_left", "lower_leg_right" })
   {
     const double worst = wobble(pt, gd);
-    EXPECT_GT(worst, 3.75) << pt; // the envelope's peak is the amplitude
-    EXPECT_LT(worst, 5.25) << pt;
+    EXPECT_GT(worst, 5.0 - 1e-3) << pt; // the axial amplitude, plus the rocking
+    EXPECT_LT(worst, 5.3) << pt;
     EXPECT_GT(gd, 5.0) << pt << " (rad/s: 5 deg at 16-19 Hz)";
     std::printf("soft tissue 5 deg: %s turns up to %.2f deg on the segment, gyro differs by up to "
                 "%.1f rad/s\n",
@@ -616,8 +616,8 @@ TEST(VirtualSubjectSoftTissue, SensorsWobbleSegmentsDoNot)
   for (const char* pt : { "upper_arm_left", "forearm_right" })
   {
     const double worst = wobble(pt, gd);
-    EXPECT_GT(worst, 1.0) << pt;
-    EXPECT_LT(worst, 1.8) << pt;
+    EXPECT_GT(worst, 1.5 - 1e-3) << pt;
+    EXPECT_LT(worst, 1.6) << pt;
   }
   // Still exactly at the start and, 1.5 s after the last excitation, at the end.
   for (std::size_t k : { std::size_t(0), std::size_t(1999), b.imu.rows() - 1 })
@@ -666,8 +666,8 @@ TEST(VirtualSubjectSoftTissue, AtRepetitionStartsAndEnds)
     vs.softTissue(i, ph.start + s, W, site);
     largest = std::max(largest, std::acos(std::min(1.0, 0.5 * (W.trace() - 1.0))) / kDeg);
   }
-  EXPECT_GT(largest, 3.0);
-  EXPECT_LT(largest, 4.2);
+  EXPECT_GT(largest, 4.0 - 1e-3); // one excitation: the amplitude (0.5 ms steps here)
+  EXPECT_LT(largest, 4.25);
   vs.softTissue(i, ph.start - 1e-3, W, site);
   EXPECT_TRUE(W == Eigen::Matrix3d::Identity());
   // The sensor slides around the bone line: its distance from it is kept.

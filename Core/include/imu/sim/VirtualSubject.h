@@ -175,10 +175,11 @@
 // the factor b at that time), the other tasks 1-3 each repetition's start and
 // end (factor 1; none for quiet standing and task 4). Each limb sensor turns
 // on its segment by W = rotY(alpha) R(tangent, beta), tangent = Y x normal:
-//   alpha = A k sum_e b_e E(t - t_e) sin(2 pi f (t - t_e)) / E_max,
-//   beta  = 0.3 A k sum_e b_e E(t - t_e) cos(2 pi f (t - t_e)) / E_max,
+//   alpha = A k sum_e b_e E(t - t_e) sin(2 pi f (t - t_e)) / P_f,
+//   beta  = 0.3 A k sum_e b_e E(t - t_e) cos(2 pi f (t - t_e)) / P_f,
 //   E(s) = (1 - exp(-s / 10 ms))^6 exp(-s / 50 ms) for s > 0 (0 before: the
-//   onset is C5; peak at 34 ms, E_max its value);
+//   onset is C5; E peaks at 34 ms), P_f the peak of E(s) |sin(2 pi f s)| (so
+//   one excitation turns the sensor by exactly A k about the long axis);
 // thigh f = 16 Hz, shank 19 Hz (k = 1, excited by the heel strikes of their
 // side), upper arm 14 Hz, forearm 17 Hz (k = 0.3, by every heel strike).
 // The sensor's rotation is R_segment W sensorAxes and its position the
