@@ -193,7 +193,7 @@
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MagFloorDisturbanceHeight" command="SetMagFloorDisturbanceHeight" number_of_elements="1" default_values="0.2">
         <DoubleRangeDomain name="range" min="0.01" max="10"/>
-        <Documentation>Height scale of the floor disturbance in m: at this height it has fallen to half. With 0.2 m the foot sensors see about 96 %, the shanks about 25 %, the thighs about 2 % and the trunk below 0.5 %.</Documentation>
+        <Documentation>Height scale of the floor disturbance in m: at this height it has fallen to half. With 0.2 m the foot sensors see about 96 %, the shanks about 25 %, the thighs about 2 %, the pelvis about 1 % and the sternum about 0.3 %.</Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MarkerRate" command="SetMarkerRate" number_of_elements="1" default_values="100">
         <DoubleRangeDomain name="range" min="1" max="10000"/>

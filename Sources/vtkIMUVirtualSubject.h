@@ -283,7 +283,7 @@ public:
   /// value at z = 0; default 0 = off) seen at height z as
   /// MagFloorDisturbance / (1 + (z / MagFloorDisturbanceHeight)^3)
   /// (MagFloorDisturbanceHeight in m, default 0.2: the feet see nearly all
-  /// of it, the shanks about a quarter, the trunk almost nothing).
+  /// of it, the shanks about a quarter, the pelvis and sternum about 1 % and 0.3 %).
   vtkSetVector3Macro(MagFloorDisturbance, double);
   vtkGetVector3Macro(MagFloorDisturbance, double);
   vtkSetClampMacro(MagFloorDisturbanceHeight, double, 0.01, 10.0);

@@ -192,7 +192,7 @@
 // FLOOR DISTURBANCE. MagneticEnvironment::floorDisturbance d (uT, earth frame)
 // adds d / (1 + (max(z, 0) / floorDisturbanceHeight)^3) at height z (any
 // task, always on; with the default height 0.2 m the feet see about 96 % of
-// d, the shanks 25 %, the thighs 2 %, the trunk below 0.5 %).
+// d, the shanks 25 %, the thighs 2 %, the pelvis 1 %, the sternum 0.3 %).
 //
 // Same options and seed give identical output.
 #ifndef imu_VirtualSubject_h
