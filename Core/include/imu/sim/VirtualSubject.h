@@ -9,7 +9,7 @@
 // ISB (X anterior, Y superior/proximal, Z right), quaternions scalar-first
 // sensor-to-earth.
 //
-// MOTION. Every task starts and ends in the anatomical pose with a clap:
+// MOTION. Every task but 4 and 5 starts and ends in the anatomical pose with a clap:
 //   2 s still, clap (0.8 s), 1 s still, repetitions, 1 s still, clap, 2 s still.
 // A clap is a quick bilateral shoulder flexion (plane of elevation 100 deg,
 // elevation 40 deg, internal rotation 30 deg) with 90 deg elbow flexion that
@@ -23,7 +23,8 @@
 //   2 (B) bilateral elbow flexion/extension to 90 deg;
 //   3 (C) hip flexion/extension to 90 deg with knee flexion to 90 deg,
 //     alternating legs, right first (Repetitions = total, so 10 = 5 per leg);
-//   4 sensor calibration (see SENSOR CALIBRATION below; no claps).
+//   4 sensor calibration (see SENSOR CALIBRATION below; no claps);
+//   5 walking (see WALKING below; no claps).
 // One repetition lasts 4 s / Speed (42 % out, 8 % hold, 42 % back, 8 % rest),
 // each varied by RandomSeed-driven amplitude (relative std
 // `amplitudeVariation`, clamped to +-15 %) and duration (`timingVariation`,
@@ -104,6 +105,95 @@
 // magnetic disturbance acts by the sensors' actual positions on and above the table. Orientation
 // output: the sensors' true orientations.
 //
+// WALKING (task 5). 2 s still in the anatomical pose (the N-pose of a
+// sensor-to-segment calibration), Repetitions strides of T = 1.1 s / Speed,
+// 2 s still; duration 4 s + Repetitions T; repetitionsBegin/End() bound the
+// strides; phases() holds one Repetition per stride (start, up = T). The
+// gait phase of the right leg is c = (t - 2 s) / T (0 at each right heel
+// strike), the left leg's c + 1/2. Every gait quantity is b(t) x its curve,
+// b = S(c) (1 - S(c - Repetitions + 1)) with S = smoothStep7: in over the first
+// stride, out over the last (C3 in time; b = 0 and the pose exactly
+// anatomical outside the strides). Curves (deg, clinical signs of
+// body/BodyModel.h):
+//   hip flexion, knee flexion, ankle dorsiflexion: six-harmonic Fourier
+//     series fitted to normative adult curves (Winter 1991, Perry & Burnfield
+//     2010; key points and coefficients in VirtualSubject.cpp): hip -9.8 (53 %
+//     of the cycle) .. 29.8 (89 %); knee 4.5 at heel strike, loading-response
+//     peak 16.1 (13 %), 4.6 in mid-stance (39 %), swing peak 59.2 (72 %);
+//     ankle -13.0 (66 %) .. 9.7 (48 %);
+//   hip abduction -5 cos(2 pi (c - 0.17)) (adduction in stance), internal
+//     rotation 4 cos(2 pi (c - 0.2));
+//   shoulder flexion (about the segment Z, relative to the thorax) 3 - 16
+//     cos(2 pi c), elbow flexion 22 - 7.5 cos(2 pi c): each arm swings
+//     forward while its leg is behind;
+//   pelvis (relative to the body frame) rotY(4 cos(2 pi c)) rotX(-3 sin(2 pi
+//     c)) rotZ(-(10 + 1.5 cos(4 pi c))): rotation (right side forward at the
+//     right heel strike), obliquity (the swing side drops), anterior tilt
+//     (a mean 10 deg: the normative hip angles are relative to the tilted
+//     pelvis); thorax relative to the pelvis rotZ(tilt) rotX(-0.8 obliquity)
+//     rotY(-1.6 rotation) (upright, counter-rotating), head relative to the
+//     thorax rotY(0.6 rotation) (facing forward); scapulae, hands still;
+//   pelvis position: forward in the facing direction by the integral of
+//     1.2 m/s x Speed x b (exact: Gauss-Legendre on each stride's
+//     polynomial), 2 cm x b sin(2 pi c) to the right, and b (h0 + h1 cos(4 pi
+//     c) + h2 sin(4 pi c)) vertically, the mean and second harmonic of the
+//     height that puts the lowest heel or toe-tip sole point of the two feet
+//     on the floor (fitted at construction over 240 samples of a cycle; about
+//     2.3 cm peak to peak, lowest at the double supports).
+// The feet do not make exact floor contacts: at full amplitude the lower
+// foot's lowest sole point stays within 1.2 cm of the floor (measured by the
+// tests; it slides a little), the swing toe may graze it, and in the blended
+// first and last strides the heel and toe markers reach 2.5 cm below it; no
+// ground reaction is modelled. Amplitude/TimingVariation and NaturalMotion
+// have no effect.
+//
+// SENSOR PLACEMENT (Options::placement, placementTiltDeg; RandomSeed stream
+// 6, five numbers per sensor whatever the options). Limb segments are the
+// upper arms, forearms, thighs and shanks (long axis Y, the bone line the
+// segment's Y axis); the others (pelvis, thorax, scapulae, hands, feet, head)
+// keep their nominal surface and site in every placement.
+//   Thesis:    body::sensorMounting and body::sensorSite (limb sensors lateral).
+//   Front:     limb sensor z = +X (anterior), Lateral: z = lateral (-Z left,
+//              +Z right), Posterior: z = -X; x = -Y (distal) before the turn
+//              below; site (0, y0, 0) + r z with y0 and r = |z0| of the nominal
+//              site (the same height and skin depth).
+//   Random:    limb sensor z = rotY(phi) X, phi uniform in [0, 2 pi) (anywhere
+//              around the limb), site as above.
+// Then the sensor turns about its z (the surface normal): Front, Lateral,
+// Posterior by a random quarter turn (x distal, across, proximal, across);
+// Random by a uniform angle in [0, 2 pi) (every segment). Then it tilts by
+// theta uniform in [0, placementTiltDeg] about the axis cos(a) x + sin(a) y
+// (a uniform; in the surface plane), so the angle between z and the surface
+// normal is theta; then MountingMisalignmentDeg as before (about the sensor's
+// axes). sensorAxes(i) is the result, sensorSite(i) the site, sensorNormal(i)
+// the normal; SensorTruth::misalignment = sensorMounting^T sensorAxes
+// (actual = nominal x misalignment, relative to the thesis's mounting).
+// Thesis without tilt keeps the nominal axes bit for bit.
+//
+// SOFT TISSUE (Options::softTissueDeg = A; 0 = off). Excitations: walking the
+// heel strikes (right at c = 0, 1, ..., left at c = 1/2, 3/2, ..., each with
+// the factor b at that time), the other tasks 1-3 each repetition's start and
+// end (factor 1; none for quiet standing and task 4). Each limb sensor turns
+// on its segment by W = rotY(alpha) R(tangent, beta), tangent = Y x normal:
+//   alpha = A k sum_e b_e E(t - t_e) sin(2 pi f (t - t_e)) / P_f,
+//   beta  = 0.3 A k sum_e b_e E(t - t_e) cos(2 pi f (t - t_e)) / P_f,
+//   E(s) = (1 - exp(-s / 10 ms))^6 exp(-s / 50 ms) for s > 0 (0 before: the
+//   onset is C5; E peaks at 34 ms), P_f the peak of E(s) |sin(2 pi f s)| (so
+//   one excitation turns the sensor by exactly A k about the long axis);
+// thigh f = 16 Hz, shank 19 Hz (k = 1, excited by the heel strikes of their
+// side), upper arm 14 Hz, forearm 17 Hz (k = 0.3, by every heel strike).
+// The sensor's rotation is R_segment W sensorAxes and its position the
+// segment point W sensorSite (it slides around the bone line and rocks about
+// itself); the segments, joint angles, joint centres and markers are
+// unchanged, the gyroscope, accelerometer, magnetometer and orientation
+// include it. At h = 1 ms the 5-point differences are exact to 3e-4 of the
+// wobble's acceleration (measured by the tests).
+//
+// FLOOR DISTURBANCE. MagneticEnvironment::floorDisturbance d (uT, earth frame)
+// adds d / (1 + (max(z, 0) / floorDisturbanceHeight)^3) at height z (any
+// task, always on; with the default height 0.2 m the feet see about 96 % of
+// d, the shanks 25 %, the thighs 2 %, the pelvis 1 %, the sternum 0.3 %).
+//
 // Same options and seed give identical output.
 #ifndef imu_VirtualSubject_h
 #define imu_VirtualSubject_h
@@ -131,11 +221,24 @@ enum class Task : int
   ShoulderAbduction = 1, ///< task A
   ElbowFlexion = 2,      ///< task B
   HipFlexion = 3,        ///< task C
-  SensorCalibration = 4  ///< off the body: still, rotated, still (thesis ch. V)
+  SensorCalibration = 4, ///< off the body: still, rotated, still (thesis ch. V)
+  Walking = 5            ///< level walking, Repetitions strides (see WALKING)
 };
 /// "QuietStanding", "ShoulderAbduction", "ElbowFlexion", "HipFlexion",
-/// "SensorCalibration".
+/// "SensorCalibration", "Walking".
 std::string taskName(Task t);
+
+/// Where the sensors sit on their segments (see SENSOR PLACEMENT).
+enum class Placement : int
+{
+  Thesis = 0,    ///< the nominal mounting of body::sensorMounting
+  Front = 1,     ///< limb sensors on the anterior surface (z = segment +X)
+  Lateral = 2,   ///< limb sensors on the lateral surface (z = lateral)
+  Posterior = 3, ///< limb sensors on the back of the limb (z = segment -X)
+  Random = 4     ///< anywhere around the limb, any in-plane orientation
+};
+/// "Thesis", "Front", "Lateral", "Posterior", "Random".
+std::string placementName(Placement p);
 
 constexpr double kGravity = kStandardGravity; ///< m/s^2 (imu/base/Constants.h)
 
@@ -190,6 +293,10 @@ struct MagneticEnvironment
   double disturbanceRadius = 0.0;                                 ///< m; <= 0: every sensor
   double disturbanceStart = 0.0;                                  ///< s
   double disturbanceEnd = 0.0;                                    ///< s; <= start: the whole trial
+  /// Disturbance near the floor (uT, earth frame, its value at z = 0), seen
+  /// at height z as floorDisturbance / (1 + (z / floorDisturbanceHeight)^3).
+  Eigen::Vector3d floorDisturbance = Eigen::Vector3d::Zero();
+  double floorDisturbanceHeight = 0.2; ///< m, in [0.01, 10]
   /// The undisturbed field in the earth frame (ENU, uT).
   Eigen::Vector3d earthField() const;
 };
@@ -217,13 +324,16 @@ struct Options
   int repetitions = 10;
   double speed = 1.0; ///< 1: one repetition takes about 4 s
   unsigned int seed = 1;
-  double samplingRate = 60.0;       ///< IMU rate, Hz (the thesis's system)
-  double headingDeg = 0.0;          ///< facing, deg clockwise from North
-  bool includeHead = false;         ///< the optional 17th sensor
-  double amplitudeVariation = 0.03; ///< relative std of repetition amplitudes
-  double timingVariation = 0.05;    ///< relative std of repetition durations
-  bool naturalMotion = true;        ///< slight motion of the other joints
-  double misalignmentDeg = 0.0;     ///< std of the sensor mounting error
+  double samplingRate = 60.0;              ///< IMU rate, Hz (the thesis's system)
+  double headingDeg = 0.0;                 ///< facing, deg clockwise from North
+  bool includeHead = false;                ///< the optional 17th sensor
+  double amplitudeVariation = 0.03;        ///< relative std of repetition amplitudes
+  double timingVariation = 0.05;           ///< relative std of repetition durations
+  bool naturalMotion = true;               ///< slight motion of the other joints
+  double misalignmentDeg = 0.0;            ///< std of the sensor mounting error
+  Placement placement = Placement::Thesis; ///< where the sensors sit (SENSOR PLACEMENT)
+  double placementTiltDeg = 0.0; ///< max tilt off the surface, uniform in [0, this], 0..30
+  double softTissueDeg = 0.0;    ///< amplitude of the soft-tissue wobble, 0..20
   BodyDimensions body;
   SensorErrors errors;
   MagneticEnvironment magnetic;
@@ -296,8 +406,32 @@ public:
   int sensorCount() const { return static_cast<int>(Truth.size()); }
   const std::string& sensorName(int i) const { return Truth[i].point; }
   const std::vector<SensorTruth>& truth() const { return Truth; }
-  /// Actual sensor axes in segment coordinates (mounting x misalignment).
+  /// Actual sensor axes in segment coordinates (placement x tilt x
+  /// misalignment; without the soft-tissue wobble).
   const Eigen::Matrix3d& sensorAxes(int i) const { return Axes[i]; }
+  /// Segment carrying sensor i.
+  body::Segment sensorSegment(int i) const { return SensorSegment[i]; }
+  /// Where sensor i sits (m, segment coordinates; without the wobble).
+  const Eigen::Vector3d& sensorSite(int i) const { return SensorSite[i]; }
+  /// The skin's outward normal under sensor i (segment coordinates): the
+  /// sensor's z before the tilt and the misalignment.
+  const Eigen::Vector3d& sensorNormal(int i) const { return SensorNormal[i]; }
+  /// Walking: the duration of one stride (s); 0 for the other tasks.
+  double strideDuration() const { return Stride; }
+  /// Times of the soft-tissue excitations (s): walking the heel strikes
+  /// (side -1 left, +1 right), the other tasks each repetition's start and
+  /// end (side 0); empty for task 4.
+  struct TissueEvent
+  {
+    double time;
+    int side;
+    double amplitude; ///< factor on softTissueDeg (the walking blend at the heel strike)
+  };
+  const std::vector<TissueEvent>& tissueEvents() const { return TissueEvents; }
+  /// Soft-tissue wobble of sensor i at t: the sensor's rotation on its
+  /// segment W (segment coordinates; sensor-to-earth is R_segment W axes) and
+  /// its site (segment coordinates). Identity and sensorSite(i) when off.
+  void softTissue(int i, double t, Eigen::Matrix3d& W, Eigen::Vector3d& site) const;
 
   body::BodyState state(double t) const;
   body::Pose pose(double t) const;
@@ -346,6 +480,15 @@ private:
   /// Orientation and position of sensor i at t (task 4).
   void calibrationPose(int i, double t, Eigen::Matrix3d& R, Eigen::Vector3d& p) const;
   void setupCalibration();
+  void setupPlacement();
+  void setupWalking();
+  /// Walking: the blend b in [0, 1] (0 in the anatomical pose) and the
+  /// distance walked (m) at t.
+  void walkingProgress(double t, double& blend, double& distance) const;
+  body::BodyState walkingState(double t) const;
+  /// Walking at gait phase c (strides from the first right heel strike),
+  /// blend b and distance walked.
+  body::BodyState walkingStateAt(double c, double b, double distance) const;
 
   Options Opt;
   body::SegmentLengths Lengths;
@@ -360,6 +503,11 @@ private:
   std::vector<Eigen::Matrix3d> Axes;
   std::vector<body::Segment> SensorSegment;
   std::vector<Eigen::Vector3d> SensorSite;
+  std::vector<Eigen::Vector3d> SensorNormal;
+  std::vector<TissueEvent> TissueEvents;
+  double Stride = 0.0;                  ///< s, walking
+  std::vector<double> StrideDistance;   ///< m walked at each stride's start (walking)
+  std::array<double, 3> PelvisHeight{}; ///< walking: mean, cos and sin of harmonic 2 (m)
   std::vector<CalibrationMotion> Calib; ///< task 4 only
   double CalibRamp = 0.0;               ///< s, clock ramp at both ends of the rotation
   double CalibTauEnd = 0.0;             ///< s, tau at the end of the rotation
