@@ -193,8 +193,9 @@ void vtkIMUSkeleton::FillOptions(const imu::SignalTable& table, imu::skeleton::O
     o.referenceStart = o.referenceEnd = std::numeric_limits<double>::quiet_NaN();
   }
   o.referenceToleranceDeg = this->ReferenceTolerance;
-  o.referenceHeadingDeg = (this->EstimateHeading &&
-                            (this->Mounting == MOUNTING_NPOSE || this->Mounting == MOUNTING_FUNCTIONAL))
+  o.referenceHeadingDeg =
+    (this->EstimateHeading &&
+      (this->Mounting == MOUNTING_NPOSE || this->Mounting == MOUNTING_FUNCTIONAL))
     ? std::numeric_limits<double>::quiet_NaN()
     : this->ReferenceHeading;
   o.root = static_cast<sk::Root>(this->Root);
@@ -624,7 +625,8 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
       vtkIMUTableConversion::ToVTK(empty, angles);
       copyLiveFields(angles->GetFieldData(), 0, 0);
       vtkIMUTableConversion::SetFieldString(angles->GetFieldData(), "SkeletonLive",
-        "waiting for the reference window (until " + std::to_string(waitUntil) + " s) to calibrate");
+        "waiting for the reference window (until " + std::to_string(waitUntil) +
+          " s) to calibrate");
       output->Initialize();
       return 1;
     }

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace imu
@@ -209,8 +210,8 @@ PlanarHingeFit fitPlanarHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
   auto basis = [](const Eigen::Vector3d& u, Eigen::Vector3d& a, Eigen::Vector3d& b)
   {
     const Eigen::Vector3d un = u.normalized();
-    const Eigen::Vector3d t = std::abs(un.x()) < 0.9 ? Eigen::Vector3d::UnitX()
-                                                      : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d t =
+      std::abs(un.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
     a = (t - t.dot(un) * un).normalized();
     b = un.cross(a);
   };
@@ -237,19 +238,21 @@ PlanarHingeFit fitPlanarHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
     for (std::size_t i = 0; i < m; ++i)
     {
       const double d1 = c1 * p1[i][1] + s1 * p1[i][2], d2 = c2 * p2[i][1] + s2 * p2[i][2];
-      const double e = std::sqrt(std::max(0.0, p1[i][0] - d1 * d1)) -
-        std::sqrt(std::max(0.0, p2[i][0] - d2 * d2));
+      const double e =
+        std::sqrt(std::max(0.0, p1[i][0] - d1 * d1)) - std::sqrt(std::max(0.0, p2[i][0] - d2 * d2));
       c += e * e;
     }
     return c;
   };
   double best = std::numeric_limits<double>::infinity(), bt1 = 0.0, bt2 = 0.0;
   const double deg = M_PI / 180.0;
+  std::array<std::array<double, 36>, 36> grid;
   for (int i = 0; i < 36; ++i)
   {
     for (int k = 0; k < 36; ++k)
     {
       const double c = cost(i * 5.0 * deg, k * 5.0 * deg);
+      grid[i][k] = c;
       if (c < best)
       {
         best = c;
@@ -285,8 +288,42 @@ PlanarHingeFit fitPlanarHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
   };
   out.sigma1Deg = sigma(std::min(cost(bt1 + 45.0 * deg, bt2), cost(bt1 - 45.0 * deg, bt2)));
   out.sigma2Deg = sigma(std::min(cost(bt1, bt2 + 45.0 * deg), cost(bt1, bt2 - 45.0 * deg)));
-  out.determined1 = out.sigma1Deg <= maxSigmaDeg;
-  out.determined2 = out.sigma2Deg <= maxSigmaDeg;
+  // A second valley: a parent turning about one axis a only fixes the angle between a
+  // and j1, a cone that cuts the plane twice; then the data cannot tell the two apart.
+  // Profiles of the coarse grid (the best over the other angle) with a local minimum
+  // 15 deg or more from the best one and within twice its cost (plus the noise floor).
+  auto secondValley = [&](bool first)
+  {
+    std::array<double, 36> prof;
+    for (int i = 0; i < 36; ++i)
+    {
+      prof[i] = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 36; ++k)
+      {
+        prof[i] = std::min(prof[i], first ? grid[i][k] : grid[k][i]);
+      }
+    }
+    int argmin = 0;
+    for (int i = 1; i < 36; ++i)
+    {
+      argmin = prof[i] < prof[argmin] ? i : argmin;
+    }
+    const double limit = 2.0 * prof[argmin] + md * 0.005 * 0.005;
+    for (int i = 0; i < 36; ++i)
+    {
+      const int d = std::abs(i - argmin), circ = std::min(d, 36 - d);
+      const double l = prof[(i + 35) % 36], r = prof[(i + 1) % 36];
+      if (circ >= 3 && prof[i] <= l && prof[i] <= r && prof[i] <= limit)
+      {
+        return true;
+      }
+    }
+    return false;
+  };
+  out.ambiguous1 = secondValley(true);
+  out.ambiguous2 = secondValley(false);
+  out.determined1 = out.sigma1Deg <= maxSigmaDeg && !out.ambiguous1;
+  out.determined2 = out.sigma2Deg <= maxSigmaDeg && !out.ambiguous2;
   out.j1 = std::cos(bt1) * a1 + std::sin(bt1) * b1;
   out.j2 = std::cos(bt2) * a2 + std::sin(bt2) * b2;
   out.rmsResidual = std::sqrt(best / static_cast<double>(m));

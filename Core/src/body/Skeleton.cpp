@@ -503,8 +503,8 @@ Skeleton::Skeleton(
   const bool detect = !std::isfinite(Opt.referenceStart) || !std::isfinite(Opt.referenceEnd);
   if (!(Opt.stillRate > 0.0))
   {
-    throw SkeletonError("the still-pose rate threshold must be > 0 rad/s, got " +
-      number(Opt.stillRate));
+    throw SkeletonError(
+      "the still-pose rate threshold must be > 0 rad/s, got " + number(Opt.stillRate));
   }
   if (detect && Opt.mounting != Mounting::Thesis)
   {

@@ -54,7 +54,8 @@ inline Eigen::Matrix3d swing(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
 /// horizontal one keeps the horizontal direction the nominal mounting gives
 /// it. So a sensor worn upside down along the segment (x up instead of down)
 /// is still found, unlike with the smallest rotation from the nominal one.
-inline Eigen::Matrix3d inclinationMounting(const Eigen::Matrix3d& nominal, const Eigen::Vector3d& up)
+inline Eigen::Matrix3d inclinationMounting(
+  const Eigen::Matrix3d& nominal, const Eigen::Vector3d& up)
 {
   const Eigen::Vector3d u = up.normalized();
   const int axis = std::abs(u.z()) <= std::abs(u.x()) ? 2 : 0;
@@ -64,7 +65,8 @@ inline Eigen::Matrix3d inclinationMounting(const Eigen::Matrix3d& nominal, const
   Eigen::Vector3d hd = d - d.dot(Eigen::Vector3d::UnitY()) * Eigen::Vector3d::UnitY();
   if (hd.norm() < 1e-6)
   {
-    return swing(nominal * u, Eigen::Vector3d::UnitY()) * nominal; // nominal axis vertical: keep the smallest rotation
+    return swing(nominal * u, Eigen::Vector3d::UnitY()) *
+      nominal; // nominal axis vertical: keep the smallest rotation
   }
   hd.normalize();
   Eigen::Matrix3d S, T;
@@ -72,7 +74,6 @@ inline Eigen::Matrix3d inclinationMounting(const Eigen::Matrix3d& nominal, const
   T << Eigen::Vector3d::UnitY(), hd, Eigen::Vector3d::UnitY().cross(hd);
   return T * S.transpose();
 }
-
 
 /// The p-th percentile (0..100) of finite values (NaN if none); reorders v.
 inline double percentile(std::vector<double> v, double p)

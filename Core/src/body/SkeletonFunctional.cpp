@@ -10,10 +10,12 @@
 #include "imu/body/BodyRotation.h"
 #include "imu/body/KneeAxis.h"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <map>
 #include <string>
@@ -55,6 +57,27 @@ const HingeJoint kHinges[] = {
   { "hip_right", Pelvis, ThighRight, 0.5, true },
   { "ankle_left", ShankLeft, FootLeft, 0.5, false },
   { "ankle_right", ShankRight, FootRight, 0.5, false },
+};
+/// Adjacent segments of the chain (the joints plus the scapulae's two links).
+const std::pair<Segment, Segment> kLinks[] = {
+  { Pelvis, Thorax },
+  { Thorax, Head },
+  { Thorax, ScapulaLeft },
+  { Thorax, ScapulaRight },
+  { ScapulaLeft, UpperArmLeft },
+  { ScapulaRight, UpperArmRight },
+  { Thorax, UpperArmLeft },
+  { Thorax, UpperArmRight },
+  { UpperArmLeft, ForearmLeft },
+  { UpperArmRight, ForearmRight },
+  { ForearmLeft, HandLeft },
+  { ForearmRight, HandRight },
+  { Pelvis, ThighLeft },
+  { Pelvis, ThighRight },
+  { ThighLeft, ShankLeft },
+  { ThighRight, ShankRight },
+  { ShankLeft, FootLeft },
+  { ShankRight, FootRight },
 };
 } // namespace
 
@@ -246,6 +269,12 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
   std::array<std::string, SegmentCount> how;
   std::array<double, SegmentCount> residual;
   residual.fill(kNaN);
+  // How reliable each fixed segment's turn is, for the facing: 1 a knee's hinge (the
+  // body's best hinge, one axis, large range), 2 another hinge, 3 any other source.
+  std::array<int, SegmentCount> tier;
+  tier.fill(3);
+  std::array<double, SegmentCount> sigma; // deg, standard error of a hinge-fitted turn
+  sigma.fill(kNaN);
   const Eigen::Matrix3d B0 = bodyFrame(0.0);
   for (int s = 0; s < SegmentCount; ++s)
   {
@@ -255,10 +284,11 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
   { return B0 * As * R0[s].transpose(); };
 
   // Low-passed gyroscopes (whole trial, then the window's rows), per segment on demand.
-  std::map<int, std::vector<Eigen::Vector3d>> gyroCache;
-  auto gyroOf = [&](int s) -> const std::vector<Eigen::Vector3d>*
+  std::map<int, std::vector<Eigen::Vector3d>> gyroCache; // key: segment, + SegmentCount raw
+  auto gyroOf = [&](int s, bool raw = false) -> const std::vector<Eigen::Vector3d>*
   {
-    auto it = gyroCache.find(s);
+    const int key = s + (raw ? SegmentCount : 0);
+    auto it = gyroCache.find(key);
     if (it != gyroCache.end())
     {
       return it->second.empty() ? nullptr : &it->second;
@@ -271,14 +301,17 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
       {
         all[i] = row3(*g, i);
       }
-      all = lowPassVectors(all, fs, Opt.kneeAxisLowPassHz);
+      if (!raw)
+      {
+        all = lowPassVectors(all, fs, Opt.kneeAxisLowPassHz);
+      }
       w.reserve(win.size());
       for (std::size_t i : win)
       {
         w.push_back(all[i]);
       }
     }
-    auto& slot = gyroCache[s];
+    auto& slot = gyroCache[key];
     slot = std::move(w);
     return slot.empty() ? nullptr : &slot;
   };
@@ -314,19 +347,36 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     }
     // The flexion axis is across the segments: in the plane perpendicular to their long
     // axes, which are vertical in the pose (imu/body/KneeAxis.h, fitPlanarHingeAxes).
-    const PlanarHingeFit fit = fitPlanarHingeAxes(*w1, *w2, up[p], up[c]);
+    const PlanarHingeFit fit = fitPlanarHingeAxes(*w1, *w2, up[p], up[c], 0.2, 3000, 5.0);
+    // The low-pass removes tissue wobble but bends fast motions (a clap); the same fit on
+    // the raw rates tells how much the axes depend on it, an error the residual cannot
+    // show: a larger disagreement counts as the axis' uncertainty.
+    double spread1 = 0.0, spread2 = 0.0;
+    if (Opt.kneeAxisLowPassHz > 0.0)
+    {
+      const PlanarHingeFit rawFit =
+        fitPlanarHingeAxes(*gyroOf(p, true), *gyroOf(c, true), up[p], up[c], 0.2, 3000, 5.0);
+      if (rawFit.ok)
+      {
+        spread1 = std::acos(std::min(1.0, std::abs(rawFit.j1.dot(fit.j1)))) / kDeg;
+        spread2 = std::acos(std::min(1.0, std::abs(rawFit.j2.dot(fit.j2)))) / kDeg;
+      }
+    }
     hc.samples = fit.samples;
     hc.rmsResidualRadS = fit.rmsResidual;
     hc.rmsRateRadS = fit.rmsRate;
     const bool move1 = fit.ok && fit.determined1 && !fixed[p];
     const bool move2 = fit.ok && fit.determined2 && !fixed[c];
-    if (!fit.ok || fit.samples < 100 || (!move1 && !move2))
+    // At least 3 s of motion (a clap's second of shoulder flexion fixes an upper arm's
+    // axis only up to a cone: 42 deg off in a test, unseen by the residual).
+    const std::size_t needSamples = std::max<std::size_t>(100, static_cast<std::size_t>(3.0 * fs));
+    if (!fit.ok || fit.samples < needSamples || (!move1 && !move2))
     {
       finish(true,
         "too little motion in " + windowText + " to fix the flexion axis (" +
-          std::to_string(fit.samples) +
-          " samples with an angular rate of at least 0.2 rad/s, 100 needed" +
-          (fit.ok && fit.samples >= 100 ? "; the axis is not determined by them" : "") +
+          std::to_string(fit.samples) + " samples with an angular rate of at least 0.2 rad/s, " +
+          std::to_string(needSamples) + " (3 s) needed" +
+          (fit.ok && fit.samples >= needSamples ? "; the axis is not determined by them" : "") +
           "): keeping the pose-only estimate");
       continue;
     }
@@ -383,8 +433,8 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
         {
           continue;
         }
-        flex.push_back(jointAnglesDeg(jd, k.G1 * Rs1 * k.A1.transpose(),
-          k.G2 * Rs2 * k.A2.transpose())[0]);
+        flex.push_back(
+          jointAnglesDeg(jd, k.G1 * Rs1 * k.A1.transpose(), k.G2 * Rs2 * k.A2.transpose())[0]);
         k.dot += (Rs1 * (k.s1 * fit.j1)).dot(Rs2 * (k.s2 * fit.j2));
         ++nDot;
         if (f1 && f2)
@@ -490,11 +540,11 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     const std::string facts = "fit over " + windowText + " (" + std::to_string(fit.samples) +
       " samples, residual " + number(fit.rmsResidual) + " of RMS rate " + number(fit.rmsRate) +
       " rad/s): axis " + axisText(hc.parentAxis) + " in '" + Opt.mapping[p] + "' (+-" +
-      number(fit.sigma1Deg) + " deg" + (move1 ? "" : ", kept") + "), " + axisText(hc.childAxis) +
-      " in '" + Opt.mapping[c] + "' (+-" + number(fit.sigma2Deg) + " deg" +
+      number(fit.sigma1Deg) + " deg, " + number(spread1) + " deg from the raw-rate fit" +
+      (move1 ? "" : ", kept") + "), " + axisText(hc.childAxis) + " in '" + Opt.mapping[c] +
+      "' (+-" + number(fit.sigma2Deg) + " deg, " + number(spread2) + " from the raw-rate fit" +
       (move2 ? "" : ", kept") + ") (sensor axes); sign by " + hc.signRule +
-      "; flexion 1st-99th percentile " + number(chosen->p1) + " to " + number(chosen->p99) +
-      " deg";
+      "; flexion 1st-99th percentile " + number(chosen->p1) + " to " + number(chosen->p99) + " deg";
     const double needed = Opt.kneeAxisMinRangeDeg * hj.rangeFactor;
     if (chosen->p99 - chosen->p1 < needed)
     {
@@ -504,8 +554,11 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
           " needed); keeping the pose-only estimate; " + facts);
       continue;
     }
+    const int t = std::string(hj.name).rfind("knee", 0) == 0 ? 1 : 2;
     if (move1)
     {
+      sigma[p] = std::max(fit.sigma1Deg, spread1);
+      tier[p] = t;
       A[p] = chosen->A1;
       fixed[p] = true;
       how[p] = std::string("gravity + ") + hj.name + " flexion axis";
@@ -513,6 +566,8 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     }
     if (move2)
     {
+      sigma[c] = std::max(fit.sigma2Deg, spread2);
+      tier[c] = t;
       A[c] = chosen->A2;
       fixed[c] = true;
       how[c] = std::string("gravity + ") + hj.name + " flexion axis";
@@ -540,9 +595,9 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
   for (bool changed = true; changed;)
   {
     changed = false;
-    for (const JointDefinition& jd : jointDefinitions(true))
+    for (const auto& link : kLinks)
     {
-      const int a = jd.parent, b = jd.child;
+      const int a = link.first, b = link.second;
       if (!Have[a] || !Have[b] || fixed[a] == fixed[b])
       {
         continue;
@@ -611,6 +666,391 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     }
   }
 
+  // Shared translation: adjacent segments move through space together, so their
+  // low-passed horizontal accelerations (earth frame, gravity removed by the orientation)
+  // agree. For a sensor whose turn about its segment is still open, its earth frame
+  // (aligned in the pose through the pose-only mounting) is off by a rotation about the
+  // vertical by the same angle as the mounting; that angle is the rotation that best maps
+  // its accelerations onto a calibrated neighbour's (2-D Procrustes,
+  //   delta = arg sum z_n conj(z_s),  z = a_x + i a_y, de-meaned),
+  // trusted when the aligned accelerations correlate: rho = |sum z_n conj(z_s)| /
+  // sqrt(sum |z_n|^2 sum |z_s|^2) >= 0.8. Only for sensors not sharing an earth frame (the
+  // shared case takes every mounting from the pose below), spreading from the calibrated
+  // segments along the chain.
+  std::map<int, std::vector<Eigen::Vector3d>> accelCache;
+  auto accelOf = [&](int s) -> const std::vector<Eigen::Vector3d>*
+  {
+    auto it = accelCache.find(s);
+    if (it != accelCache.end())
+    {
+      return it->second.empty() ? nullptr : &it->second;
+    }
+    std::vector<Eigen::Vector3d> out;
+    if (const Signal* f = vector3(table, Opt.mapping[s] + "_ACCEL"))
+    {
+      // Earth-frame specific force in the sensor's own (unaligned) frame, low-passed at
+      // 4 Hz (the body's steps; impacts and wobble removed), over the window's rows.
+      std::vector<Eigen::Vector3d> all(rows, Eigen::Vector3d::Constant(kNaN));
+      for (std::size_t i = 0; i < rows; ++i)
+      {
+        Eigen::Matrix3d R;
+        const Eigen::Vector3d fi = row3(*f, i);
+        if (fi.allFinite() && sensorRotation(*ornt[s], i, R))
+        {
+          all[i] = R * fi;
+        }
+      }
+      all = lowPassVectors(all, fs, 4.0);
+      out.reserve(win.size());
+      for (std::size_t i : win)
+      {
+        out.push_back(all[i]);
+      }
+    }
+    auto& slot = accelCache[s];
+    slot = std::move(out);
+    return slot.empty() ? nullptr : &slot;
+  };
+  auto translationAngle = [&](int known, int free, double& rho) -> double
+  {
+    rho = 0.0;
+    const auto* ak = accelOf(known);
+    const auto* af = accelOf(free);
+    if (!ak || !af)
+    {
+      return 0.0;
+    }
+    // Horizontal parts in the pose-aligned frames G = B0 A R0^T (G is a rotation about
+    // the vertical, so it acts on the horizontal part alone).
+    const Eigen::Matrix3d Gk = frameOf(known, A[known]), Gf = frameOf(free, A[free]);
+    std::vector<std::complex<double>> zk, zf;
+    std::complex<double> mk = 0.0, mf = 0.0;
+    for (std::size_t i = 0; i < ak->size(); ++i)
+    {
+      if ((*ak)[i].allFinite() && (*af)[i].allFinite())
+      {
+        const Eigen::Vector3d hk = Gk * (*ak)[i], hf = Gf * (*af)[i];
+        zk.emplace_back(hk.x(), hk.y());
+        zf.emplace_back(hf.x(), hf.y());
+        mk += zk.back();
+        mf += zf.back();
+      }
+    }
+    if (zk.size() < 100)
+    {
+      return 0.0;
+    }
+    mk /= static_cast<double>(zk.size());
+    mf /= static_cast<double>(zf.size());
+    std::complex<double> cross = 0.0;
+    double nk = 0.0, nf = 0.0;
+    for (std::size_t i = 0; i < zk.size(); ++i)
+    {
+      const std::complex<double> a = zk[i] - mk, b = zf[i] - mf;
+      cross += a * std::conj(b);
+      nk += std::norm(a);
+      nf += std::norm(b);
+    }
+    rho = nk > 0.0 && nf > 0.0 ? std::abs(cross) / std::sqrt(nk * nf) : 0.0;
+    return std::arg(cross);
+  };
+  // The pelvis, when the hip fits could not turn it (it hardly rotates: its axis is not
+  // observable from its gyroscope) and it shares no earth frame with the calibrated
+  // thighs: the turn delta of its pose-only mounting that makes the hips' motion least
+  // cross-talking, i.e. minimises the summed variance of ab/adduction and axial rotation of
+  // both hips over the functional window (a wrong turn leaks flexion into both; functional
+  // calibration by cross-talk, as for the knee in Marin et al. 2003), searched over the
+  // circle (2 deg, then 0.2 deg). The cost is the same at delta + 180 deg (both angles flip
+  // sign); of the two, the one with the more positive hip flexion (hips flex more than
+  // they extend). Trusted when the minimum is at most half the cost's median over the
+  // circle (the motion decides) and the flexion medians differ by 5 deg.
+  if (Have[Pelvis] && !fixed[Pelvis])
+  {
+    std::vector<int> thighs;
+    for (int t : { static_cast<int>(ThighLeft), static_cast<int>(ThighRight) })
+    {
+      if (Have[t] && fixed[t])
+      {
+        thighs.push_back(t);
+      }
+    }
+    // Rows with every sensor valid: pelvis and thigh rotations once.
+    struct HipRow
+    {
+      Eigen::Matrix3d Rp;
+      std::vector<Eigen::Matrix3d> thigh; // segment-to-earth, aligned
+    };
+    std::vector<HipRow> hipRows;
+    for (std::size_t i : check)
+    {
+      HipRow r;
+      bool ok = !thighs.empty() && sensorRotation(*ornt[Pelvis], i, r.Rp);
+      for (int t : thighs)
+      {
+        Eigen::Matrix3d Rt;
+        ok = ok && sensorRotation(*ornt[t], i, Rt);
+        if (ok)
+        {
+          r.thigh.push_back(frameOf(t, A[t]) * Rt * A[t].transpose());
+        }
+      }
+      if (ok)
+      {
+        hipRows.push_back(std::move(r));
+      }
+    }
+    auto hipAngles = [&](double delta, std::vector<Eigen::Vector3d>* out) -> double
+    {
+      const Eigen::Matrix3d Ap = rotY(delta) * A[Pelvis];
+      const Eigen::Matrix3d Gp = frameOf(Pelvis, Ap);
+      double cost = 0.0;
+      for (std::size_t k = 0; k < thighs.size(); ++k)
+      {
+        const JointDefinition& jd =
+          jointDefinition(thighs[k] == ThighLeft ? "hip_left" : "hip_right");
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero();
+        for (const auto& r : hipRows)
+        {
+          const Eigen::Vector3d ang = jointAnglesDeg(jd, Gp * r.Rp * Ap.transpose(), r.thigh[k]);
+          sum += ang;
+          sum2 += ang.cwiseProduct(ang);
+          if (out)
+          {
+            out->push_back(ang);
+          }
+        }
+        const double n = static_cast<double>(hipRows.size());
+        const Eigen::Vector3d var = sum2 / n - (sum / n).cwiseProduct(sum / n);
+        cost += var[1] + var[2];
+      }
+      return cost;
+    };
+    if (hipRows.size() >= 100)
+    {
+      std::vector<double> costs;
+      double bestCost = std::numeric_limits<double>::infinity(), bestDelta = 0.0;
+      for (int k = 0; k < 180; ++k)
+      {
+        const double d = k * 2.0 * kDeg;
+        costs.push_back(hipAngles(d, nullptr));
+        if (costs.back() < bestCost)
+        {
+          bestCost = costs.back();
+          bestDelta = d;
+        }
+      }
+      for (int k = -10; k <= 10; ++k)
+      {
+        const double d = bestDelta + k * 0.2 * kDeg;
+        const double c = hipAngles(d, nullptr);
+        if (c < bestCost)
+        {
+          bestCost = c;
+          bestDelta = d;
+        }
+      }
+      const double medianCost = percentile(costs, 50.0);
+      std::vector<Eigen::Vector3d> angA, angB;
+      hipAngles(bestDelta, &angA);
+      hipAngles(bestDelta + M_PI, &angB);
+      std::vector<double> flexA, flexB;
+      for (const auto& v : angA)
+      {
+        flexA.push_back(v[0]);
+      }
+      for (const auto& v : angB)
+      {
+        flexB.push_back(v[0]);
+      }
+      const double mA = percentile(flexA, 50.0), mB = percentile(flexB, 50.0);
+      const double delta = mA >= mB ? bestDelta : bestDelta + M_PI;
+      const std::string facts = "hip cross-talk " + number(std::sqrt(bestCost)) +
+        " deg RMS at the best turn, median over the circle " + number(std::sqrt(medianCost)) +
+        " deg; hip flexion median " + number(std::max(mA, mB)) + " deg, " +
+        number(std::min(mA, mB)) + " the other way";
+      if (bestCost <= 0.5 * medianCost && std::abs(mA - mB) >= 5.0)
+      {
+        A[Pelvis] = rotY(delta) * A[Pelvis];
+        fixed[Pelvis] = true;
+        how[Pelvis] = "gravity + the hips' least cross-talk (" + facts + ")";
+      }
+      else
+      {
+        Notes.push_back("segment pelvis: the hips' motion does not fix its turn (" + facts + ")");
+      }
+    }
+  }
+  // Else the walking direction: the pelvis accelerates mostly forward and back (in gait
+  // and sit-to-stand; the real qmt recording's pelvis: 3.5 times the variance across in
+  // its walk), so the principal axis of its low-passed specific force in the plane across
+  // its long axis (sensor axes, so turns in the room do not matter) is its X; trusted
+  // when that variance is at least twice the other's. Of +-X, the one with the more
+  // positive hip flexion, by 5 deg.
+  if (Have[Pelvis] && !fixed[Pelvis] && (fixed[ThighLeft] || fixed[ThighRight]))
+  {
+    if (const Signal* f = vector3(table, Opt.mapping[Pelvis] + "_ACCEL"))
+    {
+      std::vector<Eigen::Vector3d> all(rows);
+      for (std::size_t i = 0; i < rows; ++i)
+      {
+        all[i] = row3(*f, i);
+      }
+      all = lowPassVectors(all, fs, 4.0);
+      const Eigen::Vector3d u = up[Pelvis].normalized();
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      std::vector<Eigen::Vector3d> h;
+      for (std::size_t i : win)
+      {
+        if (all[i].allFinite())
+        {
+          h.push_back(all[i] - all[i].dot(u) * u);
+          mean += h.back();
+        }
+      }
+      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+      if (!h.empty())
+      {
+        mean /= static_cast<double>(h.size());
+        for (const auto& v : h)
+        {
+          C += (v - mean) * (v - mean).transpose();
+        }
+      }
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C); // ascending; [0] ~ 0 along u
+      const double ratio =
+        eig.eigenvalues()[1] > 0.0 ? eig.eigenvalues()[2] / eig.eigenvalues()[1] : 0.0;
+      if (h.size() >= 100 && ratio >= 2.0)
+      {
+        const Eigen::Vector3d x = eig.eigenvectors().col(2);
+        double best = -1e9, other = -1e9;
+        Eigen::Matrix3d bestA = A[Pelvis];
+        for (double sign : { 1.0, -1.0 })
+        {
+          // X = sign x, Y = u, so Z = X x Y.
+          const Eigen::Vector3d z = (sign * x).cross(u);
+          const Eigen::Matrix3d Ap = rotationAboutYOntoZ(A[Pelvis] * z) * A[Pelvis];
+          const Eigen::Matrix3d Gp = frameOf(Pelvis, Ap);
+          std::vector<double> flex;
+          for (int t : { static_cast<int>(ThighLeft), static_cast<int>(ThighRight) })
+          {
+            if (!Have[t] || !fixed[t])
+            {
+              continue;
+            }
+            const JointDefinition& jd = jointDefinition(t == ThighLeft ? "hip_left" : "hip_right");
+            const Eigen::Matrix3d Gt = frameOf(t, A[t]);
+            for (std::size_t i : check)
+            {
+              Eigen::Matrix3d Rp, Rt;
+              if (sensorRotation(*ornt[Pelvis], i, Rp) && sensorRotation(*ornt[t], i, Rt))
+              {
+                flex.push_back(
+                  jointAnglesDeg(jd, Gp * Rp * Ap.transpose(), Gt * Rt * A[t].transpose())[0]);
+              }
+            }
+          }
+          const double med = percentile(flex, 50.0);
+          if (med > best)
+          {
+            other = best;
+            best = med;
+            bestA = Ap;
+          }
+          else
+          {
+            other = std::max(other, med);
+          }
+        }
+        const std::string facts = "forward-back acceleration variance " + number(ratio) +
+          " times the sideways; hip flexion median " + number(best) + " deg, " + number(other) +
+          " the other way";
+        if (std::isfinite(best) && best - other >= 5.0)
+        {
+          A[Pelvis] = bestA;
+          fixed[Pelvis] = true;
+          how[Pelvis] = "gravity + walking direction (" + facts + ")";
+        }
+        else
+        {
+          Notes.push_back(
+            "segment pelvis: the walking direction leaves the sign open (" + facts + ")");
+        }
+      }
+      else if (h.size() >= 100)
+      {
+        Notes.push_back("segment pelvis: no walking direction (forward-back acceleration "
+                        "variance only " +
+          number(ratio) + " times the sideways, 2 needed)");
+      }
+    }
+  }
+
+  for (bool changed = true; changed;)
+  {
+    changed = false;
+    for (const auto& link : kLinks)
+    {
+      const int a = link.first, b = link.second;
+      if (!Have[a] || !Have[b] || fixed[a] == fixed[b])
+      {
+        continue;
+      }
+      const int known = fixed[a] ? a : b, free = fixed[a] ? b : a;
+      double rho = 0.0;
+      const double delta = translationAngle(known, free, rho);
+      if (rho < 0.8)
+      {
+        if (rho > 0.0)
+        {
+          Notes.push_back("segment " + segmentName(static_cast<Segment>(free)) +
+            ": its accelerations correlate with " + segmentName(static_cast<Segment>(known)) +
+            "'s by rho " + number(rho) + " only (0.8 needed)");
+        }
+        continue;
+      }
+      // G' = Rz(delta) G  <=>  A' = rotY(delta) A (B0 maps the segment's Y to earth z).
+      A[free] = rotY(delta) * A[free];
+      fixed[free] = true;
+      how[free] = "gravity + accelerations shared with " +
+        segmentName(static_cast<Segment>(known)) + " (rho " + number(rho) + ", turned " +
+        number(delta / kDeg) + " deg)";
+      changed = true;
+    }
+  }
+
+  // A trunk left open: the thorax (and through it head and scapulae) still turned to
+  // translate with the pelvis, so the trunk's segments agree with each other and only
+  // their common turn stays open (it shows only as much as the trunk rotates).
+  std::array<bool, SegmentCount> relative{};
+  if (Have[Pelvis] && !fixed[Pelvis])
+  {
+    relative[Pelvis] = true;
+    for (bool changed = true; changed;)
+    {
+      changed = false;
+      for (const auto& link : kLinks)
+      {
+        const int a = link.first, b = link.second;
+        if (!Have[a] || !Have[b] || fixed[a] || fixed[b] || relative[a] == relative[b])
+        {
+          continue;
+        }
+        const int known = relative[a] ? a : b, free = relative[a] ? b : a;
+        double rho = 0.0;
+        const double delta = translationAngle(known, free, rho);
+        if (rho >= 0.8)
+        {
+          A[free] = rotY(delta) * A[free];
+          relative[free] = true;
+          how[free] = "gravity + accelerations shared with " +
+            segmentName(static_cast<Segment>(known)) + " (rho " + number(rho) + ", turned " +
+            number(delta / kDeg) + " deg), whose turn is open";
+          changed = true;
+        }
+      }
+    }
+  }
+
   // Shared earth frame? Each fixed segment's frame in the pose, in its sensor's earth
   // frame, has a heading; with magnetometers (one earth frame) they agree.
   std::vector<int> fixedSegs;
@@ -648,6 +1088,50 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     }
   }
   Shared = bestCount >= 2 && 2 * bestCount > headings.size();
+  if (Shared)
+  {
+    // The facing from the most reliable tier present: the mean of its members within
+    // 10 deg of their circular median (a knee's axis before an elbow's, whose carrying
+    // angle and arm swing turn it by several degrees).
+    int bestTier = 3;
+    for (int s : fixedSegs)
+    {
+      bestTier = std::min(bestTier, tier[s]);
+    }
+    std::vector<double> hs;
+    for (std::size_t k = 0; k < fixedSegs.size(); ++k)
+    {
+      if (tier[fixedSegs[k]] == bestTier)
+      {
+        hs.push_back(headings[k]);
+      }
+    }
+    // Circular median: the member with the least summed angular distance to the others.
+    double median = hs.front(), bestSum = std::numeric_limits<double>::infinity();
+    for (double h : hs)
+    {
+      double sum = 0.0;
+      for (double g : hs)
+      {
+        sum += std::abs(std::remainder(g - h, 2.0 * M_PI));
+      }
+      if (sum < bestSum)
+      {
+        bestSum = sum;
+        median = h;
+      }
+    }
+    double sx = 0.0, sy = 0.0;
+    for (double g : hs)
+    {
+      if (std::abs(std::remainder(g - median, 2.0 * M_PI)) <= 10.0 * kDeg)
+      {
+        sx += std::cos(g);
+        sy += std::sin(g);
+      }
+    }
+    bestMean = std::atan2(sy, sx);
+  }
   bool nominalFacing = false;
   if (fixedSegs.empty())
   {
@@ -740,8 +1224,31 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     {
       continue;
     }
-    how[s] = "gravity only; turn about the long axis assumed nominal";
+    if (!relative[s] || s == Pelvis)
+    {
+      how[s] = "gravity only; turn about the long axis assumed nominal";
+    }
     undetermined.push_back(Opt.mapping[s]);
+  }
+  // Fitted turns that stand (no shared frame replaced them) but are uncertain.
+  std::string uncertain;
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    const bool replaced = Shared &&
+      std::find(Opt.ownHeadingPoints.begin(), Opt.ownHeadingPoints.end(), Opt.mapping[s]) ==
+        Opt.ownHeadingPoints.end();
+    if (Have[s] && fixed[s] && !replaced && std::isfinite(sigma[s]) && sigma[s] > 2.0)
+    {
+      uncertain +=
+        (uncertain.empty() ? "'" : ", '") + Opt.mapping[s] + "' (+-" + number(sigma[s]) + " deg)";
+    }
+  }
+  if (!uncertain.empty())
+  {
+    Warnings.push_back("functional calibration: the turn on its segment is uncertain for " +
+      uncertain +
+      ": the flexion that fixed it was little or noisy (see the notes); more "
+      "functional movement (walking, flexing the joint) makes it precise");
   }
   if (!undetermined.empty())
   {
@@ -750,8 +1257,7 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     {
       list += (list.empty() ? "'" : ", '") + u + "'";
     }
-    Warnings.push_back("functional calibration: the turn about the segment's long axis of " +
-      list +
+    Warnings.push_back("functional calibration: the turn about the segment's long axis of " + list +
       " is not determined by the data (no flexion of an adjacent hinge in " + windowText +
       (fixedSegs.empty() ? std::string()
                          : std::string(", and the calibrated sensors share no earth frame")) +

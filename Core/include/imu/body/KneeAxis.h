@@ -73,8 +73,12 @@ struct PlanarHingeFit : HingeAxisFit
   /// angle (Gauss-Newton), measured from the cost 45 deg away: k = (C45 - C) / (pi/4)^2.
   double sigma1Deg = std::numeric_limits<double>::infinity();
   double sigma2Deg = std::numeric_limits<double>::infinity();
-  bool determined1 = false; ///< sigma1Deg <= maxSigmaDeg
-  bool determined2 = false; ///< sigma2Deg <= maxSigmaDeg
+  /// A second valley of the cost 15 deg or more away within twice the best cost: a parent
+  /// turning about one axis only fixes j1 up to a cone, which cuts the plane twice.
+  bool ambiguous1 = false;
+  bool ambiguous2 = false;
+  bool determined1 = false; ///< sigma1Deg <= maxSigmaDeg and not ambiguous1
+  bool determined2 = false; ///< sigma2Deg <= maxSigmaDeg and not ambiguous2
 };
 
 /// The hinge fit above with each axis constrained to the plane perpendicular to a

@@ -206,7 +206,7 @@ struct Options
   Mounting mounting = Mounting::Thesis;
   double referenceStart = 0.0; ///< s, reference (N-pose) window; NaN (either end): detected
   double referenceEnd = 1.0;   ///< s
-  double stillRate = 0.3; ///< rad/s: the largest gyroscope rate of a still pose (detection)
+  double stillRate = 0.3;      ///< rad/s: the largest gyroscope rate of a still pose (detection)
   double referenceToleranceDeg = 3.0; ///< warn above this much rotation in the window
   double referenceHeadingDeg = std::numeric_limits<double>::quiet_NaN(); ///< NaN: estimate
   Root root = Root::PelvisFixed;
@@ -282,7 +282,7 @@ struct HingeCalibration
   std::string signRule; ///< "acceleration", "earth-frame axes", "hyperextension prior"
   double flexionP5 = std::numeric_limits<double>::quiet_NaN();  ///< deg, chosen signs
   double flexionP95 = std::numeric_limits<double>::quiet_NaN(); ///< deg
-  std::string message; ///< one line for a person
+  std::string message;                                          ///< one line for a person
 };
 
 /// The stick figure at one time.
@@ -394,8 +394,7 @@ private:
     const std::array<const Signal*, body::SegmentCount>& ornt,
     const std::array<Eigen::Matrix3d, body::SegmentCount>& R0,
     const std::array<Eigen::Vector3d, body::SegmentCount>& up,
-    const std::array<Eigen::Matrix3d, body::SegmentCount>& nominal, std::size_t r0,
-    std::size_t r1);
+    const std::array<Eigen::Matrix3d, body::SegmentCount>& nominal, std::size_t r0, std::size_t r1);
   /// The first still stretch of the trial (all mapped sensors' GYRO below stillRate for at
   /// least 1 s); false if none. Rows [r0, r1).
   bool detectStillWindow(const SignalTable& table, std::size_t& r0, std::size_t& r1) const;
