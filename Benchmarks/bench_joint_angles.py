@@ -10,7 +10,7 @@ same seed => same sensor errors) as the calibration trial:
 
   IMUVirtualSubject(Task) port 0 --+
                                    +--> IMUCalibration (Ellipsoid, AutoStill)
-  IMUVirtualSubject(Task=4) port 0 -+      --> IMUButterworthFilter (low-pass 3rd order 5 Hz causal, or none)
+  IMUVirtualSubject(Task=4) port 0 -+      --> IMUButterworthFilter (Preset Thesis: low-pass 3rd order 5 Hz causal, or none)
       --> IMUOrientationFusion (VQF offline, VQF, Trust)
       --> IMUSkeleton (Mounting Thesis) port 1
   against IMUVirtualSubject(Task) port 2 (ground-truth joint angles).
@@ -125,10 +125,7 @@ def main():
         calibration.GyroscopeBias = 1  # AutoStill
         calibration.UpdatePipeline()
         butter = ns["IMUButterworthFilter"](Input=calibration)
-        butter.FilterType = 0  # low-pass
-        butter.Order = 3
-        butter.CutoffFrequency = 5.0
-        butter.Mode = 0  # causal
+        butter.Preset = 1  # Thesis: low-pass 3rd order 5 Hz causal on ACCEL, GYRO, MAGN
         for use_filter, fname in PREFILTER:
             fusion_input = butter if use_filter else calibration
             for method, mname in FUSION:

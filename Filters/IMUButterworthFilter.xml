@@ -16,8 +16,18 @@
         (backward). In ZeroPhase mode Order is the order of each pass: the effective order is
         2*Order, the phase is zero and the cutoff is the -6 dB point. The thesis's
         post-processing "4th-order zero-lag Butterworth, 1 Hz" is Order 2, ZeroPhase, 1 Hz
-        (2nd order run forward and backward, as usual in biomechanics); its incoming-data
-        filter is Order 3, Causal, 5 Hz (the defaults). Non-finite samples (lost samples)
+        (2nd order run forward and backward, as usual in biomechanics). Its incoming-data
+        filter, 3rd order, 5 Hz, causal on ACCEL, GYRO and MAGN, is Preset Thesis. The
+        default (Preset Default with the default properties) is a 3rd-order 15 Hz causal
+        low-pass on ACCEL and MAGN only. The gyroscope is not low-passed: the angular rate
+        of human motion reaches well above 5 Hz (real walking, the qmt recording: 36 % of the
+        shank and 75 % of the thigh gyroscopes' energy lies above 5 Hz) and fusion integrates
+        the rate, so what a low-pass removes there is rotation that really happened; in front
+        of fusion the thesis's filter bends that recording's walking right knee from -2 to
+        -23 degrees (-38 zero-phase). 15 Hz for ACCEL and MAGN keeps segment motion and
+        delays them against the gyroscope by 21 ms instead of 64 ms at 5 Hz: walking knee
+        and hip extremes stay within 2.4 degrees of the unfiltered ones (5 Hz: 6 degrees;
+        Benchmarks/bench_butterworth_gait.py). Non-finite samples (lost samples)
         split a channel into runs that are filtered separately; the gaps are kept. In
         ZeroPhase mode a run not longer than the padding is filtered with padlen = run
         length - 1. Other columns pass unchanged. Field data added: ButterworthFilter (what
@@ -47,10 +57,35 @@
           &lt;point&gt;_&lt;TYPE&gt;, e.g. the output of the Motion-BIDS reader.
         </Documentation>
       </InputProperty>
+      <IntVectorProperty name="Preset"
+                         command="SetPreset"
+                         number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Default"/>
+          <Entry value="1" text="Thesis (5 Hz on ACCEL, GYRO, MAGN)"/>
+        </EnumerationDomain>
+        <Documentation>
+          Default: the filter the properties below describe; their defaults are a
+          3rd-order 15 Hz causal low-pass on ACCEL and MAGN, leaving the gyroscope alone
+          (low-passing the angular rate removes rotation the body made and, through the
+          integration in fusion, bends orientations and joint angles). Thesis: the
+          thesis's (Hahn and Marr 2017) incoming-data filter, a 3rd-order 5 Hz causal
+          low-pass on ACCEL, GYRO and MAGN, whatever FilterType, Order, CutoffFrequency,
+          Mode, Types and SelectedArrays say (InitialState and SamplingFrequency still
+          apply); in pvpython Preset = 1 or 'Thesis (5 Hz on ACCEL, GYRO, MAGN)'.
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="FilterType"
                          command="SetFilterType"
                          number_of_elements="1"
                          default_values="0">
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="Preset"
+                                   value="0"/>
+        </Hints>
         <EnumerationDomain name="enum">
           <Entry value="0" text="LowPass"/>
           <Entry value="1" text="HighPass"/>
@@ -67,6 +102,12 @@
                          number_of_elements="1"
                          default_values="3">
         <IntRangeDomain name="range" min="1" max="8"/>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="Preset"
+                                   value="0"/>
+        </Hints>
         <Documentation>
           Design order N (1 to 8) of one pass; band-pass and band-stop filters have 2N
           poles. In ZeroPhase mode the filter is applied twice (effective order 2N):
@@ -76,17 +117,26 @@
       <DoubleVectorProperty name="CutoffFrequency"
                             command="SetCutoffFrequency"
                             number_of_elements="1"
-                            default_values="5.0">
+                            default_values="15.0">
         <DoubleRangeDomain name="range" min="0"/>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="Preset"
+                                   value="0"/>
+        </Hints>
         <Documentation>
           Cutoff frequency in Hz (-3 dB point of one pass), the lower band edge for
-          band-pass/band-stop. Must be above 0 and below half the sampling rate.
+          band-pass/band-stop. Must be above 0 and below half the sampling rate. Default
+          15 Hz: above the content of segment motion, low enough to take the impact peaks off
+          the accelerometer; lower it for sampling rates of 30 Hz or less. The thesis's 5 Hz
+          is Preset Thesis.
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="CutoffFrequency2"
                             command="SetCutoffFrequency2"
                             number_of_elements="1"
-                            default_values="10.0">
+                            default_values="20.0">
         <DoubleRangeDomain name="range" min="0"/>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator"
@@ -107,6 +157,12 @@
           <Entry value="0" text="Causal"/>
           <Entry value="1" text="ZeroPhase"/>
         </EnumerationDomain>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="Preset"
+                                   value="0"/>
+        </Hints>
         <Documentation>
           Causal: one forward pass (scipy sosfilt), usable on a live stream, with the
           filter's phase lag. ZeroPhase: forward and backward with odd edge padding
@@ -138,10 +194,18 @@
       <StringVectorProperty name="Types"
                             command="SetTypes"
                             number_of_elements="1"
-                            default_values="ACCEL GYRO MAGN">
+                            default_values="ACCEL MAGN">
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="Preset"
+                                   value="0"/>
+        </Hints>
         <Documentation>
           Signal types to filter when no array is selected below: every array named
           &lt;point&gt;_&lt;TYPE&gt; with TYPE in this list (separated by spaces or commas).
+          Default ACCEL MAGN: the gyroscope is not low-passed (add GYRO, or choose Preset
+          Thesis, for the thesis's filter on all three).
         </Documentation>
       </StringVectorProperty>
       <StringVectorProperty name="SelectedArrays"
@@ -158,6 +222,10 @@
         </ArrayListDomain>
         <Hints>
           <NoDefault/>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="Preset"
+                                   value="0"/>
         </Hints>
         <Documentation>
           Arrays to filter. When this list is not empty it replaces Types; the 'time'

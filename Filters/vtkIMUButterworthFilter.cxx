@@ -220,9 +220,33 @@ const char* vtkIMUButterworthFilter::GetSelectedArray(int i) const
     : nullptr;
 }
 
+vtkIMUButterworthFilter::Design vtkIMUButterworthFilter::ActiveDesign() const
+{
+  Design design{ this->FilterType, this->Order, this->CutoffFrequency, this->CutoffFrequency2,
+    this->Mode, this->Types, this->SelectedArrays };
+  if (this->Preset == PRESET_THESIS)
+  {
+    const imu::PrefilterSettings thesis = imu::thesisPrefilter();
+    design.FilterType = LOW_PASS; // thesis.band
+    design.Order = thesis.order;
+    design.CutoffFrequency = thesis.cutoffHz;
+    design.CutoffFrequency2 = thesis.cutoff2Hz;
+    design.Mode = thesis.mode == imu::FilterMode::ZeroPhase ? ZERO_PHASE : CAUSAL;
+    design.Types.clear();
+    for (const auto& type : thesis.types)
+    {
+      design.Types += (design.Types.empty() ? "" : " ") + type;
+    }
+    design.SelectedArrays.clear();
+  }
+  return design;
+}
+
 void vtkIMUButterworthFilter::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
+  os << indent << "Preset: "
+     << (this->Preset == PRESET_THESIS ? "Thesis (5 Hz on ACCEL, GYRO, MAGN)" : "Default") << "\n";
   os << indent << "FilterType: " << imu::filterBandName(Band(this->FilterType)) << "\n";
   os << indent << "Order: " << this->Order << "\n";
   os << indent << "CutoffFrequency: " << this->CutoffFrequency << " Hz\n";
@@ -301,11 +325,12 @@ int vtkIMUButterworthFilter::RequestData(
     }
   }
 
+  const Design design = this->ActiveDesign();
   imu::SosMatrix sos;
   try
   {
     sos = imu::butterworthSos(
-      this->Order, Band(this->FilterType), this->CutoffFrequency, this->CutoffFrequency2, fs);
+      design.Order, Band(design.FilterType), design.CutoffFrequency, design.CutoffFrequency2, fs);
   }
   catch (const std::invalid_argument& e)
   {
@@ -314,7 +339,7 @@ int vtkIMUButterworthFilter::RequestData(
   }
 
   // Which arrays.
-  const std::set<std::string> types = SplitWords(this->Types);
+  const std::set<std::string> types = SplitWords(design.Types);
   std::vector<std::string> names;
   vtkIdType columns = input->GetNumberOfColumns();
   for (vtkIdType c = 0; c < columns; ++c)
@@ -326,10 +351,10 @@ int vtkIMUButterworthFilter::RequestData(
       continue;
     }
     bool wanted = false;
-    if (!this->SelectedArrays.empty())
+    if (!design.SelectedArrays.empty())
     {
-      wanted = std::find(this->SelectedArrays.begin(), this->SelectedArrays.end(), name) !=
-        this->SelectedArrays.end();
+      wanted = std::find(design.SelectedArrays.begin(), design.SelectedArrays.end(), name) !=
+        design.SelectedArrays.end();
     }
     else
     {
@@ -347,7 +372,7 @@ int vtkIMUButterworthFilter::RequestData(
     }
     names.push_back(name);
   }
-  for (const auto& wantedName : this->SelectedArrays)
+  for (const auto& wantedName : design.SelectedArrays)
   {
     if (std::find(names.begin(), names.end(), wantedName) == names.end() &&
       wantedName != vtkIMUTableConversion::TimeColumnName() &&
@@ -365,14 +390,14 @@ int vtkIMUButterworthFilter::RequestData(
   }
 
   const imu::FilterMode mode =
-    this->Mode == ZERO_PHASE ? imu::FilterMode::ZeroPhase : imu::FilterMode::Causal;
+    design.Mode == ZERO_PHASE ? imu::FilterMode::ZeroPhase : imu::FilterMode::Causal;
   const imu::InitialState initial =
     this->InitialState == STEADY_STATE ? imu::InitialState::SteadyState : imu::InitialState::Zero;
   const std::size_t padding = imu::sosfiltfiltDefaultPadding(sos);
   if (live)
   {
     this->Internals->Sos = sos;
-    return this->RequestLive(input, output, fieldData, fs, rateSource, names);
+    return this->RequestLive(input, output, fieldData, fs, rateSource, names, design);
   }
 
   std::size_t done = 0;
@@ -489,13 +514,13 @@ int vtkIMUButterworthFilter::RequestData(
 
   std::ostringstream what;
   what.precision(10);
-  what << this->DesignText();
+  what << this->DesignText(design);
   what << ", sampling rate " << fs << " Hz (" << rateSource << "), " << sos.size()
        << " second-order sections; ";
   if (mode == imu::FilterMode::ZeroPhase)
   {
     what << "zero-phase forward-backward (scipy sosfiltfilt, odd padding of " << padding
-         << " samples; effective order " << 2 * this->Order << ", -6 dB at the cutoff)";
+         << " samples; effective order " << 2 * design.Order << ", -6 dB at the cutoff)";
   }
   else
   {
@@ -524,28 +549,33 @@ int vtkIMUButterworthFilter::RequestData(
   return 1;
 }
 
-std::string vtkIMUButterworthFilter::DesignText() const
+std::string vtkIMUButterworthFilter::DesignText(const Design& design) const
 {
   std::ostringstream what;
   what.precision(10);
-  what << imu::filterBandName(Band(this->FilterType)) << " Butterworth, order " << this->Order;
-  if (this->FilterType == BAND_PASS || this->FilterType == BAND_STOP)
+  if (this->Preset == PRESET_THESIS)
   {
-    what << ", band " << this->CutoffFrequency << " - " << this->CutoffFrequency2 << " Hz";
+    what << "preset Thesis (the thesis's incoming-data filter): ";
+  }
+  what << imu::filterBandName(Band(design.FilterType)) << " Butterworth, order " << design.Order;
+  if (design.FilterType == BAND_PASS || design.FilterType == BAND_STOP)
+  {
+    what << ", band " << design.CutoffFrequency << " - " << design.CutoffFrequency2 << " Hz";
   }
   else
   {
-    what << ", cutoff " << this->CutoffFrequency << " Hz";
+    what << ", cutoff " << design.CutoffFrequency << " Hz";
   }
   return what.str();
 }
 
 int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkFieldData* fieldData,
-  double fs, const std::string& rateSource, const std::vector<std::string>& names)
+  double fs, const std::string& rateSource, const std::vector<std::string>& names,
+  const Design& design)
 {
   vtkInternals& in = *this->Internals;
   const imu::stream::LiveWindow& window = in.Live.Window();
-  if (this->Mode == ZERO_PHASE && in.WarnedSession != window.sessionId)
+  if (design.Mode == ZERO_PHASE && in.WarnedSession != window.sessionId)
   {
     vtkWarningMacro(<< "Mode ZeroPhase needs the whole recording: on the live stream (session '"
                     << window.sessionId << "') the causal filter is used");
@@ -559,8 +589,8 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
   // column of each window does not reset the state for a last-digit change.
   std::ostringstream key;
   key.precision(12);
-  key << this->FilterType << "/" << this->Order << "/" << this->CutoffFrequency << "/"
-      << this->CutoffFrequency2 << "/" << this->InitialState << "/" << fs;
+  key << design.FilterType << "/" << design.Order << "/" << design.CutoffFrequency << "/"
+      << design.CutoffFrequency2 << "/" << this->InitialState << "/" << fs;
   for (const auto& name : names)
   {
     key
@@ -662,7 +692,7 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
 
   std::ostringstream what;
   what.precision(10);
-  what << this->DesignText();
+  what << this->DesignText(design);
   what << ", sampling rate " << fs << " Hz (" << rateSource << "), " << in.Sos.size()
        << " second-order sections; live stream (session '" << window.sessionId
        << "'): causal one pass (scipy sosfilt, "
@@ -673,7 +703,7 @@ int vtkIMUButterworthFilter::RequestLive(vtkTable* input, vtkTable* output, vtkF
   {
     what << "; state reset: " << plan.reason;
   }
-  if (this->Mode == ZERO_PHASE)
+  if (design.Mode == ZERO_PHASE)
   {
     what << "; ZeroPhase requested, causal used (live stream)";
   }

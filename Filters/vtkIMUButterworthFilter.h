@@ -13,8 +13,16 @@
  *
  * - FilterType: low-pass, high-pass, band-pass, band-stop; cutoffs in Hz
  *   (CutoffFrequency; CutoffFrequency2 is the upper band edge).
- * - Order: the design order N (1..8), default 3 (the thesis's incoming-data
- *   filter: 3rd order, 5 Hz, causal).
+ * - Preset: DEFAULT (the properties below apply; their defaults are a
+ *   3rd-order 15 Hz causal low-pass on ACCEL and MAGN, the gyroscope left
+ *   alone, imu::PrefilterSettings) or THESIS (the thesis's incoming-data filter: 3rd-order 5 Hz
+ *   causal low-pass on ACCEL, GYRO and MAGN, imu::thesisPrefilter(); it
+ *   overrides FilterType, Order, CutoffFrequency, Mode, Types and
+ *   SelectedArrays). Low-passing the gyroscope removes angular rate that
+ *   human motion has (see imu::PrefilterSettings and the README): on the
+ *   real qmt walking recording the thesis preset in front of fusion bends the
+ *   knee angles by tens of degrees.
+ * - Order: the design order N (1..8), default 3.
  * - Mode Causal: one forward pass (scipy's sosfilt), the live-friendly mode;
  *   InitialState chooses a zero start (sosfilt(sos, x)) or the steady state of
  *   the first sample (sosfilt(sos, x, zi=sosfilt_zi(sos) * x[0]), default:
@@ -26,7 +34,7 @@
  *   zero-lag, 1 Hz" post-processing filter is Order 2 in ZeroPhase mode
  *   (biomechanics convention: 2nd order run twice = 4th order).
  * - Arrays: SelectedArrays when not empty, else every numeric array whose
- *   name ends in `_<TYPE>` with TYPE in Types (default "ACCEL GYRO MAGN").
+ *   name ends in `_<TYPE>` with TYPE in Types (default "ACCEL MAGN").
  *   The `time` column is never filtered.
  * - Sampling rate: SamplingFrequency when > 0, else the field-data
  *   `SamplingFrequency`, else estimated from a uniform `time` column (error if
@@ -99,6 +107,23 @@ public:
     ZERO_STATE = 0,
     STEADY_STATE = 1
   };
+  enum Presets
+  {
+    PRESET_DEFAULT = 0, ///< the properties apply
+    PRESET_THESIS = 1   ///< 3rd-order 5 Hz causal low-pass on ACCEL, GYRO, MAGN
+  };
+
+  ///@{
+  /**
+   * PRESET_DEFAULT (default): the filter the properties describe.
+   * PRESET_THESIS: the thesis's incoming-data filter, 3rd-order 5 Hz causal
+   * low-pass on ACCEL, GYRO and MAGN (imu::thesisPrefilter()), whatever
+   * FilterType, Order, CutoffFrequency(2), Mode, Types and SelectedArrays say;
+   * InitialState and SamplingFrequency still apply.
+   */
+  vtkSetClampMacro(Preset, int, PRESET_DEFAULT, PRESET_THESIS);
+  vtkGetMacro(Preset, int);
+  ///@}
 
   ///@{
   /**
@@ -120,7 +145,9 @@ public:
   ///@{
   /**
    * Cutoff frequency in Hz (-3 dB point of one pass); the lower band edge for
-   * band-pass / band-stop. Default 5 Hz.
+   * band-pass / band-stop. Default 15 Hz (above the content of segment
+   * motion; the thesis's 5 Hz is PRESET_THESIS).  At a sampling rate of
+   * 30 Hz or less it must be lowered (the cutoff must lie below Nyquist).
    */
   vtkSetMacro(CutoffFrequency, double);
   vtkGetMacro(CutoffFrequency, double);
@@ -129,7 +156,7 @@ public:
   ///@{
   /**
    * Upper band edge in Hz for band-pass / band-stop (ignored otherwise).
-   * Default 10 Hz.
+   * Default 20 Hz.
    */
   vtkSetMacro(CutoffFrequency2, double);
   vtkGetMacro(CutoffFrequency2, double);
@@ -156,7 +183,8 @@ public:
   ///@{
   /**
    * Signal types to filter when SelectedArrays is empty, separated by spaces
-   * or commas. Default "ACCEL GYRO MAGN".
+   * or commas. Default "ACCEL MAGN": the gyroscope is not low-passed (the
+   * thesis's "ACCEL GYRO MAGN" is the PRESET_THESIS).
    */
   vtkSetStdStringFromCharMacro(Types);
   vtkGetCharFromStdStringMacro(Types);
@@ -188,23 +216,36 @@ protected:
   int RequestData(vtkInformation* request, vtkInformationVector** inputVector,
     vtkInformationVector* outputVector) override;
 
+  int Preset = PRESET_DEFAULT;
   int FilterType = LOW_PASS;
   int Order = 3;
-  double CutoffFrequency = 5.0;
-  double CutoffFrequency2 = 10.0;
+  double CutoffFrequency = 15.0;
+  double CutoffFrequency2 = 20.0;
   int Mode = CAUSAL;
   int InitialState = STEADY_STATE;
-  std::string Types = "ACCEL GYRO MAGN";
+  std::string Types = "ACCEL MAGN";
   std::vector<std::string> SelectedArrays;
   double SamplingFrequency = 0.0;
 
 private:
   vtkIMUButterworthFilter(const vtkIMUButterworthFilter&) = delete;
+  /// The filter in effect: the properties, or the preset's values.
+  struct Design
+  {
+    int FilterType;
+    int Order;
+    double CutoffFrequency;
+    double CutoffFrequency2;
+    int Mode;
+    std::string Types;
+    std::vector<std::string> SelectedArrays;
+  };
+  Design ActiveDesign() const;
   /// The live (incremental) path of RequestData; the state is in Internals.
   /// "LowPass Butterworth, order 2, cutoff 6 Hz": the design, for the field-data report.
-  std::string DesignText() const;
+  std::string DesignText(const Design& design) const;
   int RequestLive(vtkTable* input, vtkTable* output, vtkFieldData* fieldData, double fs,
-    const std::string& rateSource, const std::vector<std::string>& names);
+    const std::string& rateSource, const std::vector<std::string>& names, const Design& design);
   struct vtkInternals;
   vtkInternals* Internals;
   void operator=(const vtkIMUButterworthFilter&) = delete;

@@ -6,7 +6,9 @@ padding (zero-phase), on random signals of several lengths (incl. shorter than
 the padding, where scipy's padlen=len-1 is the reference), orders 1-8, several
 cutoffs and all four band types; NaN gaps (each finite run against scipy on
 that run alone), the array selection, the sampling-rate sources, errors naming
-the sampling rate, and the proxy. Errors are relative to the signal's max |x|;
+the sampling rate, the proxy: its default (3rd-order 15 Hz causal on ACCEL and
+MAGN) leaves GYRO bit for bit, and Preset Thesis is scipy's 3rd-order 5 Hz
+causal low-pass on ACCEL, GYRO and MAGN whatever the other properties say. Errors are relative to the signal's max |x|;
 the worst one is printed.
 """
 import math
@@ -82,10 +84,13 @@ def observe(obj):
     return ev
 
 
-def run(table, order, btype, f1, f2, mode, initial=1, **extra):
+def run(table, order, btype, f1, f2, mode, initial=1, types="ACCEL GYRO MAGN", **extra):
+    """The filter with the given design on `types` (None: the default Types)."""
     flt = imumocap.vtkIMUButterworthFilter()
     ev = observe(flt)
     flt.SetInputData(table)
+    if types is not None:
+        flt.SetTypes(types)
     flt.SetOrder(order)
     flt.SetFilterType(BTYPES.index(btype))
     flt.SetCutoffFrequency(f1)
@@ -256,10 +261,14 @@ sig = {"a_ACCEL": rng.standard_normal((n, 3)), "a_GYRO": rng.standard_normal((n,
        "a_MAGN": rng.standard_normal((n, 3)), "a_POS": rng.standard_normal((n, 3)),
        "a_JNTANG": rng.standard_normal((n, 1))}
 table = make_table(n, 100.0, sig)
+out, ev = run(table, 2, "lowpass", 5.0, 0.0, 1, types=None)
+changed = {k: not np.array_equal(column(out, k), sig[k]) for k in sig}
+chk.check(changed == {"a_ACCEL": True, "a_GYRO": False, "a_MAGN": True, "a_POS": False, "a_JNTANG": False},
+          "default Types filter ACCEL and MAGN only, GYRO left bit for bit: %s" % changed)
 out, ev = run(table, 2, "lowpass", 5.0, 0.0, 1)
 changed = {k: not np.array_equal(column(out, k), sig[k]) for k in sig}
 chk.check(changed == {"a_ACCEL": True, "a_GYRO": True, "a_MAGN": True, "a_POS": False, "a_JNTANG": False},
-          "default Types filter ACCEL GYRO MAGN only: %s" % changed)
+          "Types ACCEL GYRO MAGN filter those three only: %s" % changed)
 chk.check(np.array_equal(column(out, "time")[:, 0], np.arange(n) / 100.0), "time column unchanged")
 chk.check([out.GetColumnName(i) for i in range(out.GetNumberOfColumns())] ==
           [table.GetColumnName(i) for i in range(table.GetNumberOfColumns())], "column order kept")
@@ -268,6 +277,7 @@ flt.SetInputData(table)
 flt.AddSelectedArray("a_POS")
 flt.AddSelectedArray("a_JNTANG")
 flt.SetMode(1)
+flt.SetCutoffFrequency(5.0)
 flt.Update()
 o2 = flt.GetOutput()
 ref_sos = signal.butter(3, 5.0, fs=100.0, output="sos")
@@ -314,15 +324,64 @@ flt.SetInputData(irregular)
 flt.Update()
 chk.check(any("not uniformly sampled" in e for e in ev.errors), "irregular time column: %s" % ev.errors)
 
-# --- 6. the proxy ---------------------------------------------------------------
+# --- 6. the proxy: the default leaves GYRO alone, the thesis preset -----------
 n = 600
 x = rng.standard_normal((n, 3))
+acc = 9.81 + rng.standard_normal((n, 3))
+mag = 40.0 * rng.standard_normal((n, 3))
 tp = TrivialProducer()
-tp.GetClientSideObject().SetOutput(make_table(n, 148.0, {"hand_GYRO": x}))
+tp.GetClientSideObject().SetOutput(make_table(n, 148.0, {"hand_GYRO": x, "hand_ACCEL": acc, "hand_MAGN": mag}))
 proxy = IMUButterworthFilter(Input=tp)  # noqa: F821 (from the plugin)
-chk.check(proxy.Order == 3 and abs(proxy.CutoffFrequency - 5.0) < 1e-15 and proxy.Mode == "Causal"
-          and proxy.FilterType == "LowPass" and proxy.Types == "ACCEL GYRO MAGN" and proxy.InitialState == "SteadyState",
-          "proxy defaults: the thesis's 3rd order 5 Hz causal")
+chk.check(proxy.Preset == "Default" and proxy.Order == 3 and abs(proxy.CutoffFrequency - 15.0) < 1e-15
+          and proxy.Mode == "Causal" and proxy.FilterType == "LowPass" and proxy.Types == "ACCEL MAGN"
+          and proxy.InitialState == "SteadyState" and abs(proxy.CutoffFrequency2 - 20.0) < 1e-15,
+          "proxy defaults: 3rd order 15 Hz causal on ACCEL MAGN, preset Default")
+proxy.UpdatePipeline()
+out = proxy.GetClientSideObject().GetOutput()
+
+
+def causal_reference(v, fc, zi=True):
+    """scipy.signal's 3rd-order causal low-pass at fc (steady-state start by default)."""
+    s = signal.butter(3, fc, fs=148.0, output="sos")
+    return np.column_stack([signal.sosfilt(s, v[:, c], zi=signal.sosfilt_zi(s) * v[0, c])[0] if zi
+                            else signal.sosfilt(s, v[:, c]) for c in range(3)])
+
+
+def thesis_reference(v, zi=True):
+    return causal_reference(v, 5.0, zi)
+
+
+chk.check(np.array_equal(column(out, "hand_GYRO"), x), "default: GYRO passed bit for bit")
+e = max(rel(column(out, nm)[:, c], causal_reference(v, 15.0)[:, c], np.max(np.abs(v[:, c])))
+        for nm, v in (("hand_ACCEL", acc), ("hand_MAGN", mag)) for c in range(3))
+chk.check(e <= TOL, "default: ACCEL and MAGN as scipy sosfilt(butter(3, 15 Hz)): %g" % e)
+sos = signal.butter(3, 5.0, fs=148.0, output="sos")
+# The thesis preset overrides the design properties, whatever they say.
+proxy.Preset = "Thesis (5 Hz on ACCEL, GYRO, MAGN)"
+proxy.Order = 6
+proxy.CutoffFrequency = 20.0
+proxy.Mode = "ZeroPhase"
+proxy.Types = "MAGN"
+proxy.UpdatePipeline()
+out = proxy.GetClientSideObject().GetOutput()
+e = max(rel(column(out, nm)[:, c], thesis_reference(v)[:, c], np.max(np.abs(v[:, c])))
+        for nm, v in (("hand_GYRO", x), ("hand_ACCEL", acc), ("hand_MAGN", mag)) for c in range(3))
+worst["causal"] = max(worst["causal"], e)
+what = out.GetFieldData().GetAbstractArray("ButterworthFilter").GetValue(0)
+chk.check(e <= TOL and "preset Thesis" in what and "hand_GYRO" in what,
+          "preset Thesis = scipy's 3rd-order 5 Hz causal low-pass on GYRO, ACCEL, MAGN: %g (%s)" % (e, what))
+chk.check(np.allclose(vtk_to_numpy(out.GetFieldData().GetArray("ButterworthSOS")).reshape(-1, 6), sos,
+                      rtol=1e-13, atol=1e-15), "preset Thesis: the sections of butter(3, 5 Hz, fs=148)")
+proxy.InitialState = "Zero"
+proxy.UpdatePipeline()
+out = proxy.GetClientSideObject().GetOutput()
+e = max(rel(column(out, "hand_GYRO")[:, c], thesis_reference(x, zi=False)[:, c], np.max(np.abs(x[:, c])))
+        for c in range(3))
+chk.check(e <= TOL, "preset Thesis with InitialState Zero = sosfilt(sos, x): %g" % e)
+# Back to the properties.
+proxy.Preset = "Default"
+proxy.InitialState = "SteadyState"
+proxy.Types = "GYRO"
 proxy.Order = 2
 proxy.CutoffFrequency = 1.0
 proxy.Mode = "ZeroPhase"
@@ -331,7 +390,8 @@ out = proxy.GetClientSideObject().GetOutput()
 sos = signal.butter(2, 1.0, fs=148.0, output="sos")
 e = max(rel(column(out, "hand_GYRO")[:, c], signal.sosfiltfilt(sos, x[:, c]), np.max(np.abs(x[:, c]))) for c in range(3))
 worst["zerophase"] = max(worst["zerophase"], e)
-chk.check(e <= TOL, "proxy ZeroPhase N=2 1 Hz against sosfiltfilt: %g" % e)
+chk.check(e <= TOL and np.array_equal(column(out, "hand_ACCEL"), acc),
+          "proxy Types GYRO, ZeroPhase N=2 1 Hz against sosfiltfilt, ACCEL untouched: %g" % e)
 
 print("worst relative errors against scipy: " + ", ".join("%s %.3g" % kv for kv in worst.items()))
 chk.done()

@@ -54,6 +54,15 @@ POINTS = ["pelvis", "upper_leg_left"]
 rng = np.random.default_rng(6)
 
 
+def butterworth():
+    """The filter on every signal type at 5 Hz: these checks follow GYRO too,
+    which the default (Types ACCEL MAGN, 15 Hz) leaves alone."""
+    f = imumocap.vtkIMUButterworthFilter()
+    f.SetTypes("ACCEL GYRO MAGN")
+    f.SetCutoffFrequency(5.0)
+    return f
+
+
 def make_session(n, seed):
     """Two sensors turning about fixed axes by angle(t): the body rate is
     angle'(t) * axis exactly, the accelerometer reads gravity plus a linear
@@ -197,13 +206,13 @@ N = 6000
 t, data = make_session(N, 1)
 sos = signal.butter(3, 5.0, btype="lowpass", fs=FS, output="sos")
 reference = {name: np.column_stack([scipy_causal(sos, v[:, k]) for k in range(3)]) for name, v in data.items()}
-batch_flt = imumocap.vtkIMUButterworthFilter()
+batch_flt = butterworth()
 batch_out = run(batch_flt, table(t, data, 0, N))
 chk.check(fd_string(batch_out, "LiveProcessedSamples") is None, "recorded table: no LiveProcessedSamples")
 batch = {name: column(batch_out, name).copy() for name in data}
 chk.check(all(max_diff(batch[n], reference[n]) <= 1e-12 for n in data), "batch run equals scipy")
 
-flt = imumocap.vtkIMUButterworthFilter()
+flt = butterworth()
 ev = Events(flt)
 worst_scipy = worst_batch = 0.0
 counts_ok = True
@@ -260,7 +269,7 @@ flt.SetCutoffFrequency(5.0)
 for field, value in (("LiveFirstSample", "12x"), ("LiveSessionSamples", ""), ("LiveSessionId", "")):
     bad = table(t, data, 100, 200, "bw-3")
     field_string(bad.GetFieldData(), field, value)  # replaces the good one
-    bad_flt = imumocap.vtkIMUButterworthFilter()
+    bad_flt = butterworth()
     bev = Events(bad_flt)
     out = run(bad_flt, bad)
     chk.check(any(field in e for e in bev.errors) and out.GetNumberOfRows() == 0,
@@ -269,7 +278,7 @@ for field, value in (("LiveFirstSample", "12x"), ("LiveSessionSamples", ""), ("L
 # Flagged live but without window fields: filtered as a whole, no state.
 flagged = table(t, data, 0, 700)
 field_string(flagged.GetFieldData(), "LiveStream", "1")
-out = run(imumocap.vtkIMUButterworthFilter(), flagged)
+out = run(butterworth(), flagged)
 chk.check(processed(out) == -1 and max_diff(column(out, "pelvis_ACCEL"), reference["pelvis_ACCEL"][:700]) <= 1e-12,
           "LiveStream without window fields: filtered as a whole")
 
@@ -431,7 +440,7 @@ chk.check(processed(a2) == 400 and fd_string(a2, "LiveFinalSamples") == "400" an
           max_diff(column(a2, "hip_left_JNTANG"), hip_ref) <= 1e-12 and np.isfinite(hip_ref).mean() > 0.99,
           "then every row, equal to the batch pipeline (processed %d)" % processed(a2))
 # The Butterworth filter honours the bound too: rows after it NaN, filtered next time.
-bwf = imumocap.vtkIMUButterworthFilter()
+bwf = butterworth()
 held = table(tq, dq, 0, 300, "bw-held")
 field_string(held.GetFieldData(), "LiveFinalSamples", "250")
 out = run(bwf, held)
@@ -456,7 +465,7 @@ last_counts = {}
 for seconds in (10, 100, 1000):
     n = int(seconds * FS)
     t, data = make_session(n, 3)
-    bw = imumocap.vtkIMUButterworthFilter()
+    bw = butterworth()
     fu = imumocap.vtkIMUOrientationFusion()
     fu.SetMethod(1)
     fu.SetInputConnection(bw.GetOutputPort())

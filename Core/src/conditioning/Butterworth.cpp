@@ -941,4 +941,15 @@ GapSummary filterWithGaps(const SosMatrix& sos, FilterMode mode, InitialState in
   return summary;
 }
 
+PrefilterSettings thesisPrefilter()
+{
+  PrefilterSettings thesis;
+  thesis.band = FilterBand::LowPass;
+  thesis.order = 3;
+  thesis.cutoffHz = 5.0;
+  thesis.mode = FilterMode::Causal;
+  thesis.types = { "ACCEL", "GYRO", "MAGN" };
+  return thesis;
+}
+
 } // namespace imu

@@ -404,3 +404,32 @@ TEST(Butterworth, BadParametersAreErrorsNamingTheSamplingRate)
   EXPECT_NO_THROW(imu::sosfiltfilt(sos, x.data(), y.data(), x.size(), 14));
   EXPECT_THROW(imu::sosfiltfilt(sos, x.data(), y.data(), 0, 0), std::invalid_argument);
 }
+
+TEST(Butterworth, DefaultPrefilterLeavesTheGyroscopeAndTheThesisPresetFiltersIt)
+{
+  // Issue 13: the default prefilter must not low-pass the angular rate; the
+  // thesis's incoming-data filter stays available as imu::thesisPrefilter().
+  const imu::PrefilterSettings def;
+  EXPECT_EQ(def.types, (std::vector<std::string>{ "ACCEL", "MAGN" }));
+  EXPECT_EQ(def.band, imu::FilterBand::LowPass);
+  EXPECT_EQ(def.order, 3);
+  EXPECT_DOUBLE_EQ(def.cutoffHz, 15.0);
+  EXPECT_EQ(def.mode, imu::FilterMode::Causal);
+  const imu::PrefilterSettings thesis = imu::thesisPrefilter();
+  EXPECT_EQ(thesis.types, (std::vector<std::string>{ "ACCEL", "GYRO", "MAGN" }));
+  EXPECT_EQ(thesis.band, imu::FilterBand::LowPass);
+  EXPECT_EQ(thesis.order, 3);
+  EXPECT_DOUBLE_EQ(thesis.cutoffHz, 5.0);
+  EXPECT_EQ(thesis.mode, imu::FilterMode::Causal);
+  // Its design at 100 Hz: the analytic 3rd-order Butterworth magnitude
+  // 1 / sqrt(1 + (tan(pi f / fs) / tan(pi fc / fs))^6) (bilinear transform).
+  const auto sos =
+    imu::butterworthSos(thesis.order, thesis.band, thesis.cutoffHz, thesis.cutoff2Hz, 100.0);
+  for (const double f : { 1.0, 5.0, 10.0, 20.0 })
+  {
+    const double r = std::tan(M_PI * f / 100.0) / std::tan(M_PI * 5.0 / 100.0);
+    EXPECT_NEAR(std::abs(imu::sosFrequencyResponse(sos, f, 100.0)),
+      1.0 / std::sqrt(1.0 + std::pow(r, 6)), 1e-12)
+      << f << " Hz";
+  }
+}

@@ -213,6 +213,46 @@ GapSummary filterWithGaps(const SosMatrix& sos, FilterMode mode, InitialState in
   const double* in, double* out, std::size_t n, std::size_t inStride = 1,
   std::size_t outStride = 1);
 
+/**
+ * A prefilter of a session's signal arrays: the design and the signal types
+ * (`<point>_<TYPE>`) it applies to.
+ *
+ * The default (`PrefilterSettings{}`) is a 3rd-order 15 Hz causal low-pass on
+ * ACCEL and MAGN only: the gyroscope is left alone. Fusion integrates the
+ * angular rate, which is itself a low-pass (1/s) of its noise, while the rate
+ * of human motion reaches well above 5 Hz (the real qmt recording, walking:
+ * 36 % of the shank and 75 % of the thigh gyroscopes' energy above 5 Hz, peaks
+ * of 27 rad/s at heel strike); a low-pass there removes rotation the sensors
+ * really made, and because rotations about changing axes do not commute
+ * (coning) what it removes does not average out but turns into orientation
+ * error (the recording's right knee at -23 deg causal, -38 deg zero-phase,
+ * instead of -2 deg unfiltered; Benchmarks/bench_butterworth_gait.py). The
+ * accelerometer and magnetometer give fusion a reference that it low-passes
+ * itself; a causal prefilter delays them against the unfiltered gyroscope by
+ * its group delay, 2 / (2 pi fc) at low frequencies for order 3: 64 ms at
+ * 5 Hz, 21 ms at 15 Hz. 15 Hz keeps the content of segment motion (gait
+ * kinematics below about 10 Hz) and still removes the impact peaks (20-30 %
+ * of the leg accelerometers' energy in walking lies above 15 Hz); measured,
+ * walking knee and hip extremes within 2.4 deg of the unfiltered ones
+ * (5 Hz: 6 deg). A sampling rate of 30 Hz or less needs a lower cutoff.
+ */
+struct PrefilterSettings
+{
+  FilterBand band = FilterBand::LowPass;
+  int order = 3;
+  double cutoffHz = 15.0;
+  double cutoff2Hz = 20.0; ///< upper band edge (band-pass / band-stop only)
+  FilterMode mode = FilterMode::Causal;
+  std::vector<std::string> types{ "ACCEL", "MAGN" };
+};
+
+/**
+ * The thesis's filter on incoming data (Hahn & Marr 2017): 3rd-order 5 Hz
+ * causal Butterworth low-pass on ACCEL, GYRO and MAGN, i.e. scipy's
+ * sosfilt(butter(3, 5, fs=fs, output='sos'), x) on every channel.
+ */
+PrefilterSettings thesisPrefilter();
+
 } // namespace imu
 
 #endif
