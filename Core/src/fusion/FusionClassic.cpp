@@ -141,6 +141,10 @@ void checkMahony(const MahonyParams& p)
   {
     throw std::invalid_argument("Mahony: Kp and Ki must be >= 0");
   }
+  if (!(p.biasClip > 0.0))
+  {
+    throw std::invalid_argument("Mahony: the bias clip must be > 0 rad/s");
+  }
 }
 
 /// Madgwick over already validated samples, continuing `state`.
@@ -189,19 +193,23 @@ void mahonyChunk(const Samples& s, const MahonyParams& p, ClassicLoopState& stat
       Eigen::Vector3d e = Eigen::Vector3d::Zero();
       const double an = a.norm();
       const Eigen::Quaterniond qc = q.conjugate();
+      const Eigen::Vector3d up = qc * Eigen::Vector3d::UnitZ(); // estimated vertical, sensor axes
       if (an > 0.0)
       {
-        e += (a / an).cross(qc * Eigen::Vector3d::UnitZ());
+        e += (a / an).cross(up);
       }
       Eigen::Vector3d mUnit;
       double bn = 0.0, bu = 0.0;
       if (s.mag && referenceField(q, m, mUnit, bn, bu))
       {
-        e += mUnit.cross(qc * Eigen::Vector3d(0.0, bn, bu));
+        // Heading only: the part of the field's correction about the vertical.
+        const Eigen::Vector3d em = mUnit.cross(qc * Eigen::Vector3d(0.0, bn, bu));
+        e += em.dot(up) * up;
       }
       if (p.ki > 0.0)
       {
-        bias -= p.ki * dt * e; // b' = -Ki w_mes
+        bias -= p.ki * dt * e; // b' = -Ki w_mes, clipped per axis (anti-windup)
+        bias = bias.cwiseMin(p.biasClip).cwiseMax(-p.biasClip);
       }
       const Eigen::Vector3d omega = w - bias + p.kp * e;
       q = (q * quatFromRotationVector(dt * omega)).normalized();

@@ -23,9 +23,24 @@
 // the explicit complementary filter with bias correction, in quaternion form).
 // With the measured directions v1 = a/|a| (and v2 = m/|m|) and the estimated
 // ones v1^ = R^T (0, 0, 1) (and v2^ = R^T (0, b_n, b_u), b as for Madgwick):
-//   w_mes = sum_i v_i x v_i^,   b' = -Ki w_mes,
+//   w_mes = v1 x v1^ + P_up (v2 x v2^),   b' = -Ki w_mes,  |b_i| <= biasClip,
 //   q' = 1/2 q (x) (0, w - b + Kp w_mes),
 // Kp in rad/s, Ki in rad/s^2; b (the gyroscope-bias estimate) starts at 0.
+// Two departures from the paper's filter, both against its divergence on real
+// data (issue 13; BROAD trials 16 fast translation and 30 stationary magnet,
+// where the filter with Kp 1, Ki 0.3 reached 63 and 107 deg RMSE):
+// - the integral is clipped per axis to +-biasClip (anti-windup; default
+//   2 deg/s, VQF's bound for a MEMS gyroscope's bias). The paper's b' = -Ki
+//   w_mes integrates every persistent error, and on real data the persistent
+//   errors are mostly not bias: seconds of 2-6 g linear acceleration, a
+//   magnet. Unbounded, the "bias" reached 0.27 rad/s (15 deg/s) on trial 16
+//   and 1.8 rad/s (104 deg/s) on trial 30, and the filter then integrated it as
+//   if it were rotation;
+// - the magnetometer term is projected onto the estimated vertical
+//   (P_up x = (x . up^) up^, up^ = R^T (0, 0, 1)): the field corrects the
+//   heading only. v2 x v2^ is perpendicular to both directions, not to the
+//   vertical, so with the local dip (60-70 deg) a heading error or a disturbed
+//   field also tilted the inclination against the accelerometer.
 //
 // Both: first sample (and after a gap longer than kRestartGap) from
 // initialOrientation() unless an initial orientation is given; lost samples
@@ -55,11 +70,13 @@ struct MadgwickParams
 
 struct MahonyParams
 {
-  /// rad/s, proportional gain. With the default Ki the error loop
-  /// e'' + Kp e' + Ki e = 0 has natural frequency sqrt(Ki) = 0.55 rad/s and
-  /// damping Kp / (2 sqrt(Ki)) = 0.91 (no slow overdamped bias pole).
+  /// rad/s, proportional gain. The defaults (Kp, Ki) are chosen by
+  /// leave-one-out over the 8 BROAD trials (Benchmarks/broad_loo.py).
   double kp = 1.0;
   double ki = 0.3; ///< rad/s^2, integral (gyroscope-bias) gain; 0 disables it
+  /// rad/s, the largest gyroscope-bias estimate per axis (anti-windup of the
+  /// integral term); default 2 deg/s. Must be > 0; infinity: unbounded (the paper).
+  double biasClip = 2.0 * 3.14159265358979323846 / 180.0;
   /// Start orientation (w, x, y, z); NaN (the default): from the first sample.
   std::array<double, 4> initial = { NAN, NAN, NAN, NAN };
 };
