@@ -16,6 +16,11 @@ caches them in <build>/broad-bids):
     build/Core/libimu_base.a -o /tmp/broad_eval
   python3 Benchmarks/broad_loo.py /tmp/broad_eval build/broad-bids vqf magDipTh=5,6,7,8,10,12,15
   python3 Benchmarks/broad_loo.py /tmp/broad_eval build/broad-bids mahony kp=0.1,0.3,0.7,1 ki=0,0.003,0.03
+
+Instead of a product grid, an explicit list of parameter sets (e.g. those that a
+second criterion allows, such as not being worse on the virtual subject,
+Benchmarks/mahony_virtual_subject.cpp):
+  python3 Benchmarks/broad_loo.py /tmp/broad_eval build/broad-bids mahony "kp,ki=0.5,0.3;0.7,0.1;0.7,0.3"
 """
 import itertools
 import subprocess
@@ -46,12 +51,19 @@ def main(argv):
         return 2
     tool, bids, method = argv[1:4]
     grid = []
+    combos = None
     for kv in argv[4:]:
         key, values = kv.split("=", 1)
+        if "," in key:  # an explicit list of sets: "k1,k2=v1,v2;v1,v2"
+            keys = key.split(",")
+            combos = [tuple(float(v) for v in c.split(",")) for c in values.split(";")]
+            break
         grid.append((key, [float(v) for v in values.split(",")]))
-    keys = [k for k, _ in grid]
+    if combos is None:
+        keys = [k for k, _ in grid]
+        combos = list(itertools.product(*[v for _, v in grid]))
     results = {}
-    for combo in itertools.product(*[v for _, v in grid]):
+    for combo in combos:
         results[combo] = evaluate(tool, bids, method, zip(keys, combo))
     trials = sorted(next(iter(results.values())))
     print("command: python3 " + " ".join(argv))

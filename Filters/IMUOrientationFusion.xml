@@ -18,7 +18,8 @@
         equation (1), 1 - 1/(1 + |1 - |a|/g|)^20. Madgwick (2010): gradient-descent
         correction of the gyroscope integral with gain beta. Mahony (2008): the explicit
         complementary filter, a proportional-integral correction (Kp, Ki) that also
-        estimates the gyroscope bias. VQF (after Laidig and Seel, Information Fusion 2023):
+        estimates the gyroscope bias (clipped to 2 deg/s per axis), the magnetometer
+        correcting the heading only. VQF (after Laidig and Seel, Information Fusion 2023):
         gyroscope strapdown in an almost-inertial frame, low-passed accelerometer
         inclination correction, separate magnetometer heading correction with
         magnetic-disturbance rejection, rest detection and gyroscope-bias estimation;
@@ -98,11 +99,14 @@
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MahonyKp" command="SetMahonyKp" number_of_elements="1"
-                            default_values="1.0">
+                            default_values="0.7">
         <DoubleRangeDomain name="range" min="0" max="100"/>
         <Documentation>
           Mahony's proportional gain Kp (rad/s) of the correction towards the measured
-          gravity (and field) directions.
+          gravity direction and (about the vertical only) the field direction. Default 0.7
+          with Ki 0.3: the best pair over the 8 BROAD trials (9.35 degrees mean, 10.41 by
+          leave-one-out) among those not worse on the virtual subject than the former
+          defaults.
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MahonyKi" command="SetMahonyKi" number_of_elements="1"
@@ -110,7 +114,9 @@
         <DoubleRangeDomain name="range" min="0" max="100"/>
         <Documentation>
           Mahony's integral gain Ki (rad/s^2): the rate of the gyroscope-bias estimate; 0
-          disables it.
+          disables it. The estimate is clipped to 2 deg/s per axis (anti-windup: without
+          the clip, seconds of linear acceleration or a magnet wound it up to tens of deg/s
+          and the filter diverged).
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="VQFTauAcc" command="SetVQFTauAcc" number_of_elements="1"

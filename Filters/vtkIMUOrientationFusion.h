@@ -106,7 +106,7 @@ public:
   ///@}
 
   ///@{
-  /// Mahony's proportional gain Kp (rad/s). Default 1.
+  /// Mahony's proportional gain Kp (rad/s). Default 0.7 (imu::fusion::MahonyParams).
   vtkSetClampMacro(MahonyKp, double, 0.0, 1000.0);
   vtkGetMacro(MahonyKp, double);
   ///@}
@@ -160,7 +160,7 @@ protected:
   bool UseMagnetometer = true;
   double GyroFullScale = 2000.0;
   double MadgwickBeta = 0.12;
-  double MahonyKp = 1.0;
+  double MahonyKp = 0.7;
   double MahonyKi = 0.3;
   double VQFTauAcc = 3.0;
   double VQFTauMag = 9.0;

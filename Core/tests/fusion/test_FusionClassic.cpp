@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -225,6 +226,84 @@ TEST(FusionClassic, MahonySteadyStateUnderBias)
   EXPECT_LT(inclinationDeg(qAt(q, n - 1), Eigen::Quaterniond::Identity()), 1e-3);
 }
 
+TEST(FusionClassic, MahonyBiasEstimateIsClipped)
+{
+  // A bias beyond the clip (3 deg/s > 2 deg/s): the integral stops at the clip
+  // and the proportional term carries the rest, so the tilt settles at the
+  // analytic asin((b - clip) / Kp) instead of 0 (an unbounded integral would
+  // have learnt all of b) - the anti-windup that keeps a persistent error that
+  // is not bias (linear acceleration, a magnet) from being integrated as rotation.
+  const double b = 3.0 * kDeg;
+  const Columns c = still(Eigen::Quaterniond::Identity(), 120.0, 100.0, Eigen::Vector3d(b, 0, 0));
+  const std::size_t n = c.t.size();
+  std::vector<double> q(4 * n);
+  MahonyParams p;
+  p.kp = 0.5;
+  p.ki = 0.3;
+  runMahony(c.samples(false), p, q.data());
+  EXPECT_NEAR(inclinationDeg(qAt(q, n - 1), Eigen::Quaterniond::Identity()),
+    std::asin((b - p.biasClip) / p.kp) / kDeg, 1e-3);
+  p.biasClip = std::numeric_limits<double>::infinity();
+  runMahony(c.samples(false), p, q.data());
+  EXPECT_LT(inclinationDeg(qAt(q, n - 1), Eigen::Quaterniond::Identity()), 1e-3);
+  p.biasClip = 0.0;
+  EXPECT_THROW(runMahony(c.samples(false), p, q.data()), std::invalid_argument);
+}
+
+TEST(FusionClassic, MahonyMagneticDisturbanceLeavesTheInclination)
+{
+  // Issue 13: a local magnet (60 uT east, within 0.6 m of a point in front of the
+  // chest at 1.2 m) while the virtual subject abducts its arms: the arm sensors
+  // pass in and out of the disturbed field. With the paper's full-vector field
+  // term and an unbounded integral the defaults tilted the inclination (the
+  // worst sensor's inclination RMSE 8.9 deg, all sensors 3.8 deg, seeds 1 and 2);
+  // with the heading-only field term and the clipped integral 3.4 and 1.6 deg,
+  // as without the disturbance (1.6 deg).
+  for (unsigned seed : { 1u, 2u })
+  {
+    sim::Options o;
+    o.task = sim::Task::ShoulderAbduction;
+    o.repetitions = 5;
+    o.seed = seed;
+    o.headingDeg = 25.0;
+    o.errors.magHardIronStd = 0.0;
+    o.errors.magSoftIronStd = 0.0;
+    o.magnetic.disturbance = Eigen::Vector3d(60.0, 0.0, 0.0);
+    o.magnetic.disturbanceRadius = 0.6;
+    o.magnetic.disturbanceCentre = Eigen::Vector3d(0.3, 0.0, 1.2);
+    const sim::Result r = sim::simulate(o);
+    double sum = 0.0, worst = 0.0;
+    std::size_t count = 0;
+    for (const auto& tr : r.truth)
+    {
+      Columns c;
+      c.t = r.imu.time;
+      c.gyr = r.imu.find(tr.point + "_GYRO")->values;
+      c.acc = r.imu.find(tr.point + "_ACCEL")->values;
+      c.mag = r.imu.find(tr.point + "_MAGN")->values;
+      const std::vector<double>& truth = r.orientation.find(tr.point + "_ORNT")->values;
+      const std::size_t n = c.t.size();
+      std::vector<double> q(4 * n);
+      runMahony(c.samples(true), MahonyParams(), q.data());
+      double own = 0.0;
+      for (std::size_t k = 0; k < n; ++k)
+      {
+        const double e = inclinationDeg(qAt(q, k), qAt(truth, k));
+        own += e * e;
+      }
+      sum += own;
+      count += n;
+      worst = std::max(worst, std::sqrt(own / n));
+    }
+    const double rms = std::sqrt(sum / count);
+    std::printf(
+      "seed %u, magnet near the arms: Mahony inclination RMSE %.2f deg, worst sensor %.2f\n", seed,
+      rms, worst);
+    EXPECT_LT(rms, 2.2);
+    EXPECT_LT(worst, 5.0);
+  }
+}
+
 TEST(FusionClassic, UnevenTimeStampsUseActualDt)
 {
   // Gains 0: Mahony is the exact exponential strapdown of the rate, so a
@@ -352,7 +431,8 @@ TEST(FusionClassic, VirtualSubjectAccuracy)
     const double rmsMadgwick = std::sqrt(sum[0] / count), rmsMahony = std::sqrt(sum[1] / count);
     std::printf("virtual subject, %s: Madgwick RMSE %.2f deg, Mahony %.2f deg%s\n",
       withMag ? "9D" : "6D", rmsMadgwick, rmsMahony, withMag ? "" : " (inclination)");
-    // Measured: 9D Madgwick 1.87, Mahony 2.51; 6D 1.81, 1.89 (virtual subject of 4f018aa).
+    // Measured: 9D Madgwick 1.87, Mahony 2.51; 6D 1.81, 1.89 (virtual subject of 4f018aa);
+    // Mahony with the heading-only field term, the clipped integral and Kp 0.7: 2.17, 1.62.
     EXPECT_LT(rmsMadgwick, 2.3);
     EXPECT_LT(rmsMahony, withMag ? 3.0 : 2.35);
   }

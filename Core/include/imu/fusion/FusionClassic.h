@@ -70,9 +70,17 @@ struct MadgwickParams
 
 struct MahonyParams
 {
-  /// rad/s, proportional gain. The defaults (Kp, Ki) are chosen by
-  /// leave-one-out over the 8 BROAD trials (Benchmarks/broad_loo.py).
-  double kp = 1.0;
+  /// rad/s, proportional gain. The defaults (Kp 0.7, Ki 0.3) are the best
+  /// over the 8 BROAD trials (Benchmarks/broad_loo.py; mean 9.35 deg, 10.41
+  /// by leave-one-out) among the gains not worse than the former defaults
+  /// (Kp 1, Ki 0.3) on the virtual subject, whose gyroscopes have a bias of
+  /// 0.5 deg/s per axis (Benchmarks/mahony_virtual_subject.cpp: 9D 2.10 deg,
+  /// 6D inclination 1.45 deg over 3 seeds x tasks A, B, C). The best on BROAD
+  /// alone, Kp 0.7 Ki 0.003 (7.67 deg, 8.07 by leave-one-out), is 3.51 deg on
+  /// the virtual subject: too little integral for its bias. The error loop
+  /// e'' + Kp e' + Ki e = 0 has natural frequency sqrt(Ki) = 0.55 rad/s and
+  /// damping Kp / (2 sqrt(Ki)) = 0.64.
+  double kp = 0.7;
   double ki = 0.3; ///< rad/s^2, integral (gyroscope-bias) gain; 0 disables it
   /// rad/s, the largest gyroscope-bias estimate per axis (anti-windup of the
   /// integral term); default 2 deg/s. Must be > 0; infinity: unbounded (the paper).
