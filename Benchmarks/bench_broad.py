@@ -111,6 +111,10 @@ def main():
         reader = ns["MotionBIDSReader"](FileName=imu_path)
         reader.UpdatePipeline()
         fusion = ns["IMUOrientationFusion"](Input=reader)
+        # Every method with its magnetometer, as the published figures: the automatic
+        # check would fuse trial 33 (a magnet on the sensor, |m| spread 18 %) 6D, with a
+        # heading of its own that the optical reference does not share.
+        fusion.MagnetometerUse = "Always"
         labels = method_labels(fusion)
         for method in METHODS:
             fusion.Method = labels[method]

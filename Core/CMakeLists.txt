@@ -35,7 +35,7 @@ imu_stage(conditioning
   DEPENDS imu_base)
 imu_stage(fusion
   SOURCES src/fusion/Fusion.cpp src/fusion/FusionClassic.cpp src/fusion/FusionTrust.cpp src/fusion/FusionVQF.cpp
-          src/fusion/FusionVQFOffline.cpp src/fusion/OrientationStream.cpp
+          src/fusion/FusionVQFOffline.cpp src/fusion/MagnetometerCheck.cpp src/fusion/OrientationStream.cpp
   DEPENDS imu_conditioning)
 imu_stage(body
   SOURCES src/body/BodyModel.cpp src/body/BodyRotation.cpp src/body/KneeAxis.cpp src/body/Skeleton.cpp

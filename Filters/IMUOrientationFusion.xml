@@ -79,9 +79,69 @@
         <Documentation>
           Use &lt;point&gt;_MAGN where the table has it (9D: heading from the magnetometer,
           earth frame East-North-Up). Off, or for points without MAGN: 6D (z up, heading
-          from the gyroscope only, starting at 0).
+          from the gyroscope only, starting at 0). MagnetometerUse decides per sensor.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="MagnetometerUse" command="SetMagnetometerUse" number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Automatic"/>
+          <Entry value="1" text="Always"/>
+          <Entry value="2" text="Never"/>
+        </EnumerationDomain>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="UseMagnetometer" value="1"/>
+        </Hints>
+        <Documentation>
+          Which sensors' magnetometers are fused (with UseMagnetometer on). Automatic: per
+          sensor from the recorded trial, only where the field is the earth's: its magnitude
+          is steady (relative spread at most MagnetometerMaxNormSpread), its dip (the angle
+          between the field and the horizontal plane, gravity from the accelerometer over the
+          still-ish samples) is steady (spread at most MagnetometerMaxDipSpread) and agrees
+          with the other sensors' (within MagnetometerMaxDipDeviation of their median); a
+          sensor near steel or a magnet, or with an uncalibrated hard iron, fails and is fused
+          6D, and one warning names it. On a live stream the check needs the whole trial:
+          Automatic fuses every magnetometer there. Always: every magnetometer. Never: none
+          (6D). The field data MagnetometerUse (point, decision) gives per sensor whether it
+          was used, with the figures, and why not.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="MagnetometerMaxNormSpread" command="SetMagnetometerMaxNormSpread"
+                            number_of_elements="1" default_values="0.04"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.001" max="1"/>
+        <Documentation>
+          Automatic magnetometer use: the largest relative spread of the field magnitude over
+          the trial, (P95 - P5) / 3.29 / median (the standard deviation for normal values).
+          0.04: calibrated sensors in the earth's field give 0.7 % (virtual subject) to 2.3 %
+          (the real BROAD trials without a magnet); a foot moving over a disturbed floor 7.5 %,
+          a magnet on the sensor 18 %.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagnetometerMaxDipSpread" command="SetMagnetometerMaxDipSpread"
+                            number_of_elements="1" default_values="3.0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.01" max="90"/>
+        <Documentation>
+          Automatic magnetometer use: the largest spread (degrees, (P95 - P5) / 3.29) of the
+          dip over the still-ish samples (rate at most 0.5 rad/s, |a| within 3 % of g). 3: the
+          earth's field gives up to 1.2 (virtual subject) and 2.0 degrees (BROAD).
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagnetometerMaxDipDeviation"
+                            command="SetMagnetometerMaxDipDeviation"
+                            number_of_elements="1" default_values="5.0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.01" max="180"/>
+        <Documentation>
+          Automatic magnetometer use: the largest distance (degrees) of a sensor's median dip
+          from the median over the trial's sensors (compared when at least 3 sensors have a
+          judged dip). Catches a field that is disturbed but steady (a foot standing on a
+          steel floor). 5: calibrated sensors in one room agree within 1.6 degrees (virtual
+          subject); the feet in a 40 uT disturbance are 20 degrees off.
+        </Documentation>
+      </DoubleVectorProperty>
       <DoubleVectorProperty name="GyroFullScale" command="SetGyroFullScale" number_of_elements="1"
                             default_values="2000">
         <DoubleRangeDomain name="range" min="1" max="100000"/>

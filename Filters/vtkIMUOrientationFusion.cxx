@@ -9,6 +9,7 @@
 #include "imu/fusion/FusionClassic.h"
 #include "imu/fusion/FusionTrust.h"
 #include "imu/fusion/FusionVQF.h"
+#include "imu/fusion/MagnetometerCheck.h"
 #include "imu/base/LiveWindow.h"
 #include "imu/fusion/OrientationStream.h"
 #include "imu/base/TimeSeries.h"
@@ -122,6 +123,14 @@ void vtkIMUOrientationFusion::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Method: " << this->Method << " (" << MethodLabel(this->Method) << ")\n";
   os << indent << "UseMagnetometer: " << this->UseMagnetometer << "\n";
+  os << indent << "MagnetometerUse: "
+     << (this->MagnetometerUse == MAGNETOMETER_ALWAYS     ? "Always"
+            : this->MagnetometerUse == MAGNETOMETER_NEVER ? "Never"
+                                                          : "Automatic")
+     << "\n";
+  os << indent << "MagnetometerMaxNormSpread: " << this->MagnetometerMaxNormSpread << "\n";
+  os << indent << "MagnetometerMaxDipSpread: " << this->MagnetometerMaxDipSpread << " deg\n";
+  os << indent << "MagnetometerMaxDipDeviation: " << this->MagnetometerMaxDipDeviation << " deg\n";
   os << indent << "GyroFullScale: " << this->GyroFullScale << " deg/s\n";
   os << indent << "MadgwickBeta: " << this->MadgwickBeta << "\n";
   os << indent << "MahonyKp: " << this->MahonyKp << "\n";
@@ -310,6 +319,91 @@ int vtkIMUOrientationFusion::RequestData(
     fused.push_back(p);
   }
 
+  // Which points use their magnetometer: every MAGN (Always, or Automatic on a
+  // live stream, where the trial is not complete), none, or decided per sensor.
+  std::map<std::string, bool> useMag;
+  std::map<std::string, std::string> magNote;
+  std::vector<std::string> withMag;
+  for (const auto& p : fused)
+  {
+    const bool has = this->UseMagnetometer && this->MagnetometerUse != MAGNETOMETER_NEVER &&
+      points[p].mag != nullptr;
+    useMag[p] = has;
+    if (has)
+    {
+      withMag.push_back(p);
+    }
+    else if (points[p].mag)
+    {
+      magNote[p] = this->UseMagnetometer ? "not used: MagnetometerUse is Never"
+                                         : "not used: UseMagnetometer is off";
+    }
+  }
+  std::string fellBack;
+  if (!withMag.empty() && this->MagnetometerUse == MAGNETOMETER_AUTOMATIC && !isLive)
+  {
+    std::vector<std::vector<double>> buffers;
+    std::vector<imu::fusion::Samples> sensors;
+    buffers.reserve(3 * withMag.size());
+    for (const auto& p : withMag)
+    {
+      buffers.push_back(Rows3(points[p].gyr));
+      buffers.push_back(Rows3(points[p].acc));
+      buffers.push_back(Rows3(points[p].mag));
+    }
+    for (std::size_t i = 0; i < withMag.size(); ++i)
+    {
+      imu::fusion::Samples s;
+      s.n = time.size();
+      s.time = time.data();
+      s.gyr = buffers[3 * i].data();
+      s.acc = buffers[3 * i + 1].data();
+      s.mag = buffers[3 * i + 2].data();
+      sensors.push_back(s);
+    }
+    imu::fusion::MagnetometerCheckParams check;
+    check.maxNormSpread = this->MagnetometerMaxNormSpread;
+    check.maxDipSpread = this->MagnetometerMaxDipSpread;
+    check.maxDipDeviation = this->MagnetometerMaxDipDeviation;
+    std::vector<imu::fusion::MagnetometerCheck> checks;
+    try
+    {
+      checks = imu::fusion::checkMagnetometers(sensors, check);
+    }
+    catch (const std::exception& e)
+    {
+      vtkErrorMacro("Magnetometer check: " << e.what());
+      return 0;
+    }
+    for (std::size_t i = 0; i < withMag.size(); ++i)
+    {
+      const std::string& p = withMag[i];
+      const imu::fusion::MagnetometerCheck& c = checks[i];
+      useMag[p] = c.usable;
+      magNote[p] =
+        c.usable ? "used: " + c.figures() : "not used: " + c.reason + " (" + c.figures() + ")";
+      if (!c.usable)
+      {
+        fellBack += (fellBack.empty() ? "" : "; ") + p + " (" + c.reason + ")";
+      }
+    }
+  }
+  else
+  {
+    for (const auto& p : withMag)
+    {
+      magNote[p] = this->MagnetometerUse == MAGNETOMETER_ALWAYS
+        ? "used: MagnetometerUse is Always (not checked)"
+        : "used: live stream, not checked (the check needs the whole trial)";
+    }
+  }
+  if (!fellBack.empty())
+  {
+    vtkWarningMacro("Magnetometer not used, fused 6D (z up, own heading), for the sensors whose "
+                    "field is not the earth's over the trial (MagnetometerUse Automatic): "
+      << fellBack << ".");
+  }
+
   // Output: the input with the ORNT columns added or replaced; own field data.
   output->ShallowCopy(input);
   vtkNew<vtkFieldData> fd;
@@ -333,7 +427,7 @@ int vtkIMUOrientationFusion::RequestData(
       << this->VQFMagDisturbanceRejection;
     for (const auto& p : fused)
     {
-      k << "/" << p << (this->UseMagnetometer && points[p].mag ? ":9D" : ":6D");
+      k << "/" << p << (useMag[p] ? ":9D" : ":6D");
     }
     key = k.str();
     plan = live.Live.Plan(key, time.data());
@@ -364,7 +458,7 @@ int vtkIMUOrientationFusion::RequestData(
   {
     const std::string& p = fused[i];
     const PointColumns& pc = points[p];
-    const bool useMag = this->UseMagnetometer && pc.mag;
+    const bool pointUsesMag = useMag[p];
     if (isLive)
     {
       // Cached rows from the previous output, new rows from the carried state.
@@ -386,13 +480,13 @@ int vtkIMUOrientationFusion::RequestData(
       const std::vector<double> gyr = Rows3(pc.gyr, plan.cachedRows, plan.newRows);
       const std::vector<double> acc = Rows3(pc.acc, plan.cachedRows, plan.newRows);
       const std::vector<double> mag =
-        useMag ? Rows3(pc.mag, plan.cachedRows, plan.newRows) : std::vector<double>();
+        pointUsesMag ? Rows3(pc.mag, plan.cachedRows, plan.newRows) : std::vector<double>();
       imu::fusion::Samples s;
       s.n = plan.newRows;
       s.time = time.data() + plan.cachedRows;
       s.gyr = gyr.data();
       s.acc = acc.data();
-      s.mag = useMag ? mag.data() : nullptr;
+      s.mag = pointUsesMag ? mag.data() : nullptr;
       std::size_t used = 0;
       try
       {
@@ -425,18 +519,18 @@ int vtkIMUOrientationFusion::RequestData(
         replaced->InsertNextValue(name);
       }
       outNames.push_back(name);
-      vtkIMUTableConversion::SetFieldString(fd, name + "_MODE", useMag ? "9D" : "6D");
+      vtkIMUTableConversion::SetFieldString(fd, name + "_MODE", pointUsesMag ? "9D" : "6D");
       this->UpdateProgress(static_cast<double>(i + 1) / fused.size());
       continue;
     }
     const std::vector<double> gyr = Rows3(pc.gyr), acc = Rows3(pc.acc);
-    const std::vector<double> mag = useMag ? Rows3(pc.mag) : std::vector<double>();
+    const std::vector<double> mag = pointUsesMag ? Rows3(pc.mag) : std::vector<double>();
     imu::fusion::Samples s;
     s.n = time.size();
     s.time = time.data();
     s.gyr = gyr.data();
     s.acc = acc.data();
-    s.mag = useMag ? mag.data() : nullptr;
+    s.mag = pointUsesMag ? mag.data() : nullptr;
 
     vtkNew<vtkDoubleArray> q;
     const std::string name = p + "_ORNT";
@@ -464,7 +558,7 @@ int vtkIMUOrientationFusion::RequestData(
       replaced->InsertNextValue(name);
     }
     outNames.push_back(name);
-    vtkIMUTableConversion::SetFieldString(fd, name + "_MODE", useMag ? "9D" : "6D");
+    vtkIMUTableConversion::SetFieldString(fd, name + "_MODE", pointUsesMag ? "9D" : "6D");
     this->UpdateProgress(static_cast<double>(i + 1) / fused.size());
   }
 
@@ -477,6 +571,23 @@ int vtkIMUOrientationFusion::RequestData(
       plan.reset ? "state reset: " + plan.reason : std::string("continued"));
   }
   vtkIMUTableConversion::SetFieldString(fd, "OrientationMethod", imu::fusion::methodName(method));
+  if (!magNote.empty())
+  {
+    vtkNew<vtkStringArray> magUse;
+    magUse->SetName("MagnetometerUse");
+    magUse->SetNumberOfComponents(2);
+    magUse->SetComponentName(0, "point");
+    magUse->SetComponentName(1, "decision");
+    for (const auto& p : fused)
+    {
+      if (magNote.count(p))
+      {
+        magUse->InsertNextValue(p);
+        magUse->InsertNextValue(magNote[p]);
+      }
+    }
+    fd->AddArray(magUse);
+  }
   if (replaced->GetNumberOfValues() > 0)
   {
     fd->AddArray(replaced);

@@ -20,6 +20,20 @@
  * used, imu::fusion::methodName), `<point>_ORNT_MODE` ("9D" or "6D") and the
  * ORNT units in `Units`.
  *
+ * Magnetometer per sensor (MagnetometerUse, when UseMagnetometer is on):
+ * Always fuses every MAGN; Never none (as UseMagnetometer off); Automatic (the
+ * default) decides per sensor from the trial whether its field is the earth's
+ * (imu::fusion::checkMagnetometers, imu/fusion/MagnetometerCheck.h): the
+ * spread of |m| (MagnetometerMaxNormSpread, relative), the spread of the dip
+ * between the field and gravity over the still-ish samples
+ * (MagnetometerMaxDipSpread, deg) and the dip's distance from the median dip
+ * of the trial's sensors (MagnetometerMaxDipDeviation, deg). A sensor that
+ * fails is fused 6D (z up, its own heading) and named in one warning. The
+ * field-data string array `MagnetometerUse` (2 components: point, decision)
+ * has one tuple per point with MAGN: "used: <figures>" or "not used: <reason>
+ * (<figures>)", or why no check was made (Always; a live stream, where the
+ * whole trial is not there yet: Automatic uses every MAGN).
+ *
  * Method: Default picks the most accurate method for the input: VQF offline
  * (uses the future as well as the past) for a recorded trial, online VQF when
  * the input's field data says it is a live stream (string `LiveStream` = "1").
@@ -92,6 +106,41 @@ public:
   vtkBooleanMacro(UseMagnetometer, bool);
   ///@}
 
+  enum MagnetometerUses
+  {
+    MAGNETOMETER_AUTOMATIC = 0, ///< per sensor from the trial (imu::fusion::checkMagnetometers)
+    MAGNETOMETER_ALWAYS = 1,    ///< every MAGN
+    MAGNETOMETER_NEVER = 2      ///< 6D for every point
+  };
+
+  ///@{
+  /// Which sensors' MAGN are fused when UseMagnetometer is on (MagnetometerUses).
+  /// Default MAGNETOMETER_AUTOMATIC.
+  vtkSetClampMacro(MagnetometerUse, int, MAGNETOMETER_AUTOMATIC, MAGNETOMETER_NEVER);
+  vtkGetMacro(MagnetometerUse, int);
+  ///@}
+
+  ///@{
+  /// Automatic: the largest relative spread of |m| over the trial ((P95 - P5) /
+  /// 3.29 / median) of a usable field. Default 0.04.
+  vtkSetClampMacro(MagnetometerMaxNormSpread, double, 1e-6, 10.0);
+  vtkGetMacro(MagnetometerMaxNormSpread, double);
+  ///@}
+
+  ///@{
+  /// Automatic: the largest spread of the dip (deg, (P95 - P5) / 3.29 over the
+  /// still-ish samples) of a usable field. Default 3.
+  vtkSetClampMacro(MagnetometerMaxDipSpread, double, 1e-6, 90.0);
+  vtkGetMacro(MagnetometerMaxDipSpread, double);
+  ///@}
+
+  ///@{
+  /// Automatic: the largest distance (deg) of a sensor's median dip from the
+  /// median over the trial's sensors (compared with at least 3 sensors). Default 5.
+  vtkSetClampMacro(MagnetometerMaxDipDeviation, double, 1e-6, 180.0);
+  vtkGetMacro(MagnetometerMaxDipDeviation, double);
+  ///@}
+
   ///@{
   /// Full-scale rate of the gyroscopes in deg/s (the Trust method's gyroscope
   /// trust is 0.5 there). Default 2000.
@@ -158,6 +207,10 @@ protected:
 
   int Method = METHOD_DEFAULT;
   bool UseMagnetometer = true;
+  int MagnetometerUse = MAGNETOMETER_AUTOMATIC;
+  double MagnetometerMaxNormSpread = 0.04;
+  double MagnetometerMaxDipSpread = 3.0;
+  double MagnetometerMaxDipDeviation = 5.0;
   double GyroFullScale = 2000.0;
   double MadgwickBeta = 0.12;
   double MahonyKp = 0.7;

@@ -30,7 +30,8 @@ imu_stage_tests(base imu_base
 imu_stage_tests(io imu_io io/test_MotionBIDS.cpp io/test_Units.cpp)
 imu_stage_tests(conditioning imu_conditioning conditioning/test_Butterworth.cpp conditioning/test_Calibration.cpp)
 imu_stage_tests(fusion imu_fusion
-  fusion/test_FusionClassic.cpp fusion/test_FusionTrust.cpp fusion/test_FusionTrustFast.cpp fusion/test_FusionVQF.cpp)
+  fusion/test_FusionClassic.cpp fusion/test_FusionTrust.cpp fusion/test_FusionTrustFast.cpp fusion/test_FusionVQF.cpp
+  fusion/test_MagnetometerCheck.cpp)
 imu_stage_tests(body imu_body body/test_KneeAxis.cpp body/test_Skeleton.cpp body/test_Streaming.cpp)
 imu_stage_tests(sim imu_sim sim/test_VirtualSubject.cpp)
 imu_stage_tests(live "imu_live;imu_testing"
