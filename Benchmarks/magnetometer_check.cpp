@@ -64,8 +64,9 @@ void virtualSubject(const char* label, sim::Task task, bool disturbed, bool cali
     for (std::size_t i = 0; i < checks.size(); ++i)
     {
       const fusion::MagnetometerCheck& c = checks[i];
-      std::printf("  %-18s %-8s %s%s%s\n", r.truth[i].point.c_str(), c.usable ? "usable" : "UNUSABLE",
-        c.figures().c_str(), c.usable ? "" : ": ", c.reason.c_str());
+      std::printf("  %-18s %-8s %s%s%s\n", r.truth[i].point.c_str(),
+        c.usable ? "usable" : "UNUSABLE", c.figures().c_str(), c.usable ? "" : ": ",
+        c.reason.c_str());
     }
   }
 }

@@ -342,25 +342,6 @@ int vtkIMUOrientationFusion::RequestData(
   std::string fellBack;
   if (!withMag.empty() && this->MagnetometerUse == MAGNETOMETER_AUTOMATIC && !isLive)
   {
-    std::vector<std::vector<double>> buffers;
-    std::vector<imu::fusion::Samples> sensors;
-    buffers.reserve(3 * withMag.size());
-    for (const auto& p : withMag)
-    {
-      buffers.push_back(Rows3(points[p].gyr));
-      buffers.push_back(Rows3(points[p].acc));
-      buffers.push_back(Rows3(points[p].mag));
-    }
-    for (std::size_t i = 0; i < withMag.size(); ++i)
-    {
-      imu::fusion::Samples s;
-      s.n = time.size();
-      s.time = time.data();
-      s.gyr = buffers[3 * i].data();
-      s.acc = buffers[3 * i + 1].data();
-      s.mag = buffers[3 * i + 2].data();
-      sensors.push_back(s);
-    }
     imu::fusion::MagnetometerCheckParams check;
     check.maxNormSpread = this->MagnetometerMaxNormSpread;
     check.maxDipSpread = this->MagnetometerMaxDipSpread;
@@ -368,7 +349,19 @@ int vtkIMUOrientationFusion::RequestData(
     std::vector<imu::fusion::MagnetometerCheck> checks;
     try
     {
-      checks = imu::fusion::checkMagnetometers(sensors, check);
+      for (const auto& p : withMag) // one sensor's copies at a time
+      {
+        const std::vector<double> gyr = Rows3(points[p].gyr), acc = Rows3(points[p].acc),
+                                  mag = Rows3(points[p].mag);
+        imu::fusion::Samples s;
+        s.n = time.size();
+        s.time = time.data();
+        s.gyr = gyr.data();
+        s.acc = acc.data();
+        s.mag = mag.data();
+        checks.push_back(imu::fusion::checkMagnetometer(s, check));
+      }
+      imu::fusion::compareDips(checks, check);
     }
     catch (const std::exception& e)
     {

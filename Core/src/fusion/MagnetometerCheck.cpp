@@ -110,8 +110,7 @@ MagnetometerCheck checkMagnetometer(const Samples& s, const MagnetometerCheckPar
   }
   std::sort(norms.begin(), norms.end());
   c.normMedian = percentile(norms, 0.5);
-  c.normSpread =
-    (percentile(norms, 0.95) - percentile(norms, 0.05)) * kRangeToSigma / c.normMedian;
+  c.normSpread = (percentile(norms, 0.95) - percentile(norms, 0.05)) * kRangeToSigma / c.normMedian;
   if (dips.size() >= std::max<std::size_t>(p.minStillSamples, 1))
   {
     std::sort(dips.begin(), dips.end());
@@ -139,18 +138,27 @@ std::vector<MagnetometerCheck> checkMagnetometers(
 {
   std::vector<MagnetometerCheck> checks;
   checks.reserve(sensors.size());
-  std::vector<double> dips;
   for (const Samples& s : sensors)
   {
     checks.push_back(checkMagnetometer(s, p));
-    if (std::isfinite(checks.back().dipSpreadDeg))
+  }
+  compareDips(checks, p);
+  return checks;
+}
+
+void compareDips(std::vector<MagnetometerCheck>& checks, const MagnetometerCheckParams& p)
+{
+  std::vector<double> dips;
+  for (const MagnetometerCheck& c : checks)
+  {
+    if (std::isfinite(c.dipSpreadDeg))
     {
-      dips.push_back(checks.back().dipMedianDeg);
+      dips.push_back(c.dipMedianDeg);
     }
   }
   if (dips.size() < std::max<std::size_t>(p.minSensorsForComparison, 2))
   {
-    return checks;
+    return;
   }
   std::sort(dips.begin(), dips.end());
   const double reference = percentile(dips, 0.5);
@@ -170,7 +178,6 @@ std::vector<MagnetometerCheck> checkMagnetometers(
       c.usable = false;
     }
   }
-  return checks;
 }
 
 } // namespace fusion

@@ -249,7 +249,8 @@ TEST(MagnetometerCheck, VirtualSubjectFeetOverASteelFloor)
       {
         EXPECT_TRUE(truly.empty());
       }
-      EXPECT_EQ(dropped, truly) << "task " << static_cast<int>(task) << (disturbed ? " disturbed" : " clean");
+      EXPECT_EQ(dropped, truly) << "task " << static_cast<int>(task)
+                                << (disturbed ? " disturbed" : " clean");
     }
   }
 }

@@ -65,12 +65,12 @@ namespace fusion
 
 struct MagnetometerCheckParams
 {
-  double maxNormSpread = 0.04; ///< relative spread of |m| above which the field is unusable
-  double maxDipSpread = 3.0;   ///< deg, spread of the dip above which the field is unusable
-  double stillGyro = 0.5;      ///< rad/s: a sample is still-ish at |w| <= this ...
-  double stillAcc = 0.03;      ///< ... and | |a| / g - 1 | <= this
+  double maxNormSpread = 0.04;      ///< relative spread of |m| above which the field is unusable
+  double maxDipSpread = 3.0;        ///< deg, spread of the dip above which the field is unusable
+  double stillGyro = 0.5;           ///< rad/s: a sample is still-ish at |w| <= this ...
+  double stillAcc = 0.03;           ///< ... and | |a| / g - 1 | <= this
   std::size_t minStillSamples = 20; ///< fewer still samples: the dip is not judged
-  double maxDipDeviation = 5.0; ///< deg from the median dip over the sensors
+  double maxDipDeviation = 5.0;     ///< deg from the median dip over the sensors
   std::size_t minSensorsForComparison = 3; ///< fewer sensors with a judged dip: not compared
 };
 
@@ -103,8 +103,16 @@ struct MagnetometerCheck
 MagnetometerCheck checkMagnetometer(const Samples& s, const MagnetometerCheckParams& p = {});
 
 /**
- * checkMagnetometer() of every sensor of one trial, then the comparison of
- * their dips (above). Same errors as checkMagnetometer().
+ * The comparison of the dips across the sensors of one trial (above), on the
+ * results of checkMagnetometer(): sets referenceDipDeg and dipDeviationDeg
+ * and rejects the sensors too far from the median (when at least
+ * minSensorsForComparison have a judged dip).
+ */
+void compareDips(std::vector<MagnetometerCheck>& checks, const MagnetometerCheckParams& p = {});
+
+/**
+ * checkMagnetometer() of every sensor of one trial, then compareDips(). Same
+ * errors as checkMagnetometer().
  */
 std::vector<MagnetometerCheck> checkMagnetometers(
   const std::vector<Samples>& sensors, const MagnetometerCheckParams& p = {});
