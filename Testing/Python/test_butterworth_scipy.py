@@ -378,6 +378,11 @@ out = proxy.GetClientSideObject().GetOutput()
 e = max(rel(column(out, "hand_GYRO")[:, c], thesis_reference(x, zi=False)[:, c], np.max(np.abs(x[:, c])))
         for c in range(3))
 chk.check(e <= TOL, "preset Thesis with InitialState Zero = sosfilt(sos, x): %g" % e)
+# ... and the transfer-function form a MATLAB user of the thesis would have run: filter(b, a, x).
+b_tf, a_tf = signal.butter(3, 5.0, fs=148.0)
+e = max(rel(column(out, "hand_GYRO")[:, c], signal.lfilter(b_tf, a_tf, x[:, c]), np.max(np.abs(x[:, c])))
+        for c in range(3))
+chk.check(e <= TOL, "preset Thesis with InitialState Zero = lfilter(butter(3, 5 Hz) b, a, x): %g" % e)
 # Back to the properties.
 proxy.Preset = "Default"
 proxy.InitialState = "SteadyState"
