@@ -18,7 +18,8 @@
         equation (1), 1 - 1/(1 + |1 - |a|/g|)^20. Madgwick (2010): gradient-descent
         correction of the gyroscope integral with gain beta. Mahony (2008): the explicit
         complementary filter, a proportional-integral correction (Kp, Ki) that also
-        estimates the gyroscope bias. VQF (after Laidig and Seel, Information Fusion 2023):
+        estimates the gyroscope bias (clipped to 2 deg/s per axis), the magnetometer
+        correcting the heading only. VQF (after Laidig and Seel, Information Fusion 2023):
         gyroscope strapdown in an almost-inertial frame, low-passed accelerometer
         inclination correction, separate magnetometer heading correction with
         magnetic-disturbance rejection, rest detection and gyroscope-bias estimation;
@@ -78,9 +79,69 @@
         <Documentation>
           Use &lt;point&gt;_MAGN where the table has it (9D: heading from the magnetometer,
           earth frame East-North-Up). Off, or for points without MAGN: 6D (z up, heading
-          from the gyroscope only, starting at 0).
+          from the gyroscope only, starting at 0). MagnetometerUse decides per sensor.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="MagnetometerUse" command="SetMagnetometerUse" number_of_elements="1"
+                         default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Automatic"/>
+          <Entry value="1" text="Always"/>
+          <Entry value="2" text="Never"/>
+        </EnumerationDomain>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="UseMagnetometer" value="1"/>
+        </Hints>
+        <Documentation>
+          Which sensors' magnetometers are fused (with UseMagnetometer on). Automatic: per
+          sensor from the recorded trial, only where the field is the earth's: its magnitude
+          is steady (relative spread at most MagnetometerMaxNormSpread), its dip (the angle
+          between the field and the horizontal plane, gravity from the accelerometer over the
+          still-ish samples) is steady (spread at most MagnetometerMaxDipSpread) and agrees
+          with the other sensors' (within MagnetometerMaxDipDeviation of their median); a
+          sensor near steel or a magnet, or with an uncalibrated hard iron, fails and is fused
+          6D, and one warning names it. On a live stream the check needs the whole trial:
+          Automatic fuses every magnetometer there. Always: every magnetometer. Never: none
+          (6D). The field data MagnetometerUse (point, decision) gives per sensor whether it
+          was used, with the figures, and why not.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="MagnetometerMaxNormSpread" command="SetMagnetometerMaxNormSpread"
+                            number_of_elements="1" default_values="0.04"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.001" max="1"/>
+        <Documentation>
+          Automatic magnetometer use: the largest relative spread of the field magnitude over
+          the trial, (P95 - P5) / 3.29 / median (the standard deviation for normal values).
+          0.04: calibrated sensors in the earth's field give 0.7 % (virtual subject) to 2.3 %
+          (the real BROAD trials without a magnet); a foot moving over a disturbed floor 7.5 %,
+          a magnet on the sensor 18 %.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagnetometerMaxDipSpread" command="SetMagnetometerMaxDipSpread"
+                            number_of_elements="1" default_values="3.0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.01" max="90"/>
+        <Documentation>
+          Automatic magnetometer use: the largest spread (degrees, (P95 - P5) / 3.29) of the
+          dip over the still-ish samples (rate at most 0.5 rad/s, |a| within 3 % of g). 3: the
+          earth's field gives up to 1.2 (virtual subject) and 2.0 degrees (BROAD).
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="MagnetometerMaxDipDeviation"
+                            command="SetMagnetometerMaxDipDeviation"
+                            number_of_elements="1" default_values="5.0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0.01" max="180"/>
+        <Documentation>
+          Automatic magnetometer use: the largest distance (degrees) of a sensor's median dip
+          from the median over the trial's sensors (compared when at least 3 sensors have a
+          judged dip). Catches a field that is disturbed but steady (a foot standing on a
+          steel floor). 5: calibrated sensors in one room agree within 1.6 degrees (virtual
+          subject); the feet in a 40 uT disturbance are 20 degrees off.
+        </Documentation>
+      </DoubleVectorProperty>
       <DoubleVectorProperty name="GyroFullScale" command="SetGyroFullScale" number_of_elements="1"
                             default_values="2000">
         <DoubleRangeDomain name="range" min="1" max="100000"/>
@@ -98,11 +159,14 @@
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MahonyKp" command="SetMahonyKp" number_of_elements="1"
-                            default_values="1.0">
+                            default_values="0.7">
         <DoubleRangeDomain name="range" min="0" max="100"/>
         <Documentation>
           Mahony's proportional gain Kp (rad/s) of the correction towards the measured
-          gravity (and field) directions.
+          gravity direction and (about the vertical only) the field direction. Default 0.7
+          with Ki 0.3: the best pair over the 8 BROAD trials (9.35 degrees mean, 10.41 by
+          leave-one-out) among those not worse on the virtual subject than the former
+          defaults.
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MahonyKi" command="SetMahonyKi" number_of_elements="1"
@@ -110,7 +174,9 @@
         <DoubleRangeDomain name="range" min="0" max="100"/>
         <Documentation>
           Mahony's integral gain Ki (rad/s^2): the rate of the gyroscope-bias estimate; 0
-          disables it.
+          disables it. The estimate is clipped to 2 deg/s per axis (anti-windup: without
+          the clip, seconds of linear acceleration or a magnet wound it up to tens of deg/s
+          and the filter diverged).
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="VQFTauAcc" command="SetVQFTauAcc" number_of_elements="1"
