@@ -120,13 +120,15 @@
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MagnetometerMaxDipSpread" command="SetMagnetometerMaxDipSpread"
-                            number_of_elements="1" default_values="3.0"
+                            number_of_elements="1" default_values="10.0"
                             panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0.01" max="90"/>
         <Documentation>
           Automatic magnetometer use: the largest spread (degrees, (P95 - P5) / 3.29) of the
-          dip over the still-ish samples (rate at most 0.5 rad/s, |a| within 3 % of g). 3: the
-          earth's field gives up to 1.2 (virtual subject) and 2.0 degrees (BROAD).
+          dip over the still-ish samples (rate at most 0.5 rad/s, |a| within 3 % of g). 10: the
+          earth's field gives up to 1.2 (virtual subject standing) and 2.0 degrees (BROAD), but
+          up to 8.0 on arms swinging in walking, whose still-ish samples are not free of
+          acceleration; a disturbed foot is caught by MagnetometerMaxDipDeviation.
         </Documentation>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MagnetometerMaxDipDeviation"

@@ -209,7 +209,7 @@ protected:
   bool UseMagnetometer = true;
   int MagnetometerUse = MAGNETOMETER_AUTOMATIC;
   double MagnetometerMaxNormSpread = 0.04;
-  double MagnetometerMaxDipSpread = 3.0;
+  double MagnetometerMaxDipSpread = 10.0;
   double MagnetometerMaxDipDeviation = 5.0;
   double GyroFullScale = 2000.0;
   double MadgwickBeta = 0.12;

@@ -212,6 +212,34 @@ void vtkIMUSkeleton::FillOptions(const imu::SignalTable& table, imu::skeleton::O
 
 namespace
 {
+/// Points IMUOrientationFusion fused without their magnetometer while others used theirs
+/// (its MagnetometerUse field data: point, "used: ..." / "not used: ..."): their headings
+/// are their own, not the shared earth frame's.
+std::vector<std::string> OwnHeadingPoints(vtkTable* input)
+{
+  std::vector<std::string> own;
+  auto* use = vtkStringArray::SafeDownCast(
+    input ? input->GetFieldData()->GetAbstractArray("MagnetometerUse") : nullptr);
+  if (!use || use->GetNumberOfComponents() != 2)
+  {
+    return own;
+  }
+  bool anyUsed = false;
+  for (vtkIdType i = 0; i < use->GetNumberOfTuples(); ++i)
+  {
+    const std::string decision = use->GetValue(2 * i + 1);
+    if (decision.rfind("not used", 0) == 0)
+    {
+      own.push_back(use->GetValue(2 * i));
+    }
+    else
+    {
+      anyUsed = true;
+    }
+  }
+  return anyUsed ? own : std::vector<std::string>{};
+}
+
 /// Live, with a detected reference window: seconds of session the calibration waits for.
 constexpr double LiveDetectionSeconds = 10.0;
 
@@ -301,6 +329,7 @@ std::string vtkIMUSkeleton::Build(vtkTable* input)
     namespace sk = imu::skeleton;
     sk::Options o;
     this->FillOptions(table, o);
+    o.ownHeadingPoints = OwnHeadingPoints(input);
     this->Model =
       std::make_unique<sk::Skeleton>(o, table, [this](double f) { this->UpdateProgress(0.7 * f); });
     for (const auto& w : this->Model->warnings())
@@ -644,6 +673,7 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
     {
       sk::Options o;
       this->FillOptions(table, o);
+      o.ownHeadingPoints = OwnHeadingPoints(input);
       in.Stream = std::make_unique<imu::stream::SkeletonStream>(o,
         finalRows < rows ? FirstRows(table, finalRows) : table,
         [this](double f) { this->UpdateProgress(0.5 * f); });

@@ -32,7 +32,7 @@
 //
 // usable = norm spread <= maxNormSpread and (dip not judged or dip spread <=
 // maxDipSpread) and (not compared or dip deviation <= maxDipDeviation).
-// Defaults 4 %, 3 deg and 5 deg, between what a field that is the earth's
+// Defaults 4 %, 10 deg and 5 deg, between what a field that is the earth's
 // gives and what a disturbed one gives (Benchmarks/magnetometer_check.cpp):
 // - the virtual subject, calibrated sensors (0.3 uT noise) in the earth's
 //   field: norm spread <= 0.7 %, dip spread <= 1.2 deg, dips within 1.6 deg
@@ -46,6 +46,10 @@
 // An uncalibrated sensor (the virtual subject's 10 uT hard iron against a
 // 47 uT field) mostly fails the dip comparison (dips from 45 to 82 deg): its
 // heading would be wrong by tens of degrees; calibrate it (IMUCalibration).
+// The dip spread's 10 deg: in walking, the swinging arms' still-ish samples are not
+// free of acceleration, so a clean field reads up to 8.0 deg there (upper arms and a
+// forearm at 3.1-8.0 deg, Benchmarks/bench_placement.py seed 1; at 3 deg they fell to 6D
+// and lost their shared heading); the disturbed feet are caught by the dip comparison.
 // VQF rejects disturbed samples itself; this check decides for the whole
 // trial and is the remedy for a sensor that is disturbed all the time.
 #ifndef imu_MagnetometerCheck_h
@@ -66,7 +70,7 @@ namespace fusion
 struct MagnetometerCheckParams
 {
   double maxNormSpread = 0.04;      ///< relative spread of |m| above which the field is unusable
-  double maxDipSpread = 3.0;        ///< deg, spread of the dip above which the field is unusable
+  double maxDipSpread = 10.0;       ///< deg, spread of the dip above which the field is unusable
   double stillGyro = 0.5;           ///< rad/s: a sample is still-ish at |w| <= this ...
   double stillAcc = 0.03;           ///< ... and | |a| / g - 1 | <= this
   std::size_t minStillSamples = 20; ///< fewer still samples: the dip is not judged
