@@ -5,8 +5,11 @@ For each seed, the virtual subject walks (Task 5, 12 strides after 2 s standing 
 the anatomical pose) with every sensor placed at random around its segment and tilted up
 to 30 deg (Placement Random, PlacementTilt 30), soft-tissue wobble of 2 deg at heel
 strike, a magnetic disturbance near the floor (20 uT at z = 0, falling off within 0.2 m)
-and the default sensor errors; its Task 4 with the same seed is the sensor-calibration
-trial:
+and the default sensor errors, sampled at 100 Hz (the rate of the Xsens recordings in
+Data/ and ../shared/data; at the thesis's 60 Hz the 14-19 Hz wobble, sampled point-wise as
+the virtual subject does, is integrated wrongly by every fusion filter: hip axial rotation
+drifts by 3-6 deg in 17 s, where a real sensor integrates internally at a high rate); its
+Task 4 with the same seed is the sensor-calibration trial:
 
   IMUVirtualSubject(Task 5) port 0 --+
                                      +--> IMUCalibration (defaults: ellipsoid, auto still)
@@ -23,8 +26,10 @@ its largest-range component (where that range exceeds 10 deg).
 Run (after building):
   PYTHONPATH=<build>/lib/python3/dist-packages IMU_BUILD_DIR=<build> \\
     xvfb-run -a pvpython Benchmarks/bench_placement.py [seeds, default 1-10] [--check]
-With --check it exits 1 unless every joint meets the bars the test asserts
-(Testing: pvpython.bench_placement_check).
+With --check it exits 1 unless every joint meets the bars (with magnetometers 1.5 deg and
+r 0.995, without 2.5 deg and r 0.99) or, without magnetometers, one of its sensors is named
+in the skeleton's warnings (a turn the walk could not determine). The test
+pvpython.test_placement_pipeline runs evaluate() and asserts the same.
 """
 import os
 import sys
@@ -71,17 +76,13 @@ def joint_errors(got, truth):
     return out
 
 
-def main():
-    env = "PYTHONPATH=%s IMU_BUILD_DIR=%s " % (os.environ.get("PYTHONPATH", ""),
-                                               os.environ.get("IMU_BUILD_DIR", ""))
-    print("command:", env + "xvfb-run -a pvpython " + " ".join(sys.argv))
-    ns = globals()
-    ip.load_plugin(ns)
-    start = time.time()
+def evaluate(ns, seeds):
+    """results[with_mag][seed][joint] = (worst RMSE, r); warnings[with_mag][seed] = text;
+    mapping[joint] = (parent point, child point)."""
     results = {True: {}, False: {}}
     warnings = {True: {}, False: {}}
-    for seed in SEEDS:
-        options = dict(RandomSeed=seed, Placement=4, PlacementTilt=30.0, SoftTissue=2.0,
+    for seed in seeds:
+        options = dict(SamplingRate=100.0, RandomSeed=seed, Placement=4, PlacementTilt=30.0, SoftTissue=2.0,
                        MagFloorDisturbance=[0.0, 20.0, 0.0], MagFloorDisturbanceHeight=0.2)
         subject = ns["IMUVirtualSubject"](Task=5, Repetitions=12, **options)
         calib = ns["IMUVirtualSubject"](Task=4, **options)
@@ -100,8 +101,44 @@ def main():
             Delete(fusion)
         for proxy in (butter, calibration, calib, subject):
             Delete(proxy)
+    return results, warnings
 
-    failed = False
+
+#: Parent and child tracked points of each joint (the default mapping).
+JOINT_POINTS = {
+    "trunk": ("pelvis", "sternum"),
+    "shoulder_left": ("sternum", "upper_arm_left"), "shoulder_right": ("sternum", "upper_arm_right"),
+    "elbow_left": ("upper_arm_left", "forearm_left"), "elbow_right": ("upper_arm_right", "forearm_right"),
+    "wrist_left": ("forearm_left", "hand_left"), "wrist_right": ("forearm_right", "hand_right"),
+    "hip_left": ("pelvis", "upper_leg_left"), "hip_right": ("pelvis", "upper_leg_right"),
+    "knee_left": ("upper_leg_left", "lower_leg_left"), "knee_right": ("upper_leg_right", "lower_leg_right"),
+    "ankle_left": ("lower_leg_left", "foot_left"), "ankle_right": ("lower_leg_right", "foot_right"),
+}
+
+
+def verdicts(results, warnings, seeds):
+    """(with_mag, seed, joint, rmse, r, ok, named) for every joint."""
+    out = []
+    for with_mag in (True, False):
+        bar_rmse, bar_r = BARS[with_mag]
+        for s in seeds:
+            for j, (e, r) in results[with_mag][s].items():
+                ok = e <= bar_rmse and r >= bar_r
+                named = any("'%s'" % p in warnings[with_mag][s] for p in JOINT_POINTS.get(j, ()))
+                out.append((with_mag, s, j, e, r, ok, named))
+    return out
+
+
+def main():
+    env = "PYTHONPATH=%s IMU_BUILD_DIR=%s " % (os.environ.get("PYTHONPATH", ""),
+                                               os.environ.get("IMU_BUILD_DIR", ""))
+    print("command:", env + "xvfb-run -a pvpython " + " ".join(sys.argv))
+    ns = globals()
+    ip.load_plugin(ns)
+    start = time.time()
+    results, warnings = evaluate(ns, SEEDS)
+    failed = any(not ok and (with_mag or not named)
+                 for with_mag, _, _, _, _, ok, named in verdicts(results, warnings, SEEDS))
     for with_mag in (True, False):
         label = "with magnetometers" if with_mag else "without magnetometers (6D)"
         bar_rmse, bar_r = BARS[with_mag]
@@ -115,7 +152,6 @@ def main():
             r = [results[with_mag][s][j][1] for s in SEEDS]
             worst_seed = SEEDS[int(np.argmax(e))]
             ok = max(e) <= bar_rmse and min(r) >= bar_r
-            failed |= not ok
             print("%-16s %8.2f %8.2f %8.4f %8d%s" % (j, np.mean(e), max(e), min(r), worst_seed,
                                                      "" if ok else "   ABOVE THE BAR"))
         allmax = max(max(v[0] for v in results[with_mag][s].values()) for s in SEEDS)
@@ -130,4 +166,5 @@ def main():
         sys.exit(1)
 
 
-main()
+if __name__ == "__main__":
+    main()

@@ -782,6 +782,10 @@ Skeleton::Skeleton(
       progress(static_cast<double>(done) / static_cast<double>(Calibration.size()));
     }
   }
+  if (Opt.mounting == Mounting::Functional && Opt.jointHeadingCorrection)
+  {
+    correctJointHeadings();
+  }
 }
 
 bool Skeleton::rowQuaternion(std::size_t row, int s, Eigen::Quaterniond& q) const

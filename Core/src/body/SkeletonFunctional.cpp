@@ -356,7 +356,9 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     {
       const PlanarHingeFit rawFit =
         fitPlanarHingeAxes(*gyroOf(p, true), *gyroOf(c, true), up[p], up[c], 0.2, 3000, 5.0);
-      if (rawFit.ok)
+      // Only where the raw rates fit a hinge about as well (no tissue wobble in them;
+      // with wobble the raw fit is the worse one and says nothing about the filtered).
+      if (rawFit.ok && rawFit.rmsResidual / rawFit.rmsRate <= 2.0 * fit.rmsResidual / fit.rmsRate)
       {
         spread1 = std::acos(std::min(1.0, std::abs(rawFit.j1.dot(fit.j1)))) / kDeg;
         spread2 = std::acos(std::min(1.0, std::abs(rawFit.j2.dot(fit.j2)))) / kDeg;
@@ -1263,6 +1265,13 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
                          : std::string(", and the calibrated sensors share no earth frame")) +
       "): the thesis's nominal placement is assumed there");
   }
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    OwnFrame[s] = Have[s] &&
+      (!Shared ||
+        std::find(Opt.ownHeadingPoints.begin(), Opt.ownHeadingPoints.end(), Opt.mapping[s]) !=
+          Opt.ownHeadingPoints.end());
+  }
   for (auto& cal : Calibration)
   {
     const int s = cal.segment;
@@ -1273,6 +1282,103 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     cal.method = how[s];
     cal.fitResidualRadS = residual[s];
     Notes.push_back("segment " + segmentName(cal.segment) + " ('" + cal.point + "'): " + how[s]);
+  }
+}
+
+} // namespace skeleton
+} // namespace imu
+
+namespace imu
+{
+namespace skeleton
+{
+// JOINT HEADING CORRECTION (Options::jointHeadingCorrection). A sensor fused without a
+// magnetometer has its own heading, aligned to the body in the pose but drifting after
+// it (gyroscope bias about the vertical). At a hinge the flexion axes of the two segments
+// coincide, so their earth-frame directions a_p = R_p e_Z, a_c = R_c e_Z agree; a heading
+// offset d of the child's frame turns a_c's horizontal part by d. Per row
+//   z(t) = (a_p,h . a_c,h, (a_c,h x a_p,h)_z) (complex number, |a_p,h| |a_c,h| weighted),
+// averaged over a centred 4 s window (the drift is slow; the joint's own axial rotation
+// in gait oscillates within a stride and averages out), gives d(t) = arg(mean z); the
+// child's rows are turned by Rz(d(t)) (in the order knee, ankle, elbow, so a foot follows
+// its corrected shank). The same idea as the joint-based heading correction for 1-DoF
+// joints of Laidig, Lehmann, Begin and Seel (2019), here batch and smoothed, not their
+// estimator. Where the axis is vertical for the whole window (no weight) the nearest
+// estimate is kept. Only for child segments in their own frame, parent calibrated.
+void Skeleton::correctJointHeadings()
+{
+  const std::size_t rows = Time.size();
+  if (rows < 2)
+  {
+    return;
+  }
+  const std::pair<Segment, Segment> hinges[] = { { ThighLeft, ShankLeft },
+    { ThighRight, ShankRight }, { ShankLeft, FootLeft }, { ShankRight, FootRight },
+    { UpperArmLeft, ForearmLeft }, { UpperArmRight, ForearmRight } };
+  const double fs = static_cast<double>(rows - 1) / (Time.back() - Time.front());
+  const std::size_t half = static_cast<std::size_t>(std::max(1.0, 2.0 * fs));
+  for (const auto& h : hinges)
+  {
+    const int p = h.first, c = h.second;
+    if (!Have[p] || !Have[c] || !OwnFrame[c])
+    {
+      continue;
+    }
+    std::vector<std::complex<double>> z(rows, 0.0);
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      Eigen::Quaterniond qp, qc;
+      if (rowQuaternion(i, p, qp) && rowQuaternion(i, c, qc))
+      {
+        const Eigen::Vector3d ap = qp * Eigen::Vector3d::UnitZ();
+        const Eigen::Vector3d ac = qc * Eigen::Vector3d::UnitZ();
+        z[i] = std::complex<double>(
+          ap.x() * ac.x() + ap.y() * ac.y(), ac.x() * ap.y() - ac.y() * ap.x());
+      }
+    }
+    // Centred moving sums (prefix sums).
+    std::vector<std::complex<double>> prefix(rows + 1, 0.0);
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      prefix[i + 1] = prefix[i] + z[i];
+    }
+    double worst = 0.0, sum = 0.0;
+    std::size_t n = 0;
+    double last = 0.0;
+    std::vector<double> d(rows, std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      const std::size_t a = i > half ? i - half : 0, b = std::min(rows, i + half + 1);
+      const std::complex<double> m = prefix[b] - prefix[a];
+      if (std::abs(m) > 1e-3 * static_cast<double>(b - a))
+      {
+        last = std::arg(m);
+      }
+      d[i] = last;
+    }
+    for (std::size_t i = 0; i < rows; ++i)
+    {
+      Eigen::Quaterniond qc;
+      if (!rowQuaternion(i, c, qc))
+      {
+        continue;
+      }
+      const Eigen::Quaterniond turned =
+        Eigen::Quaterniond(Eigen::AngleAxisd(d[i], Eigen::Vector3d::UnitZ())) * qc;
+      double* out = &Q[(i * SegmentCount + c) * 4];
+      const double sign = turned.coeffs().dot(qc.coeffs()) < 0.0 ? -1.0 : 1.0;
+      out[0] = sign * turned.w();
+      out[1] = sign * turned.x();
+      out[2] = sign * turned.y();
+      out[3] = sign * turned.z();
+      worst = std::max(worst, std::abs(d[i]));
+      sum += std::abs(d[i]);
+      ++n;
+    }
+    Notes.push_back("joint heading correction: " + segmentName(static_cast<Segment>(c)) +
+      " follows " + segmentName(static_cast<Segment>(p)) + "'s flexion axis, turned by " +
+      number(n ? sum / static_cast<double>(n) / kDeg : 0.0) + " deg on average, at most " +
+      number(worst / kDeg) + " deg");
   }
 }
 

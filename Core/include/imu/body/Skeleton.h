@@ -218,6 +218,10 @@ struct Options
   double kneeAxisEnd = std::numeric_limits<double>::quiet_NaN(); ///< s
   double kneeAxisMinRangeDeg =
     20.0; ///< less knee flexion range (5th-95th percentile) in the window: no correction
+  /// Functional mounting: the heading of a segment whose sensor has its own earth frame
+  /// (no magnetometer) follows its parent's through a hinge (knee, ankle, elbow) over time,
+  /// so a 6D filter's heading drift does not accumulate into the joint (header).
+  bool jointHeadingCorrection = true;
   /// Functional mounting: points whose orientation has its own heading (fused without a
   /// magnetometer) while the others share one earth frame.
   std::vector<std::string> ownHeadingPoints;
@@ -380,6 +384,9 @@ private:
   double RefStart = std::numeric_limits<double>::quiet_NaN();
   double RefEnd = std::numeric_limits<double>::quiet_NaN();
   bool Shared = false;
+  std::array<bool, body::SegmentCount> OwnFrame{}; ///< functional: sensor's own earth frame
+  /// The joint heading correction (Options::jointHeadingCorrection) on the segment rows.
+  void correctJointHeadings();
   double HeadingDeg = std::numeric_limits<double>::quiet_NaN();
 
   bool rowQuaternion(std::size_t row, int s, Eigen::Quaterniond& q) const;
