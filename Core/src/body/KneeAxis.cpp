@@ -187,7 +187,7 @@ HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
 
 PlanarHingeFit fitPlanarHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
   const std::vector<Eigen::Vector3d>& gyro2, const Eigen::Vector3d& u1, const Eigen::Vector3d& u2,
-  double minRate, std::size_t maxSamples, double maxSigmaDeg)
+  double minRate, std::size_t maxSamples, double maxSigmaDeg, double correlationSamples)
 {
   PlanarHingeFit out;
   std::vector<std::size_t> use;
@@ -281,10 +281,15 @@ PlanarHingeFit fitPlanarHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
   }
   const double md = static_cast<double>(m);
   const double s2 = std::max(best / md, 0.005 * 0.005);
+  // Independent samples: the used ones, thinned by `step` input samples each, count once
+  // per correlationSamples.
+  const double step = static_cast<double>(use.size()) / md;
+  const double independent = md * std::min(1.0, step / std::max(1.0, correlationSamples));
   auto sigma = [&](double c45)
   {
     const double k = (c45 - best) / md / (M_PI / 4.0 * M_PI / 4.0);
-    return k > 0.0 ? std::sqrt(s2 / k) / deg : std::numeric_limits<double>::infinity();
+    return k > 0.0 ? std::sqrt(s2 / (independent * k)) / deg
+                   : std::numeric_limits<double>::infinity();
   };
   out.sigma1Deg = sigma(std::min(cost(bt1 + 45.0 * deg, bt2), cost(bt1 - 45.0 * deg, bt2)));
   out.sigma2Deg = sigma(std::min(cost(bt1, bt2 + 45.0 * deg), cost(bt1, bt2 - 45.0 * deg)));

@@ -347,7 +347,8 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     }
     // The flexion axis is across the segments: in the plane perpendicular to their long
     // axes, which are vertical in the pose (imu/body/KneeAxis.h, fitPlanarHingeAxes).
-    const PlanarHingeFit fit = fitPlanarHingeAxes(*w1, *w2, up[p], up[c], 0.2, 3000, 5.0);
+    const double corr = Opt.kneeAxisLowPassHz > 0.0 ? fs / (2.0 * Opt.kneeAxisLowPassHz) : 1.0;
+    const PlanarHingeFit fit = fitPlanarHingeAxes(*w1, *w2, up[p], up[c], 0.2, 3000, 5.0, corr);
     // The low-pass removes tissue wobble but bends fast motions (a clap); the same fit on
     // the raw rates tells how much the axes depend on it, an error the residual cannot
     // show: a larger disagreement counts as the axis' uncertainty.
@@ -378,7 +379,11 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
         "too little motion in " + windowText + " to fix the flexion axis (" +
           std::to_string(fit.samples) + " samples with an angular rate of at least 0.2 rad/s, " +
           std::to_string(needSamples) + " (3 s) needed" +
-          (fit.ok && fit.samples >= needSamples ? "; the axis is not determined by them" : "") +
+          (fit.ok && fit.samples >= needSamples ? "; the axis is not determined by them: +-" +
+                number(fit.sigma1Deg) + " / +-" + number(fit.sigma2Deg) + " deg" +
+                (fit.ambiguous1 || fit.ambiguous2 ? ", a second valley" : "") + ", residual " +
+                number(fit.rmsResidual) + " of RMS rate " + number(fit.rmsRate) + " rad/s"
+                                                : "") +
           "): keeping the pose-only estimate");
       continue;
     }

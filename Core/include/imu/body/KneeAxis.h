@@ -68,9 +68,11 @@ HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
 /// Result of fitPlanarHingeAxes.
 struct PlanarHingeFit : HingeAxisFit
 {
-  /// Standard error (deg) of each axis' angle in its plane: sqrt(s^2 / k) with s^2 the
-  /// residual variance per sample and k the cost's curvature per sample along that
-  /// angle (Gauss-Newton), measured from the cost 45 deg away: k = (C45 - C) / (pi/4)^2.
+  /// Standard error (deg) of each axis' angle in its plane: sqrt(s^2 / (n k)) with s^2 the
+  /// residual variance per sample, k the cost's curvature per sample along that angle
+  /// (Gauss-Newton), measured from the cost 45 deg away: k = (C45 - C) / (pi/4)^2, and n
+  /// the number of independent samples (the used ones, fewer where a low-pass made
+  /// neighbours alike: see correlationSamples).
   double sigma1Deg = std::numeric_limits<double>::infinity();
   double sigma2Deg = std::numeric_limits<double>::infinity();
   /// A second valley of the cost 15 deg or more away within twice the best cost: a parent
@@ -91,9 +93,12 @@ struct PlanarHingeFit : HingeAxisFit
 /// refined twice on finer grids around the best point (hand-written, two parameters).
 /// A side is `determined` when its standard error is at most maxSigmaDeg (the residual
 /// taken at least 0.005 rad/s RMS, so noise-free data do not claim infinite precision).
+/// correlationSamples: over how many consecutive input samples the rates are alike (a
+/// low-pass at fc on data at fs: fs / (2 fc); 1: independent samples).
 PlanarHingeFit fitPlanarHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
   const std::vector<Eigen::Vector3d>& gyro2, const Eigen::Vector3d& u1, const Eigen::Vector3d& u2,
-  double minRate = 0.2, std::size_t maxSamples = 3000, double maxSigmaDeg = 2.0);
+  double minRate = 0.2, std::size_t maxSamples = 3000, double maxSigmaDeg = 2.0,
+  double correlationSamples = 1.0);
 
 /// Zero-phase low-pass (2nd-order Butterworth forward and backward, so 4th
 /// order in magnitude) of each component, per run of finite samples (a run
