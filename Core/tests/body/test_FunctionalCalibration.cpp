@@ -366,3 +366,142 @@ TEST(FunctionalCalibration, WalkingRandomPlacementTenSeeds)
     }
   }
 }
+
+namespace
+{
+sim::Result walking(unsigned seed, sim::Placement placement)
+{
+  sim::Options so;
+  so.task = sim::Task::Walking;
+  so.repetitions = 8;
+  so.seed = seed;
+  so.placement = placement;
+  so.placementTiltDeg = placement == sim::Placement::Thesis ? 0.0 : 20.0;
+  return sim::simulate(so);
+}
+SignalTable withTrueOrientations(const sim::Result& r)
+{
+  SignalTable in = r.imu;
+  for (const auto& s : r.orientation.signals)
+  {
+    in.signals.push_back(s);
+  }
+  return in;
+}
+std::string allWarnings(const Skeleton& sk)
+{
+  std::string w;
+  for (const auto& x : sk.warnings())
+  {
+    w += x + "\n";
+  }
+  return w;
+}
+} // namespace
+
+/// The still start is found: the walking task stands still for its first 2 s.
+TEST(FunctionalCalibration, DetectsTheStillStart)
+{
+  const sim::Result r = walking(1, sim::Placement::Random);
+  sim::Options so;
+  const Skeleton sk(functionalOptions(r, so), withTrueOrientations(r));
+  EXPECT_NEAR(sk.referenceStart(), 0.1, 0.05);
+  EXPECT_GT(sk.referenceEnd(), 1.5);
+  EXPECT_LE(sk.referenceEnd(), 2.2); // the walk blends in from 2 s, slower than 0.3 rad/s at first
+  EXPECT_TRUE(sk.sharedEarthFrame());
+}
+
+/// A reference window in which a sensor moves is refused, naming the sensor and its rate.
+TEST(FunctionalCalibration, MovingSensorInTheReferenceWindowIsRefused)
+{
+  const sim::Result r = walking(2, sim::Placement::Thesis);
+  sim::Options so;
+  Options o = functionalOptions(r, so);
+  o.referenceStart = 0.5;
+  o.referenceEnd = 4.0; // into the walk
+  try
+  {
+    const Skeleton sk(o, withTrueOrientations(r));
+    FAIL() << "accepted a reference window with walking in it";
+  }
+  catch (const SkeletonError& e)
+  {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("moved during the reference window"), std::string::npos) << m;
+    EXPECT_NE(m.find("deg/s"), std::string::npos) << m;
+    EXPECT_NE(m.find("sensor '"), std::string::npos) << m;
+  }
+}
+
+/// Quiet standing has no joint motion: the warning names the joints whose axes stay open,
+/// and (one earth frame, nominal placement) the mountings come from the pose.
+TEST(FunctionalCalibration, TooLittleMotionIsAWarningNamingTheJoints)
+{
+  sim::Options so;
+  so.task = sim::Task::QuietStanding;
+  so.repetitions = 2;
+  const sim::Result r = sim::simulate(so);
+  const Skeleton sk(functionalOptions(r, so), withTrueOrientations(r));
+  const std::string w = allWarnings(sk);
+  for (const char* joint : { "knee_left", "knee_right", "elbow_left", "hip_right" })
+  {
+    EXPECT_NE(w.find(joint), std::string::npos) << joint << " not named in:\n" << w;
+  }
+  EXPECT_NE(w.find("pose-only estimate"), std::string::npos) << w;
+  for (const auto& e : compare(sk, r))
+  {
+    EXPECT_LT(e.rmse, 1.0) << e.name;
+  }
+}
+
+/// No still pose at all: the default falls back to the thesis's mounting and says so.
+TEST(FunctionalCalibration, NoStillPoseFallsBackToTheThesisMountingWithAWarning)
+{
+  const sim::Result r = walking(3, sim::Placement::Thesis);
+  SignalTable in = withTrueOrientations(r);
+  // Keep only the walk (from 3 s to 10 s).
+  SignalTable cut;
+  cut.time.clear();
+  std::vector<std::size_t> keep;
+  for (std::size_t i = 0; i < in.rows(); ++i)
+  {
+    if (in.time[i] >= 3.0 && in.time[i] <= 10.0)
+    {
+      keep.push_back(i);
+      cut.time.push_back(in.time[i]);
+    }
+  }
+  for (const auto& s : in.signals)
+  {
+    Signal c = s;
+    const std::size_t k = s.components();
+    c.values.clear();
+    for (std::size_t i : keep)
+    {
+      for (std::size_t j = 0; j < k; ++j)
+      {
+        c.values.push_back(s.values[i * k + j]);
+      }
+    }
+    cut.signals.push_back(c);
+  }
+  sim::Options so;
+  const Skeleton sk(functionalOptions(r, so), cut);
+  EXPECT_EQ(sk.options().mounting, Mounting::Thesis);
+  EXPECT_NE(allWarnings(sk).find("no still pose found"), std::string::npos) << allWarnings(sk);
+}
+
+/// The thesis's mounting on sensors worn otherwise warns, naming them.
+TEST(FunctionalCalibration, ThesisMountingWarnsWhereGravityContradictsIt)
+{
+  const sim::Result r = walking(4, sim::Placement::Front); // thighs and shanks on the front
+  sim::Options so;
+  Options o = functionalOptions(r, so);
+  o.mounting = Mounting::Thesis;
+  const Skeleton sk(o, withTrueOrientations(r));
+  const std::string w = allWarnings(sk);
+  EXPECT_NE(w.find("nominal mounting does not fit"), std::string::npos) << w;
+  const Skeleton nominal(o, withTrueOrientations(walking(4, sim::Placement::Thesis)));
+  EXPECT_EQ(allWarnings(nominal).find("nominal mounting does not fit"), std::string::npos)
+    << allWarnings(nominal);
+}
