@@ -132,7 +132,11 @@ def build_overview(ns, qmt_path, task=1, size=(1800, 1000)):
 
 def build_real_skeleton(ns, qmt_path, pose_time=70.0):
     """The real recording's skeleton and joint angles; returns (layout, skeleton)."""
-    reader, fusion, skeleton = ip.real_skeleton(ns, qmt_path)
+    # The default path: every stage at its defaults (the calibration finds each sensor's
+    # place from the still start and the movements), feet on the ground for gait.
+    reader = ns["MotionBIDSReader"](FileName=qmt_path)
+    fusion = ns["IMUOrientationFusion"](Input=reader)
+    skeleton = ns["IMUSkeleton"](Input=fusion, Root=1)
     layout = CreateLayout("Real recording")
     render = CreateView("RenderView")
     render.OrientationAxesVisibility = 1
@@ -141,7 +145,7 @@ def build_real_skeleton(ns, qmt_path, pose_time=70.0):
     AssignViewToLayout(view=render, layout=layout, hint=0)
     ip.show_figure(skeleton, render)
     title = Text(Text="Real recording (qmt full body, 16 IMUs, no magnetometer)\n"
-                      "VQF offline -> N-pose calibration -> functional knee axis\n"
+                      "default path: VQF offline -> calibration for any placement\n"
                       "-> chain from the pelvis, t = %.1f s" % pose_time)
     td = Show(title, render)
     td.FontSize = 18
