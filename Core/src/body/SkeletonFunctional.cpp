@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <limits>
 #include <map>
 #include <string>
@@ -58,6 +59,34 @@ const HingeJoint kHinges[] = {
   { "ankle_left", ShankLeft, FootLeft, 0.5, false },
   { "ankle_right", ShankRight, FootRight, 0.5, false },
 };
+/// The circular mean of the largest group of angles (rad) within `tolerance` of one of
+/// them; `count` its size (0 for none).
+double agreeingGroup(const std::vector<double>& angles, double tolerance, std::size_t& count)
+{
+  count = 0;
+  double mean = 0.0;
+  for (double h : angles)
+  {
+    double sx = 0.0, sy = 0.0;
+    std::size_t n = 0;
+    for (double g : angles)
+    {
+      if (std::abs(std::remainder(g - h, 2.0 * M_PI)) <= tolerance)
+      {
+        sx += std::cos(g);
+        sy += std::sin(g);
+        ++n;
+      }
+    }
+    if (n > count)
+    {
+      count = n;
+      mean = std::atan2(sy, sx);
+    }
+  }
+  return mean;
+}
+
 /// Adjacent segments of the chain (the joints plus the scapulae's two links).
 const std::pair<Segment, Segment> kLinks[] = {
   { Pelvis, Thorax },
@@ -594,27 +623,44 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
       list + " (see the notes); the pose-only estimate is kept there");
   }
 
+  // Spreads a calibration along the chain: for every link with one side marked and the
+  // other not, attempt(known, free) may calibrate the free side (true: it is marked);
+  // repeated until nothing changes, so a chain passes it on.
+  auto spread =
+    [&](std::array<bool, SegmentCount>& mark, const std::function<bool(int, int)>& attempt)
+  {
+    for (bool changed = true; changed;)
+    {
+      changed = false;
+      for (const auto& link : kLinks)
+      {
+        const int a = link.first, b = link.second;
+        if (Have[a] && Have[b] && mark[a] != mark[b])
+        {
+          const int known = mark[a] ? a : b, free = mark[a] ? b : a;
+          if (attempt(known, free))
+          {
+            mark[free] = true;
+            changed = true;
+          }
+        }
+      }
+    }
+  };
+
   // Rigid neighbours: a segment without a hinge that moves with a calibrated neighbour
   // (hand with forearm, foot with shank, head or scapula with thorax) takes the direction of
   // that neighbour's flexion axis through their relative sensor rotation C (Kabsch/SVD of
   // the paired rates, w_free = C^T w_fixed); then gravity fixes the rest. Repeated until
   // nothing changes, so a chain passes it on.
-  for (bool changed = true; changed;)
-  {
-    changed = false;
-    for (const auto& link : kLinks)
+  spread(fixed,
+    [&](int known, int free) -> bool
     {
-      const int a = link.first, b = link.second;
-      if (!Have[a] || !Have[b] || fixed[a] == fixed[b])
-      {
-        continue;
-      }
-      const int known = fixed[a] ? a : b, free = fixed[a] ? b : a;
       const auto* wk = gyroOf(known);
       const auto* wf = gyroOf(free);
       if (!wk || !wf)
       {
-        continue;
+        return false;
       }
       Eigen::Matrix3d W = Eigen::Matrix3d::Zero();
       double rate2 = 0.0;
@@ -632,7 +678,7 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
       }
       if (n < 100)
       {
-        continue;
+        return false;
       }
       Eigen::JacobiSVD<Eigen::Matrix3d> svd(W, Eigen::ComputeFullU | Eigen::ComputeFullV);
       Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
@@ -656,22 +702,20 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
         sv[1] > 0.1 * sv[0] || std::abs(zKnown.dot(svd.matrixV().col(0))) > 0.9;
       if (rel > 0.25 || !determined)
       {
-        continue;
+        return false;
       }
       const Eigen::Vector3d zFree = Ct * zKnown;
       const double tilt = std::asin(std::min(1.0, std::abs(zFree.dot(up[free])))) / kDeg;
       if (tilt > 30.0)
       {
-        continue;
+        return false;
       }
       A[free] = rotationAboutYOntoZ(A[free] * zFree) * A[free];
-      fixed[free] = true;
       residual[free] = std::sqrt(err2 / static_cast<double>(n));
       how[free] = "gravity + moves with " + segmentName(static_cast<Segment>(known)) +
         " (rate residual " + number(100.0 * rel) + " %)";
-      changed = true;
-    }
-  }
+      return true;
+    });
 
   // Shared translation: adjacent segments move through space together, so their
   // low-passed horizontal accelerations (earth frame, gravity removed by the orientation)
@@ -992,17 +1036,9 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     }
   }
 
-  for (bool changed = true; changed;)
-  {
-    changed = false;
-    for (const auto& link : kLinks)
+  spread(fixed,
+    [&](int known, int free) -> bool
     {
-      const int a = link.first, b = link.second;
-      if (!Have[a] || !Have[b] || fixed[a] == fixed[b])
-      {
-        continue;
-      }
-      const int known = fixed[a] ? a : b, free = fixed[a] ? b : a;
       double rho = 0.0;
       const double delta = translationAngle(known, free, rho);
       if (rho < 0.8)
@@ -1013,17 +1049,15 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
             ": its accelerations correlate with " + segmentName(static_cast<Segment>(known)) +
             "'s by rho " + number(rho) + " only (0.8 needed)");
         }
-        continue;
+        return false;
       }
       // G' = Rz(delta) G  <=>  A' = rotY(delta) A (B0 maps the segment's Y to earth z).
       A[free] = rotY(delta) * A[free];
-      fixed[free] = true;
       how[free] = "gravity + accelerations shared with " +
         segmentName(static_cast<Segment>(known)) + " (rho " + number(rho) + ", turned " +
         number(delta / kDeg) + " deg)";
-      changed = true;
-    }
-  }
+      return true;
+    });
 
   // A trunk left open: the thorax (and through it head and scapulae) still turned to
   // translate with the pelvis, so the trunk's segments agree with each other and only
@@ -1032,30 +1066,25 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
   if (Have[Pelvis] && !fixed[Pelvis])
   {
     relative[Pelvis] = true;
-    for (bool changed = true; changed;)
-    {
-      changed = false;
-      for (const auto& link : kLinks)
+    spread(relative,
+      [&](int known, int free) -> bool
       {
-        const int a = link.first, b = link.second;
-        if (!Have[a] || !Have[b] || fixed[a] || fixed[b] || relative[a] == relative[b])
+        if (fixed[known] || fixed[free])
         {
-          continue;
+          return false;
         }
-        const int known = relative[a] ? a : b, free = relative[a] ? b : a;
         double rho = 0.0;
         const double delta = translationAngle(known, free, rho);
         if (rho >= 0.8)
         {
           A[free] = rotY(delta) * A[free];
-          relative[free] = true;
           how[free] = "gravity + accelerations shared with " +
             segmentName(static_cast<Segment>(known)) + " (rho " + number(rho) + ", turned " +
             number(delta / kDeg) + " deg), whose turn is open";
-          changed = true;
+          return true;
         }
-      }
-    }
+        return false;
+      });
   }
 
   // Shared earth frame? Each fixed segment's frame in the pose, in its sensor's earth
@@ -1074,26 +1103,7 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
   }
   // The largest group within 10 deg of one of them.
   std::size_t bestCount = 0;
-  double bestMean = 0.0;
-  for (double h : headings)
-  {
-    double sx = 0.0, sy = 0.0;
-    std::size_t n = 0;
-    for (double g : headings)
-    {
-      if (std::abs(std::remainder(g - h, 2.0 * M_PI)) <= 10.0 * kDeg)
-      {
-        sx += std::cos(g);
-        sy += std::sin(g);
-        ++n;
-      }
-    }
-    if (n > bestCount)
-    {
-      bestCount = n;
-      bestMean = std::atan2(sy, sx);
-    }
-  }
+  double bestMean = agreeingGroup(headings, 10.0 * kDeg, bestCount);
   Shared = bestCount >= 2 && 2 * bestCount > headings.size();
   if (Shared)
   {
@@ -1153,25 +1163,7 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
         nominalHeadings.push_back(headingOf(R0[s] * A[s].transpose() * B0.transpose()));
       }
     }
-    for (double h : nominalHeadings)
-    {
-      double sx = 0.0, sy = 0.0;
-      std::size_t n = 0;
-      for (double g : nominalHeadings)
-      {
-        if (std::abs(std::remainder(g - h, 2.0 * M_PI)) <= 10.0 * kDeg)
-        {
-          sx += std::cos(g);
-          sy += std::sin(g);
-          ++n;
-        }
-      }
-      if (n > bestCount)
-      {
-        bestCount = n;
-        bestMean = std::atan2(sy, sx);
-      }
-    }
+    bestMean = agreeingGroup(nominalHeadings, 10.0 * kDeg, bestCount);
     Shared = nominalFacing = bestCount >= 2 && 2 * bestCount > nominalHeadings.size();
     if (nominalFacing)
     {
