@@ -9,6 +9,7 @@
 #include "imu/body/BodyRotation.h"
 #include "imu/base/TrackedPoints.h"
 #include "imu/sim/VirtualSubject.h"
+#include "sim/SimTestSupport.h"
 
 #include <gtest/gtest.h>
 
@@ -19,47 +20,10 @@
 
 using namespace imu;
 using namespace imu::sim;
+using namespace imu::sim::testsupport;
 
 namespace
 {
-
-Options ideal(Task task, int reps, double rate)
-{
-  Options o;
-  o.task = task;
-  o.repetitions = reps;
-  o.samplingRate = rate;
-  o.markers.rate = rate;
-  o.markers.noiseStd = 0.0;
-  o.errors.ideal = true;
-  return o;
-}
-
-Eigen::Vector3d row3(const Signal& s, std::size_t k)
-{
-  return { s.at(k, 0), s.at(k, 1), s.at(k, 2) };
-}
-
-Eigen::Quaterniond quat(const Signal& s, std::size_t k)
-{
-  return Eigen::Quaterniond(s.at(k, 0), s.at(k, 1), s.at(k, 2), s.at(k, 3));
-}
-
-const Signal& sig(const SignalTable& t, const std::string& name)
-{
-  const Signal* s = t.find(name);
-  if (!s)
-  {
-    throw std::runtime_error("missing signal " + name);
-  }
-  return *s;
-}
-
-double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
-{
-  // Thesis Eq. 3: atan2(|a x b|, a . b)
-  return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
-}
 
 // Max orientation error (deg) of integrating the gyroscope from the true
 // initial orientation with the exact quaternion exponential per step of the

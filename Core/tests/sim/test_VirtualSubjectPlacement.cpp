@@ -8,6 +8,7 @@
 #include "imu/body/BodyModel.h"
 #include "imu/body/BodyRotation.h"
 #include "imu/sim/VirtualSubject.h"
+#include "sim/SimTestSupport.h"
 
 #include <gtest/gtest.h>
 
@@ -18,46 +19,10 @@
 
 using namespace imu;
 using namespace imu::sim;
+using namespace imu::sim::testsupport;
 
 namespace
 {
-
-Options ideal(Task task, int reps, double rate)
-{
-  Options o;
-  o.task = task;
-  o.repetitions = reps;
-  o.samplingRate = rate;
-  o.markers.rate = rate;
-  o.markers.noiseStd = 0.0;
-  o.errors.ideal = true;
-  return o;
-}
-
-Eigen::Vector3d row3(const Signal& s, std::size_t k)
-{
-  return { s.at(k, 0), s.at(k, 1), s.at(k, 2) };
-}
-
-Eigen::Quaterniond quat(const Signal& s, std::size_t k)
-{
-  return Eigen::Quaterniond(s.at(k, 0), s.at(k, 1), s.at(k, 2), s.at(k, 3));
-}
-
-const Signal& sig(const SignalTable& t, const std::string& name)
-{
-  const Signal* s = t.find(name);
-  if (!s)
-  {
-    throw std::runtime_error("missing signal " + name);
-  }
-  return *s;
-}
-
-double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b)
-{
-  return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
-}
 
 int sensorIndex(const VirtualSubject& vs, const std::string& name)
 {
@@ -214,7 +179,7 @@ TEST(VirtualSubjectPlacement, SurfaceNormalsSitesAndTilt)
             EXPECT_NEAR(normal.norm(), 1.0, 1e-12) << what;
           }
           EXPECT_LT((vs.sensorNormal(i) - normal).norm(), 1e-12) << what;
-          const double tilt = angleDeg(A.col(2), normal);
+          const double tilt = angleBetween(A.col(2), normal);
           EXPECT_LE(tilt, tiltMax + 1e-9) << what;
           largestTilt = std::max(largestTilt, tilt);
           // The site: nominal for the trunk, hand, foot and head; on the limb's
@@ -304,7 +269,7 @@ TEST(VirtualSubjectPlacement, OnlyItsOwnRandomStream)
     EXPECT_TRUE(va.truth()[i].magHardIron == vb.truth()[i].magHardIron);
     EXPECT_TRUE(vb.sensorAxes(i) == vb2.sensorAxes(i)); // deterministic per seed
     // The misalignment about the sensor's own axes comes on top of the placement.
-    EXPECT_GT(angleDeg(vb.sensorAxes(i).col(2), vb.sensorNormal(i)), 0.0);
+    EXPECT_GT(angleBetween(vb.sensorAxes(i).col(2), vb.sensorNormal(i)), 0.0);
   }
   ASSERT_EQ(va.phases().size(), vb.phases().size());
   for (std::size_t k = 0; k < va.phases().size(); ++k)
