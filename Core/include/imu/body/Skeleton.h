@@ -38,7 +38,46 @@
 //   nominal mounting (so a sensor worn with x up instead of down is fine). G_s = B A_s R_s0^T makes
 //   the segment equal the body frame B (heading referenceHeadingDeg, NaN: 0) in the reference pose,
 //   whatever the sensor's earth frame.
-// FUNCTIONAL KNEE AXIS (Options::functionalKneeAxis, default off). The
+// - Functional (FUNCTIONAL MOUNTING, the VTK filter's default; any placement,
+//   src/body/SkeletonFunctional.cpp):
+//   1. Reference window: given, or (NaN) the first run of at least 1 s in which every
+//      mapped sensor's GYRO stays below stillRate (0.1 s trimmed, at most 3 s); none:
+//      the thesis's mounting with a warning. A sensor rotating more than
+//      referenceToleranceDeg in it is an error naming it, the angle and its peak rate.
+//      Each sensor's up direction u_s (mean ACCEL, else R_s0^T e_z) is its segment's Y.
+//   2. Hinges (knee, elbow; then hip, ankle) over the functional window (kneeAxisStart/End,
+//      NaN: every row outside the reference window), gyroscopes low-passed at
+//      kneeAxisLowPassHz: fitPlanarHingeAxes (imu/body/KneeAxis.h), each axis in the
+//      plane across u. A side counts as determined when its standard error is <= 5 deg,
+//      the cost has no second valley, the motion lasts >= 3 s, the fit is not worse
+//      than 0.5 of the rate and the flexion spans >= kneeAxisMinRangeDeg (x 0.5 at hips and
+//      ankles); its mounting turns about Y so that the axis is +Z. Signs: per relative sign
+//      the candidate with the most positive flexion; the relative sign from the
+//      horizontal accelerations (|rho| >= 0.3), else the hyperextension prior, else the
+//      raw earth-frame axes; with a side the fit cannot determine, the most positive
+//      flexion (not at the ankle: left open). An applied axis whose error (or its
+//      disagreement with the raw-rate fit, where the raw rates fit as well) exceeds
+//      2 deg is a warning naming the sensor.
+//   3. Neighbours along the chain (also the scapulae's links): a rigid neighbour's Z
+//      through the Kabsch rotation of the paired rates (residual <= 25 %); a pelvis left
+//      open: the turn minimising the hips' ab/adduction + rotation variance, else the
+//      walking direction (principal axis of its low-passed specific force across u, >= 2
+//      times the other variance; sign by hip flexion); then segments translating with a
+//      calibrated neighbour: the 2-D Procrustes turn of their 4 Hz low-passed horizontal
+//      accelerations (rho >= 0.8).
+//   4. Shared earth frame when most calibrated segments' pose headings agree within
+//      10 deg (ownHeadingPoints excluded); the facing is the mean of the best tier's
+//      (knee-fitted first) within 10 deg of their circular median, or referenceHeadingDeg.
+//      Shared: A_s = B^T R_s0 for every sensor not in ownHeadingPoints (the pose fixes the
+//      mounting exactly once the facing is known). Otherwise the fitted mountings stand
+//      and undetermined ones keep the pose-only (gravity + nominal turn) estimate with a
+//      warning naming them. No axis fitted at all: shared when most sensors' nominal pose
+//      headings agree. Always G_s = B A_s R_s0^T.
+//   5. Joint heading correction (jointHeadingCorrection): a child segment in its own
+//      earth frame turns, per row, by the 4 s centred mean of the angle between the
+//      horizontal parts of its and its parent's earth-frame Z at knees, ankles, elbows.
+//   calibration()[s].method / fitResidualRadS, hinges() and notes() report each step.
+// FUNCTIONAL KNEE AXIS (Options::functionalKneeAxis, default off; not with Functional). The
 // per-sensor-heading mounting cannot see how a sensor is turned about the
 // vertical; for a shank sensor worn off its nominal side (the qmt
 // recording's are about 115 deg around the shank) flexion then leaks into
