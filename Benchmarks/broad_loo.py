@@ -19,7 +19,7 @@ caches them in <build>/broad-bids):
 
 Instead of a product grid, an explicit list of parameter sets (e.g. those that a
 second criterion allows, such as not being worse on the virtual subject,
-Benchmarks/mahony_virtual_subject.cpp):
+Benchmarks/fusion_virtual_subject.cpp):
   python3 Benchmarks/broad_loo.py /tmp/broad_eval build/broad-bids mahony "kp,ki=0.5,0.3;0.7,0.1;0.7,0.3"
 """
 import itertools

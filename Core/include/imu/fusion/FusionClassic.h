@@ -74,7 +74,7 @@ struct MahonyParams
   /// over the 8 BROAD trials (Benchmarks/broad_loo.py; mean 9.35 deg, 10.41
   /// by leave-one-out) among the gains not worse than the former defaults
   /// (Kp 1, Ki 0.3) on the virtual subject, whose gyroscopes have a bias of
-  /// 0.5 deg/s per axis (Benchmarks/mahony_virtual_subject.cpp: 9D 2.10 deg,
+  /// 0.5 deg/s per axis (Benchmarks/fusion_virtual_subject.cpp: 9D 2.10 deg,
   /// 6D inclination 1.45 deg over 3 seeds x tasks A, B, C). The best on BROAD
   /// alone, Kp 0.7 Ki 0.003 (7.67 deg, 8.07 by leave-one-out), is 3.51 deg on
   /// the virtual subject: too little integral for its bias. The error loop

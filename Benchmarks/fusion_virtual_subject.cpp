@@ -1,25 +1,32 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Benchmark (not a test): Mahony's filter on the virtual subject, the second
-// criterion of its defaults (issue 13) beside BROAD (Benchmarks/broad_loo.py).
+// Benchmark (not a test): a fusion method's parameters on the virtual subject, the
+// second criterion of the defaults (issue 13) beside BROAD (Benchmarks/broad_loo.py).
 // Seeds 1-3 x tasks A, B, C (3 repetitions, 60 Hz, heading 25 deg, the default
 // sensor errors without magnetometer hard/soft iron: the filter does not
 // calibrate); RMSE over all 16 sensors and samples against the ground truth:
 // total angle with the magnetometer (9D), inclination without (6D); printed as
-// the mean over the 9 trials.
-//   g++ -O2 -std=c++17 -ICore/include -I/usr/include/eigen3 Benchmarks/mahony_virtual_subject.cpp \
+// the mean over the 9 trials. With floor=<uT> a field of that strength (east) is added
+// near the floor (MagneticEnvironment::floorDisturbance, 0.2 m), which the feet see.
+//   g++ -O2 -std=c++17 -ICore/include -I/usr/include/eigen3 Benchmarks/fusion_virtual_subject.cpp \
 //     build/Core/libimu_sim.a build/Core/libimu_body.a build/Core/libimu_io.a \
 //     build/Core/libimu_fusion.a build/Core/libimu_conditioning.a build/Core/libimu_base.a \
-//     -o /tmp/mahony_vs && /tmp/mahony_vs [kp=0.7] [ki=0.3] [clip=rad/s]
+//     -o /tmp/fusion_vs && /tmp/fusion_vs [method=mahony|vqf|vqfoffline] [kp=0.7] [ki=0.3]
+//     [clip=rad/s] [magDipTh=deg] [floor=uT]
 #include "imu/base/Constants.h"
 #include "imu/fusion/FusionClassic.h"
+#include "imu/fusion/FusionVQF.h"
 #include "imu/sim/VirtualSubject.h"
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 using namespace imu;
 using namespace imu::fusion;
 int main(int argc, char** argv)
 {
   MahonyParams p;
+  VQFParams vp;
+  std::string method = "mahony";
+  double floorField = 0.0;
   for (int a = 1; a < argc; ++a)
   {
     std::string s = argv[a];
@@ -32,6 +39,12 @@ int main(int argc, char** argv)
       p.ki = v;
     else if (k == "clip")
       p.biasClip = v;
+    else if (k == "magDipTh")
+      vp.magDipTh = v;
+    else if (k == "floor")
+      floorField = v;
+    else if (k == "method")
+      method = s.substr(e + 1);
     else
     {
       std::fprintf(stderr, "unknown key %s\n", k.c_str());
@@ -51,6 +64,8 @@ int main(int argc, char** argv)
       o.headingDeg = 25.0;
       o.errors.magHardIronStd = 0.0;
       o.errors.magSoftIronStd = 0.0;
+      o.magnetic.floorDisturbance =
+        Eigen::Vector3d(floorField, 0.0, 0.0); // east: turns the heading
       const sim::Result r = sim::simulate(o);
       for (int withMag = 1; withMag >= 0; --withMag)
       {
@@ -66,7 +81,12 @@ int main(int argc, char** argv)
           s.mag = withMag ? r.imu.find(tr.point + "_MAGN")->values.data() : nullptr;
           const auto& truth = r.orientation.find(tr.point + "_ORNT")->values;
           std::vector<double> q(4 * s.n);
-          runMahony(s, p, q.data());
+          if (method == "vqf")
+            runVQF(s, vp, q.data());
+          else if (method == "vqfoffline")
+            runVQFOffline(s, vp, q.data());
+          else
+            runMahony(s, p, q.data());
           for (std::size_t k = 0; k < s.n; ++k)
           {
             Eigen::Quaterniond e(q[4 * k], q[4 * k + 1], q[4 * k + 2], q[4 * k + 3]),
@@ -89,6 +109,6 @@ int main(int argc, char** argv)
       ++runs;
     }
   std::printf(
-    "virtual subject (3 seeds x tasks A B C): Mahony 9D RMSE %.2f deg, 6D inclination %.2f deg\n",
-    tot[1] / runs, tot[0] / runs);
+    "virtual subject (3 seeds x tasks A B C): %s 9D RMSE %.2f deg, 6D inclination %.2f deg\n",
+    method.c_str(), tot[1] / runs, tot[0] / runs);
 }
