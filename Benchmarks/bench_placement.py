@@ -27,7 +27,7 @@ Run (after building):
   PYTHONPATH=<build>/lib/python3/dist-packages IMU_BUILD_DIR=<build> \\
     xvfb-run -a pvpython Benchmarks/bench_placement.py [seeds, default 1-10] [--check]
 With --check it exits 1 unless every joint meets the bars (with magnetometers 1.5 deg and
-r 0.995, without 2.5 deg and r 0.99) or, without magnetometers, one of its sensors is named
+r 0.995, without 2.0 deg and r 0.995) or, without magnetometers, one of its sensors is named
 in the skeleton's warnings (a turn the walk could not determine). The test
 pvpython.test_placement_pipeline runs evaluate() and asserts the same.
 """
@@ -46,7 +46,7 @@ CHECK = "--check" in sys.argv
 ARGS = [a for a in sys.argv[1:] if a != "--check"]
 SEEDS = [int(a) for a in ARGS] if ARGS else list(range(1, 11))
 #: The bars (--check): with magnetometers (one earth frame), without (each sensor's own heading).
-BARS = {True: (1.5, 0.995), False: (2.5, 0.99)}
+BARS = {True: (1.5, 0.995), False: (2.0, 0.995)}
 
 
 def joint_errors(got, truth):

@@ -297,6 +297,9 @@ PlanarHingeFit fitPlanarHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
   // and j1, a cone that cuts the plane twice; then the data cannot tell the two apart.
   // Profiles of the coarse grid (the best over the other angle) with a local minimum
   // 15 deg or more from the best one and within twice its cost (plus the noise floor).
+  // The second valley's grid point (t1, t2), for the caller's tie-break.
+  int altI = -1, altK = -1;
+  double altCost = std::numeric_limits<double>::infinity();
   auto secondValley = [&](bool first)
   {
     std::array<double, 36> prof;
@@ -320,6 +323,20 @@ PlanarHingeFit fitPlanarHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
       const double l = prof[(i + 35) % 36], r = prof[(i + 1) % 36];
       if (circ >= 3 && prof[i] <= l && prof[i] <= r && prof[i] <= limit)
       {
+        if (prof[i] < altCost)
+        {
+          altCost = prof[i];
+          // The other angle at that valley: its argmin over the grid.
+          int other = 0;
+          for (int k = 1; k < 36; ++k)
+          {
+            const double c = first ? grid[i][k] : grid[k][i];
+            const double b = first ? grid[i][other] : grid[other][i];
+            other = c < b ? k : other;
+          }
+          altI = first ? i : other;
+          altK = first ? other : i;
+        }
         return true;
       }
     }
@@ -331,6 +348,12 @@ PlanarHingeFit fitPlanarHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
   out.determined2 = out.sigma2Deg <= maxSigmaDeg && !out.ambiguous2;
   out.j1 = std::cos(bt1) * a1 + std::sin(bt1) * b1;
   out.j2 = std::cos(bt2) * a2 + std::sin(bt2) * b2;
+  if (altI >= 0)
+  {
+    const double t1 = altI * 5.0 * deg, t2 = altK * 5.0 * deg;
+    out.alt1 = std::cos(t1) * a1 + std::sin(t1) * b1;
+    out.alt2 = std::cos(t2) * a2 + std::sin(t2) * b2;
+  }
   out.rmsResidual = std::sqrt(best / static_cast<double>(m));
   out.rmsRate = std::sqrt(rate2 / static_cast<double>(m));
   out.ok = true;

@@ -377,7 +377,69 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     // The flexion axis is across the segments: in the plane perpendicular to their long
     // axes, which are vertical in the pose (imu/body/KneeAxis.h, fitPlanarHingeAxes).
     const double corr = Opt.kneeAxisLowPassHz > 0.0 ? fs / (2.0 * Opt.kneeAxisLowPassHz) : 1.0;
-    const PlanarHingeFit fit = fitPlanarHingeAxes(*w1, *w2, up[p], up[c], 0.2, 3000, 5.0, corr);
+    PlanarHingeFit fit = fitPlanarHingeAxes(*w1, *w2, up[p], up[c], 0.2, 3000, 5.0, corr);
+    // Two valleys (a parent swinging about one axis fixes its hinge axis only up to a
+    // cone): the one whose joint cross-talks less, i.e. with the smaller variance of the
+    // ab/adduction it reads (over the sign combinations), by a factor of 2.
+    std::string valleyNote;
+    if ((fit.ambiguous1 || fit.ambiguous2) && fit.alt1.allFinite() && fit.alt2.allFinite())
+    {
+      const JointDefinition& jd = jointDefinition(hj.name);
+      auto crossTalk = [&](const Eigen::Vector3d& j1, const Eigen::Vector3d& j2)
+      {
+        double best = std::numeric_limits<double>::infinity();
+        for (double s1 : { 1.0, -1.0 })
+        {
+          for (double s2 : { 1.0, -1.0 })
+          {
+            const Eigen::Matrix3d A1 =
+              fixed[p] ? A[p] : Eigen::Matrix3d(rotationAboutYOntoZ(A[p] * (s1 * j1)) * A[p]);
+            const Eigen::Matrix3d A2 =
+              fixed[c] ? A[c] : Eigen::Matrix3d(rotationAboutYOntoZ(A[c] * (s2 * j2)) * A[c]);
+            const Eigen::Matrix3d G1 = frameOf(p, A1), G2 = frameOf(c, A2);
+            double sum = 0.0, sum2 = 0.0;
+            std::size_t n = 0;
+            for (std::size_t i : check)
+            {
+              Eigen::Matrix3d Rs1, Rs2;
+              if (sensorRotation(*ornt[p], i, Rs1) && sensorRotation(*ornt[c], i, Rs2))
+              {
+                const double ab =
+                  jointAnglesDeg(jd, G1 * Rs1 * A1.transpose(), G2 * Rs2 * A2.transpose())[1];
+                sum += ab;
+                sum2 += ab * ab;
+                ++n;
+              }
+            }
+            if (n > 0)
+            {
+              const double mean = sum / static_cast<double>(n);
+              best = std::min(best, sum2 / static_cast<double>(n) - mean * mean);
+            }
+          }
+        }
+        return best;
+      };
+      const double here = crossTalk(fit.j1, fit.j2), there = crossTalk(fit.alt1, fit.alt2);
+      valleyNote = "; two valleys, ab/adduction RMS " + number(std::sqrt(std::max(0.0, here))) +
+        " vs " + number(std::sqrt(std::max(0.0, there))) + " deg";
+      if (there <= 0.5 * here || here <= 0.5 * there)
+      {
+        if (there < here)
+        {
+          fit.j1 = fit.alt1;
+          fit.j2 = fit.alt2;
+          valleyNote += ": the second, less cross-talking one";
+        }
+        else
+        {
+          valleyNote += ": the best-fitting one cross-talks less";
+        }
+        fit.ambiguous1 = fit.ambiguous2 = false;
+        fit.determined1 = fit.sigma1Deg <= 5.0;
+        fit.determined2 = fit.sigma2Deg <= 5.0;
+      }
+    }
     // The low-pass removes tissue wobble but bends fast motions (a clap); the same fit on
     // the raw rates tells how much the axes depend on it, an error the residual cannot
     // show: a larger disagreement counts as the axis' uncertainty.
@@ -410,8 +472,9 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
           std::to_string(needSamples) + " (3 s) needed" +
           (fit.ok && fit.samples >= needSamples ? "; the axis is not determined by them: +-" +
                 number(fit.sigma1Deg) + " / +-" + number(fit.sigma2Deg) + " deg" +
-                (fit.ambiguous1 || fit.ambiguous2 ? ", a second valley" : "") + ", residual " +
-                number(fit.rmsResidual) + " of RMS rate " + number(fit.rmsRate) + " rad/s"
+                (fit.ambiguous1 || fit.ambiguous2 ? ", a second valley" + valleyNote : "") +
+                ", residual " + number(fit.rmsResidual) + " of RMS rate " + number(fit.rmsRate) +
+                " rad/s"
                                                 : "") +
           "): keeping the pose-only estimate");
       continue;
@@ -580,7 +643,8 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
       (move1 ? "" : ", kept") + "), " + axisText(hc.childAxis) + " in '" + Opt.mapping[c] +
       "' (+-" + number(fit.sigma2Deg) + " deg, " + number(spread2) + " from the raw-rate fit" +
       (move2 ? "" : ", kept") + ") (sensor axes); sign by " + hc.signRule +
-      "; flexion 1st-99th percentile " + number(chosen->p1) + " to " + number(chosen->p99) + " deg";
+      "; flexion 1st-99th percentile " + number(chosen->p1) + " to " + number(chosen->p99) +
+      " deg" + valleyNote;
     const double needed = Opt.kneeAxisMinRangeDeg * hj.rangeFactor;
     if (chosen->p99 - chosen->p1 < needed)
     {

@@ -79,6 +79,10 @@ struct PlanarHingeFit : HingeAxisFit
   /// turning about one axis only fixes j1 up to a cone, which cuts the plane twice.
   bool ambiguous1 = false;
   bool ambiguous2 = false;
+  /// The axes at that second valley (coarse grid, 5 deg), NaN without one: the caller
+  /// may tell the two apart by other means (the skeleton: the joint's cross-talk).
+  Eigen::Vector3d alt1 = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector3d alt2 = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   bool determined1 = false; ///< sigma1Deg <= maxSigmaDeg and not ambiguous1
   bool determined2 = false; ///< sigma2Deg <= maxSigmaDeg and not ambiguous2
 };

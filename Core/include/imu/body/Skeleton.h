@@ -49,7 +49,8 @@
 //      NaN: every row outside the reference window), gyroscopes low-passed at
 //      kneeAxisLowPassHz: fitPlanarHingeAxes (imu/body/KneeAxis.h), each axis in the
 //      plane across u. A side counts as determined when its standard error is <= 5 deg,
-//      the cost has no second valley, the motion lasts >= 3 s, the fit is not worse
+//      the cost has no second valley (with two, the one whose joint reads the smaller
+//      ab/adduction variance, by a factor of 2), the motion lasts >= 3 s, the fit is not worse
 //      than 0.5 of the rate and the flexion spans >= kneeAxisMinRangeDeg (x 0.5 at hips and
 //      ankles); its mounting turns about Y so that the axis is +Z. Signs: per relative sign
 //      the candidate with the most positive flexion; the relative sign from the
