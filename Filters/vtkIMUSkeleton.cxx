@@ -240,8 +240,11 @@ std::vector<std::string> OwnHeadingPoints(vtkTable* input)
   return anyUsed ? own : std::vector<std::string>{};
 }
 
-/// Live, with a detected reference window: seconds of session the calibration waits for.
-constexpr double LiveDetectionSeconds = 10.0;
+/// Live, with a detected reference window: the session time (s) the calibration waits for,
+/// so the window holds the still start and the first movements (the default live window
+/// is 10 s long; a shorter one has lost the start by then: no still pose, the thesis's
+/// mounting with a warning).
+constexpr double LiveDetectionSeconds = 8.0;
 
 /// What the calibration found, in the joint-angle table's field data: the facing, the
 /// reference window used, per segment the mounting, the motion in the window and (the
@@ -640,10 +643,10 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
     const double t1 = finalRows > 0 ? table.time[finalRows - 1] : -1.0;
     // The thesis's mounting uses no data: calibrated with the first window.
     const bool needsReference = this->Mounting != MOUNTING_THESIS;
-    // A detected reference window (end not after start): calibrate on the first
-    // LiveDetectionSeconds of the session, which hold the still pose and the first movements.
+    // A detected reference window (end not after start): calibrate once the session has
+    // run LiveDetectionSeconds (session time), the window then holding its start.
     const bool detect = !(refEnd > refStart);
-    const double waitUntil = detect ? t0 + LiveDetectionSeconds : refEnd;
+    const double waitUntil = detect ? LiveDetectionSeconds : refEnd;
     if (finalRows == 0 || (needsReference && t1 < waitUntil))
     {
       // Not yet: nothing is final, every row is computed after the calibration.
