@@ -126,10 +126,13 @@ double levenbergMarquardt(const std::vector<Eigen::Vector3d>& w1,
 }
 }
 
-HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
-  const std::vector<Eigen::Vector3d>& gyro2, double minRate, std::size_t maxSamples)
+namespace
 {
-  HingeAxisFit out;
+/// Indices of the rate pairs that carry axis information: both finite, either at least
+/// minRate.
+std::vector<std::size_t> usablePairs(const std::vector<Eigen::Vector3d>& gyro1,
+  const std::vector<Eigen::Vector3d>& gyro2, double minRate)
+{
   std::vector<std::size_t> use;
   const std::size_t n = std::min(gyro1.size(), gyro2.size());
   for (std::size_t k = 0; k < n; ++k)
@@ -140,6 +143,15 @@ HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
       use.push_back(k);
     }
   }
+  return use;
+}
+} // namespace
+
+HingeAxisFit fitHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
+  const std::vector<Eigen::Vector3d>& gyro2, double minRate, std::size_t maxSamples)
+{
+  HingeAxisFit out;
+  const std::vector<std::size_t> use = usablePairs(gyro1, gyro2, minRate);
   const std::size_t m = std::min(use.size(), std::max<std::size_t>(maxSamples, 1));
   if (m < 20)
   {
@@ -190,16 +202,7 @@ PlanarHingeFit fitPlanarHingeAxes(const std::vector<Eigen::Vector3d>& gyro1,
   double minRate, std::size_t maxSamples, double maxSigmaDeg, double correlationSamples)
 {
   PlanarHingeFit out;
-  std::vector<std::size_t> use;
-  const std::size_t n = std::min(gyro1.size(), gyro2.size());
-  for (std::size_t k = 0; k < n; ++k)
-  {
-    if (gyro1[k].allFinite() && gyro2[k].allFinite() &&
-      std::max(gyro1[k].norm(), gyro2[k].norm()) >= minRate)
-    {
-      use.push_back(k);
-    }
-  }
+  const std::vector<std::size_t> use = usablePairs(gyro1, gyro2, minRate);
   const std::size_t m = std::min(use.size(), std::max<std::size_t>(maxSamples, 1));
   out.samples = m;
   if (m < 20 || !(u1.norm() > 0.0) || !(u2.norm() > 0.0))

@@ -113,6 +113,29 @@ inline Eigen::Vector3d row3(const Signal& s, std::size_t i)
   return { s.at(i, 0), s.at(i, 1), s.at(i, 2) };
 }
 
+/// Rows of a functional window: within [start, end] when given (hasWindow), else every
+/// row outside the reference window [r0, r1); and those rows thinned evenly to at most
+/// maxCheck (`check`).
+inline void functionalWindowRows(const std::vector<double>& time, bool hasWindow, double start,
+  double end, std::size_t r0, std::size_t r1, std::size_t maxCheck, std::vector<std::size_t>& win,
+  std::vector<std::size_t>& check)
+{
+  win.clear();
+  check.clear();
+  for (std::size_t i = 0; i < time.size(); ++i)
+  {
+    if (hasWindow ? (time[i] >= start && time[i] <= end) : (i < r0 || i >= r1))
+    {
+      win.push_back(i);
+    }
+  }
+  const std::size_t n = std::min(win.size(), maxCheck);
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    check.push_back(win[(k * win.size()) / n]);
+  }
+}
+
 } // namespace detail
 } // namespace skeleton
 } // namespace imu

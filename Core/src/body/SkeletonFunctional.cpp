@@ -272,21 +272,9 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
       number(Opt.kneeAxisEnd) +
       "] s: give both ends, end after start (or neither: every row outside the reference window)");
   }
-  std::vector<std::size_t> win;
-  for (std::size_t i = 0; i < rows; ++i)
-  {
-    if (hasStart ? (Time[i] >= Opt.kneeAxisStart && Time[i] <= Opt.kneeAxisEnd)
-                 : (i < r0 || i >= r1))
-    {
-      win.push_back(i);
-    }
-  }
-  std::vector<std::size_t> check;
-  const std::size_t nCheck = std::min<std::size_t>(win.size(), 5000);
-  for (std::size_t k = 0; k < nCheck; ++k)
-  {
-    check.push_back(win[(k * win.size()) / nCheck]);
-  }
+  std::vector<std::size_t> win, check;
+  functionalWindowRows(
+    Time, hasStart, Opt.kneeAxisStart, Opt.kneeAxisEnd, r0, r1, 5000, win, check);
   const std::string windowText = hasStart
     ? "[" + number(Opt.kneeAxisStart) + ", " + number(Opt.kneeAxisEnd) + "] s"
     : std::string("the trial outside the reference window");

@@ -57,21 +57,9 @@ void Skeleton::calibrateKneeAxes(const SignalTable& table,
       "knee-axis minimum flexion range must be >= 0 deg, got " + number(Opt.kneeAxisMinRangeDeg));
   }
   // Window rows, thinned evenly to at most 20000 for the sign and range checks.
-  std::vector<std::size_t> win;
-  for (std::size_t i = 0; i < rows; ++i)
-  {
-    if (hasStart ? (Time[i] >= Opt.kneeAxisStart && Time[i] <= Opt.kneeAxisEnd)
-                 : (i < r0 || i >= r1))
-    {
-      win.push_back(i);
-    }
-  }
-  std::vector<std::size_t> check;
-  const std::size_t nCheck = std::min<std::size_t>(win.size(), 20000);
-  for (std::size_t k = 0; k < nCheck; ++k)
-  {
-    check.push_back(win[(k * win.size()) / nCheck]);
-  }
+  std::vector<std::size_t> win, check;
+  functionalWindowRows(
+    Time, hasStart, Opt.kneeAxisStart, Opt.kneeAxisEnd, r0, r1, 20000, win, check);
   auto calibrationOf = [this](Segment s) -> SegmentCalibration*
   {
     for (auto& c : Calibration)

@@ -25,29 +25,6 @@ using namespace imu::sim::testsupport;
 namespace
 {
 
-// Max orientation error (deg) of integrating the gyroscope from the true
-// initial orientation with the exact quaternion exponential per step of the
-// trapezoidal mean rate.
-double gyroIntegrationError(const Result& r, const std::string& point)
-{
-  const Signal& g = sig(r.imu, point + "_GYRO");
-  const Signal& o = sig(r.orientation, point + "_ORNT");
-  const double dt = 1.0 / r.imu.samplingFrequency;
-  Eigen::Quaterniond q = quat(o, 0);
-  double worst = 0.0;
-  for (std::size_t k = 0; k + 1 < r.imu.rows(); ++k)
-  {
-    const Eigen::Vector3d w = 0.5 * (row3(g, k) + row3(g, k + 1));
-    const double angle = w.norm() * dt;
-    if (angle > 0.0)
-    {
-      q = q * Eigen::Quaterniond(Eigen::AngleAxisd(angle, w.normalized()));
-    }
-    q.normalize();
-    worst = std::max(worst, body::rotationAngle(q, quat(o, k + 1)) / kDeg);
-  }
-  return worst;
-}
 } // namespace
 
 TEST(VirtualSubject, SmoothStepIsC3)
