@@ -53,7 +53,8 @@ bool setParam(imu::fusion::VQFParams& p, const std::string& key, double v)
     { "magNewTime", &p.magNewTime }, { "magNewFirstTime", &p.magNewFirstTime },
     { "magNewMinGyr", &p.magNewMinGyr }, { "magMinUndisturbedTime", &p.magMinUndisturbedTime },
     { "magMaxRejectionTime", &p.magMaxRejectionTime },
-    { "magRejectionFactor", &p.magRejectionFactor }, { "magOutlierFloor", &p.magOutlierFloor } };
+    { "magRejectionFactor", &p.magRejectionFactor }, { "magOutlierFloor", &p.magOutlierFloor },
+    { "magDipRobustK", &p.magDipRobustK }, { "magDipRobustFloor", &p.magDipRobustFloor } };
   auto it = d.find(key);
   if (it != d.end())
   {
@@ -93,6 +94,7 @@ int main(int argc, char** argv)
   imu::fusion::MadgwickParams mp;
   imu::fusion::MahonyParams hp;
   bool sixD = false;
+  std::string dumpDir; // dump=DIR: per trial, t, total and heading error (deg) per sample
   for (int a = 3; a < argc; ++a)
   {
     const char* eq = std::strchr(argv[a], '=');
@@ -102,6 +104,11 @@ int main(int argc, char** argv)
       return 2;
     }
     const std::string key(argv[a], static_cast<std::size_t>(eq - argv[a]));
+    if (key == "dump")
+    {
+      dumpDir = eq + 1;
+      continue;
+    }
     const double v = std::atof(eq + 1);
     if (key == "beta")
       mp.beta = v;
@@ -167,6 +174,10 @@ int main(int argc, char** argv)
     samples += n;
     double st = 0, sh = 0, si = 0;
     std::size_t m = 0;
+    std::string name = std::filesystem::path(f).filename().string();
+    name = name.substr(12, name.find("_tracksys") - 12); // after "sub-01_task-"
+    std::FILE* dump =
+      dumpDir.empty() ? nullptr : std::fopen((dumpDir + "/" + name + ".csv").c_str(), "w");
     for (std::size_t i = 0; i < n; ++i)
     {
       if (!(mov[i] > 0.5))
@@ -184,6 +195,10 @@ int main(int argc, char** argv)
       {
         continue; // NaN reference (optical gap) inside the movement phase
       }
+      if (dump)
+      {
+        std::fprintf(dump, "%.4f,%.4f,%.4f\n", imuT.time[i], tot * 57.29578, head * 57.29578);
+      }
       st += tot * tot;
       sh += head * head;
       si += inc * inc;
@@ -191,8 +206,10 @@ int main(int argc, char** argv)
     }
     const double k = 180.0 / M_PI;
     const double rt = k * std::sqrt(st / m), rh = k * std::sqrt(sh / m), ri = k * std::sqrt(si / m);
-    std::string name = std::filesystem::path(f).filename().string();
-    name = name.substr(12, name.find("_tracksys") - 12); // after "sub-01_task-"
+    if (dump)
+    {
+      std::fclose(dump);
+    }
     std::printf("%-40s %7.2f %7.2f %7.2f\n", name.c_str(), rt, rh, ri);
     sumT += rt;
     sumH += rh;

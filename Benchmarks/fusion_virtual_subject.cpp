@@ -41,6 +41,8 @@ int main(int argc, char** argv)
       p.biasClip = v;
     else if (k == "magDipTh")
       vp.magDipTh = v;
+    else if (k == "magDipRobustK")
+      vp.magDipRobustK = v;
     else if (k == "floor")
       floorField = v;
     else if (k == "method")

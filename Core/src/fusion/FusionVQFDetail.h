@@ -86,11 +86,13 @@ struct PassRecord
   std::vector<double> biasVar;             ///< 3n, diagonal of the bias covariance
   std::vector<unsigned char> magDisturbed; ///< n
   std::vector<unsigned char> valid;        ///< n
+  std::vector<unsigned char> rest;         ///< n, the stream's rest detection
   explicit PassRecord(std::size_t n)
     : bias(3 * n)
     , biasVar(3 * n)
     , magDisturbed(n)
     , valid(n)
+    , rest(n)
   {
   }
   void store(std::size_t i, const VQFStream& f, bool ok)
@@ -99,6 +101,7 @@ struct PassRecord
     f.biasVariance(&this->biasVar[3 * i]);
     this->magDisturbed[i] = f.magDisturbed() ? 1 : 0;
     this->valid[i] = ok ? 1 : 0;
+    this->rest[i] = ok && f.rest() ? 1 : 0;
   }
 };
 

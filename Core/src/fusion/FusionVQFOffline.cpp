@@ -107,6 +107,83 @@ bool smoothWeighted(std::vector<double>& x, const std::vector<unsigned char>& us
   }
   return true;
 }
+
+double median(std::vector<double> v)
+{
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// The offline disturbance check (see imu/fusion/FusionVQF.h, OFFLINE d.): each
+// sample's dip in E6 (zero-phase inclination) against the trial's dip at rest,
+// with a threshold from the spread at rest (magDipRobustK robust standard
+// deviations, 1.4826 x median absolute deviation, at least magDipRobustFloor),
+// a rejected sample's neighbours within magMinUndisturbedTime on either side
+// rejected with it. Needs 1 s of rest (restBwd: the backward pass, reversed);
+// when it would leave no sample, the streams' flags stand. Returns the number
+// of usable samples.
+std::size_t rejectDipOutliers(const Samples& in, const VQFParams& p, const std::vector<double>& q6,
+  const std::vector<unsigned char>& headingUse, const std::vector<unsigned char>& restFwd,
+  const std::vector<unsigned char>& restBwd, double fs, std::vector<unsigned char>& use,
+  std::size_t count)
+{
+  const std::size_t n = in.n;
+  std::vector<double> dip(n, 0.0);
+  std::vector<double> restDip;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    if (!headingUse[i])
+    {
+      continue;
+    }
+    double mE[3];
+    qrotate(&q6[4 * i], in.mag + 3 * i, mE);
+    dip[i] = std::atan2(mE[2], std::hypot(mE[0], mE[1]));
+    if (restFwd[i] || restBwd[n - 1 - i])
+    {
+      restDip.push_back(dip[i]);
+    }
+  }
+  if (restDip.size() < static_cast<std::size_t>(fs))
+  {
+    return count;
+  }
+  const double ref = median(restDip);
+  for (double& d : restDip)
+  {
+    d = std::abs(d - ref);
+  }
+  const double th =
+    std::max(p.magDipRobustK * 1.4826 * median(restDip), p.magDipRobustFloor * kDeg);
+  if (!(th < p.magDipTh * kDeg))
+  {
+    return count; // no tighter than the streams' test
+  }
+  const std::size_t w = static_cast<std::size_t>(p.magMinUndisturbedTime * fs);
+  std::vector<unsigned char> bad(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    if (headingUse[i] && !(std::abs(dip[i] - ref) <= th))
+    {
+      const std::size_t lo = i > w ? i - w : 0, hi = std::min(n - 1, i + w);
+      std::fill(bad.begin() + lo, bad.begin() + hi + 1, 1);
+    }
+  }
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    kept += use[i] && !bad[i];
+  }
+  if (kept == 0)
+  {
+    return count;
+  }
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    use[i] = use[i] && !bad[i];
+  }
+  return kept;
+}
 } // namespace
 
 void runVQFOffline(const Samples& in, const VQFParams& p, double* quatOut)
@@ -332,6 +409,10 @@ void runVQFOffline(const Samples& in, const VQFParams& p, double* quatOut)
     {
       use[i] = headingUse[i] && (magOk[i] || !p.magDistRejectionEnabled);
       count += use[i];
+    }
+    if (p.magDistRejectionEnabled && p.magDipRobustK > 0.0)
+    {
+      count = rejectDipOutliers(in, p, q6, headingUse, fwd.rest, bwd.rest, fs, use, count);
     }
     if (count == 0)
     {

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -257,6 +258,34 @@ TEST(FusionVQF, MagneticDisturbanceIsRejected)
   EXPECT_LT(eOn.maxHeading, 3.0);
   EXPECT_GT(eOff.maxHeading, 10.0);
   EXPECT_LT(eSm.maxHeading, 3.0);
+}
+
+TEST(FusionVQF, OfflineRejectsBentFieldByDipAtRest)
+{
+  // A field bent by a nearby magnet (BROAD trial 30's case): (4, -3, -3) uT added to
+  // the earth field (0, 22, -42) for 15 s turns the heading by 11.9 deg, changes
+  // the norm by 3.4 % and the dip by 4.3 deg, so the streams' fixed tests (10 %,
+  // magDipTh 7 deg) pass it. The offline dip test against the trial's own
+  // spread at rest (the still start) catches it.
+  const Trial t = simulateTrial("forearm_right", sim::Task::ShoulderAbduction, 10, 100.0, 3,
+    Eigen::Vector3d(4.0, -3.0, -3.0), 20.0, 35.0);
+  VQFParams robust, fixedOnly;
+  fixedOnly.magDipRobustK = 0.0;
+  std::vector<double> qR(4 * t.time.size()), qF(4 * t.time.size());
+  runVQFOffline(t.samples(), robust, qR.data());
+  runVQFOffline(t.samples(), fixedOnly, qF.data());
+  const Errors eR = errors(qR, t, 20.0, 35.0), eF = errors(qF, t, 20.0, 35.0);
+  std::printf("bent field: heading RMSE %.2f deg (dip test at rest) / %.2f deg (fixed tests), "
+              "max %.2f / %.2f\n",
+    eR.heading, eF.heading, eR.maxHeading, eF.maxHeading);
+  EXPECT_GT(eF.maxHeading, 5.0);
+  EXPECT_LT(eR.maxHeading, 2.0);
+  // and an undisturbed trial is not made worse
+  const Trial u = shoulderTrial();
+  std::vector<double> uR(4 * u.time.size()), uF(4 * u.time.size());
+  runVQFOffline(u.samples(), robust, uR.data());
+  runVQFOffline(u.samples(), fixedOnly, uF.data());
+  EXPECT_LT(errors(uR, u, 0.0).total, errors(uF, u, 0.0).total + 0.1);
 }
 
 TEST(FusionVQF, NanGapHeldAndRecovered)

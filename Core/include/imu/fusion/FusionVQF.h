@@ -46,7 +46,17 @@
 //     backwards), then the inclination correction is applied per sample;
 //  d. the heading disagreement of the magnetometer in E6 (samples flagged as
 //     disturbed by both passes excluded and bridged linearly) is low-passed
-//     with zero phase (first-order forwards and backwards, tauMag).
+//     with zero phase (first-order forwards and backwards, tauMag). Excluded
+//     as well, when the trial has 1 s of rest: samples whose dip in E6 (now
+//     with the zero-phase inclination) is off the trial's dip at rest by more
+//     than magDipRobustK robust standard deviations of the dip at rest (at
+//     least magDipRobustFloor), with their neighbours within
+//     magMinUndisturbedTime on both sides. The threshold so follows the
+//     sensor's own noise (about 2.6 deg on BROAD's sensor) instead of a fixed
+//     magDipTh, which a field bent by a nearby magnet passes (BROAD trial 30).
+//     Then samples whose heading disagrees with the smoothed one by more than
+//     3 robust standard deviations (at least magOutlierFloor) are dropped and
+//     the rest smoothed again.
 // So no estimate lags the motion and the start of the trial is as good as
 // the rest.
 #ifndef imu_FusionVQF_h
@@ -99,6 +109,10 @@ struct VQFParams
   double magRejectionFactor = 2.0;    ///< gain divisor after that (and recovery rate)
   /// deg, offline only: smallest heading residual regarded as an outlier
   double magOutlierFloor = 5.0;
+  /// offline only: dip outlier test against the trial's own spread at rest, in robust
+  /// standard deviations (0: off; 3, the usual outlier bound, as in the heading outlier pass)
+  double magDipRobustK = 3.0;
+  double magDipRobustFloor = 1.0; ///< deg, offline only: the dip outlier test's smallest threshold
 };
 
 /// Online (causal) estimate of every sample.
