@@ -24,6 +24,15 @@ namespace fuzz
 
 namespace
 {
+std::string joined(const std::vector<std::string>& v)
+{
+  std::string out;
+  for (const auto& x : v)
+  {
+    out += (out.empty() ? "'" : ", '") + x + "'";
+  }
+  return out;
+}
 
 const char* const DefaultName = "sub-01_task-walk_tracksys-imu_motion.tsv";
 
@@ -231,8 +240,9 @@ void roundTrip(const SignalTable& table)
   {
     const Signal* b = back.find(s.name());
     IMU_FUZZ_CHECK(b != nullptr, "write -> read lost signal " + s.name());
-    IMU_FUZZ_CHECK(
-      b->componentNames == s.componentNames, "write -> read changed the components of " + s.name());
+    IMU_FUZZ_CHECK(b->componentNames == s.componentNames,
+      "write -> read changed the components of " + s.name() + " from [" + joined(s.componentNames) +
+        "] to [" + joined(b->componentNames) + "]");
     for (std::size_t k = 0; k < s.values.size(); ++k)
     {
       IMU_FUZZ_CHECK(sameDouble(b->values[k], s.values[k]),

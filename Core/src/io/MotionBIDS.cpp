@@ -1007,7 +1007,7 @@ SignalTable toSignalTable(const Recording& rec)
         "channel " + cellText(firstOfGroup.name) + " would become the array " + cellText(prefix) +
           ", which the channels from line " + std::to_string(taken.first->second) + " already are");
     }
-    // Contract order: quaternion w, x, y, z; or x, y, z; then any other component.
+    // Contract order: quaternion w, x, y, z; or x, y, z.
     std::vector<std::pair<int, std::size_t>> ranked; // (rank, channel)
     bool anyQuat = false, anyXYZ = false;
     for (std::size_t m = 0; m < members.size(); ++m)
@@ -1032,7 +1032,16 @@ SignalTable toSignalTable(const Recording& rec)
       }
       ranked.emplace_back(rank, members[m]);
     }
-    std::stable_sort(ranked.begin(), ranked.end());
+    // Only a signal whose every component is a quaternion or an x/y/z one is put in the
+    // contract order; with any other component the file's order stands (reordering the
+    // x/y/z among named ones would not survive a write and a read: the writer keeps a
+    // table's order, and a name like 'z' taken from a channel name becomes its component).
+    const bool allRanked = std::all_of(ranked.begin(), ranked.end(),
+      [](const std::pair<int, std::size_t>& r) { return r.first < 100; });
+    if (allRanked)
+    {
+      std::stable_sort(ranked.begin(), ranked.end());
+    }
 
     Signal s;
     s.point = key.first;
