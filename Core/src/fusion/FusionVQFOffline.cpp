@@ -276,7 +276,33 @@ void runVQFOffline(const Samples& in, const VQFParams& p, double* quatOut)
     const double dt0 = firstStep(in);
     double tPrev = nan;
     double dtPrev = std::isfinite(dt0) ? dt0 : 0.01;
+    // Start upright: the first valid sample's accelerometer is I's vertical, as the stream
+    // initialises. From identity, a sensor that starts far from upright (worn upside
+    // down, an arm in a T-pose) has gravity far from I's z, and the inclination
+    // correction below, the shortest rotation onto z, turns the heading with every small
+    // change of the low-passed direction (singular at 180 deg).
     double q[4] = { 1, 0, 0, 0 };
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const double* a = in.acc + 3 * i;
+      const double an = valid[i] ? std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) : 0.0;
+      if (an > 1e-9)
+      {
+        if (1.0 + a[2] / an > 1e-9)
+        {
+          q[0] = 1.0 + a[2] / an;
+          q[1] = a[1] / an;
+          q[2] = -a[0] / an;
+          qnormalize(q);
+        }
+        else
+        {
+          q[0] = 0.0; // upside down: half a turn about x
+          q[1] = 1.0;
+        }
+        break;
+      }
+    }
     for (std::size_t i = 0; i < n; ++i)
     {
       const double* g = in.gyr + 3 * i;

@@ -288,6 +288,52 @@ TEST(FusionVQF, OfflineRejectsBentFieldByDipAtRest)
   EXPECT_LT(errors(uR, u, 0.0).total, errors(uF, u, 0.0).total + 0.1);
 }
 
+TEST(FusionVQF, OfflineStartsUprightForASensorUpsideDown)
+{
+  // The same trial with the sensor worn turned (readings M^T v, truth q M) so that at the
+  // start its z axis points 170 deg from up: the smoother's strapdown frame must start
+  // upright, else its inclination correction is near its 180 deg singularity and turns
+  // the heading with the low-passed gravity's every wobble.
+  const Trial t0 = shoulderTrial();
+  const Eigen::Quaterniond q0(t0.truth[0], t0.truth[1], t0.truth[2], t0.truth[3]);
+  const Eigen::Vector3d down170(std::sin(10.0 / kRad2Deg), 0.0, -std::cos(10.0 / kRad2Deg));
+  const Eigen::Matrix3d M =
+    Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), q0.conjugate() * down170)
+      .toRotationMatrix();
+  Trial t = t0;
+  const std::size_t n = t.time.size();
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    for (std::vector<double>* v : { &t.gyr, &t.acc, &t.mag })
+    {
+      const Eigen::Vector3d x =
+        M.transpose() * Eigen::Vector3d((*v)[3 * i], (*v)[3 * i + 1], (*v)[3 * i + 2]);
+      for (int c = 0; c < 3; ++c)
+      {
+        (*v)[3 * i + c] = x[c];
+      }
+    }
+    const Eigen::Quaterniond q = Eigen::Quaterniond(t0.truth[4 * i], t0.truth[4 * i + 1],
+                                   t0.truth[4 * i + 2], t0.truth[4 * i + 3]) *
+      Eigen::Quaterniond(M);
+    t.truth[4 * i] = q.w();
+    t.truth[4 * i + 1] = q.x();
+    t.truth[4 * i + 2] = q.y();
+    t.truth[4 * i + 3] = q.z();
+  }
+  VQFParams p;
+  std::vector<double> q(4 * n), qRef(4 * n);
+  runVQFOffline(t.samples(), p, q.data());
+  runVQFOffline(t0.samples(), p, qRef.data());
+  const Errors e = errors(q, t, 0.0), eRef = errors(qRef, t0, 0.0);
+  std::printf(
+    "upside down: offline total RMSE %.2f deg, max heading %.2f deg (upright: %.2f / %.2f)\n",
+    e.total, e.maxHeading, eRef.total, eRef.maxHeading);
+  // as good as upright (before the fix: 0.74 / 1.80 deg against 0.58 / 1.02)
+  EXPECT_LT(e.total, eRef.total + 0.05);
+  EXPECT_LT(e.maxHeading, eRef.maxHeading + 0.3);
+}
+
 TEST(FusionVQF, NanGapHeldAndRecovered)
 {
   Trial t = shoulderTrial();
