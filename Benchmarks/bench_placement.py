@@ -25,7 +25,9 @@ its largest-range component (where that range exceeds 10 deg).
 
 Run (after building):
   PYTHONPATH=<build>/lib/python3/dist-packages IMU_BUILD_DIR=<build> \\
-    xvfb-run -a pvpython Benchmarks/bench_placement.py [seeds, default 1-10] [--check]
+    xvfb-run -a pvpython Benchmarks/bench_placement.py [seeds, default 1-10] [--check] [--tpose]
+With --tpose the subject stands in a T-pose for its first 2 s (IMUVirtualSubject TPose), lowers
+the arms, then walks, and IMUSkeleton gets ReferencePose T-pose.
 With --check it exits 1 unless every joint meets the bars (with magnetometers 1.5 deg and
 r 0.995, without 2.0 deg and r 0.995) or, without magnetometers, one of its sensors is named
 in the skeleton's warnings (a turn the walk could not determine). The test
@@ -43,7 +45,8 @@ from paraview import servermanager  # noqa: E402
 from paraview.simple import Delete  # noqa: E402
 
 CHECK = "--check" in sys.argv
-ARGS = [a for a in sys.argv[1:] if a != "--check"]
+TPOSE = "--tpose" in sys.argv
+ARGS = [a for a in sys.argv[1:] if a not in ("--check", "--tpose")]
 SEEDS = [int(a) for a in ARGS] if ARGS else list(range(1, 11))
 #: The bars (--check): with magnetometers (one earth frame), without (each sensor's own heading).
 BARS = {True: (1.5, 0.995), False: (2.0, 0.995)}
@@ -76,15 +79,15 @@ def joint_errors(got, truth):
     return out
 
 
-def evaluate(ns, seeds):
-    """results[with_mag][seed][joint] = (worst RMSE, r); warnings[with_mag][seed] = text;
-    mapping[joint] = (parent point, child point)."""
+def evaluate(ns, seeds, tpose=False):
+    """results[with_mag][seed][joint] = (worst RMSE, r); warnings[with_mag][seed] = text.
+    tpose: the subject starts in a T-pose (TPose) and the skeleton is told so (ReferencePose)."""
     results = {True: {}, False: {}}
     warnings = {True: {}, False: {}}
     for seed in seeds:
         options = dict(SamplingRate=100.0, RandomSeed=seed, Placement=4, PlacementTilt=30.0, SoftTissue=2.0,
                        MagFloorDisturbance=[0.0, 20.0, 0.0], MagFloorDisturbanceHeight=0.2)
-        subject = ns["IMUVirtualSubject"](Task=5, Repetitions=12, **options)
+        subject = ns["IMUVirtualSubject"](Task=5, Repetitions=12, TPose=1 if tpose else 0, **options)
         calib = ns["IMUVirtualSubject"](Task=4, **options)
         truth = ip.fetch(subject, ip.PORT_JOINT_ANGLES)
         calibration = ns["IMUCalibration"](Input=servermanager.OutputPort(subject, ip.PORT_IMU),
@@ -92,7 +95,7 @@ def evaluate(ns, seeds):
         butter = ns["IMUButterworthFilter"](Input=calibration)
         for with_mag in (True, False):
             fusion = ns["IMUOrientationFusion"](Input=butter, UseMagnetometer=1 if with_mag else 0)
-            skeleton = ns["IMUSkeleton"](Input=fusion)
+            skeleton = ns["IMUSkeleton"](Input=fusion, ReferencePose="T-pose" if tpose else "N-pose")
             got = ip.fetch(skeleton, 1)
             results[with_mag][seed] = joint_errors(got, truth)
             fd = got.GetFieldData().GetAbstractArray("CalibrationWarnings")
@@ -136,7 +139,7 @@ def main():
     ns = globals()
     ip.load_plugin(ns)
     start = time.time()
-    results, warnings = evaluate(ns, SEEDS)
+    results, warnings = evaluate(ns, SEEDS, TPOSE)
     failed = any(not ok and (with_mag or not named)
                  for with_mag, _, _, _, _, ok, named in verdicts(results, warnings, SEEDS))
     for with_mag in (True, False):
@@ -144,8 +147,8 @@ def main():
         bar_rmse, bar_r = BARS[with_mag]
         joints = sorted(next(iter(results[with_mag].values())).keys())
         print()
-        print("Walking, random placements, %s: worst-component RMSE (deg) per joint over seeds %s"
-              % (label, SEEDS))
+        print("Walking%s, random placements, %s: worst-component RMSE (deg) per joint over seeds %s"
+              % (" from a T-pose" if TPOSE else "", label, SEEDS))
         print("%-16s %8s %8s %8s %8s" % ("joint", "mean", "max", "min r", "seed(max)"))
         for j in joints:
             e = [results[with_mag][s][j][0] for s in SEEDS]

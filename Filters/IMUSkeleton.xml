@@ -65,6 +65,13 @@
       <DoubleVectorProperty name="ReferenceWindow" command="SetReferenceWindow" number_of_elements="2" default_values="0 0">
         <Documentation>Start and end in s of the still reference (N-pose) window used by the calibrations. An end not after the start (default 0 0) detects it: the first stretch of at least 1 s in which every mapped sensor's gyroscope stays below 0.3 rad/s (0.1 s trimmed at both ends, at most 3 s used); live, the calibration then waits until the session has run 8 s (the default 10 s live window still holds its start).</Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="ReferencePose" command="SetReferencePose" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="N-pose"/>
+          <Entry value="1" text="T-pose"/>
+        </EnumerationDomain>
+        <Documentation>The still pose the subject holds in ReferenceWindow: N-pose (standing, arms at the sides, palms facing the thighs) or T-pose (arms abducted 90 degrees in the frontal plane, palms down, elbows straight), which then reads as 90 degrees of shoulder abduction. Used by the N-pose calibrations and NPoseFunctional; with a T-pose the elbows are not fitted (their axis is vertical in the pose), so without a shared earth frame the arm sensors' turn stays pose-only with a warning naming them.</Documentation>
+      </IntVectorProperty>
       <DoubleVectorProperty name="ReferenceTolerance" command="SetReferenceTolerance" number_of_elements="1" default_values="3" panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0" max="180"/>
         <Documentation>A sensor rotating by more than this many degrees within ReferenceWindow gives a warning with the angle (the subject was not still); with NPoseFunctional it is an error naming the sensor, the angle and its rate.</Documentation>
@@ -142,6 +149,7 @@
         <Property name="MappingFile"/>
         <Property name="Mounting"/>
         <Property name="ReferenceWindow"/>
+        <Property name="ReferencePose"/>
         <Property name="ReferenceTolerance"/>
         <Property name="EstimateHeading"/>
         <Property name="ReferenceHeading"/>

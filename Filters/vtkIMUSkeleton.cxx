@@ -120,6 +120,7 @@ void vtkIMUSkeleton::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ReferenceWindow: " << this->ReferenceWindow[0] << ", "
      << this->ReferenceWindow[1] << "\n";
   os << indent << "ReferenceTolerance: " << this->ReferenceTolerance << "\n";
+  os << indent << "ReferencePose: " << this->ReferencePose << "\n";
   os << indent << "ReferenceHeading: " << this->ReferenceHeading << "\n";
   os << indent << "EstimateHeading: " << this->EstimateHeading << "\n";
   os << indent << "Root: " << this->Root << "\n";
@@ -193,6 +194,7 @@ void vtkIMUSkeleton::FillOptions(const imu::SignalTable& table, imu::skeleton::O
     o.referenceStart = o.referenceEnd = std::numeric_limits<double>::quiet_NaN();
   }
   o.referenceToleranceDeg = this->ReferenceTolerance;
+  o.referencePose = static_cast<sk::ReferencePose>(this->ReferencePose);
   o.referenceHeadingDeg =
     (this->EstimateHeading &&
       (this->Mounting == MOUNTING_NPOSE || this->Mounting == MOUNTING_FUNCTIONAL))
@@ -300,10 +302,10 @@ std::string vtkIMUSkeleton::PropertyKey()
     << this->ShankLength << "/" << this->FootLength << "/" << this->HeadLength << "/"
     << this->SubjectFile << "/" << this->Mapping << "/" << this->MappingFile << "/"
     << this->Mounting << "/" << this->ReferenceWindow[0] << "/" << this->ReferenceWindow[1] << "/"
-    << this->ReferenceTolerance << "/" << this->ReferenceHeading << "/" << this->EstimateHeading
-    << "/" << this->Root << "/" << this->ShoulderSequence << "/" << this->IncludeHead << "/"
-    << this->FunctionalKneeAxis << "/" << this->KneeAxisWindow[0] << "/" << this->KneeAxisWindow[1]
-    << "/" << this->KneeAxisMinimumRange << "/" << this->KneeAxisLowPass;
+    << this->ReferenceTolerance << "/" << this->ReferencePose << "/" << this->ReferenceHeading
+    << "/" << this->EstimateHeading << "/" << this->Root << "/" << this->ShoulderSequence << "/"
+    << this->IncludeHead << "/" << this->FunctionalKneeAxis << "/" << this->KneeAxisWindow[0] << "/"
+    << this->KneeAxisWindow[1] << "/" << this->KneeAxisMinimumRange << "/" << this->KneeAxisLowPass;
   return k.str();
 }
 

@@ -97,6 +97,11 @@ public:
     ROOT_PELVIS_FIXED = 0,
     ROOT_LOWEST_POINT_ON_GROUND = 1
   };
+  enum ReferencePoses
+  {
+    REFERENCE_N_POSE = 0,
+    REFERENCE_T_POSE = 1
+  };
   enum ShoulderSequences
   {
     SHOULDER_YXY = 0,
@@ -168,6 +173,13 @@ public:
   /// (default 0, 0) detects the first still second of the trial.
   vtkSetVector2Macro(ReferenceWindow, double);
   vtkGetVector2Macro(ReferenceWindow, double);
+  ///@}
+
+  ///@{
+  /// The still pose in the reference window: 0 N-pose (arms at the sides), 1 T-pose
+  /// (arms abducted 90 deg, palms down). Default 0.
+  vtkSetClampMacro(ReferencePose, int, 0, 1);
+  vtkGetMacro(ReferencePose, int);
   ///@}
 
   ///@{
@@ -278,6 +290,7 @@ protected:
   int Mounting = MOUNTING_FUNCTIONAL;
   double ReferenceWindow[2] = { 0.0, 0.0 };
   double ReferenceTolerance = 3.0;
+  int ReferencePose = REFERENCE_N_POSE;
   double ReferenceHeading = 0.0;
   bool EstimateHeading = true;
   int Root = ROOT_PELVIS_FIXED;

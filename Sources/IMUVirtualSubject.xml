@@ -102,6 +102,10 @@
         <DoubleRangeDomain name="range" min="0" max="20"/>
         <Documentation>Amplitude in degrees of the soft-tissue wobble: at each heel strike (walking) or at each repetition's start and end (tasks 1-3) the thigh and shank sensors (upper arm and forearm at 0.3 of it) turn on their segment about its long axis in a damped oscillation (thigh 16 Hz, shank 19 Hz, upper arm 14 Hz, forearm 17 Hz; rising over about 30 ms, decaying with 50 ms) and rock 0.3 times as much about the surface tangent. The segments and so the joint angles, joint centres and markers do not change; the gyroscope, accelerometer and orientation of the sensors include it. 0 = off.</Documentation>
       </DoubleVectorProperty>
+      <IntVectorProperty name="TPose" command="SetTPose" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>Walking only: the subject starts in a T-pose (upper arms abducted 90 degrees in the frontal plane, palms down, elbows straight) for 2 s, lowers the arms over 1 s and stands 1 s in the anatomical pose before the strides, which so start 2 s later. For IMUSkeleton's ReferencePose T-pose.</Documentation>
+      </IntVectorProperty>
       <DoubleVectorProperty name="GyroNoiseDensity" command="SetGyroNoiseDensity" number_of_elements="1" default_values="0.000175">
         <DoubleRangeDomain name="range" min="0" max="1"/>
         <Documentation>Gyroscope white noise density in rad/s/sqrt(Hz) (per-sample std = density x sqrt(SamplingRate)); default 0.01 deg/s/sqrt(Hz).</Documentation>
@@ -213,6 +217,7 @@
       </DoubleVectorProperty>
       <PropertyGroup label="Task">
         <Property name="Task"/>
+        <Property name="TPose"/>
         <Property name="Repetitions"/>
         <Property name="Speed"/>
         <Property name="RandomSeed"/>

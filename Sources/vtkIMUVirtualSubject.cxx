@@ -74,6 +74,7 @@ int vtkIMUVirtualSubject::RequestData(
   o.placement = static_cast<imu::sim::Placement>(this->Placement);
   o.placementTiltDeg = this->PlacementTilt;
   o.softTissueDeg = this->SoftTissue;
+  o.tPose = this->TPose;
   o.body.height = this->BodyHeight;
   o.body.pelvisWidth = this->PelvisWidth;
   o.body.trunk = this->TrunkLength;
@@ -208,6 +209,7 @@ void vtkIMUVirtualSubject::PrintSelf(ostream& os, vtkIndent indent)
      << imu::sim::placementName(static_cast<imu::sim::Placement>(this->Placement)) << ")\n";
   os << indent << "PlacementTilt: " << this->PlacementTilt << "\n";
   os << indent << "SoftTissue: " << this->SoftTissue << "\n";
+  os << indent << "TPose: " << this->TPose << "\n";
   os << indent << "GyroNoiseDensity: " << this->GyroNoiseDensity << "\n";
   os << indent << "GyroBiasStd: " << this->GyroBiasStd << "\n";
   os << indent << "GyroBiasRandomWalk: " << this->GyroBiasRandomWalk << "\n";

@@ -205,6 +205,14 @@ public:
   ///@}
 
   ///@{
+  /// Walking only: the still start is a T-pose (2 s), the arms then lowered over 1 s and
+  /// 1 s still in the anatomical pose before the strides. Default off.
+  vtkSetMacro(TPose, bool);
+  vtkGetMacro(TPose, bool);
+  vtkBooleanMacro(TPose, bool);
+  ///@}
+
+  ///@{
   /// Gyroscope: white noise density (rad/s/sqrt(Hz)), constant bias std
   /// (rad/s), bias random walk (rad/s/sqrt(s)), full scale (rad/s) and LSB
   /// (rad/s); 0 disables each.
@@ -342,6 +350,7 @@ protected:
   int Placement = 0;
   double PlacementTilt = 0.0;
   double SoftTissue = 0.0;
+  bool TPose = false;
   double GyroNoiseDensity = 1.75e-4;
   double GyroBiasStd = 8.7e-3;
   double GyroBiasRandomWalk = 3.0e-5;

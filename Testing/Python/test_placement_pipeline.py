@@ -7,7 +7,8 @@ property at its default (the fusion also with UseMagnetometer off). Checks, for 
 1-10, against the subject's true joint angles: with magnetometers every joint's worst
 component within 1.5 deg RMSE and r >= 0.995; without, within 2.0 deg and r >= 0.995, or
 one of the joint's sensors named in the skeleton's warnings (a turn on its segment the walk
-could not determine is said, not silently wrong).
+could not determine is said, not silently wrong). The same with a T-pose reference (seeds 1-5,
+with magnetometers within 2.0 deg).
 """
 import importlib.util
 import os
@@ -36,4 +37,20 @@ for with_mag, seed, joint, rmse, r, ok, named in bench.verdicts(results, warning
                                                       " and no warning names its sensors")))
 worst = {m: max(v[0] for s in seeds for v in results[m][s].values()) for m in (True, False)}
 print("worst joint RMSE: %.2f deg with magnetometers, %.2f without" % (worst[True], worst[False]))
+
+# A T-pose reference (IMUVirtualSubject TPose, IMUSkeleton ReferencePose T-pose), seeds 1-5:
+# with magnetometers every joint within 2.0 deg, r >= 0.995 (measured at most 1.82 deg over
+# seeds 1-10, see the README); without, the arms' turn is not determined by a T-pose: a
+# warning names their sensors for every joint above the bar.
+tseeds = list(range(1, 6))
+tres, twarn = bench.evaluate(globals(), tseeds, tpose=True)
+for with_mag, seed, joint, rmse, r, ok, named in bench.verdicts(tres, twarn, tseeds):
+    if with_mag:
+        c.check(rmse <= 2.0 and r >= 0.995, "T-pose, with magnetometers, seed %d, %s: %.2f deg, r %.4f" % (
+            seed, joint, rmse, r))
+    else:
+        c.check(ok or named, "T-pose, without magnetometers, seed %d, %s: %.2f deg%s" % (
+            seed, joint, rmse, "" if ok or named else " and no warning names its sensors"))
+for seed in tseeds:
+    c.check("T-pose can use" in twarn[False][seed], "T-pose, 6D, seed %d: the warning says why" % seed)
 c.done()

@@ -578,6 +578,11 @@ Skeleton::Skeleton(
     }
     const int home = homeSegment(Opt.mapping[s]);
     ref[s].nominal = sensorMounting(static_cast<Segment>(home >= 0 ? home : s));
+    if (Opt.mounting != Mounting::Thesis)
+    {
+      // the pose-aligned frame the modes work in (REFERENCE POSE in the header)
+      ref[s].nominal = poseRotation(Opt.referencePose, s) * ref[s].nominal;
+    }
     SegmentCalibration c;
     c.segment = static_cast<Segment>(s);
     c.point = Opt.mapping[s];
@@ -620,22 +625,45 @@ Skeleton::Skeleton(
           worst = std::max(worst, rotationAngle(mean, qi.normalized()) / kDeg);
         }
       }
+      // What the sensor itself did: its gyroscope integrated over the window (the largest
+      // rotation from the window's start; an uncalibrated bias of 0.5 deg/s adds 1.5 deg in
+      // 3 s). A fused orientation can turn in a still window when its filter corrects a
+      // drift (e.g. after a fast motion just after it); that is not the subject moving.
+      double peak = 0.0, gyroTurn = -1.0;
+      if (const Signal* g = vector3(table, c.point + "_GYRO"))
+      {
+        Eigen::Quaterniond turn = Eigen::Quaterniond::Identity();
+        gyroTurn = 0.0;
+        for (std::size_t i = r0; i < r1; ++i)
+        {
+          const Eigen::Vector3d w = row3(*g, i);
+          if (!w.allFinite())
+          {
+            continue;
+          }
+          peak = std::max(peak, w.norm());
+          const double dt = i + 1 < r1 ? Time[i + 1] - Time[i] : 0.0;
+          if (w.norm() * dt > 0.0)
+          {
+            turn = (turn * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm() * dt, w.normalized())))
+                     .normalized();
+          }
+          gyroTurn = std::max(gyroTurn, rotationAngle(Eigen::Quaterniond::Identity(), turn) / kDeg);
+        }
+      }
       c.referenceMotionDeg = worst;
+      if (gyroTurn >= 0.0 && worst > Opt.referenceToleranceDeg &&
+        gyroTurn <= Opt.referenceToleranceDeg)
+      {
+        Warnings.push_back("sensor '" + c.point + "': its orientation turns by " + number(worst) +
+          " deg during the ReferenceWindow [" + number(Opt.referenceStart) + ", " +
+          number(Opt.referenceEnd) + "] s while its gyroscope turns by " + number(gyroTurn) +
+          " deg: the fusion drifts there, the window's mean orientation is used");
+        worst = gyroTurn;
+      }
       if (worst > Opt.referenceToleranceDeg && Opt.mounting == Mounting::Functional)
       {
         // The calibration would take a moving sensor's mean as its pose: refused.
-        double peak = 0.0;
-        if (const Signal* g = vector3(table, c.point + "_GYRO"))
-        {
-          for (std::size_t i = r0; i < r1; ++i)
-          {
-            const Eigen::Vector3d w = row3(*g, i);
-            if (w.allFinite())
-            {
-              peak = std::max(peak, w.norm());
-            }
-          }
-        }
         throw SkeletonError("sensor '" + c.point + "' (segment " + segmentName(c.segment) +
           ") moved during the reference window [" + number(Opt.referenceStart) + ", " +
           number(Opt.referenceEnd) + "] s: it rotates by " + number(worst) + " deg" +
@@ -670,6 +698,13 @@ Skeleton::Skeleton(
           if (f.norm() > 1e-6)
           {
             ref[s].up = f.normalized();
+            if (Opt.mounting == Mounting::Functional)
+            {
+              // Vertical from gravity in the pose: the fused mean turned by the smallest
+              // rotation that puts the measured up on the earth's z (a fusion filter's
+              // inclination at rest is smoothed with the motion around it).
+              ref[s].R0 = ref[s].R0 * swing(ref[s].up, ref[s].R0.transpose() * eZ);
+            }
           }
         }
       }
@@ -740,6 +775,15 @@ Skeleton::Skeleton(
     checkNominalMounting(table, ornt);
   }
 
+  if (Opt.mounting != Mounting::Thesis && Opt.referencePose != ReferencePose::NPose)
+  {
+    // back from the pose-aligned frame: A = P^T (P A), G unchanged (REFERENCE POSE)
+    for (auto& c : Calibration)
+    {
+      c.sensorToSegment =
+        poseRotation(Opt.referencePose, c.segment).transpose() * c.sensorToSegment;
+    }
+  }
   if (Opt.functionalKneeAxis && Opt.mounting != Mounting::Functional)
   {
     std::array<Eigen::Matrix3d, SegmentCount> R0;

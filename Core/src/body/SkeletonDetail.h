@@ -6,6 +6,7 @@
 
 #include "imu/base/SignalTable.h"
 #include "imu/base/TrackedPoints.h"
+#include "imu/body/Skeleton.h"
 
 #include <Eigen/Geometry>
 
@@ -37,6 +38,28 @@ inline int homeSegment(const std::string& point)
 }
 
 /// The rotation about earth z (heading angle, rad, counter-clockwise) closest to N.
+/// P_s of the reference pose (imu/body/Skeleton.h, REFERENCE POSE): segment = B P_s in it.
+inline Eigen::Matrix3d poseRotation(ReferencePose pose, int s)
+{
+  if (pose != ReferencePose::TPose)
+  {
+    return Eigen::Matrix3d::Identity();
+  }
+  switch (s)
+  {
+    case body::UpperArmLeft:
+    case body::ForearmLeft:
+    case body::HandLeft:
+      return Eigen::AngleAxisd(0.5 * M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    case body::UpperArmRight:
+    case body::ForearmRight:
+    case body::HandRight:
+      return Eigen::AngleAxisd(-0.5 * M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    default:
+      return Eigen::Matrix3d::Identity();
+  }
+}
+
 inline double headingOf(const Eigen::Matrix3d& N)
 {
   return std::atan2(N(1, 0) - N(0, 1), N(0, 0) + N(1, 1));

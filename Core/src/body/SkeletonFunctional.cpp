@@ -241,7 +241,9 @@ void Skeleton::checkNominalMounting(
     }
     const int home = homeSegment(Opt.mapping[s]);
     const Eigen::Matrix3d nominal = sensorMounting(static_cast<Segment>(home >= 0 ? home : s));
-    const Eigen::Vector3d longAxis = nominal.transpose() * Eigen::Vector3d::UnitY();
+    // up in the pose, in segment axes: Y, or P^T Y for the arms in a T-pose
+    const Eigen::Vector3d longAxis = nominal.transpose() *
+      (poseRotation(Opt.referencePose, s).transpose() * Eigen::Vector3d::UnitY());
     const double angle = std::acos(std::clamp(u.normalized().dot(longAxis), -1.0, 1.0)) / kDeg;
     if (angle > 30.0)
     {
@@ -340,6 +342,13 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     if (!Have[p] || !Have[c] || (fixed[p] && fixed[c]))
     {
       continue; // no sensor on one side, or nothing left to calibrate
+    }
+    if (!poseRotation(Opt.referencePose, c).isIdentity())
+    {
+      Notes.push_back(std::string(hj.name) +
+        ": not fitted: in the T-pose its flexion axis is vertical, along gravity, so it "
+        "adds nothing to the pose");
+      continue;
     }
     HingeCalibration hc;
     hc.joint = hj.name;
@@ -1310,9 +1319,15 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     }
     Warnings.push_back("functional calibration: the turn about the segment's long axis of " + list +
       " is not determined by the data (no flexion of an adjacent hinge in " + windowText +
+      (Opt.referencePose == ReferencePose::TPose
+          ? std::string(" the T-pose can use (the elbows' axis is vertical in it)")
+          : std::string()) +
       (fixedSegs.empty() ? std::string()
                          : std::string(", and the calibrated sensors share no earth frame")) +
-      "): the thesis's nominal placement is assumed there");
+      "): the thesis's nominal placement is assumed there" +
+      (Opt.referencePose == ReferencePose::TPose
+          ? std::string("; an N-pose reference, or magnetometers, determines it")
+          : std::string()));
   }
   for (int s = 0; s < SegmentCount; ++s)
   {

@@ -30,6 +30,10 @@ constexpr double kStillStart = 2.0;
 constexpr double kClapHalf = 0.4;
 constexpr double kStillAroundReps = 1.0;
 constexpr double kStillEnd = 2.0;
+// T-pose start (walking with Options::tPose): held until kTPoseHold, the arms
+// lowered until kTPoseHold + 1 s; the strides start kTPoseExtra later.
+constexpr double kTPoseHold = 2.0;
+constexpr double kTPoseExtra = 2.0;
 constexpr double kRepSeconds = 4.0;
 
 // Sensor calibration (task 4): layout on the table and the hand-held motion
@@ -199,6 +203,8 @@ void validate(const Options& o)
     placement >= 0 && placement <= 4, "Placement must be 0..4, got " + std::to_string(placement));
   require(finite(o.placementTiltDeg) && o.placementTiltDeg >= 0.0 && o.placementTiltDeg <= 30.0,
     "PlacementTilt must be in [0, 30] deg, got " + num(o.placementTiltDeg));
+  require(
+    !o.tPose || o.task == Task::Walking, "a T-pose start (TPose) is part of the Walking task only");
   require(finite(o.softTissueDeg) && o.softTissueDeg >= 0.0 && o.softTissueDeg <= 20.0,
     "SoftTissue must be in [0, 20] deg, got " + num(o.softTissueDeg));
   require(o.repetitions >= 0 && o.repetitions <= 1000,
@@ -476,7 +482,7 @@ VirtualSubject::VirtualSubject(const Options& options)
   {
     // Still, Repetitions strides, still; no claps, no random timing.
     this->Stride = kStrideSeconds / Opt.speed;
-    this->RepBegin = kStillStart;
+    this->RepBegin = kStillStart + (Opt.tPose ? kTPoseExtra : 0.0);
     for (int i = 0; i < Opt.repetitions; ++i)
     {
       this->Phases.push_back({ Phase::Repetition, this->RepBegin + i * this->Stride, this->Stride,
@@ -752,7 +758,16 @@ body::BodyState VirtualSubject::walkingState(double t) const
   this->walkingProgress(t, b, distance);
   // Gait phase of the right leg (0 at its heel strike); the left is half a
   // stride later. Before and after the strides b = 0: the anatomical pose.
-  return this->walkingStateAt((t - this->RepBegin) / this->Stride, b, distance);
+  body::BodyState st = this->walkingStateAt((t - this->RepBegin) / this->Stride, b, distance);
+  if (Opt.tPose && t < kTPoseHold + 1.0)
+  {
+    // Abduction about the body's X (the upper arm's parent frame equals it
+    // in the still pose): the left arm's distal end to -Z, the right's to +Z.
+    const double raise = 90.0 * kDeg * (1.0 - smoothStep7(t - kTPoseHold));
+    st.joint[body::UpperArmLeft] = body::rotX(raise) * st.joint[body::UpperArmLeft];
+    st.joint[body::UpperArmRight] = body::rotX(-raise) * st.joint[body::UpperArmRight];
+  }
+  return st;
 }
 
 body::BodyState VirtualSubject::walkingStateAt(double c, double b, double distance) const
@@ -1499,9 +1514,15 @@ Result simulate(const Options& opt, const ProgressFunction& progress)
   {
     extra["StrideDuration"] = num(subject.strideDuration());
     extra["WalkingSpeed"] = num(kWalkingSpeed * opt.speed);
-    r.imu.metadata["TaskDescription"] =
-      "level walking in the facing direction: 2 s still in the anatomical pose, Repetitions "
-      "strides blended in and out over the first and last, 2 s still";
+    r.imu.metadata["TaskDescription"] = std::string("level walking in the facing direction: ") +
+      (opt.tPose ? "2 s still in a T-pose, the arms lowered over 1 s, 1 s still in the anatomical "
+                   "pose"
+                 : "2 s still in the anatomical pose") +
+      ", Repetitions strides blended in and out over the first and last, 2 s still";
+    if (opt.tPose)
+    {
+      extra["ReferencePose"] = "T-pose";
+    }
   }
   for (SignalTable* tab : { &r.imu, &r.orientation, &r.jointAngles, &r.jointCentres, &r.markers })
   {

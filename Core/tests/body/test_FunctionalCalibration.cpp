@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The placement-agnostic calibration (Mounting::Functional, imu/body/Skeleton.h)
 // on the virtual subject with sensors re-worn anywhere around their segments,
-// against the subject's true joint angles.
+// against the subject's true joint angles. The tests feed the true orientations (the
+// fusion's part is measured by Benchmarks/bench_placement.py through the pipeline), so
+// their accelerometers are bias-free, as IMUCalibration leaves them: the calibration takes
+// the pose's vertical from the accelerometer, which a perfect fusion agrees with only then.
 #include "imu/base/Constants.h"
 #include "imu/body/BodyRotation.h"
 #include "imu/body/Skeleton.h"
@@ -206,6 +209,7 @@ TEST(FunctionalCalibration, AnyPlacementTasksBAndC)
     for (unsigned seed = 1; seed <= 3; ++seed)
     {
       sim::Options so;
+      so.errors.accelBiasStd = 0.0; // calibrated, as the true orientations fed assume
       so.task = task;
       so.repetitions = 4;
       so.seed = seed;
@@ -314,6 +318,7 @@ TEST(FunctionalCalibration, WalkingRandomPlacementTenSeeds)
   for (unsigned seed = 1; seed <= 10; ++seed)
   {
     sim::Options so;
+    so.errors.accelBiasStd = 0.0; // calibrated, as the true orientations fed assume
     so.task = sim::Task::Walking;
     so.repetitions = 12;
     so.seed = seed;
@@ -372,6 +377,7 @@ namespace
 sim::Result walking(unsigned seed, sim::Placement placement)
 {
   sim::Options so;
+  so.errors.accelBiasStd = 0.0; // calibrated, as the true orientations fed assume
   so.task = sim::Task::Walking;
   so.repetitions = 8;
   so.seed = seed;
@@ -404,6 +410,7 @@ TEST(FunctionalCalibration, DetectsTheStillStart)
 {
   const sim::Result r = walking(1, sim::Placement::Random);
   sim::Options so;
+  so.errors.accelBiasStd = 0.0; // calibrated, as the true orientations fed assume
   const Skeleton sk(functionalOptions(r, so), withTrueOrientations(r));
   EXPECT_NEAR(sk.referenceStart(), 0.1, 0.05);
   EXPECT_GT(sk.referenceEnd(), 1.5);
@@ -416,6 +423,7 @@ TEST(FunctionalCalibration, MovingSensorInTheReferenceWindowIsRefused)
 {
   const sim::Result r = walking(2, sim::Placement::Thesis);
   sim::Options so;
+  so.errors.accelBiasStd = 0.0; // calibrated, as the true orientations fed assume
   Options o = functionalOptions(r, so);
   o.referenceStart = 0.5;
   o.referenceEnd = 4.0; // into the walk
@@ -438,6 +446,7 @@ TEST(FunctionalCalibration, MovingSensorInTheReferenceWindowIsRefused)
 TEST(FunctionalCalibration, TooLittleMotionIsAWarningNamingTheJoints)
 {
   sim::Options so;
+  so.errors.accelBiasStd = 0.0; // calibrated, as the true orientations fed assume
   so.task = sim::Task::QuietStanding;
   so.repetitions = 2;
   const sim::Result r = sim::simulate(so);
@@ -486,6 +495,7 @@ TEST(FunctionalCalibration, NoStillPoseFallsBackToTheThesisMountingWithAWarning)
     cut.signals.push_back(c);
   }
   sim::Options so;
+  so.errors.accelBiasStd = 0.0; // calibrated, as the true orientations fed assume
   const Skeleton sk(functionalOptions(r, so), cut);
   EXPECT_EQ(sk.options().mounting, Mounting::Thesis);
   EXPECT_NE(allWarnings(sk).find("no still pose found"), std::string::npos) << allWarnings(sk);
@@ -496,6 +506,7 @@ TEST(FunctionalCalibration, ThesisMountingWarnsWhereGravityContradictsIt)
 {
   const sim::Result r = walking(4, sim::Placement::Front); // thighs and shanks on the front
   sim::Options so;
+  so.errors.accelBiasStd = 0.0; // calibrated, as the true orientations fed assume
   Options o = functionalOptions(r, so);
   o.mounting = Mounting::Thesis;
   const Skeleton sk(o, withTrueOrientations(r));
@@ -504,4 +515,63 @@ TEST(FunctionalCalibration, ThesisMountingWarnsWhereGravityContradictsIt)
   const Skeleton nominal(o, withTrueOrientations(walking(4, sim::Placement::Thesis)));
   EXPECT_EQ(allWarnings(nominal).find("nominal mounting does not fit"), std::string::npos)
     << allWarnings(nominal);
+}
+
+/// A T-pose instead of the N-pose as the reference (the virtual subject holds one for its
+/// first 2 s, then lowers the arms and walks), sensors anywhere and tilted up to 30 deg.
+/// With one earth frame and ReferencePose TPose every joint is within 1.5 deg, r >= 0.995,
+/// the pose itself reading as 90 deg of shoulder abduction; taken as an N-pose the same
+/// data puts the shoulders tens of degrees off. With each sensor's own heading the arms'
+/// turn about the vertical is not determined by a T-pose (the elbow axis is along
+/// gravity there): a warning names their sensors.
+TEST(FunctionalCalibration, TPoseReference)
+{
+  for (unsigned seed = 1; seed <= 3; ++seed)
+  {
+    sim::Options so;
+    so.errors.accelBiasStd = 0.0; // calibrated, as the true orientations fed assume
+    so.task = sim::Task::Walking;
+    so.repetitions = 10;
+    so.seed = seed;
+    so.tPose = true;
+    so.placement = sim::Placement::Random;
+    so.placementTiltDeg = 30.0;
+    const sim::Result r = sim::simulate(so);
+    const SignalTable in = withTrueOrientations(r);
+    Options o = functionalOptions(r, so);
+    o.referencePose = ReferencePose::TPose;
+    const Skeleton sk(o, in);
+    EXPECT_LT(sk.referenceEnd(), 2.05) << "the T-pose's still window";
+    double worst = 0.0;
+    for (const auto& e : compare(sk, r))
+    {
+      worst = std::max(worst, e.rmse);
+      EXPECT_LT(e.rmse, 1.5) << "seed " << seed << " " << e.name;
+      EXPECT_GE(e.r, 0.995) << "seed " << seed << " " << e.name;
+    }
+    // the pose: shoulder elevation (ISB YXY, component 1) about 90 deg
+    const Signal* sh = sk.jointAngles().find("shoulder_right_JNTANG");
+    ASSERT_NE(sh, nullptr);
+    EXPECT_NEAR(std::abs(sh->at(static_cast<std::size_t>(1.0 * so.samplingRate), 1)), 90.0, 2.0);
+
+    o.referencePose = ReferencePose::NPose;
+    const Skeleton asN(o, in);
+    double worstShoulder = 0.0;
+    for (const auto& e : compare(asN, r))
+    {
+      if (e.name.rfind("shoulder", 0) == 0)
+      {
+        worstShoulder = std::max(worstShoulder, e.rmse);
+      }
+    }
+    EXPECT_GT(worstShoulder, 20.0) << "seed " << seed;
+    std::printf("T-pose seed %u: worst joint %.2f deg; read as an N-pose, shoulders %.1f deg\n",
+      seed, worst, worstShoulder);
+
+    o.referencePose = ReferencePose::TPose;
+    const Skeleton own(o, withOwnHeadings(r, 300 + seed));
+    const std::string w = allWarnings(own);
+    EXPECT_NE(w.find("upper_arm_left"), std::string::npos) << w;
+    EXPECT_NE(w.find("forearm_right"), std::string::npos) << w;
+  }
 }

@@ -44,7 +44,12 @@
 //      mapped sensor's GYRO stays below stillRate (0.1 s trimmed, at most 3 s); none:
 //      the thesis's mounting with a warning. A sensor rotating more than
 //      referenceToleranceDeg in it is an error naming it, the angle and its peak rate.
-//      Each sensor's up direction u_s (mean ACCEL, else R_s0^T e_z) is its segment's Y.
+//      Each sensor's up direction u_s (mean ACCEL, else R_s0^T e_z) is its segment's Y;
+//      R_s0 (the window's mean orientation) is turned by the smallest rotation that makes
+//      R_s0 u_s = e_z, so the pose's vertical is the accelerometer's, not the filter's. The
+//      rotation is measured by the gyroscope (integrated over the window) where there is
+//      one: a fused orientation turning more than the gyroscope in a still window is a
+//      warning (the filter drifting), not a refusal.
 //   2. Hinges (knee, elbow; then hip, ankle) over the functional window (kneeAxisStart/End,
 //      NaN: every row outside the reference window), gyroscopes low-passed at
 //      kneeAxisLowPassHz: fitPlanarHingeAxes (imu/body/KneeAxis.h), each axis in the
@@ -78,6 +83,15 @@
 //      earth frame turns, per row, by the 4 s centred mean of the angle between the
 //      horizontal parts of its and its parent's earth-frame Z at knees, ankles, elbows.
 //   calibration()[s].method / fitResidualRadS, hinges() and notes() report each step.
+// REFERENCE POSE (Options::referencePose). In an N-pose every segment's frame equals the
+// body frame B. In a T-pose the arms' do not: segment = B P_s in the pose, P_s =
+// rotX(+90 deg) for the left upper arm, forearm and hand, rotX(-90 deg) for the right
+// (their distal ends point to -Z / +Z, palms down), identity elsewhere. Each mode above
+// is worked in the pose-aligned frame P_s A_s (what it computes as the mounting, e.g.
+// B^T R_s0), then A_s = P_s^T (P_s A_s), so the pose reads as 90 deg of shoulder
+// abduction. Functional with a T-pose does not fit the elbows: their flexion axis is
+// vertical in the pose, along gravity, so it adds nothing to it (the arms take their
+// mounting from the shared earth frame, or stay pose-only with a warning naming them).
 // FUNCTIONAL KNEE AXIS (Options::functionalKneeAxis, default off; not with Functional). The
 // per-sensor-heading mounting cannot see how a sensor is turned about the
 // vertical; for a shank sensor worn off its nominal side (the qmt
@@ -228,6 +242,13 @@ enum class Mounting : int
   NPosePerSensorHeading = 2,
   Functional = 3 ///< any placement: gravity in the pose + hinge axes from motion (header)
 };
+/// The still pose of the reference window (the modes that calibrate from it: NPose,
+/// NPosePerSensorHeading, Functional; the Thesis mounting only checks against it).
+enum class ReferencePose : int
+{
+  NPose = 0, ///< anatomical: standing, arms at the sides, palms facing the thighs
+  TPose = 1  ///< arms abducted 90 deg in the frontal plane, palms down, elbows straight
+};
 enum class Root : int
 {
   PelvisFixed = 0,
@@ -249,6 +270,7 @@ struct Options
   double stillRate = 0.3;      ///< rad/s: the largest gyroscope rate of a still pose (detection)
   double referenceToleranceDeg = 3.0; ///< warn above this much rotation in the window
   double referenceHeadingDeg = std::numeric_limits<double>::quiet_NaN(); ///< NaN: estimate
+  ReferencePose referencePose = ReferencePose::NPose; ///< see REFERENCE POSE in the header
   Root root = Root::PelvisFixed;
   ShoulderSequence shoulder = ShoulderSequence::YXY;
   bool includeHead = false;

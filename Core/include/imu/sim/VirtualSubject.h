@@ -108,6 +108,10 @@
 // WALKING (task 5). 2 s still in the anatomical pose (the N-pose of a
 // sensor-to-segment calibration), Repetitions strides of T = 1.1 s / Speed,
 // 2 s still; duration 4 s + Repetitions T; repetitionsBegin/End() bound the
+// strides (with Options::tPose the start is 2 s still in a T-pose: both
+// upper arms abducted 90 deg in the frontal plane about the body's X, palms
+// down, elbows straight; then the arms lowered over 1 s (smoothStep7) and 1 s
+// still in the anatomical pose, so everything below starts 2 s later);
 // strides; phases() holds one Repetition per stride (start, up = T). The
 // gait phase of the right leg is c = (t - 2 s) / T (0 at each right heel
 // strike), the left leg's c + 1/2. Every gait quantity is b(t) x its curve,
@@ -334,6 +338,8 @@ struct Options
   Placement placement = Placement::Thesis; ///< where the sensors sit (SENSOR PLACEMENT)
   double placementTiltDeg = 0.0; ///< max tilt off the surface, uniform in [0, this], 0..30
   double softTissueDeg = 0.0;    ///< amplitude of the soft-tissue wobble, 0..20
+  /// Walking only: the still start in a T-pose (WALKING), the other tasks refuse it
+  bool tPose = false;
   BodyDimensions body;
   SensorErrors errors;
   MagneticEnvironment magnetic;
