@@ -29,7 +29,7 @@ Run (after building):
 With --tpose the subject stands in a T-pose for its first 2 s (IMUVirtualSubject TPose), lowers
 the arms, then walks, and IMUSkeleton gets ReferencePose T-pose.
 With --check it exits 1 unless every joint meets the bars (with magnetometers 1.5 deg and
-r 0.995, without 2.0 deg and r 0.995) or, without magnetometers, one of its sensors is named
+r 0.995, without the same, issue 13's bar for both) or, without magnetometers, one of its sensors is named
 in the skeleton's warnings (a turn the walk could not determine). The test
 pvpython.test_placement_pipeline runs evaluate() and asserts the same.
 """
@@ -49,7 +49,7 @@ TPOSE = "--tpose" in sys.argv
 ARGS = [a for a in sys.argv[1:] if a not in ("--check", "--tpose")]
 SEEDS = [int(a) for a in ARGS] if ARGS else list(range(1, 11))
 #: The bars (--check): with magnetometers (one earth frame), without (each sensor's own heading).
-BARS = {True: (1.5, 0.995), False: (2.0, 0.995)}
+BARS = {True: (1.5, 0.995), False: (1.5, 0.995)}
 
 
 def joint_errors(got, truth):

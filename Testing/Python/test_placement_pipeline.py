@@ -5,7 +5,7 @@ up to 30 deg, with 2 deg soft-tissue wobble and a disturbed field near the floor
 IMUCalibration -> IMUButterworthFilter -> IMUOrientationFusion -> IMUSkeleton, every
 property at its default (the fusion also with UseMagnetometer off). Checks, for seeds
 1-10, against the subject's true joint angles: with magnetometers every joint's worst
-component within 1.5 deg RMSE and r >= 0.995; without, within 2.0 deg and r >= 0.995, or
+component within 1.5 deg RMSE and r >= 0.995; without, the same (measured 1.37 deg), or
 one of the joint's sensors named in the skeleton's warnings (a turn on its segment the walk
 could not determine is said, not silently wrong). The same with a T-pose reference (seeds 1-5,
 with magnetometers within 2.0 deg).
