@@ -28,7 +28,8 @@ imu_stage(base
           src/base/Text.cpp src/base/TimeSeries.cpp
   DEPENDS Eigen3::Eigen nlohmann_json::nlohmann_json)
 imu_stage(io
-  SOURCES src/io/MotionBIDS.cpp src/io/MotionBIDSAppender.cpp src/io/Units.cpp
+  SOURCES src/io/MotionBIDS.cpp src/io/MotionBIDSAppender.cpp src/io/Units.cpp src/io/C3D.cpp
+    src/io/TRC.cpp
   DEPENDS imu_base)
 imu_stage(conditioning
   SOURCES src/conditioning/Butterworth.cpp src/conditioning/Calibration.cpp src/conditioning/CalibrationJson.cpp
