@@ -4,7 +4,8 @@
 # GUI, its Qt component (Qt/).
 # One server-manager XML per proxy, named after it, beside its class.
 set(imu_sm_xmls_Common IMUBodyMeasures.xml) # shared properties (base proxies)
-set(imu_sm_xmls_Readers MotionBIDSReader.xml MotionBIDSWriter.xml XBusCaptureReader.xml)
+set(imu_sm_xmls_Readers MotionBIDSReader.xml MotionBIDSWriter.xml XBusCaptureReader.xml C3DReader.xml
+  TRCReader.xml)
 set(imu_sm_xmls_Filters IMUButterworthFilter.xml IMUCalibration.xml IMUOrientationFusion.xml
   IMUPointsFromTable.xml IMUSkeleton.xml)
 set(imu_sm_xmls_Sources IMUBaseStation.xml IMUVirtualSubject.xml)

@@ -1,6 +1,8 @@
 set(classes
   vtkIMUTableReader
   vtkMotionBIDSReader
+  vtkC3DReader
+  vtkTRCReader
   vtkXBusCaptureReader
   vtkMotionBIDSWriter)
 vtk_module_add_module(IMU::Readers
