@@ -44,6 +44,9 @@ imu_stage(body
           src/body/SkeletonFunctional.cpp
           src/body/SkeletonStream.cpp
   DEPENDS imu_fusion)
+imu_stage(optical
+  SOURCES src/optical/GapFill.cpp
+  DEPENDS imu_body)
 imu_stage(sim
   SOURCES src/sim/VirtualSubject.cpp
   DEPENDS imu_body)
@@ -56,8 +59,9 @@ imu_stage(live
   DEPENDS imu_io imu_sim Threads::Threads)
 
 add_library(imu_core INTERFACE)
-target_link_libraries(imu_core INTERFACE imu_base imu_io imu_conditioning imu_fusion imu_body imu_sim imu_live)
-install(TARGETS imu_core imu_base imu_io imu_conditioning imu_fusion imu_body imu_sim imu_live
+target_link_libraries(imu_core INTERFACE imu_base imu_io imu_conditioning imu_fusion imu_body imu_optical imu_sim
+  imu_live)
+install(TARGETS imu_core imu_base imu_io imu_conditioning imu_fusion imu_body imu_optical imu_sim imu_live
   EXPORT IMUMotionCapture ARCHIVE DESTINATION "${CMAKE_INSTALL_LIBDIR}")
 
 # imu_usb: the live base station over native USB (imu/live/usb/UsbXBus.h),

@@ -13,7 +13,7 @@ import re
 import sys
 
 # Bottom to top; a stage may use every stage before it in this list.
-ORDER = ["base", "io", "conditioning", "fusion", "body", "sim", "live", "live/usb", "testing"]
+ORDER = ["base", "io", "conditioning", "fusion", "body", "optical", "sim", "live", "live/usb", "testing"]
 INCLUDE = re.compile(r'^\s*#\s*include\s+"imu/([a-z/]+)/[A-Za-z0-9_]+\.h"', re.M)
 
 
