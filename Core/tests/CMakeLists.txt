@@ -11,7 +11,7 @@ function (imu_stage_tests stage library)
   string(REPLACE "/" "_" _name "${stage}")
   add_executable("imu_${_name}_tests" ${ARGN})
   target_link_libraries("imu_${_name}_tests" PRIVATE ${library} GTest::gtest_main)
-  if (stage MATCHES "^(conditioning|fusion|body)$")
+  if (stage MATCHES "^(conditioning|fusion|body|optical)$")
     target_link_libraries("imu_${_name}_tests" PRIVATE imu_sim)
   endif ()
   target_include_directories("imu_${_name}_tests" PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
@@ -33,7 +33,7 @@ imu_stage_tests(fusion imu_fusion
   fusion/test_FusionClassic.cpp fusion/test_FusionTrust.cpp fusion/test_FusionTrustFast.cpp fusion/test_FusionVQF.cpp
   fusion/test_MagnetometerCheck.cpp)
 imu_stage_tests(body imu_body body/test_FunctionalCalibration.cpp body/test_KneeAxis.cpp body/test_Skeleton.cpp body/test_Streaming.cpp)
-imu_stage_tests(optical imu_optical optical/test_GapFill.cpp)
+imu_stage_tests(optical imu_optical optical/test_GapFill.cpp optical/test_Comparison.cpp)
 imu_stage_tests(sim imu_sim sim/test_VirtualSubject.cpp sim/test_VirtualSubjectPlacement.cpp)
 imu_stage_tests(live "imu_live;imu_testing"
   live/test_LiveAssembler.cpp live/test_LiveDrivers.cpp live/test_LiveRecordingFaults.cpp live/test_LiveSession.cpp
