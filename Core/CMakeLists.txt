@@ -45,7 +45,7 @@ imu_stage(body
           src/body/SkeletonStream.cpp
   DEPENDS imu_fusion)
 imu_stage(optical
-  SOURCES src/optical/GapFill.cpp src/optical/Comparison.cpp
+  SOURCES src/optical/GapFill.cpp src/optical/Comparison.cpp src/optical/MarkerAngles.cpp
   DEPENDS imu_body)
 imu_stage(sim
   SOURCES src/sim/VirtualSubject.cpp
