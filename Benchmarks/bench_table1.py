@@ -30,7 +30,6 @@ from imumocap import pipeline as ip  # noqa: E402
 
 from paraview import servermanager  # noqa: E402
 from paraview.simple import *  # noqa: F401,F403,E402
-from vtkmodules.vtkCommonDataModel import vtkTable  # noqa: E402
 
 ARGS = [a for a in sys.argv[1:]]
 PLOT = None
@@ -63,14 +62,7 @@ def main():
                              Calibration=servermanager.OutputPort(calib, ip.PORT_IMU))
         skeleton = IMUSkeleton(Input=IMUOrientationFusion(Input=IMUButterworthFilter(Input=cal)))
         lag = rng.uniform(1.0, 10.0)
-        markers = ip.fetch(subject, ip.PORT_MARKERS)
-        moved = vtkTable()
-        moved.DeepCopy(markers)
-        t = moved.GetColumnByName("time")
-        for i in range(t.GetNumberOfTuples()):
-            t.SetValue(i, t.GetValue(i) + lag)
-        producer = PVTrivialProducer()
-        producer.GetClientSideObject().SetOutput(moved)
+        producer = ip.table_source(ns, ip.moved_clock(ip.fetch(subject, ip.PORT_MARKERS), lag))
         filled = IMUGapFill(Input=producer, Clusters="asis_left asis_right psis_left psis_right")
         angles = IMUMarkerAngles(Input=filled)
         raw = IMUOpticalComparison(Input=servermanager.OutputPort(skeleton, 1), Optical=servermanager.OutputPort(angles, 0))

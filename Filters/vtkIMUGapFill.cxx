@@ -23,7 +23,8 @@ std::vector<std::vector<std::string>> ParseClusters(const std::string& text)
 {
   std::vector<std::vector<std::string>> out(1);
   std::string word;
-  auto flushWord = [&]() {
+  auto flushWord = [&]()
+  {
     if (!word.empty())
     {
       out.back().push_back(word);
@@ -60,16 +61,6 @@ std::vector<std::vector<std::string>> ParseClusters(const std::string& text)
 
 vtkIMUGapFill::vtkIMUGapFill() = default;
 vtkIMUGapFill::~vtkIMUGapFill() = default;
-
-void vtkIMUGapFill::SetClusters(const char* text)
-{
-  const std::string t = text ? text : "";
-  if (t != this->Clusters)
-  {
-    this->Clusters = t;
-    this->Modified();
-  }
-}
 
 void vtkIMUGapFill::PrintSelf(ostream& os, vtkIndent indent)
 {

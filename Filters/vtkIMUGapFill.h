@@ -56,8 +56,8 @@ public:
   /// Marker clusters, one per segment: marker names separated by spaces or commas, the
   /// clusters by semicolons or new lines ("LASI RASI LPSI RPSI; LTHI LKNE LKNM"). Default
   /// empty (no rigid fill).
-  void SetClusters(const char* text);
-  const char* GetClusters() const { return this->Clusters.c_str(); }
+  vtkSetStdStringFromCharMacro(Clusters);
+  vtkGetCharFromStdStringMacro(Clusters);
   ///@}
 
 protected:

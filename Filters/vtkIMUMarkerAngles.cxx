@@ -23,16 +23,6 @@ vtkIMUMarkerAngles::vtkIMUMarkerAngles()
 
 vtkIMUMarkerAngles::~vtkIMUMarkerAngles() = default;
 
-void vtkIMUMarkerAngles::SetMapping(const char* text)
-{
-  const std::string t = text ? text : "";
-  if (t != this->Mapping)
-  {
-    this->Mapping = t;
-    this->Modified();
-  }
-}
-
 void vtkIMUMarkerAngles::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);

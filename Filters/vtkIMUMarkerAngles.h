@@ -36,8 +36,8 @@ public:
 
   ///@{
   /// "set name=file label" entries (',' ';' or new lines). Default empty.
-  void SetMapping(const char* text);
-  const char* GetMapping() const { return this->Mapping.c_str(); }
+  vtkSetStdStringFromCharMacro(Mapping);
+  vtkGetCharFromStdStringMacro(Mapping);
   ///@}
 
 protected:

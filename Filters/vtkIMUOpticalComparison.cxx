@@ -28,16 +28,6 @@ vtkIMUOpticalComparison::vtkIMUOpticalComparison()
 
 vtkIMUOpticalComparison::~vtkIMUOpticalComparison() = default;
 
-void vtkIMUOpticalComparison::SetSyncJoint(const char* joint)
-{
-  const std::string j = joint ? joint : "";
-  if (j != this->SyncJoint)
-  {
-    this->SyncJoint = j;
-    this->Modified();
-  }
-}
-
 void vtkIMUOpticalComparison::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
@@ -69,7 +59,8 @@ int vtkIMUOpticalComparison::RequestData(
   aligned->Initialize();
   if (!imuIn || !optIn)
   {
-    vtkErrorMacro("Two inputs are needed: the IMU joint angles (port 0) and the optical ones (port 1).");
+    vtkErrorMacro(
+      "Two inputs are needed: the IMU joint angles (port 0) and the optical ones (port 1).");
     return 0;
   }
   imu::SignalTable imuT, optT;
@@ -136,13 +127,15 @@ int vtkIMUOpticalComparison::RequestData(
   {
     metrics->AddColumn(cols[k]);
   }
-  auto addString = [&](const char* name, const std::string& value) {
+  auto addString = [&](const char* name, const std::string& value)
+  {
     vtkNew<vtkStringArray> a;
     a->SetName(name);
     a->InsertNextValue(value);
     metrics->GetFieldData()->AddArray(a);
   };
-  vtkIMUTableConversion::AddFieldDoubles(metrics->GetFieldData(), "ComparisonLag", &r.lagSeconds, 1);
+  vtkIMUTableConversion::AddFieldDoubles(
+    metrics->GetFieldData(), "ComparisonLag", &r.lagSeconds, 1);
   addString("ComparisonSync", r.syncNote);
   addString("ComparisonOptions", r.optionsNote);
   vtkIMUTableConversion::ToVTK(r.aligned, aligned);

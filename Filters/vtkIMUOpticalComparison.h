@@ -47,8 +47,8 @@ public:
 
   ///@{
   /// Cross-correlation: the joint (without _JNTANG) and its component. Default knee_right, 0.
-  void SetSyncJoint(const char* joint);
-  const char* GetSyncJoint() const { return this->SyncJoint.c_str(); }
+  vtkSetStdStringFromCharMacro(SyncJoint);
+  vtkGetCharFromStdStringMacro(SyncJoint);
   vtkSetClampMacro(SyncComponent, int, 0, 2);
   vtkGetMacro(SyncComponent, int);
   ///@}
@@ -79,7 +79,8 @@ public:
   ///@}
 
   ///@{
-  /// Zero-phase Butterworth low-pass of the IMU angles, Hz (0: off; the thesis: 1) and its order (4).
+  /// Zero-phase Butterworth low-pass of the IMU angles, Hz (0: off; the thesis: 1) and its order
+  /// (4).
   vtkSetClampMacro(IMULowPass, double, 0.0, 1e6);
   vtkGetMacro(IMULowPass, double);
   vtkSetClampMacro(IMULowPassOrder, int, 1, 12);

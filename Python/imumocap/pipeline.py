@@ -59,6 +59,25 @@ def fetch(proxy, port=0):
     return servermanager.Fetch(proxy, idx=port)
 
 
+def table_source(ns, table):
+    """A pipeline source that holds a vtkTable built on the client (PVTrivialProducer)."""
+    producer = ns["PVTrivialProducer"]()
+    producer.GetClientSideObject().SetOutput(table)
+    return producer
+
+
+def moved_clock(table, seconds):
+    """A deep copy of a contract table with its time column moved by `seconds`: the same
+    recording as another system with its own clock would have it."""
+    from vtkmodules.vtkCommonDataModel import vtkTable
+    out = vtkTable()
+    out.DeepCopy(table)
+    t = out.GetColumnByName("time")
+    for i in range(t.GetNumberOfTuples()):
+        t.SetValue(i, t.GetValue(i) + seconds)
+    return out
+
+
 def column(table, name, component=None):
     """A column of a fetched vtkTable as a numpy array (component picks one)."""
     from vtk.util.numpy_support import vtk_to_numpy

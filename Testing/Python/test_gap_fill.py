@@ -26,7 +26,6 @@ from paraview import servermanager  # noqa: E402
 from paraview.simple import *  # noqa: F401,F403,E402
 from imumocap import pipeline as ip  # noqa: E402
 from vtkmodules.vtkCommonDataModel import vtkTable  # noqa: E402
-from vtkmodules.vtkCommonCore import vtkDoubleArray  # noqa: E402
 
 c = Checker("test_gap_fill")
 path = os.path.join(imutest.SOURCE_DIR, "Data", "c3d-walking2", "sourcedata", "walking2.c3d")
@@ -54,8 +53,7 @@ for m, (n, length) in enumerate(zip(names[:5], (5, 12, 20, 33, 40))):
         for i in range(i0, i0 + length):
             for k in range(3):
                 arr.SetComponent(i, k, math.nan)
-hp = PVTrivialProducer()
-hp.GetClientSideObject().SetOutput(holes)
+hp = ip.table_source(globals(), holes)
 fill = IMUGapFill(Input=hp, MaximumGap=2.0, RigidBody=0)
 out = ip.fetch(fill, 0)
 checked, worst = 0, 0.0
@@ -100,8 +98,7 @@ if start is not None:
         for k in range(3):
             arr.SetComponent(i, k, math.nan)
     truth = cols["RASI"][start:start + 25]
-    prod = PVTrivialProducer()
-    prod.GetClientSideObject().SetOutput(cut)
+    prod = ip.table_source(globals(), cut)
     for rigid, label in ((0, "spline"), (1, "rigid body")):
         f = IMUGapFill(Input=prod, RigidBody=rigid, Clusters="RASI LASI RPSI LPSI")
         got = xyz(ip.fetch(f, 0), "RASI_POS")[start:start + 25]

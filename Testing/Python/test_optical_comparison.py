@@ -17,7 +17,6 @@ imutest.load_plugin(globals())
 from paraview import servermanager  # noqa: E402
 from paraview.simple import *  # noqa: F401,F403,E402
 from imumocap import pipeline as ip  # noqa: E402
-from vtkmodules.vtkCommonDataModel import vtkTable  # noqa: E402
 
 c = Checker("test_optical_comparison")
 LAG = 4.25
@@ -25,14 +24,7 @@ subject = IMUVirtualSubject(Task=2, Repetitions=4, RandomSeed=5)
 fusion = IMUOrientationFusion(Input=servermanager.OutputPort(subject, ip.PORT_IMU))
 skeleton = IMUSkeleton(Input=fusion)
 optical100 = IMUVirtualSubject(Task=2, Repetitions=4, RandomSeed=5, SamplingRate=100.0)
-truth = ip.fetch(optical100, ip.PORT_JOINT_ANGLES)
-moved = vtkTable()
-moved.DeepCopy(truth)
-t = moved.GetColumnByName("time")
-for i in range(t.GetNumberOfTuples()):
-    t.SetValue(i, t.GetValue(i) + LAG)
-producer = PVTrivialProducer()
-producer.GetClientSideObject().SetOutput(moved)
+producer = ip.table_source(globals(), ip.moved_clock(ip.fetch(optical100, ip.PORT_JOINT_ANGLES), LAG))
 
 cmp = IMUOpticalComparison(Input=servermanager.OutputPort(skeleton, 1), Optical=producer)
 metrics = ip.fetch(cmp, 0)

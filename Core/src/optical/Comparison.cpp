@@ -193,7 +193,8 @@ std::vector<double> clapTimes(const SignalTable& angles)
   // A clap is a spike: brief against the 2 s around it (the moving median removes the
   // slower task movements).
   const double dt = medianStep(angles.time);
-  const std::size_t half = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(1.0 / dt)));
+  const std::size_t half =
+    std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(1.0 / dt)));
   std::vector<double> spike(n);
   std::vector<double> w;
   for (std::size_t i = 0; i < n; ++i)
@@ -252,8 +253,8 @@ ComparisonResult compare(const SignalTable& imu, const SignalTable& opt, const C
       throw Error("comparison: the IMU low-pass " + text::number(o.imuLowPassHz) +
         " Hz is not below half the IMU rate " + text::number(fs) + " Hz");
     }
-    const auto sos = butterworthSos(
-      o.imuLowPassOrder, FilterBand::LowPass, o.imuLowPassHz, 0.0, fs);
+    const auto sos =
+      butterworthSos(o.imuLowPassOrder, FilterBand::LowPass, o.imuLowPassHz, 0.0, fs);
     for (Signal& s : a.signals)
     {
       if (s.type == "JNTANG")
@@ -293,7 +294,8 @@ ComparisonResult compare(const SignalTable& imu, const SignalTable& opt, const C
       if (ci.size() > 1 && co.size() > 1)
       {
         lag = 0.5 * (lag + (co.back() - ci.back()));
-        how += ", last at " + text::number(ci.back(), 6) + " / " + text::number(co.back(), 6) + " s";
+        how +=
+          ", last at " + text::number(ci.back(), 6) + " / " + text::number(co.back(), 6) + " s";
       }
       lag += o.manualOffsetSeconds;
       res.syncNote = "claps: " + how + "; lag " + text::number(lag, 6) + " s";

@@ -51,8 +51,8 @@ double polynomial(const std::vector<double>& x, const std::vector<double>& y, do
 
 std::string MarkerGapReport::text() const
 {
-  std::string t = marker + ": " + std::to_string(gaps) + " gaps (" + std::to_string(missingSamples) +
-    " samples)";
+  std::string t =
+    marker + ": " + std::to_string(gaps) + " gaps (" + std::to_string(missingSamples) + " samples)";
   if (gaps == 0)
   {
     return t;
@@ -63,9 +63,10 @@ std::string MarkerGapReport::text() const
   const std::size_t left = leftTooLong + leftAtEnds + leftNoMethod;
   if (left > 0)
   {
-    t += "; left " + std::to_string(left) + " (" + std::to_string(leftSamples) + " samples: " +
-      std::to_string(leftTooLong) + " longer than the maximum, " + std::to_string(leftAtEnds) +
-      " at the start or end, " + std::to_string(leftNoMethod) + " without a method)";
+    t += "; left " + std::to_string(left) + " (" + std::to_string(leftSamples) +
+      " samples: " + std::to_string(leftTooLong) + " longer than the maximum, " +
+      std::to_string(leftAtEnds) + " at the start or end, " + std::to_string(leftNoMethod) +
+      " without a method)";
   }
   return t;
 }
@@ -73,7 +74,8 @@ std::string MarkerGapReport::text() const
 std::vector<Gap> findGaps(const Signal& s)
 {
   std::vector<Gap> out;
-  const std::size_t n = s.components() > 0 ? s.values.size() / static_cast<std::size_t>(s.components()) : 0;
+  const std::size_t n =
+    s.components() > 0 ? s.values.size() / static_cast<std::size_t>(s.components()) : 0;
   std::size_t r = 0;
   while (r < n)
   {
@@ -118,7 +120,8 @@ std::vector<double> cubicSpline(
   {
     h[i] = x[i + 1] - x[i];
   }
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+  Eigen::MatrixXd A =
+    Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
   Eigen::VectorXd b = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
   for (std::size_t i = 1; i + 1 < n; ++i)
   {
@@ -150,7 +153,8 @@ std::vector<double> cubicSpline(
   return out;
 }
 
-SignalTable fillGaps(const SignalTable& in, const GapFillOptions& o, std::vector<MarkerGapReport>* report)
+SignalTable fillGaps(
+  const SignalTable& in, const GapFillOptions& o, std::vector<MarkerGapReport>* report)
 {
   if (!(o.maxGapSeconds >= 0.0) || !std::isfinite(o.maxGapSeconds))
   {
@@ -257,8 +261,9 @@ SignalTable fillGaps(const SignalTable& in, const GapFillOptions& o, std::vector
         {
           for (int side : { -1, 1 })
           {
-            const long long r = side < 0 ? static_cast<long long>(g.begin) - static_cast<long long>(step)
-                                         : static_cast<long long>(g.end) + static_cast<long long>(step) - 1;
+            const long long r = side < 0
+              ? static_cast<long long>(g.begin) - static_cast<long long>(step)
+              : static_cast<long long>(g.end) + static_cast<long long>(step) - 1;
             if (r < 0 || r >= static_cast<long long>(rows) || ref != rows)
             {
               continue;

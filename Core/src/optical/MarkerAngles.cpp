@@ -28,68 +28,31 @@ Eigen::Vector3d nanVec()
   return Eigen::Vector3d::Constant(kNaN);
 }
 
-/// Columns X, Y, Z from Y and an approximate Z (Z orthogonalised, X = Y x Z).
-Eigen::Matrix3d frameYZ(const Eigen::Vector3d& y, const Eigen::Vector3d& zApprox)
+/// The right-handed frame (columns X, Y, Z) whose axis `a` is along `primary` and whose
+/// axis `b` is `secondary` orthogonalised against it; NaN when either is degenerate.
+Eigen::Matrix3d frame(
+  int a, const Eigen::Vector3d& primary, int b, const Eigen::Vector3d& secondary)
 {
   Eigen::Matrix3d R = Eigen::Matrix3d::Constant(kNaN);
-  if (!y.allFinite() || !zApprox.allFinite() || y.norm() < 1e-9)
+  if (!primary.allFinite() || !secondary.allFinite() || primary.norm() < 1e-9)
   {
     return R;
   }
-  const Eigen::Vector3d Y = y.normalized();
-  const Eigen::Vector3d zp = zApprox - zApprox.dot(Y) * Y;
-  if (zp.norm() < 1e-9)
+  const Eigen::Vector3d A = primary.normalized();
+  const Eigen::Vector3d s = secondary - secondary.dot(A) * A;
+  if (s.norm() < 1e-9)
   {
     return R;
   }
-  const Eigen::Vector3d Z = zp.normalized();
-  R.col(0) = Y.cross(Z);
-  R.col(1) = Y;
-  R.col(2) = Z;
+  const Eigen::Vector3d B = s.normalized();
+  const int c = 3 - a - b;
+  const bool cyclic = (b - a + 3) % 3 == 1; // (X, Y), (Y, Z), (Z, X): e_c = e_a x e_b
+  R.col(a) = A;
+  R.col(b) = B;
+  R.col(c) = cyclic ? A.cross(B) : B.cross(A);
   return R;
 }
-
-/// Columns from Z and an approximate X (X orthogonalised, Y = Z x X).
-Eigen::Matrix3d frameZX(const Eigen::Vector3d& z, const Eigen::Vector3d& xApprox)
-{
-  Eigen::Matrix3d R = Eigen::Matrix3d::Constant(kNaN);
-  if (!z.allFinite() || !xApprox.allFinite() || z.norm() < 1e-9)
-  {
-    return R;
-  }
-  const Eigen::Vector3d Z = z.normalized();
-  const Eigen::Vector3d xp = xApprox - xApprox.dot(Z) * Z;
-  if (xp.norm() < 1e-9)
-  {
-    return R;
-  }
-  const Eigen::Vector3d X = xp.normalized();
-  R.col(0) = X;
-  R.col(1) = Z.cross(X);
-  R.col(2) = Z;
-  return R;
-}
-
-/// Columns from X and an approximate Z (Z orthogonalised, Y = Z x X).
-Eigen::Matrix3d frameXZ(const Eigen::Vector3d& x, const Eigen::Vector3d& zApprox)
-{
-  Eigen::Matrix3d R = Eigen::Matrix3d::Constant(kNaN);
-  if (!x.allFinite() || !zApprox.allFinite() || x.norm() < 1e-9)
-  {
-    return R;
-  }
-  const Eigen::Vector3d X = x.normalized();
-  const Eigen::Vector3d zp = zApprox - zApprox.dot(X) * X;
-  if (zp.norm() < 1e-9)
-  {
-    return R;
-  }
-  const Eigen::Vector3d Z = zp.normalized();
-  R.col(0) = X;
-  R.col(1) = Z.cross(X);
-  R.col(2) = Z;
-  return R;
-}
+const int X = 0, Y = 1, Z = 2;
 } // namespace
 
 std::vector<std::string> requiredMarkers(MarkerSet)
@@ -97,9 +60,9 @@ std::vector<std::string> requiredMarkers(MarkerSet)
   std::vector<std::string> m;
   for (const char* s : kSide)
   {
-    for (const char* n : { "toe", "heel", "malleolus_lateral", "malleolus_medial", "condyle_lateral",
-           "condyle_medial", "trochanter", "asis", "psis", "acromion", "epicondyle_lateral",
-           "epicondyle_medial", "styloid_ulnar", "styloid_radial" })
+    for (const char* n : { "toe", "heel", "malleolus_lateral", "malleolus_medial",
+           "condyle_lateral", "condyle_medial", "trochanter", "asis", "psis", "acromion",
+           "epicondyle_lateral", "epicondyle_medial", "styloid_ulnar", "styloid_radial" })
     {
       m.push_back(std::string(n) + "_" + s);
     }
@@ -137,7 +100,8 @@ MarkerAnglesResult markerJointAngles(const SignalTable& markers, const MarkerAng
       std::to_string(missing.size()) + " marker(s) the set needs: " + list +
       " (give a mapping to the file's labels)");
   }
-  auto P = [&](const std::string& name, std::size_t i) {
+  auto P = [&](const std::string& name, std::size_t i)
+  {
     const Signal* s = byName.at(name);
     return Eigen::Vector3d(s->at(i, 0), s->at(i, 1), s->at(i, 2));
   };
@@ -186,7 +150,7 @@ MarkerAnglesResult markerJointAngles(const SignalTable& markers, const MarkerAng
     const Eigen::Vector3d la = P("asis_left", i), ra = P("asis_right", i), lp = P("psis_left", i),
                           rp = P("psis_right", i);
     const Eigen::Vector3d midA = 0.5 * (la + ra), midP = 0.5 * (lp + rp);
-    R[body::Pelvis] = frameZX(ra - la, midA - midP);
+    R[body::Pelvis] = frame(Z, ra - la, X, midA - midP);
     {
       const double pw = (ra - la).norm();
       const double pd = std::abs((midA - midP).dot(R[body::Pelvis].col(0)));
@@ -201,7 +165,7 @@ MarkerAnglesResult markerJointAngles(const SignalTable& markers, const MarkerAng
     // thorax and shoulders
     const Eigen::Vector3d c7 = P("c7", i), t10 = P("t10", i);
     const Eigen::Vector3d acl = P("acromion_left", i), acr = P("acromion_right", i);
-    R[body::Thorax] = frameYZ(c7 - t10, acr - acl);
+    R[body::Thorax] = frame(Y, c7 - t10, Z, acr - acl);
     c["neck"] = c7;
     const double aw = (acr - acl).norm();
     c["shoulder_left"] = acl - 0.17 * aw * R[body::Thorax].col(1);
@@ -228,13 +192,13 @@ MarkerAnglesResult markerJointAngles(const SignalTable& markers, const MarkerAng
       const Segment arm = k == 0 ? body::UpperArmLeft : body::UpperArmRight;
       const Segment fore = k == 0 ? body::ForearmLeft : body::ForearmRight;
       const Eigen::Vector3d mall = P("malleolus_lateral" + s, i) - P("malleolus_medial" + s, i);
-      R[thigh] = frameYZ(hip - knee, sign * (P("trochanter" + s, i) - hip));
-      R[shank] = frameYZ(knee - ankle, sign * mall);
-      R[foot] = frameXZ(P("toe" + s, i) - P("heel" + s, i), sign * mall);
-      R[arm] = frameYZ(shoulder - elbow,
+      R[thigh] = frame(Y, hip - knee, Z, sign * (P("trochanter" + s, i) - hip));
+      R[shank] = frame(Y, knee - ankle, Z, sign * mall);
+      R[foot] = frame(X, P("toe" + s, i) - P("heel" + s, i), Z, sign * mall);
+      R[arm] = frame(Y, shoulder - elbow, Z,
         sign * (P("epicondyle_lateral" + s, i) - P("epicondyle_medial" + s, i)));
-      R[fore] = frameYZ(
-        elbow - wrist, sign * (P("styloid_radial" + s, i) - P("styloid_ulnar" + s, i)));
+      R[fore] =
+        frame(Y, elbow - wrist, Z, sign * (P("styloid_radial" + s, i) - P("styloid_ulnar" + s, i)));
     }
     for (const auto& kv : c)
     {
