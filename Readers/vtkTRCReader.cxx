@@ -20,8 +20,9 @@ int vtkTRCReader::CanReadFile(const char* fname)
     return 0;
   }
   const std::string name(fname);
-  if (name.size() < 4 || (name.compare(name.size() - 4, 4, ".trc") != 0 &&
-                           name.compare(name.size() - 4, 4, ".TRC") != 0))
+  if (name.size() < 4 ||
+    (name.compare(name.size() - 4, 4, ".trc") != 0 &&
+      name.compare(name.size() - 4, 4, ".TRC") != 0))
   {
     return 0;
   }

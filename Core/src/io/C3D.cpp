@@ -132,8 +132,8 @@ private:
   const std::string& Name;
 };
 
-void readParameters(Bytes& in, std::size_t start, std::size_t blocks, File& f,
-  const std::string& name)
+void readParameters(
+  Bytes& in, std::size_t start, std::size_t blocks, File& f, const std::string& name)
 {
   const std::size_t end = start + blocks * kBlock;
   in.need(start, blocks * kBlock,
@@ -162,7 +162,8 @@ void readParameters(Bytes& in, std::size_t start, std::size_t blocks, File& f,
     {
       throw Error(name, where, "its name runs past the end of the parameter section");
     }
-    const std::string pname = upper(trimmed(in.chars(pos + 2, static_cast<std::size_t>(len), where)));
+    const std::string pname =
+      upper(trimmed(in.chars(pos + 2, static_cast<std::size_t>(len), where)));
     const std::size_t offAt = pos + 2 + static_cast<std::size_t>(len);
     const int offset = in.i16(offAt, where);
     std::size_t q = offAt + 2;
@@ -190,13 +191,15 @@ void readParameters(Bytes& in, std::size_t start, std::size_t blocks, File& f,
       if (t != -1 && t != 1 && t != 2 && t != 4)
       {
         throw Error(name, "parameter " + pname,
-          "data type " + std::to_string(t) + " is none of -1 (char), 1 (byte), 2 (int16), 4 (float)");
+          "data type " + std::to_string(t) +
+            " is none of -1 (char), 1 (byte), 2 (int16), 4 (float)");
       }
       const std::size_t bytes = count * static_cast<std::size_t>(std::abs(t));
       if (q + bytes > end)
       {
         throw Error(name, "parameter " + pname,
-          "its " + std::to_string(bytes) + " bytes of data run past the end of the parameter section (byte " +
+          "its " + std::to_string(bytes) +
+            " bytes of data run past the end of the parameter section (byte " +
             std::to_string(end) + ")");
       }
       if (t == -1)
@@ -218,8 +221,8 @@ void readParameters(Bytes& in, std::size_t start, std::size_t blocks, File& f,
         {
           const std::size_t a = q + k * static_cast<std::size_t>(std::abs(t));
           e.p.numbers.push_back(t == 1 ? double(in.u8(a, where))
-              : t == 2             ? double(in.i16(a, where))
-                                   : double(in.f32(a, where)));
+              : t == 2                 ? double(in.i16(a, where))
+                                       : double(in.f32(a, where)));
         }
       }
       q += bytes;
@@ -325,7 +328,8 @@ File read(const std::string& path)
   {
     throw Error(path, "file", "cannot be opened");
   }
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(s)), std::istreambuf_iterator<char>());
+  std::vector<unsigned char> bytes(
+    (std::istreambuf_iterator<char>(s)), std::istreambuf_iterator<char>());
   return parse(bytes, path);
 }
 
@@ -340,14 +344,15 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   }
   if (bytes[1] != 0x50)
   {
-    throw Error(name, "header",
-      "byte 2 is " + std::to_string(bytes[1]) + ", not 80 (0x50): not a C3D file");
+    throw Error(
+      name, "header", "byte 2 is " + std::to_string(bytes[1]) + ", not 80 (0x50): not a C3D file");
   }
   const std::size_t paramBlock = bytes[0];
   if (paramBlock < 2)
   {
-    throw Error(name, "header", "the parameter section is said to start at block " +
-        std::to_string(paramBlock) + " (at least 2)");
+    throw Error(name, "header",
+      "the parameter section is said to start at block " + std::to_string(paramBlock) +
+        " (at least 2)");
   }
   const std::size_t pstart = (paramBlock - 1) * kBlock;
   in.need(pstart, 4, "parameter section header (block " + std::to_string(paramBlock) + ")");
@@ -388,7 +393,8 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   f.pointRate = number(f, "POINT", "RATE", hRate);
   if (!(f.pointRate > 0.0) || !std::isfinite(f.pointRate))
   {
-    throw Error(name, "parameter POINT:RATE", "the frame rate " + text::number(f.pointRate) + " Hz is not positive");
+    throw Error(name, "parameter POINT:RATE",
+      "the frame rate " + text::number(f.pointRate) + " Hz is not positive");
   }
   f.firstFrame = hFirst;
   // Frame count: the header's range; TRIAL:ACTUAL_*_FIELD (two 16-bit words each) when it
@@ -399,7 +405,8 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
     const Parameter* b = f.find("TRIAL", "ACTUAL_END_FIELD");
     if (b && a->numbers.size() >= 2 && b->numbers.size() >= 2)
     {
-      auto word = [](double v) { return static_cast<std::size_t>(static_cast<std::uint16_t>(static_cast<int>(v))); };
+      auto word = [](double v)
+      { return static_cast<std::size_t>(static_cast<std::uint16_t>(static_cast<int>(v))); };
       const std::size_t s0 = word(a->numbers[0]) | (word(a->numbers[1]) << 16);
       const std::size_t s1 = word(b->numbers[0]) | (word(b->numbers[1]) << 16);
       if (s1 >= s0 && s1 - s0 + 1 > frames)
@@ -422,7 +429,8 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
       {
         throw Error(name, "parameter POINT:FRAMES",
           std::to_string(static_cast<long long>(v)) + " frames, the header's range " +
-            std::to_string(hFirst) + ".." + std::to_string(hLast) + " holds " + std::to_string(frames));
+            std::to_string(hFirst) + ".." + std::to_string(hLast) + " holds " +
+            std::to_string(frames));
       }
     }
   }
@@ -458,7 +466,8 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
             break;
           }
         }
-        f.notes.push_back("point " + std::to_string(p + 1) + "'s label " + l + " repeats: named " + alt);
+        f.notes.push_back(
+          "point " + std::to_string(p + 1) + "'s label " + l + " repeats: named " + alt);
         l = alt;
       }
     }
@@ -481,8 +490,7 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   }
 
   // Analog.
-  const std::size_t channels =
-    static_cast<std::size_t>(number(f, "ANALOG", "USED", 0.0));
+  const std::size_t channels = static_cast<std::size_t>(number(f, "ANALOG", "USED", 0.0));
   std::size_t perFrame = 0;
   if (channels > 0)
   {
@@ -492,13 +500,15 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
     if (perFrame == 0 || std::abs(ratio - double(perFrame)) > 1e-6 * ratio)
     {
       throw Error(name, "parameter ANALOG:RATE",
-        text::number(arate) + " Hz is not a whole multiple of POINT:RATE " + text::number(f.pointRate) + " Hz");
+        text::number(arate) + " Hz is not a whole multiple of POINT:RATE " +
+          text::number(f.pointRate) + " Hz");
     }
     if (hAnalogTotal != channels * perFrame)
     {
       throw Error(name, "header",
-        "word 3 says " + std::to_string(hAnalogTotal) + " analog samples per frame, ANALOG:USED x RATE ratio gives " +
-          std::to_string(channels) + " x " + std::to_string(perFrame));
+        "word 3 says " + std::to_string(hAnalogTotal) +
+          " analog samples per frame, ANALOG:USED x RATE ratio gives " + std::to_string(channels) +
+          " x " + std::to_string(perFrame));
     }
     f.analogRate = arate;
     f.analogPerFrame = perFrame;
@@ -506,7 +516,8 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
     if (f.analogLabels.size() < channels)
     {
       throw Error(name, "parameter ANALOG:LABELS",
-        std::to_string(f.analogLabels.size()) + " labels for " + std::to_string(channels) + " channels");
+        std::to_string(f.analogLabels.size()) + " labels for " + std::to_string(channels) +
+          " channels");
     }
     f.analogLabels.resize(channels);
     f.analogUnits = strings(f, "ANALOG", "UNITS");
@@ -521,10 +532,12 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   }
 
   // Data.
-  const std::size_t dataBlock = static_cast<std::size_t>(number(f, "POINT", "DATA_START", double(hDataStart)));
+  const std::size_t dataBlock =
+    static_cast<std::size_t>(number(f, "POINT", "DATA_START", double(hDataStart)));
   if (dataBlock < 2)
   {
-    throw Error(name, "parameter POINT:DATA_START", "block " + std::to_string(dataBlock) + " (at least 2)");
+    throw Error(
+      name, "parameter POINT:DATA_START", "block " + std::to_string(dataBlock) + " (at least 2)");
   }
   const std::size_t dstart = (dataBlock - 1) * kBlock;
   const std::size_t word = f.floatData ? 4 : 2;
@@ -533,8 +546,9 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   {
     const std::size_t have = dstart > bytes.size() ? 0 : (bytes.size() - dstart) / frameBytes;
     throw Error(name, "data section",
-      "the header's " + std::to_string(frames) + " frames need " + std::to_string(frames * frameBytes) +
-        " bytes from block " + std::to_string(dataBlock) + ", the file holds " + std::to_string(have) +
+      "the header's " + std::to_string(frames) + " frames need " +
+        std::to_string(frames * frameBytes) + " bytes from block " + std::to_string(dataBlock) +
+        ", the file holds " + std::to_string(have) +
         " whole frames (truncated, or the frame counts disagree)");
   }
   f.frames = frames;
@@ -626,11 +640,13 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   // Events: the EVENT group, else the header's.
   if (const Parameter* times = f.find("EVENT", "TIMES"))
   {
-    const std::size_t n = static_cast<std::size_t>(number(f, "EVENT", "USED", double(times->numbers.size() / 2)));
+    const std::size_t n =
+      static_cast<std::size_t>(number(f, "EVENT", "USED", double(times->numbers.size() / 2)));
     if (times->numbers.size() < 2 * n)
     {
       throw Error(name, "parameter EVENT:TIMES",
-        std::to_string(times->numbers.size()) + " numbers for " + std::to_string(n) + " events (2 each)");
+        std::to_string(times->numbers.size()) + " numbers for " + std::to_string(n) +
+          " events (2 each)");
     }
     const std::vector<std::string> ctx = strings(f, "EVENT", "CONTEXTS");
     const std::vector<std::string> lab = strings(f, "EVENT", "LABELS");
@@ -690,8 +706,8 @@ SignalTable markerTable(const File& f)
   t.metadata["C3DFirstFrame"] = std::to_string(f.firstFrame);
   t.metadata["C3DPointUnits"] = f.pointUnits;
   t.metadata["C3DProcessor"] = f.processor == Processor::Intel ? "Intel"
-    : f.processor == Processor::DEC                         ? "DEC"
-                                                            : "MIPS";
+    : f.processor == Processor::DEC                            ? "DEC"
+                                                               : "MIPS";
   t.metadata["C3DStorage"] = f.floatData ? "float" : "integer";
   if (f.analogRate > 0.0)
   {
@@ -737,7 +753,8 @@ SignalTable analogTable(const File& f)
   std::set<std::string> seen;
   for (std::size_t c = 0; c < ch; ++c)
   {
-    std::string label = f.analogLabels[c].empty() ? "analog" + std::to_string(c + 1) : f.analogLabels[c];
+    std::string label =
+      f.analogLabels[c].empty() ? "analog" + std::to_string(c + 1) : f.analogLabels[c];
     for (int k = 2; !seen.insert(label).second; ++k)
     {
       label = f.analogLabels[c] + "_" + std::to_string(k);

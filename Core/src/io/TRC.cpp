@@ -47,10 +47,12 @@ std::vector<std::string> cells(const std::string& line)
   return out;
 }
 
-[[noreturn]] void fail(const std::string& file, std::size_t line, std::size_t col, const std::string& msg)
+[[noreturn]] void fail(
+  const std::string& file, std::size_t line, std::size_t col, const std::string& msg)
 {
-  throw imu::Error(file + ":" + std::to_string(line) + (col ? ":" + std::to_string(col) : "") + ": " + msg,
-    file, line, col, msg);
+  throw imu::Error(
+    file + ":" + std::to_string(line) + (col ? ":" + std::to_string(col) : "") + ": " + msg, file,
+    line, col, msg);
 }
 
 bool parseNumber(const std::string& s, double& v)
@@ -85,7 +87,8 @@ SignalTable read(const std::string& path)
   }
   if (lines.size() < 5)
   {
-    fail(path, lines.size(), 0, "a .trc file has at least 5 header lines, this one " + std::to_string(lines.size()));
+    fail(path, lines.size(), 0,
+      "a .trc file has at least 5 header lines, this one " + std::to_string(lines.size()));
   }
   if (lines[0].rfind("PathFileType", 0) != 0)
   {
@@ -97,7 +100,8 @@ SignalTable read(const std::string& path)
   {
     header[keys[k]] = values[k];
   }
-  auto headerNumber = [&](const std::string& key, double& v) {
+  auto headerNumber = [&](const std::string& key, double& v)
+  {
     auto it = header.find(key);
     if (it == header.end())
     {
@@ -185,7 +189,8 @@ SignalTable read(const std::string& path)
       {
         if (!c[k].empty())
         {
-          fail(path, i + 1, k + 1, "more cells than Frame#, Time and 3 per marker (" + std::to_string(width) + ")");
+          fail(path, i + 1, k + 1,
+            "more cells than Frame#, Time and 3 per marker (" + std::to_string(width) + ")");
         }
       }
     }
@@ -214,7 +219,8 @@ SignalTable read(const std::string& path)
   if (rows.size() != static_cast<std::size_t>(numFrames))
   {
     fail(path, lines.size(), 0,
-      std::to_string(rows.size()) + " data rows, the header's NumFrames says " + text::number(numFrames));
+      std::to_string(rows.size()) + " data rows, the header's NumFrames says " +
+        text::number(numFrames));
   }
   t.time.resize(rows.size());
   for (std::size_t r = 0; r < rows.size(); ++r)

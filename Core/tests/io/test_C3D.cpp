@@ -52,8 +52,9 @@ struct Writer
     }
     std::uint32_t u;
     std::memcpy(&u, &v, 4);
-    unsigned char e[4] = { static_cast<unsigned char>(u & 0xFF), static_cast<unsigned char>((u >> 8) & 0xFF),
-      static_cast<unsigned char>((u >> 16) & 0xFF), static_cast<unsigned char>(u >> 24) };
+    unsigned char e[4] = { static_cast<unsigned char>(u & 0xFF),
+      static_cast<unsigned char>((u >> 8) & 0xFF), static_cast<unsigned char>((u >> 16) & 0xFF),
+      static_cast<unsigned char>(u >> 24) };
     if (proc == c3d::Processor::MIPS)
     {
       for (int k = 0; k < 4; ++k)
@@ -101,12 +102,12 @@ struct Spec
   int analogPerFrame = 2;
   bool unsignedAnalog = false;
   // overrides for bad-input tests
-  int pointFramesParam = -1;        // POINT:FRAMES; -1: frames
-  int labelCount = -1;              // how many labels are written; -1: all
-  int parameterBlocks = -1;         // -1: what is needed
-  int processorByte = -1;           // -1: proc
-  long long truncateTo = -1;        // cut the file
-  bool parameterPastEnd = false;    // one parameter's data run past the section
+  int pointFramesParam = -1;     // POINT:FRAMES; -1: frames
+  int labelCount = -1;           // how many labels are written; -1: all
+  int parameterBlocks = -1;      // -1: what is needed
+  int processorByte = -1;        // -1: proc
+  long long truncateTo = -1;     // cut the file
+  bool parameterPastEnd = false; // one parameter's data run past the section
 };
 
 /// True marker position (mm) of point p, frame k, axis c.
@@ -114,14 +115,22 @@ double truthMm(int p, int k, int c)
 {
   return 100.0 * (p + 1) + 10.0 * k + (c == 0 ? 1.5 : c == 1 ? -2.3 : 1000.25);
 }
-bool occluded(int p, int k) { return p == 1 && k == 2; }
-double rawAnalog(int ch, int sample) { return 100.0 * (ch + 1) + sample * 3.0 - 50.0; }
+bool occluded(int p, int k)
+{
+  return p == 1 && k == 2;
+}
+double rawAnalog(int ch, int sample)
+{
+  return 100.0 * (ch + 1) + sample * 3.0 - 50.0;
+}
 
 std::vector<unsigned char> writeC3D(const Spec& s)
 {
   const int points = static_cast<int>(s.labels.size());
   std::vector<Param> params;
-  auto chars = [](const std::string& g, const std::string& n, const std::vector<std::string>& v, int width) {
+  auto chars =
+    [](const std::string& g, const std::string& n, const std::vector<std::string>& v, int width)
+  {
     Param p{ g, n, -1, { width, static_cast<int>(v.size()) }, {}, v };
     if (v.size() == 1)
     {
@@ -134,7 +143,8 @@ std::vector<unsigned char> writeC3D(const Spec& s)
   params.push_back({ "POINT", "USED", 2, {}, { double(points) }, {} });
   params.push_back({ "POINT", "SCALE", 4, {}, { s.floats ? -s.scale : s.scale }, {} });
   params.push_back({ "POINT", "RATE", 4, {}, { s.rate }, {} });
-  params.push_back({ "POINT", "FRAMES", 2, {}, { double(s.pointFramesParam >= 0 ? s.pointFramesParam : s.frames) }, {} });
+  params.push_back({ "POINT", "FRAMES", 2, {},
+    { double(s.pointFramesParam >= 0 ? s.pointFramesParam : s.frames) }, {} });
   params.push_back(chars("POINT", "UNITS", { "mm" }, 2));
   params.push_back(chars("POINT", "LABELS", labels, 4));
   params.push_back({ "ANALOG", "USED", 2, {}, { double(s.analogChannels) }, {} });
@@ -165,7 +175,8 @@ std::vector<unsigned char> writeC3D(const Spec& s)
       groups.push_back(p.group);
     }
   }
-  auto put16 = [&](std::vector<unsigned char>& v, int x) {
+  auto put16 = [&](std::vector<unsigned char>& v, int x)
+  {
     Writer w;
     w.proc = s.proc;
     w.b.assign(2, 0);
@@ -274,7 +285,8 @@ std::vector<unsigned char> writeC3D(const Spec& s)
     {
       for (int ch = 0; ch < s.analogChannels; ++ch)
       {
-        const double raw = rawAnalog(ch, k * s.analogPerFrame + a) + (s.unsignedAnalog ? 40000.0 : 0.0);
+        const double raw =
+          rawAnalog(ch, k * s.analogPerFrame + a) + (s.unsignedAnalog ? 40000.0 : 0.0);
         if (s.floats)
           w.f32(at, static_cast<float>(raw));
         else
@@ -348,13 +360,15 @@ TEST(C3D, WalkingTrialMatchesTheSameTrialAsTRC)
         }
         ASSERT_FALSE(std::isnan(got)) << s.name() << " row " << r;
         // the printed precision, plus the rounding of the C3D's 32-bit floats
-        EXPECT_NEAR(got * 1000.0, want * 1000.0, printedHalfUnit(want * 1000.0) + std::abs(want) * 1000.0 * 1.2e-7)
+        EXPECT_NEAR(got * 1000.0, want * 1000.0,
+          printedHalfUnit(want * 1000.0) + std::abs(want) * 1000.0 * 1.2e-7)
           << s.name() << " row " << r << " axis " << a;
         ++compared;
       }
     }
   }
-  std::printf("walking2: %zu coordinates agree with the TRC to its printed precision, %zu missing in both\n",
+  std::printf(
+    "walking2: %zu coordinates agree with the TRC to its printed precision, %zu missing in both\n",
     compared, bothMissing);
   EXPECT_EQ(compared + bothMissing, t.rows() * 44u * 3u);
   EXPECT_GT(compared, 8000u);
@@ -374,7 +388,9 @@ TEST(C3D, EveryProcessorAndStorage)
       s.floats = floats;
       s.firstFrame = 11;
       const c3d::File f = c3d::parse(writeC3D(s), "test.c3d");
-      const std::string what = std::string(proc == c3d::Processor::Intel ? "Intel" : proc == c3d::Processor::DEC ? "DEC" : "MIPS") +
+      const std::string what = std::string(proc == c3d::Processor::Intel ? "Intel"
+                                   : proc == c3d::Processor::DEC         ? "DEC"
+                                                                         : "MIPS") +
         (floats ? " float" : " integer");
       ASSERT_EQ(f.labels, s.labels) << what;
       ASSERT_EQ(f.frames, 5u) << what;
@@ -433,7 +449,8 @@ TEST(C3D, UnsignedAnalog)
   s.unsignedAnalog = true;
   const c3d::File f = c3d::parse(writeC3D(s), "u.c3d");
   const SignalTable a = c3d::analogTable(f);
-  EXPECT_NEAR(a.signals[0].values[0], (rawAnalog(0, 0) + 40000.0 - 10.0) * 0.01 * 0.5, 1e-5); // float32 scale
+  EXPECT_NEAR(
+    a.signals[0].values[0], (rawAnalog(0, 0) + 40000.0 - 10.0) * 0.01 * 0.5, 1e-5); // float32 scale
 }
 
 TEST(C3D, BadInputNamesTheFileAndTheFault)
@@ -492,7 +509,8 @@ TEST(C3D, BadInputNamesTheFileAndTheFault)
     }
     catch (const c3d::Error& e)
     {
-      EXPECT_NE(std::string(e.what()).find("parameter section (200 blocks"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("parameter section (200 blocks"), std::string::npos)
+        << e.what();
     }
   }
   // not a C3D at all
@@ -527,9 +545,7 @@ TEST(C3D, RandomCorruptionNeverCrashes)
 TEST(TRC, BadInputNamesTheLine)
 {
   const std::string path = ::testing::TempDir() + "bad.trc";
-  auto write = [&](const std::string& text) {
-    std::ofstream(path) << text;
-  };
+  auto write = [&](const std::string& text) { std::ofstream(path) << text; };
   const std::string head = "PathFileType\t4\t(X/Y/Z)\tbad.trc\n"
                            "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n"
                            "100\t100\t2\t1\tmm\n"

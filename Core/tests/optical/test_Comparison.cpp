@@ -45,7 +45,8 @@ SignalTable shifted(const SignalTable& t, double lag, double cut)
   for (const Signal& s : t.signals)
   {
     Signal c = s;
-    c.values.assign(s.values.begin() + static_cast<long>(first * s.componentNames.size()), s.values.end());
+    c.values.assign(
+      s.values.begin() + static_cast<long>(first * s.componentNames.size()), s.values.end());
     out.signals.push_back(c);
   }
   return out;
@@ -66,10 +67,11 @@ const ComponentComparison* row(const ComparisonResult& r, const std::string& joi
 
 TEST(Comparison, ClapsAndCorrelationRecoverAKnownOffset)
 {
-  for (sim::Task task : { sim::Task::ShoulderAbduction, sim::Task::ElbowFlexion, sim::Task::HipFlexion })
+  for (sim::Task task :
+    { sim::Task::ShoulderAbduction, sim::Task::ElbowFlexion, sim::Task::HipFlexion })
   {
     const SignalTable imu = angles(task, 60.0);
-    const double lag = 7.3;                                     // the optics started 7.3 s later
+    const double lag = 7.3; // the optics started 7.3 s later
     const SignalTable opt = shifted(angles(task, 100.0), lag, 0.5); // and cut 0.5 s
     ComparisonOptions o;
     const ComparisonResult claps = compare(imu, opt, o);
@@ -165,10 +167,10 @@ TEST(Comparison, BadInputSaysWhy)
   }
   // without the arms' angles there is nothing a clap shows in
   SignalTable quiet = angles(sim::Task::HipFlexion, 60.0);
-  quiet.signals.erase(std::remove_if(quiet.signals.begin(), quiet.signals.end(),
-                        [](const Signal& x) {
-                          return x.point.rfind("elbow", 0) == 0 || x.point.rfind("shoulder", 0) == 0;
-                        }),
+  quiet.signals.erase(
+    std::remove_if(quiet.signals.begin(), quiet.signals.end(),
+      [](const Signal& x)
+      { return x.point.rfind("elbow", 0) == 0 || x.point.rfind("shoulder", 0) == 0; }),
     quiet.signals.end());
   ComparisonOptions c;
   try

@@ -24,8 +24,10 @@ const double kNaN = std::nan("");
 /// its local position.
 Eigen::Vector3d rigid(int m, double t)
 {
-  const Eigen::Vector3d local[5] = { { 0.1, 0, 0 }, { 0, 0.12, 0 }, { 0, 0, 0.08 }, { 0.05, 0.05, 0.02 }, { -0.07, 0.03, 0.04 } };
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(1.5 * t, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d local[5] = { { 0.1, 0, 0 }, { 0, 0.12, 0 }, { 0, 0, 0.08 },
+    { 0.05, 0.05, 0.02 }, { -0.07, 0.03, 0.04 } };
+  const Eigen::Matrix3d R =
+    Eigen::AngleAxisd(1.5 * t, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   return R * local[m] + Eigen::Vector3d(0.3 * t, 1.0 + 0.1 * std::sin(2 * t), 0.9);
 }
 

@@ -74,10 +74,10 @@ TEST(MarkerAngles, ThesisSetAgainstTheVirtualSubject)
     int component;
   };
   const Case cases[] = { { sim::Task::ShoulderAbduction, "shoulder_left", 1 },
-    { sim::Task::ShoulderAbduction, "shoulder_right", 1 }, { sim::Task::ElbowFlexion, "elbow_left", 0 },
-    { sim::Task::ElbowFlexion, "elbow_right", 0 }, { sim::Task::HipFlexion, "knee_left", 0 },
-    { sim::Task::HipFlexion, "knee_right", 0 }, { sim::Task::HipFlexion, "hip_left", 0 },
-    { sim::Task::HipFlexion, "hip_right", 0 } };
+    { sim::Task::ShoulderAbduction, "shoulder_right", 1 },
+    { sim::Task::ElbowFlexion, "elbow_left", 0 }, { sim::Task::ElbowFlexion, "elbow_right", 0 },
+    { sim::Task::HipFlexion, "knee_left", 0 }, { sim::Task::HipFlexion, "knee_right", 0 },
+    { sim::Task::HipFlexion, "hip_left", 0 }, { sim::Task::HipFlexion, "hip_right", 0 } };
   for (const Case& k : cases)
   {
     sim::Options o;
@@ -93,7 +93,8 @@ TEST(MarkerAngles, ThesisSetAgainstTheVirtualSubject)
     ASSERT_NE(got, nullptr);
     ASSERT_NE(truth, nullptr);
     const Fit f = fit(*got, *truth, k.component);
-    std::printf("%-15s [%d] task %d: range %.1f deg, offset %.2f deg, RMSE offset removed %.3f deg, r %.5f\n",
+    std::printf(
+      "%-15s [%d] task %d: range %.1f deg, offset %.2f deg, RMSE offset removed %.3f deg, r %.5f\n",
       k.joint, k.component, int(k.task), f.range, f.offset, f.rmseOffsetRemoved, f.r);
     // measured: elbows 0.41 deg, knees and hips 1.9 deg (r 0.99998: a scale error, the
     // condyles ride on the shank), shoulders 5.2 deg (r 0.996: the acromion moves with the
@@ -108,7 +109,8 @@ TEST(MarkerAngles, MarkersPlacedByTheDefinitionsGiveTheRotationsExactly)
 {
   std::mt19937 rng(11);
   std::normal_distribution<double> g(0.0, 1.0);
-  auto randomRotation = [&]() {
+  auto randomRotation = [&]()
+  {
     Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
     return Eigen::Matrix3d(q.normalized().toRotationMatrix());
   };
@@ -124,7 +126,8 @@ TEST(MarkerAngles, MarkersPlacedByTheDefinitionsGiveTheRotationsExactly)
   {
     m[name] = &t.addSignal(name, "POS", "m", { "x", "y", "z" });
   }
-  auto put = [&](const std::string& name, std::size_t i, const Eigen::Vector3d& p) {
+  auto put = [&](const std::string& name, std::size_t i, const Eigen::Vector3d& p)
+  {
     for (int c = 0; c < 3; ++c)
     {
       m.at(name)->at(i, c) = p[c];
@@ -161,8 +164,10 @@ TEST(MarkerAngles, MarkersPlacedByTheDefinitionsGiveTheRotationsExactly)
       const auto arm = k == 0 ? body::UpperArmLeft : body::UpperArmRight;
       const auto fore = k == 0 ? body::ForearmLeft : body::ForearmRight;
       // the foot turns from the shank about Z only (its Z comes from the malleoli)
-      R[foot] = R[shank] * Eigen::AngleAxisd(0.3 * g(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      const Eigen::Vector3d hip = midA + Rp * Eigen::Vector3d(-0.24 * pd - 0.0099, -0.30 * pw - 0.0109, sign * (0.33 * pw + 0.0073));
+      R[foot] =
+        R[shank] * Eigen::AngleAxisd(0.3 * g(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      const Eigen::Vector3d hip = midA +
+        Rp * Eigen::Vector3d(-0.24 * pd - 0.0099, -0.30 * pw - 0.0109, sign * (0.33 * pw + 0.0073));
       // the definition: the trochanter lies in the thigh's frontal plane (Y, Z)
       put("trochanter" + s, i, hip + R[thigh] * Eigen::Vector3d(0.0, 0.02, sign * 0.08));
       const Eigen::Vector3d knee = hip - L * R[thigh].col(1);
@@ -201,7 +206,8 @@ TEST(MarkerAngles, MarkersPlacedByTheDefinitionsGiveTheRotationsExactly)
       const Eigen::Vector3d want = body::jointAnglesDeg(j, truth[i][j.parent], truth[i][j.child]);
       for (int c = 0; c < 3; ++c)
       {
-        EXPECT_NEAR(std::remainder(s->at(i, c) - want[c], 360.0), 0.0, 1e-7) << j.name << " row " << i << " [" << c << "]";
+        EXPECT_NEAR(std::remainder(s->at(i, c) - want[c], 360.0), 0.0, 1e-7)
+          << j.name << " row " << i << " [" << c << "]";
         ++compared;
       }
     }

@@ -91,8 +91,8 @@ struct File
   std::vector<double> points;
   /// frames x points: residual in pointUnits (NaN where not seen)
   std::vector<double> residuals;
-  double analogRate = 0.0;          ///< Hz (0 without analog data)
-  std::size_t analogPerFrame = 0;   ///< analog samples per 3D frame and channel
+  double analogRate = 0.0;        ///< Hz (0 without analog data)
+  std::size_t analogPerFrame = 0; ///< analog samples per 3D frame and channel
   std::vector<std::string> analogLabels, analogUnits, analogDescriptions;
   /// (frames x analogPerFrame) x channels, scaled
   std::vector<double> analog;

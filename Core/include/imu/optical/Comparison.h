@@ -9,8 +9,8 @@
 //       (the sum over the elbows' flexion and the shoulders' elevation, whichever the
 //       table has, minus its median, minus its median over the 2 s around: a spike, not the
 //       slower task movements): the first and the last peak above half the largest spike,
-//       which must reach 20 deg; L is the mean over the first and last clap of (optical - IMU); with one
-//       clap only, the first. The thesis's method (claps at the start and end of a trial).
+//       which must reach 20 deg; L is the mean over the first and last clap of (optical - IMU);
+//       with one clap only, the first. The thesis's method (claps at the start and end of a trial).
 //     - CrossCorrelation: L maximising the Pearson correlation of one joint component
 //       (syncJoint, syncComponent) over lags within +-maxLagSeconds, on a grid at the
 //       common rate, refined by a parabola through the best three lags.
@@ -63,9 +63,9 @@ struct ComparisonOptions
 
 struct ComponentComparison
 {
-  std::string joint;     ///< e.g. "knee_left"
-  int component = 0;     ///< 0, 1, 2
-  std::string name;      ///< the component's name, e.g. "flexion"
+  std::string joint; ///< e.g. "knee_left"
+  int component = 0; ///< 0, 1, 2
+  std::string name;  ///< the component's name, e.g. "flexion"
   std::size_t samples = 0;
   double rmse = 0, rmseOffsetRemoved = 0, r = 0;
   double romImu = 0, romOptical = 0, meanOffset = 0;
@@ -74,10 +74,10 @@ struct ComponentComparison
 
 struct ComparisonResult
 {
-  double lagSeconds = 0.0;   ///< optical time = IMU time + lag
-  std::string syncNote;      ///< how the lag was found (clap times, correlation, ...)
-  std::string optionsNote;   ///< the options in effect, for the output
-  double rate = 0.0;         ///< Hz of the common grid
+  double lagSeconds = 0.0; ///< optical time = IMU time + lag
+  std::string syncNote;    ///< how the lag was found (clap times, correlation, ...)
+  std::string optionsNote; ///< the options in effect, for the output
+  double rate = 0.0;       ///< Hz of the common grid
   std::vector<ComponentComparison> rows;
   /// The aligned angles on the common grid (optical time): per compared joint
   /// `<joint>_imu_JNTANG` and `<joint>_optical_JNTANG`.
