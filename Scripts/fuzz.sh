@@ -25,13 +25,13 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${IMU_FUZZ_BUILD_DIR:-$here/build-fuzz}"
 shared="${IMU_SHARED_DATA_DIR:-$here/../shared/data}"
-targets=(bids bids_sidecar json_text calibration subject mapping xbus xbuscap trigno)
+targets=(bids bids_sidecar json_text calibration subject mapping xbus xbuscap trigno c3d)
 
 # -max_len per target: room for deep nesting, wide tables, long streams.
 max_len() {
   case "$1" in
     bids|bids_sidecar|json_text|xbuscap) echo 65536 ;;
-    calibration|subject) echo 32768 ;;
+    calibration|subject|c3d) echo 32768 ;;
     mapping) echo 4096 ;;
     *) echo 16384 ;;
   esac

@@ -8,7 +8,7 @@
 //   imu_fuzz_seeds TARGET OUTDIR SOURCE_ROOT [SHARED_DATA_DIR]
 //
 // TARGET is a target name (bids, bids_sidecar, json_text, calibration, subject, mapping,
-// xbus, xbuscap, trigno) or "all" (OUTDIR/<target>/ each). Seeds are small
+// xbus, xbuscap, trigno, c3d) or "all" (OUTDIR/<target>/ each). Seeds are small
 // (cut to a few rows or samples) so that the fuzzer starts fast; a source
 // that is missing (e.g. no shared data) is skipped with a note. Prints how
 // many seeds each target got; exits non-zero when a target got none.
@@ -847,6 +847,21 @@ bool build(
   {
     trignoSeeds(s, motion);
   }
+  else if (target == "c3d")
+  {
+    // The bundled C3D cut after its parameters and a few frames (the reader's truncation
+    // path, and every parameter of a real file to mutate); whole small files are in
+    // Testing/Fuzz/seeds/c3d.
+    const fs::path f = source / "Data" / "c3d-walking2" / "sourcedata" / "walking2.c3d";
+    for (std::size_t cut : { 6656, 12288, 24576 })
+    {
+      const std::string b = readFile(f, cut);
+      if (!b.empty())
+      {
+        s.add("walking2-first-" + std::to_string(cut), b);
+      }
+    }
+  }
   else
   {
     std::fprintf(stderr, "imu_fuzz_seeds: unknown target %s\n", target.c_str());
@@ -879,7 +894,7 @@ int main(int argc, char** argv)
   if (target == "all")
   {
     for (const char* t : { "bids", "bids_sidecar", "json_text", "calibration", "subject", "mapping",
-           "xbus", "xbuscap", "trigno" })
+           "xbus", "xbuscap", "trigno", "c3d" })
     {
       ok = build(t, out / t, source, shared) && ok;
     }

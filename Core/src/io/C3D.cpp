@@ -264,6 +264,27 @@ double number(const File& f, const std::string& g, const std::string& n, double 
   return p && !p->numbers.empty() ? p->numbers.front() : fallback;
 }
 
+/// A count or block number: a 16-bit integer read as unsigned (counts above 32767 are
+/// stored so), a float or byte as it is; anything negative, fractional, not finite or
+/// above `limit` is an error naming the parameter.
+std::size_t count(const File& f, const std::string& g, const std::string& n, double fallback,
+  const std::string& file, double limit)
+{
+  const Parameter* p = f.find(g, n);
+  double v = p && !p->numbers.empty() ? p->numbers.front() : fallback;
+  if (p && p->type == 2 && v < 0)
+  {
+    v += 65536.0;
+  }
+  if (!std::isfinite(v) || v < 0.0 || v > limit || std::abs(v - std::round(v)) > 1e-6)
+  {
+    throw Error(file, "parameter " + g + ":" + n,
+      "the value " + text::number(v, 10) + " is not a whole number from 0 to " +
+        text::number(limit, 10));
+  }
+  return static_cast<std::size_t>(std::llround(v));
+}
+
 std::vector<std::string> strings(const File& f, const std::string& g, const std::string& base)
 {
   std::vector<std::string> out;
@@ -381,7 +402,7 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   const std::size_t hAnalogPerFrame = in.u16(18, "header");
   const double hRate = in.f32(20, "header");
 
-  const std::size_t used = static_cast<std::size_t>(number(f, "POINT", "USED", double(hPoints)));
+  const std::size_t used = count(f, "POINT", "USED", double(hPoints), name, 65535.0);
   if (used != hPoints)
   {
     throw Error(name, "parameter POINT:USED",
@@ -403,7 +424,8 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   if (const Parameter* a = f.find("TRIAL", "ACTUAL_START_FIELD"))
   {
     const Parameter* b = f.find("TRIAL", "ACTUAL_END_FIELD");
-    if (b && a->numbers.size() >= 2 && b->numbers.size() >= 2)
+    // two 16-bit integers each (the definition); other types are not these fields
+    if (b && a->type == 2 && b->type == 2 && a->numbers.size() >= 2 && b->numbers.size() >= 2)
     {
       auto word = [](double v)
       { return static_cast<std::size_t>(static_cast<std::uint16_t>(static_cast<int>(v))); };
@@ -416,22 +438,14 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
       }
     }
   }
-  if (const Parameter* pf = f.find("POINT", "FRAMES"))
+  if (f.find("POINT", "FRAMES") && frames <= 65535)
   {
-    if (!pf->numbers.empty())
+    const std::size_t v = count(f, "POINT", "FRAMES", 0.0, name, 4294967295.0);
+    if (v != frames)
     {
-      double v = pf->numbers.front();
-      if (pf->type == 2 && v < 0)
-      {
-        v += 65536.0; // stored as unsigned
-      }
-      if (frames <= 65535 && static_cast<std::size_t>(v) != frames)
-      {
-        throw Error(name, "parameter POINT:FRAMES",
-          std::to_string(static_cast<long long>(v)) + " frames, the header's range " +
-            std::to_string(hFirst) + ".." + std::to_string(hLast) + " holds " +
-            std::to_string(frames));
-      }
+      throw Error(name, "parameter POINT:FRAMES",
+        std::to_string(v) + " frames, the header's range " + std::to_string(hFirst) + ".." +
+          std::to_string(hLast) + " holds " + std::to_string(frames));
     }
   }
 
@@ -490,13 +504,15 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   }
 
   // Analog.
-  const std::size_t channels = static_cast<std::size_t>(number(f, "ANALOG", "USED", 0.0));
+  const std::size_t channels = count(f, "ANALOG", "USED", 0.0, name, 65535.0);
   std::size_t perFrame = 0;
   if (channels > 0)
   {
     const double arate = number(f, "ANALOG", "RATE", f.pointRate * double(hAnalogPerFrame));
     const double ratio = arate / f.pointRate;
-    perFrame = static_cast<std::size_t>(std::lround(ratio));
+    perFrame = std::isfinite(ratio) && ratio >= 0.5 && ratio <= 65535.0
+      ? static_cast<std::size_t>(std::lround(ratio))
+      : 0;
     if (perFrame == 0 || std::abs(ratio - double(perFrame)) > 1e-6 * ratio)
     {
       throw Error(name, "parameter ANALOG:RATE",
@@ -532,8 +548,7 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   }
 
   // Data.
-  const std::size_t dataBlock =
-    static_cast<std::size_t>(number(f, "POINT", "DATA_START", double(hDataStart)));
+  const std::size_t dataBlock = count(f, "POINT", "DATA_START", double(hDataStart), name, 65535.0);
   if (dataBlock < 2)
   {
     throw Error(
@@ -542,6 +557,11 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   const std::size_t dstart = (dataBlock - 1) * kBlock;
   const std::size_t word = f.floatData ? 4 : 2;
   const std::size_t frameBytes = (used * 4 + channels * perFrame) * word;
+  if (frameBytes == 0 && frames > 0)
+  {
+    throw Error(name, "header",
+      "the file holds neither 3D points nor analog channels (POINT:USED and ANALOG:USED 0)");
+  }
   if (frameBytes > 0 && (dstart > bytes.size() || (bytes.size() - dstart) / frameBytes < frames))
   {
     const std::size_t have = dstart > bytes.size() ? 0 : (bytes.size() - dstart) / frameBytes;
@@ -580,6 +600,7 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
     f.analog.assign(frames * perFrame * channels, kNaN);
   }
   const double toM = f.unitToMetre;
+  std::size_t badPoints = 0, badAnalog = 0;
   for (std::size_t k = 0; k < frames; ++k)
   {
     std::size_t at = dstart + k * frameBytes;
@@ -612,6 +633,12 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
         continue;
       }
       const int iw = static_cast<int>(std::min(w, 65535.0));
+      if (!std::isfinite(xyz[0] * toM) || !std::isfinite(xyz[1] * toM) ||
+        !std::isfinite(xyz[2] * toM))
+      {
+        ++badPoints; // stored as an infinity or NaN, or scaled past the double range
+        continue;
+      }
       for (int c = 0; c < 3; ++c)
       {
         f.points[(k * used + p) * 3 + static_cast<std::size_t>(c)] = xyz[c] * toM;
@@ -632,16 +659,35 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
           raw = unsignedAnalog ? double(in.u16(at, where)) : double(in.i16(at, where));
         }
         at += word;
-        f.analog[(k * perFrame + s) * channels + c] = (raw - aOffset[c]) * aScale[c] * gen;
+        const double v = (raw - aOffset[c]) * aScale[c] * gen;
+        if (std::isfinite(v))
+        {
+          f.analog[(k * perFrame + s) * channels + c] = v;
+        }
+        else
+        {
+          ++badAnalog;
+        }
       }
     }
   }
 
+  if (badPoints > 0)
+  {
+    f.notes.push_back(std::to_string(badPoints) +
+      " point samples are not finite numbers in the file (or past the double range after "
+      "POINT:SCALE): read as not seen");
+  }
+  if (badAnalog > 0)
+  {
+    f.notes.push_back(
+      std::to_string(badAnalog) + " analog samples are not finite after scaling: read as missing");
+  }
   // Events: the EVENT group, else the header's.
   if (const Parameter* times = f.find("EVENT", "TIMES"))
   {
     const std::size_t n =
-      static_cast<std::size_t>(number(f, "EVENT", "USED", double(times->numbers.size() / 2)));
+      count(f, "EVENT", "USED", double(times->numbers.size() / 2), name, 65535.0);
     if (times->numbers.size() < 2 * n)
     {
       throw Error(name, "parameter EVENT:TIMES",
@@ -682,7 +728,7 @@ SignalTable markerTable(const File& f)
   t.time.resize(f.frames);
   for (std::size_t k = 0; k < f.frames; ++k)
   {
-    t.time[k] = double(f.firstFrame + k - 1) / f.pointRate;
+    t.time[k] = (double(f.firstFrame) + double(k) - 1.0) / f.pointRate; // frame 1 at 0 s
   }
   const std::size_t n = f.labels.size();
   for (std::size_t p = 0; p < n; ++p)
@@ -745,7 +791,7 @@ SignalTable analogTable(const File& f)
   const std::size_t rows = f.frames * f.analogPerFrame;
   t.samplingFrequency = f.analogRate;
   t.time.resize(rows);
-  const double t0 = double(f.firstFrame - 1) / f.pointRate;
+  const double t0 = (double(f.firstFrame) - 1.0) / f.pointRate;
   for (std::size_t i = 0; i < rows; ++i)
   {
     t.time[i] = t0 + double(i) / f.analogRate;

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -439,6 +440,36 @@ TEST(C3D, EveryProcessorAndStorage)
       EXPECT_EQ(f.events[0].label, "Foot Strike");
       EXPECT_NEAR(f.events[0].time, 0.02, 1e-6);
       EXPECT_NEAR(f.events[1].time, 60.03, 1e-4) << "1 min 0.03 s";
+    }
+  }
+}
+
+/// With IMU_WRITE_C3D_SEEDS=<dir> the files of this test are also written there: the fuzz
+/// target's committed seeds (Testing/Fuzz/seeds/c3d) were made so.
+TEST(C3D, WriteFuzzSeedsWhenAsked)
+{
+  const char* dir = std::getenv("IMU_WRITE_C3D_SEEDS");
+  if (!dir)
+  {
+    GTEST_SKIP() << "IMU_WRITE_C3D_SEEDS not set";
+  }
+  for (auto proc : { c3d::Processor::Intel, c3d::Processor::DEC, c3d::Processor::MIPS })
+  {
+    for (bool floats : { false, true })
+    {
+      Spec s;
+      s.proc = proc;
+      s.floats = floats;
+      s.frames = 3;
+      s.unsignedAnalog = proc == c3d::Processor::DEC && !floats;
+      const std::vector<unsigned char> b = writeC3D(s);
+      const std::string name = std::string(dir) + "/" +
+        (proc == c3d::Processor::Intel    ? "intel"
+            : proc == c3d::Processor::DEC ? "dec"
+                                          : "mips") +
+        (floats ? "-float" : "-integer") + ".c3d";
+      std::ofstream(name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
     }
   }
 }
