@@ -444,15 +444,14 @@ TEST(C3D, EveryProcessorAndStorage)
   }
 }
 
-/// With IMU_WRITE_C3D_SEEDS=<dir> the files of this test are also written there: the fuzz
-/// target's committed seeds (Testing/Fuzz/seeds/c3d) were made so.
-TEST(C3D, WriteFuzzSeedsWhenAsked)
+/// Not a test: writes this file's C3D files to IMU_WRITE_C3D_SEEDS (default the current
+/// folder); the fuzz target's committed seeds (Testing/Fuzz/seeds/c3d) were made with
+///   IMU_WRITE_C3D_SEEDS=Testing/Fuzz/seeds/c3d build/Core/tests/imu_io_tests \
+///     --gtest_also_run_disabled_tests --gtest_filter='*WriteFuzzSeeds'
+TEST(C3D, DISABLED_WriteFuzzSeeds)
 {
-  const char* dir = std::getenv("IMU_WRITE_C3D_SEEDS");
-  if (!dir)
-  {
-    GTEST_SKIP() << "IMU_WRITE_C3D_SEEDS not set";
-  }
+  const char* env = std::getenv("IMU_WRITE_C3D_SEEDS");
+  const char* dir = env ? env : ".";
   for (auto proc : { c3d::Processor::Intel, c3d::Processor::DEC, c3d::Processor::MIPS })
   {
     for (bool floats : { false, true })
@@ -472,6 +471,26 @@ TEST(C3D, WriteFuzzSeedsWhenAsked)
         .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
     }
   }
+}
+
+TEST(C3D, AnInfiniteCoordinateIsReadAsNotSeenAndSaid)
+{
+  Spec s;
+  s.floats = true;
+  std::vector<unsigned char> b = writeC3D(s);
+  // frame 2 (index 1), point 0, x: an IEEE infinity in the Intel layout
+  const std::size_t frameBytes = (3 * 4 + 2 * 2) * 4;
+  const std::size_t dataBlock = b[16] | (b[17] << 8); // header word 9, Intel
+  const std::size_t at = (dataBlock - 1) * 512 + 1 * frameBytes;
+  const unsigned char inf[4] = { 0x00, 0x00, 0x80, 0x7F };
+  std::memcpy(&b[at], inf, 4);
+  const c3d::File f = c3d::parse(b, "inf.c3d");
+  EXPECT_TRUE(std::isnan(f.point(1, 0, 0)));
+  EXPECT_TRUE(std::isnan(f.point(1, 0, 2))) << "the whole point, not one coordinate";
+  EXPECT_FALSE(std::isnan(f.point(2, 0, 0)));
+  ASSERT_FALSE(f.notes.empty());
+  EXPECT_NE(f.notes.back().find("1 point samples are not finite"), std::string::npos)
+    << f.notes.back();
 }
 
 TEST(C3D, UnsignedAnalog)
