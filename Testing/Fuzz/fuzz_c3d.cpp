@@ -27,8 +27,9 @@ namespace c3d = imu::c3d;
 void checkFile(const c3d::File& f)
 {
   const std::size_t np = f.labels.size();
-  IMU_FUZZ_CHECK(f.points.size() == f.frames * np * 3, "points: " + std::to_string(f.points.size()) +
-      " values for " + std::to_string(f.frames) + " frames x " + std::to_string(np) + " points");
+  IMU_FUZZ_CHECK(f.points.size() == f.frames * np * 3,
+    "points: " + std::to_string(f.points.size()) + " values for " + std::to_string(f.frames) +
+      " frames x " + std::to_string(np) + " points");
   IMU_FUZZ_CHECK(f.residuals.size() == f.frames * np, "residuals: wrong count");
   for (double v : f.points)
   {
@@ -43,15 +44,18 @@ void checkFile(const c3d::File& f)
   IMU_FUZZ_CHECK(m.rows() == f.frames && m.signals.size() == np, "marker table: wrong shape");
   for (std::size_t i = 1; i < m.rows(); ++i)
   {
-    IMU_FUZZ_CHECK(m.time[i] > m.time[i - 1], "marker times do not increase at row " + std::to_string(i));
+    IMU_FUZZ_CHECK(
+      m.time[i] > m.time[i - 1], "marker times do not increase at row " + std::to_string(i));
   }
   const imu::SignalTable a = c3d::analogTable(f);
   if (ch > 0 && f.analogRate > 0.0)
   {
-    IMU_FUZZ_CHECK(a.rows() == f.frames * f.analogPerFrame && a.signals.size() == ch, "analog table: wrong shape");
+    IMU_FUZZ_CHECK(a.rows() == f.frames * f.analogPerFrame && a.signals.size() == ch,
+      "analog table: wrong shape");
     for (std::size_t i = 1; i < a.rows(); ++i)
     {
-      IMU_FUZZ_CHECK(a.time[i] > a.time[i - 1], "analog times do not increase at row " + std::to_string(i));
+      IMU_FUZZ_CHECK(
+        a.time[i] > a.time[i - 1], "analog times do not increase at row " + std::to_string(i));
     }
   }
 }
@@ -95,14 +99,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   {
     const std::string what = e.what();
     note(what);
-    IMU_FUZZ_CHECK(what.rfind("fuzz.c3d: ", 0) == 0, "the error does not start with the file: " + what);
+    IMU_FUZZ_CHECK(
+      what.rfind("fuzz.c3d: ", 0) == 0, "the error does not start with the file: " + what);
     return 0;
   }
   catch (const std::exception& e)
   {
     fail(std::string("parse threw an exception that is not imu::c3d::Error: ") + e.what());
   }
-  note("read " + std::to_string(f.frames) + " frames of " + std::to_string(f.labels.size()) + " points");
+  note("read " + std::to_string(f.frames) + " frames of " + std::to_string(f.labels.size()) +
+    " points");
   checkFile(f);
   return 0;
 }
