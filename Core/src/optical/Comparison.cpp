@@ -151,7 +151,11 @@ void lowPass(Signal& s, int c, const SosMatrix& sos)
 }
 } // namespace
 
-std::vector<double> clapTimes(const SignalTable& angles)
+namespace
+{
+/// The clap signal of a joint-angle table (the header, Claps): the summed arm-angle
+/// excursion minus its median over the 2 s around; empty without arm angles.
+std::vector<double> clapSignal(const SignalTable& angles)
 {
   const std::size_t n = angles.rows();
   std::vector<double> sum(n, 0.0);
@@ -185,10 +189,9 @@ std::vector<double> clapTimes(const SignalTable& angles)
       sum[i] += std::isfinite(x) ? std::abs(x - med) : 0.0;
     }
   }
-  std::vector<double> out;
   if (!any || n < 3)
   {
-    return out;
+    return {};
   }
   // A clap is a spike: brief against the 2 s around it (the moving median removes the
   // slower task movements).
@@ -202,6 +205,46 @@ std::vector<double> clapTimes(const SignalTable& angles)
     const std::size_t a = i > half ? i - half : 0, b = std::min(n, i + half + 1);
     w.assign(sum.begin() + static_cast<long>(a), sum.begin() + static_cast<long>(b));
     spike[i] = sum[i] - medianOf(w);
+  }
+  return spike;
+}
+
+/// Pearson correlation of signal b (times tb) shifted by L against a (times ta) over the
+/// samples of a within [from, to].
+double shiftedCorrelation(const std::vector<double>& ta, const std::vector<double>& a,
+  const std::vector<double>& tb, const std::vector<double>& b, double L, double from, double to)
+{
+  std::vector<double> x, y;
+  for (std::size_t i = 0; i < ta.size(); ++i)
+  {
+    if (ta[i] < from || ta[i] > to)
+    {
+      continue;
+    }
+    const double t = ta[i] - L;
+    if (t < tb.front() || t > tb.back())
+    {
+      continue;
+    }
+    const std::size_t k =
+      static_cast<std::size_t>(std::upper_bound(tb.begin(), tb.end(), t) - tb.begin());
+    const std::size_t j = std::min(std::max<std::size_t>(k, 1), tb.size() - 1);
+    const double f = (t - tb[j - 1]) / (tb[j] - tb[j - 1]);
+    x.push_back(a[i]);
+    y.push_back(b[j - 1] + f * (b[j] - b[j - 1]));
+  }
+  return pearson(x, y);
+}
+} // namespace
+
+std::vector<double> clapTimes(const SignalTable& angles)
+{
+  std::vector<double> out;
+  const std::vector<double> spike = clapSignal(angles);
+  const std::size_t n = spike.size();
+  if (n == 0)
+  {
+    return out;
   }
   const double top = *std::max_element(spike.begin(), spike.end());
   if (!(top >= kMinClapDeg))
@@ -288,16 +331,76 @@ ComparisonResult compare(const SignalTable& imu, const SignalTable& opt, const C
           " angles (a spike of the elbows' flexion or the shoulders' elevation); synchronise by "
           "cross-correlation or a manual offset");
       }
-      lag = co.front() - ci.front();
-      std::string how = "first clap at " + text::number(ci.front(), 6) + " s (IMU) / " +
-        text::number(co.front(), 6) + " s (optical)";
+      std::vector<std::pair<double, double>> pairs = { { ci.front(), co.front() } };
       if (ci.size() > 1 && co.size() > 1)
       {
-        lag = 0.5 * (lag + (co.back() - ci.back()));
-        how +=
-          ", last at " + text::number(ci.back(), 6) + " / " + text::number(co.back(), 6) + " s";
+        pairs.push_back({ ci.back(), co.back() });
       }
-      lag += o.manualOffsetSeconds;
+      // Each clap's lag: first from the peaks, then refined by the correlation of the two
+      // clap signals over the 2 s around it (the peaks of two systems' spikes can sit tens
+      // of ms apart when their arm angles differ by offsets or shape; the correlation of
+      // the whole spike does not depend on them), shifts within +-0.3 s of the peaks' lag
+      // on a grid of a quarter of the faster system's sample, a parabola through the best.
+      const std::vector<double> si = clapSignal(imu), so = clapSignal(opt);
+      const double fine = 0.25 * std::min(dtImu, dtOpt);
+      std::string how;
+      std::vector<std::pair<double, double>> found; // (lag, spike correlation) per clap
+      for (const auto& pr : pairs)
+      {
+        const double L0 = pr.second - pr.first;
+        double bestR = -2.0, bestL = L0;
+        std::vector<double> rs, Ls;
+        for (double L = L0 - 0.3; L <= L0 + 0.3 + 1e-12; L += fine)
+        {
+          const double r =
+            shiftedCorrelation(opt.time, so, imu.time, si, L, pr.second - 1.0, pr.second + 1.0);
+          rs.push_back(std::isfinite(r) ? r : -2.0);
+          Ls.push_back(L);
+          if (std::isfinite(r) && r > bestR)
+          {
+            bestR = r;
+            bestL = L;
+          }
+        }
+        const std::size_t bi =
+          static_cast<std::size_t>(std::find(Ls.begin(), Ls.end(), bestL) - Ls.begin());
+        if (bi > 0 && bi + 1 < rs.size() && rs[bi - 1] > -2.0 && rs[bi + 1] > -2.0)
+        {
+          const double den = rs[bi - 1] - 2.0 * rs[bi] + rs[bi + 1];
+          if (den < 0.0)
+          {
+            bestL += fine * 0.5 * (rs[bi - 1] - rs[bi + 1]) / den;
+          }
+        }
+        found.push_back({ bestR > -2.0 ? bestL : L0, bestR });
+        how += (how.empty() ? "" : "; ") + std::string("clap at ") + text::number(pr.first, 6) +
+          " s (IMU) / " + text::number(pr.second, 6) + " s (optical), lag " +
+          text::number(found.back().first, 6) + " s (spike correlation " + text::number(bestR, 4) +
+          ")";
+      }
+      // A clap whose two spikes do not correlate (r < 0.9: e.g. the markers occluded in it)
+      // is not the same event seen twice: the others decide; with none left, the best one.
+      double sumLag = 0.0, bestR = -2.0, bestLag = found.front().first;
+      std::size_t used = 0;
+      for (const auto& f : found)
+      {
+        if (f.second >= 0.9)
+        {
+          sumLag += f.first;
+          ++used;
+        }
+        if (f.second > bestR)
+        {
+          bestR = f.second;
+          bestLag = f.first;
+        }
+      }
+      lag = (used > 0 ? sumLag / double(used) : bestLag) + o.manualOffsetSeconds;
+      if (used < found.size())
+      {
+        how += used > 0 ? "; claps with spike correlation below 0.9 left out"
+                        : "; no clap correlates by 0.9: the best one used";
+      }
       res.syncNote = "claps: " + how + "; lag " + text::number(lag, 6) + " s";
       break;
     }

@@ -9,8 +9,12 @@
 //       (the sum over the elbows' flexion and the shoulders' elevation, whichever the
 //       table has, minus its median, minus its median over the 2 s around: a spike, not the
 //       slower task movements): the first and the last peak above half the largest spike,
-//       which must reach 20 deg; L is the mean over the first and last clap of (optical - IMU);
-//       with one clap only, the first. The thesis's method (claps at the start and end of a trial).
+//       which must reach 20 deg. Per clap (first and last) the lag of the peaks is refined by
+//       the correlation of the two clap signals over the 2 s around it (shifts within
+//       +-0.3 s, a quarter-sample grid, a parabola through the best): peaks of two systems'
+//       spikes can sit tens of ms apart, their shapes do not. L is the mean over the claps
+//       whose spikes correlate by r >= 0.9 (an occluded clap does not), else the best one.
+//       The thesis's method (claps at the start and end of a trial), made precise.
 //     - CrossCorrelation: L maximising the Pearson correlation of one joint component
 //       (syncJoint, syncComponent) over lags within +-maxLagSeconds, on a grid at the
 //       common rate, refined by a parabola through the best three lags.
