@@ -92,6 +92,37 @@ TEST(Comparison, ClapsAndCorrelationRecoverAKnownOffset)
   }
 }
 
+TEST(Comparison, AnOccludedClapIsLeftOut)
+{
+  // The optical arm angles missing over part of the last clap (markers occluded, the
+  // rest of the trial seen): that clap's spikes do not correlate, the first clap decides.
+  const SignalTable imu = angles(sim::Task::ElbowFlexion, 60.0);
+  const double lag = 3.1;
+  SignalTable opt = shifted(angles(sim::Task::ElbowFlexion, 100.0), lag, 0.0);
+  const std::vector<double> claps = clapTimes(opt);
+  ASSERT_GE(claps.size(), 2u);
+  for (Signal& s : opt.signals)
+  {
+    if (s.point.rfind("elbow", 0) == 0 || s.point.rfind("shoulder", 0) == 0)
+    {
+      for (std::size_t i = 0; i < opt.rows(); ++i)
+      {
+        if (opt.time[i] > claps.back() - 0.05 && opt.time[i] < claps.back() + 0.5)
+        {
+          for (int c = 0; c < s.components(); ++c)
+          {
+            s.at(i, c) = std::nan("");
+          }
+        }
+      }
+    }
+  }
+  const ComparisonResult r = compare(imu, opt, ComparisonOptions());
+  EXPECT_NEAR(r.lagSeconds, lag, 1.0 / 60.0) << r.syncNote;
+  std::printf(
+    "occluded last clap: lag %.4f s (truth %.4f); %s\n", r.lagSeconds, lag, r.syncNote.c_str());
+}
+
 TEST(Comparison, MetricsOfAConstantOffsetAndARipple)
 {
   const SignalTable imu = angles(sim::Task::HipFlexion, 100.0);
