@@ -235,12 +235,11 @@ double shiftedCorrelation(const std::vector<double>& ta, const std::vector<doubl
   }
   return pearson(x, y);
 }
-} // namespace
 
-std::vector<double> clapTimes(const SignalTable& angles)
+/// The clap peaks of a clap signal (times from `time`).
+std::vector<double> clapPeaks(const std::vector<double>& time, const std::vector<double>& spike)
 {
   std::vector<double> out;
-  const std::vector<double> spike = clapSignal(angles);
   const std::size_t n = spike.size();
   if (n == 0)
   {
@@ -269,9 +268,15 @@ std::vector<double> clapTimes(const SignalTable& angles)
       }
       ++i;
     }
-    out.push_back(angles.time[best]);
+    out.push_back(time[best]);
   }
   return out;
+}
+} // namespace
+
+std::vector<double> clapTimes(const SignalTable& angles)
+{
+  return clapPeaks(angles.time, clapSignal(angles));
 }
 
 ComparisonResult compare(const SignalTable& imu, const SignalTable& opt, const ComparisonOptions& o)
@@ -323,7 +328,8 @@ ComparisonResult compare(const SignalTable& imu, const SignalTable& opt, const C
       break;
     case Sync::Claps:
     {
-      const std::vector<double> ci = clapTimes(imu), co = clapTimes(opt);
+      const std::vector<double> si = clapSignal(imu), so = clapSignal(opt);
+      const std::vector<double> ci = clapPeaks(imu.time, si), co = clapPeaks(opt.time, so);
       if (ci.empty() || co.empty())
       {
         throw Error(std::string("comparison: no clap found in the ") +
@@ -341,7 +347,6 @@ ComparisonResult compare(const SignalTable& imu, const SignalTable& opt, const C
       // of ms apart when their arm angles differ by offsets or shape; the correlation of
       // the whole spike does not depend on them), shifts within +-0.3 s of the peaks' lag
       // on a grid of a quarter of the faster system's sample, a parabola through the best.
-      const std::vector<double> si = clapSignal(imu), so = clapSignal(opt);
       const double fine = 0.25 * std::min(dtImu, dtOpt);
       std::string how;
       std::vector<std::pair<double, double>> found; // (lag, spike correlation) per clap
