@@ -5,6 +5,7 @@
 #include "imu/base/Text.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -132,13 +133,18 @@ private:
   const std::string& Name;
 };
 
-void readParameters(
-  Bytes& in, std::size_t start, std::size_t blocks, File& f, const std::string& name)
+// `limit`: where the parameters must end at the latest (the declared section, or the
+// data start when that lies further: writers often give too small a block count).
+void readParameters(Bytes& in, std::size_t start, std::size_t blocks, std::size_t limit, File& f,
+  const std::string& name)
 {
-  const std::size_t end = start + blocks * kBlock;
+  const std::size_t declaredEnd = start + blocks * kBlock;
   in.need(start, blocks * kBlock,
     "parameter section (" + std::to_string(blocks) + " blocks from block " +
       std::to_string(start / kBlock + 1) + ")");
+  const std::size_t end = std::max(declaredEnd, std::min(limit, in.size()));
+  std::size_t reached = 0; // the furthest byte an entry used
+  std::vector<std::string> repaired;
   std::map<int, std::string> groupNames;
   struct Pending
   {
@@ -167,6 +173,7 @@ void readParameters(
     const std::size_t offAt = pos + 2 + static_cast<std::size_t>(len);
     const int offset = in.i16(offAt, where);
     std::size_t q = offAt + 2;
+    std::size_t natural = 0;
     if (id < 0)
     {
       groupNames[-id] = pname;
@@ -231,8 +238,16 @@ void readParameters(
       {
         e.p.description = trimmed(in.chars(q + 1, dl, where));
       }
+      // where the next entry starts by the definition: right after the description
+      natural = q + 1 + dl;
       pending.push_back(std::move(e));
     }
+    else
+    {
+      const std::size_t dl = q < end ? in.u8(q, where) : 0;
+      natural = q + 1 + dl;
+    }
+    reached = std::max(reached, std::min(natural, end));
     if (offset == 0)
     {
       break;
@@ -244,11 +259,30 @@ void readParameters(
       {
         break;
       }
+      // A broken link (seen in files of real writers, e.g. one entry's offset stored
+      // byte-swapped): go on where the entry's own content ends, and say so.
+      if (natural > pos && natural + 2 <= end)
+      {
+        repaired.push_back(pname + " (offset " + std::to_string(offset) + ")");
+        pos = natural;
+        continue;
+      }
       throw Error(name, where,
         "its offset to the next entry (" + std::to_string(offset) + ") points " +
           (next <= static_cast<long long>(pos) ? "backwards" : "past the parameter section"));
     }
     pos = static_cast<std::size_t>(next);
+  }
+  if (reached > declaredEnd)
+  {
+    f.notes.push_back("the parameters run past the " + std::to_string(blocks) +
+      " blocks the section header declares (to byte " + std::to_string(reached) +
+      "): read up to the data start");
+  }
+  for (const auto& r : repaired)
+  {
+    f.notes.push_back("parameter entry " + r +
+      ": its link to the next entry points outside the section; continued after its description");
   }
   for (auto& e : pending)
   {
@@ -321,6 +355,26 @@ double unitFactor(const std::string& units, bool& known)
   {
     return 1.0;
   }
+  // Spelled out, in either spelling, and cut to the parameter's width (Peak Performance
+  // writes "mete"): at least three letters of one of the names.
+  std::string l;
+  for (char c : u)
+  {
+    l += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  }
+  const std::pair<const char*, double> names[] = { { "meters", 1.0 }, { "metres", 1.0 },
+    { "millimeters", 0.001 }, { "millimetres", 0.001 }, { "centimeters", 0.01 },
+    { "centimetres", 0.01 } };
+  if (l.size() >= 3)
+  {
+    for (const auto& n : names)
+    {
+      if (std::string(n.first).compare(0, l.size(), l) == 0)
+      {
+        return n.second;
+      }
+    }
+  }
   known = false;
   return 0.001;
 }
@@ -390,7 +444,12 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   {
     throw Error(name, "parameter section header", "it says the section has 0 blocks");
   }
-  readParameters(in, pstart, pblocks, f, name);
+  {
+    // the data start (header word 9) bounds the parameters when it lies after them
+    const std::size_t ds = in.u16(16, "header");
+    const std::size_t limit = ds > paramBlock ? (ds - 1) * kBlock : 0;
+    readParameters(in, pstart, pblocks, limit, f, name);
+  }
 
   // Header words (1-based word k at byte 2(k - 1)).
   const std::size_t hPoints = in.u16(2, "header");
@@ -505,6 +564,7 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
 
   // Analog.
   const std::size_t channels = count(f, "ANALOG", "USED", 0.0, name, 65535.0);
+  std::string analogMismatch;
   std::size_t perFrame = 0;
   if (channels > 0)
   {
@@ -521,10 +581,11 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
     }
     if (hAnalogTotal != channels * perFrame)
     {
-      throw Error(name, "header",
-        "word 3 says " + std::to_string(hAnalogTotal) +
-          " analog samples per frame, ANALOG:USED x RATE ratio gives " + std::to_string(channels) +
-          " x " + std::to_string(perFrame));
+      // Some writers store the channel count here; the parameters decide if the data
+      // section holds them (checked with the file size below), else this is the fault.
+      analogMismatch = "word 3 says " + std::to_string(hAnalogTotal) +
+        " analog samples per frame, ANALOG:USED x RATE ratio gives " + std::to_string(channels) +
+        " x " + std::to_string(perFrame);
     }
     f.analogRate = arate;
     f.analogPerFrame = perFrame;
@@ -548,7 +609,13 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   }
 
   // Data.
-  const std::size_t dataBlock = count(f, "POINT", "DATA_START", double(hDataStart), name, 65535.0);
+  std::size_t dataBlock = count(f, "POINT", "DATA_START", double(hDataStart), name, 65535.0);
+  if (dataBlock < 2 && hDataStart >= 2)
+  {
+    f.notes.push_back("POINT:DATA_START is " + std::to_string(dataBlock) +
+      ": the header's data start (block " + std::to_string(hDataStart) + ") used");
+    dataBlock = hDataStart;
+  }
   if (dataBlock < 2)
   {
     throw Error(
@@ -564,12 +631,20 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name)
   }
   if (frameBytes > 0 && (dstart > bytes.size() || (bytes.size() - dstart) / frameBytes < frames))
   {
+    if (!analogMismatch.empty())
+    {
+      throw Error(name, "header", analogMismatch);
+    }
     const std::size_t have = dstart > bytes.size() ? 0 : (bytes.size() - dstart) / frameBytes;
     throw Error(name, "data section",
       "the header's " + std::to_string(frames) + " frames need " +
         std::to_string(frames * frameBytes) + " bytes from block " + std::to_string(dataBlock) +
         ", the file holds " + std::to_string(have) +
         " whole frames (truncated, or the frame counts disagree)");
+  }
+  if (!analogMismatch.empty())
+  {
+    f.notes.push_back("header " + analogMismatch + ": the data section holds the latter");
   }
   f.frames = frames;
   f.points.assign(frames * used * 3, kNaN);

@@ -22,6 +22,13 @@
 // point as not seen in that frame (occluded): NaN here. Analog samples (ANALOG:RATE /
 // POINT:RATE per frame) are (value - OFFSET) x SCALE x GEN_SCALE.
 //
+// Real writers get parts of this wrong; what a reader can repair it does and says so in
+// File::notes (C3D.ORG's sample collection, Data/c3d-samples/, is the test set): parameters
+// that run past the declared block count (read up to the data start), an entry whose link
+// to the next one points outside the section (continued after its description), units
+// spelled out or cut ("mete"), POINT:DATA_START 0 (the header's data start), a header
+// word 3 holding the channel count (the parameters, if the data section holds them),
+// repeated or empty labels (numbered).
 // Every byte is untrusted: a truncated file, a parameter running past the end of its
 // section, frame counts that disagree, an unknown processor type, a label count that
 // disagrees with the point count raise imu::c3d::Error naming the file and what is wrong.
