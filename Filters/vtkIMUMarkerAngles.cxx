@@ -13,6 +13,8 @@
 #include "vtkTable.h"
 
 #include <exception>
+#include <fstream>
+#include <string>
 
 vtkStandardNewMacro(vtkIMUMarkerAngles);
 
@@ -27,7 +29,14 @@ void vtkIMUMarkerAngles::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   os << indent << "MarkerSet: " << this->MarkerSet << "\n";
+  os << indent << "HipRegression: " << this->HipRegression << "\n";
   os << indent << "Mapping: " << this->Mapping << "\n";
+  os << indent << "MappingFile: " << this->MappingFile << "\n";
+  os << indent << "LegLength: " << this->LegLength[0] << " " << this->LegLength[1] << "\n";
+  os << indent << "KneeWidth: " << this->KneeWidth[0] << " " << this->KneeWidth[1] << "\n";
+  os << indent << "AnkleWidth: " << this->AnkleWidth[0] << " " << this->AnkleWidth[1] << "\n";
+  os << indent << "ElbowWidth: " << this->ElbowWidth[0] << " " << this->ElbowWidth[1] << "\n";
+  os << indent << "MarkerDiameter: " << this->MarkerDiameter << "\n";
 }
 
 int vtkIMUMarkerAngles::RequestData(
@@ -52,6 +61,43 @@ int vtkIMUMarkerAngles::RequestData(
   }
   imu::optical::MarkerAnglesOptions o;
   o.set = static_cast<imu::optical::MarkerSet>(this->MarkerSet);
+  o.hip = static_cast<imu::optical::HipRegression>(this->HipRegression);
+  for (int k = 0; k < 2; ++k)
+  {
+    o.subject.legLength[k] = this->LegLength[k];
+    o.subject.kneeWidth[k] = this->KneeWidth[k];
+    o.subject.ankleWidth[k] = this->AnkleWidth[k];
+    o.subject.elbowWidth[k] = this->ElbowWidth[k];
+  }
+  o.subject.markerDiameter = this->MarkerDiameter;
+  if (!this->MappingFile.empty())
+  {
+    std::ifstream in(this->MappingFile);
+    if (!in)
+    {
+      vtkErrorMacro(<< "Cannot open the mapping file " << this->MappingFile);
+      return 0;
+    }
+    std::string line;
+    for (int number = 1; std::getline(in, line); ++number)
+    {
+      const auto hash = line.find('#');
+      if (hash != std::string::npos)
+      {
+        line.erase(hash);
+      }
+      for (const auto& e : imu::text::parseEntries(line))
+      {
+        if (!e.assignment || e.key.empty() || e.value.empty())
+        {
+          vtkErrorMacro(<< this->MappingFile << ":" << number << ": '" << e.text
+                        << "' is not 'set name=file label'");
+          return 0;
+        }
+        o.mapping[e.key] = e.value;
+      }
+    }
+  }
   for (const auto& e : imu::text::parseEntries(this->Mapping))
   {
     if (!e.assignment || e.key.empty() || e.value.empty())

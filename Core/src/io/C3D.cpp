@@ -830,6 +830,17 @@ SignalTable markerTable(const File& f)
     : f.processor == Processor::DEC                            ? "DEC"
                                                                : "MIPS";
   t.metadata["C3DStorage"] = f.floatData ? "float" : "integer";
+  // the subject measures a model needs (Vicon Nexus: LLEGLENGTH, RKNEEWIDTH, ... in mm)
+  if (auto g = f.parameters.find("PROCESSING"); g != f.parameters.end())
+  {
+    for (const auto& kv : g->second)
+    {
+      if (kv.second.numbers.size() == 1 && std::isfinite(kv.second.numbers[0]))
+      {
+        t.metadata["C3D:PROCESSING:" + kv.first] = text::shortest(kv.second.numbers[0]);
+      }
+    }
+  }
   if (f.analogRate > 0.0)
   {
     t.metadata["C3DAnalogRate"] = text::shortest(f.analogRate);

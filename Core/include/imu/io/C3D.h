@@ -122,7 +122,8 @@ File parse(const std::vector<unsigned char>& bytes, const std::string& name);
 
 /// The markers as the data contract's table: time (frame - 1) / rate in s, one
 /// `<label>_POS` signal (x, y, z in m, NaN where occluded) per point; metadata: the
-/// rates, first frame, units, processor, events (C3DEvents "context|label|time;...").
+/// rates, first frame, units, processor, events (C3DEvents "context|label|time;..."), and
+/// the PROCESSING group's numbers (subject measures) as "C3D:PROCESSING:<NAME>".
 SignalTable markerTable(const File& f);
 /// The analog channels at their own rate: time from the first frame, one `<label>_MISC`
 /// signal per channel with its units (empty table without analog data).
