@@ -46,6 +46,7 @@ imu_stage(body
   DEPENDS imu_fusion)
 imu_stage(optical
   SOURCES src/optical/GapFill.cpp src/optical/Comparison.cpp src/optical/MarkerAngles.cpp
+          src/optical/Overlay.cpp
   DEPENDS imu_body)
 imu_stage(sim
   SOURCES src/sim/VirtualSubject.cpp

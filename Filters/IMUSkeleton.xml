@@ -15,7 +15,9 @@
         one line per segment (segment_id, segment_name, orientation, axis_x/y/z, length) at the current time.
         Output 1 "JointAngles": time, joint_JNTANG (3 components, ISB: Wu et al. 2002, 2005, degrees) and
         joint_included_JNTANG (the thesis's eq. 3 angle between adjacent segment vectors, degrees) for shoulders,
-        elbows, wrists, hips, knees, ankles and the trunk (and neck with the head). A segment without a sensor
+        elbows, wrists, hips, knees, ankles and the trunk (and neck with the head). Output 2 "JointCentres":
+        time and landmark_POS (the figure's points over the trial, m; for IMU Optical Overlay; empty on a live
+        stream). A segment without a sensor
         stops its chain with a warning naming it. On a live stream (a window of a session: field data
         LiveStream = 1, LiveSessionId, LiveFirstSample, LiveSessionSamples) the skeleton is incremental: it is
         calibrated once per session (N-pose mountings as soon as the window holds the ReferenceWindow, in session
@@ -37,6 +39,7 @@
       </InputProperty>
       <OutputPort name="Skeleton" index="0" id="port0"/>
       <OutputPort name="JointAngles" index="1" id="port1"/>
+      <OutputPort name="JointCentres" index="2" id="port2"/>
       <DoubleVectorProperty name="AnkleHeight" command="SetAnkleHeight" number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" min="0" max="2"/>
         <Documentation>Segment length in m, ankle joint above the floor (default 0.039 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>

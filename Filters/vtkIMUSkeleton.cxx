@@ -88,7 +88,7 @@ vtkIMUSkeleton::vtkIMUSkeleton()
   : Internals(new vtkInternals)
 {
   this->SetNumberOfInputPorts(1);
-  this->SetNumberOfOutputPorts(2);
+  this->SetNumberOfOutputPorts(3);
   this->JointAngles = vtkTable::New();
 }
 
@@ -369,6 +369,9 @@ int vtkIMUSkeleton::RequestInformation(
   vtkInformation* tableInfo = outputVector->GetInformationObject(1);
   tableInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
   tableInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_RANGE());
+  vtkInformation* centreInfo = outputVector->GetInformationObject(2);
+  centreInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+  centreInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_RANGE());
   // Time lives in the data (the time column), so the input is brought up to
   // date here; it does not depend on the requested time (RequestUpdateExtent).
   int producerPort = 0;
@@ -438,11 +441,13 @@ int vtkIMUSkeleton::RequestData(
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   vtkPolyData* output = vtkPolyData::GetData(outInfo);
   vtkTable* angles = vtkTable::GetData(outputVector, 1);
-  if (!input || !output || !angles)
+  vtkTable* centres = vtkTable::GetData(outputVector, 2);
+  if (!input || !output || !angles || !centres)
   {
     vtkErrorMacro(<< "missing input table or outputs");
     return 0;
   }
+  centres->Initialize(); // a recorded trial fills it below; live and idle leave it empty
   if (vtkIMUTableConversion::IsIdleLiveTable(input))
   {
     // A station without a session: no figure, and an idle angle table that
@@ -475,6 +480,7 @@ int vtkIMUSkeleton::RequestData(
     return 0;
   }
   angles->ShallowCopy(this->JointAngles);
+  vtkIMUTableConversion::ToVTK(this->Model->jointCentres(), centres);
 
   const auto& times = this->Model->time();
   double when = times.front();

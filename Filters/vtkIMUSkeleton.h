@@ -24,6 +24,10 @@
  * `<joint>_JNTANG` (3 comp., ISB, deg) and `<joint>_included_JNTANG`
  * (1 comp., thesis eq. 3, deg); field data as the contract.
  *
+ * Output port 2 (vtkTable): the joint centres over the whole trial: `time` and
+ * `<landmark>_POS` (3 comp., m, earth frame; the figure's points), e.g. for
+ * IMUOpticalOverlay; empty for a live stream.
+ *
  * With FunctionalKneeAxis the JointAngles field data also holds, per leg,
  * `KneeAxisLeft` / `KneeAxisRight`: what the knee-axis calibration did (axes,
  * residual, rotation applied, sign rule), and the `*_SENSOR_TO_SEGMENT`

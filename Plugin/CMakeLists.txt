@@ -7,7 +7,8 @@ set(imu_sm_xmls_Common IMUBodyMeasures.xml) # shared properties (base proxies)
 set(imu_sm_xmls_Readers MotionBIDSReader.xml MotionBIDSWriter.xml XBusCaptureReader.xml C3DReader.xml
   TRCReader.xml)
 set(imu_sm_xmls_Filters IMUButterworthFilter.xml IMUCalibration.xml IMUOrientationFusion.xml
-  IMUPointsFromTable.xml IMUSkeleton.xml IMUGapFill.xml IMUOpticalComparison.xml IMUMarkerAngles.xml)
+  IMUPointsFromTable.xml IMUSkeleton.xml IMUGapFill.xml IMUOpticalComparison.xml IMUMarkerAngles.xml
+  IMUOpticalOverlay.xml)
 set(imu_sm_xmls_Sources IMUBaseStation.xml IMUVirtualSubject.xml)
 set(imu_sm_xmls)
 foreach (_dir IN LISTS IMU_MODULE_DIRS)

@@ -36,6 +36,14 @@ SKELETON_SEGMENTS = ",".join([
     "wrist_right:finger_right",
 ])
 
+#: Lines of the optical stick figure (IMUMarkerAngles' Centres: no fingers, no head top).
+OPTICAL_SEGMENTS = ",".join([
+    "pelvis:hip_left", "hip_left:knee_left", "knee_left:ankle_left", "ankle_left:toe_left",
+    "pelvis:hip_right", "hip_right:knee_right", "knee_right:ankle_right", "ankle_right:toe_right",
+    "pelvis:neck", "neck:shoulder_left", "shoulder_left:elbow_left", "elbow_left:wrist_left",
+    "neck:shoulder_right", "shoulder_right:elbow_right", "elbow_right:wrist_right",
+])
+
 #: Output ports of IMUVirtualSubject.
 PORT_IMU, PORT_ORIENTATION, PORT_JOINT_ANGLES, PORT_MARKERS, PORT_JOINT_CENTRES = range(5)
 

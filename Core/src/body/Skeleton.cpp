@@ -899,6 +899,37 @@ Figure Skeleton::figureAt(double t) const
   return assemble(Opt.lengths, R, ok, Opt.root);
 }
 
+SignalTable Skeleton::jointCentres() const
+{
+  SignalTable t;
+  t.time = Time;
+  if (Time.size() > 1 && Uniform && Dt > 0.0)
+  {
+    t.samplingFrequency = 1.0 / Dt;
+  }
+  std::array<Signal*, LandmarkCount> out{};
+  for (int l = 0; l < LandmarkCount; ++l)
+  {
+    out[l] = &t.addSignal(body::landmarkName(static_cast<body::Landmark>(l)), "POS", "m",
+      { "x", "y", "z" }, std::numeric_limits<double>::quiet_NaN());
+  }
+  for (std::size_t i = 0; i < Time.size(); ++i)
+  {
+    const Figure f = figureAtRow(i);
+    for (int l = 0; l < LandmarkCount; ++l)
+    {
+      if (f.landmarkValid[l])
+      {
+        for (int c = 0; c < 3; ++c)
+        {
+          out[l]->at(i, c) = f.landmark[l][c];
+        }
+      }
+    }
+  }
+  return t;
+}
+
 SignalTable Skeleton::jointAngles() const
 {
   SignalTable out;

@@ -429,6 +429,9 @@ public:
   /// time, `<joint>_JNTANG` (3 comp., deg) and `<joint>_included_JNTANG`
   /// (1 comp., deg) for every row; NaN where a segment is missing.
   SignalTable jointAngles() const;
+  /// time and `<landmark>_POS` (3 comp., m, earth frame) for every row: the stick figure's
+  /// joint centres over the trial (NaN where the chain does not reach).
+  SignalTable jointCentres() const;
 
 private:
   Options Opt;
