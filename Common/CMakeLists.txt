@@ -1,5 +1,6 @@
 set(classes
-  vtkIMUTableConversion)
+  vtkIMUTableConversion
+  vtkIMUPointsFromTable)
 # Helpers of the C++ filters with Core types in their interface: not wrapped
 # for Python (there is nothing a script would call on them).
 set(nowrap_classes

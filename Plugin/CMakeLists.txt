@@ -3,11 +3,12 @@
 # plugin's own server-manager proxy (ServerManager/) and, where ParaView has a
 # GUI, its Qt component (Qt/).
 # One server-manager XML per proxy, named after it, beside its class.
-set(imu_sm_xmls_Common IMUBodyMeasures.xml) # shared properties (base proxies)
+set(imu_sm_xmls_Common IMUBodyMeasures.xml # shared properties (base proxies)
+  IMUPointsFromTable.xml)
 set(imu_sm_xmls_Readers MotionBIDSReader.xml MotionBIDSWriter.xml XBusCaptureReader.xml C3DReader.xml
   TRCReader.xml)
 set(imu_sm_xmls_Filters IMUButterworthFilter.xml IMUCalibration.xml IMUOrientationFusion.xml
-  IMUPointsFromTable.xml IMUSkeleton.xml IMUGapFill.xml IMUOpticalComparison.xml IMUMarkerAngles.xml
+  IMUSkeleton.xml IMUGapFill.xml IMUOpticalComparison.xml IMUMarkerAngles.xml
   IMUOpticalOverlay.xml)
 set(imu_sm_xmls_Sources IMUBaseStation.xml IMUVirtualSubject.xml)
 set(imu_sm_xmls)

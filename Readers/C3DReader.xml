@@ -14,8 +14,9 @@
         ANALOG:UNITS. Field data: rates, first frame, units, processor format (Intel, DEC, MIPS),
         storage (integer or float) and the events (C3DEvents: context|label|time;...). The parser
         is the project's own (no packaged library reads C3D). A truncated or inconsistent file
-        gives an error naming the file and what is wrong, and empty outputs. Follow Markers by
-        IMU Points From Table to see the markers in the 3D view at the animation time.
+        gives an error naming the file and what is wrong, and empty outputs. Output Points: the
+        markers as points (name, valid) at the animation time, for the 3D view; IMU Points From
+        Table on Markers draws lines between them.
       </Documentation>
       <StringVectorProperty name="FileName"
                             command="SetFileName"
@@ -25,8 +26,13 @@
         <FileListDomain name="files" />
         <Documentation>The .c3d file to read.</Documentation>
       </StringVectorProperty>
+      <DoubleVectorProperty name="TimestepValues" information_only="1" repeatable="1">
+        <TimeStepsInformationHelper/>
+        <Documentation>The frames' times (s), at most 3000 of them advertised.</Documentation>
+      </DoubleVectorProperty>
       <OutputPort name="Markers" index="0" />
       <OutputPort name="Analog" index="1" />
+      <OutputPort name="Points" index="2" />
       <Hints>
         <ReaderFactory extensions="c3d C3D"
                        file_description="C3D motion capture (*.c3d)" />

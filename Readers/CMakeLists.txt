@@ -1,5 +1,6 @@
 set(classes
   vtkIMUTableReader
+  vtkIMUMarkerFileReader
   vtkMotionBIDSReader
   vtkC3DReader
   vtkTRCReader

@@ -10,7 +10,8 @@
         (x, y, z in m, converted from the header's Units: mm, cm or m) per marker; a marker not
         seen (an empty cell or NaN) is NaN. NumMarkers must match the marker names and NumFrames
         the data rows; a malformed file gives an error naming file, line and column, and an empty
-        output. Follow it by IMU Points From Table to see the markers in the 3D view.
+        output. Output Points: the markers as points (name, valid) at the animation time, for the 3D
+        view; IMU Points From Table on Markers draws lines between them.
       </Documentation>
       <StringVectorProperty name="FileName"
                             command="SetFileName"
@@ -20,6 +21,12 @@
         <FileListDomain name="files" />
         <Documentation>The .trc file to read.</Documentation>
       </StringVectorProperty>
+      <DoubleVectorProperty name="TimestepValues" information_only="1" repeatable="1">
+        <TimeStepsInformationHelper/>
+        <Documentation>The frames' times (s), at most 3000 of them advertised.</Documentation>
+      </DoubleVectorProperty>
+      <OutputPort name="Markers" index="0" />
+      <OutputPort name="Points" index="1" />
       <Hints>
         <ReaderFactory extensions="trc TRC"
                        file_description="TRC marker file (*.trc)" />

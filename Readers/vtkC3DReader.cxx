@@ -16,8 +16,8 @@
 vtkStandardNewMacro(vtkC3DReader);
 
 vtkC3DReader::vtkC3DReader()
+  : vtkIMUMarkerFileReader(2)
 {
-  this->SetNumberOfOutputPorts(2);
 }
 
 vtkC3DReader::~vtkC3DReader() = default;
@@ -55,17 +55,18 @@ void vtkC3DReader::ReadFile(const std::string& fileName, vtkTable* output)
   vtkIMUTableConversion::ToVTK(imu::c3d::analogTable(f), this->Analog);
 }
 
+void vtkC3DReader::ClearExtra()
+{
+  this->Analog->Initialize();
+}
+
 int vtkC3DReader::RequestData(
   vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  this->Analog->Initialize();
   const int ok = this->Superclass::RequestData(request, inputVector, outputVector);
-  vtkTable* analog = vtkTable::GetData(outputVector, 1);
-  analog->Initialize();
   if (ok)
   {
-    analog->ShallowCopy(this->Analog);
+    vtkTable::GetData(outputVector, 1)->ShallowCopy(this->Analog);
   }
-  this->Analog->Initialize();
   return ok;
 }

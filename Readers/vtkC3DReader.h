@@ -14,25 +14,25 @@
  * The parsing (imu::c3d, Core/src/io/C3D.cpp) is written by hand: no packaged
  * library reads C3D. Intel, DEC and MIPS processor formats, integer and float
  * storage. A truncated or inconsistent file gives an error naming the file and what
- * is wrong, and empty outputs. For points in the 3D view, follow port 0 by
- * IMUPointsFromTable.
+ * is wrong, and empty outputs. Output port 2: the markers as points at the animation
+ * time (vtkIMUMarkerFileReader).
  */
 #ifndef vtkC3DReader_h
 #define vtkC3DReader_h
 
 #include "IMUReadersModule.h" // for export macro
-#include "vtkIMUTableReader.h"
+#include "vtkIMUMarkerFileReader.h"
 #include "vtkNew.h" // for the analog table
 
 #include <string>
 
 class vtkTable;
 
-class IMUREADERS_EXPORT vtkC3DReader : public vtkIMUTableReader
+class IMUREADERS_EXPORT vtkC3DReader : public vtkIMUMarkerFileReader
 {
 public:
   static vtkC3DReader* New();
-  vtkTypeMacro(vtkC3DReader, vtkIMUTableReader);
+  vtkTypeMacro(vtkC3DReader, vtkIMUMarkerFileReader);
 
   /// 1 for an existing regular `*.c3d` file (the content is checked on reading).
   int CanReadFile(const char* fname) override;
@@ -44,8 +44,9 @@ protected:
   void ReadFile(const std::string& fileName, vtkTable* output) override;
   int RequestData(vtkInformation* request, vtkInformationVector** inputVector,
     vtkInformationVector* outputVector) override;
+  void ClearExtra() override;
 
-  vtkNew<vtkTable> Analog;
+  vtkNew<vtkTable> Analog; ///< cached with the markers
 
 private:
   vtkC3DReader(const vtkC3DReader&) = delete;

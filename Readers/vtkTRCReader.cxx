@@ -11,7 +11,10 @@
 
 vtkStandardNewMacro(vtkTRCReader);
 
-vtkTRCReader::vtkTRCReader() = default;
+vtkTRCReader::vtkTRCReader()
+  : vtkIMUMarkerFileReader(1)
+{
+}
 
 int vtkTRCReader::CanReadFile(const char* fname)
 {

@@ -7,21 +7,21 @@
  * `<marker>_POS` array (x, y, z in m, NaN where the marker was not seen) per marker;
  * the rate and the file's units in field data. All parsing is imu::trc::read (Core);
  * a malformed file gives an error naming file, line and column, and an empty output.
- * For points in the 3D view, follow it by IMUPointsFromTable.
+ * Output port 1: the markers as points at the animation time (vtkIMUMarkerFileReader).
  */
 #ifndef vtkTRCReader_h
 #define vtkTRCReader_h
 
 #include "IMUReadersModule.h" // for export macro
-#include "vtkIMUTableReader.h"
+#include "vtkIMUMarkerFileReader.h"
 
 #include <string>
 
-class IMUREADERS_EXPORT vtkTRCReader : public vtkIMUTableReader
+class IMUREADERS_EXPORT vtkTRCReader : public vtkIMUMarkerFileReader
 {
 public:
   static vtkTRCReader* New();
-  vtkTypeMacro(vtkTRCReader, vtkIMUTableReader);
+  vtkTypeMacro(vtkTRCReader, vtkIMUMarkerFileReader);
 
   /// 1 for an existing regular `*.trc` file (the content is checked on reading).
   int CanReadFile(const char* fname) override;

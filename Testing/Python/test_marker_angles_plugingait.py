@@ -53,6 +53,19 @@ text = notes.GetValue(0) if notes is not None else ""
 c.check("knee width not given" in text and "leg length not given" in text and "SACR" in text,
         "the notes say what was assumed: %s" % text[:160])
 
+# Plug-in-Gait full body on a Qualisys recording (QTM, walking): every frame gives angles, and
+# they are a walk's (knee flexion from near 0 to 55-85 deg, hip flexion within -25..55 deg).
+qtm = os.path.join(imutest.SOURCE_DIR, "Data", "c3d-samples", "sourcedata", "qualisys", "Gait - CGM2 1.c3d")
+full = ip.fetch(IMUMarkerAngles(Input=C3DReader(FileName=qtm), MarkerSet="PlugInGaitFull", HipRegression="Davis"), 0)
+for joint, lo, hi in (("knee_left", (-10, 15), (55, 85)), ("knee_right", (-10, 15), (55, 85)),
+                      ("hip_left", (-25, 5), (25, 55)), ("hip_right", (-25, 5), (25, 55))):
+    v = np.asarray(ip.column(full, joint + "_JNTANG", 0), dtype=float)
+    c.check(np.isfinite(v).all() and lo[0] < v.min() < lo[1] and hi[0] < v.max() < hi[1],
+            "Qualisys walk, %s flexion %.1f .. %.1f deg" % (joint, np.nanmin(v), np.nanmax(v)))
+for joint in ("elbow_left", "elbow_right", "shoulder_left", "shoulder_right", "trunk"):
+    v = np.asarray(ip.column(full, joint + "_JNTANG"), dtype=float)
+    c.check(np.isfinite(v).all(), "Qualisys walk, full body: %s in every frame" % joint)
+
 # The same markers under a subject prefix, with a mapping file.
 prefixed = vtkTable()
 for i in range(markers.GetNumberOfColumns()):

@@ -70,6 +70,26 @@ points.UpdatePipeline(2.0)
 poly = servermanager.Fetch(points)
 c.check(poly.GetNumberOfPoints() > 0, "IMU Points From Table: markers at t = 2 s (%d points)" % poly.GetNumberOfPoints())
 
+# The readers' own Points port: the markers at the animation time (frame 501 at 2 s).
+c.check(len(reader.TimestepValues) > 1000 and abs(reader.TimestepValues[-1] - mt.GetValue(1248)) < 1e-9,
+        "C3D Reader advertises the frames as time steps (%d)" % len(reader.TimestepValues))
+for who, proxy, port, table in (("C3D", reader, 2, markers), ("TRC", TRCReader(FileName=trcfile), 1, trc)):
+    proxy.UpdatePipeline(2.0)
+    pts = ip.fetch(proxy, port)
+    t = table.GetColumnByName("time")
+    row = min(range(table.GetNumberOfRows()), key=lambda r: abs(t.GetValue(r) - 2.0))
+    c.check(abs(t.GetValue(row) - 2.0) < 1e-9, "%s has a frame at 2 s" % who)
+    nm = pts.GetPointData().GetAbstractArray("name")
+    valid = pts.GetPointData().GetArray("valid")
+    same, seen = True, 0
+    for i in range(pts.GetNumberOfPoints()):
+        col = table.GetColumnByName(nm.GetValue(i) + "_POS")
+        if valid.GetValue(i):
+            seen += 1
+            same = same and all(abs(pts.GetPoint(i)[k] - col.GetComponent(row, k)) < 1e-12 for k in range(3))
+    c.check(pts.GetNumberOfPoints() == len(pos) and seen > 30 and same,
+            "%s Reader Points port at 2 s: %d markers, %d seen, at the table's positions" % (who, pts.GetNumberOfPoints(), seen))
+
 tmp = tempfile.mkdtemp(prefix="imu_optical_")
 bad = os.path.join(tmp, "truncated.c3d")
 with open(c3dfile, "rb") as f:

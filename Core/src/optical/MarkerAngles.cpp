@@ -391,7 +391,7 @@ MarkerAnglesResult markerJointAngles(const SignalTable& markers, const MarkerAng
   {
     res.notes.push_back("hip joint centres: " + hipName +
       "; knee and ankle: Plug-in-Gait chord from the wand markers" +
-      (upper ? "; shoulder: Rab et al. 2002; elbow: ELB moved medially; wrist: WRA-WRB midpoint"
+      (upper ? "; shoulder: Rab et al. 2002; elbow: hinge centre from ELB; wrist: WRA-WRB midpoint"
              : ""));
   }
   else

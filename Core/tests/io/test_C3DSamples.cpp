@@ -186,6 +186,8 @@ TEST(C3DSamples, EachManufacturersFileReads)
       "word 3" },
     // BTS, the corrected file
     { "sample28/type1.C3D", "BTS", c3d::Processor::Intel, true, 100.0, 28, "" },
+    // Qualisys Track Manager (PAF gait module), Plug-in-Gait full-body markers
+    { "qualisys/Gait - CGM2 1.c3d", "Qualisys", c3d::Processor::Intel, true, 100.0, 49, "" },
   };
   for (const auto& c : cases)
   {

@@ -42,7 +42,7 @@
 #ifndef vtkIMUPointsFromTable_h
 #define vtkIMUPointsFromTable_h
 
-#include "IMUFiltersModule.h" // for export macro
+#include "IMUCommonModule.h" // for export macro
 #include "vtkPolyDataAlgorithm.h"
 
 #include <string>
@@ -51,7 +51,7 @@
 class vtkDataArray;
 class vtkTable;
 
-class IMUFILTERS_EXPORT vtkIMUPointsFromTable : public vtkPolyDataAlgorithm
+class IMUCOMMON_EXPORT vtkIMUPointsFromTable : public vtkPolyDataAlgorithm
 {
 public:
   static vtkIMUPointsFromTable* New();
