@@ -151,15 +151,8 @@ int vtkIMUPointsFromTable::RequestInformation(
   {
     return 1; // nothing to advertise; RequestData reports the problem
   }
-  const double range[2] = { this->TimeCache.front(), this->TimeCache.back() };
-  outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
-  const std::vector<double> steps =
-    imu::decimateTimes(this->TimeCache, static_cast<std::size_t>(this->MaximumTimeSteps));
-  if (!steps.empty())
-  {
-    outInfo->Set(
-      vtkStreamingDemandDrivenPipeline::TIME_STEPS(), steps.data(), static_cast<int>(steps.size()));
-  }
+  vtkIMUTableConversion::SetTimeInformation(outInfo, this->TimeCache.data(),
+    static_cast<vtkIdType>(this->TimeCache.size()), this->MaximumTimeSteps);
   return 1;
 }
 

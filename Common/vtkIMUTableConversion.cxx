@@ -5,13 +5,16 @@
 #include "imu/base/Error.h"
 #include "imu/base/SignalTable.h"
 #include "imu/base/LiveWindow.h"
+#include "imu/base/TimeSeries.h"
 
 #include "vtkDataSetAttributes.h"
 #include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkIdTypeArray.h"
+#include "vtkInformation.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
@@ -321,4 +324,23 @@ bool vtkIMUTableConversion::FromVTK(vtkTable* in, imu::SignalTable& out, std::st
     }
   }
   return true;
+}
+
+void vtkIMUTableConversion::SetTimeInformation(
+  vtkInformation* info, const double* times, vtkIdType n, vtkIdType maxSteps)
+{
+  if (!info || !times || n <= 0)
+  {
+    return;
+  }
+  const std::vector<double> t(times, times + n);
+  const double range[2] = { t.front(), t.back() };
+  info->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
+  const std::vector<double> steps =
+    imu::decimateTimes(t, static_cast<std::size_t>(std::max<vtkIdType>(maxSteps, 0)));
+  if (!steps.empty())
+  {
+    info->Set(
+      vtkStreamingDemandDrivenPipeline::TIME_STEPS(), steps.data(), static_cast<int>(steps.size()));
+  }
 }

@@ -21,6 +21,8 @@
 #include "IMUCommonModule.h" // for export macro
 #include "vtkObject.h"
 
+class vtkInformation;
+
 #include <exception> // for ErrorMessage
 #include <string>
 
@@ -82,6 +84,12 @@ public:
    * unchanged and quietly (PassIdleLiveTable).
    */
   static bool IsIdleLiveTable(vtkTable* table);
+
+  /// Advertises a time column on a port's information: TIME_RANGE = [first, last] and
+  /// TIME_STEPS = the times decimated to at most `maxSteps` (imu::decimateTimes; 0: no
+  /// steps). `times` holds `n` finite, non-decreasing values (n > 0).
+  static void SetTimeInformation(
+    vtkInformation* info, const double* times, vtkIdType n, vtkIdType maxSteps);
 
 protected:
   vtkIMUTableConversion() = default;

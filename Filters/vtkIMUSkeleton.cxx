@@ -411,15 +411,8 @@ int vtkIMUSkeleton::RequestInformation(
   {
     return 1;
   }
-  const double range[2] = { t.front(), t.back() };
-  outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
-  const std::vector<double> steps =
-    imu::decimateTimes(t, static_cast<std::size_t>(this->MaximumTimeSteps));
-  if (!steps.empty())
-  {
-    outInfo->Set(
-      vtkStreamingDemandDrivenPipeline::TIME_STEPS(), steps.data(), static_cast<int>(steps.size()));
-  }
+  vtkIMUTableConversion::SetTimeInformation(
+    outInfo, t.data(), static_cast<vtkIdType>(t.size()), this->MaximumTimeSteps);
   return 1;
 }
 

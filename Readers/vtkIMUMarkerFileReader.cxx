@@ -20,7 +20,7 @@
 
 namespace
 {
-const std::size_t kMaximumTimeSteps = 3000; // as IMUPointsFromTable's default
+const vtkIdType kMaximumTimeSteps = 3000; // as IMUPointsFromTable's default
 
 long long FileTime(const std::string& name)
 {
@@ -111,17 +111,10 @@ int vtkIMUMarkerFileReader::RequestInformation(
   }
   // On every port: ParaView's animation takes a source's times from its first port;
   // the tables do not change with time (the cache makes a time change cheap).
-  const double range[2] = { t.front(), t.back() };
-  const std::vector<double> steps = imu::decimateTimes(t, kMaximumTimeSteps);
   for (int p = 0; p < this->GetNumberOfOutputPorts(); ++p)
   {
-    vtkInformation* info = outputVector->GetInformationObject(p);
-    info->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
-    if (!steps.empty())
-    {
-      info->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), steps.data(),
-        static_cast<int>(steps.size()));
-    }
+    vtkIMUTableConversion::SetTimeInformation(outputVector->GetInformationObject(p), t.data(),
+      static_cast<vtkIdType>(t.size()), kMaximumTimeSteps);
   }
   return 1;
 }
