@@ -7,6 +7,7 @@
 // by regression from the acromion on the moving scapula), measured and bounded.
 #include "imu/base/Error.h"
 #include "imu/optical/MarkerAngles.h"
+#include "optical/ExpectSegmentAngles.h"
 #include "imu/sim/VirtualSubject.h"
 
 #include <gtest/gtest.h>
@@ -191,27 +192,7 @@ TEST(MarkerAngles, MarkersPlacedByTheDefinitionsGiveTheRotationsExactly)
     }
   }
   const MarkerAnglesResult res = markerJointAngles(t, MarkerAnglesOptions());
-  std::size_t compared = 0;
-  for (const auto& j : body::jointDefinitions(false))
-  {
-    const Signal* s = res.angles.find(j.name + "_JNTANG");
-    if (j.child == body::HandLeft || j.child == body::HandRight)
-    {
-      EXPECT_EQ(s, nullptr) << "no hand markers: " << j.name;
-      continue;
-    }
-    ASSERT_NE(s, nullptr) << j.name;
-    for (std::size_t i = 0; i < rows; ++i)
-    {
-      const Eigen::Vector3d want = body::jointAnglesDeg(j, truth[i][j.parent], truth[i][j.child]);
-      for (int c = 0; c < 3; ++c)
-      {
-        EXPECT_NEAR(std::remainder(s->at(i, c) - want[c], 360.0), 0.0, 1e-7)
-          << j.name << " row " << i << " [" << c << "]";
-        ++compared;
-      }
-    }
-  }
+  const std::size_t compared = imu_test::expectSegmentAngles(res, truth);
   EXPECT_EQ(compared, 11u * rows * 3u);
 }
 

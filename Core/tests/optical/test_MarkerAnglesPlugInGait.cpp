@@ -12,6 +12,7 @@
 #include "imu/body/BodyModel.h"
 #include "imu/io/C3D.h"
 #include "imu/optical/MarkerAngles.h"
+#include "optical/ExpectSegmentAngles.h"
 
 #include <gtest/gtest.h>
 
@@ -165,27 +166,7 @@ TEST(MarkerAnglesPlugInGait, MarkersPlacedByTheDefinitionsGiveTheRotationsExactl
     o.subject.elbowWidth[k] = elbowW;
   }
   const MarkerAnglesResult res = markerJointAngles(t, o);
-  std::size_t compared = 0;
-  for (const auto& j : body::jointDefinitions(false))
-  {
-    const Signal* s = res.angles.find(j.name + "_JNTANG");
-    if (j.child == body::HandLeft || j.child == body::HandRight)
-    {
-      EXPECT_EQ(s, nullptr) << "no hand markers: " << j.name;
-      continue;
-    }
-    ASSERT_NE(s, nullptr) << j.name;
-    for (std::size_t i = 0; i < rows; ++i)
-    {
-      const Eigen::Vector3d want = body::jointAnglesDeg(j, truth[i][j.parent], truth[i][j.child]);
-      for (int c = 0; c < 3; ++c)
-      {
-        EXPECT_NEAR(std::remainder(s->at(i, c) - want[c], 360.0), 0.0, 1e-7)
-          << j.name << " row " << i << " [" << c << "]";
-        ++compared;
-      }
-    }
-  }
+  const std::size_t compared = imu_test::expectSegmentAngles(res, truth);
   EXPECT_EQ(compared, 11u * rows * 3u);
   for (std::size_t i = 0; i < rows; ++i)
   {
