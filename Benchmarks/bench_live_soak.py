@@ -169,6 +169,11 @@ with open(path, "rb") as f:
 size = os.path.getsize(path)
 with open(path[:-4] + ".json") as f:
     sidecar = json.load(f)
+# the project's counts BIDS has no key for sit beside the sidecar (imu::bids::write)
+extras_path = path[:-len("_motion.tsv")] + "_imumocap.json"
+if os.path.exists(extras_path):
+    with open(extras_path) as f:
+        sidecar.update({k: v for k, v in json.load(f).items() if k not in sidecar})
 print("recording %s: %.2f GB, %d rows, %d n/a cells (read back in %.1f s)"
       % (os.path.basename(path), size / 1e9, lines, na, time.time() - t_read))
 print("sidecar: RecordingDuration %s s, LiveRowsRecorded %s, LiveRowsNotRecorded %s, LiveSessionSamples %s"

@@ -9,7 +9,8 @@ into the output folder:
                           fusion, N-pose calibration, functional knee axis, chain from
                           the pelvis): the skeleton while walking and the knee and hip
                           angles
-  qmt-full-body/...       its joint angles as a Motion-BIDS file (type JNTANG)
+  qmt-full-body/...       the recording as a Motion-BIDS dataset, its joint angles (type
+                          JNTANG) under derivatives/imumocap/ (a BIDS derivative)
   virtual-subject/        the simulated session as a Motion-BIDS dataset (IMU and
                           optical tracking systems) plus its ground truth
   qmt_summary.tsv         per sensor of the real recording: duration, rates and ranges
@@ -207,7 +208,12 @@ def main():
     real_layout, skeleton = build_real_skeleton(ns, args.data)
     real_png = os.path.join(args.output, "qmt_skeleton.png")
     SaveScreenshot(real_png, real_layout, ImageResolution=[1800, 900], FontScaling="Do not scale fonts")
-    angles_tsv = os.path.join(args.output, "qmt-full-body", "sub-01", "motion",
+    # The real recording as a BIDS dataset with its joint angles as a derivative (BIDS keeps
+    # computed data under derivatives/<pipeline>/, a dataset of its own).
+    qmt_root = os.path.join(args.output, "qmt-full-body")
+    ns["MotionBIDSWriter"](Input=reader, FileName=os.path.join(
+        qmt_root, "sub-01", "motion", "sub-01_task-fullbody_tracksys-imu_motion.tsv")).UpdatePipeline()
+    angles_tsv = os.path.join(qmt_root, "derivatives", "imumocap", "sub-01", "motion",
                               "sub-01_task-fullbody_tracksys-imu_desc-jointangles_motion.tsv")
     ns["MotionBIDSWriter"](Input=servermanager.OutputPort(skeleton, 1), FileName=angles_tsv).UpdatePipeline()
     print("wrote picture:", png)

@@ -37,6 +37,11 @@ sub-01/motion/*_tracksys-imu_*       16 IMUs, 60 Hz: ACCEL (m/s^2), GYRO (rad/s)
                                      segment, z away from the body)
 sub-01/motion/*_tracksys-optical_*   the thesis's 30 markers, 100 Hz, POS (m), earth frame
                                      East-North-Up, subject facing North
+sub-01/motion/*_imumocap.json        the simulation's settings BIDS has no sidecar key for
+                                     (typed JSON): the sensor error model (noise densities,
+                                     bias spreads, full scales and resolutions, hard and soft
+                                     iron spreads), task timing, seed; listed in .bidsignore,
+                                     read back by the MotionBIDSReader with the sidecar
 derivatives/groundtruth/             the exact sensor orientations (ORNT, sensor-to-earth,
                                      w x y z), ISB joint angles (JNTANG, deg), and per task
                                      *_sensorerrors.json: each sensor's true gyroscope and

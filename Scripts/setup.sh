@@ -35,6 +35,15 @@ else
   echo "[setup] all Debian packages present"
 fi
 
+# Node's npm for the official BIDS validator (below); Debian's when there is none.
+if ! command -v npm >/dev/null 2>&1; then
+  echo "[setup] installing nodejs and npm (for the BIDS validator)"
+  sudo_cmd=()
+  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq nodejs npm ||
+    echo "[setup] nodejs/npm could not be installed: the BIDS validator test will skip"
+fi
+
 build="${IMU_BUILD_DIR:-$here/build}"
 # Paths inside the clone are hashed relative to it, so another clone's objects are reused.
 export CCACHE_BASEDIR="$here" CCACHE_NOHASHDIR=true
@@ -44,6 +53,13 @@ if [ ! -f "$build/build.ninja" ]; then
     -DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache
 fi
 cmake --build "$build" -j "$(nproc)"
+
+# The official BIDS validator (npm bids-validator 1.15) into the build tree, for the test
+# that checks every dataset the project writes (pvpython.test_bids_validator).
+if command -v npm >/dev/null 2>&1 && [ ! -x "$build/bids-validator/node_modules/.bin/bids-validator" ]; then
+  npm install --prefix "$build/bids-validator" --no-audit --no-fund --loglevel=error bids-validator@1.15.0 ||
+    echo "[setup] the BIDS validator could not be installed: its test will skip"
+fi
 
 # The fuzz targets: a separate clang build (ASan + UBSan + libFuzzer) in
 # build-fuzz/, whose binaries the short fuzz runs of the tests use.

@@ -22,7 +22,8 @@ with tempfile.TemporaryDirectory() as tmp:
     written = os.path.join(tmp, "out", "sub-01", "motion")
     for name in ("sub-01_task-A_tracksys-imu_motion.tsv", "sub-01_task-A_tracksys-imu_channels.tsv",
                  "sub-01_task-A_tracksys-imu_motion.json", "sub-01_task-A_tracksys-optical_motion.tsv",
-                 "sub-01_task-fullbody_tracksys-imu_desc-jointangles_motion.tsv"):
+                 os.path.join("..", "..", "derivatives", "imumocap", "sub-01", "motion",
+                              "sub-01_task-fullbody_tracksys-imu_desc-jointangles_motion.tsv")):
         check.check(os.path.exists(os.path.join(written, name)), "the example wrote " + name)
     table = scope.get("table")
     check.check(table is not None and table.GetNumberOfRows() == 10000, "the example read the 10,000 samples")

@@ -468,8 +468,23 @@ void readSidecar(
     {
       fields[it.key()] = v.get<bool>() ? "true" : "false";
     }
+    else if (v.is_array() && !v.empty() &&
+      std::all_of(v.begin(), v.end(), [](const nlohmann::json& e) { return e.is_number(); }))
+    {
+      std::string joined; // a list of numbers, as the writer makes of "1 2 3"
+      for (const auto& e : v)
+      {
+        joined += (joined.empty() ? "" : " ") + formatNumber(e.get<double>());
+      }
+      fields[it.key()] = joined;
+    }
   }
 }
+
+/// The project's own per-recording metadata file beside the BIDS files,
+/// `<entities>_imumocap.json`: the metadata BIDS has no key for (listed in the dataset's
+/// .bidsignore, so the validator leaves it alone).
+const char* const kProjectSuffix = "imumocap";
 
 const char* const kRequiredColumns[] = { "name", "component", "type", "tracked_point", "units" };
 
@@ -843,6 +858,23 @@ Recording readRecording(const std::string& path, const ProgressCallback& progres
       fsSource = *it;
     }
   }
+  // The project's own metadata beside the BIDS files (see write): its keys come after the
+  // sidecar's, which win where both have one. SamplingFrequency there is not a rate.
+  {
+    const std::string extras = siblingPath(dir, parts, kProjectSuffix, ".json");
+    if (presentFile(extras, "the project's metadata file"))
+    {
+      std::map<std::string, std::string> fields;
+      bool hasFs = false;
+      double fsValue = 0.0;
+      readSidecar(extras, fields, hasFs, fsValue);
+      for (auto& kv : fields)
+      {
+        rec.sidecar.emplace(kv.first, kv.second);
+      }
+      rec.sidecarPaths.push_back(extras);
+    }
+  }
   readChannels(rec);
   checkSamplingFrequency(rec, sidecarHasFs, fsSource);
   readSamples(rec, progress);
@@ -1137,6 +1169,69 @@ bool isNumericSidecarField(const std::string& key)
   const std::string tail = "ChannelCount";
   return numeric.count(key) ||
     (key.size() > tail.size() && key.compare(key.size() - tail.size(), tail.size(), tail) == 0);
+}
+
+/// The keys BIDS 1.9 defines for a motion sidecar (`*_motion.json`; the validator's schema
+/// allows no others) and whether each holds a number.
+enum class SidecarKey
+{
+  None,
+  Text,
+  Number
+};
+SidecarKey bidsMotionKey(const std::string& key)
+{
+  static const std::set<std::string> text = { "TaskName", "TaskDescription", "Instructions",
+    "CogAtlasID", "CogPOID", "InstitutionName", "InstitutionAddress", "InstitutionalDepartmentName",
+    "SubjectArtefactDescription", "TrackingSystemName", "DeviceSerialNumber", "SoftwareVersions",
+    "Manufacturer", "ManufacturersModelName", "MissingValues" };
+  static const std::set<std::string> number = { "EpochLength", "MotionChannelCount",
+    "TrackedPointsCount", "RecordingDuration", "SamplingFrequencyEffective", "ACCELChannelCount",
+    "ANGACCELChannelCount", "GYROChannelCount", "JNTANGChannelCount", "MAGNChannelCount",
+    "MISCChannelCount", "ORNTChannelCount", "POSChannelCount", "VELChannelCount",
+    "LATENCYChannelCount" };
+  return text.count(key) ? SidecarKey::Text
+    : number.count(key)  ? SidecarKey::Number
+                         : SidecarKey::None;
+}
+
+/// A metadata value as typed JSON: a number when the text is a number's shortest form
+/// (so it reads back as the same text), a list of numbers for such numbers separated by
+/// single spaces, else the text.
+nlohmann::ordered_json typedValue(const std::string& text)
+{
+  auto canonical = [](std::string_view t, double& v)
+  { return parseNumber(t, v) && std::isfinite(v) && formatNumber(v) == t; };
+  auto number = [](double v) -> nlohmann::ordered_json
+  {
+    if (v == std::floor(v) && std::abs(v) < 9e15)
+    {
+      return static_cast<long long>(v); // written as an integer, read back as the same text
+    }
+    return v;
+  };
+  double v = 0;
+  if (canonical(text, v))
+  {
+    return number(v);
+  }
+  if (text.find(' ') != std::string::npos)
+  {
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    std::size_t at = 0;
+    while (at <= text.size())
+    {
+      const std::size_t end = std::min(text.find(' ', at), text.size());
+      if (!canonical(std::string_view(text).substr(at, end - at), v))
+      {
+        return text;
+      }
+      list.push_back(number(v));
+      at = end + 1;
+    }
+    return list;
+  }
+  return text;
 }
 
 struct OutChannel
@@ -1463,6 +1558,7 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
       '\t' + fsText + '\n';
   }
   std::string jsonText;
+  nlohmann::ordered_json extras = nlohmann::ordered_json::object();
   {
     nlohmann::ordered_json j;
     auto meta = [&](const std::string& key, const std::string& fallback)
@@ -1488,8 +1584,10 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
       {
         continue;
       }
+      const SidecarKey kind = bidsMotionKey(kv.first);
       double v = 0;
-      if (isNumericSidecarField(kv.first) && parseNumber(kv.second, v) && std::isfinite(v))
+      if (kind == SidecarKey::Number && isNumericSidecarField(kv.first) &&
+        parseNumber(kv.second, v) && std::isfinite(v))
       {
         if (v == std::floor(v) && std::abs(v) < 9e15)
         {
@@ -1500,9 +1598,13 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
           j[kv.first] = v;
         }
       }
-      else
+      else if (kind == SidecarKey::Text)
       {
         j[kv.first] = kv.second;
+      }
+      else
+      {
+        extras[kv.first] = typedValue(kv.second); // not a BIDS key: the project's file
       }
     }
     // Fields the specification recommends, computed from the table itself.
@@ -1522,7 +1624,9 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
     jsonText = j.dump(2) + "\n";
   }
   // dataset_description.json for <root>/sub-<l>/[ses-<l>/]motion/ when the root has none.
-  std::string descriptionPath, descriptionText;
+  std::string descriptionPath, descriptionText, ignorePath, ignoreText;
+  const std::string extrasPath = siblingPath(dir, parts, kProjectSuffix, ".json");
+  const std::string extrasText = extras.empty() ? std::string() : extras.dump(2) + "\n";
   if (options.writeDatasetDescription && dir.filename() == "motion")
   {
     fs::path up = dir.parent_path();
@@ -1543,9 +1647,38 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
         nlohmann::ordered_json d;
         d["Name"] = options.datasetName;
         d["BIDSVersion"] = "1.9.0";
-        d["DatasetType"] = "raw";
+        // <dataset>/derivatives/<pipeline>/: a derivative dataset (BIDS: DatasetType and
+        // GeneratedBy), else raw
+        const bool derivative = !root.empty() && root.parent_path().filename() == "derivatives";
+        d["DatasetType"] = derivative ? "derivative" : "raw";
+        if (derivative)
+        {
+          d["GeneratedBy"] = nlohmann::ordered_json::array({ { { "Name", "IMUMotionCapture" },
+            { "Description", "ParaView plugin for inertial motion capture" } } });
+        }
         descriptionPath = dd.string();
         descriptionText = d.dump(2) + "\n";
+      }
+      if (!extras.empty())
+      {
+        // the validator skips what .bidsignore lists: the project's metadata files
+        const fs::path ignore = (root.empty() ? fs::path(".") : root) / ".bidsignore";
+        const std::string pattern = std::string("*_") + kProjectSuffix + ".json";
+        std::string have;
+        if (presentFile(ignore, "the .bidsignore file"))
+        {
+          have = readWholeFile(ignore.string(), kMaxSidecarBytes);
+        }
+        bool listed = false;
+        for (std::string_view line : splitLines(have))
+        {
+          listed = listed || trimView(line) == pattern;
+        }
+        if (!listed)
+        {
+          ignorePath = ignore.string();
+          ignoreText = have + (have.empty() || have.back() == '\n' ? "" : "\n") + pattern + "\n";
+        }
       }
     }
   }
@@ -1571,11 +1704,21 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
   channelsOut.write(channelsText);
   OutFile jsonOut(jsonPath);
   jsonOut.write(jsonText);
-  std::unique_ptr<OutFile> descriptionOut;
+  std::unique_ptr<OutFile> descriptionOut, extrasOut, ignoreOut;
   if (!descriptionPath.empty())
   {
     descriptionOut = std::make_unique<OutFile>(descriptionPath);
     descriptionOut->write(descriptionText);
+  }
+  if (!extrasText.empty())
+  {
+    extrasOut = std::make_unique<OutFile>(extrasPath);
+    extrasOut->write(extrasText);
+  }
+  if (!ignorePath.empty())
+  {
+    ignoreOut = std::make_unique<OutFile>(ignorePath);
+    ignoreOut->write(ignoreText);
   }
   // motion.tsv (no header row, as the specification requires)
   OutFile motionOut(motionTsvPath);
@@ -1622,13 +1765,61 @@ void write(const std::string& motionTsvPath, const SignalTable& table, const Wri
   }
   std::vector<io::AtomicFile*> all = { motionOut.file.get(), channelsOut.file.get(),
     jsonOut.file.get() };
-  if (descriptionOut)
+  for (auto* f : { descriptionOut.get(), extrasOut.get(), ignoreOut.get() })
   {
-    all.push_back(descriptionOut->file.get());
+    if (f)
+    {
+      all.push_back(f->file.get());
+    }
   }
   try
   {
     io::AtomicFile::commitAll(all);
+  }
+  catch (const io::FileError& e)
+  {
+    throw Error(e.path(), 0, 0, e.message());
+  }
+  if (extrasText.empty())
+  {
+    std::error_code ec; // a recording written over with no project metadata: none left behind
+    fs::remove(extrasPath, ec);
+  }
+}
+
+bool isBidsMotionSidecarKey(const std::string& key)
+{
+  return key == "SamplingFrequency" || key == "RecordingType" || key == "SoftwareFilters" ||
+    bidsMotionKey(key) != SidecarKey::None;
+}
+
+std::string projectMetadataPath(const std::string& motionPath)
+{
+  std::string suffix, extension;
+  const Parts parts = splitName(motionPath, suffix, extension);
+  return siblingPath(fs::path(motionPath).parent_path(), parts, kProjectSuffix, ".json");
+}
+
+void listInBidsIgnore(const std::string& datasetRoot, const std::string& pattern)
+{
+  const fs::path ignore = fs::path(datasetRoot.empty() ? "." : datasetRoot) / ".bidsignore";
+  std::string have;
+  if (presentFile(ignore, "the .bidsignore file"))
+  {
+    have = readWholeFile(ignore.string(), kMaxSidecarBytes);
+  }
+  for (std::string_view line : splitLines(have))
+  {
+    if (trimView(line) == pattern)
+    {
+      return;
+    }
+  }
+  try
+  {
+    io::AtomicFile out(ignore.string());
+    out.write(have + (have.empty() || have.back() == '\n' ? "" : "\n") + pattern + "\n");
+    io::AtomicFile::commitAll({ &out });
   }
   catch (const io::FileError& e)
   {

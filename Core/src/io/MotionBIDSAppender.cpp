@@ -2,6 +2,7 @@
 // A Motion-BIDS recording written while it grows (imu/io/MotionBIDSAppender.h).
 #include "imu/base/Text.h"
 #include "imu/io/MotionBIDSAppender.h"
+#include "imu/io/MotionBIDS.h"
 
 #include "imu/base/FileIO.h"
 
@@ -151,32 +152,32 @@ std::size_t Appender::appendLines(
   return lines;
 }
 
-void Appender::rewriteSidecar(const std::string& jsonPath, bool final, double duration,
-  const std::map<std::string, std::uint64_t>& counts)
+namespace
 {
-  nlohmann::ordered_json j;
+/// Reads a JSON object file (an empty object when `mayBeMissing` and it is absent).
+nlohmann::ordered_json readObject(const std::string& path, bool mayBeMissing)
+{
+  std::ifstream in(path);
+  if (!in)
   {
-    std::ifstream in(jsonPath);
-    if (!in)
+    if (mayBeMissing && !fs::exists(path))
     {
-      throw bids::Error(jsonPath, 0, 0, "cannot read back the sidecar");
+      return nlohmann::ordered_json::object();
     }
-    j = nlohmann::ordered_json::parse(in, nullptr, false);
-    if (j.is_discarded() || !j.is_object())
-    {
-      throw bids::Error(jsonPath, 0, 0, "cannot parse back the sidecar");
-    }
+    throw bids::Error(path, 0, 0, "cannot read back the sidecar");
   }
-  j.erase("RecordingDuration");
-  if (final)
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object())
   {
-    j["RecordingDuration"] = duration;
-    for (const auto& kv : counts)
-    {
-      j[kv.first] = kv.second;
-    }
+    throw bids::Error(path, 0, 0, "cannot parse back the sidecar");
   }
-  const std::string tmp = jsonPath + ".tmp";
+  return j;
+}
+
+/// Replaces a JSON file atomically (a temporary file renamed over it).
+void replaceObject(const std::string& path, const nlohmann::ordered_json& j)
+{
+  const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out << j.dump(2) << '\n';
@@ -189,10 +190,46 @@ void Appender::rewriteSidecar(const std::string& jsonPath, bool final, double du
     }
   }
   std::error_code ec;
-  fs::rename(tmp, jsonPath, ec);
+  fs::rename(tmp, path, ec);
   if (ec)
   {
-    throw bids::Error(jsonPath, 0, 0, "cannot replace the sidecar: " + ec.message());
+    throw bids::Error(path, 0, 0, "cannot replace the sidecar: " + ec.message());
+  }
+}
+} // namespace
+
+void Appender::rewriteSidecar(const std::string& jsonPath, bool final, double duration,
+  const std::map<std::string, std::uint64_t>& counts)
+{
+  nlohmann::ordered_json j = readObject(jsonPath, false);
+  j.erase("RecordingDuration");
+  std::map<std::string, std::uint64_t> project; // counts BIDS has no key for
+  if (final)
+  {
+    j["RecordingDuration"] = duration;
+    for (const auto& kv : counts)
+    {
+      if (bids::isBidsMotionSidecarKey(kv.first))
+      {
+        j[kv.first] = kv.second;
+      }
+      else
+      {
+        project[kv.first] = kv.second;
+      }
+    }
+  }
+  replaceObject(jsonPath, j);
+  if (!project.empty())
+  {
+    // beside it, in the project's metadata file (imu::bids::write's `_imumocap.json`)
+    const std::string extrasPath = bids::projectMetadataPath(jsonPath);
+    nlohmann::ordered_json x = readObject(extrasPath, true);
+    for (const auto& kv : project)
+    {
+      x[kv.first] = kv.second;
+    }
+    replaceObject(extrasPath, x);
   }
 }
 

@@ -176,7 +176,8 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
     const fs::path motionDir = subDir / "motion";
     auto nameFor = [&](const std::string& run)
     {
-      return stem + "_task-" + o.task + "_run-" + run + "_tracksys-" + o.trackingSystem +
+      // BIDS orders the entities sub, ses, task, tracksys, acq, run
+      return stem + "_task-" + o.task + "_tracksys-" + o.trackingSystem + "_run-" + run +
         "_motion.tsv";
     };
     std::string run = o.run;
@@ -248,6 +249,7 @@ void LiveSession::start(std::unique_ptr<Driver> driver)
     cap->path =
       motionPath.substr(0, motionPath.size() - std::string("_motion.tsv").size()) + "_raw.xbuscap";
     this->CapturePath = cap->path;
+    cap->datasetRoot = o.recordingDirectory;
     std::lock_guard<std::mutex> q(this->QueueMutex);
     this->Cap = std::move(cap);
   }

@@ -2,6 +2,8 @@
 // The live session's raw capture (SessionCapture.h).
 #include "SessionCapture.h"
 
+#include "imu/io/MotionBIDS.h"
+
 #include "imu/base/FileIO.h"
 
 #include <algorithm>
@@ -71,6 +73,18 @@ void SessionCapture::open(
   {
     this->fail(ex.what(), errno);
     return;
+  }
+  if (!this->datasetRoot.empty())
+  {
+    try
+    {
+      // the capture is the project's own file in a BIDS dataset: the validator leaves it
+      bids::listInBidsIgnore(this->datasetRoot, "*_raw.xbuscap");
+    }
+    catch (const std::exception&)
+    {
+      // the capture is written all the same; only the validator's hint is missing
+    }
   }
   this->drain();
 }

@@ -42,6 +42,7 @@ struct SessionCapture
 
   std::mutex mutex;
   std::string path;
+  std::string datasetRoot; ///< the recording's BIDS dataset (its .bidsignore lists captures)
   // Under mutex:
   std::vector<Held> held;
   std::vector<std::uint8_t> heldBytes;

@@ -23,6 +23,7 @@
 #include <future>
 #include <limits>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include <sys/resource.h>
@@ -1246,10 +1247,93 @@ TEST(MotionBIDSHostile, AnExportedLiveWindowIsARecordingWhenReadBack)
   EXPECT_FALSE(j.contains("LiveStream"));
   EXPECT_FALSE(j.contains("LiveFirstSample"));
   EXPECT_FALSE(j.contains("LiveEvents"));
-  EXPECT_EQ(j.at("LiveSessionId"), "20261216T000000Z-0001"); // provenance stays
+  EXPECT_FALSE(j.contains("LiveSessionId")); // not a BIDS key: the project's file has it
+  const auto extras = nlohmann::json::parse(slurp(
+    (tmp.path() / "sub-01" / "motion" / "sub-01_task-t_tracksys-imu_imumocap.json").string()));
+  EXPECT_EQ(extras.at("LiveSessionId"), "20261216T000000Z-0001"); // provenance stays
+  EXPECT_FALSE(extras.contains("LiveStream"));
   MiniRecording m;
   m.json = "{\"TaskName\": \"t\", \"SamplingFrequency\": 50, \"LiveStream\": \"1\", "
            "\"LiveFirstSample\": \"0\"}";
   const imu::SignalTable r = imu::bids::read(m.write(tmp.path()));
   EXPECT_EQ(r.metadata.count("LiveStream"), 0u);
+}
+
+TEST(MotionBIDS, TheSidecarHoldsOnlyBidsKeysAndTheRestGoesBesideIt)
+{
+  // The BIDS validator's motion schema allows no other top-level keys, and wants numbers as
+  // numbers: the writer keeps BIDS keys in _motion.json (typed), puts the project's
+  // metadata, typed, in _imumocap.json, lists that in .bidsignore, and reads both back.
+  TempDir tmp;
+  imu::SignalTable t = makeTable(5);
+  t.metadata["Manufacturer"] = "simulated";
+  t.metadata["Duration"] = "47.05693039";
+  t.metadata["MagneticDisturbance"] = "0 0 0";
+  t.metadata["SensorModel"] = "gyro = omega + b(t) + n";
+  t.metadata["RandomSeed"] = "2017";
+  t.metadata["Ratio"] = "1.0"; // not a shortest form: stays text, so it reads back the same
+  const fs::path dir = tmp.path() / "sub-01" / "motion";
+  const std::string path = (dir / "sub-01_task-t_tracksys-imu_motion.tsv").string();
+  imu::bids::write(path, t);
+  const auto j =
+    nlohmann::json::parse(slurp((dir / "sub-01_task-t_tracksys-imu_motion.json").string()));
+  // the motion sidecar's keys in the BIDS validator 1.15 schema
+  // (validators/json/schemas/motion.json)
+  const std::set<std::string> bidsKeys = { "TaskName", "TaskDescription", "Instructions",
+    "CogAtlasID", "CogPOID", "InstitutionName", "InstitutionAddress", "InstitutionalDepartmentName",
+    "EpochLength", "RecordingType", "SubjectArtefactDescription", "MotionChannelCount",
+    "TrackingSystemName", "DeviceSerialNumber", "SoftwareVersions", "Manufacturer",
+    "ManufacturersModelName", "TrackedPointsCount", "RecordingDuration", "SamplingFrequency",
+    "SamplingFrequencyEffective", "SoftwareFilters", "ACCELChannelCount", "ANGACCELChannelCount",
+    "GYROChannelCount", "JNTANGChannelCount", "MAGNChannelCount", "MISCChannelCount",
+    "ORNTChannelCount", "POSChannelCount", "VELChannelCount", "LATENCYChannelCount",
+    "MissingValues" };
+  for (auto it = j.begin(); it != j.end(); ++it)
+  {
+    EXPECT_TRUE(bidsKeys.count(it.key())) << "not a BIDS motion key: " << it.key();
+  }
+  EXPECT_TRUE(j.at("SamplingFrequency").is_number());
+  EXPECT_TRUE(j.at("RecordingDuration").is_number());
+  EXPECT_EQ(j.at("Manufacturer"), "simulated");
+  const auto x =
+    nlohmann::json::parse(slurp((dir / "sub-01_task-t_tracksys-imu_imumocap.json").string()));
+  EXPECT_TRUE(x.at("Duration").is_number_float());
+  EXPECT_DOUBLE_EQ(x.at("Duration").get<double>(), 47.05693039);
+  ASSERT_TRUE(x.at("MagneticDisturbance").is_array());
+  EXPECT_EQ(x.at("MagneticDisturbance").size(), 3u);
+  EXPECT_TRUE(x.at("RandomSeed").is_number());
+  EXPECT_TRUE(x.at("SensorModel").is_string());
+  EXPECT_TRUE(x.at("Ratio").is_string());
+  const std::string ignore = slurp((tmp.path() / ".bidsignore").string());
+  EXPECT_NE(ignore.find("*_imumocap.json"), std::string::npos) << ignore;
+  const auto dd = nlohmann::json::parse(slurp((tmp.path() / "dataset_description.json").string()));
+  EXPECT_EQ(dd.at("DatasetType"), "raw");
+  // read back: the same metadata text
+  const imu::SignalTable r = imu::bids::read(path);
+  for (const char* k :
+    { "Manufacturer", "Duration", "MagneticDisturbance", "SensorModel", "RandomSeed", "Ratio" })
+  {
+    ASSERT_TRUE(r.metadata.count(k)) << k;
+    EXPECT_EQ(r.metadata.at(k), t.metadata.at(k)) << k;
+  }
+  // a second recording in the same dataset does not list the pattern twice
+  imu::bids::write((dir / "sub-01_task-u_tracksys-imu_motion.tsv").string(), t);
+  const std::string again = slurp((tmp.path() / ".bidsignore").string());
+  EXPECT_EQ(again.find("*_imumocap.json"), again.rfind("*_imumocap.json")) << again;
+  // written over without project metadata: the project's file goes
+  imu::SignalTable plain = makeTable(5);
+  imu::bids::write(path, plain);
+  EXPECT_FALSE(fs::exists(dir / "sub-01_task-t_tracksys-imu_imumocap.json"));
+}
+
+TEST(MotionBIDS, UnderDerivativesTheDatasetIsADerivative)
+{
+  TempDir tmp;
+  const fs::path root = tmp.path() / "derivatives" / "imumocap";
+  imu::bids::write(
+    (root / "sub-01" / "motion" / "sub-01_task-t_tracksys-imu_motion.tsv").string(), makeTable(4));
+  const auto dd = nlohmann::json::parse(slurp((root / "dataset_description.json").string()));
+  EXPECT_EQ(dd.at("DatasetType"), "derivative");
+  ASSERT_TRUE(dd.at("GeneratedBy").is_array());
+  EXPECT_EQ(dd.at("GeneratedBy").at(0).at("Name"), "IMUMotionCapture");
 }

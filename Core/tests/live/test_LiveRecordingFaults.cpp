@@ -267,7 +267,7 @@ SessionOptions recordingOptions(const std::string& dir)
 
 std::string motionPathIn(const std::string& dir)
 {
-  return dir + "/sub-01/motion/sub-01_task-live_run-1_tracksys-imu_motion.tsv";
+  return dir + "/sub-01/motion/sub-01_task-live_tracksys-imu_run-1_motion.tsv";
 }
 
 /// The child's report: "key value" lines.
@@ -419,10 +419,21 @@ void reportSession(std::ostream& os, Feeder& f)
   os << "streaming " << f.Session.streaming() << "\n";
 }
 
+/// The sidecar with the project's metadata file beside it merged in (what a reader sees).
 nlohmann::json sidecar(const std::string& motionPath)
 {
   std::ifstream js(motionPath.substr(0, motionPath.size() - 4) + ".json");
-  return nlohmann::json::parse(js, nullptr, false);
+  nlohmann::json j = nlohmann::json::parse(js, nullptr, false);
+  std::ifstream xs(bids::projectMetadataPath(motionPath));
+  const nlohmann::json x = nlohmann::json::parse(xs, nullptr, false);
+  if (j.is_object() && x.is_object())
+  {
+    for (auto it = x.begin(); it != x.end(); ++it)
+    {
+      j.emplace(it.key(), it.value());
+    }
+  }
+  return j;
 }
 
 } // namespace

@@ -518,7 +518,7 @@ TEST(LiveSession, SimulatedStationEndToEndWithRecording)
   // The recording: the reader's view equals the simulation.
   const std::string path = session.motionPath();
   EXPECT_EQ(fs::path(path).filename().string(),
-    "sub-01_ses-lab_task-abduction_run-1_tracksys-imu_motion.tsv");
+    "sub-01_ses-lab_task-abduction_tracksys-imu_run-1_motion.tsv");
   const SignalTable rec = bids::read(path);
   ASSERT_EQ(static_cast<std::int64_t>(rec.rows()), rows);
   EXPECT_EQ(mismatches(rec, 0, *trial, true), 0u);
@@ -531,11 +531,19 @@ TEST(LiveSession, SimulatedStationEndToEndWithRecording)
   std::ifstream js(path.substr(0, path.size() - 4) + ".json");
   const auto j = nlohmann::json::parse(js);
   EXPECT_DOUBLE_EQ(j.at("RecordingDuration").get<double>(), static_cast<double>(rows) / 60.0);
-  EXPECT_EQ(j.at("LiveSessionId").get<std::string>(), id);
   EXPECT_EQ(j.at("TaskName").get<std::string>(), "abduction");
-  EXPECT_EQ(j.at("LiveSessionSamples").get<std::int64_t>(), rows);
-  EXPECT_EQ(j.at("LiveRowsRecorded").get<std::int64_t>(), rows);
-  EXPECT_EQ(j.at("LiveSamplesDropped").get<std::int64_t>(), 0);
+  // the live session's own fields: not BIDS keys, in the project's file beside it
+  EXPECT_FALSE(j.contains("LiveSessionId"));
+  std::ifstream xs(imu::bids::projectMetadataPath(path));
+  const auto x = nlohmann::json::parse(xs);
+  EXPECT_EQ(x.at("LiveSessionId").get<std::string>(), id);
+  EXPECT_EQ(x.at("LiveSessionSamples").get<std::int64_t>(), rows);
+  EXPECT_EQ(x.at("LiveRowsRecorded").get<std::int64_t>(), rows);
+  EXPECT_EQ(x.at("LiveSamplesDropped").get<std::int64_t>(), 0);
+  std::ifstream bi(dir + "/.bidsignore");
+  std::stringstream bs;
+  bs << bi.rdbuf();
+  EXPECT_NE(bs.str().find("*_imumocap.json"), std::string::npos) << bs.str();
   std::ifstream scans(dir + "/sub-01/ses-lab/sub-01_ses-lab_scans.tsv");
   std::stringstream ss;
   ss << scans.rdbuf();
@@ -601,7 +609,7 @@ TEST(LiveSession, RecordingKilledMidwayIsReadable)
   ::waitpid(child, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status));
 
-  const std::string path = dir + "/sub-01/motion/sub-01_task-live_run-1_tracksys-imu_motion.tsv";
+  const std::string path = dir + "/sub-01/motion/sub-01_task-live_tracksys-imu_run-1_motion.tsv";
   ASSERT_TRUE(fs::exists(path));
   SignalTable rec;
   ASSERT_NO_THROW(rec = bids::read(path));
@@ -643,7 +651,7 @@ TEST(LiveSession, RawCaptureKeepsEveryDeviceByte)
   // The capture decodes, through the same parser and assembler, to the trial.
   const std::string cap = session.capturePath();
   ASSERT_FALSE(cap.empty());
-  EXPECT_EQ(fs::path(cap).filename().string(), "sub-01_task-live_run-1_tracksys-imu_raw.xbuscap");
+  EXPECT_EQ(fs::path(cap).filename().string(), "sub-01_task-live_tracksys-imu_run-1_raw.xbuscap");
   xbus::CaptureReport report;
   const SignalTable t = xbus::readCapture(cap, report);
   EXPECT_EQ(report.errors(), 0u);

@@ -146,13 +146,31 @@ struct WriteOptions
  * `motionTsvPath` must end in "_motion.tsv" and hold the task and tracksys
  * entities. Channel names are "<point>_<TYPE>_<component>" (without the
  * component when it is n/a); a LATENCY channel "latency" (s) carries the time
- * column. Metadata entries become json fields (except SourceFile); TaskName
- * defaults to the task label, TrackingSystemName to the options/the label.
+ * column. Metadata entries that are BIDS motion-sidecar keys go into motion.json
+ * (numbers as numbers: the BIDS validator's schema allows no other keys); the
+ * others (except SourceFile and the live-window fields) into
+ * `<entities>_imumocap.json` beside it, typed (a number's shortest form as a
+ * number, space-separated such numbers as a list, else text), which the reader
+ * merges back and the dataset's .bidsignore lists. TaskName defaults to the task
+ * label, TrackingSystemName to the options/the label. A dataset description
+ * written under `<dataset>/derivatives/<pipeline>/` says DatasetType "derivative"
+ * with GeneratedBy.
  * Parent folders are created. Throws Error on failure (unwritable path, a unit
  * unknown for its type, a signal whose size does not match the time column).
  */
 void write(
   const std::string& motionTsvPath, const SignalTable& table, const WriteOptions& options = {});
+
+/// True for the keys BIDS defines for a motion sidecar (the only ones `*_motion.json` may
+/// hold); the others go to the project's `<entities>_imumocap.json` (see write).
+bool isBidsMotionSidecarKey(const std::string& key);
+/// The project's metadata file beside a `_motion.tsv` or `_motion.json` path.
+std::string projectMetadataPath(const std::string& motionPath);
+
+/// Adds `pattern` (e.g. "*_raw.xbuscap") as a line of `<datasetRoot>/.bidsignore` unless
+/// the file lists it already: files the project keeps in a dataset that BIDS does not
+/// define, which the BIDS validator then leaves alone. Throws Error on failure.
+void listInBidsIgnore(const std::string& datasetRoot, const std::string& pattern);
 
 /// Shortest decimal form of `v` that std::from_chars reads back bit-identically
 /// ("n/a" for NaN).

@@ -60,7 +60,8 @@ public:
 
   /// Rewrites the sidecar `jsonPath` atomically: without RecordingDuration
   /// (final = false, a recording still growing), or with `duration` seconds
-  /// and the `counts` members added (final = true). Throws bids::Error.
+  /// and the `counts` members added (final = true): BIDS keys into the sidecar, the
+  /// others into the project's `<entities>_imumocap.json` beside it. Throws bids::Error.
   static void rewriteSidecar(const std::string& jsonPath, bool final, double duration,
     const std::map<std::string, std::uint64_t>& counts);
 
