@@ -27,10 +27,13 @@ imu_stage(base
   SOURCES src/base/EntryList.cpp src/base/Error.cpp src/base/FileIO.cpp src/base/JsonText.cpp src/base/LiveWindow.cpp
           src/base/Text.cpp src/base/TimeSeries.cpp
   DEPENDS Eigen3::Eigen nlohmann_json::nlohmann_json)
+# libxml2 reads OpenSense's IMU mapping XML (the Xsens reader).
+find_package(LibXml2 REQUIRED)
 imu_stage(io
   SOURCES src/io/MotionBIDS.cpp src/io/MotionBIDSAppender.cpp src/io/Units.cpp src/io/C3D.cpp
-    src/io/TRC.cpp
-  DEPENDS imu_base)
+    src/io/TRC.cpp src/io/XsensMT.cpp src/io/OpenSim.cpp src/io/SensorMapping.cpp src/io/APDM.cpp
+  DEPENDS imu_base
+  PRIVATE LibXml2::LibXml2)
 imu_stage(conditioning
   SOURCES src/conditioning/Butterworth.cpp src/conditioning/Calibration.cpp src/conditioning/CalibrationJson.cpp
   DEPENDS imu_base)

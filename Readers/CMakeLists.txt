@@ -5,7 +5,10 @@ set(classes
   vtkC3DReader
   vtkTRCReader
   vtkXBusCaptureReader
-  vtkMotionBIDSWriter)
+  vtkXsensMTReader
+  vtkAPDMReader
+  vtkMotionBIDSWriter
+  vtkOpenSimWriter)
 vtk_module_add_module(IMU::Readers
   CLASSES ${classes})
 vtk_module_link(IMU::Readers PRIVATE imu_core)

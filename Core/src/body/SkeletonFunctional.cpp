@@ -313,12 +313,34 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
       return it->second.empty() ? nullptr : &it->second;
     }
     std::vector<Eigen::Vector3d> w;
-    if (const Signal* g = vector3(table, Opt.mapping[s] + "_GYRO"))
+    const Signal* g = vector3(table, Opt.mapping[s] + "_GYRO");
+    const Signal* q = g ? nullptr : table.find(Opt.mapping[s] + "_ORNT");
+    if (g || (q && q->components() == 4))
     {
       std::vector<Eigen::Vector3d> all(rows);
       for (std::size_t i = 0; i < rows; ++i)
       {
-        all[i] = row3(*g, i);
+        all[i] = g ? row3(*g, i) : Eigen::Vector3d::Constant(kNaN);
+      }
+      if (!g)
+      {
+        // No gyroscope (a file with orientations only, e.g. an Xsens export of matrices):
+        // the sensor-frame rate of its orientations, R_a^T R_b over the rows around each.
+        for (std::size_t i = 0; i < rows; ++i)
+        {
+          const std::size_t a = i > 0 ? i - 1 : i, b = i + 1 < rows ? i + 1 : i;
+          Eigen::Matrix3d Ra, Rb;
+          if (b > a && Time[b] > Time[a] && sensorRotation(*q, a, Ra) && sensorRotation(*q, b, Rb))
+          {
+            const Eigen::AngleAxisd d(Ra.transpose() * Rb);
+            all[i] = d.axis() * (d.angle() / (Time[b] - Time[a]));
+          }
+        }
+        if (!raw && s < SegmentCount)
+        {
+          Notes.push_back(Opt.mapping[s] +
+            ": no _GYRO array: its angular velocity is taken from its orientations");
+        }
       }
       if (!raw)
       {

@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -404,6 +406,42 @@ std::string allWarnings(const Skeleton& sk)
   return w;
 }
 } // namespace
+
+/// Files with orientations and accelerations but no gyroscopes (Xsens exports of matrices,
+/// OpenSense's example): the hinge fits take each sensor's rate from its orientations and
+/// reach the accuracy they have with gyroscopes (the shared-frame bound of the ten-seed
+/// test above), on other seeds than it.
+TEST(FunctionalCalibration, WithoutGyroscopesTheRateComesFromTheOrientations)
+{
+  for (unsigned seed : { 31u, 32u, 33u })
+  {
+    sim::Options so;
+    so.errors.accelBiasStd = 0.0;
+    so.task = sim::Task::Walking;
+    so.repetitions = 8;
+    so.seed = seed;
+    so.placement = sim::Placement::Random;
+    so.placementTiltDeg = 30.0;
+    const sim::Result r = sim::simulate(so);
+    SignalTable in = withTrueOrientations(r);
+    in.signals.erase(std::remove_if(in.signals.begin(), in.signals.end(),
+                       [](const Signal& x) { return x.type == "GYRO"; }),
+      in.signals.end());
+    const Skeleton sk(functionalOptions(r, so), in);
+    std::string notes;
+    for (const auto& n : sk.notes())
+    {
+      notes += n + "\n";
+    }
+    EXPECT_NE(notes.find("angular velocity is taken from its orientations"), std::string::npos)
+      << notes;
+    for (const auto& e : compare(sk, r))
+    {
+      EXPECT_LT(e.rmse, 1.5) << "seed " << seed << " " << e.name;
+      EXPECT_GE(e.r, 0.995) << "seed " << seed << " " << e.name;
+    }
+  }
+}
 
 /// The still start is found: the walking task stands still for its first 2 s.
 TEST(FunctionalCalibration, DetectsTheStillStart)

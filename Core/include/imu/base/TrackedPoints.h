@@ -32,10 +32,30 @@ inline const std::vector<std::string>& trackedPointNames(bool withHead = false)
 /// unchanged when it already follows the scheme or is unknown.
 /// Known aliases: the qmt full-body example's "hip" and "lower_back" (both on the
 /// pelvis; "hip" is kept as pelvis, "lower_back" as "lower_back"), "upper_back"
-/// (the trunk sensor, mapped to "sternum"), and short forms l_/r_ + thigh, shank.
+/// (the trunk sensor, mapped to "sternum"), short forms l_/r_ + thigh, shank, and
+/// OpenSense's IMU frame names (`<OpenSim body>_imu` of the Rajagopal model: pelvis_imu,
+/// torso_imu, femur_r_imu, tibia_r_imu, calcn_r_imu, humerus_r_imu, radius_r_imu, hand_r_imu,
+/// head_imu; `ulna_*` like `radius_*`).
 inline std::string canonicalTrackedPoint(const std::string& name)
 {
-  static const std::array<std::pair<const char*, const char*>, 18> aliases = { {
+  static const std::array<std::pair<const char*, const char*>, 35> aliases = { {
+    { "pelvis_imu", "pelvis" },
+    { "torso_imu", "sternum" },
+    { "head_imu", "head" },
+    { "femur_r_imu", "upper_leg_right" },
+    { "femur_l_imu", "upper_leg_left" },
+    { "tibia_r_imu", "lower_leg_right" },
+    { "tibia_l_imu", "lower_leg_left" },
+    { "calcn_r_imu", "foot_right" },
+    { "calcn_l_imu", "foot_left" },
+    { "humerus_r_imu", "upper_arm_right" },
+    { "humerus_l_imu", "upper_arm_left" },
+    { "radius_r_imu", "forearm_right" },
+    { "radius_l_imu", "forearm_left" },
+    { "ulna_r_imu", "forearm_right" },
+    { "ulna_l_imu", "forearm_left" },
+    { "hand_r_imu", "hand_right" },
+    { "hand_l_imu", "hand_left" },
     { "hip", "pelvis" },
     { "upper_back", "sternum" },
     { "trunk", "sternum" },
