@@ -45,7 +45,7 @@ imu_stage(body
   SOURCES src/body/BodyModel.cpp src/body/BodyRotation.cpp src/body/KneeAxis.cpp src/body/Skeleton.cpp
           src/body/SkeletonKneeAxis.cpp
           src/body/SkeletonFunctional.cpp
-          src/body/SkeletonStream.cpp
+          src/body/SkeletonStream.cpp src/body/BVH.cpp
   DEPENDS imu_fusion)
 imu_stage(optical
   SOURCES src/optical/GapFill.cpp src/optical/Comparison.cpp src/optical/MarkerAngles.cpp

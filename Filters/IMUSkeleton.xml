@@ -16,8 +16,8 @@
         Output 1 "JointAngles": time, joint_JNTANG (3 components, ISB: Wu et al. 2002, 2005, degrees) and
         joint_included_JNTANG (the thesis's eq. 3 angle between adjacent segment vectors, degrees) for shoulders,
         elbows, wrists, hips, knees, ankles and the trunk (and neck with the head). Output 2 "JointCentres":
-        time and landmark_POS (the figure's points over the trial, m; for IMU Optical Overlay; empty on a live
-        stream). A segment without a sensor
+        time, landmark_POS (the figure's points over the trial, m; for IMU Optical Overlay) and segment_ORNT
+        (each segment's orientation, segment to earth; for the BVH Writer); empty on a live stream). A segment without a sensor
         stops its chain with a warning naming it. On a live stream (a window of a session: field data
         LiveStream = 1, LiveSessionId, LiveFirstSample, LiveSessionSamples) the skeleton is incremental: it is
         calibrated once per session (N-pose mountings as soon as the window holds the ReferenceWindow, in session

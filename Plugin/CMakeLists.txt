@@ -7,7 +7,7 @@ set(imu_sm_xmls_Common IMUBodyMeasures.xml # shared properties (base proxies)
   IMUPointsFromTable.xml)
 set(imu_sm_xmls_Readers MotionBIDSReader.xml MotionBIDSWriter.xml XBusCaptureReader.xml C3DReader.xml
   TRCReader.xml XsensMTReader.xml APDMReader.xml
-  OpenSimWriter.xml)
+  OpenSimWriter.xml BVHWriter.xml)
 set(imu_sm_xmls_Filters IMUButterworthFilter.xml IMUCalibration.xml IMUOrientationFusion.xml
   IMUSkeleton.xml IMUGapFill.xml IMUOpticalComparison.xml IMUMarkerAngles.xml
   IMUOpticalOverlay.xml)

@@ -8,7 +8,8 @@ set(classes
   vtkXsensMTReader
   vtkAPDMReader
   vtkMotionBIDSWriter
-  vtkOpenSimWriter)
+  vtkOpenSimWriter
+  vtkBVHWriter)
 vtk_module_add_module(IMU::Readers
   CLASSES ${classes})
 vtk_module_link(IMU::Readers PRIVATE imu_core)

@@ -5,7 +5,8 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 # ParaView 5.11 and what its CMake config needs (see the README), Eigen, libusb,
-# umockdev, a display for offscreen rendering, and the Python the tests use.
+# umockdev, a display for offscreen rendering, the Python the tests use, and Blender
+# (the real client of the BVH test).
 packages=(
   cmake ninja-build g++ pkg-config
   paraview paraview-dev python3-paraview
@@ -20,6 +21,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   clang libclang-rt-14-dev ccache
   xvfb xauth python3-numpy python3-scipy python3-h5py python3-matplotlib python3-pil
+  blender
 )
 missing=()
 for p in "${packages[@]}"; do

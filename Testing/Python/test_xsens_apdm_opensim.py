@@ -247,7 +247,8 @@ if chk.check(len(blocks) == 1, "README has the Xsens example"):
         os.chdir(tmp)
         try:
             exec(compile(blocks[0], "README.md Xsens example", "exec"), {})
-            for name, first in (("orientations.sto", "DataRate=100.000000"), ("angles.mot", "Coordinates")):
+            for name, first in (("orientations.sto", "DataRate=100.000000"), ("angles.mot", "Coordinates"),
+                                ("motion.bvh", "HIERARCHY")):
                 with open(os.path.join(tmp, name), encoding="utf-8") as fh:
                     chk.check(fh.readline().strip() == first, "the README example wrote " + name)
         finally:

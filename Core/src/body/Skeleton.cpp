@@ -913,6 +913,17 @@ SignalTable Skeleton::jointCentres() const
     out[l] = &t.addSignal(body::landmarkName(static_cast<body::Landmark>(l)), "POS", "m",
       { "x", "y", "z" }, std::numeric_limits<double>::quiet_NaN());
   }
+  // The segments' orientations (segment to earth), for a writer that needs the
+  // figure's rotations as well as its points (BVH).
+  std::array<Signal*, SegmentCount> ornt{};
+  for (int s = 0; s < SegmentCount; ++s)
+  {
+    if (Have[s])
+    {
+      ornt[s] = &t.addSignal(segmentName(static_cast<Segment>(s)), "ORNT", "n/a",
+        { "w", "x", "y", "z" }, std::numeric_limits<double>::quiet_NaN());
+    }
+  }
   for (std::size_t i = 0; i < Time.size(); ++i)
   {
     const Figure f = figureAtRow(i);
@@ -924,6 +935,21 @@ SignalTable Skeleton::jointCentres() const
         {
           out[l]->at(i, c) = f.landmark[l][c];
         }
+      }
+    }
+    for (int s = 0; s < SegmentCount; ++s)
+    {
+      if (ornt[s] && f.segmentValid[s])
+      {
+        Eigen::Quaterniond q(f.R[s]);
+        if (q.w() < 0)
+        {
+          q.coeffs() = -q.coeffs();
+        }
+        ornt[s]->at(i, 0) = q.w();
+        ornt[s]->at(i, 1) = q.x();
+        ornt[s]->at(i, 2) = q.y();
+        ornt[s]->at(i, 3) = q.z();
       }
     }
   }

@@ -430,7 +430,9 @@ public:
   /// (1 comp., deg) for every row; NaN where a segment is missing.
   SignalTable jointAngles() const;
   /// time and `<landmark>_POS` (3 comp., m, earth frame) for every row: the stick figure's
-  /// joint centres over the trial (NaN where the chain does not reach).
+  /// joint centres over the trial (NaN where the chain does not reach); and
+  /// `<segment>_ORNT` (w, x, y, z, segment to earth; segment names as segmentName) of
+  /// every segment with a sensor (NaN where invalid).
   SignalTable jointCentres() const;
 
 private:
