@@ -25,7 +25,7 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${IMU_FUZZ_BUILD_DIR:-$here/build-fuzz}"
 shared="${IMU_SHARED_DATA_DIR:-$here/../shared/data}"
-targets=(bids bids_sidecar json_text calibration subject mapping xbus xbuscap trigno c3d)
+targets=(bids bids_sidecar json_text calibration subject mapping xbus xbuscap trigno c3d sensorfiles)
 
 # -max_len per target: room for deep nesting, wide tables, long streams.
 max_len() {

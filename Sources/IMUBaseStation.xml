@@ -92,9 +92,13 @@
         <IntRangeDomain name="range" min="1" max="65535"/>
         <Documentation>Delsys Trigno: TCP command port of the Trigno Control Utility (SDK default 50040).</Documentation>
       </IntVectorProperty>
-      <IntVectorProperty name="TrignoDataPort" command="SetTrignoDataPort" number_of_elements="1" default_values="50042">
-        <IntRangeDomain name="range" min="1" max="65535"/>
-        <Documentation>Delsys Trigno: TCP port of the auxiliary (accelerometer) data stream (SDK default 50042).</Documentation>
+      <IntVectorProperty name="TrignoIMU" command="SetTrignoIMU" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>Delsys Trigno: read the IM auxiliary port of Trigno IM and Avanti sensors (acceleration, rate of turn and magnetic field per sensor, 9 values each; SDK port 50044), so the session has GYRO and MAGN and reaches orientation fusion and the skeleton. Off: the legacy accelerometer-only port (50042; GYRO and MAGN stay empty).</Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="TrignoDataPort" command="SetTrignoDataPort" number_of_elements="1" default_values="0">
+        <IntRangeDomain name="range" min="0" max="65535"/>
+        <Documentation>Delsys Trigno: TCP port of the auxiliary data stream; 0 (default): the SDK's port, 50044 with TrignoIMU, else 50042.</Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="UsbOrientation" command="SetUsbOrientation" number_of_elements="1" default_values="0">
         <BooleanDomain name="bool"/>
@@ -148,6 +152,7 @@
       <PropertyGroup label="Hardware">
         <Property name="TrignoHost"/>
         <Property name="TrignoCommandPort"/>
+        <Property name="TrignoIMU"/>
         <Property name="TrignoDataPort"/>
         <Property name="UsbOrientation"/>
       </PropertyGroup>

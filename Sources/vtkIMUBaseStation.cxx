@@ -99,7 +99,9 @@ void vtkIMUBaseStation::StartSession()
       imu::live::TrignoOptions o;
       o.host = this->TrignoHost;
       o.commandPort = this->TrignoCommandPort;
-      o.auxPort = this->TrignoDataPort;
+      o.layout = this->TrignoIMU ? imu::live::TrignoAuxLayout::IMU
+                                 : imu::live::TrignoAuxLayout::Accelerometer;
+      o.auxPort = this->TrignoDataPort; // 0: the layout's SDK default
       driver = std::make_unique<imu::live::TrignoDriver>(o);
       break;
     }
@@ -282,6 +284,7 @@ void vtkIMUBaseStation::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "TrignoHost: " << this->TrignoHost << "\n";
   os << indent << "TrignoCommandPort: " << this->TrignoCommandPort << "\n";
   os << indent << "TrignoDataPort: " << this->TrignoDataPort << "\n";
+  os << indent << "TrignoIMU: " << this->TrignoIMU << "\n";
   os << indent << "UsbOrientation: " << this->UsbOrientation << "\n";
   os << indent << "RecordingDirectory: " << this->RecordingDirectory << "\n";
   os << indent << "Subject: " << this->Subject << "\n";

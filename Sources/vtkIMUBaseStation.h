@@ -149,14 +149,23 @@ public:
 
   ///@{
   /// Delsys Trigno: host of the Trigno Control Utility (default 127.0.0.1),
-  /// its command port (default 50040) and auxiliary (accelerometer) data
-  /// port (default 50042).
+  /// its command port (default 50040) and auxiliary data port (0, the default:
+  /// the SDK's port of the layout, 50044 for TrignoIMU, else 50042).
   vtkSetStdStringFromCharMacro(TrignoHost);
   vtkGetCharFromStdStringMacro(TrignoHost);
   vtkSetClampMacro(TrignoCommandPort, int, 1, 65535);
   vtkGetMacro(TrignoCommandPort, int);
-  vtkSetClampMacro(TrignoDataPort, int, 1, 65535);
+  vtkSetClampMacro(TrignoDataPort, int, 0, 65535);
   vtkGetMacro(TrignoDataPort, int);
+  ///@}
+
+  ///@{
+  /// Delsys Trigno: read the IM auxiliary port of Trigno IM and Avanti sensors
+  /// (accelerometer, gyroscope, magnetometer; default on) instead of the legacy
+  /// accelerometer-only port.
+  vtkSetMacro(TrignoIMU, bool);
+  vtkGetMacro(TrignoIMU, bool);
+  vtkBooleanMacro(TrignoIMU, bool);
   ///@}
 
   ///@{
@@ -238,7 +247,8 @@ private:
   bool ReplayLoop = false;
   std::string TrignoHost = "127.0.0.1";
   int TrignoCommandPort = 50040;
-  int TrignoDataPort = 50042;
+  int TrignoDataPort = 0;
+  bool TrignoIMU = true;
   bool UsbOrientation = false;
   std::string RecordingDirectory;
   std::string Subject = "01";

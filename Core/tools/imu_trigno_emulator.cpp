@@ -72,6 +72,13 @@ const char* const Usage =
   "  --big-endian          start with big-endian data (a client's ENDIAN command changes it)\n"
   "  --legacy              an older server: INVALID COMMAND to FRAME INTERVAL?, MAX SAMPLES AUX?,\n"
   "                        BACKWARDS COMPATIBILITY and UPSAMPLE\n"
+  "  --imu                 Trigno IM / Avanti sensors: the aux port carries the IM frames, 9 "
+  "floats\n"
+  "                        per sensor (acc g, gyro deg/s, mag uT; the driver's IMU layout, SDK\n"
+  "                        port 50044; with --port the aux port is still N+2)\n"
+  "  --subject             with --imu: stream the virtual subject (task A, 10 repetitions,\n"
+  "                        slot n on the n-th of the thesis's tracked points) instead of the\n"
+  "                        test generator, so the live path reaches the skeleton\n"
   "  --duration S          stop after S seconds (default 0: until a signal or stdin closes)\n"
   "  --watch-stdin         stop when standard input reaches end of file (a parent that dies\n"
   "                        takes the emulator with it)\n"
@@ -291,6 +298,7 @@ struct Relay
 int main(int argc, char** argv)
 {
   imu::live::TrignoEmulator::Config cfg;
+  bool subject = false;
   double duration = 0.0;
   bool watchStdin = false;
   long port = 0;
@@ -358,6 +366,14 @@ int main(int argc, char** argv)
     else if (arg == "--legacy")
     {
       cfg.legacy = true;
+    }
+    else if (arg == "--imu")
+    {
+      cfg.layout = imu::live::TrignoAuxLayout::IMU;
+    }
+    else if (arg == "--subject")
+    {
+      subject = true;
     }
     else if (arg == "--duration")
     {
@@ -431,6 +447,14 @@ int main(int argc, char** argv)
 
   try
   {
+    if (subject)
+    {
+      if (cfg.layout != imu::live::TrignoAuxLayout::IMU)
+      {
+        badOption("--subject needs --imu (the legacy port carries no gyroscope or magnetometer)");
+      }
+      cfg.imuGenerator = imu::live::TrignoEmulator::virtualSubject(cfg.rate);
+    }
     imu::live::TrignoEmulator emulator(cfg);
     if (drop)
     {

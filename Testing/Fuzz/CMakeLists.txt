@@ -61,7 +61,8 @@ else ()
 endif ()
 
 get_filename_component(_imu_source_root "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
-set(imu_fuzz_targets bids bids_sidecar json_text calibration subject mapping xbus xbuscap trigno c3d)
+set(imu_fuzz_targets bids bids_sidecar json_text calibration subject mapping xbus xbuscap trigno c3d
+  sensorfiles)
 
 add_library(imu_fuzz_support STATIC
   FuzzSupport.cpp JsonMutator.cpp TextMutators.cpp XBusMutator.cpp BidsHarness.cpp)

@@ -182,9 +182,14 @@ void handshake(const std::vector<int>& wanted, const Replies& replies, const std
   }
 }
 
-void frames(const std::vector<int>& slots, double rate, const std::string& aux, int mode, Rng& rng)
+void frames(const std::vector<int>& slots, double rate, const std::string& aux, int mode,
+  lv::TrignoAuxLayout layout, Rng& rng)
 {
-  lv::TrignoAuxDecoder decoder(slots, rate);
+  lv::TrignoAuxDecoder decoder(slots, rate, layout);
+  const std::size_t frameBytes = lv::trignoAuxFrameBytes(layout);
+  const std::size_t sensorBytes =
+    4u * static_cast<std::size_t>(lv::trignoAuxFloatsPerSensor(layout));
+  const bool imu = layout == lv::TrignoAuxLayout::IMU;
   const auto* bytes = reinterpret_cast<const std::uint8_t*>(aux.data());
   std::size_t pos = 0;
   double now = 1000.0;
@@ -200,18 +205,18 @@ void frames(const std::vector<int>& slots, double rate, const std::string& aux, 
     std::size_t n = aux.size() - pos;
     if (mode == 1)
     {
-      n = 1 + rng.below(lv::TrignoAuxFrameBytes * 2);
+      n = 1 + rng.below(frameBytes * 2);
     }
     else if (mode == 2)
     {
-      n = rng.oneIn(2) ? lv::TrignoAuxFrameBytes : 1 + rng.below(64);
+      n = rng.oneIn(2) ? frameBytes : 1 + rng.below(64);
     }
     n = std::min(n, aux.size() - pos);
     std::vector<std::string> complete;
     for (std::size_t i = 0; i < n; ++i)
     {
       frame += static_cast<char>(bytes[pos + i]);
-      if (frame.size() == lv::TrignoAuxFrameBytes)
+      if (frame.size() == frameBytes)
       {
         complete.push_back(frame);
         frame.clear();
@@ -259,14 +264,22 @@ void frames(const std::vector<int>& slots, double rate, const std::string& aux, 
       for (std::size_t d = 0; d < slots.size(); ++d)
       {
         const auto* v = reinterpret_cast<const std::uint8_t*>(f.data()) +
-          12 * static_cast<std::size_t>(slots[d] - 1);
+          sensorBytes * static_cast<std::size_t>(slots[d] - 1);
         bool plausible = true;
-        double expected[3];
+        double expected[3], rate3[3] = { 0, 0, 0 }, field[3] = { 0, 0, 0 };
         for (int j = 0; j < 3; ++j)
         {
           const double g = floatLE(v + 4 * j);
           plausible = plausible && std::isfinite(g) && std::fabs(g) <= lv::TrignoMaxAccG;
           expected[j] = g * lv::TrignoStandardGravity;
+          if (imu)
+          {
+            const double w = floatLE(v + 12 + 4 * j), m = floatLE(v + 24 + 4 * j);
+            plausible = plausible && std::isfinite(w) && std::fabs(w) <= lv::TrignoMaxGyroDps &&
+              std::isfinite(m) && std::fabs(m) <= lv::TrignoMaxMagUT;
+            rate3[j] = w * (imu::kPi / 180.0);
+            field[j] = m;
+          }
         }
         if (!plausible)
         {
@@ -285,6 +298,16 @@ void frames(const std::vector<int>& slots, double rate, const std::string& aux, 
           IMU_FUZZ_CHECK(
             std::memcmp(&s.acc[static_cast<std::size_t>(j)], &expected[j], sizeof(double)) == 0,
             "acceleration differs from the frame's float32 x 9.80665");
+        }
+        IMU_FUZZ_CHECK(s.hasGyr == imu && s.hasMag == imu, "gyro/mag flags differ from the layout");
+        for (int j = 0; j < 3 && imu; ++j)
+        {
+          IMU_FUZZ_CHECK(
+            std::memcmp(&s.gyr[static_cast<std::size_t>(j)], &rate3[j], sizeof(double)) == 0,
+            "rate of turn differs from the frame's float32 deg/s in rad/s");
+          IMU_FUZZ_CHECK(
+            std::memcmp(&s.mag[static_cast<std::size_t>(j)], &field[j], sizeof(double)) == 0,
+            "field differs from the frame's float32 uT");
         }
         IMU_FUZZ_CHECK(s.hostTime == now, "sample time differs from the arrival");
       }
@@ -471,6 +494,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     setup.slots = wanted.empty() ? std::vector<int>{ 1, 2, 16 } : wanted;
     setup.rate = 148.148148148148;
   }
-  frames(setup.slots, setup.rate, p[2], mode, rng);
+  // The IM layout (9 floats per sensor) on every other input.
+  frames(setup.slots, setup.rate, p[2], mode,
+    (option & 8) ? lv::TrignoAuxLayout::IMU : lv::TrignoAuxLayout::Accelerometer, rng);
   return 0;
 }

@@ -8,7 +8,7 @@
 //   imu_fuzz_seeds TARGET OUTDIR SOURCE_ROOT [SHARED_DATA_DIR]
 //
 // TARGET is a target name (bids, bids_sidecar, json_text, calibration, subject, mapping,
-// xbus, xbuscap, trigno, c3d) or "all" (OUTDIR/<target>/ each). Seeds are small
+// xbus, xbuscap, trigno, c3d, sensorfiles) or "all" (OUTDIR/<target>/ each). Seeds are small
 // (cut to a few rows or samples) so that the fuzzer starts fast; a source
 // that is missing (e.g. no shared data) is skipped with a note. Prints how
 // many seeds each target got; exits non-zero when a target got none.
@@ -862,6 +862,31 @@ bool build(
       }
     }
   }
+  else if (target == "sensorfiles")
+  {
+    // The readers of other systems' files: the first rows of each bundled Xsens and APDM
+    // export (the kind byte first), and the OpenSense mapping, alone and with its trial.
+    const fs::path xs = source / "Data" / "xsens-mtmanager" / "sourcedata";
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(xs, ec))
+    {
+      const std::string name = e.path().filename().string();
+      if (e.path().extension() == ".txt")
+      {
+        s.add("xsens-" + name, "X" + readFile(e.path(), 3000));
+      }
+    }
+    const std::string mapping = readFile(xs / "myIMUMappings.xml");
+    s.add("mapping-opensense", "M" + mapping);
+    s.add("xsens-with-mapping",
+      joinParts({ "X" + readFile(xs / "MT_012005D6_009-001_00B42279.txt", 3000), mapping }));
+    s.add("mapping-text", "M# lab\n00B42279=pelvis\n_00B42268 = torso_imu\n");
+    const fs::path ap = source / "Data" / "apdm" / "sourcedata";
+    s.add("apdm-labelled", "A" + readFile(ap / "imuData01.csv", 6000));
+    s.add("apdm-format7", "A" + readFile(ap / "apdm_format7.csv"));
+    s.add("apdm-with-mapping",
+      joinParts({ "A" + readFile(ap / "apdm_format7.csv"), "5718=pelvis\nChest=sternum\n" }));
+  }
   else
   {
     std::fprintf(stderr, "imu_fuzz_seeds: unknown target %s\n", target.c_str());
@@ -894,7 +919,7 @@ int main(int argc, char** argv)
   if (target == "all")
   {
     for (const char* t : { "bids", "bids_sidecar", "json_text", "calibration", "subject", "mapping",
-           "xbus", "xbuscap", "trigno", "c3d" })
+           "xbus", "xbuscap", "trigno", "c3d", "sensorfiles" })
     {
       ok = build(t, out / t, source, shared) && ok;
     }

@@ -159,7 +159,7 @@ try:
     points = {1: "pelvis", 3: "forearm_left", 5: "shoulder_left"}
     proc, cmd_port, aux_port, emg_port = start_emulator("--paired", "1,3,5", "--rate", "%g" % RATE)
     check.check(len({cmd_port, aux_port, emg_port}) == 3, "three distinct ports")
-    src = IMUBaseStation(Driver=2, TrignoHost="127.0.0.1", TrignoCommandPort=cmd_port,  # noqa: F821
+    src = IMUBaseStation(Driver=2, TrignoIMU=0, TrignoHost="127.0.0.1", TrignoCommandPort=cmd_port,  # noqa: F821
                          TrignoDataPort=aux_port, Mapping="trigno3=forearm_left", WindowLength=1.0,
                          MaxLag=1.0, Streaming=1)
     obj = src.GetClientSideObject()
@@ -235,7 +235,7 @@ try:
     drop_after = 60
     proc, cmd_port, aux_port, _ = start_emulator("--paired", "2,4", "--rate", "%g" % RATE,
                                                  "--drop-after", str(drop_after))
-    src2 = IMUBaseStation(Driver=2, TrignoCommandPort=cmd_port, TrignoDataPort=aux_port,  # noqa: F821
+    src2 = IMUBaseStation(Driver=2, TrignoIMU=0, TrignoCommandPort=cmd_port, TrignoDataPort=aux_port,  # noqa: F821
                           WindowLength=10.0, MaxLag=0.25, Streaming=1)
     obj2 = src2.GetClientSideObject()
     msgs2 = Messages(obj2)
@@ -320,7 +320,7 @@ try:
     if proc is not None:
         check.check((cmd_port, aux_port, emg_port) == (base, base + 2, base + 1),
                     "fixed ports: command N, EMG N+1, aux N+2 (%d %d %d)" % (cmd_port, aux_port, emg_port))
-        src3 = IMUBaseStation(Driver=2, TrignoCommandPort=cmd_port, TrignoDataPort=aux_port,  # noqa: F821
+        src3 = IMUBaseStation(Driver=2, TrignoIMU=0, TrignoCommandPort=cmd_port, TrignoDataPort=aux_port,  # noqa: F821
                               WindowLength=10.0, Streaming=1)
         obj3 = src3.GetClientSideObject()
         msgs3 = Messages(obj3)
@@ -362,7 +362,7 @@ try:
     probe.bind(("127.0.0.1", 0))
     free_port = probe.getsockname()[1]
     probe.close()  # nothing listens there now
-    bad = IMUBaseStation(Driver=2, TrignoCommandPort=free_port, TrignoDataPort=free_port)  # noqa: F821
+    bad = IMUBaseStation(Driver=2, TrignoIMU=0, TrignoCommandPort=free_port, TrignoDataPort=free_port)  # noqa: F821
     bad_obj = bad.GetClientSideObject()
     bad_msgs = Messages(bad_obj)
     bad.UpdatePipeline()

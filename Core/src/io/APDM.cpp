@@ -589,6 +589,10 @@ Trial read(const std::string& path, const ReadOptions& options)
       Eigen::Quaterniond q(o.at(r, 0), o.at(r, 1), o.at(r, 2), o.at(r, 3));
       if (!q.coeffs().allFinite())
       {
+        for (int c = 0; c < 4; ++c)
+        {
+          o.at(r, c) = kNaN; // a quaternion with a missing component is missing
+        }
         continue;
       }
       if (std::abs(q.norm() - 1.0) > 0.01)

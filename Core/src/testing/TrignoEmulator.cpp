@@ -3,9 +3,14 @@
 // protocol definitions as the driver.
 #include "TrignoEmulator.h"
 
+#include "imu/base/Constants.h"
+#include "imu/base/TrackedPoints.h"
+#include "imu/sim/VirtualSubject.h"
+
 #include "imu/live/Socket.h"
 
 #include <algorithm>
+#include <memory>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -70,6 +75,54 @@ bool flushSome(EmuClient& c)
 }
 } // namespace
 
+std::array<float, 9> TrignoEmulator::defaultImuValue(std::uint64_t frame, int sensor)
+{
+  const auto a = defaultValue(frame, sensor);
+  return { { a[0], a[1], a[2], static_cast<float>(sensor) / 4.0f,
+    -static_cast<float>(frame % 64) / 8.0f, 1.0f, 20.0f, static_cast<float>(sensor), -40.0f } };
+}
+
+TrignoEmulator::ImuGenerator TrignoEmulator::virtualSubject(double rate, int repetitions)
+{
+  sim::Options so;
+  so.task = sim::Task::ShoulderAbduction;
+  so.repetitions = repetitions;
+  so.samplingRate = rate;
+  so.seed = 2017;
+  auto r = std::make_shared<const sim::Result>(sim::simulate(so));
+  const auto& points = trackedPointNames();
+  struct Slot
+  {
+    const Signal* acc = nullptr;
+    const Signal* gyr = nullptr;
+    const Signal* mag = nullptr;
+  };
+  auto slots = std::make_shared<std::array<Slot, TrignoSlots>>();
+  for (int n = 0; n < TrignoSlots && n < static_cast<int>(points.size()); ++n)
+  {
+    (*slots)[static_cast<std::size_t>(n)] = { r->imu.find(points[n] + "_ACCEL"),
+      r->imu.find(points[n] + "_GYRO"), r->imu.find(points[n] + "_MAGN") };
+  }
+  return [r, slots](std::uint64_t frame, int sensor) -> std::array<float, 9>
+  {
+    std::array<float, 9> v{};
+    const Slot& s = (*slots)[static_cast<std::size_t>(sensor - 1)];
+    const std::size_t rows = r->imu.rows();
+    if (!s.acc || !s.gyr || !s.mag || rows == 0)
+    {
+      return v;
+    }
+    const std::size_t k = static_cast<std::size_t>(frame % rows);
+    for (int c = 0; c < 3; ++c)
+    {
+      v[static_cast<std::size_t>(c)] = static_cast<float>(s.acc->at(k, c) / TrignoStandardGravity);
+      v[static_cast<std::size_t>(3 + c)] = static_cast<float>(s.gyr->at(k, c) * 180.0 / kPi);
+      v[static_cast<std::size_t>(6 + c)] = static_cast<float>(s.mag->at(k, c));
+    }
+    return v;
+  };
+}
+
 std::array<float, 3> TrignoEmulator::defaultValue(std::uint64_t frame, int sensor)
 {
   return { { static_cast<float>(frame % 4096) / 64.0f, static_cast<float>(sensor) / 16.0f,
@@ -87,6 +140,10 @@ TrignoEmulator::TrignoEmulator(Config config)
   if (!this->Cfg.generator)
   {
     this->Cfg.generator = &TrignoEmulator::defaultValue;
+  }
+  if (!this->Cfg.imuGenerator)
+  {
+    this->Cfg.imuGenerator = &TrignoEmulator::defaultImuValue;
   }
   if (!(this->Cfg.rate > 0.0 && this->Cfg.rate <= 100000.0))
   {
@@ -137,6 +194,7 @@ TrignoOptions TrignoEmulator::options() const
   o.host = "127.0.0.1";
   o.commandPort = this->CommandPort;
   o.auxPort = this->AuxPort;
+  o.layout = this->Cfg.layout;
   return o;
 }
 
@@ -157,7 +215,7 @@ void TrignoEmulator::shortFrameAfter(std::uint64_t n, std::size_t bytes)
 {
   std::lock_guard<std::mutex> lock(this->Mutex);
   this->ShortAfter = n;
-  this->ShortBytes = std::min(bytes, TrignoAuxFrameBytes - 1);
+  this->ShortBytes = std::min(bytes, trignoAuxFrameBytes(this->Cfg.layout) - 1);
 }
 
 void TrignoEmulator::garbageReplyTo(const std::string& prefix)
@@ -318,11 +376,25 @@ void TrignoEmulator::serve()
   auto frameBytes = [&](std::uint64_t k)
   {
     std::string f;
-    f.reserve(TrignoAuxFrameBytes);
+    f.reserve(trignoAuxFrameBytes(this->Cfg.layout));
     for (int s = 1; s <= TrignoSlots; ++s)
     {
+      const bool paired = this->Cfg.paired.count(s) != 0;
+      if (this->Cfg.layout == TrignoAuxLayout::IMU)
+      {
+        std::array<float, 9> v{};
+        if (paired)
+        {
+          v = this->Cfg.imuGenerator(k, s);
+        }
+        for (float x : v)
+        {
+          appendTrignoFloat(x, bigEndian, f);
+        }
+        continue;
+      }
       std::array<float, 3> v{ { 0.0f, 0.0f, 0.0f } };
-      if (this->Cfg.paired.count(s))
+      if (paired)
       {
         v = this->Cfg.generator(k, s);
       }

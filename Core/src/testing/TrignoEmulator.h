@@ -52,6 +52,8 @@ class TrignoEmulator
 public:
   /// Value of a slot's accelerometer (g) in frame k; sensor is 1..16.
   using Generator = std::function<std::array<float, 3>(std::uint64_t frame, int sensor)>;
+  /// The IM layout's 9 values of a slot in frame k: acc (g), gyro (deg/s), mag (uT).
+  using ImuGenerator = std::function<std::array<float, 9>(std::uint64_t frame, int sensor)>;
 
   struct Config
   {
@@ -64,6 +66,13 @@ public:
     bool legacy = false;
     /// Default: x = (k mod 4096) / 64, y = sensor / 16, z = -1 (all exact in float).
     Generator generator;
+    /// What the aux port streams: the legacy accelerometer frames (3 floats per sensor,
+    /// from `generator`) or the IM frames of Trigno IM / Avanti sensors (9 floats per
+    /// sensor, from `imuGenerator`).
+    TrignoAuxLayout layout = TrignoAuxLayout::Accelerometer;
+    /// Default (defaultImuValue): acc as `generator`'s default, gyro = (sensor / 4,
+    /// -(k mod 64) / 8, 1) deg/s, mag = (20, sensor, -40) uT (all exact in float).
+    ImuGenerator imuGenerator;
   };
 
   TrignoEmulator();
@@ -74,6 +83,13 @@ public:
 
   /// The default generator (see Config::generator).
   static std::array<float, 3> defaultValue(std::uint64_t frame, int sensor);
+  /// The default IM generator (see Config::imuGenerator).
+  static std::array<float, 9> defaultImuValue(std::uint64_t frame, int sensor);
+  /// The virtual subject (imu::sim, the thesis's task A with `repetitions`, sensor errors
+  /// of its defaults, seed 2017) at `rate`: slot n carries the n-th of the thesis's
+  /// tracked points (the driver's default mapping), frame k sample k of the trial, which
+  /// repeats from its start after its end.
+  static ImuGenerator virtualSubject(double rate, int repetitions = 10);
 
   int commandPort() const { return this->CommandPort; }
   int auxPort() const { return this->AuxPort; }

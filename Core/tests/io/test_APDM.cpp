@@ -175,6 +175,19 @@ TEST(APDM, GapsUnitsAndBadInput)
   EXPECT_NEAR(g->at(0, 0), M_PI / 2, 1e-15);
   ASSERT_EQ(t.unknownColumns.size(), 1u);
   EXPECT_EQ(t.unknownColumns[0], "A/Odd/X");
+  // a quaternion with a component missing is missing as a whole (found by fuzz_sensorfiles)
+  const std::string partial = s.write("q.csv",
+    "Sample "
+    "Rate:,100,Hz\nTime,A/Orientation/Scalar,A/Orientation/X,A/Orientation/Y,A/Orientation/Z\n"
+    "s,,,,\n0,1,,0,0\n0.01,1,0,0,0\n");
+  const auto pq = apdm::read(partial);
+  const Signal* o = pq.table.find("a_ORNT");
+  ASSERT_TRUE(o);
+  for (int c = 0; c < 4; ++c)
+  {
+    EXPECT_TRUE(std::isnan(o->at(0, c))) << c;
+  }
+  EXPECT_NEAR(o->at(1, 0), std::sqrt(0.5), 1e-15) << "identity in NWU is a quarter turn in ENU";
   struct Case
   {
     std::string body, where, what;

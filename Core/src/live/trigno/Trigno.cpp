@@ -61,6 +61,10 @@ struct TrignoDriver::Connection
 TrignoDriver::TrignoDriver(TrignoOptions options)
   : Options(std::move(options))
 {
+  if (this->Options.auxPort == 0)
+  {
+    this->Options.auxPort = trignoDefaultAuxPort(this->Options.layout);
+  }
 }
 
 TrignoDriver::~TrignoDriver()
@@ -348,7 +352,7 @@ void TrignoDriver::start(Sink& sink)
   {
     this->handshake(*this->Conn, true);
     std::lock_guard<std::mutex> lock(this->Mutex);
-    this->Aux.reset(new TrignoAuxDecoder(this->Slots, this->Rate));
+    this->Aux.reset(new TrignoAuxDecoder(this->Slots, this->Rate, this->Options.layout));
   }
   catch (...)
   {
@@ -510,7 +514,8 @@ bool TrignoDriver::streamUntilLost(Connection& c)
       ++this->PacketErrors;
       this->emit(Event::Kind::PacketError,
         "Delsys Trigno at " + where + ": truncated frame (" + std::to_string(partial) + " of " +
-          std::to_string(TrignoAuxFrameBytes) + " bytes) at the end of the connection");
+          std::to_string(trignoAuxFrameBytes(aux.layout())) +
+          " bytes) at the end of the connection");
       reportedErrors = this->PacketErrors.load();
     }
     reportErrors(now, true);

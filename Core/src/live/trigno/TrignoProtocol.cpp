@@ -29,7 +29,6 @@ namespace
 
 const char* const Terminator = TrignoTerminator;
 constexpr std::size_t MaxReplyBytes = TrignoMaxReplyBytes;
-constexpr std::size_t AuxFrameBytes = TrignoAuxFrameBytes;
 constexpr std::size_t EmgFrameBytes = TrignoEmgFrameBytes;
 
 /// The reply as it can be shown to a user: printable ASCII, others as \xNN,
@@ -343,9 +342,11 @@ std::vector<DeviceInfo> trignoDevices(const TrignoSetup& setup, const std::strin
   return devices;
 }
 
-TrignoAuxDecoder::TrignoAuxDecoder(std::vector<int> slots, double rate)
+TrignoAuxDecoder::TrignoAuxDecoder(std::vector<int> slots, double rate, TrignoAuxLayout layout)
   : Slots(std::move(slots))
   , Rate(rate)
+  , Layout(layout)
+  , FrameBytes(trignoAuxFrameBytes(layout))
 {
   for (int n : this->Slots)
   {
@@ -359,7 +360,7 @@ TrignoAuxDecoder::TrignoAuxDecoder(std::vector<int> slots, double rate)
   {
     throw std::invalid_argument("TrignoAuxDecoder: the rate must be positive and finite");
   }
-  this->Pending.reserve(AuxFrameBytes);
+  this->Pending.reserve(this->FrameBytes);
 }
 
 TrignoAuxDecoder::Counts TrignoAuxDecoder::feed(const std::uint8_t* data, std::size_t n, double now,
@@ -371,12 +372,12 @@ TrignoAuxDecoder::Counts TrignoAuxDecoder::feed(const std::uint8_t* data, std::s
   {
     // Complete the pending frame, or decode whole frames in place.
     const std::uint8_t* frame = nullptr;
-    if (!this->Pending.empty() || n - pos < AuxFrameBytes)
+    if (!this->Pending.empty() || n - pos < this->FrameBytes)
     {
-      const std::size_t take = std::min(AuxFrameBytes - this->Pending.size(), n - pos);
+      const std::size_t take = std::min(this->FrameBytes - this->Pending.size(), n - pos);
       this->Pending.insert(this->Pending.end(), data + pos, data + pos + take);
       pos += take;
-      if (this->Pending.size() < AuxFrameBytes)
+      if (this->Pending.size() < this->FrameBytes)
       {
         break;
       }
@@ -385,7 +386,7 @@ TrignoAuxDecoder::Counts TrignoAuxDecoder::feed(const std::uint8_t* data, std::s
     else
     {
       frame = data + pos;
-      pos += AuxFrameBytes;
+      pos += this->FrameBytes;
     }
     if (this->Rejoined)
     {
@@ -405,12 +406,15 @@ TrignoAuxDecoder::Counts TrignoAuxDecoder::feed(const std::uint8_t* data, std::s
     this->LastFrameHostTime = now;
     ++counts.frames;
     // Copy the frame first: onSample may throw, and Pending is reused.
-    std::array<std::uint8_t, AuxFrameBytes> bytes;
-    std::memcpy(bytes.data(), frame, AuxFrameBytes);
+    std::array<std::uint8_t, trignoAuxFrameBytes(TrignoAuxLayout::IMU)> bytes;
+    std::memcpy(bytes.data(), frame, this->FrameBytes);
     this->Pending.clear();
     for (std::size_t d = 0; d < this->Slots.size(); ++d)
     {
-      const std::uint8_t* v = bytes.data() + 12 * static_cast<std::size_t>(this->Slots[d] - 1);
+      const std::size_t perSensor =
+        4u * static_cast<std::size_t>(trignoAuxFloatsPerSensor(this->Layout));
+      const std::uint8_t* v =
+        bytes.data() + perSensor * static_cast<std::size_t>(this->Slots[d] - 1);
       Sample s;
       s.device = static_cast<int>(d);
       s.hostTime = now;
@@ -424,6 +428,19 @@ TrignoAuxDecoder::Counts TrignoAuxDecoder::feed(const std::uint8_t* data, std::s
         const double g = decodeFloatImpl(v + 4 * j, false);
         ok = ok && std::isfinite(g) && std::fabs(g) <= TrignoMaxAccG;
         s.acc[static_cast<std::size_t>(j)] = g * TrignoStandardGravity;
+      }
+      if (this->Layout == TrignoAuxLayout::IMU)
+      {
+        s.hasGyr = s.hasMag = true;
+        for (int j = 0; j < 3; ++j)
+        {
+          const double w = decodeFloatImpl(v + 12 + 4 * j, false);
+          const double m = decodeFloatImpl(v + 24 + 4 * j, false);
+          ok = ok && std::isfinite(w) && std::fabs(w) <= TrignoMaxGyroDps && std::isfinite(m) &&
+            std::fabs(m) <= TrignoMaxMagUT;
+          s.gyr[static_cast<std::size_t>(j)] = w * (kPi / 180.0);
+          s.mag[static_cast<std::size_t>(j)] = m;
+        }
       }
       if (!ok)
       {

@@ -926,3 +926,46 @@ TEST(Trigno, StopWhileStalledOrReconnecting)
 }
 
 } // namespace
+
+/// The IM auxiliary port end to end: the emulator streams IM frames (its documented
+/// default IM generator), the driver in the IMU layout gives every sample its
+/// acceleration, rate of turn and field, equal to the generator's values.
+TEST(Trigno, IMLayoutStreamsAccelerationRateOfTurnAndField)
+{
+  auto cfg = config({ 1, 6 });
+  cfg.layout = imu::live::TrignoAuxLayout::IMU;
+  TrignoEmulator emu(cfg);
+  TrignoOptions o = fastOptions(emu);
+  EXPECT_EQ(o.layout, imu::live::TrignoAuxLayout::IMU);
+  TrignoDriver driver(o);
+  RecordingSink sink;
+  driver.start(sink);
+  ASSERT_TRUE(sink.waitFor([&] { return sink.countOf(0) >= 60 && sink.countOf(1) >= 60; }));
+  driver.stop();
+  const int slots[2] = { 1, 6 };
+  for (int d = 0; d < 2; ++d)
+  {
+    const auto samples = sink.samplesOf(d);
+    for (std::size_t i = 0; i < samples.size(); ++i)
+    {
+      const Sample& s = samples[i];
+      ASSERT_TRUE(s.hasAcc && s.hasGyr && s.hasMag);
+      // the documented default: acc as the legacy generator, gyro (slot / 4, -(k mod 64) / 8, 1)
+      // deg/s, mag (20, slot, -40) uT
+      const double k = static_cast<double>(s.counter % 64);
+      EXPECT_DOUBLE_EQ(s.acc[2], -1.0 * kG);
+      EXPECT_DOUBLE_EQ(s.gyr[0], slots[d] / 4.0 * M_PI / 180.0);
+      EXPECT_DOUBLE_EQ(s.gyr[1], -k / 8.0 * M_PI / 180.0);
+      EXPECT_DOUBLE_EQ(s.gyr[2], M_PI / 180.0);
+      EXPECT_DOUBLE_EQ(s.mag[0], 20.0);
+      EXPECT_DOUBLE_EQ(s.mag[1], slots[d]);
+      EXPECT_DOUBLE_EQ(s.mag[2], -40.0);
+    }
+  }
+  EXPECT_EQ(driver.stats().packetErrors, 0u);
+  // 0 as the port: the layout's SDK default
+  TrignoOptions defaults;
+  defaults.layout = imu::live::TrignoAuxLayout::IMU;
+  defaults.auxPort = 0;
+  EXPECT_EQ(TrignoDriver(defaults).options().auxPort, 50044);
+}

@@ -326,3 +326,63 @@ TEST(TrignoProtocol, ARejoinCountsTheFramesTheTimeAccountsFor)
   EXPECT_THROW(
     TrignoAuxDecoder({ 1 }, std::numeric_limits<double>::infinity()), std::invalid_argument);
 }
+
+/// The IM layout (Trigno IM / Avanti, port 50044): 9 floats per sensor, acc (g), gyro
+/// (deg/s), mag (uT), written here after that layout: each sample carries all three, in
+/// m/s^2, rad/s and uT, from its own block of the frame; an implausible rate of turn or
+/// field is a packet error, like an implausible acceleration.
+TEST(TrignoProtocol, IMFramesCarryAccelerationRateOfTurnAndField)
+{
+  using imu::live::TrignoAuxLayout;
+  ASSERT_EQ(imu::live::trignoAuxFrameBytes(TrignoAuxLayout::IMU), 16u * 9u * 4u);
+  ASSERT_EQ(imu::live::trignoDefaultAuxPort(TrignoAuxLayout::IMU), 50044);
+  std::vector<std::uint8_t> bytes;
+  for (std::size_t k = 0; k < 3; ++k)
+  {
+    for (int s = 1; s <= imu::live::TrignoSlots; ++s)
+    {
+      const float v[9] = { 0.5f * s, -0.25f, 1.0f, 90.0f, -180.0f + k, 45.0f * s, 20.0f, -3.0f * s,
+        -40.0f + k };
+      for (float x : v)
+      {
+        putFloat(bytes, x);
+      }
+    }
+  }
+  // slot 4 of frame 1: a rate of turn of 5000 deg/s; slot 7 of frame 2: a NaN field
+  std::vector<std::uint8_t> bad;
+  putFloat(bad, 5000.0f);
+  std::copy(bad.begin(), bad.end(), bytes.begin() + 576 + 36 * 3 + 12);
+  bad.clear();
+  putFloat(bad, std::numeric_limits<float>::quiet_NaN());
+  std::copy(bad.begin(), bad.end(), bytes.begin() + 2 * 576 + 36 * 6 + 28);
+  TrignoAuxDecoder d({ 2, 4, 7 }, 148.0, TrignoAuxLayout::IMU);
+  std::vector<Sample> got;
+  // in odd chunks: the frame boundary is the decoder's business
+  TrignoAuxDecoder::Counts total;
+  for (std::size_t at = 0; at < bytes.size(); at += 97)
+  {
+    const auto c = d.feed(bytes.data() + at, std::min<std::size_t>(97, bytes.size() - at), 1.0,
+      [&](const Sample& s) { got.push_back(s); });
+    total.frames += c.frames;
+    total.packetErrors += c.packetErrors;
+  }
+  EXPECT_EQ(total.frames, 3u);
+  EXPECT_EQ(total.packetErrors, 2u);
+  ASSERT_EQ(got.size(), 7u);
+  const int slots[3] = { 2, 4, 7 };
+  for (const Sample& s : got)
+  {
+    const int slot = slots[s.device];
+    const double k = static_cast<double>(s.counter);
+    EXPECT_TRUE(s.hasAcc && s.hasGyr && s.hasMag);
+    EXPECT_DOUBLE_EQ(s.acc[0], 0.5 * slot * imu::live::TrignoStandardGravity);
+    EXPECT_DOUBLE_EQ(s.acc[1], -0.25 * imu::live::TrignoStandardGravity);
+    EXPECT_DOUBLE_EQ(s.gyr[0], 90.0 * M_PI / 180.0);
+    EXPECT_DOUBLE_EQ(s.gyr[1], (-180.0 + k) * M_PI / 180.0);
+    EXPECT_DOUBLE_EQ(s.gyr[2], 45.0 * slot * M_PI / 180.0);
+    EXPECT_DOUBLE_EQ(s.mag[0], 20.0);
+    EXPECT_DOUBLE_EQ(s.mag[1], -3.0 * slot);
+    EXPECT_DOUBLE_EQ(s.mag[2], -40.0 + k);
+  }
+}

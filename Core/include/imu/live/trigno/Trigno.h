@@ -24,8 +24,13 @@
 //   checksum; "always process bytes in multiples of (channels on the port) x
 //   4 bytes" (SDK guide). EMG port 50041: 16 floats per frame (V). Auxiliary
 //   port 50042: 16 sensors x 3 floats (accelerometer x, y, z in g, pytrigno).
-//   Newer IMU modes use ports 50043/50044 with mode-dependent layouts (not
-//   used here: the driver pins the legacy layout).
+//   Trigno IM and Avanti sensors stream their inertial data on the IM auxiliary
+//   port 50044 (IM EMG on 50043): 9 floats per sensor, 16 x 9 = 144 per frame
+//   (pytrigno's TrignoIMU reads 9 channels per sensor there); in each sensor's
+//   block accelerometer x, y, z (g), gyroscope x, y, z (deg/s), magnetometer x, y,
+//   z (uT), the order and units of the SDK user guide's IM channel list as client
+//   code quotes it. TrignoOptions::layout chooses the port the driver reads; the
+//   handshake is the same (the legacy layout pinned on the legacy ports).
 // Decided here where the facts stop: the driver sends ENDIAN LITTLE and
 // requires OK; it tolerates an "INVALID" answer to BACKWARDS COMPATIBILITY /
 // UPSAMPLE (servers older than those commands are always legacy) and to
@@ -59,6 +64,10 @@ struct TrignoOptions
 {
   std::string host = "127.0.0.1";
   int commandPort = 50040;
+  /// What the auxiliary port carries: the legacy accelerometer port (50042, the
+  /// default here) or the IM port of Trigno IM and Avanti sensors (50044: acc, gyro, mag).
+  TrignoAuxLayout layout = TrignoAuxLayout::Accelerometer;
+  /// The auxiliary port read; 0: the layout's SDK default (50042 or 50044).
   int auxPort = 50042;
   /// EMG port; 0 (default) leaves it unconnected. When set, its frames are
   /// read and discarded (the data contract has no EMG signal yet) so that the
@@ -77,7 +86,8 @@ struct TrignoOptions
 
 /// Live driver for a Delsys Trigno system through its TCP server.
 /// One device per active sensor slot (id "trignoN"); each auxiliary frame
-/// gives one Sample per device: acceleration in m/s^2 (g x 9.80665), counter =
+/// gives one Sample per device: acceleration in m/s^2 (g x 9.80665), in the IMU
+/// layout also the rate of turn (rad/s) and the magnetic field (uT), counter =
 /// frame number. Disconnection: Event::DeviceLost (device -1, the whole
 /// station) then reconnection attempts every reconnectInterval until stop();
 /// back: Event::DeviceRejoined (device -1). No byte for stallTimeout:

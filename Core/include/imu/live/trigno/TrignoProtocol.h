@@ -31,6 +31,36 @@ constexpr int TrignoSlots = 16;
 constexpr int TrignoAuxFloats = 3 * TrignoSlots;
 /// Floats per frame on the EMG port: one per sensor.
 constexpr int TrignoEmgFloats = TrignoSlots;
+
+/// What a sensor sends on the auxiliary port the driver reads.
+enum class TrignoAuxLayout
+{
+  /// Legacy auxiliary port 50042: accelerometer x, y, z (g) per sensor.
+  Accelerometer,
+  /// IM auxiliary port 50044 (Trigno IM and Avanti sensors): 9 floats per sensor,
+  /// accelerometer x, y, z (g), gyroscope x, y, z (deg/s), magnetometer x, y, z (uT).
+  IMU
+};
+/// Floats per sensor in a layout (3 or 9).
+constexpr int trignoAuxFloatsPerSensor(TrignoAuxLayout l)
+{
+  return l == TrignoAuxLayout::IMU ? 9 : 3;
+}
+/// The SDK's default port of each layout (50042, 50044).
+constexpr int trignoDefaultAuxPort(TrignoAuxLayout l)
+{
+  return l == TrignoAuxLayout::IMU ? 50044 : 50042;
+}
+/// Bytes of one auxiliary frame in a layout.
+constexpr std::size_t trignoAuxFrameBytes(TrignoAuxLayout l)
+{
+  return 4u * static_cast<std::size_t>(TrignoSlots * trignoAuxFloatsPerSensor(l));
+}
+/// A rate of turn beyond this (deg/s) or a field beyond this (uT) cannot come from a
+/// Trigno IM sensor (+-2000 deg/s at most; the earth's field is about 50 uT): the sample
+/// is counted as a packet error and dropped.
+constexpr double TrignoMaxGyroDps = 4000.0;
+constexpr double TrignoMaxMagUT = 10000.0;
 /// An accelerometer value beyond this magnitude (g) cannot come from a Trigno
 /// sensor (their widest range is +-16 g): the sample is counted as a packet
 /// error and dropped.
@@ -105,10 +135,11 @@ std::vector<DeviceInfo> trignoDevices(const TrignoSetup& setup, const std::strin
 
 /**
  * The auxiliary port's byte stream as Samples, in any chunking. Every whole
- * frame (TrignoAuxFrameBytes) is numbered consecutively and gives one Sample
+ * frame (trignoAuxFrameBytes(layout)) is numbered consecutively and gives one Sample
  * per slot (device = index in `slots`, counter = frame number modulo
- * TrignoFrameCounterModulo, acc in m/s^2); a slot whose three values are not
- * all finite and within TrignoMaxAccG counts as a packet error instead.
+ * TrignoFrameCounterModulo, acc in m/s^2; in the IMU layout also gyr in rad/s and mag
+ * in uT); a slot whose values are not all finite and within TrignoMaxAccG (and
+ * TrignoMaxGyroDps, TrignoMaxMagUT) counts as a packet error instead.
  * After rejoined(), the first frame's number is advanced by the frames the
  * host time since the last frame accounts for (a counted gap per slot).
  */
@@ -117,7 +148,8 @@ class TrignoAuxDecoder
 public:
   /// `slots`: 1..16 each; `rate`: frames per second (> 0, finite).
   /// Throws std::invalid_argument otherwise.
-  TrignoAuxDecoder(std::vector<int> slots, double rate);
+  TrignoAuxDecoder(
+    std::vector<int> slots, double rate, TrignoAuxLayout layout = TrignoAuxLayout::Accelerometer);
 
   /// What one feed() counted.
   struct Counts
@@ -139,10 +171,13 @@ public:
   /// Number of the next frame.
   std::uint64_t nextFrame() const { return this->NextFrame; }
   const std::vector<int>& slots() const { return this->Slots; }
+  TrignoAuxLayout layout() const { return this->Layout; }
 
 private:
   std::vector<int> Slots;
   double Rate;
+  TrignoAuxLayout Layout;
+  std::size_t FrameBytes;
   std::vector<std::uint8_t> Pending;
   std::uint64_t NextFrame = 0;
   double LastFrameHostTime = -1.0;
