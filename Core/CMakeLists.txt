@@ -27,13 +27,16 @@ imu_stage(base
   SOURCES src/base/EntryList.cpp src/base/Error.cpp src/base/FileIO.cpp src/base/JsonText.cpp src/base/LiveWindow.cpp
           src/base/Text.cpp src/base/TimeSeries.cpp
   DEPENDS Eigen3::Eigen nlohmann_json::nlohmann_json)
-# libxml2 reads OpenSense's IMU mapping XML (the Xsens reader).
+# libxml2 reads OpenSense's IMU mapping XML (the Xsens reader), HDF5 APDM's .h5 (Debian's
+# libhdf5-dev has no CMake package: pkg-config).
 find_package(LibXml2 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IMU_HDF5 REQUIRED IMPORTED_TARGET hdf5)
 imu_stage(io
   SOURCES src/io/MotionBIDS.cpp src/io/MotionBIDSAppender.cpp src/io/Units.cpp src/io/C3D.cpp
     src/io/TRC.cpp src/io/XsensMT.cpp src/io/OpenSim.cpp src/io/SensorMapping.cpp src/io/APDM.cpp
   DEPENDS imu_base
-  PRIVATE LibXml2::LibXml2)
+  PRIVATE LibXml2::LibXml2 PkgConfig::IMU_HDF5)
 imu_stage(conditioning
   SOURCES src/conditioning/Butterworth.cpp src/conditioning/Calibration.cpp src/conditioning/CalibrationJson.cpp
   DEPENDS imu_base)

@@ -6,7 +6,9 @@
       <Documentation
         long_help="Reads an APDM Opal CSV export (Motion Studio, Mobility Lab) into a motion table."
         short_help="Read APDM Opal CSV exports.">
-        Both CSV layouts APDM writes: the labelled one (Test Name, Sample Rate, columns
+        APDM's native HDF5 (.h5: /Sensors/&lt;id&gt;/Accelerometer, Gyroscope, Magnetometer and Time,
+        the label from Configuration's Label 0, /Processed/&lt;id&gt;/Orientation) and both CSV layouts
+        APDM writes: the labelled one (Test Name, Sample Rate, columns
         Time,&lt;sensor&gt;/&lt;quantity&gt;/&lt;axis&gt; and a units line) and Format=7 (a line of
         sensor ids and labels, a quantity line, an axis line; time in microseconds). The output: a
         time column (s) and per sensor &lt;point&gt;_ACCEL (m/s^2; g converted), _GYRO (rad/s;
@@ -22,7 +24,7 @@
                             animateable="0"
                             panel_visibility="never">
         <FileListDomain name="files" />
-        <Documentation>The APDM CSV export (*.csv).</Documentation>
+        <Documentation>The APDM recording (*.h5) or CSV export (*.csv).</Documentation>
       </StringVectorProperty>
       <StringVectorProperty name="MappingFile"
                             command="SetMappingFile"
@@ -48,8 +50,8 @@
         <Documentation>The sampling rate in Hz; 0: the file's Sample Rate, else from the time steps.</Documentation>
       </DoubleVectorProperty>
       <Hints>
-        <ReaderFactory extensions="csv"
-                       file_description="APDM Opal CSV export (*.csv)" />
+        <ReaderFactory extensions="csv h5"
+                       file_description="APDM Opal recording (*.h5, *.csv)" />
       </Hints>
     </SourceProxy>
   </ProxyGroup>

@@ -3,9 +3,9 @@
  * @class   vtkAPDMReader
  * @brief   Reads an APDM Opal CSV export (Motion Studio / Mobility Lab) into the contract table.
  *
- * Both CSV layouts APDM writes: the labelled one (`Test Name:`, `Sample Rate:`,
- * `Time,<sensor>/<quantity>/<axis>` and a units line) and `Format=7` (sensor ids and
- * labels, quantity and axis lines, time in microseconds). All parsing is imu::apdm
+ * APDM's native HDF5 (.h5, imu::apdm::readH5) and both CSV layouts APDM writes: the labelled one
+ * (`Test Name:`, `Sample Rate:`, `Time,<sensor>/<quantity>/<axis>` and a units line) and `Format=7`
+ * (sensor ids and labels, quantity and axis lines, time in microseconds). All parsing is imu::apdm
  * (Core, imu/io/APDM.h). The output: a `time` column (s) and per sensor
  * `<point>_ACCEL` (m/s^2), `_GYRO` (rad/s), `_MAGN` (uT) and `_ORNT` (w, x, y, z, sensor
  * to ENU earth, turned from APDM's north-west-up). The point is the MappingFile's name

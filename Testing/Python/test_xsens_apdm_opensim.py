@@ -220,6 +220,57 @@ t7 = servermanager.Fetch(apdm7)
 chk.check(t7.GetNumberOfRows() == 3 and column(t7, "pelvis_ORNT") is not None and column(t7, "foot_right_ACCEL") is not None,
           "APDM Format=7: 3 rows, Lumbar as pelvis, Right Foot as foot_right")
 
+# APDM's native HDF5: the pendulum written here in the layout APDM's .h5 files have (as public
+# readers use it: /Sensors/<id>/Accelerometer, Gyroscope, Magnetometer, Time in microseconds,
+# the label in Configuration's "Label 0", /Processed/<id>/Orientation) with h5py, read through
+# the same proxy: the same table as from the CSV. (No APDM-written .h5 is at hand: the only
+# public one found, scikit-digital-health's test file, is not in the stored snapshot.)
+try:
+    import h5py
+except ImportError:
+    h5py = None
+if chk.check(h5py is not None, "h5py (python3-h5py) for the APDM .h5 check"):
+    import csv as _csv
+    with open(os.path.join(AP, "imuData01.csv"), newline="", encoding="utf-8") as fh:
+        rows = list(_csv.reader(fh))
+    head = rows[2]
+    data = np.array([[float(x) for x in r] for r in rows[4:]])
+    with tempfile.TemporaryDirectory() as tmp:
+        h5 = os.path.join(tmp, "pendulum.h5")
+        with h5py.File(h5, "w") as f:
+            f.attrs["FileFormatVersion"] = 5
+            us = np.round((data[:, 0] - data[0, 0]) * 1e6).astype(np.uint64) + np.uint64(1550879504438281)
+            for k, label in enumerate(("Static", "Upper", "Middle", "Lower")):
+                sid = "XI-%06d" % (1000 + k)
+                g = f.create_group("Sensors/" + sid)
+                g.create_group("Configuration").attrs["Label 0"] = np.bytes_(label)
+                g["Time"] = us
+                for ds, q in (("Accelerometer", "Acceleration"), ("Gyroscope", "Angular Velocity"),
+                              ("Magnetometer", "Magnetic Field")):
+                    g[ds] = data[:, [head.index("%s/%s/%s" % (label, q, c)) for c in "XYZ"]]
+                f["Processed/%s/Orientation" % sid] = data[:, [head.index("%s/Orientation/%s" % (label, c))
+                                                              for c in ("Scalar", "X", "Y", "Z")]]
+        rh = APDMReader(FileName=h5)  # noqa: F821
+        mh = imutest.Messages(rh.GetClientSideObject())
+        rh.UpdatePipeline()
+        th = servermanager.Fetch(rh)
+        chk.check(not mh.errors, "the .h5 reads: %s" % mh.errors)
+        chk.check(th.GetNumberOfRows() == t.GetNumberOfRows(), "the .h5 has the CSV's rows")
+        for p in ("static", "upper", "middle", "lower"):
+            for typ in ("ACCEL", "GYRO", "MAGN", "ORNT"):
+                a, b = column(th, p + "_" + typ), column(t, p + "_" + typ)
+                chk.check(a is not None and b is not None and np.allclose(a, b, atol=1e-12),
+                          "%s_%s from the .h5 equals the CSV's" % (p, typ))
+        # a damaged file: the error names the dataset
+        with h5py.File(h5, "a") as f:
+            del f["Sensors/XI-001001/Time"]
+            f["Sensors/XI-001001/Time"] = np.arange(5, dtype=np.uint64)
+        rb = APDMReader(FileName=h5)  # noqa: F821
+        mb = imutest.Messages(rb.GetClientSideObject())
+        rb.UpdatePipeline()
+        chk.check(any("/Sensors/XI-001001/Time differs from /Sensors/XI-001000/Time" in e for e in mb.errors),
+                  "a sensor recorded apart is an error naming its dataset: %s" % mb.errors)
+
 # ------------------------------------------------------------------ 5. bad input
 with tempfile.TemporaryDirectory() as tmp:
     bad = os.path.join(tmp, "mapping.txt")

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Reading APDM Opal CSV exports (Motion Studio / Mobility Lab). Written by hand: no
-// packaged library reads them. Two layouts:
+// Reading APDM Opal recordings: the native HDF5 (.h5, with the HDF5 library, see readH5) and
+// the CSV exports (Motion Studio / Mobility Lab), written by hand: no packaged library reads
+// them. Two CSV layouts:
 //   labelled (Motion Studio): `Test Name:,...` / `Sample Rate:,128,Hz` lines, then the
 //     column line `Time,<label>/<quantity>/<component>,...` and a units line
 //     (`s,m/s^2,...`); time in s;
@@ -45,8 +46,18 @@ struct Trial
   std::vector<std::string> notes;          ///< layout, rate, gaps, quantities not read
 };
 
-/// True when `path` is a regular file starting like one of the two layouts.
+/// True when `path` is a regular file starting like one of the two layouts, or an HDF5 file.
 bool isExport(const std::string& path);
+
+/// True when `path` starts with the HDF5 signature.
+bool isHdf5(const std::string& path);
+
+/// APDM's native HDF5 recording (.h5; read() calls it for an HDF5 file): every sensor of
+/// /Sensors/<id> (Accelerometer, Gyroscope, Magnetometer; Time in microseconds, shared by
+/// the sensors; the label from Configuration's "Label 0") and its /Processed/<id>/Orientation,
+/// through the same checks and conversions as the CSV layouts. Errors name the file and the
+/// dataset (and the sample).
+Trial readH5(const std::string& path, const ReadOptions& options = {});
 
 /// The project's tracked point for an APDM sensor label ("" when none is known).
 std::string apdmTrackedPoint(const std::string& label);
