@@ -1,6 +1,8 @@
 set(classes
   vtkIMUTableReader
+  vtkIMUSensorFileReader
   vtkIMUMarkerFileReader
+  vtkIMUTableWriter
   vtkMotionBIDSReader
   vtkC3DReader
   vtkTRCReader

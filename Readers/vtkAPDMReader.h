@@ -18,40 +18,24 @@
 #define vtkAPDMReader_h
 
 #include "IMUReadersModule.h" // for export macro
-#include "vtkIMUTableReader.h"
+#include "vtkIMUSensorFileReader.h"
 
 #include <string>
 
-class IMUREADERS_EXPORT vtkAPDMReader : public vtkIMUTableReader
+class IMUREADERS_EXPORT vtkAPDMReader : public vtkIMUSensorFileReader
 {
 public:
   static vtkAPDMReader* New();
-  vtkTypeMacro(vtkAPDMReader, vtkIMUTableReader);
-  void PrintSelf(ostream& os, vtkIndent indent) override;
+  vtkTypeMacro(vtkAPDMReader, vtkIMUSensorFileReader);
 
   /// 1 for a regular file that starts like an APDM CSV export.
   int CanReadFile(const char* fname) override;
 
-  ///@{
-  /// Hz; 0 (the default): the file's Sample Rate, else from the time steps.
-  vtkSetClampMacro(SamplingRate, double, 0.0, 1.0e6);
-  vtkGetMacro(SamplingRate, double);
-  ///@}
-
-  ///@{
-  /// Sensor labels or ids to tracked points (`label=point` lines or OpenSense's XML).
-  vtkSetStringMacro(MappingFile);
-  vtkGetStringMacro(MappingFile);
-  ///@}
-
 protected:
   vtkAPDMReader();
-  ~vtkAPDMReader() override;
+  ~vtkAPDMReader() override = default;
 
   void ReadFile(const std::string& fileName, vtkTable* output) override;
-
-  double SamplingRate = 0.0;
-  char* MappingFile = nullptr;
 
 private:
   vtkAPDMReader(const vtkAPDMReader&) = delete;

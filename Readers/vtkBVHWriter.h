@@ -14,22 +14,14 @@
 #define vtkBVHWriter_h
 
 #include "IMUReadersModule.h" // for export macro
-#include "vtkWriter.h"
+#include "vtkIMUTableWriter.h"
 
-class vtkTable;
-
-class IMUREADERS_EXPORT vtkBVHWriter : public vtkWriter
+class IMUREADERS_EXPORT vtkBVHWriter : public vtkIMUTableWriter
 {
 public:
   static vtkBVHWriter* New();
-  vtkTypeMacro(vtkBVHWriter, vtkWriter);
+  vtkTypeMacro(vtkBVHWriter, vtkIMUTableWriter);
   void PrintSelf(ostream& os, vtkIndent indent) override;
-
-  ///@{
-  /// The file to write.
-  vtkSetStringMacro(FileName);
-  vtkGetStringMacro(FileName);
-  ///@}
 
   ///@{
   /// BVH length units per metre: 100 (default, centimetres) or 1 (metres), ...
@@ -37,17 +29,12 @@ public:
   vtkGetMacro(UnitsPerMetre, double);
   ///@}
 
-  /// The input table.
-  vtkTable* GetInput();
-
 protected:
   vtkBVHWriter();
   ~vtkBVHWriter() override;
 
-  void WriteData() override;
-  int FillInputPortInformation(int port, vtkInformation* info) override;
+  void WriteTable(const imu::SignalTable& table, const std::string& fileName) override;
 
-  char* FileName = nullptr;
   double UnitsPerMetre = 100.0;
 
 private:

@@ -18,22 +18,14 @@
 #define vtkMotionBIDSWriter_h
 
 #include "IMUReadersModule.h" // for export macro
-#include "vtkWriter.h"
+#include "vtkIMUTableWriter.h"
 
-class vtkTable;
-
-class IMUREADERS_EXPORT vtkMotionBIDSWriter : public vtkWriter
+class IMUREADERS_EXPORT vtkMotionBIDSWriter : public vtkIMUTableWriter
 {
 public:
   static vtkMotionBIDSWriter* New();
-  vtkTypeMacro(vtkMotionBIDSWriter, vtkWriter);
+  vtkTypeMacro(vtkMotionBIDSWriter, vtkIMUTableWriter);
   void PrintSelf(ostream& os, vtkIndent indent) override;
-
-  ///@{
-  /// The `*_motion.tsv` file to write.
-  vtkSetStringMacro(FileName);
-  vtkGetStringMacro(FileName);
-  ///@}
 
   ///@{
   /// TrackingSystemName written to the sidecar when the table's field data has
@@ -58,17 +50,12 @@ public:
   vtkGetMacro(SignificantDigits, int);
   ///@}
 
-  /// The input table.
-  vtkTable* GetInput();
-
 protected:
   vtkMotionBIDSWriter();
   ~vtkMotionBIDSWriter() override;
 
-  void WriteData() override;
-  int FillInputPortInformation(int port, vtkInformation* info) override;
+  void WriteTable(const imu::SignalTable& table, const std::string& fileName) override;
 
-  char* FileName = nullptr;
   char* TrackingSystemName = nullptr;
   bool WriteDatasetDescription = true;
   int SignificantDigits = 0;

@@ -17,15 +17,13 @@
 #define vtkOpenSimWriter_h
 
 #include "IMUReadersModule.h" // for export macro
-#include "vtkWriter.h"
+#include "vtkIMUTableWriter.h"
 
-class vtkTable;
-
-class IMUREADERS_EXPORT vtkOpenSimWriter : public vtkWriter
+class IMUREADERS_EXPORT vtkOpenSimWriter : public vtkIMUTableWriter
 {
 public:
   static vtkOpenSimWriter* New();
-  vtkTypeMacro(vtkOpenSimWriter, vtkWriter);
+  vtkTypeMacro(vtkOpenSimWriter, vtkIMUTableWriter);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
   enum ContentType
@@ -33,12 +31,6 @@ public:
     Motion = 0,     ///< .mot: joint angles (and any other signals)
     Quaternions = 1 ///< .sto: the ORNT signals for OpenSense
   };
-
-  ///@{
-  /// The file to write.
-  vtkSetStringMacro(FileName);
-  vtkGetStringMacro(FileName);
-  ///@}
 
   ///@{
   /// Motion (default) or Quaternions.
@@ -59,17 +51,12 @@ public:
   vtkGetMacro(SignificantDigits, int);
   ///@}
 
-  /// The input table.
-  vtkTable* GetInput();
-
 protected:
   vtkOpenSimWriter();
   ~vtkOpenSimWriter() override;
 
-  void WriteData() override;
-  int FillInputPortInformation(int port, vtkInformation* info) override;
+  void WriteTable(const imu::SignalTable& table, const std::string& fileName) override;
 
-  char* FileName = nullptr;
   int Content = Motion;
   bool OpenSenseNames = true;
   int SignificantDigits = 0;

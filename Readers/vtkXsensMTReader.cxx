@@ -15,18 +15,6 @@ vtkStandardNewMacro(vtkXsensMTReader);
 
 vtkXsensMTReader::vtkXsensMTReader() = default;
 
-vtkXsensMTReader::~vtkXsensMTReader()
-{
-  this->SetMappingFile(nullptr);
-}
-
-void vtkXsensMTReader::PrintSelf(ostream& os, vtkIndent indent)
-{
-  this->Superclass::PrintSelf(os, indent);
-  os << indent << "SamplingRate: " << this->SamplingRate << "\n";
-  os << indent << "MappingFile: " << (this->MappingFile ? this->MappingFile : "(none)") << "\n";
-}
-
 int vtkXsensMTReader::CanReadFile(const char* fname)
 {
   return fname && imu::xsens::isExport(fname) ? 1 : 0;
@@ -52,17 +40,5 @@ void vtkXsensMTReader::ReadFile(const std::string& fileName, vtkTable* output)
     names->InsertNextValue(f);
   }
   output->GetFieldData()->AddArray(names);
-  vtkNew<vtkStringArray> unknown;
-  unknown->SetName("XsensUnknownColumns");
-  std::string text;
-  for (const auto& u : trial.unknownColumns)
-  {
-    unknown->InsertNextValue(u);
-    text += "\n  " + u;
-  }
-  output->GetFieldData()->AddArray(unknown);
-  if (!trial.unknownColumns.empty())
-  {
-    vtkWarningMacro(<< fileName << ": columns not read (not known to the Xsens reader):" << text);
-  }
+  this->ReportUnknownColumns(output, fileName, "XsensUnknownColumns", trial.unknownColumns);
 }

@@ -22,40 +22,24 @@
 #define vtkXsensMTReader_h
 
 #include "IMUReadersModule.h" // for export macro
-#include "vtkIMUTableReader.h"
+#include "vtkIMUSensorFileReader.h"
 
 #include <string>
 
-class IMUREADERS_EXPORT vtkXsensMTReader : public vtkIMUTableReader
+class IMUREADERS_EXPORT vtkXsensMTReader : public vtkIMUSensorFileReader
 {
 public:
   static vtkXsensMTReader* New();
-  vtkTypeMacro(vtkXsensMTReader, vtkIMUTableReader);
-  void PrintSelf(ostream& os, vtkIndent indent) override;
+  vtkTypeMacro(vtkXsensMTReader, vtkIMUSensorFileReader);
 
   /// 1 for a regular file whose column line names Xsens columns.
   int CanReadFile(const char* fname) override;
 
-  ///@{
-  /// Hz; 0 (the default): the header's Update Rate, else from SampleTimeFine.
-  vtkSetClampMacro(SamplingRate, double, 0.0, 1.0e6);
-  vtkGetMacro(SamplingRate, double);
-  ///@}
-
-  ///@{
-  /// Device ids to tracked points: `id=point` lines or OpenSense's XML; empty: the ids.
-  vtkSetStringMacro(MappingFile);
-  vtkGetStringMacro(MappingFile);
-  ///@}
-
 protected:
   vtkXsensMTReader();
-  ~vtkXsensMTReader() override;
+  ~vtkXsensMTReader() override = default;
 
   void ReadFile(const std::string& fileName, vtkTable* output) override;
-
-  double SamplingRate = 0.0;
-  char* MappingFile = nullptr;
 
 private:
   vtkXsensMTReader(const vtkXsensMTReader&) = delete;

@@ -34,6 +34,24 @@ def load_script(name):
     return module
 
 
+DISPLAY_SIGNS = ("bad X server connection", "cannot open display", "could not connect to display")
+
+
+def run_display_retry(cmd, **kwargs):
+    """subprocess.run(cmd, capture_output=True, text=True, **kwargs), run again (at most twice
+    more) when it failed only because the X server refused the connection, as
+    Testing/display_retry.py does for whole tests (Xvfb under load closes about 3 in 100 new
+    connections at once): for the pvbatch processes a test starts itself."""
+    import subprocess
+    for attempt in range(3):
+        r = subprocess.run(cmd, capture_output=True, text=True, errors="replace", **kwargs)
+        if r.returncode == 0 or not any(sign in (r.stdout or "") + (r.stderr or "") for sign in DISPLAY_SIGNS):
+            return r
+        print("[run_display_retry] the X server refused the connection (attempt %d of 3); running again"
+              % (attempt + 1), flush=True)
+    return r
+
+
 def skip(reason):
     print("SKIP:", reason)
     sys.exit(SKIP)

@@ -89,8 +89,9 @@ try:
     # The main job's output.
     out = os.path.join(tmp, "main")
     env = dict(os.environ)
-    r = subprocess.run(["pvbatch", "--force-offscreen-rendering", os.path.join(imutest.SOURCE_DIR, "Scripts", "main_job.py"),
-                        "--output", out], capture_output=True, text=True, env=env, timeout=900)
+    r = imutest.run_display_retry(["pvbatch", "--force-offscreen-rendering",
+                                   os.path.join(imutest.SOURCE_DIR, "Scripts", "main_job.py"), "--output", out],
+                                  env=env, timeout=900)
     c.check(r.returncode == 0, "the main job ran (rc %d) %s" % (r.returncode, r.stderr[-400:] if r.returncode else ""))
     if r.returncode == 0:
         validate(os.path.join(out, "virtual-subject"), "main job: virtual-subject")

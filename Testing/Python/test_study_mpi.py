@@ -20,7 +20,6 @@ import hashlib
 import json
 import os
 import shutil
-import subprocess
 import tempfile
 import time
 
@@ -73,7 +72,7 @@ with tempfile.TemporaryDirectory() as tmp:
         cmd = [pvbatch, STUDY, ds, config, out] if ranks == 1 else \
             [mpiexec, "-n", "2", pvbatch, "--symmetric", STUDY, ds, config, out]
         t0 = time.time()
-        run = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=900)
+        run = imutest.run_display_retry(cmd, env=env, timeout=900)
         times[ranks] = time.time() - t0
         progress = [l for l in run.stdout.splitlines() if l.startswith("[study")]
         chk.check(run.returncode == 0, "%d rank(s): exit %d %s %s" % (ranks, run.returncode, run.stderr[-1500:],
@@ -117,8 +116,7 @@ with tempfile.TemporaryDirectory() as tmp:
 
     with open(config, "w", encoding="utf-8") as fh:
         json.dump({"stages": [{"proxy": "IMUSkeleton", "properties": {"NoSuchProperty": 1}}]}, fh)
-    run = subprocess.run([pvbatch, STUDY, ds, config, os.path.join(tmp, "bad")], capture_output=True, text=True,
-                         env=env, timeout=300)
+    run = imutest.run_display_retry([pvbatch, STUDY, ds, config, os.path.join(tmp, "bad")], env=env, timeout=300)
     chk.check(run.returncode == 2 and "NoSuchProperty" in run.stderr, "a bad configuration: exit 2 naming it (%d, %s)"
               % (run.returncode, run.stderr[-300:]))
 chk.done()

@@ -20,4 +20,12 @@ Error::Error(const std::string& what, const std::string& file, std::size_t line,
 {
 }
 
+Error Error::at(
+  const std::string& file, std::size_t line, std::size_t column, const std::string& message)
+{
+  return Error(file + (line ? ":" + std::to_string(line) : "") +
+      (column ? ":" + std::to_string(column) : "") + ": " + message,
+    file, line, column, message);
+}
+
 } // namespace imu

@@ -4,6 +4,7 @@
 #include <ctime>
 #include <algorithm>
 #include <charconv>
+#include <limits>
 #include <sstream>
 
 namespace imu
@@ -120,6 +121,22 @@ Position LineCounter::at(std::size_t offset)
     }
   }
   return Position{ this->Line, offset - this->LineStart + 1 };
+}
+
+bool parseCell(std::string_view s, double& v)
+{
+  s = trim(s);
+  if (s.empty() || s == "NaN" || s == "nan" || s == "-nan" || s == "N/A")
+  {
+    v = std::numeric_limits<double>::quiet_NaN();
+    return true;
+  }
+  if (s.front() == '+')
+  {
+    s.remove_prefix(1);
+  }
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
 } // namespace text

@@ -32,9 +32,7 @@ const double kNaN = std::numeric_limits<double>::quiet_NaN();
 [[noreturn]] void fail(
   const std::string& file, std::size_t line, std::size_t col, const std::string& msg)
 {
-  throw imu::Error(file + (line ? ":" + std::to_string(line) : "") +
-      (col ? ":" + std::to_string(col) : "") + ": " + msg,
-    file, line, col, msg);
+  throw imu::Error::at(file, line, col, msg);
 }
 
 std::vector<std::string> cells(std::string_view line)
@@ -61,18 +59,7 @@ std::vector<std::string> cells(std::string_view line)
 
 bool parseNumber(std::string_view s, double& v)
 {
-  s = text::trim(s);
-  if (s.empty() || s == "NaN" || s == "nan")
-  {
-    v = kNaN;
-    return true;
-  }
-  if (s.front() == '+')
-  {
-    s.remove_prefix(1);
-  }
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+  return text::parseCell(s, v);
 }
 
 std::string lower(std::string s)

@@ -23,9 +23,7 @@ namespace
 [[noreturn]] void fail(
   const std::string& file, std::size_t line, std::size_t col, const std::string& msg)
 {
-  throw imu::Error(file + (line ? ":" + std::to_string(line) : "") +
-      (col ? ":" + std::to_string(col) : "") + ": " + msg,
-    file, line, col, msg);
+  throw imu::Error::at(file, line, col, msg);
 }
 
 std::string trimmed(std::string_view s)

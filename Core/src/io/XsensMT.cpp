@@ -33,9 +33,7 @@ const std::uint64_t kMaxFileBytes = 4ull << 30;
 [[noreturn]] void fail(
   const std::string& file, std::size_t line, std::size_t col, const std::string& msg)
 {
-  throw imu::Error(file + (line ? ":" + std::to_string(line) : "") +
-      (col ? ":" + std::to_string(col) : "") + ": " + msg,
-    file, line, col, msg);
+  throw imu::Error::at(file, line, col, msg);
 }
 
 std::string trimmed(std::string_view s)
@@ -45,18 +43,7 @@ std::string trimmed(std::string_view s)
 
 bool parseNumber(std::string_view s, double& v)
 {
-  s = text::trim(s);
-  if (s.empty() || s == "NaN" || s == "nan" || s == "-nan" || s == "N/A")
-  {
-    v = kNaN;
-    return true;
-  }
-  if (s.front() == '+')
-  {
-    s.remove_prefix(1);
-  }
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+  return text::parseCell(s, v);
 }
 
 /// One sensor file, parsed.

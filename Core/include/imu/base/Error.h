@@ -21,6 +21,9 @@ class Error : public std::runtime_error
 public:
   /// A message without a place.
   explicit Error(const std::string& message);
+  /// "file:line:column: message", the line and column left out where 0.
+  static Error at(
+    const std::string& file, std::size_t line, std::size_t column, const std::string& message);
   /// `what` is the message as shown (with its place); `message` the sentence alone.
   Error(const std::string& what, const std::string& file, std::size_t line, std::size_t column,
     const std::string& message);

@@ -21,6 +21,11 @@ std::string_view trim(std::string_view s);
 /// bit-identically ("nan", "inf", "-inf" for those).
 std::string shortest(double v);
 
+/// A decimal number of a text table's cell: surrounding blanks ignored, a leading '+'
+/// allowed; an empty cell, "NaN", "nan", "-nan" or "N/A" is NaN (a missing value). False
+/// when the cell is something else.
+bool parseCell(std::string_view cell, double& v);
+
 /// `v` with `precision` significant digits, as a stream writes it (for
 /// messages: "0.25", "1e+300").
 std::string number(double v, int precision = 4);
