@@ -30,44 +30,19 @@ using namespace imu::body;
   throw imu::Error(path + ": " + msg, path, 0, 0, msg);
 }
 
-/// The BVH parent of a segment (-1: the root).
+/// The BVH parent of a segment (-1: the root): the body model's orientation parent, except
+/// that an upper arm hangs from its scapula (where its shoulder joint is), not the thorax.
 int parentOf(Segment s)
 {
-  switch (s)
+  if (s == Pelvis)
   {
-    case Pelvis:
-      return -1;
-    case Thorax:
-    case ThighLeft:
-    case ThighRight:
-      return Pelvis;
-    case ScapulaLeft:
-    case ScapulaRight:
-    case Head:
-      return Thorax;
-    case UpperArmLeft:
-      return ScapulaLeft;
-    case UpperArmRight:
-      return ScapulaRight;
-    case ForearmLeft:
-      return UpperArmLeft;
-    case ForearmRight:
-      return UpperArmRight;
-    case HandLeft:
-      return ForearmLeft;
-    case HandRight:
-      return ForearmRight;
-    case ShankLeft:
-      return ThighLeft;
-    case ShankRight:
-      return ThighRight;
-    case FootLeft:
-      return ShankLeft;
-    case FootRight:
-      return ShankRight;
-    default:
-      return -1;
+    return -1;
   }
+  if (s == UpperArmLeft || s == UpperArmRight)
+  {
+    return s == UpperArmLeft ? ScapulaLeft : ScapulaRight;
+  }
+  return orientationParent(s);
 }
 
 /// Where the joint of a segment sits (its origin).

@@ -10,6 +10,8 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "io/ScratchDir.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -33,21 +35,11 @@ std::string slurp(const std::string& path)
 }
 
 /// A scratch folder for the test's own files.
-struct Scratch
+struct Scratch : imu::testing::ScratchDir
 {
-  fs::path dir;
   explicit Scratch(const std::string& name)
+    : ScratchDir("xsens_" + name)
   {
-    dir = fs::temp_directory_path() / ("imu_xsens_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Scratch() { fs::remove_all(dir); }
-  std::string write(const std::string& name, const std::string& text) const
-  {
-    const std::string p = (dir / name).string();
-    std::ofstream(p, std::ios::binary) << text;
-    return p;
   }
 };
 
