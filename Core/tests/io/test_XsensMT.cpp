@@ -464,3 +464,32 @@ TEST(XsensMT, NEDOrientationIsTurnedIntoENU)
   EXPECT_LT((q * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitX()).norm(), 1e-12); // y -> east
   EXPECT_LT((q * Eigen::Vector3d::UnitZ() + Eigen::Vector3d::UnitZ()).norm(), 1e-12); // z -> down
 }
+
+TEST(XsensMT, FreeAccelerationIsInTheEarthFrame)
+{
+  Scratch s("freeacc");
+  // ENU export: FreeAcc_E/N/U as they are
+  const std::string enu = s.write("F_00000001.txt",
+    "// Update Rate: 100.0Hz\n// Coordinate system: "
+    "ENU\nPacketCounter\tFreeAcc_E\tFreeAcc_N\tFreeAcc_U\n"
+    "1\t1\t2\t3\n");
+  const Signal* a = nullptr;
+  const auto t1 = xsens::readTrial({ enu });
+  a = t1.table.find("00000001_MISC");
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->componentNames[0], "free_acc_x");
+  EXPECT_DOUBLE_EQ(a->at(0, 0), 1.0);
+  EXPECT_DOUBLE_EQ(a->at(0, 1), 2.0);
+  EXPECT_DOUBLE_EQ(a->at(0, 2), 3.0);
+  // NED export: x north, y east, z down -> east 2, north 1, up -3
+  const std::string ned = s.write("G_00000001.txt",
+    "// Update Rate: 100.0Hz\n// Coordinate system: "
+    "NED\nPacketCounter\tFreeAcc_X\tFreeAcc_Y\tFreeAcc_Z\n"
+    "1\t1\t2\t3\n");
+  const auto t2 = xsens::readTrial({ ned });
+  a = t2.table.find("00000001_MISC");
+  ASSERT_TRUE(a);
+  EXPECT_DOUBLE_EQ(a->at(0, 0), 2.0);
+  EXPECT_DOUBLE_EQ(a->at(0, 1), 1.0);
+  EXPECT_DOUBLE_EQ(a->at(0, 2), -3.0);
+}
