@@ -22,6 +22,7 @@
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkSMPTools.h"
 #include "vtkSmartPointer.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
@@ -29,6 +30,8 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <thread>
+#include <atomic>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -446,6 +449,7 @@ int vtkIMUOrientationFusion::RequestData(
   }
   std::map<std::string, vtkSmartPointer<vtkDoubleArray>> current;
   std::size_t liveFinal = plan.cachedRows + plan.newRows; // rows with their final ORNT
+  std::vector<std::size_t> offline; // indices into `fused` fused below, after the live loop
 
   for (std::size_t i = 0; i < fused.size(); ++i)
   {
@@ -516,43 +520,83 @@ int vtkIMUOrientationFusion::RequestData(
       this->UpdateProgress(static_cast<double>(i + 1) / fused.size());
       continue;
     }
-    const std::vector<double> gyr = Rows3(pc.gyr), acc = Rows3(pc.acc);
-    const std::vector<double> mag = pointUsesMag ? Rows3(pc.mag) : std::vector<double>();
-    imu::fusion::Samples s;
-    s.n = time.size();
-    s.time = time.data();
-    s.gyr = gyr.data();
-    s.acc = acc.data();
-    s.mag = pointUsesMag ? mag.data() : nullptr;
+    offline.push_back(i);
+  }
 
-    vtkNew<vtkDoubleArray> q;
-    const std::string name = p + "_ORNT";
-    q->SetName(name.c_str());
-    q->SetNumberOfComponents(4);
-    q->SetNumberOfTuples(rows);
-    const char* comps[] = { "w", "x", "y", "z" };
-    for (int c = 0; c < 4; ++c)
+  // Offline: the sensors are independent, so they are fused side by side (vtkSMPTools: both
+  // cores with the STDThread backend, one after another with Sequential, the same numbers).
+  // Each point's output array is made first; the work writes only into its own array.
+  if (!isLive && !offline.empty())
+  {
+    std::vector<vtkSmartPointer<vtkDoubleArray>> arrays(offline.size());
+    for (std::size_t k = 0; k < offline.size(); ++k)
     {
-      q->SetComponentName(c, comps[c]);
+      auto q = vtkSmartPointer<vtkDoubleArray>::New();
+      const std::string name = fused[offline[k]] + "_ORNT";
+      q->SetName(name.c_str());
+      q->SetNumberOfComponents(4);
+      q->SetNumberOfTuples(rows);
+      const char* comps[] = { "w", "x", "y", "z" };
+      for (int c = 0; c < 4; ++c)
+      {
+        q->SetComponentName(c, comps[c]);
+      }
+      arrays[k] = q;
     }
-    try
+    std::vector<std::string> errors(offline.size());
+    std::atomic<std::size_t> done{ 0 };
+    const std::thread::id caller = std::this_thread::get_id();
+    vtkSMPTools::For(0, static_cast<vtkIdType>(offline.size()),
+      [&](vtkIdType begin, vtkIdType end)
+      {
+        for (vtkIdType k = begin; k < end; ++k)
+        {
+          const std::string& p = fused[offline[static_cast<std::size_t>(k)]];
+          const PointColumns& pc = points.at(p);
+          const bool pointUsesMag = useMag.at(p);
+          try
+          {
+            const std::vector<double> gyr = Rows3(pc.gyr), acc = Rows3(pc.acc);
+            const std::vector<double> mag = pointUsesMag ? Rows3(pc.mag) : std::vector<double>();
+            imu::fusion::Samples s;
+            s.n = time.size();
+            s.time = time.data();
+            s.gyr = gyr.data();
+            s.acc = acc.data();
+            s.mag = pointUsesMag ? mag.data() : nullptr;
+            imu::fusion::run(method, s, params, arrays[static_cast<std::size_t>(k)]->GetPointer(0));
+          }
+          catch (const std::exception& e)
+          {
+            errors[static_cast<std::size_t>(k)] = e.what();
+          }
+          const std::size_t n = ++done;
+          if (std::this_thread::get_id() ==
+            caller) // progress events only from the pipeline's thread
+          {
+            this->UpdateProgress(static_cast<double>(n) / static_cast<double>(offline.size()));
+          }
+        }
+      });
+    for (std::size_t k = 0; k < offline.size(); ++k)
     {
-      imu::fusion::run(method, s, params, q->GetPointer(0));
+      const std::string& p = fused[offline[k]];
+      if (!errors[k].empty())
+      {
+        output->Initialize();
+        vtkErrorMacro("Tracked point '" << p << "': " << errors[k]);
+        return 0;
+      }
+      const std::string name = p + "_ORNT";
+      output->GetRowData()->AddArray(arrays[k]); // replaces a column of the same name
+      if (hadOrientation.count(p))
+      {
+        replaced->InsertNextValue(name);
+      }
+      outNames.push_back(name);
+      vtkIMUTableConversion::SetFieldString(fd, name + "_MODE", useMag[p] ? "9D" : "6D");
     }
-    catch (const std::exception& e)
-    {
-      output->Initialize();
-      vtkErrorMacro("Tracked point '" << p << "': " << e.what());
-      return 0;
-    }
-    output->GetRowData()->AddArray(q); // replaces a column of the same name
-    if (hadOrientation.count(p))
-    {
-      replaced->InsertNextValue(name);
-    }
-    outNames.push_back(name);
-    vtkIMUTableConversion::SetFieldString(fd, name + "_MODE", pointUsesMag ? "9D" : "6D");
-    this->UpdateProgress(static_cast<double>(i + 1) / fused.size());
+    this->UpdateProgress(1.0);
   }
 
   if (isLive)

@@ -1,0 +1,54 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""IMUOrientationFusion fuses the sensors of a recording side by side (vtkSMPTools): with the
+STDThread backend on both cores, with Sequential one after another, and the orientations are
+the same to the bit, for every method that runs offline and with and without magnetometers.
+Prints the wall time of both (a figure, not a check)."""
+import time
+
+import imutest
+
+import numpy as np
+
+imutest.load_plugin(globals())
+import imumocap  # noqa: E402
+from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
+from vtkmodules.vtkCommonCore import vtkSMPTools  # noqa: E402
+
+chk = imutest.Checker("test_fusion_parallel")
+if not vtkSMPTools.SetBackend("STDThread"):
+    imutest.skip("VTK has no STDThread SMP backend")
+src = imumocap.vtkIMUVirtualSubject()
+src.SetTask(5)
+src.SetRepetitions(6)
+src.SetSamplingRate(100.0)
+src.Update(0)
+table = src.GetOutputDataObject(0)
+
+
+def fuse(backend, method, magnetometer):
+    vtkSMPTools.SetBackend(backend)
+    f = imumocap.vtkIMUOrientationFusion()
+    f.SetInputData(table)
+    f.SetMethod(method)
+    f.SetUseMagnetometer(magnetometer)
+    t0 = time.perf_counter()
+    f.Update()
+    dt = time.perf_counter() - t0
+    out = f.GetOutputDataObject(0)
+    arrays = {out.GetColumnName(i): vtk_to_numpy(out.GetColumn(i)).copy()
+              for i in range(out.GetNumberOfColumns()) if out.GetColumnName(i).endswith("_ORNT")}
+    return arrays, dt
+
+
+for method in range(0, 6):
+    for mag in (0, 1):
+        seq, t_seq = fuse("Sequential", method, mag)
+        par, t_par = fuse("STDThread", method, mag)
+        same = seq.keys() == par.keys() and len(seq) == 16 and all(
+            np.array_equal(seq[k].view(np.uint64), par[k].view(np.uint64)) for k in seq)
+        chk.check(same, "method %d, magnetometer %d: STDThread equals Sequential bit for bit (%d arrays)"
+                  % (method, mag, len(seq)))
+        print("method %d mag %d: Sequential %.3f s, STDThread (%d threads) %.3f s"
+              % (method, mag, t_seq, vtkSMPTools.GetEstimatedNumberOfThreads(), t_par))
+vtkSMPTools.SetBackend("Sequential")
+chk.done()
