@@ -10,8 +10,9 @@ the wall time and the peak resident memory reached in it (VmHWM, reset before ea
 through /proc/self/clear_refs), the reader's MB/s and the fusion's samples per second.
 Not a test; the figures go to the README's results table.
 
-Run: IMU_BUILD_DIR=build PYTHONPATH=build/lib/python3/dist-packages xvfb-run -a pvpython \\
+Run: IMU_BUILD_DIR=build PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 \\
        Benchmarks/bench_long_session.py [minutes ...]
+(VTK_SMP_BACKEND_IN_USE=STDThread in the environment: the fusion on every core.)
 """
 import json
 import os
@@ -58,7 +59,9 @@ def generate(minutes, folder):
 
 def run(path):
     import imumocap
-    out = {"file_MB": os.path.getsize(path) / 1e6}
+    from vtkmodules.vtkCommonCore import vtkSMPTools
+    out = {"file_MB": os.path.getsize(path) / 1e6, "smp": "%s, %d threads" % (
+        vtkSMPTools.GetBackend(), vtkSMPTools.GetEstimatedNumberOfThreads())}
     stages = []
     reader = imumocap.vtkMotionBIDSReader()
     reader.SetFileName(path)
@@ -114,10 +117,11 @@ def main(argv):
             rows.append(r)
             print("%5.0f min, %7d rows, %7.0f MB file: read %6.2f s (%5.0f MB/s, peak %5.0f MiB), "
                   "Butterworth %5.2f s (%5.0f MiB), fusion %6.2f s (%.2f M samples/s, %5.0f MiB), "
-                  "skeleton %5.2f s (%5.0f MiB); total %6.2f s, peak %5.0f MiB"
+                  "skeleton %5.2f s (%5.0f MiB); total %6.2f s, peak %5.0f MiB [SMP %s]"
                   % (m, r["rows"], r["file_MB"], r["read_s"], r["read_MB_per_s"], r["read_peak_MiB"],
                      r["butterworth_s"], r["butterworth_peak_MiB"], r["fusion_s"], r["fusion_Msamples_per_s"],
-                     r["fusion_peak_MiB"], r["skeleton_s"], r["skeleton_peak_MiB"], r["total_s"], r["peak_MiB"]),
+                     r["fusion_peak_MiB"], r["skeleton_s"], r["skeleton_peak_MiB"], r["total_s"], r["peak_MiB"],
+                     r["smp"]),
                   flush=True)
         finally:
             shutil.rmtree(work, ignore_errors=True)
