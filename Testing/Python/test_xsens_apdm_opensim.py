@@ -25,6 +25,7 @@ import numpy as np
 
 imutest.load_plugin(globals())
 from paraview import servermanager  # noqa: E402
+import imumocap  # noqa: E402
 from paraview.simple import *  # noqa: E402,F401,F403
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
 
@@ -250,6 +251,11 @@ if chk.check(h5py is not None, "h5py (python3-h5py) for the APDM .h5 check"):
                     g[ds] = data[:, [head.index("%s/%s/%s" % (label, q, c)) for c in "XYZ"]]
                 f["Processed/%s/Orientation" % sid] = data[:, [head.index("%s/Orientation/%s" % (label, c))
                                                               for c in ("Scalar", "X", "Y", "Z")]]
+        chk.check(imumocap.vtkAPDMReader().CanReadFile(h5) == 1, "CanReadFile: an APDM .h5")
+        other = os.path.join(tmp, "other.h5")
+        with h5py.File(other, "w") as f:
+            f["data"] = np.zeros(3)
+        chk.check(imumocap.vtkAPDMReader().CanReadFile(other) == 0, "CanReadFile: not any HDF5 file")
         rh = APDMReader(FileName=h5)  # noqa: F821
         mh = imutest.Messages(rh.GetClientSideObject())
         rh.UpdatePipeline()

@@ -139,6 +139,11 @@ std::string apdmTrackedPoint(const std::string& label)
   return it == m.end() ? std::string() : it->second;
 }
 
+namespace
+{
+bool hasSensorsGroup(const std::string& path);
+}
+
 bool isHdf5(const std::string& path)
 {
   if (!io::isRegularFile(path))
@@ -158,7 +163,7 @@ bool isExport(const std::string& path)
   }
   if (isHdf5(path))
   {
-    return true; // an HDF5 file: read() checks it is an APDM recording
+    return hasSensorsGroup(path); // an APDM recording, not any HDF5 file
   }
   std::ifstream in(path, std::ios::binary);
   std::string line;
@@ -645,6 +650,12 @@ std::string stringAttribute(hid_t loc, const std::string& object, const char* na
     }
   }
   return std::string(text::trim(out));
+}
+bool hasSensorsGroup(const std::string& path)
+{
+  QuietHdf5 quiet;
+  H5Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  return file.ok() && linkExists(file.id, "Sensors");
 }
 } // namespace
 
