@@ -9,8 +9,8 @@ import os
 
 from paraview import servermanager
 from paraview.simple import (
-    CreateView, GetDisplayProperties, GetActiveViewOrCreate, Glyph, LoadPlugin, Show, Text, Tube,
-    UpdatePipeline)
+    ColorBy, CreateView, GetColorTransferFunction, GetDisplayProperties, GetActiveViewOrCreate, Glyph,
+    LoadPlugin, Show, Text, Tube, UpdatePipeline)
 
 from . import _build
 
@@ -138,6 +138,32 @@ def real_skeleton(ns, motion_tsv, window=QMT_REFERENCE_WINDOW, functional_knee_a
     if knee_window is not None:
         skeleton.KneeAxisWindow = list(knee_window)
     return reader, fusion, skeleton
+
+
+def white_view(width, height):
+    """A render view for pictures: the given size, white background, no orientation axes."""
+    view = CreateView("RenderView")
+    view.ViewSize = [width, height]
+    view.OrientationAxesVisibility = 0
+    view.Background = [1.0, 1.0, 1.0]
+    try:
+        view.UseColorPaletteForBackground = 0
+    except AttributeError:
+        pass
+    return view
+
+
+def show_segments(figure, view, radius=0.02):
+    """Tubes along a skeleton's segments, coloured by segment_id (Rainbow Uniform over the 17
+    segments), no scalar bar: the regression pictures' look."""
+    tube = Tube(Input=figure, Radius=radius, NumberofSides=12)
+    d = Show(tube, view)
+    ColorBy(d, ("CELLS", "segment_id"))
+    lut = GetColorTransferFunction("segment_id")
+    lut.ApplyPreset("Rainbow Uniform", True)
+    lut.RescaleTransferFunction(0.0, 16.0)
+    d.SetScalarBarVisibility(view, False)
+    return tube
 
 
 def show_figure(figure, view, colour=(0.2, 0.45, 0.8)):

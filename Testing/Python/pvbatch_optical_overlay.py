@@ -67,14 +67,7 @@ rms = float(field("OverlayRMS") or "nan")
 c.check(rms < 0.06, "optical landmarks %.1f mm RMS from the IMU's after the overlay" % (1000 * rms))
 print("notes:", field("OverlayNotes"))
 
-view = CreateView("RenderView")
-view.ViewSize = [640, 560]
-view.OrientationAxesVisibility = 0
-view.Background = [1.0, 1.0, 1.0]
-try:
-    view.UseColorPaletteForBackground = 0
-except AttributeError:
-    pass
+view = ip.white_view(640, 560)
 ip.show_figure(skeleton, view, colour=(0.2, 0.45, 0.8))
 optical = IMUPointsFromTable(Input=overlay, Segments=ip.OPTICAL_SEGMENTS)
 ip.show_figure(optical, view, colour=(0.95, 0.5, 0.1))

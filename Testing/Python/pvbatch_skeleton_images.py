@@ -14,6 +14,7 @@ import imutest
 from paraview.simple import *  # noqa: F401,F403
 
 imutest.load_plugin(globals())
+from imumocap import pipeline as ip  # noqa: E402
 
 c = imutest.Checker("pvbatch_skeleton_images")
 os.makedirs(imutest.OUTPUT_DIR, exist_ok=True)
@@ -21,21 +22,8 @@ poses = [("anatomical", 1, 0.0), ("taskA", 1, 5.7), ("taskB", 2, 5.7), ("taskC",
 views = {"front": ([0.0, 4.0, 1.0], [0.0, 0.0, 1.0]), "side": ([4.0, 0.0, 1.0], [0.0, 0.0, 1.0])}
 vs = IMUVirtualSubject(Task=1, Repetitions=2, IdealSensors=1)
 sk = IMUSkeleton(Input=OutputPort(vs, 1))
-view = CreateView("RenderView")
-view.ViewSize = [480, 480]
-view.OrientationAxesVisibility = 0
-view.Background = [1.0, 1.0, 1.0]
-try:
-    view.UseColorPaletteForBackground = 0
-except AttributeError:
-    pass
-tube = Tube(Input=sk, Radius=0.02, NumberofSides=12)
-tdisp = Show(tube, view)
-ColorBy(tdisp, ("CELLS", "segment_id"))
-lut = GetColorTransferFunction("segment_id")
-lut.ApplyPreset("Rainbow Uniform", True)
-lut.RescaleTransferFunction(0.0, 16.0)
-tdisp.SetScalarBarVisibility(view, False)
+view = ip.white_view(480, 480)
+ip.show_segments(sk, view)
 joints = Glyph(Input=sk, GlyphType="Sphere", ScaleArray=["POINTS", "No scale array"], ScaleFactor=0.06,
                GlyphMode="All Points")
 jdisp = Show(joints, view)

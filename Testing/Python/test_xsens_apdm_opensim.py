@@ -28,6 +28,7 @@ from paraview import servermanager  # noqa: E402
 import imumocap  # noqa: E402
 from paraview.simple import *  # noqa: E402,F401,F403
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
+from imumocap import pipeline as ip  # noqa: E402
 
 chk = imutest.Checker("test_xsens_apdm_opensim")
 XS = os.path.join(imutest.DATA_DIR, "xsens-mtmanager", "sourcedata")
@@ -131,21 +132,8 @@ for side in ("left", "right"):
                   "the pelvis stays 0.6 m above the %s ankle (min %.2f m)"
                   % (side, np.min(pelvis[good, 2] - ankle[good, 2]) if good.any() else float("nan")))
 
-view = CreateView("RenderView")
-view.ViewSize = [480, 480]
-view.OrientationAxesVisibility = 0
-view.Background = [1.0, 1.0, 1.0]
-try:
-    view.UseColorPaletteForBackground = 0
-except AttributeError:
-    pass
-tube = Tube(Input=skeleton, Radius=0.02, NumberofSides=12)
-disp = Show(tube, view)
-ColorBy(disp, ("CELLS", "segment_id"))
-lut = GetColorTransferFunction("segment_id")
-lut.ApplyPreset("Rainbow Uniform", True)
-lut.RescaleTransferFunction(0.0, 16.0)
-disp.SetScalarBarVisibility(view, False)
+view = ip.white_view(480, 480)
+ip.show_segments(skeleton, view)
 view.ViewTime = 12.0
 Render(view)
 view.CameraFocalPoint = [0.0, 0.0, 0.9]

@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// A scratch folder of the io tests' own files, removed with the object.
+// Helpers of the io tests: a scratch folder of their own files, removed with the object, and
+// the message of the imu::Error a call throws.
 #ifndef imu_tests_ScratchDir_h
 #define imu_tests_ScratchDir_h
+
+#include "imu/base/Error.h"
 
 #include <filesystem>
 #include <fstream>
@@ -34,6 +37,21 @@ struct ScratchDir
     return p;
   }
 };
+
+/// What `f()` throws as an imu::Error (what()), or "(no error)".
+template <class F>
+std::string errorOf(F&& f)
+{
+  try
+  {
+    f();
+  }
+  catch (const imu::Error& e)
+  {
+    return e.what();
+  }
+  return "(no error)";
+}
 
 } // namespace testing
 } // namespace imu

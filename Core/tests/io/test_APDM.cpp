@@ -35,19 +35,7 @@ Eigen::Vector3d vec(const Signal& s, std::size_t r)
   return Eigen::Vector3d(s.at(r, 0), s.at(r, 1), s.at(r, 2));
 }
 
-template <class F>
-std::string errorOf(F&& f)
-{
-  try
-  {
-    f();
-  }
-  catch (const imu::Error& e)
-  {
-    return e.what();
-  }
-  return "(no error)";
-}
+using imu::testing::errorOf;
 
 /// A scratch folder for the test's own files.
 struct Scratch : imu::testing::ScratchDir

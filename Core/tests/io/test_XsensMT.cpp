@@ -98,19 +98,7 @@ double angleDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b)
   return a.angularDistance(b) * 180.0 / M_PI;
 }
 
-template <class F>
-std::string errorOf(F&& f)
-{
-  try
-  {
-    f();
-  }
-  catch (const imu::Error& e)
-  {
-    return e.what();
-  }
-  return "(no error)";
-}
+using imu::testing::errorOf;
 
 const std::vector<std::string> kQuat = { "Quat_q0", "Quat_q1", "Quat_q2", "Quat_q3" };
 const std::vector<std::string> kMat = { "Mat[1][1]", "Mat[2][1]", "Mat[3][1]", "Mat[1][2]",
