@@ -14,6 +14,7 @@
 #include "vtkInformation.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
@@ -164,14 +165,32 @@ double vtkIMUTableConversion::GetSamplingFrequency(vtkFieldData* fd)
 
 void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkTable* out)
 {
-  out->Initialize();
   const vtkIdType rows = static_cast<vtkIdType>(in.rows());
-
-  vtkFieldData* rowData = out->GetRowData();
-  rowData->AllocateArrays(static_cast<int>(in.signals.size() + 1));
   vtkNew<vtkDoubleArray> time;
   time->SetNumberOfTuples(rows);
   std::copy(in.time.begin(), in.time.end(), time->GetPointer(0));
+  std::vector<vtkSmartPointer<vtkDoubleArray>> owned;
+  std::vector<vtkDoubleArray*> columns;
+  for (const auto& s : in.signals)
+  {
+    auto a = vtkSmartPointer<vtkDoubleArray>::New();
+    a->SetNumberOfComponents(s.components());
+    a->SetNumberOfTuples(rows);
+    const std::size_t n =
+      std::min(s.values.size(), static_cast<std::size_t>(rows) * s.components());
+    std::copy(s.values.begin(), s.values.begin() + n, a->GetPointer(0));
+    owned.push_back(a);
+    columns.push_back(a);
+  }
+  ToVTK(in, time, columns, out);
+}
+
+void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkDoubleArray* time,
+  const std::vector<vtkDoubleArray*>& columns, vtkTable* out)
+{
+  out->Initialize();
+  vtkFieldData* rowData = out->GetRowData();
+  rowData->AllocateArrays(static_cast<int>(in.signals.size() + 1));
   AppendNew(rowData, time, TimeColumnName());
 
   vtkNew<vtkStringArray> units;
@@ -179,21 +198,17 @@ void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkTable* out)
   units->InsertNextValue(TimeColumnName());
   units->InsertNextValue("s");
 
-  for (const auto& s : in.signals)
+  for (std::size_t k = 0; k < in.signals.size() && k < columns.size(); ++k)
   {
-    vtkNew<vtkDoubleArray> a;
-    a->SetNumberOfComponents(s.components());
-    a->SetNumberOfTuples(rows);
-    for (int c = 0; c < s.components(); ++c)
+    const imu::Signal& s = in.signals[k];
+    vtkDoubleArray* a = columns[k];
+    for (int c = 0; c < s.components() && c < a->GetNumberOfComponents(); ++c)
     {
       if (!s.componentNames[c].empty())
       {
         a->SetComponentName(c, s.componentNames[c].c_str());
       }
     }
-    const std::size_t n =
-      std::min(s.values.size(), static_cast<std::size_t>(rows) * s.components());
-    std::copy(s.values.begin(), s.values.begin() + n, a->GetPointer(0));
     AppendNew(rowData, a, s.name().c_str());
     units->InsertNextValue(s.name());
     units->InsertNextValue(s.unit);

@@ -22,9 +22,11 @@
 #include "vtkObject.h"
 
 class vtkInformation;
+class vtkDoubleArray;
 
 #include <exception> // for ErrorMessage
 #include <string>
+#include <vector> // for ToVTK
 
 class vtkTable;
 class vtkFieldData;
@@ -45,6 +47,14 @@ public:
 
   /// Fills `out` (cleared first) from `in`.
   static void ToVTK(const imu::SignalTable& in, vtkTable* out);
+
+  /**
+   * Fills `out` (cleared first) with arrays that hold the values already (a reader that
+   * parsed into them): `time` and `columns[k]` for in.signals[k] (whose values are not
+   * used), named and given their component names here; the field data from `in`.
+   */
+  static void ToVTK(const imu::SignalTable& in, vtkDoubleArray* time,
+    const std::vector<vtkDoubleArray*>& columns, vtkTable* out);
 
   /**
    * Fills `out` from `in`. Columns whose name is not `<point>_<TYPE>` (TYPE in

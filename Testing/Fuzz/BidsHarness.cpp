@@ -193,6 +193,30 @@ void checkTable(const SignalTable& t, std::size_t rows)
 }
 
 /// write -> read is bit-identical.
+/// Equal tables, bit for bit (NaN matching NaN).
+void checkSameTable(const SignalTable& a, const SignalTable& b)
+{
+  auto same = [](const std::vector<double>& x, const std::vector<double>& y)
+  {
+    return x.size() == y.size() &&
+      std::equal(x.begin(), x.end(), y.begin(),
+        [](double p, double q) { return std::memcmp(&p, &q, sizeof p) == 0; });
+  };
+  IMU_FUZZ_CHECK(same(a.time, b.time), "the streaming read's time column differs");
+  IMU_FUZZ_CHECK(a.signals.size() == b.signals.size(), "the streaming read has other signals");
+  for (std::size_t k = 0; k < a.signals.size(); ++k)
+  {
+    const Signal& s = a.signals[k];
+    const Signal& t = b.signals[k];
+    IMU_FUZZ_CHECK(s.name() == t.name() && s.unit == t.unit &&
+        s.componentNames == t.componentNames && same(s.values, t.values),
+      "the streaming read's signal " + s.name() + " differs");
+  }
+  IMU_FUZZ_CHECK(a.metadata == b.metadata && a.missingPerChannel == b.missingPerChannel &&
+      std::memcmp(&a.samplingFrequency, &b.samplingFrequency, sizeof(double)) == 0,
+    "the streaming read's metadata differs");
+}
+
 void roundTrip(const SignalTable& table)
 {
   const std::string out =
@@ -291,6 +315,25 @@ void runBids(const BidsFiles& files)
       files.rootChannels);
   }
 
+  // The streaming read (what the VTK reader uses) must agree with the two steps below: an
+  // error where they have one (the first fault may differ: it checks the channels before
+  // the samples, and the samples row by row), else the same table, bit for bit.
+  SignalTable streamed;
+  std::string streamError;
+  try
+  {
+    streamed = bids::read(motionPath);
+  }
+  catch (const bids::Error& e)
+  {
+    streamError = e.what();
+    checkError(e, written, motionPath);
+  }
+  catch (const std::exception& e)
+  {
+    fail(std::string("read threw an exception that is not imu::bids::Error: ") + e.what());
+  }
+
   bids::Recording rec;
   try
   {
@@ -300,6 +343,8 @@ void runBids(const BidsFiles& files)
   {
     note(std::string("readRecording: ") + e.what());
     checkError(e, written, motionPath);
+    IMU_FUZZ_CHECK(!streamError.empty(),
+      std::string("readRecording failed but the streaming read did not: ") + e.what());
     return;
   }
   catch (const std::exception& e)
@@ -316,6 +361,8 @@ void runBids(const BidsFiles& files)
   {
     note(std::string("toSignalTable: ") + e.what());
     checkError(e, written, motionPath);
+    IMU_FUZZ_CHECK(!streamError.empty(),
+      std::string("toSignalTable failed but the streaming read did not: ") + e.what());
     return;
   }
   catch (const std::exception& e)
@@ -323,6 +370,9 @@ void runBids(const BidsFiles& files)
     fail(std::string("toSignalTable threw an exception that is not imu::bids::Error: ") + e.what());
   }
   checkTable(table, rec.rows);
+  IMU_FUZZ_CHECK(streamError.empty(),
+    "the streaming read failed on a recording the two steps read: " + streamError);
+  checkSameTable(streamed, table);
   note("read " + std::to_string(rec.rows) + " rows of " + std::to_string(rec.channels.size()) +
     " channels, " + std::to_string(table.signals.size()) + " signals");
   roundTrip(table);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "imu/base/FileIO.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -179,7 +180,9 @@ bool isSymbolicLink(const std::string& path)
   return ::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode);
 }
 
-std::string readRegularFile(const std::string& path, std::uint64_t maxBytes)
+RegularFileReader::RegularFileReader(const std::string& path, std::uint64_t maxBytes)
+  : Path(path)
+  , MaxBytes(maxBytes)
 {
   struct stat st;
   if (::stat(path.c_str(), &st) != 0)
@@ -199,58 +202,94 @@ std::string readRegularFile(const std::string& path, std::uint64_t maxBytes)
         " bytes such a file may have");
   }
   // O_NONBLOCK: should a FIFO have replaced the file since stat(), open does not wait for a writer.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0)
+  this->Fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (this->Fd < 0)
   {
     throw FileError(path, "cannot open it: " + systemReason(errno));
   }
   struct stat st2;
-  if (::fstat(fd, &st2) != 0 || !S_ISREG(st2.st_mode) || st2.st_ino != st.st_ino ||
+  if (::fstat(this->Fd, &st2) != 0 || !S_ISREG(st2.st_mode) || st2.st_ino != st.st_ino ||
     st2.st_dev != st.st_dev)
   {
-    ::close(fd);
+    ::close(this->Fd);
+    this->Fd = -1;
     throw FileError(path, "changed while it was being opened (no longer the same regular file)");
   }
-  std::string text;
-  text.resize(static_cast<std::size_t>(st2.st_size));
-  std::size_t got = 0;
+  this->Size = static_cast<std::uint64_t>(st2.st_size);
+#ifdef POSIX_FADV_SEQUENTIAL
+  ::posix_fadvise(this->Fd, 0, 0, POSIX_FADV_SEQUENTIAL); // a hint only: its failure is harmless
+#endif
+}
+
+RegularFileReader::~RegularFileReader()
+{
+  if (this->Fd >= 0)
+  {
+    ::close(this->Fd);
+  }
+}
+
+std::size_t RegularFileReader::read(char* buffer, std::size_t n)
+{
+  if (this->Done >= this->MaxBytes)
+  {
+    // The file may have grown since it was opened: nothing more within the bound.
+    char probe;
+    ssize_t r;
+    do
+    {
+      r = ::read(this->Fd, &probe, 1);
+    } while (r < 0 && errno == EINTR);
+    if (r > 0)
+    {
+      throw FileError(this->Path,
+        "grew beyond the " + std::to_string(this->MaxBytes) + " bytes such a file may have");
+    }
+    return 0;
+  }
+  n = static_cast<std::size_t>(std::min<std::uint64_t>(n, this->MaxBytes - this->Done));
   while (true)
   {
-    if (got == text.size())
-    {
-      // The file may have grown since fstat: read on, within the bound.
-      if (text.size() >= maxBytes)
-      {
-        char probe;
-        const ssize_t r = ::read(fd, &probe, 1);
-        if (r > 0)
-        {
-          ::close(fd);
-          throw FileError(
-            path, "grew beyond the " + std::to_string(maxBytes) + " bytes such a file may have");
-        }
-        break;
-      }
-      text.resize(static_cast<std::size_t>(std::min<std::uint64_t>(maxBytes, text.size() + 65536)));
-    }
-    const ssize_t r = ::read(fd, &text[got], text.size() - got);
+    const ssize_t r = ::read(this->Fd, buffer, n);
     if (r < 0)
     {
       if (errno == EINTR)
       {
         continue;
       }
-      const int err = errno;
-      ::close(fd);
-      throw FileError(path, "read error: " + systemReason(err));
+      throw FileError(this->Path, "read error: " + systemReason(errno));
     }
+    this->Done += static_cast<std::uint64_t>(r);
+    return static_cast<std::size_t>(r);
+  }
+}
+
+std::string readRegularFile(const std::string& path, std::uint64_t maxBytes)
+{
+  RegularFileReader file(path, maxBytes);
+  std::string text;
+  text.resize(static_cast<std::size_t>(file.size()));
+  std::size_t got = 0;
+  while (true)
+  {
+    if (got == text.size())
+    {
+      // The file may have grown since it was opened: read on, within the bound.
+      if (text.size() >= maxBytes)
+      {
+        char probe;
+        file.read(&probe, 1); // at the bound: throws when the file grew beyond it
+        break;
+      }
+      text.resize(static_cast<std::size_t>(std::min<std::uint64_t>(maxBytes, text.size() + 65536)));
+    }
+    const std::size_t r = file.read(&text[got], text.size() - got);
     if (r == 0)
     {
       break;
     }
-    got += static_cast<std::size_t>(r);
+    got += r;
   }
-  ::close(fd);
   text.resize(got);
   return text;
 }

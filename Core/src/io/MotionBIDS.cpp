@@ -17,8 +17,10 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string_view>
@@ -678,108 +680,354 @@ void checkSamplingFrequency(Recording& rec, bool sidecarHasFs, const std::string
   }
 }
 
-void readSamples(Recording& rec, const ProgressCallback& progress)
+// motion.tsv is parsed as it is read, in pieces of this size (a piece grows for a
+// longer line): a recording of any length is never held whole in memory.
+constexpr std::size_t kSampleChunkBytes = 4u << 20;
+
+/// True for a space or a carriage return (the characters trimView removes).
+inline bool isPad(char c)
+{
+  return c == ' ' || c == '\r';
+}
+
+/// The cells of one data row, parsed at once where the row is well formed: every cell a
+/// finite number (a leading '+' allowed) or n/a, padded at most by spaces and carriage
+/// returns, exactly `n` of them. False for anything else; parseRowChecked() then finds
+/// the fault and names it.
+bool parseRowFast(std::string_view line, std::size_t n, double* raw, bool& anyMissing)
+{
+  const char* p = line.data();
+  const char* const e = p + line.size();
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    while (p != e && isPad(*p))
+    {
+      ++p;
+    }
+    if (e - p >= 3 && p[0] == 'n' && p[1] == '/' && p[2] == 'a')
+    {
+      raw[c] = std::numeric_limits<double>::quiet_NaN();
+      anyMissing = true;
+      p += 3;
+    }
+    else
+    {
+      if (p != e && *p == '+')
+      {
+        ++p;
+        if (p != e && (*p == '-' || *p == '+'))
+        {
+          return false;
+        }
+      }
+      const auto r = std::from_chars(p, e, raw[c], std::chars_format::general);
+      if (r.ec != std::errc() || r.ptr == p || !std::isfinite(raw[c]))
+      {
+        return false;
+      }
+      p = r.ptr;
+    }
+    while (p != e && isPad(*p))
+    {
+      ++p;
+    }
+    if (c + 1 < n)
+    {
+      if (p == e || *p != '\t')
+      {
+        return false;
+      }
+      ++p;
+    }
+  }
+  return p == e;
+}
+
+/// One data row cell by cell, with the error of the first fault: the number of
+/// columns, then each cell in order (empty, not a number, not finite).
+void parseRowChecked(const Recording& rec, std::size_t lineNo, std::string_view line, double* raw,
+  std::vector<long long>& missing)
 {
   const std::string& path = rec.motionPath;
-  const std::string text = readWholeFile(path, kMaxMotionBytes);
-  const auto lines = splitLines(text);
-  if (lines.empty())
-  {
-    throw Error(path, 1, 0, "empty file");
-  }
   const std::size_t n = rec.channels.size();
-  std::size_t firstData = 0;
-  rec.hadHeaderRow = false;
+  const std::size_t columns =
+    1 + static_cast<std::size_t>(std::count(line.begin(), line.end(), '\t'));
+  if (columns != n)
   {
-    // Accept a first row that repeats the channel names (older exports).
-    const auto cells = splitTabs(lines[0]);
-    double dummy = 0;
-    if (!cells.empty() && !isNA(cells[0]) && !parseNumber(cells[0], dummy) &&
-      cells[0] == rec.channels[0].name)
+    throw Error(path, lineNo, 0,
+      "row has " + std::to_string(columns) + " columns, " + fileNameOf(rec.channelsPath) +
+        " lists " + std::to_string(n) + " channels");
+  }
+  std::size_t start = 0;
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    std::size_t tab = line.find('\t', start);
+    if (tab == std::string_view::npos)
     {
-      if (cells.size() != n)
-      {
-        throw Error(path, 1, 0,
-          "header row has " + std::to_string(cells.size()) + " columns, " +
-            fileNameOf(rec.channelsPath) + " lists " + std::to_string(n) + " channels");
-      }
-      for (std::size_t c = 0; c < n; ++c)
-      {
-        if (cells[c] != rec.channels[c].name)
-        {
-          throw Error(path, 1, c + 1,
-            "header row names " + cellText(cells[c]) + " where " + fileNameOf(rec.channelsPath) +
-              " lists channel " + cellText(rec.channels[c].name));
-        }
-      }
-      rec.hadHeaderRow = true;
-      firstData = 1;
+      tab = line.size();
     }
-  }
-  const std::size_t rows = lines.size() - firstData;
-  if (rows == 0)
-  {
-    throw Error(path, 2, 0, "no samples (only a header row)");
-  }
-  for (auto& ch : rec.channels)
-  {
-    ch.values.assign(rows, 0.0);
-    ch.missing = 0;
-  }
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  for (std::size_t l = firstData; l < lines.size(); ++l)
-  {
-    const std::size_t lineNo = l + 1;
-    const std::size_t row = l - firstData;
-    const std::string_view line = lines[l];
-    const std::size_t columns =
-      1 + static_cast<std::size_t>(std::count(line.begin(), line.end(), '\t'));
-    if (columns != n)
+    const std::string_view cell = trimView(line.substr(start, tab - start));
+    start = tab + 1;
+    const Channel& ch = rec.channels[c];
+    double v = 0;
+    if (isNA(cell))
     {
-      throw Error(path, lineNo, 0,
-        "row has " + std::to_string(columns) + " columns, " + fileNameOf(rec.channelsPath) +
-          " lists " + std::to_string(n) + " channels");
+      raw[c] = std::numeric_limits<double>::quiet_NaN();
+      ++missing[c];
     }
-    std::size_t start = 0;
-    for (std::size_t c = 0; c < n; ++c)
+    else if (parseNumber(cell, v))
     {
-      std::size_t tab = line.find('\t', start);
-      if (tab == std::string_view::npos)
-      {
-        tab = line.size();
-      }
-      const std::string_view cell = trimView(line.substr(start, tab - start));
-      start = tab + 1;
-      Channel& ch = rec.channels[c];
-      double v = 0;
-      if (isNA(cell))
-      {
-        ch.values[row] = nan;
-        ++ch.missing;
-      }
-      else if (parseNumber(cell, v))
-      {
-        if (!std::isfinite(v))
-        {
-          throw Error(path, lineNo, c + 1,
-            "non-finite value " + cellText(cell) + " (channel " + ch.name +
-              "; a missing value is n/a)");
-        }
-        ch.values[row] = v;
-      }
-      else
+      if (!std::isfinite(v))
       {
         throw Error(path, lineNo, c + 1,
-          (cell.empty() ? std::string("empty cell") : "non-numeric value " + cellText(cell)) +
-            " (channel " + ch.name + ")");
+          "non-finite value " + cellText(cell) + " (channel " + ch.name +
+            "; a missing value is n/a)");
       }
+      raw[c] = v;
     }
-    if (progress && (row % 4096) == 0)
+    else
     {
-      progress(static_cast<double>(line.data() - text.data()) / static_cast<double>(text.size()));
+      throw Error(path, lineNo, c + 1,
+        (cell.empty() ? std::string("empty cell") : "non-numeric value " + cellText(cell)) +
+          " (channel " + ch.name + ")");
     }
   }
-  rec.rows = rows;
+}
+
+/// True when the first line repeats the channel names (older exports write such a
+/// header row); a first cell that names the first channel with other cells wrong is
+/// an error.
+bool isHeaderRow(const Recording& rec, std::string_view line)
+{
+  const std::string& path = rec.motionPath;
+  const std::size_t n = rec.channels.size();
+  const auto cells = splitTabs(line);
+  double dummy = 0;
+  if (cells.empty() || isNA(cells[0]) || parseNumber(cells[0], dummy) ||
+    cells[0] != rec.channels[0].name)
+  {
+    return false;
+  }
+  if (cells.size() != n)
+  {
+    throw Error(path, 1, 0,
+      "header row has " + std::to_string(cells.size()) + " columns, " +
+        fileNameOf(rec.channelsPath) + " lists " + std::to_string(n) + " channels");
+  }
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    if (cells[c] != rec.channels[c].name)
+    {
+      throw Error(path, 1, c + 1,
+        "header row names " + cellText(cells[c]) + " where " + fileNameOf(rec.channelsPath) +
+          " lists channel " + cellText(rec.channels[c].name));
+    }
+  }
+  return true;
+}
+
+/**
+ * Parses motion.tsv as it is read (pieces of kSampleChunkBytes). Calls
+ * `estimate(rows)` once, before the first row, with an estimate of the number of
+ * data rows (exact when the file fits in one piece), then `onRow(raw, row)` for each
+ * data row with its cells in the file's units (NaN for n/a). Counts the n/a cells per
+ * channel into `missing` and sets rec.hadHeaderRow; returns the number of data rows.
+ * Lines that are empty (or spaces) at the end of the file are not rows; elsewhere they
+ * are rows, and errors.
+ */
+template <class Estimate, class OnRow>
+std::size_t parseSamples(Recording& rec, std::vector<long long>& missing,
+  const ProgressCallback& progress, Estimate&& estimate, OnRow&& onRow)
+{
+  const std::string& path = rec.motionPath;
+  const std::size_t n = rec.channels.size();
+  std::unique_ptr<io::RegularFileReader> file;
+  try
+  {
+    file = std::make_unique<io::RegularFileReader>(path, kMaxMotionBytes);
+  }
+  catch (const io::FileError& e)
+  {
+    throw Error(path, 0, 0, e.message());
+  }
+  auto readSome = [&](char* into, std::size_t size)
+  {
+    try
+    {
+      return file->read(into, size);
+    }
+    catch (const io::FileError& e)
+    {
+      throw Error(path, 0, 0, e.message());
+    }
+  };
+  const double fileBytes = std::max(1.0, static_cast<double>(file->size()));
+  missing.assign(n, 0);
+  rec.hadHeaderRow = false;
+  std::vector<double> raw(n);
+  std::vector<char> buf(kSampleChunkBytes);
+  std::size_t begin = 0, end = 0; // the unparsed bytes are buf[begin, end)
+  std::uint64_t consumed = 0;     // bytes of the file before buf[begin]
+  bool atEnd = false, estimated = false;
+  std::size_t lineNo = 0, rows = 0;
+  std::size_t pendingEmpty = 0; // empty lines not yet known to be trailing
+
+  auto dataRow = [&](std::size_t no, std::string_view line)
+  {
+    bool anyMissing = false;
+    if (parseRowFast(line, n, raw.data(), anyMissing))
+    {
+      if (anyMissing)
+      {
+        for (std::size_t c = 0; c < n; ++c)
+        {
+          missing[c] += std::isnan(raw[c]) ? 1 : 0;
+        }
+      }
+    }
+    else
+    {
+      parseRowChecked(rec, no, line, raw.data(), missing);
+    }
+    onRow(raw.data(), rows);
+    ++rows;
+  };
+  auto line = [&](std::size_t no, std::string_view text)
+  {
+    if (no == 1 && isHeaderRow(rec, text))
+    {
+      rec.hadHeaderRow = true;
+      return;
+    }
+    dataRow(no, text);
+  };
+
+  while (true)
+  {
+    const char* const base = buf.data();
+    const void* nl = std::memchr(base + begin, '\n', end - begin);
+    std::string_view text;
+    if (nl)
+    {
+      const std::size_t at = static_cast<std::size_t>(static_cast<const char*>(nl) - base);
+      text = std::string_view(base + begin, at - begin);
+      consumed += at + 1 - begin;
+      begin = at + 1;
+    }
+    else if (!atEnd)
+    {
+      // Move the partial line to the front (a piece grows for a longer line) and read on.
+      if (begin > 0)
+      {
+        std::memmove(buf.data(), buf.data() + begin, end - begin);
+        end -= begin;
+        begin = 0;
+      }
+      if (end == buf.size())
+      {
+        buf.resize(buf.size() * 2);
+      }
+      while (end < buf.size())
+      {
+        const std::size_t got = readSome(buf.data() + end, buf.size() - end);
+        if (got == 0)
+        {
+          atEnd = true;
+          break;
+        }
+        end += got;
+      }
+      if (!estimated)
+      {
+        // Rows from the lines of the first piece; a data row has at least 2n - 1 bytes
+        // (n cells of one character or more, n - 1 tabs).
+        const std::size_t lines =
+          static_cast<std::size_t>(std::count(buf.data(), buf.data() + end, '\n'));
+        std::size_t guess = lines + 1;
+        if (!atEnd)
+        {
+          guess = static_cast<std::size_t>(fileBytes / static_cast<double>(end) *
+                    static_cast<double>(std::max<std::size_t>(lines, 1)) * 1.02) +
+            16;
+        }
+        guess = std::min(guess, static_cast<std::size_t>(fileBytes) / (2 * n - 1) + 2);
+        estimate(guess);
+        estimated = true;
+      }
+      continue;
+    }
+    else if (begin < end)
+    {
+      text = std::string_view(base + begin, end - begin); // the last line, without '\n'
+      consumed += end - begin;
+      begin = end;
+    }
+    else
+    {
+      break;
+    }
+    if (!estimated)
+    {
+      estimate(1);
+      estimated = true;
+    }
+    ++lineNo;
+    if (trimView(text).empty())
+    {
+      ++pendingEmpty;
+      continue;
+    }
+    // Empty lines followed by this one were rows after all (and errors).
+    for (; pendingEmpty > 0; --pendingEmpty)
+    {
+      line(lineNo - pendingEmpty, std::string_view());
+    }
+    line(lineNo, text);
+    if (progress && (rows % 4096) == 0)
+    {
+      progress(static_cast<double>(consumed) / fileBytes);
+    }
+  }
+  if (rows == 0)
+  {
+    if (rec.hadHeaderRow)
+    {
+      throw Error(path, 2, 0, "no samples (only a header row)");
+    }
+    throw Error(path, 1, 0, "empty file");
+  }
+  return rows;
+}
+
+/// The raw columns of motion.tsv into the channels (readRecording).
+void readSamples(Recording& rec, const ProgressCallback& progress)
+{
+  for (auto& ch : rec.channels)
+  {
+    ch.values.clear();
+    ch.missing = 0;
+  }
+  std::vector<long long> missing;
+  rec.rows = parseSamples(
+    rec, missing, progress,
+    [&](std::size_t rows)
+    {
+      for (auto& ch : rec.channels)
+      {
+        ch.values.reserve(rows);
+      }
+    },
+    [&](const double* raw, std::size_t)
+    {
+      for (std::size_t c = 0; c < rec.channels.size(); ++c)
+      {
+        rec.channels[c].values.push_back(raw[c]);
+      }
+    });
+  for (std::size_t c = 0; c < rec.channels.size(); ++c)
+  {
+    rec.channels[c].missing = missing[c];
+  }
 }
 
 } // namespace
@@ -800,12 +1048,12 @@ std::map<std::string, std::string> parseEntities(
   return std::map<std::string, std::string>(parts.begin(), parts.end());
 }
 
-Recording readRecording(const std::string& path, const ProgressCallback& progress)
+namespace
 {
-  if (progress)
-  {
-    progress(0.0);
-  }
+
+/// A recording's sidecars and channels, without the samples.
+Recording readHeader(const std::string& path)
+{
   std::string suffix, extension;
   const Parts parts = splitName(path, suffix, extension);
   if (extension != ".tsv" || (suffix != "motion" && suffix != "channels"))
@@ -877,6 +1125,18 @@ Recording readRecording(const std::string& path, const ProgressCallback& progres
   }
   readChannels(rec);
   checkSamplingFrequency(rec, sidecarHasFs, fsSource);
+  return rec;
+}
+
+} // namespace
+
+Recording readRecording(const std::string& path, const ProgressCallback& progress)
+{
+  if (progress)
+  {
+    progress(0.0);
+  }
+  Recording rec = readHeader(path);
   readSamples(rec, progress);
   if (progress)
   {
@@ -921,11 +1181,33 @@ std::string pointOf(const Channel& ch)
 
 } // namespace
 
-SignalTable toSignalTable(const Recording& rec)
+namespace
 {
-  SignalTable table;
-  const std::size_t rows = rec.rows;
-  const std::size_t header = rec.hadHeaderRow ? 1 : 0;
+
+/// Where each column of motion.tsv goes in the contract table, worked out from the
+/// channels alone (before any sample is read), with the errors of the channels: a unit
+/// unknown for its type, two signals meeting in one array name, mixed components.
+struct Layout
+{
+  /// The table without values: signals (point, type, unit, components), sampling
+  /// frequency and metadata.
+  SignalTable header;
+  std::size_t timeChannel = 0; ///< the LATENCY channel used as time; channels.size() if none
+  UnitConversion timeConversion;
+  struct Target
+  {
+    std::size_t signal = 0;     ///< index in header.signals
+    std::size_t component = 0;  ///< component in that signal
+    std::size_t components = 0; ///< the signal's number of components
+    UnitConversion conversion;
+  };
+  std::vector<Target> targets; ///< per channel (the time channel's is unused)
+};
+
+Layout layoutOf(const Recording& rec)
+{
+  Layout layout;
+  SignalTable& table = layout.header;
   const std::size_t cUnits =
     rec.channelsColumns.count("units") ? rec.channelsColumns.at("units") : 0;
   const std::size_t cComp =
@@ -944,44 +1226,18 @@ SignalTable toSignalTable(const Recording& rec)
   };
 
   // Time: the first LATENCY channel, else row / SamplingFrequency.
-  std::size_t timeChannel = rec.channels.size();
+  layout.timeChannel = rec.channels.size();
   for (std::size_t c = 0; c < rec.channels.size(); ++c)
   {
     if (rec.channels[c].type == "LATENCY")
     {
-      timeChannel = c;
+      layout.timeChannel = c;
       break;
     }
   }
-  table.time.resize(rows);
-  if (timeChannel < rec.channels.size())
+  if (layout.timeChannel < rec.channels.size())
   {
-    const Channel& ch = rec.channels[timeChannel];
-    const UnitConversion conv = conversionOf(ch);
-    for (std::size_t i = 0; i < rows; ++i)
-    {
-      const double v = ch.values[i];
-      if (std::isnan(v))
-      {
-        throw Error(rec.motionPath, i + 1 + header, timeChannel + 1,
-          "missing value in the LATENCY channel " + ch.name + " used as time");
-      }
-      const double t = conv.factor == 1.0 ? v : v * conv.factor;
-      if (!std::isfinite(t))
-      {
-        throw Error(rec.motionPath, i + 1 + header, timeChannel + 1,
-          "the LATENCY value " + formatNumber(v) + " " + ch.units +
-            " is out of range as a time in seconds");
-      }
-      if (i > 0 && !(t > table.time[i - 1]))
-      {
-        throw Error(rec.motionPath, i + 1 + header, timeChannel + 1,
-          "the LATENCY channel " + ch.name + " used as time " +
-            (t == table.time[i - 1] ? "repeats" : "goes back to") + " " + formatNumber(v) +
-            " after " + formatNumber(ch.values[i - 1]) + " (sample times must increase)");
-      }
-      table.time[i] = t;
-    }
+    layout.timeConversion = conversionOf(rec.channels[layout.timeChannel]);
   }
   else
   {
@@ -991,11 +1247,6 @@ SignalTable toSignalTable(const Recording& rec)
       throw Error(rec.motionPath, 0, 0,
         "no LATENCY channel and no numeric SamplingFrequency: the sample times are unknown");
     }
-    for (std::size_t i = 0; i < rows; ++i)
-    {
-      table.time[i] = static_cast<double>(i) / f;
-    }
-    // f is within the plausible rates: i / f is finite and increasing.
   }
   table.samplingFrequency = rec.samplingFrequency;
 
@@ -1004,7 +1255,7 @@ SignalTable toSignalTable(const Recording& rec)
   std::map<std::pair<std::string, std::string>, std::vector<std::size_t>> groups;
   for (std::size_t c = 0; c < rec.channels.size(); ++c)
   {
-    if (c == timeChannel)
+    if (c == layout.timeChannel)
     {
       continue;
     }
@@ -1017,6 +1268,7 @@ SignalTable toSignalTable(const Recording& rec)
     g.push_back(c);
   }
 
+  layout.targets.resize(rec.channels.size());
   std::map<std::string, std::size_t> signalLine; // signal name -> first channel line
   for (const auto& key : order)
   {
@@ -1078,18 +1330,18 @@ SignalTable toSignalTable(const Recording& rec)
     Signal s;
     s.point = key.first;
     s.type = key.second;
-    std::vector<UnitConversion> convs;
-    std::vector<const Channel*> chans;
-    for (const auto& r : ranked)
+    std::string unit;
+    for (std::size_t k = 0; k < ranked.size(); ++k)
     {
-      const Channel& ch = rec.channels[r.second];
+      const Channel& ch = rec.channels[ranked[k].second];
       const UnitConversion conv = conversionOf(ch);
-      if (!convs.empty() && conv.unit != convs.front().unit)
+      if (k > 0 && conv.unit != unit)
       {
         throw Error(rec.channelsPath, ch.line, cUnits,
           "channel " + ch.name + " has unit " + cellText(conv.unit) +
-            " but other channels of signal " + prefix + " have " + cellText(convs.front().unit));
+            " but other channels of signal " + prefix + " have " + cellText(unit));
       }
+      unit = conv.unit;
       std::string name;
       if (quatIndex(ch.component) >= 0)
       {
@@ -1109,33 +1361,155 @@ SignalTable toSignalTable(const Recording& rec)
         name = ch.name;
       }
       s.componentNames.push_back(name);
-      convs.push_back(conv);
-      chans.push_back(&ch);
+      Layout::Target& t = layout.targets[ranked[k].second];
+      t.signal = table.signals.size();
+      t.component = k;
+      t.components = ranked.size();
+      t.conversion = conv;
     }
-    s.unit = convs.front().unit;
-    const std::size_t nc = chans.size();
-    s.values.resize(rows * nc);
-    for (std::size_t c = 0; c < nc; ++c)
-    {
-      const double f = convs[c].factor;
-      const auto& v = chans[c]->values;
-      for (std::size_t i = 0; i < rows; ++i)
-      {
-        const double x = f == 1.0 ? v[i] : v[i] * f;
-        if (std::isinf(x))
-        {
-          const std::size_t column = static_cast<std::size_t>(chans[c] - rec.channels.data()) +
-            1; // channels are in file column order
-          throw Error(rec.motionPath, i + 1 + header, column,
-            "the value " + formatNumber(v[i]) + " " + chans[c]->units + " of channel " +
-              chans[c]->name + " is out of range in " + convs[c].unit);
-        }
-        s.values[i * nc + c] = x;
-      }
-    }
+    s.unit = unit;
     table.signals.push_back(std::move(s));
   }
 
+  table.metadata = rec.sidecar;
+  table.metadata.erase("SamplingFrequency");
+  // A recording is never a live window, whatever its sidecar says.
+  table.metadata.erase(imu::livefield::Stream);
+  table.metadata["SourceFile"] = rec.motionPath;
+  return layout;
+}
+
+/// Puts rows of raw values (the file's units, NaN for n/a) into the contract table,
+/// converted, with the checks of the samples: a time column (LATENCY) that is missing,
+/// out of range or not increasing, a value out of range in the contract unit.
+class RowPlacer
+{
+public:
+  RowPlacer(const Recording& rec, const Layout& layout)
+    : Rec(rec)
+    , L(layout)
+    , HeaderRows(rec.hadHeaderRow ? 1 : 0)
+  {
+  }
+
+  /// Row `i` into time[i] and signals[k][i * components + component].
+  void place(const double* raw, std::size_t i, double* time, double* const* signals)
+  {
+    const std::size_t n = this->Rec.channels.size();
+    const std::size_t tc = this->L.timeChannel;
+    if (tc < n)
+    {
+      const Channel& ch = this->Rec.channels[tc];
+      const double v = raw[tc];
+      if (std::isnan(v))
+      {
+        throw Error(this->Rec.motionPath, i + 1 + this->HeaderRows, tc + 1,
+          "missing value in the LATENCY channel " + ch.name + " used as time");
+      }
+      const double factor = this->L.timeConversion.factor;
+      const double t = factor == 1.0 ? v : v * factor;
+      if (!std::isfinite(t))
+      {
+        throw Error(this->Rec.motionPath, i + 1 + this->HeaderRows, tc + 1,
+          "the LATENCY value " + formatNumber(v) + " " + ch.units +
+            " is out of range as a time in seconds");
+      }
+      if (i > 0 && !(t > this->PreviousTime))
+      {
+        throw Error(this->Rec.motionPath, i + 1 + this->HeaderRows, tc + 1,
+          "the LATENCY channel " + ch.name + " used as time " +
+            (t == this->PreviousTime ? "repeats" : "goes back to") + " " + formatNumber(v) +
+            " after " + formatNumber(this->PreviousRaw) + " (sample times must increase)");
+      }
+      time[i] = t;
+      this->PreviousTime = t;
+      this->PreviousRaw = v;
+    }
+    else
+    {
+      // f is within the plausible rates: i / f is finite and increasing.
+      time[i] = static_cast<double>(i) / this->Rec.samplingFrequency;
+    }
+    for (std::size_t c = 0; c < n; ++c)
+    {
+      if (c == tc)
+      {
+        continue;
+      }
+      const Layout::Target& target = this->L.targets[c];
+      const double f = target.conversion.factor;
+      const double x = f == 1.0 ? raw[c] : raw[c] * f;
+      if (std::isinf(x))
+      {
+        const Channel& ch = this->Rec.channels[c];
+        throw Error(this->Rec.motionPath, i + 1 + this->HeaderRows, c + 1,
+          "the value " + formatNumber(raw[c]) + " " + ch.units + " of channel " + ch.name +
+            " is out of range in " + target.conversion.unit);
+      }
+      signals[target.signal][i * target.components + target.component] = x;
+    }
+  }
+
+private:
+  const Recording& Rec;
+  const Layout& L;
+  std::size_t HeaderRows;
+  double PreviousTime = 0.0;
+  double PreviousRaw = 0.0;
+};
+
+/// SampleSink of read(path): the table's own vectors.
+class VectorSink : public SampleSink
+{
+public:
+  void begin(const SignalTable& layout) override
+  {
+    this->Values.assign(layout.signals.size(), {});
+    this->Components.clear();
+    for (const auto& s : layout.signals)
+    {
+      this->Components.push_back(static_cast<std::size_t>(s.components()));
+    }
+  }
+  void reserve(std::size_t rows, std::size_t, double*& time, std::vector<double*>& signals) override
+  {
+    this->Time.resize(rows);
+    time = this->Time.data();
+    for (std::size_t k = 0; k < this->Values.size(); ++k)
+    {
+      this->Values[k].resize(rows * this->Components[k]);
+      signals[k] = this->Values[k].data();
+    }
+  }
+  std::vector<double> Time;
+  std::vector<std::vector<double>> Values;
+  std::vector<std::size_t> Components;
+};
+
+} // namespace
+
+SignalTable toSignalTable(const Recording& rec)
+{
+  Layout layout = layoutOf(rec);
+  SignalTable table = std::move(layout.header);
+  const std::size_t rows = rec.rows;
+  table.time.resize(rows);
+  std::vector<double*> signals;
+  for (auto& s : table.signals)
+  {
+    s.values.resize(rows * s.componentNames.size());
+    signals.push_back(s.values.data());
+  }
+  RowPlacer placer(rec, layout);
+  std::vector<double> raw(rec.channels.size());
+  for (std::size_t i = 0; i < rows; ++i)
+  {
+    for (std::size_t c = 0; c < rec.channels.size(); ++c)
+    {
+      raw[c] = rec.channels[c].values[i];
+    }
+    placer.place(raw.data(), i, table.time.data(), signals.data());
+  }
   for (const auto& ch : rec.channels)
   {
     if (ch.missing > 0)
@@ -1143,17 +1517,70 @@ SignalTable toSignalTable(const Recording& rec)
       table.missingPerChannel[ch.name] = ch.missing;
     }
   }
-  table.metadata = rec.sidecar;
-  table.metadata.erase("SamplingFrequency");
-  // A recording is never a live window, whatever its sidecar says.
-  table.metadata.erase(imu::livefield::Stream);
-  table.metadata["SourceFile"] = rec.motionPath;
+  return table;
+}
+
+SignalTable read(
+  const std::string& path, SampleSink& sink, std::size_t& rows, const ProgressCallback& progress)
+{
+  if (progress)
+  {
+    progress(0.0);
+  }
+  Recording rec = readHeader(path);
+  Layout layout = layoutOf(rec);
+  sink.begin(layout.header);
+  RowPlacer placer(rec, layout);
+  double* time = nullptr;
+  std::vector<double*> signals(layout.header.signals.size(), nullptr);
+  std::size_t capacity = 0;
+  std::vector<long long> missing;
+  rows = parseSamples(
+    rec, missing, progress,
+    [&](std::size_t estimate)
+    {
+      capacity = std::max<std::size_t>(estimate, 1);
+      sink.reserve(capacity, 0, time, signals);
+    },
+    [&](const double* raw, std::size_t i)
+    {
+      if (i >= capacity)
+      {
+        capacity += capacity / 2 + 1;
+        sink.reserve(capacity, i, time, signals);
+      }
+      placer.place(raw, i, time, signals.data());
+    });
+  if (rows != capacity)
+  {
+    sink.reserve(rows, rows, time, signals);
+  }
+  SignalTable table = std::move(layout.header);
+  for (std::size_t c = 0; c < rec.channels.size(); ++c)
+  {
+    if (missing[c] > 0)
+    {
+      table.missingPerChannel[rec.channels[c].name] = missing[c];
+    }
+  }
+  if (progress)
+  {
+    progress(1.0);
+  }
   return table;
 }
 
 SignalTable read(const std::string& path, const ProgressCallback& progress)
 {
-  return toSignalTable(readRecording(path, progress));
+  VectorSink sink;
+  std::size_t rows = 0;
+  SignalTable table = read(path, sink, rows, progress);
+  table.time = std::move(sink.Time);
+  for (std::size_t k = 0; k < table.signals.size(); ++k)
+  {
+    table.signals[k].values = std::move(sink.Values[k]);
+  }
+  return table;
 }
 
 // ---------------------------------------------------------------------------

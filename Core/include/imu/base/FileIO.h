@@ -74,6 +74,33 @@ bool isSymbolicLink(const std::string& path);
 /// a larger file, or a read error (with the system's reason).
 std::string readRegularFile(const std::string& path, std::uint64_t maxBytes);
 
+/// A regular file read in pieces (a large recording parsed as it is read, so it is never
+/// held whole in memory), opened with the checks of readRegularFile: the constructor
+/// throws FileError for a missing file, anything but a regular file, or one larger than
+/// `maxBytes`; read() throws FileError with the system's reason, and for a file that grew
+/// beyond the bound while it was read.
+class RegularFileReader
+{
+public:
+  RegularFileReader(const std::string& path, std::uint64_t maxBytes);
+  ~RegularFileReader();
+  RegularFileReader(const RegularFileReader&) = delete;
+  RegularFileReader& operator=(const RegularFileReader&) = delete;
+
+  const std::string& path() const { return this->Path; }
+  /// The size when the file was opened (bytes).
+  std::uint64_t size() const { return this->Size; }
+  /// Reads up to `n` bytes into `buffer`; 0 at the end of the file.
+  std::size_t read(char* buffer, std::size_t n);
+
+private:
+  std::string Path;
+  std::uint64_t MaxBytes = 0;
+  std::uint64_t Size = 0;
+  std::uint64_t Done = 0;
+  int Fd = -1;
+};
+
 /// strerror(err) as a std::string.
 std::string systemReason(int err);
 

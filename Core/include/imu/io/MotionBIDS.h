@@ -124,6 +124,30 @@ SignalTable toSignalTable(const Recording& recording);
 /// readRecording + toSignalTable.
 SignalTable read(const std::string& path, const ProgressCallback& progress = {});
 
+/// Where read(path, sink, ...) writes the samples: storage the caller owns (the VTK
+/// reader's arrays, read()'s vectors), so each value is parsed straight into its place in
+/// the contract table, once, while motion.tsv is read piece by piece.
+class SampleSink
+{
+public:
+  virtual ~SampleSink() = default;
+  /// The table's layout (its signals, without values), before any reserve().
+  virtual void begin(const SignalTable& layout) = 0;
+  /// Storage for `rows` rows (more or fewer than before) of the time column and of every
+  /// signal of the layout (row-major), its first `kept` rows unchanged: sets `time` and
+  /// `signals[k]` (one per signal, in order). Called once with an estimate, again when
+  /// the rows outgrow it, and last with the exact number of rows when that differs.
+  virtual void reserve(
+    std::size_t rows, std::size_t kept, double*& time, std::vector<double*>& signals) = 0;
+};
+
+/// read(path), the samples into `sink` instead (memory: the sink's storage and a 4 MiB
+/// piece of the file). Returns the table without its values (time and every signal's
+/// values empty) and sets `rows`. The same errors as read(path); the rows a failed read
+/// left in the sink are not a table.
+SignalTable read(const std::string& path, SampleSink& sink, std::size_t& rows,
+  const ProgressCallback& progress = {});
+
 struct WriteOptions
 {
   /// TrackingSystemName for the json when the table's metadata has none
