@@ -8,6 +8,9 @@ process runs the main job's pipeline on the file with the plugin's VTK classes -
 (IMUOrientationFusion, default method), skeleton (IMUSkeleton, defaults) -- printing per stage
 the wall time and the peak resident memory reached in it (VmHWM, reset before each stage
 through /proc/self/clear_refs), the reader's MB/s and the fusion's samples per second.
+Then the time a new figure costs when scrubbing (IMUSkeleton.UpdateTimeStep at 200 times
+spread over the trial, the joint-angle table not recomputed), and the reader once more on
+the same session written with SignificantDigits 7 (the compact form).
 Not a test; the figures go to the README's results table.
 
 Run: IMU_BUILD_DIR=build PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 \\
@@ -41,18 +44,20 @@ def reset_peak():
         pass
 
 
-def generate(minutes, folder):
+def generate(minutes, folder, digits=0):
     import imumocap
     src = imumocap.vtkIMUVirtualSubject()
     src.SetTask(1)
     src.SetSamplingRate(RATE)
     src.SetRandomSeed(2017)
     src.SetRepetitions(max(1, int(round(minutes * 60.0 / 4.0))))
-    path = os.path.join(folder, "sub-01", "motion", "sub-01_task-long_tracksys-imu_motion.tsv")
+    task = "long" if digits == 0 else "long%d" % digits
+    path = os.path.join(folder, "sub-01", "motion", "sub-01_task-%s_tracksys-imu_motion.tsv" % task)
     os.makedirs(os.path.dirname(path), exist_ok=True)
     w = imumocap.vtkMotionBIDSWriter()
     w.SetInputConnection(src.GetOutputPort(0))
     w.SetFileName(path)
+    w.SetSignificantDigits(digits)
     w.Write()
     return path
 
@@ -86,6 +91,17 @@ def run(path):
         out[name + "_peak_MiB"] = vm("VmHWM")
     table = reader.GetOutputDataObject(0)
     out["rows"] = table.GetNumberOfRows()
+    # Scrubbing: a new time on the figure's port, as the GUI's time slider asks.
+    t_last = table.GetColumnByName("time").GetValue(out["rows"] - 1)
+    steps = [t_last * (k + 0.5) / 200.0 for k in range(200)]
+    per = []
+    for t in steps:
+        t0 = time.perf_counter()
+        sk.UpdateTimeStep(t)
+        per.append(time.perf_counter() - t0)
+    per.sort()
+    out["scrub_ms_median"] = per[len(per) // 2] * 1e3
+    out["scrub_ms_max"] = per[-1] * 1e3
     out["total_s"] = total
     out["read_MB_per_s"] = out["file_MB"] / out["read_s"]
     out["fusion_Msamples_per_s"] = out["rows"] * 16 / out["fusion_s"] / 1e6
@@ -96,6 +112,17 @@ def run(path):
 def main(argv):
     if len(argv) > 2 and argv[1] == "--run":
         print("RESULT " + json.dumps(run(argv[2])), flush=True)
+        return
+    if len(argv) > 2 and argv[1] == "--read":
+        import imumocap
+        reader = imumocap.vtkMotionBIDSReader()
+        reader.SetFileName(argv[2])
+        reset_peak()
+        t0 = time.perf_counter()
+        reader.Update()
+        dt = time.perf_counter() - t0
+        print("RESULT " + json.dumps({"read_s": dt, "file_MB": os.path.getsize(argv[2]) / 1e6,
+                                      "peak_MiB": vm("VmHWM")}), flush=True)
         return
     minutes = [float(a) for a in argv[1:]] or [1.0, 10.0, 60.0]
     rows = []
@@ -115,14 +142,24 @@ def main(argv):
             r["minutes"] = m
             r["generate_s"] = gen
             rows.append(r)
+            compact = generate(m, work, digits=7)
+            res = subprocess.run([sys.executable, os.path.abspath(__file__), "--read", compact],
+                                 capture_output=True, text=True)
+            line = [l for l in res.stdout.splitlines() if l.startswith("RESULT ")]
+            sig = json.loads(line[0][7:]) if line else None
             print("%5.0f min, %7d rows, %7.0f MB file: read %6.2f s (%5.0f MB/s, peak %5.0f MiB), "
                   "Butterworth %5.2f s (%5.0f MiB), fusion %6.2f s (%.2f M samples/s, %5.0f MiB), "
-                  "skeleton %5.2f s (%5.0f MiB); total %6.2f s, peak %5.0f MiB [SMP %s]"
+                  "skeleton %5.2f s (%5.0f MiB); total %6.2f s, peak %5.0f MiB [SMP %s]; "
+                  "a new figure %.3f ms (median, max %.3f)"
                   % (m, r["rows"], r["file_MB"], r["read_s"], r["read_MB_per_s"], r["read_peak_MiB"],
                      r["butterworth_s"], r["butterworth_peak_MiB"], r["fusion_s"], r["fusion_Msamples_per_s"],
                      r["fusion_peak_MiB"], r["skeleton_s"], r["skeleton_peak_MiB"], r["total_s"], r["peak_MiB"],
-                     r["smp"]),
+                     r["smp"], r["scrub_ms_median"], r["scrub_ms_max"]),
                   flush=True)
+            if sig:
+                print("        SignificantDigits 7: %7.0f MB file read in %.2f s (%5.0f MB/s, peak %5.0f MiB)"
+                      % (sig["file_MB"], sig["read_s"], sig["file_MB"] / sig["read_s"], sig["peak_MiB"]),
+                      flush=True)
         finally:
             shutil.rmtree(work, ignore_errors=True)
     if len(rows) > 1:

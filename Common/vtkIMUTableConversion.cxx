@@ -163,7 +163,10 @@ double vtkIMUTableConversion::GetSamplingFrequency(vtkFieldData* fd)
   return std::numeric_limits<double>::quiet_NaN();
 }
 
-void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkTable* out)
+namespace
+{
+/// ToVTK of a table, freeing each signal's values after the copy when `release`.
+void ToVTKColumns(const imu::SignalTable& in, imu::SignalTable* release, vtkTable* out)
 {
   const vtkIdType rows = static_cast<vtkIdType>(in.rows());
   vtkNew<vtkDoubleArray> time;
@@ -179,10 +182,25 @@ void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkTable* out)
     const std::size_t n =
       std::min(s.values.size(), static_cast<std::size_t>(rows) * s.components());
     std::copy(s.values.begin(), s.values.begin() + n, a->GetPointer(0));
+    if (release)
+    {
+      std::vector<double>().swap(release->signals[owned.size()].values);
+    }
     owned.push_back(a);
     columns.push_back(a);
   }
-  ToVTK(in, time, columns, out);
+  vtkIMUTableConversion::ToVTK(in, time, columns, out);
+}
+}
+
+void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkTable* out)
+{
+  ToVTKColumns(in, nullptr, out);
+}
+
+void vtkIMUTableConversion::ToVTK(imu::SignalTable&& in, vtkTable* out)
+{
+  ToVTKColumns(in, &in, out);
 }
 
 void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkDoubleArray* time,
@@ -243,6 +261,18 @@ void vtkIMUTableConversion::ToVTK(const imu::SignalTable& in, vtkDoubleArray* ti
 
 bool vtkIMUTableConversion::FromVTK(vtkTable* in, imu::SignalTable& out, std::string& error)
 {
+  return FromVTKImpl(in, out, error, {}, false);
+}
+
+bool vtkIMUTableConversion::FromVTKBorrowed(
+  vtkTable* in, imu::SignalTable& out, std::string& error, const std::set<std::string>& types)
+{
+  return FromVTKImpl(in, out, error, types, true);
+}
+
+bool vtkIMUTableConversion::FromVTKImpl(vtkTable* in, imu::SignalTable& out, std::string& error,
+  const std::set<std::string>& types, bool borrow)
+{
   out = imu::SignalTable();
   if (!in)
   {
@@ -289,6 +319,10 @@ bool vtkIMUTableConversion::FromVTK(vtkTable* in, imu::SignalTable& out, std::st
       s.point.clear();
       s.type = name;
     }
+    if (!types.empty() && types.count(s.type) == 0)
+    {
+      continue;
+    }
     const int nc = a->GetNumberOfComponents();
     auto defaults = imu::contractComponents(s.type, nc);
     s.componentNames.resize(nc);
@@ -299,8 +333,16 @@ bool vtkIMUTableConversion::FromVTK(vtkTable* in, imu::SignalTable& out, std::st
     }
     auto u = unitOf.find(name);
     s.unit = u != unitOf.end() ? u->second : ContractUnit(s.type);
+    auto* d = vtkDoubleArray::SafeDownCast(a);
+    if (borrow && d && d->GetNumberOfTuples() == rows)
+    {
+      s.borrowed = d->GetPointer(0);
+      s.borrowedSize = static_cast<std::size_t>(rows) * nc;
+      out.signals.push_back(std::move(s));
+      continue;
+    }
     s.values.resize(static_cast<std::size_t>(rows) * nc);
-    if (auto* d = vtkDoubleArray::SafeDownCast(a))
+    if (d)
     {
       std::copy(d->GetPointer(0), d->GetPointer(0) + s.values.size(), s.values.begin());
     }

@@ -25,6 +25,7 @@ class vtkInformation;
 class vtkDoubleArray;
 
 #include <exception> // for ErrorMessage
+#include <set>       // for FromVTKBorrowed
 #include <string>
 #include <vector> // for ToVTK
 
@@ -47,6 +48,9 @@ public:
 
   /// Fills `out` (cleared first) from `in`.
   static void ToVTK(const imu::SignalTable& in, vtkTable* out);
+  /// The same from a table given up: each signal's values are freed once copied, so the
+  /// conversion never holds two copies of the table.
+  static void ToVTK(imu::SignalTable&& in, vtkTable* out);
 
   /**
    * Fills `out` (cleared first) with arrays that hold the values already (a reader that
@@ -62,6 +66,15 @@ public:
    * Returns false and sets `error` when there is no `time` column.
    */
   static bool FromVTK(vtkTable* in, imu::SignalTable& out, std::string& error);
+
+  /**
+   * FromVTK without copying the signals, for an algorithm that only reads them: only the
+   * columns whose TYPE is in `types` (every column when empty), a vtkDoubleArray's values
+   * lent (imu::Signal::borrowed) instead of copied (other array types are copied). `in`
+   * must stay unchanged while `out` is used. The time column is copied.
+   */
+  static bool FromVTKBorrowed(
+    vtkTable* in, imu::SignalTable& out, std::string& error, const std::set<std::string>& types);
 
   /// Splits "<point>_<TYPE>" into point and TYPE; false if the name has no such suffix.
   static bool SplitName(const std::string& name, std::string& point, std::string& type);
@@ -106,6 +119,8 @@ protected:
   ~vtkIMUTableConversion() override = default;
 
 private:
+  static bool FromVTKImpl(vtkTable* in, imu::SignalTable& out, std::string& error,
+    const std::set<std::string>& types, bool borrow);
   vtkIMUTableConversion(const vtkIMUTableConversion&) = delete;
   void operator=(const vtkIMUTableConversion&) = delete;
 };

@@ -17,6 +17,7 @@
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkSMPTools.h"
 #include "vtkSmartPointer.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
@@ -400,46 +401,54 @@ int vtkIMUButterworthFilter::RequestData(
     return this->RequestLive(input, output, fieldData, fs, rateSource, names, design);
   }
 
-  std::size_t done = 0;
-  std::size_t totalGaps = 0, totalShort = 0;
-  std::vector<std::vector<double>> buffers;
+  // Offline: the arrays are independent, so they are filtered side by side (vtkSMPTools:
+  // both cores with the STDThread backend; each array's arithmetic is the same whichever
+  // thread does it, so the output is the same to the bit). VTK objects are made and added
+  // on this thread only; the workers see raw pointers.
+  struct Job
+  {
+    vtkSmartPointer<vtkDoubleArray> out;
+    vtkSmartPointer<vtkDoubleArray> in; ///< the input as doubles (the input itself, or a copy)
+    std::size_t comps = 0, rows = 0;
+    std::vector<imu::GapSummary> summaries;
+  };
+  std::vector<Job> jobs;
   for (const auto& name : names)
   {
-    if (this->GetAbortExecute())
-    {
-      break;
-    }
     auto* in = vtkDataArray::SafeDownCast(input->GetColumnByName(name.c_str()));
-    const int comps = in->GetNumberOfComponents();
-    const vtkIdType rows = in->GetNumberOfTuples();
-    vtkNew<vtkDoubleArray> out;
-    out->SetName(name.c_str());
-    out->SetNumberOfComponents(comps);
-    for (int k = 0; k < comps; ++k)
+    Job job;
+    job.comps = static_cast<std::size_t>(in->GetNumberOfComponents());
+    job.rows = static_cast<std::size_t>(in->GetNumberOfTuples());
+    job.in = vtkDoubleArray::SafeDownCast(in);
+    if (!job.in)
+    {
+      job.in = vtkSmartPointer<vtkDoubleArray>::New(); // another numeric type: as doubles
+      job.in->DeepCopy(in);
+    }
+    job.out = vtkSmartPointer<vtkDoubleArray>::New();
+    job.out->SetName(name.c_str());
+    job.out->SetNumberOfComponents(static_cast<int>(job.comps));
+    for (int k = 0; k < static_cast<int>(job.comps); ++k)
     {
       if (in->GetComponentName(k))
       {
-        out->SetComponentName(k, in->GetComponentName(k));
+        job.out->SetComponentName(k, in->GetComponentName(k));
       }
     }
-    AllocateOutput(out, rows);
-    vtkNew<vtkIdTypeArray> gaps;
-    gaps->SetName(("FilterGaps_" + name).c_str());
-    gaps->SetNumberOfComponents(3);
-    gaps->SetComponentName(0, "runs");
-    gaps->SetComponentName(1, "gap_samples");
-    gaps->SetComponentName(2, "short_runs");
-    gaps->SetNumberOfTuples(comps);
-    double* dst = out->GetPointer(0);
-    const std::size_t n = static_cast<std::size_t>(rows);
-    auto* doubles = vtkDoubleArray::SafeDownCast(in);
-    const double* raw = doubles ? doubles->GetPointer(0) : nullptr;
-    const std::size_t nc = static_cast<std::size_t>(comps);
-    if (raw && mode == imu::FilterMode::ZeroPhase && n > padding &&
+    AllocateOutput(job.out, static_cast<vtkIdType>(job.rows));
+    job.summaries.resize(job.comps);
+    jobs.push_back(std::move(job));
+  }
+  auto filterJob = [&](Job& job)
+  {
+    const std::size_t n = job.rows, nc = job.comps;
+    const double* raw = job.in->GetPointer(0);
+    double* dst = job.out->GetPointer(0);
+    if (mode == imu::FilterMode::ZeroPhase && n > padding &&
       std::all_of(raw, raw + n * nc, [](double v) { return std::isfinite(v); }))
     {
-      // The common case (double array, no gaps): the components straight from
-      // the interleaved input to the interleaved output, in lockstep.
+      // The common case (no gaps): the components straight from the interleaved input
+      // to the interleaved output, in lockstep.
       std::vector<const double*> src;
       std::vector<double*> dstc;
       for (std::size_t k = 0; k < nc; ++k)
@@ -448,67 +457,76 @@ int vtkIMUButterworthFilter::RequestData(
         dstc.push_back(dst + k);
       }
       imu::sosfiltfiltChannels(sos, src.data(), dstc.data(), nc, n, nc, nc);
-      for (int k = 0; k < comps; ++k)
+      for (auto& summary : job.summaries)
       {
-        const vtkIdType tuple[3] = { 1, 0, 0 };
-        gaps->SetTypedTuple(k, tuple);
-      }
-      done += nc;
-      this->UpdateProgress(static_cast<double>(done) / static_cast<double>(channels));
-      output->GetRowData()->AddArray(out);
-      fieldData->AddArray(gaps);
-      continue;
-    }
-    // De-interleave the components into contiguous channels.
-    buffers.resize(static_cast<std::size_t>(comps));
-    bool allFinite = true;
-    for (int k = 0; k < comps; ++k)
-    {
-      std::vector<double>& channel = buffers[static_cast<std::size_t>(k)];
-      channel.resize(n);
-      for (std::size_t i = 0; i < n; ++i)
-      {
-        channel[i] = raw ? raw[i * static_cast<std::size_t>(comps) + static_cast<std::size_t>(k)]
-                         : in->GetComponent(static_cast<vtkIdType>(i), k);
-        allFinite = allFinite && std::isfinite(channel[i]);
-      }
-    }
-    std::vector<imu::GapSummary> summaries(static_cast<std::size_t>(comps));
-    if (allFinite && mode == imu::FilterMode::ZeroPhase && n > padding)
-    {
-      // The common case, no gaps: all components in lockstep, in place.
-      std::vector<double*> lanes;
-      for (auto& b : buffers)
-      {
-        lanes.push_back(b.data());
-      }
-      imu::sosfiltfiltChannels(sos, lanes.data(), lanes.data(), lanes.size(), n);
-      for (auto& summary : summaries)
-      {
+        summary = imu::GapSummary();
         summary.runs = 1;
       }
+      return;
     }
-    for (int k = 0; k < comps; ++k)
+    // Gaps (or causal, or short): each component de-interleaved, filtered run by run.
+    std::vector<double> channel(n);
+    for (std::size_t k = 0; k < nc; ++k)
     {
-      std::vector<double>& channel = buffers[static_cast<std::size_t>(k)];
-      imu::GapSummary& summary = summaries[static_cast<std::size_t>(k)];
-      if (!(allFinite && mode == imu::FilterMode::ZeroPhase && n > padding))
-      {
-        summary = imu::filterWithGaps(sos, mode, initial, channel.data(), channel.data(), n);
-      }
       for (std::size_t i = 0; i < n; ++i)
       {
-        dst[i * static_cast<std::size_t>(comps) + static_cast<std::size_t>(k)] = channel[i];
+        channel[i] = raw[i * nc + k];
       }
+      job.summaries[k] = imu::filterWithGaps(sos, mode, initial, channel.data(), channel.data(), n);
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        dst[i * nc + k] = channel[i];
+      }
+    }
+  };
+  // In batches of a few arrays per thread, so that the progress bar moves (UpdateProgress
+  // is called on this thread only, between batches).
+  const std::size_t batch = std::max<std::size_t>(
+    1, 2 * static_cast<std::size_t>(vtkSMPTools::GetEstimatedNumberOfThreads()));
+  std::size_t done = 0;
+  for (std::size_t first = 0; first < jobs.size() && !this->GetAbortExecute(); first += batch)
+  {
+    const std::size_t last = std::min(jobs.size(), first + batch);
+    vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last),
+      [&](vtkIdType b, vtkIdType e)
+      {
+        for (vtkIdType j = b; j < e; ++j)
+        {
+          filterJob(jobs[static_cast<std::size_t>(j)]);
+        }
+      });
+    for (std::size_t j = first; j < last; ++j)
+    {
+      done += jobs[j].comps;
+    }
+    this->UpdateProgress(
+      static_cast<double>(done) / static_cast<double>(std::max<std::size_t>(channels, 1)));
+  }
+  if (this->GetAbortExecute())
+  {
+    jobs.clear(); // an aborted run passes the input on unfiltered
+  }
+  std::size_t totalGaps = 0, totalShort = 0;
+  for (std::size_t j = 0; j < jobs.size(); ++j)
+  {
+    const Job& job = jobs[j];
+    vtkNew<vtkIdTypeArray> gaps;
+    gaps->SetName(("FilterGaps_" + names[j]).c_str());
+    gaps->SetNumberOfComponents(3);
+    gaps->SetComponentName(0, "runs");
+    gaps->SetComponentName(1, "gap_samples");
+    gaps->SetComponentName(2, "short_runs");
+    gaps->SetNumberOfTuples(static_cast<vtkIdType>(job.comps));
+    for (std::size_t k = 0; k < job.comps; ++k)
+    {
+      const imu::GapSummary& summary = job.summaries[k];
       const vtkIdType tuple[3] = { static_cast<vtkIdType>(summary.runs),
         static_cast<vtkIdType>(summary.gapSamples), static_cast<vtkIdType>(summary.shortRuns) };
-      gaps->SetTypedTuple(k, tuple);
+      gaps->SetTypedTuple(static_cast<vtkIdType>(k), tuple);
       totalGaps += summary.gapSamples;
       totalShort += summary.shortRuns;
-      ++done;
-      this->UpdateProgress(static_cast<double>(done) / static_cast<double>(channels));
     }
-    output->GetRowData()->AddArray(out); // same name: replaces the column in place
+    output->GetRowData()->AddArray(job.out); // same name: replaces the column in place
     fieldData->AddArray(gaps);
   }
 

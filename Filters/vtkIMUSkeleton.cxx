@@ -90,11 +90,13 @@ vtkIMUSkeleton::vtkIMUSkeleton()
   this->SetNumberOfInputPorts(1);
   this->SetNumberOfOutputPorts(3);
   this->JointAngles = vtkTable::New();
+  this->JointCentres = vtkTable::New();
 }
 
 vtkIMUSkeleton::~vtkIMUSkeleton()
 {
   this->JointAngles->Delete();
+  this->JointCentres->Delete();
   delete this->Internals;
 }
 
@@ -318,14 +320,18 @@ std::string vtkIMUSkeleton::Build(vtkTable* input)
   }
   this->Model.reset();
   this->JointAngles->Initialize();
+  this->JointCentres->Initialize();
+  this->JointCentresMade = false;
   this->BuiltInput = input;
   this->BuiltInputMTime = input->GetMTime();
   this->BuiltSelfMTime = this->GetMTime();
   this->BuildError.clear();
 
+  // The signals the model reads (orientations; gyroscopes and accelerometers for the
+  // calibrations), lent from the input's arrays for the time of the build.
   imu::SignalTable table;
   std::string error;
-  if (!vtkIMUTableConversion::FromVTK(input, table, error))
+  if (!vtkIMUTableConversion::FromVTKBorrowed(input, table, error, { "ORNT", "GYRO", "ACCEL" }))
   {
     return this->BuildError = error;
   }
@@ -347,7 +353,7 @@ std::string vtkIMUSkeleton::Build(vtkTable* input)
     {
       angles.metadata[k.side < 0 ? "KneeAxisLeft" : "KneeAxisRight"] = k.message;
     }
-    vtkIMUTableConversion::ToVTK(angles, this->JointAngles);
+    vtkIMUTableConversion::ToVTK(std::move(angles), this->JointAngles);
     this->UpdateProgress(0.9);
     WriteCalibrationFields(this->JointAngles->GetFieldData(), *this->Model);
   }
@@ -416,6 +422,25 @@ int vtkIMUSkeleton::RequestInformation(
   return 1;
 }
 
+vtkTypeBool vtkIMUSkeleton::ProcessRequest(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  if (request->Has(vtkDemandDrivenPipeline::REQUEST_DATA_NOT_GENERATED()))
+  {
+    // The joint centres are made for a request of port 2 (or the whole filter, -1), and
+    // passed on once made; a request of the figure or the angles alone leaves them out.
+    const int port = request->Has(vtkDemandDrivenPipeline::FROM_OUTPUT_PORT())
+      ? request->Get(vtkDemandDrivenPipeline::FROM_OUTPUT_PORT())
+      : -1;
+    if (port >= 0 && port != 2 && !this->JointCentresMade)
+    {
+      outputVector->GetInformationObject(2)->Set(vtkDemandDrivenPipeline::DATA_NOT_GENERATED(), 1);
+    }
+    return 1;
+  }
+  return this->Superclass::ProcessRequest(request, inputVector, outputVector);
+}
+
 int vtkIMUSkeleton::RequestUpdateExtent(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
 {
@@ -440,7 +465,14 @@ int vtkIMUSkeleton::RequestData(
     vtkErrorMacro(<< "missing input table or outputs");
     return 0;
   }
-  centres->Initialize(); // a recorded trial fills it below; live and idle leave it empty
+  // Port 2 is filled below when it is asked for (see ProcessRequest); otherwise it is not
+  // generated and left as it is.
+  const bool makeCentres =
+    !outputVector->GetInformationObject(2)->Get(vtkDemandDrivenPipeline::DATA_NOT_GENERATED());
+  if (makeCentres)
+  {
+    centres->Initialize(); // a recorded trial fills it below; live and idle leave it empty
+  }
   if (vtkIMUTableConversion::IsIdleLiveTable(input))
   {
     // A station without a session: no figure, and an idle angle table that
@@ -473,7 +505,15 @@ int vtkIMUSkeleton::RequestData(
     return 0;
   }
   angles->ShallowCopy(this->JointAngles);
-  vtkIMUTableConversion::ToVTK(this->Model->jointCentres(), centres);
+  if (makeCentres)
+  {
+    if (!this->JointCentresMade)
+    {
+      vtkIMUTableConversion::ToVTK(this->Model->jointCentres(), this->JointCentres);
+      this->JointCentresMade = true;
+    }
+    centres->ShallowCopy(this->JointCentres);
+  }
 
   const auto& times = this->Model->time();
   double when = times.front();

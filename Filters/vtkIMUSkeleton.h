@@ -26,7 +26,16 @@
  *
  * Output port 2 (vtkTable): the joint centres over the whole trial: `time` and
  * `<landmark>_POS` (3 comp., m, earth frame; the figure's points), e.g. for
- * IMUOpticalOverlay; empty for a live stream.
+ * IMUOpticalOverlay; empty for a live stream. It is the largest output (about 120
+ * values per row), so it is made only when this port is asked for (an update of
+ * port 2, a filter or view connected to it; DATA_NOT_GENERATED otherwise) and then
+ * kept until the input or a property changes.
+ *
+ * Memory: the input's ORNT, GYRO and ACCEL arrays are read in place (lent, not
+ * copied); the filter keeps the segment orientations of every row (17 x 4 doubles per
+ * row), the joint-angle table it outputs and, once asked for, the joint centres. A
+ * new time on port 0 costs the interpolation of one row (the tables are not
+ * recomputed).
  *
  * With FunctionalKneeAxis the JointAngles field data also holds, per leg,
  * `KneeAxisLeft` / `KneeAxisRight`: what the knee-axis calibration did (axes,
@@ -271,6 +280,9 @@ protected:
   int FillOutputPortInformation(int port, vtkInformation* info) override;
   int RequestInformation(vtkInformation* request, vtkInformationVector** inputVector,
     vtkInformationVector* outputVector) override;
+  /// Marks port 2 (joint centres) DATA_NOT_GENERATED unless it is asked for or kept.
+  vtkTypeBool ProcessRequest(vtkInformation* request, vtkInformationVector** inputVector,
+    vtkInformationVector* outputVector) override;
   int RequestUpdateExtent(vtkInformation* request, vtkInformationVector** inputVector,
     vtkInformationVector* outputVector) override;
   int RequestData(vtkInformation* request, vtkInformationVector** inputVector,
@@ -324,6 +336,9 @@ private:
 
   std::unique_ptr<imu::skeleton::Skeleton> Model;
   vtkTable* JointAngles = nullptr;
+  /// The joint centres of the built model, made on the first request of port 2.
+  vtkTable* JointCentres = nullptr;
+  bool JointCentresMade = false;
   vtkMTimeType BuiltInputMTime = 0;
   vtkMTimeType BuiltSelfMTime = 0;
   vtkTable* BuiltInput = nullptr;

@@ -2,6 +2,8 @@
 """IMUOrientationFusion fuses the sensors of a recording side by side (vtkSMPTools): with the
 STDThread backend on both cores, with Sequential one after another, and the orientations are
 the same to the bit, for every method that runs offline and with and without magnetometers.
+IMUButterworthFilter filters its arrays side by side the same way: zero-phase and causal, on
+the recording and on one with gaps (n/a runs), the filtered arrays are the same to the bit.
 Prints the wall time of both (a figure, not a check)."""
 import time
 
@@ -50,5 +52,42 @@ for method in range(0, 6):
                   % (method, mag, len(seq)))
         print("method %d mag %d: Sequential %.3f s, STDThread (%d threads) %.3f s"
               % (method, mag, t_seq, vtkSMPTools.GetEstimatedNumberOfThreads(), t_par))
+
+
+def butterworth(backend, source, mode):
+    vtkSMPTools.SetBackend(backend)
+    f = imumocap.vtkIMUButterworthFilter()
+    f.SetInputData(source)
+    f.SetMode(mode)
+    f.SetTypes("ACCEL GYRO MAGN")
+    t0 = time.perf_counter()
+    f.Update()
+    dt = time.perf_counter() - t0
+    out = f.GetOutputDataObject(0)
+    arrays = {out.GetColumnName(i): vtk_to_numpy(out.GetColumn(i)).copy()
+              for i in range(out.GetNumberOfColumns())}
+    return arrays, dt
+
+
+# The same recording with gaps: a run of n/a in every third signal.
+from vtkmodules.vtkCommonDataModel import vtkTable  # noqa: E402
+gappy = vtkTable()
+gappy.DeepCopy(table)
+for i in range(0, gappy.GetNumberOfColumns(), 3):
+    col = gappy.GetColumn(i)
+    if gappy.GetColumnName(i) != "time":
+        v = vtk_to_numpy(col)
+        v[100 + 7 * i:160 + 7 * i] = np.nan
+        col.Modified()
+for name, source in (("recording", table), ("with gaps", gappy)):
+    for mode in (0, 1):
+        seq, t_seq = butterworth("Sequential", source, mode)
+        par, t_par = butterworth("STDThread", source, mode)
+        changed = [k for k in seq if k.endswith(("_ACCEL", "_GYRO", "_MAGN"))]
+        same = seq.keys() == par.keys() and len(changed) == 48 and all(
+            np.array_equal(seq[k].view(np.uint64), par[k].view(np.uint64)) for k in seq)
+        chk.check(same, "Butterworth %s, mode %d: STDThread equals Sequential bit for bit (%d arrays)"
+                  % (name, mode, len(changed)))
+        print("Butterworth %s mode %d: Sequential %.3f s, STDThread %.3f s" % (name, mode, t_seq, t_par))
 vtkSMPTools.SetBackend("Sequential")
 chk.done()

@@ -489,7 +489,7 @@ Skeleton::Skeleton(
       continue;
     }
     const Signal* sig = table.find(point + "_ORNT");
-    if (!sig || sig->components() != 4 || sig->values.size() != rows * 4)
+    if (!sig || sig->components() != 4 || sig->size() != rows * 4)
     {
       throw SkeletonError("segment '" + segmentName(static_cast<Segment>(s)) + "' is mapped to '" +
         point + "', but the input has no 4-component '" + point + "_ORNT' array");
@@ -684,7 +684,7 @@ Skeleton::Skeleton(
       if (Opt.mounting == Mounting::NPosePerSensorHeading || Opt.mounting == Mounting::Functional)
       {
         const Signal* acc = table.find(c.point + "_ACCEL");
-        if (acc && acc->components() == 3 && acc->values.size() == rows * 3)
+        if (acc && acc->components() == 3 && acc->size() == rows * 3)
         {
           Eigen::Vector3d f = Eigen::Vector3d::Zero();
           for (std::size_t i = r0; i < r1; ++i)

@@ -128,7 +128,7 @@ inline bool sensorRotation(const Signal& q, std::size_t i, Eigen::Matrix3d& R)
 inline const Signal* vector3(const SignalTable& table, const std::string& name)
 {
   const Signal* s = table.find(name);
-  return s && s->components() == 3 && s->values.size() == table.rows() * 3 ? s : nullptr;
+  return s && s->components() == 3 && s->size() == table.rows() * 3 ? s : nullptr;
 }
 
 inline Eigen::Vector3d row3(const Signal& s, std::size_t i)

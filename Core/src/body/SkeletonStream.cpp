@@ -46,7 +46,7 @@ void SkeletonStream::process(
   for (const auto& c : sk.calibration())
   {
     const Signal* q = table.find(c.point + "_ORNT");
-    if (!q || q->components() != 4 || q->values.size() != table.rows() * 4)
+    if (!q || q->components() != 4 || q->size() != table.rows() * 4)
     {
       throw skeleton::SkeletonError("the live table has no 4-component '" + c.point +
         "_ORNT' for segment '" + skeleton::segmentName(c.segment) + "'");

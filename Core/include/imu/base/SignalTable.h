@@ -32,11 +32,21 @@ struct Signal
   std::string unit;                        ///< unit of the stored values (contract unit, see above)
   std::vector<std::string> componentNames; ///< e.g. {"x","y","z"} or {"w","x","y","z"}
   std::vector<double> values;
+  /// Values lent by another owner instead of copied (read-only, row-major like `values`):
+  /// when set, `values` is empty and size(), data() and the const at() read these. The VTK
+  /// adapters lend their input arrays this way (vtkIMUTableConversion::FromVTK with
+  /// borrowing) to algorithms that only read them; the owner outlives the table.
+  const double* borrowed = nullptr;
+  std::size_t borrowedSize = 0;
 
   int components() const { return static_cast<int>(componentNames.size()); }
   std::string name() const { return point.empty() ? type : point + "_" + type; }
+  /// Number of values (rows x components), owned or borrowed.
+  std::size_t size() const { return borrowed ? borrowedSize : values.size(); }
+  /// The values, owned or borrowed.
+  const double* data() const { return borrowed ? borrowed : values.data(); }
   double& at(std::size_t row, int c) { return values[row * componentNames.size() + c]; }
-  double at(std::size_t row, int c) const { return values[row * componentNames.size() + c]; }
+  double at(std::size_t row, int c) const { return data()[row * componentNames.size() + c]; }
 };
 
 /// A table of signals sampled at common time stamps.
