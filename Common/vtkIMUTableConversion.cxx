@@ -264,6 +264,12 @@ bool vtkIMUTableConversion::FromVTK(vtkTable* in, imu::SignalTable& out, std::st
   return FromVTKImpl(in, out, error, {}, false);
 }
 
+bool vtkIMUTableConversion::FromVTK(
+  vtkTable* in, imu::SignalTable& out, std::string& error, const std::set<std::string>& types)
+{
+  return FromVTKImpl(in, out, error, types, false);
+}
+
 bool vtkIMUTableConversion::FromVTKBorrowed(
   vtkTable* in, imu::SignalTable& out, std::string& error, const std::set<std::string>& types)
 {

@@ -66,6 +66,10 @@ public:
    * Returns false and sets `error` when there is no `time` column.
    */
   static bool FromVTK(vtkTable* in, imu::SignalTable& out, std::string& error);
+  /// FromVTK of the columns whose TYPE is in `types` only (copies, for an algorithm that
+  /// changes them).
+  static bool FromVTK(
+    vtkTable* in, imu::SignalTable& out, std::string& error, const std::set<std::string>& types);
 
   /**
    * FromVTK without copying the signals, for an algorithm that only reads them: only the

@@ -15,9 +15,11 @@
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
+#include "vtkSMPTools.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
+#include <functional>
 #include <set>
 
 vtkStandardNewMacro(vtkIMUCalibration);
@@ -136,9 +138,12 @@ int vtkIMUCalibration::RequestData(
     return 1;
   }
 
+  // The signals a calibration corrects (copied: corrected in place below); the other
+  // columns pass through untouched.
+  const std::set<std::string> sensorTypes = { "ACCEL", "GYRO", "MAGN" };
   imu::SignalTable trial;
   std::string error;
-  if (!vtkIMUTableConversion::FromVTK(input, trial, error))
+  if (!vtkIMUTableConversion::FromVTK(input, trial, error, sensorTypes))
   {
     vtkErrorMacro("Input (trial): " << error);
     return 0;
@@ -176,7 +181,7 @@ int vtkIMUCalibration::RequestData(
       std::string source = "the trial itself (input 0)";
       if (calInput)
       {
-        if (!vtkIMUTableConversion::FromVTK(calInput, calTable, error))
+        if (!vtkIMUTableConversion::FromVTK(calInput, calTable, error, sensorTypes))
         {
           vtkErrorMacro("Calibration input: " << error);
           return 0;
@@ -184,8 +189,21 @@ int vtkIMUCalibration::RequestData(
         rec = &calTable;
         source = "the calibration input (input 1)";
       }
-      calibration =
-        imu::calib::calibrate(*rec, o, [this](double f) { this->UpdateProgress(0.8 * f); });
+      // The sensors side by side on every core the SMP backend has (vtkSMPTools).
+      const imu::calib::ParallelFor parallel =
+        [](std::size_t n, const std::function<void(std::size_t)>& body)
+      {
+        vtkSMPTools::For(0, static_cast<vtkIdType>(n),
+          [&](vtkIdType b, vtkIdType e)
+          {
+            for (vtkIdType i = b; i < e; ++i)
+            {
+              body(static_cast<std::size_t>(i));
+            }
+          });
+      };
+      calibration = imu::calib::calibrate(
+        *rec, o, [this](double f) { this->UpdateProgress(0.8 * f); }, parallel);
       calibration.source = source;
     }
   }
@@ -245,7 +263,7 @@ int vtkIMUCalibration::RequestData(
   const vtkIdType rows = static_cast<vtkIdType>(trial.rows());
   for (const auto& name : changed)
   {
-    const imu::Signal* s = trial.find(name);
+    imu::Signal* s = trial.find(name);
     vtkNew<vtkDoubleArray> a;
     a->SetName(name.c_str());
     a->SetNumberOfComponents(3);
@@ -255,6 +273,7 @@ int vtkIMUCalibration::RequestData(
       a->SetComponentName(c, s->componentNames[c].c_str());
     }
     std::copy(s->values.begin(), s->values.begin() + 3 * rows, a->GetPointer(0));
+    std::vector<double>().swap(s->values); // copied: never two corrected copies at once
     output->GetRowData()->AddArray(a);
   }
   for (const auto& s : calibration.sensors)

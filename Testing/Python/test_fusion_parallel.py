@@ -2,7 +2,9 @@
 """IMUOrientationFusion fuses the sensors of a recording side by side (vtkSMPTools): with the
 STDThread backend on both cores, with Sequential one after another, and the orientations are
 the same to the bit, for every method that runs offline and with and without magnetometers.
-IMUButterworthFilter filters its arrays side by side the same way: zero-phase and causal, on
+IMUCalibration calibrates its sensors side by side (the corrected arrays and the fitted
+parameters in the field data the same to the bit), and IMUButterworthFilter filters its
+arrays side by side the same way: zero-phase and causal, on
 the recording and on one with gaps (n/a runs), the filtered arrays are the same to the bit.
 Prints the wall time of both (a figure, not a check)."""
 import time
@@ -89,5 +91,35 @@ for name, source in (("recording", table), ("with gaps", gappy)):
         chk.check(same, "Butterworth %s, mode %d: STDThread equals Sequential bit for bit (%d arrays)"
                   % (name, mode, len(changed)))
         print("Butterworth %s mode %d: Sequential %.3f s, STDThread %.3f s" % (name, mode, t_seq, t_par))
+
+
+def calibrate(backend):
+    vtkSMPTools.SetBackend(backend)
+    f = imumocap.vtkIMUCalibration()
+    f.SetInputData(table)
+    t0 = time.perf_counter()
+    f.Update()
+    dt = time.perf_counter() - t0
+    out = f.GetOutputDataObject(0)
+    arrays = {out.GetColumnName(i): vtk_to_numpy(out.GetColumn(i)).copy()
+              for i in range(out.GetNumberOfColumns())}
+    fd = out.GetFieldData()
+    fitted = {}
+    for i in range(fd.GetNumberOfArrays()):
+        a = fd.GetArray(i)
+        if a is not None and a.GetName():
+            fitted[a.GetName()] = vtk_to_numpy(a).copy()
+    return arrays, fitted, dt
+
+
+seq, seq_fit, t_seq = calibrate("Sequential")
+par, par_fit, t_par = calibrate("STDThread")
+same = seq.keys() == par.keys() and all(np.array_equal(seq[k].view(np.uint64), par[k].view(np.uint64)) for k in seq)
+same_fit = len(seq_fit) > 16 and seq_fit.keys() == par_fit.keys() and all(
+    np.array_equal(np.asarray(seq_fit[k], dtype=np.float64).view(np.uint64),
+                   np.asarray(par_fit[k], dtype=np.float64).view(np.uint64)) for k in seq_fit)
+chk.check(same and same_fit, "Calibration: STDThread equals Sequential bit for bit (%d arrays, %d fitted parameters)"
+          % (len(seq), len(seq_fit)))
+print("Calibration: Sequential %.3f s, STDThread %.3f s" % (t_seq, t_par))
 vtkSMPTools.SetBackend("Sequential")
 chk.done()

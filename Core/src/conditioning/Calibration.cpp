@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <exception>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -525,8 +526,8 @@ const Signal* find3(const SignalTable& t, const std::string& point, const std::s
 }
 }
 
-Calibration calibrate(
-  const SignalTable& rec, const Options& options, const ProgressFunction& progress)
+Calibration calibrate(const SignalTable& rec, const Options& options,
+  const ProgressFunction& progress, const ParallelFor& parallel)
 {
   const std::size_t N = rec.rows();
   if (N == 0)
@@ -587,7 +588,8 @@ Calibration calibrate(
   }
 
   Calibration cal;
-  for (std::size_t ip = 0; ip < points.size(); ++ip)
+  // One sensor's calibration (independent of the others: run side by side by `parallel`).
+  auto calibrateSensor = [&](std::size_t ip) -> SensorCalibration
   {
     const std::string& point = points[ip];
     SensorCalibration sc;
@@ -761,10 +763,46 @@ Calibration calibrate(
       sc.warnings.push_back(point + ": no 3-component " + point +
         "_GYRO signal; gyroscope (and still detection for the accelerometer) not calibrated");
     }
-    cal.sensors.push_back(std::move(sc));
+    return sc;
+  };
+  // In batches of a few sensors, so that progress is reported (on the calling thread)
+  // as it goes; the first failing sensor's error, as one after another would raise it.
+  std::vector<SensorCalibration> results(points.size());
+  std::vector<std::exception_ptr> errors(points.size());
+  auto one = [&](std::size_t ip)
+  {
+    try
+    {
+      results[ip] = calibrateSensor(ip);
+    }
+    catch (...)
+    {
+      errors[ip] = std::current_exception();
+    }
+  };
+  const std::size_t batch = parallel ? 4 : 1;
+  for (std::size_t first = 0; first < points.size(); first += batch)
+  {
+    const std::size_t count = std::min(batch, points.size() - first);
+    if (parallel)
+    {
+      parallel(count, [&](std::size_t k) { one(first + k); });
+    }
+    else
+    {
+      one(first);
+    }
+    for (std::size_t ip = first; ip < first + count; ++ip)
+    {
+      if (errors[ip])
+      {
+        std::rethrow_exception(errors[ip]);
+      }
+      cal.sensors.push_back(std::move(results[ip]));
+    }
     if (progress)
     {
-      progress(static_cast<double>(ip + 1) / static_cast<double>(points.size()));
+      progress(static_cast<double>(first + count) / static_cast<double>(points.size()));
     }
   }
   return cal;

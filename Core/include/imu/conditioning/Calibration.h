@@ -234,6 +234,11 @@ struct Options
 
 /// Progress in [0, 1].
 using ProgressFunction = std::function<void(double)>;
+/// The caller's parallel loop: runs body(i) for every i in [0, n), in any order and on any
+/// threads, and returns when all are done (the VTK layer passes vtkSMPTools::For; the
+/// algorithms stay free of a threading library). Empty: one after another.
+using ParallelFor =
+  std::function<void(std::size_t n, const std::function<void(std::size_t)>& body)>;
 
 /**
  * Calibrates every tracked point of a calibration recording that has the
@@ -243,10 +248,13 @@ using ProgressFunction = std::function<void(double)>;
  * sensor, and its affected part keeps method None. Errors that concern the
  * request as a whole throw CalibrationError: no time column or sampling
  * frequency, a time window that is empty or in which a sensor moved (the
- * message names the window, the sensor and the measured motion).
+ * message names the window, the sensor and the measured motion). The sensors are
+ * calibrated side by side through `parallel` when given (the same result to the bit:
+ * each sensor's arithmetic does not depend on the others), progress is reported on the
+ * calling thread.
  */
-Calibration calibrate(
-  const SignalTable& recording, const Options& options, const ProgressFunction& progress = {});
+Calibration calibrate(const SignalTable& recording, const Options& options,
+  const ProgressFunction& progress = {}, const ParallelFor& parallel = {});
 
 /// Applies the calibration in place to the table's ACCEL, GYRO and MAGN
 /// signals of every point that has an entry (methods None are skipped).
