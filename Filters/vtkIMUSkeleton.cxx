@@ -91,12 +91,14 @@ vtkIMUSkeleton::vtkIMUSkeleton()
   this->SetNumberOfOutputPorts(3);
   this->JointAngles = vtkTable::New();
   this->JointCentres = vtkTable::New();
+  this->BuiltColumns = vtkTable::New();
 }
 
 vtkIMUSkeleton::~vtkIMUSkeleton()
 {
   this->JointAngles->Delete();
   this->JointCentres->Delete();
+  this->BuiltColumns->Delete();
   delete this->Internals;
 }
 
@@ -313,12 +315,24 @@ std::string vtkIMUSkeleton::PropertyKey()
 
 std::string vtkIMUSkeleton::Build(vtkTable* input)
 {
+  auto columnPointers = [](vtkTable* t)
+  {
+    std::vector<const void*> p;
+    for (vtkIdType k = 0; k < t->GetNumberOfColumns(); ++k)
+    {
+      auto* a = vtkDoubleArray::SafeDownCast(t->GetColumn(k)); // the lent kind (FromVTKBorrowed)
+      p.push_back(a ? a->GetPointer(0) : nullptr);
+    }
+    return p;
+  };
   if (this->Model && input == this->BuiltInput && input->GetMTime() == this->BuiltInputMTime &&
-    this->GetMTime() == this->BuiltSelfMTime)
+    this->GetMTime() == this->BuiltSelfMTime && columnPointers(input) == this->BuiltPointers)
   {
     return this->BuildError;
   }
   this->Model.reset();
+  this->BuiltColumns->ShallowCopy(input);
+  this->BuiltPointers = columnPointers(input);
   this->JointAngles->Initialize();
   this->JointCentres->Initialize();
   this->JointCentresMade = false;

@@ -78,6 +78,7 @@
 #include "vtkPolyDataAlgorithm.h"
 
 #include <memory>
+#include <vector> // for BuiltPointers
 #include <string>
 
 namespace imu
@@ -339,6 +340,11 @@ private:
   /// The joint centres of the built model, made on the first request of port 2.
   vtkTable* JointCentres = nullptr;
   bool JointCentresMade = false;
+  /// The input's columns the model was built from (a shallow copy: the model reads the
+  /// lent orientations in place, so they stay alive while it lives) and where their values
+  /// were then (a column that moved is a changed input).
+  vtkTable* BuiltColumns = nullptr;
+  std::vector<const void*> BuiltPointers;
   vtkMTimeType BuiltInputMTime = 0;
   vtkMTimeType BuiltSelfMTime = 0;
   vtkTable* BuiltInput = nullptr;

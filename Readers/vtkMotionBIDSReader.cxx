@@ -13,11 +13,6 @@
 #include "vtkSmartPointer.h"
 #include "vtkTable.h"
 
-#if defined(__linux__)
-#include <sys/mman.h> // madvise
-#endif
-
-#include <cstdint>
 #include <fstream>
 #include <new>
 #include <string>
@@ -27,27 +22,6 @@ vtkStandardNewMacro(vtkMotionBIDSReader);
 
 namespace
 {
-/// Asks Linux for transparent huge pages under a large array (where the system leaves
-/// them to madvise, as Debian does): the parser writes every page of the trial once, and
-/// 2 MiB pages take a fault each instead of 512. A hint: ignored where unsupported.
-void AdviseHugePages(double* values, std::size_t count)
-{
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr std::uintptr_t huge = 2u << 20;
-  const auto begin = reinterpret_cast<std::uintptr_t>(values);
-  const std::uintptr_t end = begin + count * sizeof(double);
-  const std::uintptr_t first = (begin + huge - 1) & ~(huge - 1);
-  const std::uintptr_t last = end & ~(huge - 1);
-  if (last > first)
-  {
-    ::madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
-  }
-#else
-  (void)values;
-  (void)count;
-#endif
-}
-
 /// The output's arrays as the parser's storage: every value is parsed straight into its
 /// column (no second copy of the trial). Growing or shrinking reallocates the arrays
 /// (realloc, which moves the pages of a large block without copying them).
@@ -76,7 +50,6 @@ public:
       {
         throw std::bad_alloc();
       }
-      AdviseHugePages(a->GetPointer(0), static_cast<std::size_t>(a->GetNumberOfValues()));
       return a->GetPointer(0);
     };
     time = size(this->Time);

@@ -794,32 +794,23 @@ Skeleton::Skeleton(
     calibrateKneeAxes(table, ornt, R0, B, r0, r1);
   }
 
-  // Segment orientations for every row.
-  Q.assign(rows * SegmentCount * 4, kNaN);
+  // The segments' orientations are made row by row when asked for (rowQuaternion):
+  // what they need is kept here, the sensor orientations lent or copied.
   std::size_t done = 0;
-  for (const auto& c : Calibration)
+  for (const auto& cal : Calibration)
   {
-    const Signal& q = *ornt[c.segment];
-    const Eigen::Matrix3d At = c.sensorToSegment.transpose();
-    Eigen::Quaterniond prev = Eigen::Quaterniond::Identity();
-    for (std::size_t i = 0; i < rows; ++i)
+    const Signal& q = *ornt[cal.segment];
+    if (q.borrowed)
     {
-      Eigen::Quaterniond qi(q.at(i, 0), q.at(i, 1), q.at(i, 2), q.at(i, 3));
-      const double n = qi.norm();
-      if (!std::isfinite(n) || n < 1e-9)
-      {
-        continue;
-      }
-      qi.coeffs() /= n;
-      const Eigen::Matrix3d Rseg = c.frameCorrection * qi.toRotationMatrix() * At;
-      const Eigen::Quaterniond qs = continuousQuaternion(Rseg, prev);
-      prev = qs;
-      double* out = &Q[(i * SegmentCount + c.segment) * 4];
-      out[0] = qs.w();
-      out[1] = qs.x();
-      out[2] = qs.y();
-      out[3] = qs.z();
+      Ornt[cal.segment] = q.borrowed;
     }
+    else
+    {
+      OwnedOrnt.push_back(q.values);
+      Ornt[cal.segment] = OwnedOrnt.back().data();
+    }
+    FrameCorrection[cal.segment] = cal.frameCorrection;
+    SensorToSegmentT[cal.segment] = cal.sensorToSegment.transpose();
     ++done;
     if (progress)
     {
@@ -834,12 +825,27 @@ Skeleton::Skeleton(
 
 bool Skeleton::rowQuaternion(std::size_t row, int s, Eigen::Quaterniond& q) const
 {
-  const double* v = &Q[(row * SegmentCount + s) * 4];
-  if (!std::isfinite(v[0]))
+  const double* v = Ornt[s];
+  if (!v || row >= Time.size())
   {
     return false;
   }
-  q = Eigen::Quaterniond(v[0], v[1], v[2], v[3]);
+  v += 4 * row;
+  Eigen::Quaterniond qi(v[0], v[1], v[2], v[3]);
+  const double n = qi.norm();
+  if (!std::isfinite(n) || n < 1e-9)
+  {
+    return false;
+  }
+  qi.coeffs() /= n;
+  // The segment's orientation: G_s R(q) A_s^T. Its sign is left as the conversion gives it
+  // (every user turns it into a rotation, or slerps, which takes the short way).
+  q = Eigen::Quaterniond(FrameCorrection[s] * qi.toRotationMatrix() * SensorToSegmentT[s]);
+  q.normalize();
+  if (!HeadingTurn[s].empty())
+  {
+    q = Eigen::Quaterniond(Eigen::AngleAxisd(HeadingTurn[s][row], Eigen::Vector3d::UnitZ())) * q;
+  }
   return true;
 }
 
@@ -971,18 +977,29 @@ SignalTable Skeleton::jointAngles() const
     out.addSignal(j.name + "_included", "JNTANG", "deg", { "" }, kNaN);
     inc.push_back(out.signals.size() - 1);
   }
+  std::array<Eigen::Matrix3d, SegmentCount> R;
+  std::array<bool, SegmentCount> ok{};
   for (std::size_t i = 0; i < Time.size(); ++i)
   {
+    // Each segment's rotation once per row (a joint shares its segments with others).
+    for (int s = 0; s < SegmentCount; ++s)
+    {
+      Eigen::Quaterniond q;
+      ok[s] = Have[s] && rowQuaternion(i, s, q);
+      if (ok[s])
+      {
+        R[s] = q.toRotationMatrix();
+      }
+    }
     for (std::size_t k = 0; k < joints.size(); ++k)
     {
       const auto& j = joints[k];
-      Eigen::Quaterniond qp, qc;
-      if (!Have[j.parent] || !Have[j.child] || !rowQuaternion(i, j.parent, qp) ||
-        !rowQuaternion(i, j.child, qc))
+      if (!ok[j.parent] || !ok[j.child])
       {
         continue;
       }
-      const Eigen::Matrix3d P = qp.toRotationMatrix(), C = qc.toRotationMatrix();
+      const Eigen::Matrix3d& P = R[j.parent];
+      const Eigen::Matrix3d& C = R[j.child];
       const Eigen::Vector3d a =
         (Opt.shoulder == ShoulderSequence::XZY && j.sequence == JointSequence::EulerYXY)
         ? shoulderXZYDeg(segmentSide(j.child), P, C)

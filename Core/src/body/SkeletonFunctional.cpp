@@ -1449,18 +1449,11 @@ void Skeleton::correctJointHeadings()
       {
         continue;
       }
-      const Eigen::Quaterniond turned =
-        Eigen::Quaterniond(Eigen::AngleAxisd(d[i], Eigen::Vector3d::UnitZ())) * qc;
-      double* out = &Q[(i * SegmentCount + c) * 4];
-      const double sign = turned.coeffs().dot(qc.coeffs()) < 0.0 ? -1.0 : 1.0;
-      out[0] = sign * turned.w();
-      out[1] = sign * turned.x();
-      out[2] = sign * turned.y();
-      out[3] = sign * turned.z();
       worst = std::max(worst, std::abs(d[i]));
       sum += std::abs(d[i]);
       ++n;
     }
+    HeadingTurn[c] = std::move(d); // rowQuaternion turns segment c's rows by it from now on
     Notes.push_back("joint heading correction: " + segmentName(static_cast<Segment>(c)) +
       " follows " + segmentName(static_cast<Segment>(p)) + "'s flexion axis, turned by " +
       number(n ? sum / static_cast<double>(n) / kDeg : 0.0) + " deg on average, at most " +

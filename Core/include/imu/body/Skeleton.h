@@ -397,7 +397,9 @@ class Skeleton
 {
 public:
   /// `table` needs `time` and the mapped points' `<point>_ORNT` (4 comp.
-  /// w,x,y,z). Throws SkeletonError for a bad time column, bad lengths, a
+  /// w,x,y,z). The model keeps the orientations: a copy, or, when the table lends
+  /// them (Signal::borrowed), the lent values, which must then stay alive and
+  /// unchanged while the model lives. Throws SkeletonError for a bad time column, bad lengths, a
   /// mapped point without ORNT, or a reference window without samples.
   Skeleton(const Options& options, const SignalTable& table, const ProgressFunction& progress = {});
 
@@ -441,8 +443,19 @@ private:
   bool Uniform = false;
   double T0 = 0.0, Dt = 0.0;
   std::array<bool, body::SegmentCount> Have{};
-  /// Quaternions (w,x,y,z) per row and segment: Q[(row * SegmentCount + s) * 4 + c].
-  std::vector<double> Q;
+  /// The segment rows are not stored (they would be a second copy of the orientations):
+  /// rowQuaternion() makes one from its sensor's orientation, the segment's fixed
+  /// rotations and, where the joint heading correction turned it, the turn of that row.
+  /// Ornt[s]: the sensor orientations (w,x,y,z per row) of segment s, borrowed from the
+  /// table when it lends them (Signal::borrowed: the caller keeps them alive and
+  /// unchanged while the model lives), else a copy in OwnedOrnt; nullptr: no sensor.
+  std::array<const double*, body::SegmentCount> Ornt{};
+  std::vector<std::vector<double>> OwnedOrnt;
+  std::array<Eigen::Matrix3d, body::SegmentCount> FrameCorrection;  ///< G_s per segment
+  std::array<Eigen::Matrix3d, body::SegmentCount> SensorToSegmentT; ///< A_s^T per segment
+  /// The joint heading correction's turn about the vertical (rad) per row, for the
+  /// segments it corrects (empty for the others).
+  std::array<std::vector<double>, body::SegmentCount> HeadingTurn;
   std::vector<std::string> Warnings;
   std::vector<SegmentCalibration> Calibration;
   std::vector<KneeAxisCalibration> KneeAxes;
