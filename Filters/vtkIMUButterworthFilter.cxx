@@ -3,6 +3,7 @@
 #include "imu/base/LiveFields.h"
 
 #include "vtkIMULiveWindow.h"
+#include "vtkIMUSensorLoop.h"
 #include "vtkIMUTableConversion.h"
 
 #include "imu/conditioning/Butterworth.h"
@@ -17,7 +18,6 @@
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
-#include "vtkSMPTools.h"
 #include "vtkSmartPointer.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
@@ -401,9 +401,9 @@ int vtkIMUButterworthFilter::RequestData(
     return this->RequestLive(input, output, fieldData, fs, rateSource, names, design);
   }
 
-  // Offline: the arrays are independent, so they are filtered side by side (vtkSMPTools:
-  // both cores with the STDThread backend; each array's arithmetic is the same whichever
-  // thread does it, so the output is the same to the bit). VTK objects are made and added
+  // Offline: the arrays are independent, so they are filtered side by side on every core
+  // (vtkIMUSensorLoop; each array's arithmetic is the same whichever thread does it, so
+  // the output is the same to the bit). VTK objects are made and added
   // on this thread only; the workers see raw pointers.
   struct Job
   {
@@ -487,7 +487,7 @@ int vtkIMUButterworthFilter::RequestData(
   for (std::size_t first = 0; first < jobs.size() && !this->GetAbortExecute(); first += batch)
   {
     const std::size_t last = std::min(jobs.size(), first + batch);
-    vtkSMPTools::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last),
+    vtkIMUSensorLoop::For(static_cast<vtkIdType>(first), static_cast<vtkIdType>(last),
       [&](vtkIdType b, vtkIdType e)
       {
         for (vtkIdType j = b; j < e; ++j)

@@ -3,6 +3,7 @@
 
 #include <exception>
 
+#include "vtkIMUSensorLoop.h"
 #include "vtkIMUTableConversion.h"
 
 #include "imu/conditioning/Calibration.h"
@@ -15,7 +16,6 @@
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
-#include "vtkSMPTools.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
@@ -189,11 +189,11 @@ int vtkIMUCalibration::RequestData(
         rec = &calTable;
         source = "the calibration input (input 1)";
       }
-      // The sensors side by side on every core the SMP backend has (vtkSMPTools).
+      // The sensors side by side on every core (vtkIMUSensorLoop).
       const imu::calib::ParallelFor parallel =
         [](std::size_t n, const std::function<void(std::size_t)>& body)
       {
-        vtkSMPTools::For(0, static_cast<vtkIdType>(n),
+        vtkIMUSensorLoop::For(0, static_cast<vtkIdType>(n),
           [&](vtkIdType b, vtkIdType e)
           {
             for (vtkIdType i = b; i < e; ++i)

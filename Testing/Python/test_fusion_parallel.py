@@ -6,7 +6,10 @@ IMUCalibration calibrates its sensors side by side (the corrected arrays and the
 parameters in the field data the same to the bit), and IMUButterworthFilter filters its
 arrays side by side the same way: zero-phase and causal, on
 the recording and on one with gaps (n/a runs), the filtered arrays are the same to the bit.
-Prints the wall time of both (a figure, not a check)."""
+Each run names its backend as a user does (VTK_SMP_BACKEND_IN_USE, which the stages' sensor
+loops follow, see Common/vtkIMUSensorLoop.h). Prints the wall time of both (a figure, not a
+check)."""
+import os
 import time
 
 import imutest
@@ -19,6 +22,13 @@ from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
 from vtkmodules.vtkCommonCore import vtkSMPTools  # noqa: E402
 
 chk = imutest.Checker("test_fusion_parallel")
+
+
+def use(backend):
+    os.environ["VTK_SMP_BACKEND_IN_USE"] = backend
+    vtkSMPTools.SetBackend(backend)
+
+
 if not vtkSMPTools.SetBackend("STDThread"):
     imutest.skip("VTK has no STDThread SMP backend")
 src = imumocap.vtkIMUVirtualSubject()
@@ -30,7 +40,7 @@ table = src.GetOutputDataObject(0)
 
 
 def fuse(backend, method, magnetometer):
-    vtkSMPTools.SetBackend(backend)
+    use(backend)
     f = imumocap.vtkIMUOrientationFusion()
     f.SetInputData(table)
     f.SetMethod(method)
@@ -57,7 +67,7 @@ for method in range(0, 6):
 
 
 def butterworth(backend, source, mode):
-    vtkSMPTools.SetBackend(backend)
+    use(backend)
     f = imumocap.vtkIMUButterworthFilter()
     f.SetInputData(source)
     f.SetMode(mode)
@@ -94,7 +104,7 @@ for name, source in (("recording", table), ("with gaps", gappy)):
 
 
 def calibrate(backend):
-    vtkSMPTools.SetBackend(backend)
+    use(backend)
     f = imumocap.vtkIMUCalibration()
     f.SetInputData(table)
     t0 = time.perf_counter()
@@ -121,5 +131,5 @@ same_fit = len(seq_fit) > 16 and seq_fit.keys() == par_fit.keys() and all(
 chk.check(same and same_fit, "Calibration: STDThread equals Sequential bit for bit (%d arrays, %d fitted parameters)"
           % (len(seq), len(seq_fit)))
 print("Calibration: Sequential %.3f s, STDThread %.3f s" % (t_seq, t_par))
-vtkSMPTools.SetBackend("Sequential")
+use("Sequential")
 chk.done()
