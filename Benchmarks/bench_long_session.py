@@ -8,7 +8,9 @@ process runs the main job's pipeline on the file with the plugin's VTK classes -
 (IMUOrientationFusion, default method), skeleton (IMUSkeleton, defaults) -- printing per stage
 the wall time and the peak resident memory reached in it (VmHWM, reset before each stage
 through /proc/self/clear_refs), the reader's MB/s and the fusion's samples per second.
-Then the time a new figure costs when scrubbing (IMUSkeleton.UpdateTimeStep at 200 times
+The same once more with each stage's output released after the next stage read it (VTK's
+ReleaseDataFlag, as the study runner does: a trial runs once). Then the time a new figure
+costs when scrubbing (IMUSkeleton.UpdateTimeStep at 200 times
 spread over the trial, the joint-angle table not recomputed), and the reader once more on
 the same session written with SignificantDigits 7 (the compact form).
 Not a test; the figures go to the README's results table.
@@ -62,7 +64,7 @@ def generate(minutes, folder, digits=0):
     return path
 
 
-def run(path):
+def run(path, released=False):
     import imumocap
     from vtkmodules.vtkCommonCore import vtkSMPTools
     out = {"file_MB": os.path.getsize(path) / 1e6, "smp": "%s, %d threads" % (
@@ -80,6 +82,11 @@ def run(path):
     sk = imumocap.vtkIMUSkeleton()
     sk.SetInputConnection(fus.GetOutputPort())
     stages.append(("skeleton", sk, 1))
+    if released:
+        # The study runner's way (one pass per trial): each stage's output is released once
+        # the next stage has read it (VTK's ReleaseDataFlag).
+        for alg in (reader, bw, fus):
+            alg.SetReleaseDataFlag(1)
     total = 0.0
     for name, alg, port in stages:
         reset_peak()
@@ -89,8 +96,14 @@ def run(path):
         total += dt
         out[name + "_s"] = dt
         out[name + "_peak_MiB"] = vm("VmHWM")
-    table = reader.GetOutputDataObject(0)
+    table = sk.GetOutputDataObject(1)
     out["rows"] = table.GetNumberOfRows()
+    out["total_s"] = total
+    out["read_MB_per_s"] = out["file_MB"] / out["read_s"]
+    out["fusion_Msamples_per_s"] = out["rows"] * 16 / out["fusion_s"] / 1e6
+    out["peak_MiB"] = max(out[n + "_peak_MiB"] for n, _, _ in stages)
+    if released:
+        return out  # a released chain is read again for a new time: no scrubbing there
     # Scrubbing: a new time on the figure's port, as the GUI's time slider asks.
     t_last = table.GetColumnByName("time").GetValue(out["rows"] - 1)
     steps = [t_last * (k + 0.5) / 200.0 for k in range(200)]
@@ -102,16 +115,12 @@ def run(path):
     per.sort()
     out["scrub_ms_median"] = per[len(per) // 2] * 1e3
     out["scrub_ms_max"] = per[-1] * 1e3
-    out["total_s"] = total
-    out["read_MB_per_s"] = out["file_MB"] / out["read_s"]
-    out["fusion_Msamples_per_s"] = out["rows"] * 16 / out["fusion_s"] / 1e6
-    out["peak_MiB"] = max(out[n + "_peak_MiB"] for n, _, _ in stages)
     return out
 
 
 def main(argv):
-    if len(argv) > 2 and argv[1] == "--run":
-        print("RESULT " + json.dumps(run(argv[2])), flush=True)
+    if len(argv) > 2 and argv[1] in ("--run", "--run-released"):
+        print("RESULT " + json.dumps(run(argv[2], argv[1] == "--run-released")), flush=True)
         return
     if len(argv) > 2 and argv[1] == "--read":
         import imumocap
@@ -142,6 +151,10 @@ def main(argv):
             r["minutes"] = m
             r["generate_s"] = gen
             rows.append(r)
+            res = subprocess.run([sys.executable, os.path.abspath(__file__), "--run-released", path],
+                                 capture_output=True, text=True)
+            line = [l for l in res.stdout.splitlines() if l.startswith("RESULT ")]
+            rel = json.loads(line[0][7:]) if line else None
             compact = generate(m, work, digits=7)
             res = subprocess.run([sys.executable, os.path.abspath(__file__), "--read", compact],
                                  capture_output=True, text=True)
@@ -156,6 +169,11 @@ def main(argv):
                      r["fusion_peak_MiB"], r["skeleton_s"], r["skeleton_peak_MiB"], r["total_s"], r["peak_MiB"],
                      r["smp"], r["scrub_ms_median"], r["scrub_ms_max"]),
                   flush=True)
+            if rel:
+                print("        released after use (study runner): total %6.2f s, peak %5.0f MiB "
+                      "(read %5.0f, Butterworth %5.0f, fusion %5.0f, skeleton %5.0f MiB)"
+                      % (rel["total_s"], rel["peak_MiB"], rel["read_peak_MiB"], rel["butterworth_peak_MiB"],
+                         rel["fusion_peak_MiB"], rel["skeleton_peak_MiB"]), flush=True)
             if sig:
                 print("        SignificantDigits 7: %7.0f MB file read in %.2f s (%5.0f MB/s, peak %5.0f MiB)"
                       % (sig["file_MB"], sig["read_s"], sig["file_MB"] / sig["read_s"], sig["peak_MiB"]),

@@ -178,13 +178,20 @@ def run_trial(ns, dataset, out, trial, cfg):
     reader = ns["MotionBIDSReader"](FileName=trial)
     errors, _keep = _messages(reader)
     stage = reader
+    chain = [reader]
     keep = [_keep]
     for i, st in enumerate(cfg["stages"]):
         stage = ns[st["proxy"]](Input=stage)
+        chain.append(stage)
         _apply(stage, st.get("properties", {}), "stages[%d] (%s)" % (i, st["proxy"]))
         e, k = _messages(stage)
         keep.append(k)
         errors_of.append(e)
+    # A trial runs once: each stage's output is released once the next stage has read it
+    # (VTK's ReleaseDataFlag), so a long trial never holds the raw table, the filtered one
+    # and the fused one at once; the last stage's outputs are kept for the writers below.
+    for p in chain[:-1]:
+        p.GetClientSideObject().SetReleaseDataFlag(1)
     # The local VTK pipeline, not the proxy's parallel update: under --symmetric every rank
     # runs whole trials of its own, so no request may split a trial into pieces.
     sk = stage.GetClientSideObject()

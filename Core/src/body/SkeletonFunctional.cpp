@@ -19,6 +19,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,43 @@ namespace
 {
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 using imu::text::number;
+
+/// A segment's per-row vectors over the functional window (nullptr: the segment has none).
+using VectorsPtr = std::shared_ptr<const std::vector<Eigen::Vector3d>>;
+
+/// At most a few segments' window vectors at a time (each is nearly a whole trial of
+/// 3-vectors: 12.8 MB for an hour at 148 Hz): inserting more drops the oldest, which a
+/// later request computes again, the same way. Holders of a dropped entry keep it alive.
+class BoundedCache
+{
+public:
+  const VectorsPtr* find(int key) const
+  {
+    for (const auto& e : this->Entries)
+    {
+      if (e.first == key)
+      {
+        return &e.second;
+      }
+    }
+    return nullptr;
+  }
+  VectorsPtr insert(int key, std::vector<Eigen::Vector3d>&& v)
+  {
+    VectorsPtr p =
+      v.empty() ? nullptr : std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(v));
+    if (this->Entries.size() >= kKept)
+    {
+      this->Entries.erase(this->Entries.begin());
+    }
+    this->Entries.emplace_back(key, p);
+    return p;
+  }
+
+private:
+  static constexpr std::size_t kKept = 4;
+  std::vector<std::pair<int, VectorsPtr>> Entries;
+};
 
 std::string axisText(const Eigen::Vector3d& v)
 {
@@ -302,15 +340,16 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
   auto frameOf = [&](int s, const Eigen::Matrix3d& As) -> Eigen::Matrix3d
   { return B0 * As * R0[s].transpose(); };
 
-  // Low-passed gyroscopes (whole trial, then the window's rows), per segment on demand.
-  std::map<int, std::vector<Eigen::Vector3d>> gyroCache; // key: segment, + SegmentCount raw
-  auto gyroOf = [&](int s, bool raw = false) -> const std::vector<Eigen::Vector3d>*
+  // Low-passed gyroscopes (whole trial, then the window's rows), per segment on demand. The
+  // window is nearly the whole trial, so only a few are kept at once (BoundedCache): one
+  // asked for again after that is computed again, the same way.
+  BoundedCache gyroCache; // key: segment, + SegmentCount raw
+  auto gyroOf = [&](int s, bool raw = false) -> VectorsPtr
   {
     const int key = s + (raw ? SegmentCount : 0);
-    auto it = gyroCache.find(key);
-    if (it != gyroCache.end())
+    if (const VectorsPtr* hit = gyroCache.find(key))
     {
-      return it->second.empty() ? nullptr : &it->second;
+      return *hit;
     }
     std::vector<Eigen::Vector3d> w;
     const Signal* g = vector3(table, Opt.mapping[s] + "_GYRO");
@@ -352,9 +391,7 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
         w.push_back(all[i]);
       }
     }
-    auto& slot = gyroCache[key];
-    slot = std::move(w);
-    return slot.empty() ? nullptr : &slot;
+    return gyroCache.insert(key, std::move(w));
   };
 
   std::vector<std::string> tooLittle; // joints whose motion fixed no axis
@@ -384,8 +421,8 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
       Notes.push_back(hc.message);
       Hinges.push_back(hc);
     };
-    const auto* w1 = gyroOf(p);
-    const auto* w2 = gyroOf(c);
+    const VectorsPtr w1 = gyroOf(p);
+    const VectorsPtr w2 = gyroOf(c);
     if (!w1 || !w2)
     {
       finish(true,
@@ -739,8 +776,8 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
   spread(fixed,
     [&](int known, int free) -> bool
     {
-      const auto* wk = gyroOf(known);
-      const auto* wf = gyroOf(free);
+      const VectorsPtr wk = gyroOf(known);
+      const VectorsPtr wf = gyroOf(free);
       if (!wk || !wf)
       {
         return false;
@@ -811,13 +848,12 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
   // sqrt(sum |z_n|^2 sum |z_s|^2) >= 0.8. Only for sensors not sharing an earth frame (the
   // shared case takes every mounting from the pose below), spreading from the calibrated
   // segments along the chain.
-  std::map<int, std::vector<Eigen::Vector3d>> accelCache;
-  auto accelOf = [&](int s) -> const std::vector<Eigen::Vector3d>*
+  BoundedCache accelCache; // see gyroCache
+  auto accelOf = [&](int s) -> VectorsPtr
   {
-    auto it = accelCache.find(s);
-    if (it != accelCache.end())
+    if (const VectorsPtr* hit = accelCache.find(s))
     {
-      return it->second.empty() ? nullptr : &it->second;
+      return *hit;
     }
     std::vector<Eigen::Vector3d> out;
     if (const Signal* f = vector3(table, Opt.mapping[s] + "_ACCEL"))
@@ -841,15 +877,13 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
         out.push_back(all[i]);
       }
     }
-    auto& slot = accelCache[s];
-    slot = std::move(out);
-    return slot.empty() ? nullptr : &slot;
+    return accelCache.insert(s, std::move(out));
   };
   auto translationAngle = [&](int known, int free, double& rho) -> double
   {
     rho = 0.0;
-    const auto* ak = accelOf(known);
-    const auto* af = accelOf(free);
+    const VectorsPtr ak = accelOf(known);
+    const VectorsPtr af = accelOf(free);
     if (!ak || !af)
     {
       return 0.0;
