@@ -5,7 +5,8 @@
 // all directions (sums of sines per axis, up to about 300 deg/s), with
 // linear acceleration, gyroscope bias and white noise, magnetometer noise.
 // Goals (issue 4): the default online method (VQF) >= 3.3 M samples/s/core,
-// Trust >= 10 M.
+// Trust >= 10 M; VQFOffline >= 1.2 M (at least the published VQF's offline
+// 1.1 M on the same core, with its results unchanged to the bit).
 //   build/bin/imu_bench_fusion            (built when Google Benchmark is found)
 // The counter "samples/s" is per core (single-threaded runs).
 #include "imu/fusion/Fusion.h"

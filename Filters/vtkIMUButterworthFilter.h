@@ -71,6 +71,12 @@
  * is 0). Malformed live fields are an error naming the field; a table
  * flagged LiveStream without any of the three window fields has no place in a
  * session and is filtered as a whole, as a recorded one.
+ *
+ * Memory and threads: a new array per filtered signal; every other column is the
+ * input's (shallow). Gap-free arrays are filtered straight from the input into the
+ * output; an array with gaps takes one channel's buffer while it is filtered. The arrays
+ * are filtered side by side on every core (vtkIMUSensorLoop), the same bits as one after
+ * another.
  */
 #ifndef vtkIMUButterworthFilter_h
 #define vtkIMUButterworthFilter_h

@@ -37,6 +37,11 @@
  * sensor without calibration) are warnings naming the sensor; a malformed
  * file, a gyroscope window in which a sensor moved, or a bad time column are
  * errors (empty output).
+ *
+ * Memory and threads: the ACCEL, GYRO and MAGN signals are copied once (corrected in
+ * place, then each copied into its output array and freed); every other column is the
+ * input's (shallow). The sensors are calibrated side by side on every core
+ * (vtkIMUSensorLoop), the same bits as one after another.
  */
 #ifndef vtkIMUCalibration_h
 #define vtkIMUCalibration_h

@@ -3,6 +3,7 @@
 #include "imu/base/LiveFields.h"
 
 #include "vtkIMULiveWindow.h"
+#include "vtkIMUSensorLoop.h"
 #include "vtkIMUTableConversion.h"
 
 #include "imu/fusion/Fusion.h"
@@ -22,11 +23,11 @@
 #include "vtkInformationVector.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
-#include "vtkSMPTools.h"
 #include "vtkSmartPointer.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -64,27 +65,33 @@ const char* MethodLabel(int m)
 
 /// The string value of a 1-value field-data string array (empty if absent).
 
-/// The row-major double copy of a 3-component column.
-std::vector<double> Rows3(vtkDataArray* a)
+/// Rows [from, from + n) of a 3-component column as row-major doubles: the
+/// array's own memory when it is a vtkDoubleArray (no copy: the samples of a
+/// one-hour session of 16 sensors at 148 Hz are 0.6 GB, and they were copied for
+/// the magnetometer check and again for the fusion), else converted into `copy`.
+/// nullptr for no rows, as the data() of an empty copy was.
+const double* Rows3(vtkDataArray* a, std::size_t from, std::size_t n, std::vector<double>& copy)
 {
-  const vtkIdType n = a->GetNumberOfTuples();
-  std::vector<double> v(3 * static_cast<std::size_t>(n));
-  for (vtkIdType i = 0; i < n; ++i)
+  if (n == 0)
   {
-    a->GetTuple(i, v.data() + 3 * i);
+    return nullptr;
   }
-  return v;
-}
-
-/// The row-major double copy of rows [from, from + n) of a 3-component column.
-std::vector<double> Rows3(vtkDataArray* a, std::size_t from, std::size_t n)
-{
-  std::vector<double> v(3 * n);
+  if (auto* d = vtkDoubleArray::SafeDownCast(a))
+  {
+    return d->GetPointer(0) + 3 * from;
+  }
+  copy.resize(3 * n);
   for (std::size_t i = 0; i < n; ++i)
   {
-    a->GetTuple(static_cast<vtkIdType>(from + i), v.data() + 3 * i);
+    a->GetTuple(static_cast<vtkIdType>(from + i), copy.data() + 3 * i);
   }
-  return v;
+  return copy.data();
+}
+
+/// The whole 3-component column (its rows), as Rows3 above.
+const double* Rows3(vtkDataArray* a, std::vector<double>& copy)
+{
+  return Rows3(a, 0, static_cast<std::size_t>(a->GetNumberOfTuples()), copy);
 }
 
 struct PointColumns
@@ -174,9 +181,16 @@ int vtkIMUOrientationFusion::RequestData(
   }
   const vtkIdType rows = input->GetNumberOfRows();
   std::vector<double> time(static_cast<std::size_t>(rows));
-  for (vtkIdType i = 0; i < rows; ++i)
+  if (auto* td = vtkDoubleArray::SafeDownCast(timeArray))
   {
-    time[i] = timeArray->GetComponent(i, 0);
+    std::copy(td->GetPointer(0), td->GetPointer(0) + rows, time.begin());
+  }
+  else
+  {
+    for (vtkIdType i = 0; i < rows; ++i)
+    {
+      time[i] = timeArray->GetComponent(i, 0);
+    }
   }
   // The filters integrate over the time steps: a time that is not finite or
   // goes back would turn every orientation after it into NaN without a word.
@@ -349,20 +363,40 @@ int vtkIMUOrientationFusion::RequestData(
     check.maxNormSpread = this->MagnetometerMaxNormSpread;
     check.maxDipSpread = this->MagnetometerMaxDipSpread;
     check.maxDipDeviation = this->MagnetometerMaxDipDeviation;
-    std::vector<imu::fusion::MagnetometerCheck> checks;
+    std::vector<imu::fusion::MagnetometerCheck> checks(withMag.size());
     try
     {
-      for (const auto& p : withMag) // one sensor's copies at a time
+      // The sensors side by side on every core (vtkIMUSensorLoop), each into its own entry.
+      std::vector<std::string> failed(withMag.size());
+      vtkIMUSensorLoop::For(0, static_cast<vtkIdType>(withMag.size()),
+        [&](vtkIdType begin, vtkIdType end)
+        {
+          std::vector<double> gyrCopy, accCopy, magCopy; // only for columns that are not double
+          for (vtkIdType k = begin; k < end; ++k)
+          {
+            const PointColumns& pc = points.at(withMag[static_cast<std::size_t>(k)]);
+            try
+            {
+              imu::fusion::Samples s;
+              s.n = time.size();
+              s.time = time.data();
+              s.gyr = Rows3(pc.gyr, gyrCopy);
+              s.acc = Rows3(pc.acc, accCopy);
+              s.mag = Rows3(pc.mag, magCopy);
+              checks[static_cast<std::size_t>(k)] = imu::fusion::checkMagnetometer(s, check);
+            }
+            catch (const std::exception& e)
+            {
+              failed[static_cast<std::size_t>(k)] = e.what();
+            }
+          }
+        });
+      for (const auto& f : failed)
       {
-        const std::vector<double> gyr = Rows3(points[p].gyr), acc = Rows3(points[p].acc),
-                                  mag = Rows3(points[p].mag);
-        imu::fusion::Samples s;
-        s.n = time.size();
-        s.time = time.data();
-        s.gyr = gyr.data();
-        s.acc = acc.data();
-        s.mag = mag.data();
-        checks.push_back(imu::fusion::checkMagnetometer(s, check));
+        if (!f.empty())
+        {
+          throw std::runtime_error(f);
+        }
       }
       imu::fusion::compareDips(checks, check);
     }
@@ -474,16 +508,13 @@ int vtkIMUOrientationFusion::RequestData(
       {
         vtkIMULiveWindow::CopyCachedRows(plan, live.Previous.at(name), q);
       }
-      const std::vector<double> gyr = Rows3(pc.gyr, plan.cachedRows, plan.newRows);
-      const std::vector<double> acc = Rows3(pc.acc, plan.cachedRows, plan.newRows);
-      const std::vector<double> mag =
-        pointUsesMag ? Rows3(pc.mag, plan.cachedRows, plan.newRows) : std::vector<double>();
+      std::vector<double> gyrCopy, accCopy, magCopy;
       imu::fusion::Samples s;
       s.n = plan.newRows;
       s.time = time.data() + plan.cachedRows;
-      s.gyr = gyr.data();
-      s.acc = acc.data();
-      s.mag = pointUsesMag ? mag.data() : nullptr;
+      s.gyr = Rows3(pc.gyr, plan.cachedRows, plan.newRows, gyrCopy);
+      s.acc = Rows3(pc.acc, plan.cachedRows, plan.newRows, accCopy);
+      s.mag = pointUsesMag ? Rows3(pc.mag, plan.cachedRows, plan.newRows, magCopy) : nullptr;
       std::size_t used = 0;
       try
       {
@@ -523,8 +554,8 @@ int vtkIMUOrientationFusion::RequestData(
     offline.push_back(i);
   }
 
-  // Offline: the sensors are independent, so they are fused side by side (vtkSMPTools: both
-  // cores with the STDThread backend, one after another with Sequential, the same numbers).
+  // Offline: the sensors are independent, so they are fused side by side on every core
+  // (vtkIMUSensorLoop; one after another with a user's Sequential backend, the same numbers).
   // Each point's output array is made first; the work writes only into its own array.
   if (!isLive && !offline.empty())
   {
@@ -546,7 +577,7 @@ int vtkIMUOrientationFusion::RequestData(
     std::vector<std::string> errors(offline.size());
     std::atomic<std::size_t> done{ 0 };
     const std::thread::id caller = std::this_thread::get_id();
-    vtkSMPTools::For(0, static_cast<vtkIdType>(offline.size()),
+    vtkIMUSensorLoop::For(0, static_cast<vtkIdType>(offline.size()),
       [&](vtkIdType begin, vtkIdType end)
       {
         for (vtkIdType k = begin; k < end; ++k)
@@ -556,14 +587,13 @@ int vtkIMUOrientationFusion::RequestData(
           const bool pointUsesMag = useMag.at(p);
           try
           {
-            const std::vector<double> gyr = Rows3(pc.gyr), acc = Rows3(pc.acc);
-            const std::vector<double> mag = pointUsesMag ? Rows3(pc.mag) : std::vector<double>();
+            std::vector<double> gyrCopy, accCopy, magCopy;
             imu::fusion::Samples s;
             s.n = time.size();
             s.time = time.data();
-            s.gyr = gyr.data();
-            s.acc = acc.data();
-            s.mag = pointUsesMag ? mag.data() : nullptr;
+            s.gyr = Rows3(pc.gyr, gyrCopy);
+            s.acc = Rows3(pc.acc, accCopy);
+            s.mag = pointUsesMag ? Rows3(pc.mag, magCopy) : nullptr;
             imu::fusion::run(method, s, params, arrays[static_cast<std::size_t>(k)]->GetPointer(0));
           }
           catch (const std::exception& e)

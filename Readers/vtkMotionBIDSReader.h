@@ -13,6 +13,11 @@
  * All parsing is done by imu::bids::read (Core). A malformed recording gives an
  * error naming file, line and column, and an empty output. The whole trial is one
  * table: no time steps are advertised.
+ *
+ * Memory: motion.tsv is parsed as it is read (4 MiB pieces) straight into the output's
+ * arrays (imu::bids::SampleSink), so reading holds the table once (8 bytes per value)
+ * and a piece of the file; one hour of 16 sensors at 148 Hz (1.25 GB of text) peaks at
+ * 0.65 GiB with the interpreter (Benchmarks/bench_long_session.py).
  */
 #ifndef vtkMotionBIDSReader_h
 #define vtkMotionBIDSReader_h

@@ -540,6 +540,10 @@ void VQFStream::magnetometerStep(double dt, const double mag[3], double lowPasse
       this->S.MagRejectT = std::max(this->S.MagRejectT - p.magRejectionFactor * dt, 0.0);
     }
     (void)accepted;
+    if (!this->TrackHeading)
+    {
+      return; // the rest is the heading only
+    }
     const double meas = std::atan2(mE[0], mE[1]);
     if (!this->S.MagHeadingStarted)
     {
@@ -582,6 +586,20 @@ double firstStep(const Samples& in)
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+double firstStepReversed(const Samples& in)
+{
+  // the steps of the reversed copy tR[i] = -time[n - 1 - i], computed as on it
+  for (std::size_t i = 1; i < in.n; ++i)
+  {
+    const double d = -in.time[in.n - 1 - i] - -in.time[in.n - i];
+    if (std::isfinite(d) && d > 0.0)
+    {
+      return d;
+    }
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
 void checkSamples(const Samples& in, const double* quatOut)
 {
   if (in.n == 0)
@@ -607,61 +625,33 @@ void runStreamFrom(
   VQFStream& f, const Samples& in, double* quatOut, PassRecord* rec, StreamCursor& cursor)
 {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  double tPrev = cursor.tPrev;
-  double dtPrev = cursor.dtPrev;
-  for (std::size_t i = 0; i < in.n; ++i)
-  {
-    const double t = in.time[i];
-    double dt;
-    if (std::isfinite(tPrev))
+  runStreamLoop(f, in, cursor,
+    [quatOut, rec, nan](std::size_t i, const VQFStream& s, bool ok)
     {
-      dt = t - tPrev;
-    }
-    else
-    {
-      dt = dtPrev; // first sample (or first after a gap): the last known step
-    }
-    const double* g = in.gyr + 3 * i;
-    const double* a = in.acc + 3 * i;
-    const double* m = in.mag ? in.mag + 3 * i : nullptr;
-    bool rowValid = std::isfinite(t) && finite3(g) && finite3(a);
-    if (rowValid && std::isfinite(tPrev) && !(dt > 0.0))
-    {
-      rowValid = false; // non-increasing time: the row is not used
-    }
-    if (rowValid)
-    {
-      f.update(dt, g, a, m);
-      tPrev = t;
-      dtPrev = dt;
-    }
-    else if (!finite3(g) || !finite3(a))
-    {
-      tPrev = nan; // a gap: the next valid sample integrates over the last step only
-    }
-    double* q = quatOut + 4 * i;
-    if (rowValid && f.lastValid())
-    {
-      f.quaternion(q);
-    }
-    else
-    {
-      q[0] = q[1] = q[2] = q[3] = nan;
-    }
-    if (rec)
-    {
-      rec->store(i, f, rowValid && f.lastValid());
-    }
-  }
-  cursor.tPrev = tPrev;
-  cursor.dtPrev = dtPrev;
+      if (quatOut)
+      {
+        double* q = quatOut + 4 * i;
+        if (ok)
+        {
+          s.quaternion(q);
+        }
+        else
+        {
+          q[0] = q[1] = q[2] = q[3] = nan;
+        }
+      }
+      if (rec)
+      {
+        rec->store(i, s, ok);
+      }
+    });
 }
 } // namespace vqfdetail
 
 void runVQF(const Samples& in, const VQFParams& p, double* quatOut)
 {
   checkSamples(in, quatOut);
-  VQFStream f(p);
+  alignas(64) VQFStream f(p);
   runStream(f, in, quatOut, nullptr);
 }
 

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 namespace imu
@@ -106,7 +107,10 @@ struct PassRecord
 };
 
 double firstStep(const Samples& in);
+/// firstStep() of the time-reversed trial (times negated, last row first).
+double firstStepReversed(const Samples& in);
 void checkSamples(const Samples& in, const double* quatOut);
+/// One pass over the trial; quatOut (4n) and rec may be nullptr.
 void runStream(VQFStream& f, const Samples& in, double* quatOut, PassRecord* rec);
 
 /// What runStream carries from one sample to the next: the time of the last
@@ -118,9 +122,57 @@ struct StreamCursor
 };
 /// runStream continuing from `cursor` (updated): runStream is this with the
 /// cursor {NaN, firstStep(in) or 0.01}; a live stream calls it chunk by chunk.
-/// `rec` indices are chunk-relative.
+/// `rec` indices are chunk-relative; quatOut and rec may be nullptr.
 void runStreamFrom(
   VQFStream& f, const Samples& in, double* quatOut, PassRecord* rec, StreamCursor& cursor);
+
+/// The loop of runStreamFrom with what is kept of each sample left to `sink`:
+/// sink(i, f, ok) after sample i, ok = the row was used and the stream took it
+/// (what runStreamFrom writes a quaternion for). The only state carried from
+/// one sample to the next is the cursor's: calls on consecutive blocks of a
+/// trial are one call on the trial.
+template <class Sink>
+void runStreamLoop(VQFStream& f, const Samples& in, StreamCursor& cursor, Sink&& sink)
+{
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t n = in.n;
+  double tPrev = cursor.tPrev;
+  double dtPrev = cursor.dtPrev;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    const double t = in.time[i];
+    double dt;
+    if (std::isfinite(tPrev))
+    {
+      dt = t - tPrev;
+    }
+    else
+    {
+      dt = dtPrev; // first sample (or first after a gap): the last known step
+    }
+    const double* g = in.gyr + 3 * i;
+    const double* a = in.acc + 3 * i;
+    const double* m = in.mag ? in.mag + 3 * i : nullptr;
+    bool rowValid = std::isfinite(t) && finite3(g) && finite3(a);
+    if (rowValid && std::isfinite(tPrev) && !(dt > 0.0))
+    {
+      rowValid = false; // non-increasing time: the row is not used
+    }
+    if (rowValid)
+    {
+      f.update(dt, g, a, m);
+      tPrev = t;
+      dtPrev = dt;
+    }
+    else if (!finite3(g) || !finite3(a))
+    {
+      tPrev = nan; // a gap: the next valid sample integrates over the last step only
+    }
+    sink(i, f, rowValid && f.lastValid());
+  }
+  cursor.tPrev = tPrev;
+  cursor.dtPrev = dtPrev;
+}
 
 } // namespace vqfdetail
 } // namespace fusion

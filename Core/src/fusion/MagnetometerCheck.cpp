@@ -24,6 +24,38 @@ double percentile(const std::vector<double>& sorted, double q)
   return sorted[lo] + (pos - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
 }
 
+/// percentile(sorted values, q) for q = 0.05, 0.5, 0.95 of unsorted values
+/// (reordered): the order statistics it interpolates are selected (nth_element,
+/// each on the part above the one before, and the smallest above that), not the
+/// whole trial sorted; the same values, so the same results.
+struct Percentiles
+{
+  double p05, p50, p95;
+};
+Percentiles percentiles(std::vector<double>& v)
+{
+  const double qs[3] = { 0.05, 0.5, 0.95 };
+  double out[3];
+  std::size_t from = 0; // [0, from) holds the `from` smallest values
+  for (int k = 0; k < 3; ++k)
+  {
+    const double pos = qs[k] * static_cast<double>(v.size() - 1);
+    const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+    const std::size_t hi = std::min(lo + 1, v.size() - 1);
+    if (lo >= from)
+    {
+      std::nth_element(v.begin() + static_cast<std::ptrdiff_t>(from),
+        v.begin() + static_cast<std::ptrdiff_t>(lo), v.end());
+      from = lo + 1;
+    }
+    const double atLo = v[lo];
+    const double atHi =
+      hi == lo ? atLo : *std::min_element(v.begin() + static_cast<std::ptrdiff_t>(hi), v.end());
+    out[k] = atLo + (pos - static_cast<double>(lo)) * (atHi - atLo);
+  }
+  return { out[0], out[1], out[2] };
+}
+
 /// The standard deviation of normally distributed values from their 5-95 %
 /// range: (P95 - P5) / (2 * 1.6449).
 constexpr double kRangeToSigma = 1.0 / (2.0 * 1.6448536269514722);
@@ -79,6 +111,7 @@ MagnetometerCheck checkMagnetometer(const Samples& s, const MagnetometerCheckPar
   MagnetometerCheck c;
   std::vector<double> norms, dips;
   norms.reserve(s.n);
+  dips.reserve(s.n); // pages only for what is stored
   for (std::size_t k = 0; k < s.n; ++k)
   {
     if (!sampleUsable(s, k))
@@ -108,14 +141,16 @@ MagnetometerCheck checkMagnetometer(const Samples& s, const MagnetometerCheckPar
     c.reason = "no usable field samples";
     return c;
   }
-  std::sort(norms.begin(), norms.end());
-  c.normMedian = percentile(norms, 0.5);
-  c.normSpread = (percentile(norms, 0.95) - percentile(norms, 0.05)) * kRangeToSigma / c.normMedian;
+  {
+    const Percentiles pn = percentiles(norms);
+    c.normMedian = pn.p50;
+    c.normSpread = (pn.p95 - pn.p05) * kRangeToSigma / c.normMedian;
+  }
   if (dips.size() >= std::max<std::size_t>(p.minStillSamples, 1))
   {
-    std::sort(dips.begin(), dips.end());
-    c.dipMedianDeg = percentile(dips, 0.5);
-    c.dipSpreadDeg = (percentile(dips, 0.95) - percentile(dips, 0.05)) * kRangeToSigma;
+    const Percentiles pd = percentiles(dips);
+    c.dipMedianDeg = pd.p50;
+    c.dipSpreadDeg = (pd.p95 - pd.p05) * kRangeToSigma;
   }
   std::ostringstream why;
   if (c.normSpread > p.maxNormSpread)

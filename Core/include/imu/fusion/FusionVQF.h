@@ -222,6 +222,12 @@ public:
   /// The state between two samples (see VQFState).
   const VQFState& state() const { return this->S; }
 
+  /// With false, the magnetometer step detects disturbances as before but does
+  /// not follow the heading (headingOffset() stays 0, quaternion() is the 6D
+  /// estimate): for a pass that uses only the bias and the disturbance flags,
+  /// which the heading does not enter (the offline smoother's passes).
+  void setHeadingTracking(bool on) { this->TrackHeading = on; }
+
 private:
   /// update(), step by step, in the order they run. The accelerometer step
   /// gives the bias step what it measured.
@@ -244,6 +250,7 @@ private:
 
   VQFParams P;
   VQFState S;
+  bool TrackHeading = true;
 };
 
 } // namespace fusion
