@@ -34,16 +34,16 @@ public:
   template <typename Body>
   static void For(vtkIdType first, vtkIdType last, Body&& body)
   {
-    vtkSMPTools::LocalScope(vtkSMPTools::Config(Backend()),
-      [&]() { vtkSMPTools::For(first, last, body); });
+    vtkSMPTools::LocalScope(
+      vtkSMPTools::Config(Backend()), [&]() { vtkSMPTools::For(first, last, body); });
   }
 
   /// The number of threads For() uses.
   static int Threads()
   {
     int n = 1;
-    vtkSMPTools::LocalScope(vtkSMPTools::Config(Backend()),
-      [&]() { n = vtkSMPTools::GetEstimatedNumberOfThreads(); });
+    vtkSMPTools::LocalScope(
+      vtkSMPTools::Config(Backend()), [&]() { n = vtkSMPTools::GetEstimatedNumberOfThreads(); });
     return n;
   }
 };
