@@ -11,13 +11,15 @@ through /proc/self/clear_refs), the reader's MB/s and the fusion's samples per s
 The same once more with each stage's output released after the next stage read it (VTK's
 ReleaseDataFlag, as the study runner does: a trial runs once). Then the time a new figure
 costs when scrubbing (IMUSkeleton.UpdateTimeStep at 200 times
-spread over the trial, the joint-angle table not recomputed), and the reader once more on
+spread over the trial, the joint-angle table not recomputed), IMUCalibration (defaults) on
+the trial (not a stage of the main job: its sensor loop's figure), and the reader once more on
 the same session written with SignificantDigits 7 (the compact form).
 Not a test; the figures go to the README's results table.
 
 Run: IMU_BUILD_DIR=build PYTHONPATH=build/lib/python3/dist-packages /usr/bin/python3 \\
        Benchmarks/bench_long_session.py [minutes ...]
-(VTK_SMP_BACKEND_IN_USE=STDThread in the environment: the fusion on every core.)
+(The stages run their sensors on every core unless VTK_SMP_BACKEND_IN_USE names a backend:
+VTK_SMP_BACKEND_IN_USE=Sequential for one core.)
 """
 import json
 import os
@@ -67,8 +69,12 @@ def generate(minutes, folder, digits=0):
 def run(path, released=False):
     import imumocap
     from vtkmodules.vtkCommonCore import vtkSMPTools
-    out = {"file_MB": os.path.getsize(path) / 1e6, "smp": "%s, %d threads" % (
-        vtkSMPTools.GetBackend(), vtkSMPTools.GetEstimatedNumberOfThreads())}
+    # The stages' sensor loops (Common/vtkIMUSensorLoop.h): the user's VTK_SMP_BACKEND_IN_USE,
+    # else STDThread on every core.
+    backend = os.environ.get("VTK_SMP_BACKEND_IN_USE") or "STDThread"
+    vtkSMPTools.SetBackend(backend)
+    out = {"file_MB": os.path.getsize(path) / 1e6, "smp": "sensor loops %s, %d threads" % (
+        backend, vtkSMPTools.GetEstimatedNumberOfThreads())}
     stages = []
     reader = imumocap.vtkMotionBIDSReader()
     reader.SetFileName(path)
@@ -115,6 +121,13 @@ def run(path, released=False):
     per.sort()
     out["scrub_ms_median"] = per[len(per) // 2] * 1e3
     out["scrub_ms_max"] = per[-1] * 1e3
+    # Not a stage of the main job: IMUCalibration (defaults) on the same trial, for its
+    # sensor loop's figure.
+    cal = imumocap.vtkIMUCalibration()
+    cal.SetInputConnection(reader.GetOutputPort())
+    t0 = time.perf_counter()
+    cal.Update()
+    out["calibration_s"] = time.perf_counter() - t0
     return out
 
 
@@ -163,11 +176,11 @@ def main(argv):
             print("%5.0f min, %7d rows, %7.0f MB file: read %6.2f s (%5.0f MB/s, peak %5.0f MiB), "
                   "Butterworth %5.2f s (%5.0f MiB), fusion %6.2f s (%.2f M samples/s, %5.0f MiB), "
                   "skeleton %5.2f s (%5.0f MiB); total %6.2f s, peak %5.0f MiB [SMP %s]; "
-                  "a new figure %.3f ms (median, max %.3f)"
+                  "a new figure %.3f ms (median, max %.3f); IMUCalibration %.2f s"
                   % (m, r["rows"], r["file_MB"], r["read_s"], r["read_MB_per_s"], r["read_peak_MiB"],
                      r["butterworth_s"], r["butterworth_peak_MiB"], r["fusion_s"], r["fusion_Msamples_per_s"],
                      r["fusion_peak_MiB"], r["skeleton_s"], r["skeleton_peak_MiB"], r["total_s"], r["peak_MiB"],
-                     r["smp"], r["scrub_ms_median"], r["scrub_ms_max"]),
+                     r["smp"], r["scrub_ms_median"], r["scrub_ms_max"], r["calibration_s"]),
                   flush=True)
             if rel:
                 print("        released after use (study runner): total %6.2f s, peak %5.0f MiB "
