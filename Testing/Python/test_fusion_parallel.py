@@ -39,19 +39,29 @@ src.Update(0)
 table = src.GetOutputDataObject(0)
 
 
-def fuse(backend, method, magnetometer):
+def run(backend, make):
+    """The stage make() returns, run once with `backend`: its output table and wall time."""
     use(backend)
-    f = imumocap.vtkIMUOrientationFusion()
-    f.SetInputData(table)
-    f.SetMethod(method)
-    f.SetUseMagnetometer(magnetometer)
+    f = make()
     t0 = time.perf_counter()
     f.Update()
-    dt = time.perf_counter() - t0
-    out = f.GetOutputDataObject(0)
-    arrays = {out.GetColumnName(i): vtk_to_numpy(out.GetColumn(i)).copy()
-              for i in range(out.GetNumberOfColumns()) if out.GetColumnName(i).endswith("_ORNT")}
-    return arrays, dt
+    return f.GetOutputDataObject(0), time.perf_counter() - t0
+
+
+def columns(out, wanted=lambda name: True):
+    return {out.GetColumnName(i): vtk_to_numpy(out.GetColumn(i)).copy()
+            for i in range(out.GetNumberOfColumns()) if wanted(out.GetColumnName(i))}
+
+
+def fuse(backend, method, magnetometer):
+    def make():
+        f = imumocap.vtkIMUOrientationFusion()
+        f.SetInputData(table)
+        f.SetMethod(method)
+        f.SetUseMagnetometer(magnetometer)
+        return f
+    out, dt = run(backend, make)
+    return columns(out, lambda name: name.endswith("_ORNT")), dt
 
 
 for method in range(0, 6):
@@ -67,18 +77,14 @@ for method in range(0, 6):
 
 
 def butterworth(backend, source, mode):
-    use(backend)
-    f = imumocap.vtkIMUButterworthFilter()
-    f.SetInputData(source)
-    f.SetMode(mode)
-    f.SetTypes("ACCEL GYRO MAGN")
-    t0 = time.perf_counter()
-    f.Update()
-    dt = time.perf_counter() - t0
-    out = f.GetOutputDataObject(0)
-    arrays = {out.GetColumnName(i): vtk_to_numpy(out.GetColumn(i)).copy()
-              for i in range(out.GetNumberOfColumns())}
-    return arrays, dt
+    def make():
+        f = imumocap.vtkIMUButterworthFilter()
+        f.SetInputData(source)
+        f.SetMode(mode)
+        f.SetTypes("ACCEL GYRO MAGN")
+        return f
+    out, dt = run(backend, make)
+    return columns(out), dt
 
 
 # The same recording with gaps: a run of n/a in every third signal.
@@ -104,15 +110,12 @@ for name, source in (("recording", table), ("with gaps", gappy)):
 
 
 def calibrate(backend):
-    use(backend)
-    f = imumocap.vtkIMUCalibration()
-    f.SetInputData(table)
-    t0 = time.perf_counter()
-    f.Update()
-    dt = time.perf_counter() - t0
-    out = f.GetOutputDataObject(0)
-    arrays = {out.GetColumnName(i): vtk_to_numpy(out.GetColumn(i)).copy()
-              for i in range(out.GetNumberOfColumns())}
+    def make():
+        f = imumocap.vtkIMUCalibration()
+        f.SetInputData(table)
+        return f
+    out, dt = run(backend, make)
+    arrays = columns(out)
     fd = out.GetFieldData()
     fitted = {}
     for i in range(fd.GetNumberOfArrays()):
