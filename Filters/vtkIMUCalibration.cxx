@@ -6,6 +6,7 @@
 #include "vtkIMUSensorLoop.h"
 #include "vtkIMUTableConversion.h"
 
+#include "imu/base/Text.h"
 #include "imu/conditioning/Calibration.h"
 #include "imu/base/SignalTable.h"
 
@@ -215,11 +216,14 @@ int vtkIMUCalibration::RequestData(
     return 0;
   }
 
+  // The sensors' warnings, the same one for many sensors said once (imu::text::summariseBySensor):
+  // a recording without magnetometers gives one line, not sixteen.
+  std::vector<std::pair<std::string, std::string>> sensorWarnings;
   for (const auto& s : calibration.sensors)
   {
     for (const auto& w : s.warnings)
     {
-      vtkWarningMacro(<< w);
+      sensorWarnings.emplace_back(s.point, w);
     }
   }
   // Trial sensors the calibration does not know.
@@ -227,15 +231,21 @@ int vtkIMUCalibration::RequestData(
   for (const auto& sig : trial.signals)
   {
     if ((sig.type == "MAGN" || sig.type == "GYRO" || sig.type == "ACCEL") && !sig.point.empty() &&
-      !calibration.find(sig.point))
+      !calibration.find(sig.point) && unknown.insert(sig.point).second)
     {
-      unknown.insert(sig.point);
+      sensorWarnings.emplace_back(sig.point,
+        sig.point + ": no calibration for this sensor; its signals are passed on uncorrected.");
     }
   }
-  for (const auto& p : unknown)
+  const std::vector<std::string> summary = imu::text::summariseBySensor(sensorWarnings);
+  if (!summary.empty())
   {
-    vtkWarningMacro(<< p
-                    << ": no calibration for this sensor; its signals are passed on uncorrected.");
+    std::string text;
+    for (const auto& line : summary)
+    {
+      text += (text.empty() ? "" : "\n") + line;
+    }
+    vtkWarningMacro(<< text);
   }
 
   if (!this->SaveCalibrationFile.empty())

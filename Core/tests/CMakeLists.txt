@@ -26,7 +26,7 @@ function (imu_stage_tests stage library)
 endfunction ()
 
 imu_stage_tests(base imu_base
-  base/test_FileIO.cpp base/test_JsonText.cpp base/test_SignalTable.cpp base/test_TimeSeries.cpp)
+  base/test_FileIO.cpp base/test_JsonText.cpp base/test_SignalTable.cpp base/test_TimeSeries.cpp base/test_Text.cpp)
 imu_stage_tests(io imu_io io/test_MotionBIDS.cpp io/test_Units.cpp io/test_C3D.cpp
   io/test_C3DSamples.cpp io/test_XsensMT.cpp io/test_APDM.cpp io/test_OpenSim.cpp)
 imu_stage_tests(conditioning imu_conditioning conditioning/test_Butterworth.cpp conditioning/test_Calibration.cpp)

@@ -233,6 +233,23 @@ c.check(len(warned) >= 1, "warning names the planar sensor %s: %s" % (planar, me
 c.check(o.GetNumberOfRows() == trial.GetNumberOfRows(), "output produced despite the warning")
 c.check(not any(points[0] + ":" in m for m in messages), "no warning for well-covered sensors")
 
+# A recording without magnetometers: the same warning for every sensor is said once, in one
+# message naming them all (not one message per sensor on every update).
+from vtkmodules.vtkCommonDataModel import vtkTable  # noqa: E402
+no_magn = vtkTable()
+no_magn.ShallowCopy(trial)
+for name in [no_magn.GetColumnName(i) for i in range(no_magn.GetNumberOfColumns())]:
+    if name.endswith("_MAGN"):
+        no_magn.RemoveColumnByName(name)
+g = imumocap.vtkIMUCalibration()  # no calibration input: the trial calibrates itself
+g.AddObserver(vtkCommand.WarningEvent, on_message)
+o = run(g, no_magn)
+magn_lines = [line for m in messages for line in m.splitlines() if "_MAGN signal" in line]
+c.check(len(messages) == 1 and len(magn_lines) == 1 and "(%d sensors)" % len(points) in magn_lines[0]
+        and all(p in magn_lines[0] for p in points),
+        "one warning names the %d sensors without magnetometer: %s" % (len(points), messages))
+c.check(o.GetNumberOfRows() == trial.GetNumberOfRows(), "and the output is produced")
+
 # A gyroscope window in which the sensors moved is refused.
 f.SetGyroscopeBias(f.GYROSCOPE_TIME_WINDOW)
 f.SetGyroscopeWindow(1.0, 6.0)

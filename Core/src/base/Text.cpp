@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "imu/base/Text.h"
 
+#include <cctype>
 #include <ctime>
 #include <algorithm>
 #include <charconv>
@@ -137,6 +138,78 @@ bool parseCell(std::string_view s, double& v)
   }
   const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+std::vector<std::string> summariseBySensor(
+  const std::vector<std::pair<std::string, std::string>>& messages)
+{
+  static const std::string placeholder = "<sensor>";
+  struct Kind
+  {
+    std::string shape;
+    std::string first; ///< the first message as it was
+    std::vector<std::string> sensors;
+  };
+  std::vector<Kind> kinds;
+  for (const auto& m : messages)
+  {
+    std::string shape = m.second;
+    if (!m.first.empty())
+    {
+      // Whole words only ("arm" in "forearm" is not the sensor arm); "_" ends a word, so
+      // "<sensor>_MAGN" is found.
+      auto wordChar = [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) != 0; };
+      std::size_t at = shape.find(m.first);
+      while (at != std::string::npos)
+      {
+        const std::size_t end = at + m.first.size();
+        const bool whole =
+          (at == 0 || !wordChar(shape[at - 1])) && (end == shape.size() || !wordChar(shape[end]));
+        if (whole)
+        {
+          shape.replace(at, m.first.size(), placeholder);
+          at = shape.find(m.first, at + placeholder.size());
+        }
+        else
+        {
+          at = shape.find(m.first, at + 1);
+        }
+      }
+    }
+    auto it =
+      std::find_if(kinds.begin(), kinds.end(), [&](const Kind& k) { return k.shape == shape; });
+    if (it == kinds.end())
+    {
+      kinds.push_back({ shape, m.second, {} });
+      it = kinds.end() - 1;
+    }
+    if (std::find(it->sensors.begin(), it->sensors.end(), m.first) == it->sensors.end())
+    {
+      it->sensors.push_back(m.first);
+    }
+  }
+  std::vector<std::string> lines;
+  for (const auto& k : kinds)
+  {
+    if (k.sensors.size() < 2)
+    {
+      lines.push_back(k.first);
+      continue;
+    }
+    std::string names;
+    for (const auto& s : k.sensors)
+    {
+      names += (names.empty() ? "" : ", ") + s;
+    }
+    std::string text = k.shape;
+    const std::string lead = placeholder + ": ";
+    if (text.compare(0, lead.size(), lead) == 0)
+    {
+      text = text.substr(lead.size());
+    }
+    lines.push_back(names + " (" + std::to_string(k.sensors.size()) + " sensors): " + text);
+  }
+  return lines;
 }
 
 } // namespace text

@@ -8,6 +8,8 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace imu
 {
@@ -40,6 +42,17 @@ std::string printableAscii(std::string_view s, std::size_t limit = 40);
 
 /// printable() in double quotes.
 std::string quote(std::string_view s);
+
+/**
+ * Messages about sensors, one line per kind, for a stage that would otherwise repeat the
+ * same warning for every sensor on every update. Each entry is (sensor, message);
+ * messages that read the same once the sensor's name is replaced by "<sensor>" are one
+ * kind. A kind of one sensor stays as it was; a kind of several becomes "<a>, <b>, <c>
+ * (3 sensors): <message with <sensor> for the name>" (a leading "<sensor>: " dropped).
+ * Kinds keep the order of their first message, sensors their order in the list.
+ */
+std::vector<std::string> summariseBySensor(
+  const std::vector<std::pair<std::string, std::string>>& messages);
 
 /// The current UTC time formatted by strftime (`format`, e.g. "%Y%m%dT%H%M%SZ").
 std::string utcNow(const char* format);
