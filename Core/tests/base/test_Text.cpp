@@ -12,8 +12,8 @@ TEST(SummariseBySensor, TheSameWarningForManySensorsIsOneLine)
   const char* points[] = { "pelvis", "sternum", "hand_left" };
   for (const char* p : points)
   {
-    m.emplace_back(p,
-      std::string(p) + ": no 3-component " + p + "_MAGN signal; magnetometer not calibrated");
+    m.emplace_back(
+      p, std::string(p) + ": no 3-component " + p + "_MAGN signal; magnetometer not calibrated");
   }
   const auto lines = summariseBySensor(m);
   ASSERT_EQ(lines.size(), 1u);
