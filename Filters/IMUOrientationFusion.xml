@@ -54,14 +54,14 @@
           &lt;point&gt;_MAGN (any unit), 3 components each.
         </Documentation>
       </InputProperty>
-      <IntVectorProperty name="Method" label="Method" command="SetMethod" number_of_elements="1" default_values="0">
+      <IntVectorProperty name="Method" command="SetMethod" number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
           <Entry value="0" text="Default"/>
           <Entry value="1" text="Trust"/>
           <Entry value="2" text="Madgwick"/>
           <Entry value="3" text="Mahony"/>
           <Entry value="4" text="VQF"/>
-          <Entry value="5" text="VQF offline"/>
+          <Entry value="5" text="VQFOffline"/>
         </EnumerationDomain>
         <Documentation>
           Default: VQF offline for a recorded trial, VQF (online) for a live stream.
@@ -73,7 +73,7 @@
           smoothed forwards and backwards over the whole trial.
         </Documentation>
       </IntVectorProperty>
-      <IntVectorProperty name="UseMagnetometer" label="Use magnetometers" command="SetUseMagnetometer" number_of_elements="1"
+      <IntVectorProperty name="UseMagnetometer" command="SetUseMagnetometer" number_of_elements="1"
                          default_values="1">
         <BooleanDomain name="bool"/>
         <Documentation>
@@ -82,7 +82,7 @@
           from the gyroscope only, starting at 0). MagnetometerUse decides per sensor.
         </Documentation>
       </IntVectorProperty>
-      <IntVectorProperty name="MagnetometerUse" label="Magnetometer use" command="SetMagnetometerUse" number_of_elements="1"
+      <IntVectorProperty name="MagnetometerUse" command="SetMagnetometerUse" number_of_elements="1"
                          default_values="0">
         <EnumerationDomain name="enum">
           <Entry value="0" text="Automatic"/>
@@ -107,7 +107,7 @@
           was used, with the figures, and why not.
         </Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="MagnetometerMaxNormSpread" label="Largest field-magnitude spread (fraction)" command="SetMagnetometerMaxNormSpread"
+      <DoubleVectorProperty name="MagnetometerMaxNormSpread" command="SetMagnetometerMaxNormSpread"
                             number_of_elements="1" default_values="0.04"
                             panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0.001" max="1"/>
@@ -119,7 +119,7 @@
           a magnet on the sensor 18 %.
         </Documentation>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="MagnetometerMaxDipSpread" label="Largest dip spread (deg)" command="SetMagnetometerMaxDipSpread"
+      <DoubleVectorProperty name="MagnetometerMaxDipSpread" command="SetMagnetometerMaxDipSpread"
                             number_of_elements="1" default_values="10.0"
                             panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0.01" max="90"/>
@@ -131,7 +131,7 @@
           acceleration; a disturbed foot is caught by MagnetometerMaxDipDeviation.
         </Documentation>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="MagnetometerMaxDipDeviation" label="Largest dip deviation from the others (deg)"
+      <DoubleVectorProperty name="MagnetometerMaxDipDeviation"
                             command="SetMagnetometerMaxDipDeviation"
                             number_of_elements="1" default_values="5.0"
                             panel_visibility="advanced">
@@ -144,7 +144,7 @@
           subject); the feet in a 40 uT disturbance are 20 degrees off.
         </Documentation>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="GyroFullScale" label="Gyroscope full scale (deg/s)" command="SetGyroFullScale" number_of_elements="1"
+      <DoubleVectorProperty name="GyroFullScale" command="SetGyroFullScale" number_of_elements="1"
                             default_values="2000">
         <DoubleRangeDomain name="range" min="1" max="100000"/>
         <Documentation>
@@ -156,7 +156,7 @@
                                    property="Method" values="1"/>
         </Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="MadgwickBeta" label="Madgwick beta (rad/s)" command="SetMadgwickBeta" number_of_elements="1"
+      <DoubleVectorProperty name="MadgwickBeta" command="SetMadgwickBeta" number_of_elements="1"
                             default_values="0.12">
         <DoubleRangeDomain name="range" min="0" max="10"/>
         <Documentation>
@@ -168,7 +168,7 @@
                                    property="Method" values="2"/>
         </Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="MahonyKp" label="Mahony Kp (rad/s)" command="SetMahonyKp" number_of_elements="1"
+      <DoubleVectorProperty name="MahonyKp" command="SetMahonyKp" number_of_elements="1"
                             default_values="0.7">
         <DoubleRangeDomain name="range" min="0" max="100"/>
         <Documentation>
@@ -183,7 +183,7 @@
                                    property="Method" values="3"/>
         </Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="MahonyKi" label="Mahony Ki (rad/s^2)" command="SetMahonyKi" number_of_elements="1"
+      <DoubleVectorProperty name="MahonyKi" command="SetMahonyKi" number_of_elements="1"
                             default_values="0.3">
         <DoubleRangeDomain name="range" min="0" max="100"/>
         <Documentation>
@@ -197,7 +197,7 @@
                                    property="Method" values="3"/>
         </Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="VQFTauAcc" label="VQF accelerometer time constant (s)" command="SetVQFTauAcc" number_of_elements="1"
+      <DoubleVectorProperty name="VQFTauAcc" command="SetVQFTauAcc" number_of_elements="1"
                             default_values="3.0">
         <DoubleRangeDomain name="range" min="0.01" max="1000"/>
         <Documentation>
@@ -209,7 +209,7 @@
                                    property="Method" values="0 4 5"/>
         </Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="VQFTauMag" label="VQF magnetometer time constant (s)" command="SetVQFTauMag" number_of_elements="1"
+      <DoubleVectorProperty name="VQFTauMag" command="SetVQFTauMag" number_of_elements="1"
                             default_values="9.0">
         <DoubleRangeDomain name="range" min="0.01" max="1000"/>
         <Documentation>
@@ -220,7 +220,7 @@
                                    property="Method" values="0 4 5"/>
         </Hints>
       </DoubleVectorProperty>
-      <IntVectorProperty name="VQFRestBiasEstimation" label="VQF gyroscope bias at rest" command="SetVQFRestBiasEstimation"
+      <IntVectorProperty name="VQFRestBiasEstimation" command="SetVQFRestBiasEstimation"
                          number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>
         <Documentation>
@@ -231,7 +231,7 @@
                                    property="Method" values="0 4 5"/>
         </Hints>
       </IntVectorProperty>
-      <IntVectorProperty name="VQFMotionBiasEstimation" label="VQF gyroscope bias in motion" command="SetVQFMotionBiasEstimation"
+      <IntVectorProperty name="VQFMotionBiasEstimation" command="SetVQFMotionBiasEstimation"
                          number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>
         <Documentation>
@@ -242,7 +242,7 @@
                                    property="Method" values="0 4 5"/>
         </Hints>
       </IntVectorProperty>
-      <IntVectorProperty name="VQFMagDisturbanceRejection" label="VQF magnetic disturbance rejection" command="SetVQFMagDisturbanceRejection"
+      <IntVectorProperty name="VQFMagDisturbanceRejection" command="SetVQFMagDisturbanceRejection"
                          number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>
         <Documentation>

@@ -88,6 +88,21 @@ const double* Rows3(vtkDataArray* a, std::size_t from, std::size_t n, std::vecto
   return copy.data();
 }
 
+/// An output `<point>_ORNT` column: 4 components w, x, y, z, `rows` tuples.
+vtkSmartPointer<vtkDoubleArray> NewOrientationArray(const std::string& name, vtkIdType rows)
+{
+  auto q = vtkSmartPointer<vtkDoubleArray>::New();
+  q->SetName(name.c_str());
+  q->SetNumberOfComponents(4);
+  q->SetNumberOfTuples(rows);
+  const char* comps[] = { "w", "x", "y", "z" };
+  for (int c = 0; c < 4; ++c)
+  {
+    q->SetComponentName(c, comps[c]);
+  }
+  return q;
+}
+
 /// The whole 3-component column (its rows), as Rows3 above.
 const double* Rows3(vtkDataArray* a, std::vector<double>& copy)
 {
@@ -493,16 +508,8 @@ int vtkIMUOrientationFusion::RequestData(
     if (isLive)
     {
       // Cached rows from the previous output, new rows from the carried state.
-      auto q = vtkSmartPointer<vtkDoubleArray>::New();
       const std::string name = p + "_ORNT";
-      q->SetName(name.c_str());
-      q->SetNumberOfComponents(4);
-      q->SetNumberOfTuples(rows);
-      const char* comps[] = { "w", "x", "y", "z" };
-      for (int c = 0; c < 4; ++c)
-      {
-        q->SetComponentName(c, comps[c]);
-      }
+      auto q = NewOrientationArray(name, rows);
       double* dst = q->GetPointer(0);
       if (plan.cachedRows > 0)
       {
@@ -562,17 +569,7 @@ int vtkIMUOrientationFusion::RequestData(
     std::vector<vtkSmartPointer<vtkDoubleArray>> arrays(offline.size());
     for (std::size_t k = 0; k < offline.size(); ++k)
     {
-      auto q = vtkSmartPointer<vtkDoubleArray>::New();
-      const std::string name = fused[offline[k]] + "_ORNT";
-      q->SetName(name.c_str());
-      q->SetNumberOfComponents(4);
-      q->SetNumberOfTuples(rows);
-      const char* comps[] = { "w", "x", "y", "z" };
-      for (int c = 0; c < 4; ++c)
-      {
-        q->SetComponentName(c, comps[c]);
-      }
-      arrays[k] = q;
+      arrays[k] = NewOrientationArray(fused[offline[k]] + "_ORNT", rows);
     }
     std::vector<std::string> errors(offline.size());
     std::atomic<std::size_t> done{ 0 };

@@ -1,13 +1,15 @@
 # SPDX-License-Identifier: BSD-3-Clause
-"""Panels a biomechanist reads without the README (issue 17), checked on the proxies as
-ParaView loads them (pvpython):
-- a property whose documentation gives its unit ("in rad/s", "seconds", "(deg/s)", ...) has
-  a label that ends with that unit in parentheses: IMUOrientationFusion and IMUVirtualSubject
-  ("Gyro Full Scale" is deg/s in one and rad/s in the other: the labels say so);
-- IMUOrientationFusion shows a method's parameters only for that method: the visibility
-  decorators on Method give, for each method, exactly the parameters its documentation names
-  (Trust: GyroFullScale; Madgwick: MadgwickBeta; Mahony: MahonyKp, MahonyKi; VQF, VQF offline
-  and Default: the VQF* properties).
+"""The panels of IMUOrientationFusion (issue 17), checked on the proxies as ParaView loads
+them (pvpython):
+- a method's parameters are shown only for that method: the visibility decorators on Method
+  give, for each method, exactly the parameters its documentation names (Trust:
+  GyroFullScale; Madgwick: MadgwickBeta; Mahony: MahonyKp, MahonyKi; VQF, VQF offline and
+  Default: the VQF* properties);
+- the scripting names stay the property names: ParaView 5.11 makes a property's Python name
+  from its label, so a label that adds a unit ("Sampling rate (Hz)") renames the attribute
+  every script uses (SamplingRate -> SamplingrateHz). Units therefore stay in the
+  documentation (the panel's tooltip and help page), not in the labels, for every proxy of
+  the plugin.
 """
 import re
 
@@ -19,24 +21,6 @@ from paraview.simple import *  # noqa: F401,F403
 imutest.load_plugin(globals())
 
 c = imutest.Checker("test_panel_labels")
-
-# Unit spellings in the documentation -> the unit a label shows.
-UNITS = [
-    (r"rad/s/sqrt\(Hz\)", "rad/s/sqrt(Hz)"), (r"rad/s/sqrt\(s\)", "rad/s/sqrt(s)"),
-    (r"m/s\^2/sqrt\(Hz\)", "m/s^2/sqrt(Hz)"), (r"rad/s\^2", "rad/s^2"), (r"rad/s", "rad/s"),
-    (r"deg/s", "deg/s"), (r"m/s\^2", "m/s^2"), (r"uT", "uT"), (r"Hz", "Hz"),
-    (r"degrees|deg", "deg"), (r"seconds|s", "s"), (r"m", "m"),
-]
-
-
-def documented_unit(doc):
-    """The unit the documentation gives first: "in <unit>", "(<unit>)" or "<unit> of"."""
-    for pattern, unit in UNITS:
-        if re.search(r"(?:\bin |\()(?:%s)(?=[\s,.;):]|$)" % pattern, doc) or \
-                re.match(r"\s*(?:%s) (?:of|the|ramp)" % pattern, doc):
-            return unit
-    return None
-
 
 def documentation(prop):
     d = prop.SMProperty.GetDocumentation()
@@ -52,20 +36,33 @@ def properties(proxy):
 
 
 fusion = IMUOrientationFusion(Input=IMUVirtualSubject())
-subject = IMUVirtualSubject()
-for name, proxy in (("IMUOrientationFusion", fusion), ("IMUVirtualSubject", subject)):
-    checked = 0
-    for key, _, smprop in properties(proxy):
-        doc = documentation(proxy.GetProperty(key))
-        unit = documented_unit(doc)
-        if unit is None or smprop.GetInformationOnly() or not smprop.IsA("vtkSMVectorProperty"):
-            continue
-        checked += 1
-        label = smprop.GetXMLLabel() or ""
-        c.check(label.endswith("(%s)" % unit),
-                "%s.%s: label %r names the documented unit %s" % (name, key, label, unit))
-    c.check(checked >= (8 if name == "IMUOrientationFusion" else 20),
-            "%s: %d properties with a documented unit" % (name, checked))
+
+# Scripting names: the Python attribute of each property is its XML name, for every proxy of
+# the plugin's XML (sources, filters, readers, writers).
+import glob  # noqa: E402
+import os  # noqa: E402
+import xml.etree.ElementTree as ET  # noqa: E402
+renamed = []
+proxies = 0
+for path in glob.glob(os.path.join(imutest.SOURCE_DIR, "*", "*.xml")):
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError:
+        continue
+    for group in root.iter("ProxyGroup"):
+        for proxy in group:
+            name = proxy.get("name")
+            if name is None or proxy.tag.endswith("Property"):
+                continue
+            proxies += 1
+            for prop in proxy:
+                if not prop.tag.endswith("Property") or prop.get("name") is None:
+                    continue
+                label = prop.get("label")
+                if label is not None and servermanager._make_name_valid(label) != prop.get("name"):
+                    renamed.append("%s.%s (label %r)" % (name, prop.get("name"), label))
+c.check(proxies >= 15 and not renamed,
+        "%d proxies: every labelled property keeps its name for scripts: %s" % (proxies, renamed))
 
 # Method-specific parameters: what the Method documentation names per method.
 method_doc = documentation(fusion.GetProperty("Method"))
