@@ -45,7 +45,7 @@ imu_stage(fusion
           src/fusion/FusionVQFOffline.cpp src/fusion/MagnetometerCheck.cpp src/fusion/OrientationStream.cpp
   DEPENDS imu_conditioning)
 imu_stage(body
-  SOURCES src/body/BodyModel.cpp src/body/BodyRotation.cpp src/body/KneeAxis.cpp src/body/Skeleton.cpp
+  SOURCES src/body/BodyModel.cpp src/body/BodyRotation.cpp src/body/Camera.cpp src/body/KneeAxis.cpp src/body/Skeleton.cpp
           src/body/SkeletonKneeAxis.cpp
           src/body/SkeletonFunctional.cpp
           src/body/SkeletonStream.cpp src/body/BVH.cpp

@@ -33,7 +33,7 @@ imu_stage_tests(conditioning imu_conditioning conditioning/test_Butterworth.cpp 
 imu_stage_tests(fusion imu_fusion
   fusion/test_FusionClassic.cpp fusion/test_FusionTrust.cpp fusion/test_FusionTrustFast.cpp fusion/test_FusionVQF.cpp
   fusion/test_MagnetometerCheck.cpp)
-imu_stage_tests(body imu_body body/test_FunctionalCalibration.cpp body/test_KneeAxis.cpp body/test_Skeleton.cpp body/test_Streaming.cpp body/test_BVH.cpp)
+imu_stage_tests(body imu_body body/test_FunctionalCalibration.cpp body/test_KneeAxis.cpp body/test_Skeleton.cpp body/test_Streaming.cpp body/test_BVH.cpp body/test_Camera.cpp)
 imu_stage_tests(optical "imu_optical;imu_io" optical/test_GapFill.cpp optical/test_Comparison.cpp optical/test_MarkerAngles.cpp
   optical/test_MarkerAnglesPlugInGait.cpp optical/test_Overlay.cpp)
 imu_stage_tests(sim imu_sim sim/test_VirtualSubject.cpp sim/test_VirtualSubjectPlacement.cpp)

@@ -232,6 +232,27 @@ def style_chart(chart, title_size=20, axis_title_size=17, label_size=15):
     chart.LegendFontSize = label_size
 
 
+def body_camera(view, skeleton, preset="default", distance=0.0):
+    """Sets `view`'s camera to one of the thesis's views relative to the subject's own facing
+    (vtkIMUBodyCamera: "front", "back", "left", "right", "top", "default"). `skeleton` is the
+    IMUSkeleton proxy (its figure at the view's time, port 0) or a figure vtkPolyData."""
+    import imumocap
+    figure = skeleton
+    if hasattr(skeleton, "GetClientSideObject"):
+        skeleton.UpdatePipeline(view.ViewTime)
+        figure = skeleton.GetClientSideObject().GetOutputDataObject(0)
+    cam = imumocap.vtkIMUBodyCamera()
+    cam.SetPreset(preset)
+    cam.SetDistance(distance)
+    if not cam.Compute(figure):
+        raise ValueError("no camera for preset %r" % preset)
+    view.CameraFocalPoint = list(cam.GetFocalPoint())
+    view.CameraPosition = list(cam.GetPosition())
+    view.CameraViewUp = list(cam.GetViewUp())
+    view.CameraParallelProjection = 0
+    return cam
+
+
 def front_camera(view, heading_deg=0.0, distance=3.6, height=1.0):
     """The thesis's default model view "E": in front of the subject, slightly to
     its right and above, looking at the trunk (the subject faces North, +y)."""
