@@ -34,6 +34,18 @@ if (PARAVIEW_USE_QT)
     ${_imu_follower_sources}
     "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMULiveFollower.cxx"
     "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMULiveFollower.h")
+  # The skeleton's figure drawn as tubes from its first Show (see Qt/pqIMUFigureDefaults.h).
+  paraview_plugin_add_auto_start(
+    CLASS_NAME pqIMUFigureDefaults
+    STARTUP onStartup
+    SHUTDOWN onShutdown
+    INTERFACES _imu_figure_interface
+    SOURCES _imu_figure_sources)
+  list(APPEND imu_ui_interfaces ${_imu_figure_interface})
+  list(APPEND imu_ui_sources
+    ${_imu_figure_sources}
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUFigureDefaults.cxx"
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUFigureDefaults.h")
 endif ()
 
 paraview_add_plugin(IMUMotionCapture

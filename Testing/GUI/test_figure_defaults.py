@@ -1,0 +1,59 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
+"""The skeleton's figure is drawn as tubes from its first Show in the ParaView GUI (issue 17):
+a real GUI session on a private Xvfb (the machinery of test_live_gui.py) runs
+figure_defaults_script.py, which shows IMUSkeleton's figure and an unrelated sphere in a render
+view. The plugin's auto-start component (Plugin/Qt/pqIMUFigureDefaults) must have set the
+figure's representation to RenderLinesAsTubes with an 8 px LineWidth and left the sphere's at
+ParaView's defaults (no tubes, 1 px); the session must end without errors. The screenshot goes
+to IMU_GUI_TEST_OUTPUT. Exit 77 (skip) when the GUI, Xvfb or Pillow is missing."""
+import json
+import os
+import shutil
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import test_live_gui as gui  # noqa: E402  (Xvfb, starting and ending a GUI session)
+
+
+def main():
+    if not shutil.which("paraview"):
+        print("SKIP: the ParaView GUI (paraview) is not installed")
+        return gui.SKIP
+    if not os.path.isdir(gui.PLUGIN_DIR):
+        print("FAIL: plugin not built in", gui.PLUGIN_DIR)
+        return 1
+    shutil.rmtree(gui.OUT, ignore_errors=True)
+    os.makedirs(gui.OUT)
+    xvfb, display = gui.start_xvfb()
+    home = tempfile.mkdtemp(prefix="imu-gui-home-")
+    env = dict(os.environ)
+    env.update({"DISPLAY": display, "HOME": home, "XDG_CONFIG_HOME": os.path.join(home, ".config"),
+                "XDG_RUNTIME_DIR": home, "PV_PLUGIN_PATH": gui.PLUGIN_DIR, "IMU_GUI_OUT": gui.OUT,
+                "PYTHONPATH": os.path.join(gui.BUILD_DIR, "lib", "python3", "dist-packages")})
+    try:
+        proc, files = gui.start_paraview(["--script=" + os.path.join(HERE, "figure_defaults_script.py")],
+                                         env, "figure")
+        text = gui.finish(proc, files, "figure", timeout=120)
+    finally:
+        xvfb.kill()
+        shutil.rmtree(home, ignore_errors=True)
+    path = os.path.join(gui.OUT, "figure_defaults.json")
+    if not gui.check(os.path.exists(path), "the GUI-side script ran (%s)" % path):
+        print(text[-3000:])
+        return 1
+    with open(path) as fh:
+        got = json.load(fh)
+    gui.check(got["figure"][0] == 1 and abs(got["figure"][1] - 8.0) < 1e-9,
+              "the skeleton's figure: tubes, 8 px (%s)" % got["figure"])
+    gui.check(got["other"][0] == 0 and abs(got["other"][1] - 1.0) < 1e-9,
+              "another polydata keeps ParaView's defaults (%s)" % got["other"])
+    bad = gui.problems(text)
+    gui.check(not bad, "no error or warning in the session: %s" % bad[:5])
+    return 1 if gui.failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
