@@ -28,6 +28,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <memory>
@@ -331,7 +332,18 @@ std::string vtkIMUSkeleton::Build(vtkTable* input)
     return this->BuildError;
   }
   this->Model.reset();
-  this->BuiltColumns->ShallowCopy(input);
+  // The model keeps reading the lent orientations: hold those columns (the same arrays),
+  // not the rest of the input, which a pipeline that releases its data may then free.
+  this->BuiltColumns->Initialize();
+  for (vtkIdType k = 0; k < input->GetNumberOfColumns(); ++k)
+  {
+    const char* name = input->GetColumnName(k);
+    const std::size_t len = name ? std::strlen(name) : 0;
+    if (len > 5 && std::strcmp(name + len - 5, "_ORNT") == 0)
+    {
+      this->BuiltColumns->AddColumn(input->GetColumn(k));
+    }
+  }
   this->BuiltPointers = columnPointers(input);
   this->JointAngles->Initialize();
   this->JointCentres->Initialize();

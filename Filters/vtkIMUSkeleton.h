@@ -340,9 +340,9 @@ private:
   /// The joint centres of the built model, made on the first request of port 2.
   vtkTable* JointCentres = nullptr;
   bool JointCentresMade = false;
-  /// The input's columns the model was built from (a shallow copy: the model reads the
-  /// lent orientations in place, so they stay alive while it lives) and where their values
-  /// were then (a column that moved is a changed input).
+  /// The input's ORNT columns the model was built from (the same arrays: the model reads
+  /// the lent orientations in place, so they stay alive while it lives) and where every
+  /// input column's values were then (a column that moved is a changed input).
   vtkTable* BuiltColumns = nullptr;
   std::vector<const void*> BuiltPointers;
   vtkMTimeType BuiltInputMTime = 0;

@@ -966,11 +966,6 @@ std::size_t parseSamples(Recording& rec, std::vector<long long>& missing,
     {
       break;
     }
-    if (!estimated)
-    {
-      estimate(1);
-      estimated = true;
-    }
     ++lineNo;
     if (trimView(text).empty())
     {
