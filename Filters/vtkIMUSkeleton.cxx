@@ -37,6 +37,11 @@
 
 vtkStandardNewMacro(vtkIMUSkeleton);
 
+bool vtkIMUSkeleton::IsMainPrimaryAngle(const char* joint, const char* component)
+{
+  return joint && component && imu::body::isMainPrimaryAngle(joint, component);
+}
+
 namespace
 {
 vtkNew<vtkDoubleArray> MakeArray(const char* name, int comps)

@@ -99,6 +99,12 @@ public:
   vtkTypeMacro(vtkIMUSkeleton, vtkPolyDataAlgorithm);
   void PrintSelf(ostream& os, vtkIndent indent) override;
 
+  /// True for the angle a clinician reads first at a main joint (hip, knee and elbow flexion,
+  /// ankle dorsiflexion, shoulder elevation or X-Z-Y abduction, either side): `joint` as in
+  /// the column "<joint>_JNTANG" and `component` one of its component names. The default
+  /// series of a joint-angle chart (imu::body::isMainPrimaryAngle).
+  static bool IsMainPrimaryAngle(const char* joint, const char* component);
+
   enum MountingModes
   {
     MOUNTING_THESIS = 0,

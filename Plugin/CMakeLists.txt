@@ -34,18 +34,39 @@ if (PARAVIEW_USE_QT)
     ${_imu_follower_sources}
     "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMULiveFollower.cxx"
     "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMULiveFollower.h")
-  # The skeleton's figure drawn as tubes from its first Show (see Qt/pqIMUFigureDefaults.h).
+  # First looks: the figure as tubes, joint-angle charts with the main angles (Qt/pqIMUDisplayDefaults.h).
   paraview_plugin_add_auto_start(
-    CLASS_NAME pqIMUFigureDefaults
+    CLASS_NAME pqIMUDisplayDefaults
     STARTUP onStartup
     SHUTDOWN onShutdown
-    INTERFACES _imu_figure_interface
-    SOURCES _imu_figure_sources)
-  list(APPEND imu_ui_interfaces ${_imu_figure_interface})
+    INTERFACES _imu_display_interface
+    SOURCES _imu_display_sources)
+  list(APPEND imu_ui_interfaces ${_imu_display_interface})
   list(APPEND imu_ui_sources
-    ${_imu_figure_sources}
-    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUFigureDefaults.cxx"
-    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUFigureDefaults.h")
+    ${_imu_display_sources}
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUDisplayDefaults.cxx"
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUDisplayDefaults.h")
+  # The "IMU Session" dock panel and the camera toolbar; what their buttons do is Python
+  # (imumocap.gui, run through Qt/pqIMUPython).
+  paraview_plugin_add_dock_window(
+    CLASS_NAME pqIMUSessionPanel
+    DOCK_AREA Right
+    INTERFACES _imu_panel_interface
+    SOURCES _imu_panel_sources)
+  paraview_plugin_add_toolbar(
+    CLASS_NAME pqIMUCameraToolbar
+    INTERFACES _imu_toolbar_interface
+    SOURCES _imu_toolbar_sources)
+  list(APPEND imu_ui_interfaces ${_imu_panel_interface} ${_imu_toolbar_interface})
+  list(APPEND imu_ui_sources
+    ${_imu_panel_sources}
+    ${_imu_toolbar_sources}
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUSessionPanel.cxx"
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUSessionPanel.h"
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUCameraToolbar.cxx"
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUCameraToolbar.h"
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUPython.cxx"
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUPython.h")
 endif ()
 
 paraview_add_plugin(IMUMotionCapture
@@ -60,5 +81,10 @@ paraview_add_plugin(IMUMotionCapture
   XML_DOCUMENTATION ON)
 if (PARAVIEW_USE_QT)
   target_include_directories(IMUMotionCapture PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Qt")
-  target_link_libraries(IMUMotionCapture PRIVATE VTK::GUISupportQt)
+  target_link_libraries(IMUMotionCapture PRIVATE VTK::GUISupportQt VTK::PythonInterpreter
+    ParaView::pqApplicationComponents)
+  # Where the panel finds the imumocap package: the build tree's, or the installed one.
+  target_compile_definitions(IMUMotionCapture PRIVATE
+    "IMU_PYTHON_BUILD_DIR=\"${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR}/python3/dist-packages\""
+    "IMU_PYTHON_INSTALL_DIR=\"${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/python3/dist-packages\"")
 endif ()

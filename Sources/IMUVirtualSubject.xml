@@ -288,6 +288,12 @@
       <OutputPort name="JointCentres" index="4"/>
       <Hints>
         <ShowInMenu category="IMU Motion Capture"/>
+        <!-- Apply opens one chart of the true joint angles, not a spreadsheet per port. -->
+        <View type="None" port="0"/>
+        <View type="None" port="1"/>
+        <View type="XYChartView" port="2"/>
+        <View type="None" port="3"/>
+        <View type="None" port="4"/>
       </Hints>
     </SourceProxy>
   </ProxyGroup>

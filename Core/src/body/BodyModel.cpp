@@ -240,6 +240,28 @@ std::string landmarkName(Landmark l)
   return names[l];
 }
 
+bool isMainPrimaryAngle(const std::string& joint, const std::string& component)
+{
+  const auto sided = [&joint](const char* base)
+  {
+    const std::string b(base);
+    return joint == b + "_left" || joint == b + "_right";
+  };
+  if (sided("hip") || sided("knee") || sided("elbow"))
+  {
+    return component == "flexion";
+  }
+  if (sided("ankle"))
+  {
+    return component == "dorsiflexion";
+  }
+  if (sided("shoulder"))
+  {
+    return component == "elevation" || component == "abduction";
+  }
+  return false;
+}
+
 const std::vector<JointDefinition>& jointDefinitions(bool withNeck)
 {
   static const std::vector<JointDefinition> base = []

@@ -1344,7 +1344,11 @@ void Skeleton::calibrateFunctional(const SignalTable& table,
     {
       how[s] = "gravity only; turn about the long axis assumed nominal";
     }
-    undetermined.push_back(Opt.mapping[s]);
+    // A sensor carrying several segments (the sternum: thorax and both scapulae) is named once.
+    if (std::find(undetermined.begin(), undetermined.end(), Opt.mapping[s]) == undetermined.end())
+    {
+      undetermined.push_back(Opt.mapping[s]);
+    }
   }
   // Fitted turns that stand (no shared frame replaced them) but are uncertain.
   std::string uncertain;

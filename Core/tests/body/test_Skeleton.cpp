@@ -649,3 +649,28 @@ TEST(Skeleton, UnmappedSegmentStopsItsChain)
   o.lengths.thigh = -0.4;
   EXPECT_THROW(Skeleton(o, r.orientation), SkeletonError);
 }
+
+// The default series of a joint-angle chart: one primary angle at each main joint of either
+// side (hips, knees, ankles, shoulders, elbows), none at wrists, trunk or neck; the shoulder's
+// is elevation in the ISB Y-X-Y sequence and abduction in the X-Z-Y one.
+TEST(MainPrimaryAngle, OnePerMainJoint)
+{
+  for (const auto& j : jointDefinitions(true))
+  {
+    int primaries = 0;
+    for (const auto& c : j.components)
+    {
+      primaries += isMainPrimaryAngle(j.name, c) ? 1 : 0;
+    }
+    const bool main = j.name.rfind("wrist", 0) != 0 && j.name != "trunk" && j.name != "neck";
+    EXPECT_EQ(primaries, main ? 1 : 0) << j.name;
+  }
+  EXPECT_TRUE(isMainPrimaryAngle("knee_right", "flexion"));
+  EXPECT_TRUE(isMainPrimaryAngle("ankle_left", "dorsiflexion"));
+  EXPECT_TRUE(isMainPrimaryAngle("shoulder_left", "elevation"));
+  EXPECT_TRUE(isMainPrimaryAngle("shoulder_right", "abduction")); // X-Z-Y sequence
+  EXPECT_FALSE(isMainPrimaryAngle("shoulder_left", "plane_of_elevation"));
+  EXPECT_FALSE(isMainPrimaryAngle("hip_left", "abduction"));
+  EXPECT_FALSE(isMainPrimaryAngle("wrist_left", "flexion"));
+  EXPECT_FALSE(isMainPrimaryAngle("knee", "flexion")); // no side: not a joint column
+}

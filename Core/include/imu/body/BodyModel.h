@@ -209,6 +209,11 @@ struct JointDefinition
 /// Shoulders, elbows, wrists, hips, knees, ankles (left then right) and trunk;
 /// `withNeck` appends the neck (thorax -> head).
 const std::vector<JointDefinition>& jointDefinitions(bool withNeck = false);
+/// True for the angle a clinician reads first at a main joint: hip and knee flexion, ankle
+/// dorsiflexion, shoulder elevation (ISB Y-X-Y) or abduction (X-Z-Y), elbow flexion, on either
+/// side; `joint` and `component` as in the column "<joint>_JNTANG" and its component names.
+/// The default series of a joint-angle chart.
+bool isMainPrimaryAngle(const std::string& joint, const std::string& component);
 /// Clinical joint angles (deg) of child relative to parent (both segment-to-earth).
 Eigen::Vector3d jointAnglesDeg(
   const JointDefinition& j, const Eigen::Matrix3d& parent, const Eigen::Matrix3d& child);

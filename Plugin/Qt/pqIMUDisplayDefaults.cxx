@@ -1,0 +1,123 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "pqIMUDisplayDefaults.h"
+
+#include "vtkIMUSkeleton.h"
+
+#include "pqApplicationCore.h"
+#include "pqRepresentation.h"
+#include "pqServerManagerModel.h"
+#include "vtkSMChartSeriesListDomain.h"
+#include "vtkSMSettings.h"
+#include "vtkSMPropertyHelper.h"
+#include "vtkSMProxy.h"
+#include "vtkSMStringVectorProperty.h"
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+pqIMUDisplayDefaults::pqIMUDisplayDefaults(QObject* parent)
+  : Superclass(parent)
+{
+}
+
+void pqIMUDisplayDefaults::onStartup()
+{
+  pqServerManagerModel* model = pqApplicationCore::instance()->getServerManagerModel();
+  this->connect(model, &pqServerManagerModel::representationAdded, this,
+    &pqIMUDisplayDefaults::representationAdded);
+  pqIMUDisplayDefaults::preferMotionBIDSReader();
+}
+
+bool pqIMUDisplayDefaults::preferMotionBIDSReader()
+{
+  // ParaView 5.11's default readers (Settings > General, "Default reader details"): triples of
+  // file patterns, description, reader; File > Open with "Supported Files" uses the last
+  // matching entry instead of asking. Added once, only where no entry names *_motion.tsv, so
+  // a user's own choice stays.
+  static const char* const setting = ".settings.RepresentedArrayListSettings.ReaderDetails";
+  vtkSMSettings* settings = vtkSMSettings::GetInstance();
+  const unsigned int n = settings->GetSettingNumberOfElements(setting);
+  for (unsigned int i = 0; i + 2 < n; i += 3)
+  {
+    if (settings->GetSettingAsString(setting, i, "").find("_motion.tsv") != std::string::npos)
+    {
+      return false;
+    }
+  }
+  settings->SetSetting(setting, n, std::string("*_motion.tsv *_channels.tsv"));
+  settings->SetSetting(
+    setting, n + 1, std::string("Motion-BIDS motion (*_motion.tsv, *_channels.tsv)"));
+  settings->SetSetting(setting, n + 2, std::string("MotionBIDSReader"));
+  return true;
+}
+
+void pqIMUDisplayDefaults::onShutdown()
+{
+  pqServerManagerModel* model = pqApplicationCore::instance()->getServerManagerModel();
+  this->disconnect(model, nullptr, this, nullptr);
+}
+
+bool pqIMUDisplayDefaults::showMainJointAngles(vtkSMProxy* proxy)
+{
+  auto* visibility =
+    proxy ? vtkSMStringVectorProperty::SafeDownCast(proxy->GetProperty("SeriesVisibility")) : nullptr;
+  auto* domain = visibility ? visibility->FindDomain<vtkSMChartSeriesListDomain>() : nullptr;
+  if (!domain)
+  {
+    return false;
+  }
+  static const std::string tag = "_JNTANG_";
+  std::vector<std::string> values;
+  bool anyAngle = false;
+  for (unsigned int i = 0; i < domain->GetNumberOfStrings(); ++i)
+  {
+    const std::string series = domain->GetString(i);
+    const auto at = series.find(tag);
+    bool show = false;
+    if (at != std::string::npos && at > 0)
+    {
+      anyAngle = true;
+      show = vtkIMUSkeleton::IsMainPrimaryAngle(
+        series.substr(0, at).c_str(), series.substr(at + tag.size()).c_str());
+    }
+    values.push_back(series);
+    values.emplace_back(show ? "1" : "0");
+  }
+  if (!anyAngle)
+  {
+    return false;
+  }
+  visibility->SetElements(values);
+  proxy->UpdateVTKObjects();
+  return true;
+}
+
+void pqIMUDisplayDefaults::representationAdded(pqRepresentation* rep)
+{
+  vtkSMProxy* proxy = rep ? rep->getProxy() : nullptr;
+  if (!proxy || !proxy->GetProperty("Input"))
+  {
+    return;
+  }
+  if (proxy->GetProperty("SeriesVisibility"))
+  {
+    pqIMUDisplayDefaults::showMainJointAngles(proxy); // a chart of a table
+    return;
+  }
+  if (!proxy->GetProperty("RenderLinesAsTubes") || !proxy->GetProperty("LineWidth"))
+  {
+    return; // neither a chart nor a 3D-view representation (a spreadsheet, ...)
+  }
+  // The representation's input from its proxy (the pq-side input is resolved only later).
+  vtkSMPropertyHelper input(proxy, "Input");
+  vtkSMProxy* source = input.GetAsProxy();
+  if (!source || input.GetOutputPort() != 0 || !source->GetXMLName() ||
+    std::strcmp(source->GetXMLName(), "IMUSkeleton") != 0)
+  {
+    return;
+  }
+  vtkSMPropertyHelper(proxy, "RenderLinesAsTubes").Set(1);
+  vtkSMPropertyHelper(proxy, "LineWidth").Set(TubeWidth);
+  proxy->UpdateVTKObjects();
+}

@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   pqIMUDisplayDefaults
+ * @brief   The first look of the plugin's outputs: the figure as lit tubes, a joint-angle chart
+ *          with the main joints' primary angles.
+ *
+ * ParaView draws a polydata's lines one pixel wide, so IMUSkeleton's stick figure reads as a
+ * scribble; and a new line chart of a joint-angle table plots every column's magnitude (the
+ * meaningless norm of an angle triple) and the time. When a representation is made, this
+ * auto-start component (paraview_plugin_add_auto_start) sets
+ * - for an IMUSkeleton figure (port 0) in a 3D view: RenderLinesAsTubes, LineWidth 8 px;
+ * - for a chart of any table with `<joint>_JNTANG` columns (IMUSkeleton, IMUVirtualSubject,
+ *   IMUMarkerAngles, a Motion-BIDS derivative): only the main joints' primary angles shown
+ *   (vtkIMUSkeleton::IsMainPrimaryAngle: hip, knee and elbow flexion, ankle dorsiflexion, shoulder
+ *   elevation, both sides) against `time`.
+ * Every other representation, and any later change by the user, is left alone. On startup it
+ * also makes the Motion-BIDS reader the default for *_motion.tsv (ParaView 5.11 cannot rank
+ * readers, so File > Open would ask between it and the CSV reader). Works for
+ * representations made in the Pipeline Browser, from the Python shell or from a state file
+ * (a state's saved series selection is applied after this and wins).
+ */
+#ifndef pqIMUDisplayDefaults_h
+#define pqIMUDisplayDefaults_h
+
+#include <QObject>
+
+class pqRepresentation;
+class vtkSMProxy;
+
+class pqIMUDisplayDefaults : public QObject
+{
+  Q_OBJECT
+  typedef QObject Superclass;
+
+public:
+  pqIMUDisplayDefaults(QObject* parent = nullptr);
+  ~pqIMUDisplayDefaults() override = default;
+
+  void onStartup();
+  void onShutdown();
+
+  /// Line width (px) of the figure's tubes.
+  static constexpr double TubeWidth = 8.0;
+
+  /// Sets a chart representation's series visibility to the main joints' primary angles;
+  /// false (nothing changed) when none of its series is a joint angle.
+  static bool showMainJointAngles(vtkSMProxy* chartRepresentation);
+
+  /// Makes the Motion-BIDS reader File > Open's default for *_motion.tsv and *_channels.tsv
+  /// (ParaView's "Default reader details" setting) unless an entry for them exists; true when
+  /// it added one.
+  static bool preferMotionBIDSReader();
+
+private Q_SLOTS:
+  void representationAdded(pqRepresentation* rep);
+
+private:
+  Q_DISABLE_COPY(pqIMUDisplayDefaults)
+};
+
+#endif
