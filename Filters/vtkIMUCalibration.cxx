@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkIMUCalibration.h"
+#include "imu/base/LiveFields.h"
 
 #include <exception>
 
@@ -245,7 +246,37 @@ int vtkIMUCalibration::RequestData(
     {
       text += (text.empty() ? "" : "\n") + line;
     }
-    vtkWarningMacro(<< text);
+    // A live stream re-runs the calibration at every tick (20 times a second): each kind of
+    // warning is said once per session, whichever sensors it names and whatever its figures.
+    auto* session = vtkStringArray::SafeDownCast(
+      input->GetFieldData()->GetAbstractArray(imu::livefield::SessionId));
+    if (!session || session->GetNumberOfValues() == 0)
+    {
+      vtkWarningMacro(<< text);
+    }
+    else
+    {
+      if (session->GetValue(0) != this->LiveWarningSession)
+      {
+        this->LiveWarningSession = session->GetValue(0);
+        this->LiveWarningsSaid.clear();
+      }
+      std::string fresh;
+      for (const auto& line : summary)
+      {
+        const auto colon = line.find(": ");
+        const std::string kind =
+          imu::text::withoutNumbers(colon == std::string::npos ? line : line.substr(colon + 2));
+        if (this->LiveWarningsSaid.insert(kind).second)
+        {
+          fresh += (fresh.empty() ? "" : "\n") + line;
+        }
+      }
+      if (!fresh.empty())
+      {
+        vtkWarningMacro(<< fresh << "\n(said once for this live session)");
+      }
+    }
   }
 
   if (!this->SaveCalibrationFile.empty())

@@ -49,6 +49,7 @@
 #include "IMUFiltersModule.h" // for export macro
 #include "vtkTableAlgorithm.h"
 
+#include <set>
 #include <string>
 
 class IMUFILTERS_EXPORT vtkIMUCalibration : public vtkTableAlgorithm
@@ -186,6 +187,10 @@ protected:
   double Gravity = 9.80665;
   std::string CalibrationFile;
   std::string SaveCalibrationFile;
+  /// The live session whose warnings were said, and their kinds (imu::text::withoutNumbers
+  /// of each summary line without its sensor names): each is said once per session.
+  std::string LiveWarningSession;
+  std::set<std::string> LiveWarningsSaid;
 
 private:
   vtkIMUCalibration(const vtkIMUCalibration&) = delete;

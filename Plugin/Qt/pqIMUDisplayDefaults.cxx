@@ -4,15 +4,19 @@
 #include "vtkIMUSkeleton.h"
 
 #include "pqApplicationCore.h"
+#include "pqDataRepresentation.h"
 #include "pqRepresentation.h"
 #include "pqServerManagerModel.h"
-#include "vtkSMChartSeriesListDomain.h"
+#include "vtkSMChartSeriesSelectionDomain.h"
 #include "vtkSMSettings.h"
 #include "vtkSMPropertyHelper.h"
+#include "vtkPVDataInformation.h"
 #include "vtkSMProxy.h"
+#include "vtkSMSourceProxy.h"
 #include "vtkSMStringVectorProperty.h"
 
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -58,17 +62,26 @@ void pqIMUDisplayDefaults::onShutdown()
   this->disconnect(model, nullptr, this, nullptr);
 }
 
-bool pqIMUDisplayDefaults::showMainJointAngles(vtkSMProxy* proxy)
+pqIMUDisplayDefaults::Series pqIMUDisplayDefaults::showMainJointAngles(vtkSMProxy* proxy)
 {
   auto* visibility =
     proxy ? vtkSMStringVectorProperty::SafeDownCast(proxy->GetProperty("SeriesVisibility")) : nullptr;
-  auto* domain = visibility ? visibility->FindDomain<vtkSMChartSeriesListDomain>() : nullptr;
-  if (!domain)
+  auto* domain = visibility ? visibility->FindDomain<vtkSMChartSeriesSelectionDomain>() : nullptr;
+  bool columns = false; // any column but the time (a live table before its stream has only that)
+  for (unsigned int i = 0; domain && i < domain->GetNumberOfStrings(); ++i)
   {
-    return false;
+    columns = columns || std::strcmp(domain->GetString(i), "time") != 0;
+  }
+  vtkSMPropertyHelper input(proxy, "Input");
+  auto* source = vtkSMSourceProxy::SafeDownCast(input.GetAsProxy());
+  vtkPVDataInformation* info = source ? source->GetDataInformation(input.GetOutputPort()) : nullptr;
+  if (!columns || (info && info->GetNumberOfRows() == 0))
+  {
+    return Series::None;
   }
   static const std::string tag = "_JNTANG_";
   std::vector<std::string> values;
+  std::vector<std::string> labels; // "knee_right flexion" for "knee_right_JNTANG_flexion"
   bool anyAngle = false;
   for (unsigned int i = 0; i < domain->GetNumberOfStrings(); ++i)
   {
@@ -80,17 +93,23 @@ bool pqIMUDisplayDefaults::showMainJointAngles(vtkSMProxy* proxy)
       anyAngle = true;
       show = vtkIMUSkeleton::IsMainPrimaryAngle(
         series.substr(0, at).c_str(), series.substr(at + tag.size()).c_str());
+      labels.push_back(series);
+      labels.push_back(series.substr(0, at) + " " + series.substr(at + tag.size()));
     }
     values.push_back(series);
     values.emplace_back(show ? "1" : "0");
   }
   if (!anyAngle)
   {
-    return false;
+    return Series::NoJointAngles;
   }
   visibility->SetElements(values);
+  if (auto* label = vtkSMStringVectorProperty::SafeDownCast(proxy->GetProperty("SeriesLabel")))
+  {
+    label->SetElements(labels);
+  }
   proxy->UpdateVTKObjects();
-  return true;
+  return Series::MainAnglesShown;
 }
 
 void pqIMUDisplayDefaults::representationAdded(pqRepresentation* rep)
@@ -102,7 +121,31 @@ void pqIMUDisplayDefaults::representationAdded(pqRepresentation* rep)
   }
   if (proxy->GetProperty("SeriesVisibility"))
   {
-    pqIMUDisplayDefaults::showMainJointAngles(proxy); // a chart of a table
+    // A chart of a table. A live table has no columns until its stream runs: tried again
+    // when the representation's data arrives, until it has columns.
+    auto* data = qobject_cast<pqDataRepresentation*>(rep);
+    if (pqIMUDisplayDefaults::showMainJointAngles(proxy) == Series::None && data)
+    {
+      auto connection = std::make_shared<QMetaObject::Connection>();
+      *connection = this->connect(data, &pqDataRepresentation::dataUpdated, this,
+        [data, connection]()
+        {
+          // The series list follows the input's data only when its domain is updated
+          // (Apply does that; a live source's ticks do not).
+          if (auto* p = data->getProxy()->GetProperty("SeriesVisibility"))
+          {
+            if (auto* d = p->FindDomain<vtkSMChartSeriesSelectionDomain>())
+            {
+              d->Update(nullptr);
+            }
+          }
+          if (pqIMUDisplayDefaults::showMainJointAngles(data->getProxy()) != Series::None)
+          {
+            QObject::disconnect(*connection);
+            data->renderViewEventually();
+          }
+        });
+    }
     return;
   }
   if (!proxy->GetProperty("RenderLinesAsTubes") || !proxy->GetProperty("LineWidth"))

@@ -12,7 +12,7 @@
  * - for a chart of any table with `<joint>_JNTANG` columns (IMUSkeleton, IMUVirtualSubject,
  *   IMUMarkerAngles, a Motion-BIDS derivative): only the main joints' primary angles shown
  *   (vtkIMUSkeleton::IsMainPrimaryAngle: hip, knee and elbow flexion, ankle dorsiflexion, shoulder
- *   elevation, both sides) against `time`.
+ *   elevation, both sides) against `time`; a live chart as soon as its stream has columns.
  * Every other representation, and any later change by the user, is left alone. On startup it
  * also makes the Motion-BIDS reader the default for *_motion.tsv (ParaView 5.11 cannot rank
  * readers, so File > Open would ask between it and the CSV reader). Works for
@@ -42,9 +42,15 @@ public:
   /// Line width (px) of the figure's tubes.
   static constexpr double TubeWidth = 8.0;
 
-  /// Sets a chart representation's series visibility to the main joints' primary angles;
-  /// false (nothing changed) when none of its series is a joint angle.
-  static bool showMainJointAngles(vtkSMProxy* chartRepresentation);
+  /// What showMainJointAngles found.
+  enum class Series
+  {
+    None,           ///< no rows or no series but time yet (a live table before its stream)
+    NoJointAngles,  ///< series, none a joint angle: nothing changed
+    MainAnglesShown ///< only the main joints' primary angles are visible now
+  };
+  /// Sets a chart representation's series visibility to the main joints' primary angles.
+  static Series showMainJointAngles(vtkSMProxy* chartRepresentation);
 
   /// Makes the Motion-BIDS reader File > Open's default for *_motion.tsv and *_channels.tsv
   /// (ParaView's "Default reader details" setting) unless an entry for them exists; true when

@@ -43,6 +43,7 @@ pqIMUSessionPanel::pqIMUSessionPanel(QWidget* parent)
   : Superclass(parent)
 {
   this->setWindowTitle("IMU Session");
+  pqIMUPython::prepare();
   auto* body = new QWidget(this);
   body->setObjectName("SessionBody");
   auto* layout = new QVBoxLayout(body);
@@ -83,6 +84,7 @@ pqIMUSessionPanel::pqIMUSessionPanel(QWidget* parent)
   layout->addWidget(live);
 
   auto* sensor = new QGroupBox("Selected sensor", body);
+  sensor->setObjectName("SelectedSensor");
   auto* sensorLayout = new QVBoxLayout(sensor);
   this->Sensor = new QComboBox(sensor);
   this->Sensor->setObjectName("Sensor");

@@ -20,7 +20,7 @@ def _root(proxy):
             upstream = upstream[0] if upstream else None
         if upstream is None:
             return proxy
-        proxy = upstream.Proxy if isinstance(upstream, simple.servermanager.OutputPort) else upstream
+        proxy = upstream  # an output port is its proxy (with a Port) in paraview.simple
 
 
 def _name(proxy):

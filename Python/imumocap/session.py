@@ -83,11 +83,20 @@ def _xml_name(proxy):
     return proxy.GetXMLName() if hasattr(proxy, "GetXMLName") else proxy.SMProxy.GetXMLName()
 
 
-def describe(source, port=0):
+def describe(source, port=0, wait=5.0):
     """What a source delivers, from ParaView's data information (no data is copied):
     {"live", "sensors" (point names in column order), "types" (point -> set of types),
-    "has" (type -> number of points), "rows", "time_range"}. Updates the source."""
+    "has" (type -> number of points), "rows", "time_range"}. Updates the source; a live source
+    is given up to `wait` s for its first samples (as the GUI's live timer would)."""
+    import time
+    live = _xml_name(source) in LIVE_SOURCES
     source.UpdatePipeline()
+    deadline = time.time() + wait
+    while live and source.GetDataInformation(port).GetNumberOfRows() == 0 and time.time() < deadline:
+        time.sleep(0.05)
+        if source.GetClientSideObject().GetNeedsUpdate():
+            source.MarkModified(source)
+            source.UpdatePipeline()
     info = source.GetDataInformation(port)
     rows = info.GetRowDataInformation()
     sensors, types = [], {}
@@ -102,7 +111,7 @@ def describe(source, port=0):
         types[point].add(kind)
     has = dict((t, sum(1 for p in sensors if t in types[p])) for t in SIGNAL_TYPES)
     time = rows.GetArrayInformation("time")
-    return {"live": _xml_name(source) in LIVE_SOURCES, "sensors": sensors, "types": types, "has": has,
+    return {"live": live, "sensors": sensors, "types": types, "has": has,
             "rows": info.GetNumberOfRows(),
             "time_range": tuple(time.GetComponentRange(0)) if time is not None else (0.0, 0.0)}
 
@@ -155,7 +164,7 @@ def build(source, layout_name=LAYOUT_NAME, port=0):
 def show(s, layout_name=LAYOUT_NAME):
     """The session's layout: the figure in a 3D view (tubes, joint spheres, the default camera)
     beside a chart of the main joints' primary angles."""
-    import imumocap
+    from . import pipeline
     layout = simple.CreateLayout(layout_name)
     view = simple.CreateView("RenderView")
     layout.SplitHorizontal(0, 0.55)
@@ -200,8 +209,13 @@ def show(s, layout_name=LAYOUT_NAME):
     simple.SetActiveView(view)
     simple.SetActiveSource(s.skeleton)
     simple.Render(view)  # a first render resets the camera; the body's view is set after it
-    camera(s, "default")
-    imumocap.vtkIMUSkeleton  # noqa: B018  (the wrapped classes are loaded)
+    try:
+        camera(s, "default")
+    except ValueError:
+        # No figure yet (a live session waits for its still reference window): the thesis's
+        # view for a subject facing North until the camera toolbar is used.
+        pipeline.front_camera(view)
+        simple.Render(view)
     return s
 
 
@@ -234,6 +248,9 @@ def camera(s, preset="default"):
     skeleton = s.skeleton if isinstance(s, Session) else _skeleton_in(view)
     if skeleton is None:
         raise ValueError("no IMUSkeleton is shown in the view")
+    skeleton.UpdatePipeline(view.ViewTime)
+    if skeleton.GetDataInformation(0).GetNumberOfPoints() == 0:
+        raise ValueError("the figure has no points yet (a live session waits for its still reference window)")
     pipeline.body_camera(view, skeleton, preset)
     view.ResetCamera(False)  # the same direction, fitted to the view's size and aspect
     simple.Render(view)
@@ -288,6 +305,7 @@ def sensor_views(s, sensor, stage="raw"):
     if sensor not in s.info["types"]:
         raise ValueError("no sensor %r; the session's sensors: %s" % (sensor, ", ".join(s.info["sensors"])))
     proxy = _stage_output(s, stage)
+    active = simple.GetActiveSource()
     signals = [t for t in SENSOR_SIGNALS if t in s.info["types"][sensor]]
     layout = simple.CreateLayout("IMU %s %s" % (sensor, stage))
     charts_cell = 0
@@ -295,6 +313,7 @@ def sensor_views(s, sensor, stage="raw"):
         layout.SplitVertical(0, 0.78)
         charts_cell = 1
     layout.SplitVertical(charts_cell, 0.55)
+    charts = []
     top = _split_columns(layout, 2 * charts_cell + 1, len(signals))
     bottom = _split_columns(layout, 2 * charts_cell + 2, len(signals))
     for kind, top_cell, bottom_cell in zip(signals, top, bottom):
@@ -320,6 +339,7 @@ def sensor_views(s, sensor, stage="raw"):
         _small_chart(unit_chart, "%s %s unit vector" % (sensor, kind))
         unit_chart.LeftAxisUseCustomRange = 1
         unit_chart.LeftAxisRangeMinimum, unit_chart.LeftAxisRangeMaximum = -1.05, 1.05
+        charts += [chart, unit_chart]
     if stage == "calibration":
         text = simple.Text(registrationName="%s calibration" % sensor)
         text.Text = calibration_summary(s, sensor)
@@ -330,6 +350,11 @@ def sensor_views(s, sensor, stage="raw"):
         shown.FontSize = 14
         shown.Justification = "Left"
         shown.WindowLocation = "Upper Left Corner"
+        charts.append(view)
+    for view in charts:  # the GUI draws a new chart before its data; draw them with it
+        simple.Render(view)
+    simple.SetActiveView(charts[0])
+    simple.SetActiveSource(active)
     return layout
 
 

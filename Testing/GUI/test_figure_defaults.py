@@ -5,7 +5,9 @@ a real GUI session on a private Xvfb (the machinery of test_live_gui.py) runs
 figure_defaults_script.py, which shows IMUSkeleton's figure and an unrelated sphere in a render
 view. The plugin's auto-start component (Plugin/Qt/pqIMUFigureDefaults) must have set the
 figure's representation to RenderLinesAsTubes with an 8 px LineWidth and left the sphere's at
-ParaView's defaults (no tubes, 1 px); the session must end without errors. The screenshot goes
+ParaView's defaults (no tubes, 1 px), and a new chart of the joint angles must show only the
+main joints' primary angles (a chart of the raw table keeps ParaView's defaults); the session
+must end without errors. The screenshot goes
 to IMU_GUI_TEST_OUTPUT. Exit 77 (skip) when the GUI, Xvfb or Pillow is missing."""
 import json
 import os
@@ -50,6 +52,16 @@ def main():
               "the skeleton's figure: tubes, 8 px (%s)" % got["figure"])
     gui.check(got["other"][0] == 0 and abs(got["other"][1] - 1.0) < 1e-9,
               "another polydata keeps ParaView's defaults (%s)" % got["other"])
+    # The clinical primary angle of each main joint, both sides (written out by hand: hip, knee
+    # and elbow flexion, ankle dorsiflexion, ISB shoulder elevation).
+    main = sorted("%s_%s_JNTANG_%s" % (joint, side, angle) for side in ("left", "right")
+                  for joint, angle in (("hip", "flexion"), ("knee", "flexion"), ("ankle", "dorsiflexion"),
+                                       ("shoulder", "elevation"), ("elbow", "flexion")))
+    gui.check(sorted(got["angles"]) == main,
+              "a new joint-angle chart shows the main joints' primary angles only (%s)" % got["angles"])
+    gui.check(any(n.endswith("_ACCEL_Magnitude") for n in got["raw"]) and
+              not any("JNTANG" in n for n in got["raw"]),
+              "a chart of a raw sensor table keeps ParaView's defaults (%d series)" % len(got["raw"]))
     bad = gui.problems(text)
     gui.check(not bad, "no error or warning in the session: %s" % bad[:5])
     return 1 if gui.failures else 0

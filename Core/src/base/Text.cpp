@@ -140,6 +140,32 @@ bool parseCell(std::string_view s, double& v)
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
+std::string withoutNumbers(const std::string& message)
+{
+  std::string out;
+  const auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  for (std::size_t i = 0; i < message.size();)
+  {
+    const bool sign = (message[i] == '-' || message[i] == '+') && i + 1 < message.size() &&
+      digit(message[i + 1]) && (i == 0 || !digit(message[i - 1]));
+    if (!digit(message[i]) && !sign)
+    {
+      out += message[i++];
+      continue;
+    }
+    i += sign ? 1 : 0;
+    while (i < message.size() &&
+      (digit(message[i]) || (message[i] == '.' && i + 1 < message.size() && digit(message[i + 1])) ||
+        ((message[i] == 'e' || message[i] == 'E') && i + 1 < message.size() &&
+          (digit(message[i + 1]) || message[i + 1] == '-' || message[i + 1] == '+'))))
+    {
+      i += (message[i] == 'e' || message[i] == 'E') && !digit(message[i + 1]) ? 2 : 1;
+    }
+    out += '#';
+  }
+  return out;
+}
+
 std::vector<std::string> summariseBySensor(
   const std::vector<std::pair<std::string, std::string>>& messages)
 {

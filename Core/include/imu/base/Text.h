@@ -54,6 +54,11 @@ std::string quote(std::string_view s);
 std::vector<std::string> summariseBySensor(
   const std::vector<std::pair<std::string, std::string>>& messages);
 
+/// `message` with every number (a run of digits, with its sign, decimal point and exponent)
+/// replaced by "#": two warnings that differ only in their figures give the same key (a live
+/// stream's stage, re-run at every tick, says such a warning once).
+std::string withoutNumbers(const std::string& message);
+
 /// The current UTC time formatted by strftime (`format`, e.g. "%Y%m%dT%H%M%SZ").
 std::string utcNow(const char* format);
 

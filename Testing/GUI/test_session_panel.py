@@ -1,0 +1,214 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
+"""The "IMU Session" dock panel in a real ParaView GUI (issue 17), driven as a user drives it.
+
+Session 1, the bundled recording: a QtTesting script does File > Open on the qmt Motion-BIDS
+file (the Motion-BIDS reader must be chosen without a dialog), presses the panel's "Build
+standard pipeline" (no Apply, no typed value: three actions from File > Open), closes the
+Output Messages, then presses "Calibration" for the selected sensor. Checked:
+- the panel built MotionBIDSReader -> IMUCalibration -> IMUButterworthFilter ->
+  IMUOrientationFusion -> IMUSkeleton for 16 sensors, and the calibration views (its printed
+  lines), with no error;
+- on a whole-screen screenshot after the build: the figure's tubes (their blue) in the left
+  view, the chart's curves in the right one; the screenshot matches the baseline
+  Testing/Baselines/gui_session_recording.png (downscaled 4x, at most 3 % of the pixels off by
+  more than 48 grey levels), and the calibration layout's screenshot its baseline.
+Session 2, the live simulated station (made by a --script, as Sources > IMU Base Station
+would): "Build standard pipeline" must build the live pipeline and the figure must appear.
+
+IMU_GUI_BASELINE_RESET=1 writes the baselines from this run (look at them before committing).
+Screenshots go to IMU_GUI_TEST_OUTPUT (default build/Testing/output/session_panel).
+Exit 77 (skip) when the GUI, Xvfb, numpy or Pillow is missing."""
+import os
+import shutil
+import sys
+import tempfile
+import threading
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+os.environ.setdefault("IMU_GUI_TEST_OUTPUT", os.path.join(
+    os.environ.get("IMU_BUILD_DIR", os.path.join(HERE, "..", "..", "build")), "Testing", "output",
+    "session_panel"))
+import test_live_gui as gui  # noqa: E402  (Xvfb, starting and ending a GUI session)
+import numpy as np  # noqa: E402
+from PIL import Image  # noqa: E402
+
+BASELINES = os.path.join(gui.SOURCE_DIR, "Testing", "Baselines")
+RECORDING = os.path.join(gui.SOURCE_DIR, "Data", "qmt-full-body", "sub-01", "motion",
+                         "sub-01_task-fullbody_tracksys-imu_motion.tsv")
+PANEL = "pqClientMainWindow/pqIMUSessionPanel/SessionBody/"
+SENSOR = PANEL + "SelectedSensor/"
+FIGURE_BLUE = (51, 115, 204)  # the figure's colour, 0.2 0.45 0.8, lit: a band around it
+
+
+def events(path, steps):
+    with open(path, "w") as fh:
+        fh.write('<?xml version="1.0" ?>\n<pqevents>\n')
+        for obj, command, arguments in steps:
+            fh.write('  <pqevent object="%s" command="%s" arguments="%s" />\n' % (obj, command, arguments))
+        fh.write("</pqevents>\n")
+
+
+def wait(ms):
+    return ("pqClientMainWindow", "process_events", str(ms))
+
+
+def blue_mask(img):
+    r, g, b = img[:, :, 0], img[:, :, 1], img[:, :, 2]
+    return (b > 120) & (b > r + 60) & (b > g + 30) & (g > r)
+
+
+def figure_and_chart(img):
+    """(figure pixels in the left half of the session layout, coloured chart pixels right)."""
+    h, w, _ = img.shape
+    band = img[int(0.2 * h):int(0.95 * h)]
+    left, right = band[:, int(0.19 * w):int(0.52 * w)], band[:, int(0.55 * w):int(0.80 * w)]
+    grey = np.abs(right[:, :, 0] - right[:, :, 1]) + np.abs(right[:, :, 1] - right[:, :, 2])
+    return int(blue_mask(left).sum()), int((grey > 80).sum())
+
+
+def compare(img, name):
+    """Fraction of pixels (4x downscaled, grey) more than 48 levels off the baseline."""
+    gui.save(img, name)
+    base = os.path.join(BASELINES, name)
+    if os.environ.get("IMU_GUI_BASELINE_RESET"):
+        os.makedirs(BASELINES, exist_ok=True)
+        shutil.copy(os.path.join(gui.OUT, name), base)
+        print("baseline written:", base)
+    if not os.path.exists(base):
+        gui.check(False, "baseline %s exists (IMU_GUI_BASELINE_RESET=1 makes it)" % base)
+        return 1.0
+
+    def small(a):
+        g = np.asarray(Image.fromarray(a.astype(np.uint8)).convert("L"), dtype=np.float64)
+        h, w = (g.shape[0] // 4) * 4, (g.shape[1] // 4) * 4
+        return g[:h, :w].reshape(h // 4, 4, w // 4, 4).mean(axis=(1, 3))
+
+    got, want = small(img), small(np.asarray(Image.open(base).convert("RGB")).astype(np.int16))
+    if got.shape != want.shape:
+        gui.check(False, "%s: screenshot %s, baseline %s" % (name, got.shape, want.shape))
+        return 1.0
+    off = float((np.abs(got - want) > 48).mean())
+    gui.check(off <= 0.03, "%s matches its baseline: %.2f %% of the pixels off (at most 3 %%)" % (name, 100 * off))
+    return off
+
+
+def shoot_when(display, ready, timeout, settle=2.0):
+    """The first screenshot for which ready(img) holds, taken again after `settle` s; None when
+    none did within `timeout` s."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        img = gui.grab(display)[0]
+        if ready(img):
+            time.sleep(settle)
+            return gui.grab(display)[0]
+        time.sleep(0.5)
+    return None
+
+
+def run_session(tag, args, steps, shots, env, timeout=150):
+    """Starts paraview with `args` and the QtTesting `steps`; `shots` is a list of
+    (name, ready, timeout) taken in order while it runs. Returns (log text, images)."""
+    xml = os.path.join(gui.OUT, tag + ".xml")
+    events(xml, steps)
+    proc, files = gui.start_paraview(args + ["--test-script=" + xml], env, tag)
+    images = {}
+
+    def take():
+        for name, ready, limit in shots:
+            images[name] = shoot_when(env["DISPLAY"], ready, limit)
+
+    taker = threading.Thread(target=take)
+    taker.start()
+    text = gui.finish(proc, files, tag, timeout=timeout)
+    taker.join()
+    return text, images
+
+
+def real_problems(text):
+    # The functional calibration's notes on this recording are real findings, printed as warnings;
+    # QtTesting reports an event it could not play as "critical".
+    return [line for line in gui.problems(text) + [x for x in text.splitlines() if x.startswith("critical")]
+            if "functional calibration:" not in line]
+
+
+def main():
+    if not shutil.which("paraview"):
+        print("SKIP: the ParaView GUI (paraview) is not installed")
+        return gui.SKIP
+    if not os.path.isdir(gui.PLUGIN_DIR):
+        print("FAIL: plugin not built in", gui.PLUGIN_DIR)
+        return 1
+    shutil.rmtree(gui.OUT, ignore_errors=True)
+    os.makedirs(gui.OUT)
+    xvfb, display = gui.start_xvfb()
+    home = tempfile.mkdtemp(prefix="imu-gui-home-")
+    os.chmod(home, 0o700)
+    env = dict(os.environ)
+    env.update({"DISPLAY": display, "HOME": home, "XDG_CONFIG_HOME": os.path.join(home, ".config"),
+                "XDG_RUNTIME_DIR": home, "PV_PLUGIN_PATH": gui.PLUGIN_DIR})
+    built = lambda img: figure_and_chart(img)[0] > 1500 and figure_and_chart(img)[1] > 1500  # noqa: E731
+    try:
+        steps = [wait(2000),
+                 ("pqClientMainWindow/menubar/menu_File", "activate", "actionFileOpen"),
+                 ("pqClientMainWindow/FileOpenDialog", "filesSelected", RECORDING),
+                 wait(1000),
+                 (PANEL + "BuildPipeline", "activate", ""),
+                 wait(3000),
+                 ("pqClientMainWindow/outputWidgetDock/qt_dockwidget_closebutton", "activate", ""),
+                 wait(9000),
+                 (SENSOR + "CalibrationViews", "activate", ""),
+                 wait(3000),
+                 ("pqClientMainWindow/outputWidgetDock/qt_dockwidget_closebutton", "activate", ""),
+                 wait(9000)]
+        text, shots = run_session("recording", [], steps,
+                                  [("gui_session_recording.png", built, 60),
+                                   ("gui_session_calibration.png",
+                                    lambda img: not built(img) and figure_and_chart(img)[1] > 1500, 60)],
+                                  env)
+        gui.check("IMU Session: built MotionBIDSReader -> IMUCalibration -> IMUButterworthFilter -> "
+                  "IMUOrientationFusion -> IMUSkeleton for 16 sensors (recording)" in text,
+                  "one click built the recording's pipeline (File > Open chose the Motion-BIDS reader)")
+        gui.check("IMU Session: calibration views of foot_left" in text,
+                  "the Calibration button made the selected sensor's calibration layout")
+        bad = real_problems(text)
+        gui.check(not bad, "no error in the session: %s" % bad[:5])
+        img = shots["gui_session_recording.png"]
+        if gui.check(img is not None, "the figure and the chart appeared"):
+            figure, chart = figure_and_chart(img)
+            gui.check(figure > 1500, "the figure's tubes are drawn in the 3D view (%d px)" % figure)
+            gui.check(chart > 1500, "the joint-angle chart has curves (%d px)" % chart)
+            compare(img, "gui_session_recording.png")
+        img = shots["gui_session_calibration.png"]
+        if gui.check(img is not None, "the calibration layout replaced the session layout on screen"):
+            compare(img, "gui_session_calibration.png")
+
+        script = os.path.join(gui.OUT, "live_station.py")
+        with open(script, "w") as fh:
+            fh.write("from paraview.simple import *\n"
+                     "station = IMUBaseStation(Driver=0, SimulatedTask=1, WindowLength=5.0)\n"
+                     "SetActiveSource(station)\n")
+        steps = [wait(3000), (PANEL + "BuildPipeline", "activate", ""), wait(3000),
+                 ("pqClientMainWindow/outputWidgetDock/qt_dockwidget_closebutton", "activate", ""),
+                 wait(10000)]
+        text, shots = run_session("live", ["--script=" + script], steps,
+                                  [("gui_session_live.png", lambda img: figure_and_chart(img)[0] > 1000, 40)],
+                                  env)
+        gui.check("IMU Session: built IMUBaseStation -> IMUCalibration -> IMUButterworthFilter -> "
+                  "IMUOrientationFusion -> IMUSkeleton for 16 sensors (live)" in text,
+                  "one click built the live station's pipeline")
+        img = shots["gui_session_live.png"]
+        if gui.check(img is not None, "the live figure is drawn"):
+            gui.save(img, "gui_session_live.png")
+        bad = real_problems(text)
+        gui.check(not bad, "no error in the live session: %s" % bad[:5])
+    finally:
+        xvfb.kill()
+        shutil.rmtree(home, ignore_errors=True)
+    return 1 if gui.failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
