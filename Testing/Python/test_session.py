@@ -1,0 +1,129 @@
+# SPDX-License-Identifier: BSD-3-Clause
+"""imumocap.session, what the IMU Session panel runs (issue 17), in pvpython:
+
+- on the bundled qmt recording (accelerometers and gyroscopes, no magnetometer, recorded):
+  calibration without the magnetometer fit, zero-phase Butterworth on ACCEL only, VQF offline
+  without the magnetometer, the skeleton; a layout "IMU Session" with a 3D view (figure as
+  8 px tubes, joint spheres) and a chart whose visible series are the main joints' primary
+  angles (written out by hand); the animation in Sequence mode over the recording's seconds;
+- on the virtual subject's sensors (with magnetometers): the magnetometer fit and its use in
+  the fusion;
+- the calibration text of a sensor: its raw min/max equal numpy's of the fetched raw columns;
+  the per-sensor layout has a chart of signal + norm and one of the unit vector per signal;
+- the unit-vector Calculator's output has norm 1 (numpy) where the signal is not zero;
+- record only refuses a recording; the demo state file builds the same pipeline;
+- a table outside the data contract is a clear error, not a pipeline."""
+import os
+import runpy
+
+import imutest
+
+import numpy as np
+
+from paraview.simple import *  # noqa: F401,F403
+from paraview import servermanager
+
+imutest.load_plugin(globals())
+from imumocap import pipeline as ip, session  # noqa: E402
+
+c = imutest.Checker("test_session")
+
+reader = MotionBIDSReader(FileName=ip.QMT_MOTION_TSV)
+s = session.build(reader)
+names = [p.GetXMLName() for p in s.stages()]
+c.check(names == ["MotionBIDSReader", "IMUCalibration", "IMUButterworthFilter", "IMUOrientationFusion",
+                  "IMUSkeleton"], "the standard pipeline on the recording: %s" % names)
+c.check(s.calibration.MagnetometerMethod == "None" and s.calibration.GyroscopeBias == "AutoStill",
+        "no magnetometer fit without magnetometers, gyroscope bias from the still stretches (%s, %s)"
+        % (s.calibration.MagnetometerMethod, s.calibration.GyroscopeBias))
+c.check(list(s.filtering.Types) == ["ACCEL"] or s.filtering.Types == "ACCEL",
+        "filtering on ACCEL only (%s)" % s.filtering.Types)
+c.check(s.filtering.Mode == "ZeroPhase", "a recording is filtered zero-phase (%s)" % s.filtering.Mode)
+c.check(s.fusion.Method == "VQFOffline" and s.fusion.UseMagnetometer == 0,
+        "VQF offline without the magnetometer (%s, %s)" % (s.fusion.Method, s.fusion.UseMagnetometer))
+c.check(s.info["sensors"] and len(s.info["sensors"]) == 16 and not s.info["live"],
+        "16 recorded sensors (%s)" % s.info["sensors"])
+
+# The layout: a render view and a chart.
+c.check(s.layout.GetViewLocation(s.render_view) >= 0 and s.layout.GetViewLocation(s.chart_view) >= 0,
+        "the figure and the chart are in the layout %r" % session.LAYOUT_NAME)
+figure = GetDisplayProperties(OutputPort(s.skeleton, 0), s.render_view)
+c.check(figure.RenderLinesAsTubes == 1 and abs(figure.LineWidth - 8.0) < 1e-9, "the figure drawn as tubes")
+spheres = GetDisplayProperties(s.joints, s.render_view)
+c.check(spheres.Visibility == 1 and s.joints.GlyphType.SMProxy.GetXMLName() == "SphereSource",
+        "joint spheres shown (%s)" % s.joints.GlyphType.SMProxy.GetXMLName())
+angles = GetDisplayProperties(OutputPort(s.skeleton, 1), s.chart_view)
+main = sorted("%s_%s_JNTANG_%s" % (joint, side, angle) for side in ("left", "right")
+              for joint, angle in (("hip", "flexion"), ("knee", "flexion"), ("ankle", "dorsiflexion"),
+                                   ("shoulder", "elevation"), ("elbow", "flexion")))
+c.check(sorted(angles.SeriesVisibility) == main, "the chart shows the main primary angles: %s"
+        % list(angles.SeriesVisibility))
+scene = GetAnimationScene()
+raw = servermanager.Fetch(reader)
+t = ip.column(raw, "time")
+c.check(scene.PlayMode == "Sequence" and abs(scene.StartTime - t[0]) < 1e-9 and abs(scene.EndTime - t[-1]) < 1e-9,
+        "the animation spans the recording in seconds (%s %.2f..%.2f)" % (scene.PlayMode, scene.StartTime,
+                                                                        scene.EndTime))
+cam = s.render_view.CameraPosition
+focal = s.render_view.CameraFocalPoint
+c.check(cam[2] > focal[2], "the default camera looks at the body from above (%s -> %s)" % (cam, focal))
+
+# The selected sensor's calibration: raw min/max against numpy, the layout, the unit vector.
+sensor = "upper_leg_right"
+text = session.calibration_summary(s, sensor)
+gyro = ip.column(raw, sensor + "_GYRO")
+expected = ", ".join("%.3g..%.3g" % (gyro[:, k].min(), gyro[:, k].max()) for k in range(3))
+c.check(expected in text, "raw gyroscope min/max of %s as numpy has them (%s) in:\n%s" % (sensor, expected, text))
+c.check("offset:" in text and "MAGN" not in text, "the gyroscope offset is reported, no magnetometer")
+layout = session.sensor_views(s, sensor, "calibration")
+views = [v for v in GetViews() if layout.GetViewLocation(v) >= 0]
+charts = [v for v in views if v.GetXMLName() == "XYChartView"]
+c.check(len(charts) == 4 and len(views) == 5, "two charts per signal (GYRO, ACCEL) and the text: %d, %d"
+        % (len(charts), len(views)))
+unit = FindSource("%s_ACCEL unit vector (calibration)" % sensor)
+u = ip.column(servermanager.Fetch(unit), sensor + "_ACCEL_unit")
+norms = np.linalg.norm(u, axis=1)
+c.check(np.allclose(norms, 1.0, atol=1e-9), "the unit vector has norm 1 (%.3g..%.3g)" % (norms.min(), norms.max()))
+for stage in ("raw", "filtered"):
+    c.check(session.sensor_views(s, sensor, stage) is not None, "the %s layout of %s" % (stage, sensor))
+try:
+    session.sensor_views(s, "no_such_sensor", "raw")
+    c.check(False, "an unknown sensor is an error")
+except ValueError as e:
+    c.check("upper_leg_right" in str(e), "an unknown sensor names the session's sensors: %s" % str(e)[:80])
+try:
+    session.record_only(reader)
+    c.check(False, "record only refuses a recording")
+except ValueError as e:
+    c.check("live source" in str(e), "record only is for a live source: %s" % e)
+
+# With magnetometers (the virtual subject's sensors): the magnetometer is calibrated and used.
+subject = IMUVirtualSubject(Task=1, Repetitions=1)
+v = session.build(OutputPort(subject, 0), layout_name="IMU Session (virtual)", port=0)
+c.check(v.calibration.MagnetometerMethod == "Ellipsoid" and v.fusion.UseMagnetometer == 1,
+        "with magnetometers: ellipsoid fit and the fusion uses them (%s, %s)"
+        % (v.calibration.MagnetometerMethod, v.fusion.UseMagnetometer))
+c.check(list(v.filtering.Types) == ["ACCEL", "MAGN"] or v.filtering.Types == "ACCEL MAGN",
+        "ACCEL and MAGN filtered (%s)" % v.filtering.Types)
+
+# Outside the data contract: a clear error.
+table = PVTrivialProducer()
+from vtkmodules.vtkCommonDataModel import vtkTable  # noqa: E402
+from vtkmodules.vtkCommonCore import vtkDoubleArray  # noqa: E402
+tab = vtkTable()
+col = vtkDoubleArray()
+col.SetName("time")
+col.InsertNextValue(0.0)
+tab.AddColumn(col)
+table.GetClientSideObject().SetOutput(tab)
+try:
+    session.build(table)
+    c.check(False, "a table without sensors is refused")
+except ValueError as e:
+    c.check("data contract" in str(e), "a table without sensors: %s" % e)
+
+# The demo state file builds the same pipeline.
+demo = runpy.run_path(os.path.join(ip.SOURCE_DIR, "Data", "demo-recording.py"))["demo"]
+c.check([p.GetXMLName() for p in demo.stages()] == names and demo.settings == s.settings,
+        "Data/demo-recording.py builds the panel's pipeline")
+c.done()
