@@ -49,7 +49,7 @@
         <Documentation>Optional JSON subject file with numeric members height, ankle_height, pelvis_width, trunk, shoulder, upper_arm, forearm, hand, thigh, shank, foot, head (m, > 0); its values replace the properties above. Errors name file, line and column.</Documentation>
         <Hints><FileChooser extensions="json" file_description="Subject measurements"/></Hints>
       </StringVectorProperty>
-      <StringVectorProperty name="Mapping" command="SetMapping" number_of_elements="1" default_values="">
+      <StringVectorProperty name="Mapping" command="SetMapping" number_of_elements="1" default_values="" panel_widget="imu_sensor_mapping">
         <Documentation>Sensor-to-segment mapping entries "segment=point" separated by commas, e.g. "pelvis=lower_back,thigh_left=imu7"; "segment=" removes a segment's sensor. Segments: pelvis, thorax, scapula_left/right, upper_arm_, forearm_, hand_, thigh_, shank_, foot_ left/right, head (or their tracked-point names such as sternum, upper_leg_left). Applied over MappingFile and the default (each segment takes the point of its own name, aliases such as hip or l_thigh accepted; a scapula without a sensor rides on the sternum sensor).</Documentation>
       </StringVectorProperty>
       <StringVectorProperty name="MappingFile" command="SetMappingFile" number_of_elements="1" default_values="">
@@ -132,7 +132,9 @@
         <TimeRangeInformationHelper/>
         <Documentation>First and last entry of the input's time column (s).</Documentation>
       </DoubleVectorProperty>
-      <PropertyGroup label="Body">
+      <!-- Plugin/Qt/pqIMUBodyMeasuresWidget: one table of the measures, "from height" for a 0, the
+           values in use after Apply. -->
+      <PropertyGroup label="Body" panel_widget="imu_body_measures">
         <Property name="BodyHeight"/>
         <Property name="AnkleHeight"/>
         <Property name="PelvisWidth"/>
@@ -145,6 +147,8 @@
         <Property name="ShankLength"/>
         <Property name="FootLength"/>
         <Property name="HeadLength"/>
+      </PropertyGroup>
+      <PropertyGroup label="Subject file">
         <Property name="SubjectFile"/>
       </PropertyGroup>
       <PropertyGroup label="Sensors">

@@ -42,6 +42,18 @@ bool vtkIMUSkeleton::IsMainPrimaryAngle(const char* joint, const char* component
   return joint && component && imu::body::isMainPrimaryAngle(joint, component);
 }
 
+int vtkIMUSkeleton::GetNumberOfSegments()
+{
+  return imu::body::SegmentCount;
+}
+
+std::string vtkIMUSkeleton::GetSegmentName(int segment)
+{
+  return segment >= 0 && segment < imu::body::SegmentCount
+    ? imu::skeleton::segmentName(static_cast<imu::body::Segment>(segment))
+    : std::string();
+}
+
 namespace
 {
 vtkNew<vtkDoubleArray> MakeArray(const char* name, int comps)
@@ -265,6 +277,34 @@ constexpr double LiveDetectionSeconds = 8.0;
 void WriteCalibrationFields(vtkFieldData* fd, const imu::skeleton::Skeleton& model)
 {
   namespace sk = imu::skeleton;
+  // The measures and the mapping in use (a length left at 0 resolved from the height, a
+  // subject file applied): "<Property>Used" in m, and "MappingUsed" ("segment=point,...", a
+  // segment without sensor left out), shown by the panel's body and sensor tables.
+  const imu::body::SegmentLengths& L = model.options().lengths;
+  const std::pair<const char*, double> used[] = { { "BodyHeightUsed", L.height },
+    { "AnkleHeightUsed", L.ankleHeight }, { "PelvisWidthUsed", L.pelvisWidth },
+    { "TrunkLengthUsed", L.trunk }, { "ShoulderLengthUsed", L.shoulder },
+    { "UpperArmLengthUsed", L.upperArm }, { "ForearmLengthUsed", L.forearm },
+    { "HandLengthUsed", L.hand }, { "ThighLengthUsed", L.thigh }, { "ShankLengthUsed", L.shank },
+    { "FootLengthUsed", L.foot }, { "HeadLengthUsed", L.head } };
+  for (const auto& u : used)
+  {
+    vtkIMUTableConversion::AddFieldDoubles(fd, u.first, &u.second, 1);
+  }
+  std::string mapping;
+  for (int s = 0; s < imu::body::SegmentCount; ++s)
+  {
+    const std::string& point = model.options().mapping[s];
+    if (!point.empty())
+    {
+      mapping += (mapping.empty() ? "" : ",") +
+        sk::segmentName(static_cast<imu::body::Segment>(s)) + "=" + point;
+    }
+  }
+  vtkNew<vtkStringArray> mappingUsed;
+  mappingUsed->SetName("MappingUsed");
+  mappingUsed->InsertNextValue(mapping);
+  fd->AddArray(mappingUsed);
   const double heading = model.referenceHeadingDeg();
   vtkIMUTableConversion::AddFieldDoubles(fd, "ReferenceHeading", &heading, 1);
   const double window[2] = { model.referenceStart(), model.referenceEnd() };

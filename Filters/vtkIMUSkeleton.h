@@ -105,6 +105,11 @@ public:
   /// series of a joint-angle chart (imu::body::isMainPrimaryAngle).
   static bool IsMainPrimaryAngle(const char* joint, const char* component);
 
+  /// The segments a sensor is mapped to (Mapping's names: "pelvis", "thorax", "scapula_left",
+  /// ..., "foot_right", "head"), in the model's order.
+  static int GetNumberOfSegments();
+  static std::string GetSegmentName(int segment);
+
   enum MountingModes
   {
     MOUNTING_THESIS = 0,

@@ -57,10 +57,30 @@ if (PARAVIEW_USE_QT)
     CLASS_NAME pqIMUCameraToolbar
     INTERFACES _imu_toolbar_interface
     SOURCES _imu_toolbar_sources)
-  list(APPEND imu_ui_interfaces ${_imu_panel_interface} ${_imu_toolbar_interface})
+  # IMUSkeleton's body measures and sensor mapping as tables (Filters/IMUSkeleton.xml).
+  paraview_plugin_add_property_widget(
+    KIND GROUP_WIDGET
+    TYPE "imu_body_measures"
+    CLASS_NAME pqIMUBodyMeasuresWidget
+    INTERFACES _imu_body_interface
+    SOURCES _imu_body_sources)
+  paraview_plugin_add_property_widget(
+    KIND WIDGET
+    TYPE "imu_sensor_mapping"
+    CLASS_NAME pqIMUSensorMappingWidget
+    INTERFACES _imu_mapping_interface
+    SOURCES _imu_mapping_sources)
+  list(APPEND imu_ui_interfaces ${_imu_panel_interface} ${_imu_toolbar_interface}
+    ${_imu_body_interface} ${_imu_mapping_interface})
   list(APPEND imu_ui_sources
     ${_imu_panel_sources}
     ${_imu_toolbar_sources}
+    ${_imu_body_sources}
+    ${_imu_mapping_sources}
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUBodyMeasuresWidget.cxx"
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUBodyMeasuresWidget.h"
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUSensorMappingWidget.cxx"
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUSensorMappingWidget.h"
     "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUSessionPanel.cxx"
     "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUSessionPanel.h"
     "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUCameraToolbar.cxx"

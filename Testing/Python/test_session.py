@@ -12,7 +12,9 @@
   the per-sensor layout has a chart of signal + norm and one of the unit vector per signal;
 - the unit-vector Calculator's output has norm 1 (numpy) where the signal is not zero;
 - record only refuses a recording; the demo state file builds the same pipeline;
-- a table outside the data contract is a clear error, not a pipeline."""
+- a table outside the data contract is a clear error, not a pipeline;
+- the skeleton's lengths and mapping in use (what the panel's tables show) against Winter's
+  fractions written out here."""
 import os
 import runpy
 
@@ -121,6 +123,18 @@ try:
     c.check(False, "a table without sensors is refused")
 except ValueError as e:
     c.check("data contract" in str(e), "a table without sensors: %s" % e)
+
+# The measures and mapping in use, which the panel's body and sensor tables show: a given length
+# as given, a 0 as Winter's fraction of the height (shank 0.246 H, Fig. 4.1, written out here).
+body = IMUSkeleton(Input=OutputPort(subject, 1), Mounting=0, BodyHeight=1.8, ThighLength=0.43,
+                   Mapping="thigh_left=upper_leg_right")
+fd = servermanager.Fetch(body, idx=1).GetFieldData()
+used = dict((n, fd.GetArray(n).GetValue(0)) for n in ("ThighLengthUsed", "ShankLengthUsed", "BodyHeightUsed"))
+c.check(abs(used["ThighLengthUsed"] - 0.43) < 1e-12 and abs(used["ShankLengthUsed"] - 0.246 * 1.8) < 1e-12
+        and abs(used["BodyHeightUsed"] - 1.8) < 1e-12, "lengths in use: %s" % used)
+entries = fd.GetAbstractArray("MappingUsed").GetValue(0).split(",")
+c.check("thigh_left=upper_leg_right" in entries and "pelvis=pelvis" in entries and
+        not any(e.startswith("head=") for e in entries), "the mapping in use: %s" % entries)
 
 # The demo state file builds the same pipeline.
 demo = runpy.run_path(os.path.join(ip.SOURCE_DIR, "Data", "demo-recording.py"))["demo"]

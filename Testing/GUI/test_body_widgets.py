@@ -1,0 +1,85 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
+"""IMUSkeleton's body-measures and sensor-mapping tables in a real ParaView GUI (issue 17).
+
+A --script makes a skeleton on the virtual subject's orientations (ThighLength 0.43 m,
+Mapping "head="), as the Pipeline Browser would; QtTesting then does what a user does in the
+Properties panel: types 0.45 in the thigh row of the body table, picks upper_leg_right as the
+sensor of thigh_left in the mapping table, presses Apply and saves the state (File > Save
+State). The saved state must hold ThighLength 0.45 and a Mapping with thigh_left=upper_leg_right
+that kept the typed head= entry; the body height is untouched. The screenshot of the panel
+goes to IMU_GUI_TEST_OUTPUT. Exit 77 (skip) when the GUI, Xvfb or Pillow is missing."""
+import os
+import shutil
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+os.environ.setdefault("IMU_GUI_TEST_OUTPUT", os.path.join(
+    os.environ.get("IMU_BUILD_DIR", os.path.join(HERE, "..", "..", "build")), "Testing", "output",
+    "body_widgets"))
+import test_live_gui as gui  # noqa: E402
+import test_session_panel as panel  # noqa: E402
+
+PROPS = ("pqClientMainWindow/propertiesDock/propertiesPanel/scrollArea/qt_scrollarea_viewport/"
+         "scrollAreaWidgetContents/PropertiesFrame/ProxyPanel/")
+
+
+def main():
+    if not shutil.which("paraview"):
+        print("SKIP: the ParaView GUI (paraview) is not installed")
+        return gui.SKIP
+    shutil.rmtree(gui.OUT, ignore_errors=True)
+    os.makedirs(gui.OUT)
+    xvfb, display = gui.start_xvfb()
+    home = tempfile.mkdtemp(prefix="imu-gui-home-")
+    os.chmod(home, 0o700)
+    env = dict(os.environ)
+    env.update({"DISPLAY": display, "HOME": home, "XDG_CONFIG_HOME": os.path.join(home, ".config"),
+                "XDG_RUNTIME_DIR": home, "PV_PLUGIN_PATH": gui.PLUGIN_DIR})
+    script = os.path.join(gui.OUT, "skeleton.py")
+    with open(script, "w") as fh:
+        fh.write("from paraview.simple import *\n"
+                 "subject = IMUVirtualSubject(Task=1, Repetitions=1)\n"
+                 "skeleton = IMUSkeleton(Input=OutputPort(subject, 1), Mounting=0, ThighLength=0.43,"
+                 " Mapping='head=')\n"
+                 "Show(skeleton)\nSetActiveSource(skeleton)\nRender()\n")
+    state = os.path.join(gui.OUT, "body.pvsm")
+    steps = [panel.wait(3000),
+             (PROPS + "imu_body_measures/BodyMeasures/qt_scrollarea_viewport/ThighLength", "set_double", "0.45"),
+             (PROPS + "Mapping/SensorMapping/qt_scrollarea_viewport/thigh_left", "set_string", "upper_leg_right"),
+             ("pqClientMainWindow/propertiesDock/propertiesPanel/Accept", "activate", ""),
+             panel.wait(3000),
+             ("pqClientMainWindow/menubar/menu_File", "activate", "actionFileSaveServerState"),
+             ("pqClientMainWindow/FileSaveServerStateDialog", "filesSelected", state),
+             panel.wait(3000)]
+    try:
+        text, shots = panel.run_session("body", ["--script=" + script], steps,
+                                        [("body_widgets.png", lambda img: True, 5)], env, timeout=120)
+    finally:
+        xvfb.kill()
+        shutil.rmtree(home, ignore_errors=True)
+    if shots.get("body_widgets.png") is not None:
+        gui.save(shots["body_widgets.png"], "body_widgets.png")
+    bad = panel.real_problems(text)
+    gui.check(not bad, "no error in the session: %s" % bad[:5])
+    if not gui.check(os.path.exists(state), "the state was saved (%s)" % state):
+        print(text[-3000:])
+        return 1
+    values = {}
+    for proxy in ET.parse(state).getroot().iter("Proxy"):
+        if proxy.get("type") == "IMUSkeleton":
+            for prop in proxy.iter("Property"):
+                values[prop.get("name")] = [e.get("value") for e in prop.findall("Element")]
+    gui.check(values.get("ThighLength") == ["0.45"], "the body table set ThighLength (%s)" % values.get("ThighLength"))
+    gui.check(values.get("BodyHeight") == ["1.75"], "the body height is untouched (%s)" % values.get("BodyHeight"))
+    mapping = (values.get("Mapping") or [""])[0].split(",")
+    gui.check("thigh_left=upper_leg_right" in mapping and "head=" in mapping,
+              "the mapping table set thigh_left and kept the typed head= (%s)" % mapping)
+    return 1 if gui.failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
