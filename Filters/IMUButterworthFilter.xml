@@ -117,9 +117,9 @@
       <DoubleVectorProperty name="CutoffFrequency"
                             command="SetCutoffFrequency"
                             number_of_elements="1"
-                            default_values="15.0">
+                            default_values="15.0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0"/>
-        <Hints>
+        <Hints><Unit text="Hz"/>
           <PropertyWidgetDecorator type="GenericDecorator"
                                    mode="visibility"
                                    property="Preset"
@@ -136,9 +136,9 @@
       <DoubleVectorProperty name="CutoffFrequency2"
                             command="SetCutoffFrequency2"
                             number_of_elements="1"
-                            default_values="20.0">
+                            default_values="20.0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0"/>
-        <Hints>
+        <Hints><Unit text="Hz"/>
           <PropertyWidgetDecorator type="GenericDecorator"
                                    mode="visibility"
                                    property="FilterType"
@@ -236,13 +236,14 @@
                             command="SetSamplingFrequency"
                             number_of_elements="1"
                             default_values="0"
-                            panel_visibility="advanced">
+                            panel_visibility="advanced" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>
           Sampling rate in Hz. 0 takes the table's field-data SamplingFrequency, or
           else derives it from a uniformly sampled time column (an irregular one is an
           error).
         </Documentation>
+        <Hints><Unit text="Hz" used="SamplingFrequencyUsed" port="0"/></Hints>
       </DoubleVectorProperty>
       <Hints>
         <ShowInMenu category="IMU Motion Capture"/>

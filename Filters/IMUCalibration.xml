@@ -69,13 +69,14 @@
         </Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="FieldMagnitude" command="SetFieldMagnitude"
-                            number_of_elements="1" default_values="0">
+                            number_of_elements="1" default_values="0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="1000"/>
         <Documentation>
           Magnitude of the local magnetic field in uT: the radius of the corrected sphere.
           0: automatic (Ellipsoid: the geometric mean of the semi-axes, so the matrix has
           determinant 1; MinMax: the mean distance of the samples from the offset).
         </Documentation>
+        <Hints><Unit text="uT"/></Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MinimumCoverage" command="SetMinimumCoverage"
                             number_of_elements="1" default_values="0.5">
@@ -102,11 +103,12 @@
         </Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="GyroscopeWindow" command="SetGyroscopeWindow"
-                            number_of_elements="2" default_values="0 2">
+                            number_of_elements="2" default_values="0 2" panel_widget="imu_unit">
         <Documentation>
           Start and end of the still window (seconds, in the calibration recording's time)
           for GyroscopeBias TimeWindow.
         </Documentation>
+        <Hints><Unit text="s"/></Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="Accelerometer" command="SetAccelerometer"
                          number_of_elements="1" default_values="0">
@@ -123,46 +125,51 @@
       </IntVectorProperty>
       <DoubleVectorProperty name="StillWindow" command="SetStillWindow"
                             number_of_elements="1" default_values="0.5"
-                            panel_visibility="advanced">
+                            panel_visibility="advanced" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="60"/>
         <Documentation>
           Length (seconds) of the centred moving window of the still detection.
         </Documentation>
+        <Hints><Unit text="s"/></Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="GyroscopeThreshold" command="SetGyroscopeThreshold"
                             number_of_elements="1" default_values="0.1"
-                            panel_visibility="advanced">
+                            panel_visibility="advanced" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="100"/>
         <Documentation>
           A sample is still when the window mean of the gyroscope norm is below this
           (rad/s; it includes the unknown bias, so keep it above any plausible bias) ...
         </Documentation>
+        <Hints><Unit text="rad/s"/></Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="AccelerometerThreshold" command="SetAccelerometerThreshold"
                             number_of_elements="1" default_values="0.1"
-                            panel_visibility="advanced">
+                            panel_visibility="advanced" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="100"/>
         <Documentation>
           ... and the window standard deviation of the accelerometer norm is below this
           (m/s^2; several times the accelerometer noise).
         </Documentation>
+        <Hints><Unit text="m/s^2"/></Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MinimumStillDuration" command="SetMinimumStillDuration"
                             number_of_elements="1" default_values="1"
-                            panel_visibility="advanced">
+                            panel_visibility="advanced" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="3600"/>
         <Documentation>
           Shortest still period (seconds) used for the gyroscope bias and as an
           accelerometer position.
         </Documentation>
+        <Hints><Unit text="s"/></Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="Gravity" command="SetGravity"
                             number_of_elements="1" default_values="9.80665"
-                            panel_visibility="advanced">
+                            panel_visibility="advanced" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0.1" max="100"/>
         <Documentation>
           Local gravity (m/s^2) the multi-position accelerometer fit normalises to.
         </Documentation>
+        <Hints><Unit text="m/s^2"/></Hints>
       </DoubleVectorProperty>
       <StringVectorProperty name="CalibrationFile" command="SetCalibrationFile"
                             number_of_elements="1" default_values="">

@@ -26,9 +26,10 @@
         </DataTypeDomain>
         <Documentation>A marker table (the contract: time in s, &lt;marker&gt;_POS in m).</Documentation>
       </InputProperty>
-      <DoubleVectorProperty name="MaximumGap" command="SetMaximumGap" number_of_elements="1" default_values="0.2">
+      <DoubleVectorProperty name="MaximumGap" command="SetMaximumGap" number_of_elements="1" default_values="0.2" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>Longest gap filled, in seconds (longer ones stay NaN: interpolating through a long occlusion invents motion).</Documentation>
+        <Hints><Unit text="s"/></Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="RigidBody" command="SetRigidBody" number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>

@@ -62,25 +62,30 @@
           <FileChooser extensions="txt map" file_description="Marker mapping"/>
         </Hints>
       </StringVectorProperty>
-      <DoubleVectorProperty name="LegLength" command="SetLegLength" number_of_elements="2" default_values="0 0">
+      <DoubleVectorProperty name="LegLength" command="SetLegLength" number_of_elements="2" default_values="0 0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="1.5"/>
         <Documentation>Leg length, left and right (m; ASIS to medial malleolus) for the Davis hip centre; 0 = from the file, else from the markers.</Documentation>
+        <Hints><Unit text="m"/></Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="KneeWidth" command="SetKneeWidth" number_of_elements="2" default_values="0 0">
+      <DoubleVectorProperty name="KneeWidth" command="SetKneeWidth" number_of_elements="2" default_values="0 0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="0.3"/>
         <Documentation>Knee width, left and right (m; Plug-in-Gait sets); 0 = from the file, else 0.10 m.</Documentation>
+        <Hints><Unit text="m"/></Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="AnkleWidth" command="SetAnkleWidth" number_of_elements="2" default_values="0 0">
+      <DoubleVectorProperty name="AnkleWidth" command="SetAnkleWidth" number_of_elements="2" default_values="0 0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="0.3"/>
         <Documentation>Ankle width, left and right (m; Plug-in-Gait sets); 0 = from the file, else 0.07 m.</Documentation>
+        <Hints><Unit text="m"/></Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="ElbowWidth" command="SetElbowWidth" number_of_elements="2" default_values="0 0">
+      <DoubleVectorProperty name="ElbowWidth" command="SetElbowWidth" number_of_elements="2" default_values="0 0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="0.3"/>
         <Documentation>Elbow width, left and right (m; Plug-in-Gait full body); 0 = from the file, else 0.07 m.</Documentation>
+        <Hints><Unit text="m"/></Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="MarkerDiameter" command="SetMarkerDiameter" number_of_elements="1" default_values="0">
+      <DoubleVectorProperty name="MarkerDiameter" command="SetMarkerDiameter" number_of_elements="1" default_values="0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="0.1"/>
         <Documentation>Marker diameter (m); 0 = from the file, else 0.014 m.</Documentation>
+        <Hints><Unit text="m"/></Hints>
       </DoubleVectorProperty>
       <OutputPort name="Angles" index="0"/>
       <OutputPort name="Centres" index="1"/>

@@ -56,24 +56,28 @@
         <IntRangeDomain name="range" min="0" max="2"/>
         <Documentation>Cross-correlation: the component of SyncJoint (0: flexion for hinges).</Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="MaximumLag" command="SetMaximumLag" number_of_elements="1" default_values="10">
+      <DoubleVectorProperty name="MaximumLag" command="SetMaximumLag" number_of_elements="1" default_values="10" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>Cross-correlation: the largest lag searched, in seconds (both signs).</Documentation>
+        <Hints><Unit text="s"/></Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="ManualOffset" command="SetManualOffset" number_of_elements="1" default_values="0">
+      <DoubleVectorProperty name="ManualOffset" command="SetManualOffset" number_of_elements="1" default_values="0" panel_widget="imu_unit">
         <Documentation>Seconds added to the lag: the lag itself with Manual, a correction otherwise (optical time = IMU time + lag).</Documentation>
+        <Hints><Unit text="s"/></Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="ResampleRate" command="SetResampleRate" number_of_elements="1" default_values="0">
+      <DoubleVectorProperty name="ResampleRate" command="SetResampleRate" number_of_elements="1" default_values="0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>The common rate in Hz; 0 takes the slower system's (the thesis: IMU 60 Hz, optics 100 Hz: 60 Hz).</Documentation>
+        <Hints><Unit text="Hz"/></Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="MeanMatching" command="SetMeanMatching" number_of_elements="1" default_values="0">
         <BooleanDomain name="bool"/>
         <Documentation>Shift the IMU angles to the optical ones' mean, per component, before the metrics (the thesis did).</Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="IMULowPass" command="SetIMULowPass" number_of_elements="1" default_values="0">
+      <DoubleVectorProperty name="IMULowPass" command="SetIMULowPass" number_of_elements="1" default_values="0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>Zero-phase Butterworth low-pass of the IMU angles in Hz before the comparison (0: off; the thesis's post-filter: 1 Hz, 4th order).</Documentation>
+        <Hints><Unit text="Hz"/></Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="IMULowPassOrder" command="SetIMULowPassOrder" number_of_elements="1" default_values="4" panel_visibility="advanced">
         <IntRangeDomain name="range" min="1" max="12"/>

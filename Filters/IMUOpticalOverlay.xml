@@ -51,8 +51,9 @@
         </Hints>
         <Documentation>Optional: IMU Optical Comparison's Metrics, whose lag is then used.</Documentation>
       </InputProperty>
-      <DoubleVectorProperty name="Lag" command="SetLag" number_of_elements="1" default_values="0">
+      <DoubleVectorProperty name="Lag" command="SetLag" number_of_elements="1" default_values="0" panel_widget="imu_unit">
         <Documentation>Seconds, optical time = IMU time + Lag (without a Comparison input).</Documentation>
+        <Hints><Unit text="s"/></Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="LabVertical" command="SetLabVertical" number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">

@@ -121,7 +121,7 @@
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MagnetometerMaxDipSpread" command="SetMagnetometerMaxDipSpread"
                             number_of_elements="1" default_values="10.0"
-                            panel_visibility="advanced">
+                            panel_visibility="advanced" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0.01" max="90"/>
         <Documentation>
           Automatic magnetometer use: the largest spread (degrees, (P95 - P5) / 3.29) of the
@@ -130,11 +130,12 @@
           up to 8.0 on arms swinging in walking, whose still-ish samples are not free of
           acceleration; a disturbed foot is caught by MagnetometerMaxDipDeviation.
         </Documentation>
+        <Hints><Unit text="deg"/></Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MagnetometerMaxDipDeviation"
                             command="SetMagnetometerMaxDipDeviation"
                             number_of_elements="1" default_values="5.0"
-                            panel_visibility="advanced">
+                            panel_visibility="advanced" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0.01" max="180"/>
         <Documentation>
           Automatic magnetometer use: the largest distance (degrees) of a sensor's median dip
@@ -143,33 +144,34 @@
           steel floor). 5: calibrated sensors in one room agree within 1.6 degrees (virtual
           subject); the feet in a 40 uT disturbance are 20 degrees off.
         </Documentation>
+        <Hints><Unit text="deg"/></Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="GyroFullScale" command="SetGyroFullScale" number_of_elements="1"
-                            default_values="2000">
+                            default_values="2000" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="1" max="100000"/>
         <Documentation>
           Full-scale range of the gyroscopes in deg/s (Trust method: the rate at which the
           gyroscope trust is 0.5).
         </Documentation>
-        <Hints>
+        <Hints><Unit text="deg/s"/>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="Method" values="1"/>
         </Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MadgwickBeta" command="SetMadgwickBeta" number_of_elements="1"
-                            default_values="0.12">
+                            default_values="0.12" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="10"/>
         <Documentation>
           Madgwick's gain beta (rad/s): the rate of the gradient-descent correction. 0.12 is
           the best common value over the BROAD benchmark according to its authors.
         </Documentation>
-        <Hints>
+        <Hints><Unit text="rad/s"/>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="Method" values="2"/>
         </Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MahonyKp" command="SetMahonyKp" number_of_elements="1"
-                            default_values="0.7">
+                            default_values="0.7" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="100"/>
         <Documentation>
           Mahony's proportional gain Kp (rad/s) of the correction towards the measured
@@ -178,13 +180,13 @@
           leave-one-out) among those not worse on the virtual subject than the former
           defaults.
         </Documentation>
-        <Hints>
+        <Hints><Unit text="rad/s"/>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="Method" values="3"/>
         </Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="MahonyKi" command="SetMahonyKi" number_of_elements="1"
-                            default_values="0.3">
+                            default_values="0.3" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="100"/>
         <Documentation>
           Mahony's integral gain Ki (rad/s^2): the rate of the gyroscope-bias estimate; 0
@@ -192,30 +194,30 @@
           the clip, seconds of linear acceleration or a magnet wound it up to tens of deg/s
           and the filter diverged).
         </Documentation>
-        <Hints>
+        <Hints><Unit text="rad/s^2"/>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="Method" values="3"/>
         </Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="VQFTauAcc" command="SetVQFTauAcc" number_of_elements="1"
-                            default_values="3.0">
+                            default_values="3.0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0.01" max="1000"/>
         <Documentation>
           VQF: time constant (s) of the accelerometer low-pass and inclination correction.
           Longer suppresses accelerations better but follows gyroscope errors more slowly.
         </Documentation>
-        <Hints>
+        <Hints><Unit text="s"/>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="Method" values="0 4 5"/>
         </Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="VQFTauMag" command="SetVQFTauMag" number_of_elements="1"
-                            default_values="9.0">
+                            default_values="9.0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0.01" max="1000"/>
         <Documentation>
           VQF: time constant (s) of the magnetometer heading correction.
         </Documentation>
-        <Hints>
+        <Hints><Unit text="s"/>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                    property="Method" values="0 4 5"/>
         </Hints>

@@ -40,9 +40,10 @@
       <OutputPort name="Skeleton" index="0" id="port0"/>
       <OutputPort name="JointAngles" index="1" id="port1"/>
       <OutputPort name="JointCentres" index="2" id="port2"/>
-      <DoubleVectorProperty name="AnkleHeight" command="SetAnkleHeight" number_of_elements="1" default_values="0">
+      <DoubleVectorProperty name="AnkleHeight" command="SetAnkleHeight" number_of_elements="1" default_values="0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="2"/>
         <Documentation>Segment length in m, ankle joint above the floor (default 0.039 H); 0 takes Winter's fraction of BodyHeight. A negative value is an error.</Documentation>
+        <Hints><Unit text="m"/></Hints>
       </DoubleVectorProperty>
       <StringVectorProperty name="SubjectFile" command="SetSubjectFile" number_of_elements="1" default_values="">
         <FileListDomain name="files"/>
@@ -65,8 +66,9 @@
         </EnumerationDomain>
         <Documentation>Sensor-to-segment rotation. NPoseFunctional (default, any placement): each segment's long axis from gravity in the still pose (ReferenceWindow, detected by default), its flexion axis from the gyroscopes over the rest of the trial (from the rate of the sensor's orientations where the input has no point_GYRO, e.g. an Xsens export of matrices) (hinge fits at knees, elbows, hips and ankles, Seel, Raisch and Schauer 2014, constrained to the segments' transverse plane; hands, feet or head moving rigidly with a calibrated neighbour take its axis); the body's facing from those axes, so sensors sharing one earth frame (magnetometers) take their whole mounting from the pose, and sensors without one keep the fitted axes with their earth frames aligned in the pose. What could not be determined is a warning naming the joint or sensor; the CalibrationNotes field data of JointAngles say what was found and how well. A sensor moving in the reference window is an error naming it. Without a still pose it falls back to the thesis mounting with a warning. Thesis: the nominal mounting (sensor x along the segment, z away from the body; the pelvis sensor's x along the hips); warns, naming the sensors, when gravity in a still pose contradicts it. NPose: the subject stands in the anatomical pose (arms hanging, palms forward) during ReferenceWindow; each sensor's rotation on its segment is measured there (sensors sharing one earth frame), the facing from the nominal mounting. Per-sensor heading: inclination on the segment from gravity (ACCEL), heading from the nominal mounting, and each sensor's frame aligned to the body's.</Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="ReferenceWindow" command="SetReferenceWindow" number_of_elements="2" default_values="0 0">
+      <DoubleVectorProperty name="ReferenceWindow" command="SetReferenceWindow" number_of_elements="2" default_values="0 0" panel_widget="imu_unit">
         <Documentation>Start and end in s of the still reference (N-pose) window used by the calibrations. An end not after the start (default 0 0) detects it: the first stretch of at least 1 s in which every mapped sensor's gyroscope stays below 0.3 rad/s (0.1 s trimmed at both ends, at most 3 s used); live, the calibration then waits until the session has run 8 s (the default 10 s live window still holds its start).</Documentation>
+        <Hints><Unit text="s" used="ReferenceWindowUsed" port="1"/></Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="ReferencePose" command="SetReferencePose" number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
@@ -75,17 +77,19 @@
         </EnumerationDomain>
         <Documentation>The still pose the subject holds in ReferenceWindow: N-pose (standing, arms at the sides, palms facing the thighs) or T-pose (arms abducted 90 degrees in the frontal plane, palms down, elbows straight), which then reads as 90 degrees of shoulder abduction. Used by the N-pose calibrations and NPoseFunctional; with a T-pose the elbows are not fitted (their axis is vertical in the pose), so without a shared earth frame the arm sensors' turn stays pose-only with a warning naming them.</Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="ReferenceTolerance" command="SetReferenceTolerance" number_of_elements="1" default_values="3" panel_visibility="advanced">
+      <DoubleVectorProperty name="ReferenceTolerance" command="SetReferenceTolerance" number_of_elements="1" default_values="3" panel_visibility="advanced" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="180"/>
         <Documentation>A sensor rotating by more than this many degrees within ReferenceWindow gives a warning with the angle (the subject was not still); with NPoseFunctional it is an error naming the sensor, the angle and its rate.</Documentation>
+        <Hints><Unit text="deg"/></Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="EstimateHeading" command="SetEstimateHeading" number_of_elements="1" default_values="1" panel_visibility="advanced">
         <BooleanDomain name="bool"/>
         <Documentation>N-pose calibration: estimate the subject's facing in the reference pose from the sensors (NPose: mean heading fitting the nominal mounting; NPoseFunctional: from the fitted flexion axes); off: use ReferenceHeading.</Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="ReferenceHeading" command="SetReferenceHeading" number_of_elements="1" default_values="0" panel_visibility="advanced">
+      <DoubleVectorProperty name="ReferenceHeading" command="SetReferenceHeading" number_of_elements="1" default_values="0" panel_visibility="advanced" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="-360" max="360"/>
         <Documentation>Facing in the reference pose in degrees clockwise from North (earth East-North-Up), when not estimated; the per-sensor-heading calibration always uses it.</Documentation>
+        <Hints><Unit text="deg" used="ReferenceHeading" port="1"/></Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="Root" command="SetRoot" number_of_elements="1" default_values="0">
         <EnumerationDomain name="enum">
@@ -109,16 +113,19 @@
         <BooleanDomain name="bool"/>
         <Documentation>Functional knee-axis calibration: per leg the knee hinge axis is fitted by least squares from the thigh and shank gyroscopes (point_GYRO; Seel, Raisch and Schauer, Sensors 14(4), 2014) over KneeAxisWindow, and the shank sensor's mounting is turned about the shank's long axis so that this axis is the segment's flexion axis (ISB Z, to the subject's right); the thigh's mounting is trusted. For sensors worn turned around the shank, which the N-pose with per-sensor heading cannot see. The axis sign comes from the shared earth frame, or without one from the correlation of the thigh's and shank's horizontal accelerations (point_ACCEL), else from the knee not hyperextending. Too little knee motion in the window keeps the mounting with a warning; the JointAngles field data KneeAxisLeft/KneeAxisRight say what was done.</Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="KneeAxisWindow" command="SetKneeAxisWindow" number_of_elements="2" default_values="0 0">
+      <DoubleVectorProperty name="KneeAxisWindow" command="SetKneeAxisWindow" number_of_elements="2" default_values="0 0" panel_widget="imu_unit">
         <Documentation>Start and end in s of the knee-axis fit and of NPoseFunctional's functional movements (a part of the trial where the joints flex, e.g. walking); an end not after the start (default 0 0) uses every sample outside ReferenceWindow.</Documentation>
+        <Hints><Unit text="s"/></Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="KneeAxisMinimumRange" command="SetKneeAxisMinimumRange" number_of_elements="1" default_values="20" panel_visibility="advanced">
+      <DoubleVectorProperty name="KneeAxisMinimumRange" command="SetKneeAxisMinimumRange" number_of_elements="1" default_values="20" panel_visibility="advanced" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="180"/>
         <Documentation>Knee flexion range in degrees (5th to 95th percentile over KneeAxisWindow) below which the knee-axis calibration keeps the shank's mounting, with a warning (too little knee motion to fit the axis).</Documentation>
+        <Hints><Unit text="deg"/></Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="KneeAxisLowPass" command="SetKneeAxisLowPass" number_of_elements="1" default_values="3" panel_visibility="advanced">
+      <DoubleVectorProperty name="KneeAxisLowPass" command="SetKneeAxisLowPass" number_of_elements="1" default_values="3" panel_visibility="advanced" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="1000"/>
         <Documentation>Cutoff in Hz of the zero-phase Butterworth low-pass applied to the gyroscopes before the knee-axis fit (0: none). Sensors on soft tissue wobble about the segment's long axis at heel strike (the qmt recording's thighs: up to 26 rad/s), which on raw rates pulls the fit onto the long axis; the segments' gait motion lies mostly below 3 Hz.</Documentation>
+        <Hints><Unit text="Hz"/></Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="MaximumTimeSteps" command="SetMaximumTimeSteps" number_of_elements="1" default_values="3000" panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="1000000"/>

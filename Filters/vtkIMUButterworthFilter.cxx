@@ -395,6 +395,8 @@ int vtkIMUButterworthFilter::RequestData(
   const imu::InitialState initial =
     this->InitialState == STEADY_STATE ? imu::InitialState::SteadyState : imu::InitialState::Zero;
   const std::size_t padding = imu::sosfiltfiltDefaultPadding(sos);
+  // The rate in use (SamplingFrequency 0 takes it from the table), shown beside the property.
+  vtkIMUTableConversion::AddFieldDoubles(fieldData, "SamplingFrequencyUsed", &fs, 1);
   if (live)
   {
     this->Internals->Sos = sos;

@@ -70,13 +70,23 @@ if (PARAVIEW_USE_QT)
     CLASS_NAME pqIMUSensorMappingWidget
     INTERFACES _imu_mapping_interface
     SOURCES _imu_mapping_sources)
+  # A number's unit beside its editor (the label stays the Python name; Qt/pqIMUUnitWidget.h).
+  paraview_plugin_add_property_widget(
+    KIND WIDGET
+    TYPE "imu_unit"
+    CLASS_NAME pqIMUUnitWidget
+    INTERFACES _imu_unit_interface
+    SOURCES _imu_unit_sources)
   list(APPEND imu_ui_interfaces ${_imu_panel_interface} ${_imu_toolbar_interface}
-    ${_imu_body_interface} ${_imu_mapping_interface})
+    ${_imu_body_interface} ${_imu_mapping_interface} ${_imu_unit_interface})
   list(APPEND imu_ui_sources
     ${_imu_panel_sources}
     ${_imu_toolbar_sources}
     ${_imu_body_sources}
     ${_imu_mapping_sources}
+    ${_imu_unit_sources}
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUUnitWidget.cxx"
+    "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUUnitWidget.h"
     "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUBodyMeasuresWidget.cxx"
     "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUBodyMeasuresWidget.h"
     "${CMAKE_CURRENT_SOURCE_DIR}/Qt/pqIMUSensorMappingWidget.cxx"

@@ -45,9 +45,10 @@
       <DoubleVectorProperty name="SamplingRate"
                             command="SetSamplingRate"
                             number_of_elements="1"
-                            default_values="0">
+                            default_values="0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="1000000" />
         <Documentation>The sampling rate in Hz; 0: the file's Sample Rate, else from the time steps.</Documentation>
+        <Hints><Unit text="Hz" used="SamplingFrequency" port="0"/></Hints>
       </DoubleVectorProperty>
       <Hints>
         <ReaderFactory extensions="csv h5"

@@ -48,12 +48,13 @@
       <DoubleVectorProperty name="SamplingRate"
                             command="SetSamplingRate"
                             number_of_elements="1"
-                            default_values="0">
+                            default_values="0" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="1000000" />
         <Documentation>
           The sampling rate in Hz; 0: the header's Update Rate, else the SampleTimeFine steps.
           The 2022 exports have no rate line: give it here when they have no SampleTimeFine.
         </Documentation>
+        <Hints><Unit text="Hz" used="SamplingFrequency" port="0"/></Hints>
       </DoubleVectorProperty>
       <Hints>
         <ReaderFactory extensions="txt"

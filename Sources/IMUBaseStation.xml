@@ -33,17 +33,20 @@
         <BooleanDomain name="bool"/>
         <Documentation>Streaming on (the session starts at the next update) or off (the session stops, the recording is finalised and the last window stays in the output).</Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="WindowLength" command="SetWindowLength" number_of_elements="1" default_values="10">
+      <DoubleVectorProperty name="WindowLength" command="SetWindowLength" number_of_elements="1" default_values="10" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0.1" max="3600"/>
         <Documentation>Seconds of the rolling window in the output (the whole session is in the recording).</Documentation>
+        <Hints><Unit text="s"/></Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="Rate" command="SetRate" number_of_elements="1" default_values="60">
+      <DoubleVectorProperty name="Rate" command="SetRate" number_of_elements="1" default_values="60" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="1" max="2000"/>
         <Documentation>Sampling rate in Hz the sensors are configured to (Simulated and USB XBus; the Trigno server and a replayed recording have their own). The thesis's system: 60 Hz.</Documentation>
+        <Hints><Unit text="Hz"/></Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="MaxLag" command="SetMaxLag" number_of_elements="1" default_values="0.25">
+      <DoubleVectorProperty name="MaxLag" command="SetMaxLag" number_of_elements="1" default_values="0.25" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0" max="60"/>
         <Documentation>Seconds a row waits for a late device: once the newest device is this far ahead, the laggard's cells of that row are left missing (and its late samples counted).</Documentation>
+        <Hints><Unit text="s"/></Hints>
       </DoubleVectorProperty>
       <StringVectorProperty name="Mapping" command="SetMapping" number_of_elements="1" default_values="">
         <Documentation>Device-to-point mapping, entries deviceId=point separated by ';' or ',' (e.g. 037004F2=pelvis;037004F3=sternum). Devices not listed keep the driver's name for them (the virtual subject's sensor names, a recording's points), else take the thesis's 16 tracked points in order (pelvis, sternum, shoulder_left, ...), else their id.</Documentation>
@@ -62,9 +65,10 @@
         <IntRangeDomain name="range" min="1" max="1000"/>
         <Documentation>Simulated driver: repetitions of the task in one trial.</Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="SimulatedSpeed" command="SetSimulatedSpeed" number_of_elements="1" default_values="1">
+      <DoubleVectorProperty name="SimulatedSpeed" command="SetSimulatedSpeed" number_of_elements="1" default_values="1" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0.01" max="1000"/>
         <Documentation>Simulated driver: real-time factor of the stream (1 = real time, 2 = twice as fast).</Documentation>
+        <Hints><Unit text="x real time"/></Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="SimulatedLoop" command="SetSimulatedLoop" number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>
@@ -77,9 +81,10 @@
           <FileChooser extensions="tsv" file_description="Motion-BIDS recording"/>
         </Hints>
       </StringVectorProperty>
-      <DoubleVectorProperty name="ReplaySpeed" command="SetReplaySpeed" number_of_elements="1" default_values="1">
+      <DoubleVectorProperty name="ReplaySpeed" command="SetReplaySpeed" number_of_elements="1" default_values="1" panel_widget="imu_unit">
         <DoubleRangeDomain name="range" min="0.01" max="1000"/>
         <Documentation>Replay driver: real-time factor (1 = as recorded).</Documentation>
+        <Hints><Unit text="x real time"/></Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="ReplayLoop" command="SetReplayLoop" number_of_elements="1" default_values="0">
         <BooleanDomain name="bool"/>

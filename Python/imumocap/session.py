@@ -417,13 +417,13 @@ def record_only(source, layout_name="IMU Recording"):
     """The thesis's "Data Collect Only" for a live source: no model, the station records (to its
     RecordingDirectory, which must be set) and a chart shows every sensor's acceleration norm
     as it arrives. Returns the Session (only its source and chart view set)."""
-    s = Session(source)
-    s.info = describe(source)
-    if not s.info["live"]:
+    if _xml_name(source) not in LIVE_SOURCES:
         raise ValueError("record only is for a live source (IMUBaseStation); a recording is already recorded")
     directory = source.RecordingDirectory
     if not directory:
         raise ValueError("set the station's Recording Directory first: record only would keep nothing")
+    s = Session(source)
+    s.info = describe(source)
     s.settings = {"RecordingDirectory": directory}
     s.layout = simple.CreateLayout(layout_name)
     s.chart_view = simple.CreateView("XYChartView")

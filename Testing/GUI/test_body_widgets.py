@@ -13,6 +13,7 @@ import os
 import shutil
 import sys
 import tempfile
+import time
 import xml.etree.ElementTree as ET
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -55,9 +56,18 @@ def main():
              ("pqClientMainWindow/menubar/menu_File", "activate", "actionFileSaveServerState"),
              ("pqClientMainWindow/FileSaveServerStateDialog", "filesSelected", state),
              panel.wait(3000)]
+    seen = []
+
+    def applied(img):
+        # The window is up (not the black root window) and the edits and Apply (about 4 s of
+        # events) are done: 6 s after it first appeared.
+        if img.mean() > 100 and not seen:
+            seen.append(time.time())
+        return bool(seen) and time.time() - seen[0] > 6.0
+
     try:
         text, shots = panel.run_session("body", ["--script=" + script], steps,
-                                        [("body_widgets.png", lambda img: True, 5)], env, timeout=120)
+                                        [("body_widgets.png", applied, 40)], env, timeout=120)
     finally:
         xvfb.kill()
         shutil.rmtree(home, ignore_errors=True)

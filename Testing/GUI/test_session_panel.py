@@ -117,8 +117,9 @@ def run_session(tag, args, steps, shots, env, timeout=150):
     images = {}
 
     def take():
-        for name, ready, limit in shots:
-            images[name] = shoot_when(env["DISPLAY"], ready, limit)
+        for shot in shots:
+            name, ready, limit = shot[:3]
+            images[name] = shoot_when(env["DISPLAY"], ready, limit, *shot[3:])
 
     taker = threading.Thread(target=take)
     taker.start()
@@ -158,15 +159,17 @@ def main():
                  (PANEL + "BuildPipeline", "activate", ""),
                  wait(3000),
                  ("pqClientMainWindow/outputWidgetDock/qt_dockwidget_closebutton", "activate", ""),
-                 wait(9000),
+                 wait(12000),
                  (SENSOR + "CalibrationViews", "activate", ""),
                  wait(3000),
                  ("pqClientMainWindow/outputWidgetDock/qt_dockwidget_closebutton", "activate", ""),
-                 wait(9000)]
+                 wait(12000)]
+        # Each shot 8 s after its picture first appears: after the Output Messages (opened by the
+        # skeleton's notes) were closed, 3 s after each button.
         text, shots = run_session("recording", [], steps,
-                                  [("gui_session_recording.png", built, 60),
+                                  [("gui_session_recording.png", built, 60, 8.0),
                                    ("gui_session_calibration.png",
-                                    lambda img: not built(img) and figure_and_chart(img)[1] > 1500, 60)],
+                                    lambda img: not built(img) and figure_and_chart(img)[1] > 1500, 60, 8.0)],
                                   env)
         gui.check("IMU Session: built MotionBIDSReader -> IMUCalibration -> IMUButterworthFilter -> "
                   "IMUOrientationFusion -> IMUSkeleton for 16 sensors (recording)" in text,

@@ -7,9 +7,10 @@ them (pvpython):
   Default: the VQF* properties);
 - the scripting names stay the property names: ParaView 5.11 makes a property's Python name
   from its label, so a label that adds a unit ("Sampling rate (Hz)") renames the attribute
-  every script uses (SamplingRate -> SamplingrateHz). Units therefore stay in the
-  documentation (the panel's tooltip and help page), not in the labels, for every proxy of
-  the plugin.
+  every script uses (SamplingRate -> SamplingrateHz). Units are therefore a <Unit> hint shown
+  beside the editor by the plugin's widget, not in the labels, for every proxy of the plugin;
+  each hint agrees with the unit its documentation states, and every number whose
+  documentation states a unit has one.
 """
 import re
 
@@ -63,6 +64,40 @@ for path in glob.glob(os.path.join(imutest.SOURCE_DIR, "*", "*.xml")):
                     renamed.append("%s.%s (label %r)" % (name, prop.get("name"), label))
 c.check(proxies >= 15 and not renamed,
         "%d proxies: every labelled property keeps its name for scripts: %s" % (proxies, renamed))
+
+# Units in the panel (Plugin/Qt/pqIMUUnitWidget): a number's unit is a <Unit> hint shown beside
+# its editor (panel_widget="imu_unit"), never in the label. Each hint must agree with the unit
+# the property's documentation states (so the fusion's deg/s and the virtual subject's rad/s
+# full scales cannot be swapped), and a number whose documentation states a unit must carry one.
+SPELLED = {"s": ["s", "seconds", "second"], "deg": ["deg", "degrees"], "m": ["m", "metres"],
+           "x real time": ["real-time factor"], "1/s": ["per marker and second"]}
+UNIT_WORD = re.compile(r"(?:\bin |\(|; |, )(Hz|s|m|deg|degrees|seconds|rad/s|uT|m/s\^2)\b")
+mismatch, missing, hinted = [], [], 0
+for path in glob.glob(os.path.join(imutest.SOURCE_DIR, "*", "*.xml")):
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError:
+        continue
+    for prop in root.iter("DoubleVectorProperty"):
+        if prop.get("information_only") == "1":
+            continue
+        doc_el = prop.find("Documentation")
+        doc = " ".join((doc_el.text or "").split()) if doc_el is not None else ""
+        flat = doc.replace("(", "").replace(")", "")
+        unit_el = prop.find("Hints/Unit")
+        where = "%s %s" % (os.path.basename(path), prop.get("name"))
+        if unit_el is None:
+            if UNIT_WORD.search(doc):
+                missing.append(where)
+            continue
+        hinted += 1
+        unit = unit_el.get("text")
+        words = SPELLED.get(unit, [unit])
+        if prop.get("panel_widget") != "imu_unit" or not any(
+                re.search(r"(?<![\w/^])%s(?![\w^])" % re.escape(w), flat, re.I) for w in words):
+            mismatch.append("%s [%s]" % (where, unit))
+c.check(hinted >= 80 and not mismatch, "%d numbers carry a unit their documentation states: %s" % (hinted, mismatch))
+c.check(not missing, "every number whose documentation states a unit shows it: %s" % missing)
 
 # Method-specific parameters: what the Method documentation names per method.
 method_doc = documentation(fusion.GetProperty("Method"))

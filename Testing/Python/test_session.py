@@ -136,6 +136,67 @@ entries = fd.GetAbstractArray("MappingUsed").GetValue(0).split(",")
 c.check("thigh_left=upper_leg_right" in entries and "pelvis=pelvis" in entries and
         not any(e.startswith("head=") for e in entries), "the mapping in use: %s" % entries)
 
+# The camera toolbar's action (imumocap.gui.camera_active) on the active 3D view: the front
+# camera sits in front of the subject, the back one behind it, both level with its centre.
+from imumocap import gui  # noqa: E402
+SetActiveView(s.render_view)
+s.render_view.ViewTime = 2.0
+pos = {}
+for preset in ("front", "back"):
+    gui.camera_active(preset)
+    pos[preset] = np.asarray(s.render_view.CameraPosition) - np.asarray(s.render_view.CameraFocalPoint)
+c.check(np.dot(pos["front"], pos["back"]) < -0.9 * np.linalg.norm(pos["front"]) * np.linalg.norm(pos["back"]),
+        "front and back cameras face each other across the body (%s, %s)" % (pos["front"], pos["back"]))
+
+# One view per source: ParaView's preferred view of each port (what Apply opens).
+ctrl = servermanager.vtkSMParaViewPipelineControllerWithRendering()
+subject_views = [ctrl.GetPreferredViewType(subject.SMProxy, port) for port in range(5)]
+skeleton_views = [ctrl.GetPreferredViewType(s.skeleton.SMProxy, port) for port in range(3)]
+c.check(subject_views == ["None", "None", "XYChartView", "None", "None"],
+        "Apply on the virtual subject opens one chart (its joint angles): %s" % subject_views)
+c.check(skeleton_views[1:] == ["None", "None"] and skeleton_views[0] != "None",
+        "Apply on the skeleton opens its figure only: %s" % skeleton_views)
+
+# Live: record only (no model, the station records), and the calibration's warnings said once
+# per kind for the session, not at every tick.
+import tempfile  # noqa: E402
+import time  # noqa: E402
+record_dir = tempfile.mkdtemp(prefix="imu-record-only-")
+try:
+    session.record_only(IMUBaseStation(Driver=0, Streaming=0))
+    c.check(False, "record only without a Recording Directory is refused")
+except ValueError as e:
+    c.check("Recording Directory" in str(e), "record only needs a directory: %s" % e)
+station = IMUBaseStation(Driver=0, Rate=60.0, SimulatedTask=1, WindowLength=2.0, Streaming=1,
+                         RecordingDirectory=record_dir)
+rec = session.record_only(station)
+rep = GetDisplayProperties(station, rec.chart_view)
+c.check(rec.skeleton is None and rec.fusion is None and len(rep.SeriesVisibility) == 16 and
+        all(n.endswith("_ACCEL_Magnitude") for n in rep.SeriesVisibility),
+        "record only: no model, one acceleration norm per sensor (%d series)" % len(rep.SeriesVisibility))
+live = session.build(station, layout_name="IMU Session (live)")
+c.check(live.info["live"] and live.fusion.Method == "VQF" and live.filtering.Mode == "Causal",
+        "live: causal filtering and online VQF (%s, %s)" % (live.fusion.Method, live.filtering.Mode))
+messages = imutest.Messages(live.calibration.GetClientSideObject())
+obj = station.GetClientSideObject()
+ticks = 0
+t_end = time.time() + 4.0
+while time.time() < t_end:
+    time.sleep(0.05)
+    if not obj.GetNeedsUpdate():
+        continue
+    station.MarkModified(station)
+    live.calibration.UpdatePipeline()
+    ticks += 1
+kinds = len(messages.warnings)
+c.check(ticks >= 10 and kinds <= 4, "%d live ticks gave %d calibration warnings (each kind once): %s"
+        % (ticks, kinds, [w[:80] for w in messages.warnings]))
+station.Streaming = 0
+station.UpdatePipeline()
+recorded = obj.GetRecordingFile()
+c.check(bool(recorded) and os.path.isfile(recorded) and recorded.startswith(record_dir),
+        "the station recorded the session to %s" % recorded)
+
 # The demo state file builds the same pipeline.
 demo = runpy.run_path(os.path.join(ip.SOURCE_DIR, "Data", "demo-recording.py"))["demo"]
 c.check([p.GetXMLName() for p in demo.stages()] == names and demo.settings == s.settings,
