@@ -45,6 +45,7 @@ pqIMUUnitWidget::pqIMUUnitWidget(vtkSMProxy* proxy, vtkSMProperty* property, QWi
   this->Unit->setObjectName("Unit");
   layout->addWidget(this->Unit);
   this->Label = QCoreApplication::translate("ServerManagerXML", property->GetXMLLabel());
+  this->Name = proxy->GetPropertyName(property);
   // A property whose default derives from the data (0 = from the table, 0 0 = detected) names
   // the output field data of the value in use: <Unit text=".." used="ReferenceWindowUsed" port="1"/>.
   vtkPVXMLElement* hints = property->GetHints();
@@ -146,6 +147,7 @@ void pqIMUUnitWidget::showEvent(QShowEvent* event)
     {
       const QString withUnit = QString("%1 (%2)").arg(this->Label, this->Unit->text());
       label->setText(paragraph ? "<p>" + withUnit + "</p>" : withUnit);
+      label->setObjectName(this->Name + "Label"); // found by tests (QtTesting) and styles
       this->Unit->hide();
       break;
     }

@@ -49,6 +49,7 @@ private:
   class QLabel* InUse = nullptr;
   class QLabel* Unit = nullptr;
   QString Label;
+  QString Name;
   bool LabelDone = false;
   QString UsedArray;
   int UsedPort = 0;

@@ -1,0 +1,82 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
+"""Units and values in use in the Properties panel of a real ParaView GUI (issue 17).
+
+ParaView 5.11 makes a property's Python name from its label, so the unit is not in the XML
+label: the plugin's widget (Plugin/Qt/pqIMUUnitWidget) puts it on the label as shown. Three
+GUI sessions, each with one stage selected as a user would have it, checked by QtTesting's own
+<pqcheck> on the widgets' text:
+- IMUButterworthFilter on the bundled qmt recording: "Cutoff Frequency (Hz)", and the sampling
+  rate in use beside SamplingFrequency (0 = from the table) is 100, the recording's rate as its
+  Data/qmt-full-body/README.md states;
+- IMUOrientationFusion with the Trust method: "Gyro Full Scale (°/s)";
+- IMUVirtualSubject: its own "Gyro Full Scale (rad/s)" (the two full scales the issue found
+  unlabelled in different units).
+A wrong expectation fails the session (QtTesting reports the value it found).
+Exit 77 (skip) when the GUI or Xvfb is missing."""
+import os
+import shutil
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+os.environ.setdefault("IMU_GUI_TEST_OUTPUT", os.path.join(
+    os.environ.get("IMU_BUILD_DIR", os.path.join(HERE, "..", "..", "build")), "Testing", "output",
+    "panel_units"))
+import test_live_gui as gui  # noqa: E402
+import test_session_panel as panel  # noqa: E402
+
+PROXY_PANEL = ("pqClientMainWindow/propertiesDock/propertiesPanel/scrollArea/qt_scrollarea_viewport/"
+               "scrollAreaWidgetContents/PropertiesFrame/ProxyPanel/")
+SESSIONS = {
+    "butterworth": ("r = MotionBIDSReader(FileName=%r)\nstage = IMUButterworthFilter(Input=r)\n" % panel.RECORDING,
+                    [("CutoffFrequencyLabel", "<p>Cutoff Frequency (Hz)</p>"),
+                     ("SamplingFrequency/InUse", "in use: 100")]),
+    "fusion": ("s = IMUVirtualSubject(Task=1, Repetitions=1)\n"
+               "stage = IMUOrientationFusion(Input=OutputPort(s, 0), Method=1)\n",
+               [("GyroFullScaleLabel", "<p>Gyro Full Scale (\u00b0/s)</p>")]),
+    "subject": ("stage = IMUVirtualSubject(Task=1, Repetitions=1)\n",
+                [("GyroFullScaleLabel", "<p>Gyro Full Scale (rad/s)</p>")]),
+}
+
+
+def main():
+    if not shutil.which("paraview"):
+        print("SKIP: the ParaView GUI (paraview) is not installed")
+        return gui.SKIP
+    shutil.rmtree(gui.OUT, ignore_errors=True)
+    os.makedirs(gui.OUT)
+    xvfb, display = gui.start_xvfb()
+    home = tempfile.mkdtemp(prefix="imu-gui-home-")
+    os.chmod(home, 0o700)
+    env = dict(os.environ)
+    env.update({"DISPLAY": display, "HOME": home, "XDG_CONFIG_HOME": os.path.join(home, ".config"),
+                "XDG_RUNTIME_DIR": home, "PV_PLUGIN_PATH": gui.PLUGIN_DIR})
+    try:
+        for tag, (code, checks) in SESSIONS.items():
+            script = os.path.join(gui.OUT, tag + ".py")
+            with open(script, "w", encoding="utf-8") as fh:
+                fh.write("from paraview.simple import *\n" + code +
+                         "Show(stage)\nSetActiveSource(stage)\nRender()\n")
+            xml = os.path.join(gui.OUT, tag + ".xml")
+            with open(xml, "w", encoding="utf-8") as fh:
+                fh.write('<?xml version="1.0" ?>\n<pqevents>\n'
+                         '  <pqevent object="pqClientMainWindow" command="process_events" arguments="4000" />\n')
+                for obj, text in checks:
+                    fh.write('  <pqcheck object="%s%s" property="text" arguments="%s" />\n'
+                             % (PROXY_PANEL, obj, text.replace("<", "&lt;").replace(">", "&gt;")))
+                fh.write("</pqevents>\n")
+            proc, files = gui.start_paraview(["--script=" + script, "--test-script=" + xml], env, tag)
+            text = gui.finish(proc, files, tag, timeout=90)
+            found = [line for line in text.splitlines() if "property value is" in line or "Couldn't find" in line]
+            gui.check(proc.returncode == 0 and not found,
+                      "%s: %s (%s)" % (tag, "; ".join("%s = %r" % c for c in checks), found or "as expected"))
+    finally:
+        xvfb.kill()
+        shutil.rmtree(home, ignore_errors=True)
+    return 1 if gui.failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
