@@ -99,7 +99,10 @@
           None: the gyroscope is not corrected. AutoStill: the zero offset is the mean over
           the first still period (at least MinimumStillDuration) found by the still
           detection. TimeWindow: the mean over GyroscopeWindow; the filter fails with an
-          error naming the sensor and the measured motion when a sensor moved in it.
+          error naming the sensor and the measured motion when a sensor moved in it. On a
+          live stream the calibration is redone on the rolling window at every update; a
+          sensor whose window no longer holds a still period (or, for the magnetometer,
+          enough directions) keeps what was found for it earlier in the session.
         </Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="GyroscopeWindow" command="SetGyroscopeWindow"

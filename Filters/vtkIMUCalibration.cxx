@@ -207,6 +207,19 @@ int vtkIMUCalibration::RequestData(
       calibration = imu::calib::calibrate(
         *rec, o, [this](double f) { this->UpdateProgress(0.8 * f); }, parallel);
       calibration.source = source;
+      // Live: once the still start has left the rolling window, each sensor keeps the
+      // calibration found for it earlier in the session (imu::calib::keepEarlier).
+      auto* session = vtkStringArray::SafeDownCast(
+        input->GetFieldData()->GetAbstractArray(imu::livefield::SessionId));
+      if (session && session->GetNumberOfValues() > 0 && !calInput)
+      {
+        if (this->LiveCalibration && session->GetValue(0) == this->LiveCalibrationSession)
+        {
+          imu::calib::keepEarlier(calibration, *this->LiveCalibration);
+        }
+        this->LiveCalibrationSession = session->GetValue(0);
+        this->LiveCalibration = std::make_unique<imu::calib::Calibration>(calibration);
+      }
     }
   }
   catch (const std::exception& e)
@@ -239,7 +252,12 @@ int vtkIMUCalibration::RequestData(
     }
   }
   const std::vector<std::string> summary = imu::text::summariseBySensor(sensorWarnings);
-  if (!summary.empty())
+  // A live session shorter than a still period plus the detection window cannot have shown
+  // one yet: its warnings (no still period, too few samples) wait for the next ticks.
+  const bool liveStart = input->GetFieldData()->GetAbstractArray(imu::livefield::SessionId) &&
+    trial.time.size() > 0 &&
+    trial.time.back() - trial.time.front() < this->MinimumStillDuration + this->StillWindow;
+  if (!summary.empty() && !liveStart)
   {
     std::string text;
     for (const auto& line : summary)

@@ -49,8 +49,17 @@
 #include "IMUFiltersModule.h" // for export macro
 #include "vtkTableAlgorithm.h"
 
+#include <memory>
 #include <set>
 #include <string>
+
+namespace imu
+{
+namespace calib
+{
+struct Calibration;
+}
+}
 
 class IMUFILTERS_EXPORT vtkIMUCalibration : public vtkTableAlgorithm
 {
@@ -190,6 +199,9 @@ protected:
   /// The live session whose warnings were said, and their kinds (imu::text::withoutNumbers
   /// of each summary line without its sensor names): each is said once per session.
   std::string LiveWarningSession;
+  /// The live session's calibration so far (kept where a later window fails, keepEarlier).
+  std::string LiveCalibrationSession;
+  std::unique_ptr<imu::calib::Calibration> LiveCalibration;
   std::set<std::string> LiveWarningsSaid;
 
 private:

@@ -4,6 +4,8 @@
 #include "pqIMUPython.h"
 
 #include "pqActiveObjects.h"
+#include "pqApplicationCore.h"
+#include "pqServerManagerModel.h"
 #include "pqCoreUtilities.h"
 #include "pqPipelineSource.h"
 #include "pqPropertiesPanel.h"
@@ -29,6 +31,7 @@
 namespace
 {
 const char* const kTypes[] = { "ACCEL", "GYRO", "MAGN", "ORNT", "POS" };
+const char* const kOwnRecording = "(the session's own recording)";
 
 QPushButton* button(const QString& text, const char* name, const QString& tip, QWidget* parent)
 {
@@ -65,10 +68,11 @@ pqIMUSessionPanel::pqIMUSessionPanel(QWidget* parent)
   auto* liveLayout = new QVBoxLayout(live);
   this->MagnetometerCalibration = new QCheckBox("Magnetometer calibration", live);
   this->MagnetometerCalibration->setObjectName("MagCalib");
-  this->MagnetometerCalibration->setChecked(true);
+  this->MagnetometerCalibration->setChecked(false);
   this->MagnetometerCalibration->setToolTip(
-    "Fit each magnetometer's ellipsoid (hard and soft iron) while the session runs: turn the "
-    "sensors through many orientations at the start.");
+    "Fit each magnetometer's ellipsoid (hard and soft iron) and use the magnetometers in the "
+    "fusion (9D): tick it after turning the sensors through all directions at the start of the "
+    "session. Off: 6D fusion, heading from the gyroscopes.");
   this->GyroscopeCalibration = new QCheckBox("Gyroscope calibration", live);
   this->GyroscopeCalibration->setObjectName("GyroCalib");
   this->GyroscopeCalibration->setChecked(true);
@@ -82,6 +86,18 @@ pqIMUSessionPanel::pqIMUSessionPanel(QWidget* parent)
   liveLayout->addWidget(this->GyroscopeCalibration);
   liveLayout->addWidget(this->RecordOnly);
   layout->addWidget(live);
+
+  auto* trial = new QHBoxLayout();
+  trial->addWidget(new QLabel("Calibration trial", body));
+  this->CalibrationTrial = new QComboBox(body);
+  this->CalibrationTrial->setObjectName("CalibrationTrial");
+  this->CalibrationTrial->setToolTip(
+    "The recording the calibration is computed from: a separate trial of the same sensors "
+    "(turned through all directions, lying still), or the session's own recording.");
+  trial->addWidget(this->CalibrationTrial, 1);
+  layout->addLayout(trial);
+  this->connect(this->CalibrationTrial, QOverload<int>::of(&QComboBox::activated), this,
+    &pqIMUSessionPanel::calibrationTrialChosen);
 
   auto* sensor = new QGroupBox("Selected sensor", body);
   sensor->setObjectName("SelectedSensor");
@@ -124,6 +140,9 @@ pqIMUSessionPanel::pqIMUSessionPanel(QWidget* parent)
     &pqIMUSessionPanel::calibrationToggled);
   this->connect(this->GyroscopeCalibration, &QCheckBox::toggled, this,
     &pqIMUSessionPanel::calibrationToggled);
+  pqServerManagerModel* model = pqApplicationCore::instance()->getServerManagerModel();
+  this->connect(model, &pqServerManagerModel::sourceAdded, this, &pqIMUSessionPanel::refresh);
+  this->connect(model, &pqServerManagerModel::sourceRemoved, this, &pqIMUSessionPanel::refresh);
   pqActiveObjects& active = pqActiveObjects::instance();
   this->connect(&active, &pqActiveObjects::sourceChanged, this, &pqIMUSessionPanel::refresh);
   this->connect(&active, &pqActiveObjects::dataUpdated, this, &pqIMUSessionPanel::refresh);
@@ -223,6 +242,19 @@ void pqIMUSessionPanel::refresh()
                             .arg(typeList.join(", "))
                             .arg(rows));
   }
+  // The calibration trials: every source without an input but this one.
+  const QString chosen = this->CalibrationTrial->currentText();
+  this->CalibrationTrial->clear();
+  this->CalibrationTrial->addItem(kOwnRecording);
+  for (pqPipelineSource* source :
+    pqApplicationCore::instance()->getServerManagerModel()->findItems<pqPipelineSource*>())
+  {
+    if (source->getProxy() != root && !source->getProxy()->GetProperty("Input"))
+    {
+      this->CalibrationTrial->addItem(source->getSMName());
+    }
+  }
+  this->CalibrationTrial->setCurrentText(chosen);
   this->Build->setEnabled(root != nullptr);
   this->MagnetometerCalibration->setEnabled(this->Live);
   this->GyroscopeCalibration->setEnabled(this->Live);
@@ -283,4 +315,12 @@ void pqIMUSessionPanel::calibrationToggled()
                          .arg(this->MagnetometerCalibration->isChecked() ? "True" : "False")
                          .arg(this->GyroscopeCalibration->isChecked() ? "True" : "False");
   this->report(pqIMUPython::run(call), "Live calibration");
+}
+
+void pqIMUSessionPanel::calibrationTrialChosen()
+{
+  const QString name = this->CalibrationTrial->currentText();
+  const QString call = QString("gui.set_calibration_trial_active(%1)")
+                         .arg(pqIMUPython::literal(name == kOwnRecording ? QString() : name));
+  this->report(pqIMUPython::run(call), "Calibration trial");
 }

@@ -12,6 +12,8 @@
  * - for a live source, the thesis's "Mag Calib" / "Gyr Calib" check boxes (the calibration
  *   stage's magnetometer fit and gyroscope bias) and "Record only" (no model: the station
  *   records to its Recording Directory while a chart shows the stream);
+ * - "Calibration trial": the recording the calibration stage computes from (IMUCalibration's
+ *   second input, which ParaView's Filters menu cannot set at creation), or the session's own;
  * - for the selected sensor, the thesis's raw / filtered / calibration tabs as layouts of
  *   charts (signal with its norm, unit vector; the calibration's min/max, offsets, residual,
  *   coverage).
@@ -46,6 +48,7 @@ private Q_SLOTS:
   void build();
   void showSensor(const QString& stage);
   void calibrationToggled();
+  void calibrationTrialChosen();
 
 private:
   Q_DISABLE_COPY(pqIMUSessionPanel)
@@ -58,6 +61,7 @@ private:
   QCheckBox* MagnetometerCalibration;
   QCheckBox* GyroscopeCalibration;
   QCheckBox* RecordOnly;
+  QComboBox* CalibrationTrial;
   QComboBox* Sensor;
   QPushButton* Raw;
   QPushButton* Filtered;

@@ -8,8 +8,8 @@ from paraview import simple
 
 from . import session
 
-#: The sessions built in this GUI, by their source's proxy (a later build on it replaces it).
-_SESSIONS = {}
+#: The sessions built in this GUI (imumocap.session.SESSIONS: by the panel, a script or a state).
+_SESSIONS = session.SESSIONS
 
 
 def _root(proxy):
@@ -40,7 +40,7 @@ def _active_session(build_missing=False):
     return s, root
 
 
-def build_active(magnetometer=True, gyroscope=True, record_only=False):
+def build_active(magnetometer=False, gyroscope=True, record_only=False):
     """The panel's "Build standard pipeline": the session for the active source (the
     recording or live source it comes from). For a live source, `magnetometer` and `gyroscope`
     are the thesis's "Mag Calib"/"Gyr Calib" check boxes and `record_only` its "Data Collect
@@ -89,3 +89,35 @@ def camera_active(preset):
         raise RuntimeError("make a 3D view showing an IMUSkeleton active first")
     session.camera(view, preset)
     print("IMU Session: camera %s" % preset)
+
+
+def calibration_trials():
+    """The sources a session's calibration can take its trial from: every pipeline source
+    without an input (readers, stations), by name."""
+    names = []
+    for (name, _), proxy in sorted(simple.GetSources().items()):
+        if "Input" not in proxy.ListProperties():
+            names.append(name)
+    return names
+
+
+def set_calibration_trial_active(name):
+    """The panel's "Calibration trial": the active session's IMUCalibration computes its
+    calibration from the source `name` (a separate recording of the same sensors: turned
+    through all directions, lying still), or from the session's own recording when `name` is
+    empty."""
+    s, root = _active_session()
+    if s is None or s.calibration is None:
+        raise RuntimeError("build the standard pipeline first (it has no calibration stage yet)")
+    if not name:
+        s.calibration.Calibration = None
+        print("IMU Session: the calibration uses the session's own recording")
+        return
+    trial = simple.FindSource(name)
+    if trial is None:
+        raise RuntimeError("no source named %r in the pipeline" % name)
+    if trial.SMProxy == root.SMProxy:
+        s.calibration.Calibration = None
+    else:
+        s.calibration.Calibration = trial
+    print("IMU Session: the calibration uses the trial %s" % name)

@@ -13,10 +13,11 @@ lines in pvpython or the GUI's Python shell::
 recommended settings:
 
 - IMUCalibration when there is a gyroscope or a magnetometer: gyroscope bias from the still
-  stretches, the magnetometer ellipsoid fit only where there are magnetometers;
+  stretches, the magnetometer ellipsoid fit only where there are magnetometers (live: only
+  after the calibration rotation, set_calibration);
 - IMUButterworthFilter on ACCEL and MAGN: zero-phase for a recording, causal live;
 - IMUOrientationFusion: VQF offline for a recording (it may use the future), VQF live; the
-  magnetometer only where the input has one; skipped when the input already has orientations
+  magnetometer only where the input has one (live: once calibrated); skipped when the input already has orientations
   (ORNT) and no gyroscope;
 - IMUSkeleton with its defaults: the functional N-pose calibration, its still reference
   window detected (the first still second; without one it falls back to the thesis mounting
@@ -43,6 +44,12 @@ JOINT_SPHERE = 0.06
 TUBE_WIDTH = 8.0
 #: Animation frames per second of a recording (Sequence mode).
 PLAYBACK_FPS = 25
+
+
+#: The sessions built in this ParaView session, by their source's proxy (a later build on the
+#: same source replaces it): the GUI panel's buttons find a session built from a script or a
+#: state file too.
+SESSIONS = {}
 
 
 class Session(object):
@@ -123,14 +130,19 @@ def recommend(info):
     if not info["sensors"]:
         raise ValueError("the source has no <point>_ACCEL/GYRO/MAGN/ORNT columns (the data contract)")
     out = {}
+    # Live, the magnetometers are fitted and used only after the thesis's calibration rotation
+    # ("Mag Calib", set_calibration): a live window of ordinary movement covers too little of
+    # the sphere for the fit, and uncorrected magnetometers turn the heading while the online
+    # filter converges (the reference pose then looks as if the subject moved).
+    magnetometer = has["MAGN"] > 0 and not live
     if has["GYRO"] or has["MAGN"]:
         out["IMUCalibration"] = {"GyroscopeBias": 1 if has["GYRO"] else 0,
-                                 "MagnetometerMethod": 2 if has["MAGN"] else 0}
+                                 "MagnetometerMethod": 2 if magnetometer else 0}
     if has["ACCEL"] or has["MAGN"]:
         types = [t for t in ("ACCEL", "MAGN") if has[t]]
         out["IMUButterworthFilter"] = {"Types": " ".join(types), "Mode": 0 if live else 1}
     if has["GYRO"] and has["ACCEL"]:
-        out["IMUOrientationFusion"] = {"Method": 4 if live else 5, "UseMagnetometer": 1 if has["MAGN"] else 0}
+        out["IMUOrientationFusion"] = {"Method": 4 if live else 5, "UseMagnetometer": 1 if magnetometer else 0}
     elif not has["ORNT"]:
         raise ValueError("the source has neither orientations (ORNT) nor gyroscopes with accelerometers")
     out["IMUSkeleton"] = {}
@@ -158,6 +170,7 @@ def build(source, layout_name=LAYOUT_NAME, port=0):
         setattr(s, attr, stage)
         upstream = stage
     show(s, layout_name)
+    SESSIONS[source.SMProxy] = s
     return s
 
 
@@ -406,11 +419,16 @@ def calibration_summary(s, sensor):
 
 def set_calibration(s, magnetometer=True, gyroscope=True):
     """The thesis's "Mag Calib" / "Gyr Calib": whether the session's IMUCalibration fits the
-    magnetometers (ellipsoid) and removes the gyroscopes' bias (from the still stretches)."""
+    magnetometers (ellipsoid; the fusion then uses them, 9D) and removes the gyroscopes' bias
+    (from the still stretches). Tick the magnetometer after turning the sensors through all
+    directions at the start of a live session, as the thesis's procedure does."""
     if s.calibration is None:
         raise ValueError("the session has no calibration stage")
-    s.calibration.MagnetometerMethod = 2 if magnetometer and s.info["has"]["MAGN"] else 0
+    use = bool(magnetometer and s.info["has"]["MAGN"])
+    s.calibration.MagnetometerMethod = 2 if use else 0
     s.calibration.GyroscopeBias = 1 if gyroscope and s.info["has"]["GYRO"] else 0
+    if s.fusion is not None:
+        s.fusion.UseMagnetometer = 1 if use else 0
 
 
 def record_only(source, layout_name="IMU Recording"):
@@ -433,4 +451,5 @@ def record_only(source, layout_name="IMU Recording"):
     s.chart_view.ChartTitle = "Recording: acceleration norm per sensor (m/s^2)"
     s.chart_view.BottomAxisTitle = "time (s)"
     simple.SetActiveView(s.chart_view)
+    SESSIONS[source.SMProxy] = s
     return s

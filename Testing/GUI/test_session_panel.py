@@ -15,6 +15,8 @@ Output Messages, then presses "Calibration" for the selected sensor. Checked:
   more than 48 grey levels), and the calibration layout's screenshot its baseline.
 Session 2, the live simulated station (made by a --script, as Sources > IMU Base Station
 would): "Build standard pipeline" must build the live pipeline and the figure must appear.
+Session 3, `paraview --state=Data/demo-live.py`: the live demo state must show the figure.
+Session 1 also presses the camera toolbar's Left button (its action must run).
 
 IMU_GUI_BASELINE_RESET=1 writes the baselines from this run (look at them before committing).
 Screenshots go to IMU_GUI_TEST_OUTPUT (default build/Testing/output/session_panel).
@@ -131,8 +133,9 @@ def run_session(tag, args, steps, shots, env, timeout=150):
 def real_problems(text):
     # The functional calibration's notes on this recording are real findings, printed as warnings;
     # QtTesting reports an event it could not play as "critical".
-    return [line for line in gui.problems(text) + [x for x in text.splitlines() if x.startswith("critical")]
-            if "functional calibration:" not in line]
+    # (ParaView's log marks warnings "WARN|", which gui.problems does not look for.)
+    extra = [x for x in text.splitlines() if x.startswith("critical") or "warn|" in x.lower()]
+    return [line for line in gui.problems(text) + extra if "functional calibration:" not in line]
 
 
 def main():
@@ -160,6 +163,8 @@ def main():
                  wait(3000),
                  ("pqClientMainWindow/outputWidgetDock/qt_dockwidget_closebutton", "activate", ""),
                  wait(12000),
+                 ("pqClientMainWindow/IMUCameraToolbar/Camera_left", "activate", ""),
+                 wait(1000),
                  (SENSOR + "CalibrationViews", "activate", ""),
                  wait(3000),
                  ("pqClientMainWindow/outputWidgetDock/qt_dockwidget_closebutton", "activate", ""),
@@ -174,6 +179,7 @@ def main():
         gui.check("IMU Session: built MotionBIDSReader -> IMUCalibration -> IMUButterworthFilter -> "
                   "IMUOrientationFusion -> IMUSkeleton for 16 sensors (recording)" in text,
                   "one click built the recording's pipeline (File > Open chose the Motion-BIDS reader)")
+        gui.check("IMU Session: camera left" in text, "the camera toolbar's Left button moved the view")
         gui.check("IMU Session: calibration views of foot_left" in text,
                   "the Calibration button made the selected sensor's calibration layout")
         bad = real_problems(text)
@@ -191,7 +197,7 @@ def main():
         script = os.path.join(gui.OUT, "live_station.py")
         with open(script, "w") as fh:
             fh.write("from paraview.simple import *\n"
-                     "station = IMUBaseStation(Driver=0, SimulatedTask=1, WindowLength=5.0)\n"
+                     "station = IMUBaseStation(Driver=0, SimulatedTask=1)\n"
                      "SetActiveSource(station)\n")
         steps = [wait(3000), (PANEL + "BuildPipeline", "activate", ""), wait(3000),
                  ("pqClientMainWindow/outputWidgetDock/qt_dockwidget_closebutton", "activate", ""),
@@ -207,6 +213,16 @@ def main():
             gui.save(img, "gui_session_live.png")
         bad = real_problems(text)
         gui.check(not bad, "no error in the live session: %s" % bad[:5])
+
+        # The live demo state (Data/demo-live.py), loaded as a user loads a Python state.
+        text, shots = run_session("demo_live", ["--state=" + os.path.join(gui.SOURCE_DIR, "Data", "demo-live.py")],
+                                  [wait(20000)],
+                                  [("gui_demo_live.png", lambda img: figure_and_chart(img)[0] > 1000, 45)], env)
+        img = shots["gui_demo_live.png"]
+        if gui.check(img is not None, "the live demo state shows the moving figure"):
+            gui.save(img, "gui_demo_live.png")
+        bad = real_problems(text)
+        gui.check(not bad, "no error loading the live demo state: %s" % bad[:5])
     finally:
         xvfb.kill()
         shutil.rmtree(home, ignore_errors=True)

@@ -148,6 +148,20 @@ for preset in ("front", "back"):
 c.check(np.dot(pos["front"], pos["back"]) < -0.9 * np.linalg.norm(pos["front"]) * np.linalg.norm(pos["back"]),
         "front and back cameras face each other across the body (%s, %s)" % (pos["front"], pos["back"]))
 
+# The panel's "Calibration trial": the session's calibration computed from another recording
+# of the same sensors (IMUCalibration's second input), then from its own again.
+SetActiveSource(s.skeleton)
+trial = MotionBIDSReader(registrationName="calibration trial", FileName=ip.QMT_MOTION_TSV)
+c.check("calibration trial" in gui.calibration_trials(), "the trial is offered: %s" % gui.calibration_trials())
+SetActiveSource(s.skeleton)
+gui.set_calibration_trial_active("calibration trial")
+c.check(s.calibration.Calibration is not None and s.calibration.Calibration.SMProxy == trial.SMProxy,
+        "the calibration takes its trial from the chosen recording")
+s.calibration.UpdatePipeline()
+c.check(s.calibration.GetDataInformation().GetNumberOfRows() == 10000, "and still corrects the session")
+gui.set_calibration_trial_active("")
+c.check(s.calibration.Calibration is None, "back to the session's own recording")
+
 # One view per source: ParaView's preferred view of each port (what Apply opens).
 ctrl = servermanager.vtkSMParaViewPipelineControllerWithRendering()
 subject_views = [ctrl.GetPreferredViewType(subject.SMProxy, port) for port in range(5)]
@@ -189,6 +203,11 @@ while time.time() < t_end:
     live.calibration.UpdatePipeline()
     ticks += 1
 kinds = len(messages.warnings)
+# The still start left the 2 s window long ago: the bias found there is kept for the session.
+fields = servermanager.Fetch(live.calibration).GetFieldData()
+methods = dict((p, fields.GetAbstractArray(p + "_GYRO_METHOD").GetValue(0)) for p in ("upper_arm_left", "pelvis"))
+c.check(all(m == "AutoStill" for m in methods.values()),
+        "after 4 s of a 2 s window every gyroscope keeps the bias of the still start: %s" % methods)
 c.check(ticks >= 10 and kinds <= 4, "%d live ticks gave %d calibration warnings (each kind once): %s"
         % (ticks, kinds, [w[:80] for w in messages.warnings]))
 station.Streaming = 0

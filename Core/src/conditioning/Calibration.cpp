@@ -856,5 +856,40 @@ std::vector<std::string> apply(const Calibration& calibration, SignalTable& tabl
   return changed;
 }
 
+std::size_t keepEarlier(Calibration& now, const Calibration& earlier)
+{
+  std::size_t kept = 0;
+  for (auto& sensor : now.sensors)
+  {
+    const SensorCalibration* before = earlier.find(sensor.point);
+    if (!before)
+    {
+      continue;
+    }
+    const auto drop = [&sensor](const std::string& what)
+    {
+      const std::string tag = sensor.point + ": " + what + " not calibrated";
+      sensor.warnings.erase(std::remove_if(sensor.warnings.begin(), sensor.warnings.end(),
+                              [&tag](const std::string& w) { return w.rfind(tag, 0) == 0; }),
+        sensor.warnings.end());
+    };
+    if (sensor.gyro.method == GyroscopeMethod::None && before->gyro.method != GyroscopeMethod::None)
+    {
+      sensor.gyro = before->gyro;
+      drop("gyroscope");
+      ++kept;
+    }
+    if (sensor.magn.method == MagnetometerMethod::None &&
+      before->magn.method != MagnetometerMethod::None)
+    {
+      sensor.magn = before->magn;
+      drop("magnetometer");
+      ++kept;
+    }
+  }
+  return kept;
+}
+
 } // namespace calib
+
 } // namespace imu

@@ -1038,3 +1038,47 @@ TEST(Calibration, CalibrateRejectsBadRecordings)
   EXPECT_EQ(c.sensors[0].gyro.method, GyroscopeMethod::AutoStill);
   EXPECT_NEAR(c.sensors[0].gyro.offset.x(), 0.01, 1e-15);
 }
+
+// A live window that lost the still start: the gyroscope bias found earlier in the session is
+// kept (and its "not calibrated" warning dropped); a sensor calibrated now keeps the new bias;
+// a sensor the earlier calibration did not know stays uncalibrated, with its warning.
+TEST(CalibrationKeepEarlier, TheSessionsEarlierCalibrationStandsInForAFailedOne)
+{
+  using namespace imu::calib;
+  Calibration earlier;
+  SensorCalibration a;
+  a.point = "pelvis";
+  a.gyro.method = GyroscopeMethod::AutoStill;
+  a.gyro.offset = Eigen::Vector3d(0.01, -0.02, 0.03);
+  a.magn.method = MagnetometerMethod::Ellipsoid;
+  a.magn.offset = Eigen::Vector3d(5.0, 6.0, 7.0);
+  SensorCalibration b = a;
+  b.point = "sternum";
+  earlier.sensors = { a, b };
+
+  Calibration now;
+  SensorCalibration failed;
+  failed.point = "pelvis";
+  failed.warnings = { "pelvis: gyroscope not calibrated: no still period of at least 1 s found",
+    "pelvis: magnetometer not calibrated: the fitted quadric is not an ellipsoid",
+    "pelvis: something else" };
+  SensorCalibration fresh;
+  fresh.point = "sternum";
+  fresh.gyro.method = GyroscopeMethod::AutoStill;
+  fresh.gyro.offset = Eigen::Vector3d(0.5, 0.5, 0.5);
+  SensorCalibration unknown;
+  unknown.point = "head";
+  unknown.warnings = { "head: gyroscope not calibrated: no still period of at least 1 s found" };
+  now.sensors = { failed, fresh, unknown };
+
+  EXPECT_EQ(keepEarlier(now, earlier), 3u); // pelvis gyro + magn, sternum magn
+  EXPECT_EQ(now.sensors[0].gyro.method, GyroscopeMethod::AutoStill);
+  EXPECT_TRUE(now.sensors[0].gyro.offset.isApprox(a.gyro.offset));
+  EXPECT_EQ(now.sensors[0].magn.method, MagnetometerMethod::Ellipsoid);
+  ASSERT_EQ(now.sensors[0].warnings.size(), 1u);
+  EXPECT_EQ(now.sensors[0].warnings[0], "pelvis: something else");
+  EXPECT_TRUE(now.sensors[1].gyro.offset.isApprox(Eigen::Vector3d(0.5, 0.5, 0.5))); // new wins
+  EXPECT_EQ(now.sensors[1].magn.method, MagnetometerMethod::Ellipsoid);
+  EXPECT_EQ(now.sensors[2].gyro.method, GyroscopeMethod::None);
+  EXPECT_EQ(now.sensors[2].warnings.size(), 1u);
+}

@@ -256,6 +256,15 @@ using ParallelFor =
 Calibration calibrate(const SignalTable& recording, const Options& options,
   const ProgressFunction& progress = {}, const ParallelFor& parallel = {});
 
+/// A live session re-calibrates on its rolling window at every update; once the still start
+/// (or the calibration rotation) has left the window, a sensor's gyroscope or magnetometer
+/// would fall back to uncalibrated. `keepEarlier` keeps, for each sensor of `now` whose
+/// gyroscope (magnetometer) was not calibrated this time, the calibration `earlier` found
+/// for it in the same session, and drops the "not calibrated" warning that calibration
+/// answers; what `now` did calibrate stays (a newer still period refines the bias).
+/// Returns the number of sensor signals taken from `earlier`.
+std::size_t keepEarlier(Calibration& now, const Calibration& earlier);
+
 /// Applies the calibration in place to the table's ACCEL, GYRO and MAGN
 /// signals of every point that has an entry (methods None are skipped).
 /// Returns the names of the signals changed.
