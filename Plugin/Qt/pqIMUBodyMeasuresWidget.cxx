@@ -42,8 +42,8 @@ pqIMUBodyMeasuresWidget::pqIMUBodyMeasuresWidget(
     this->Table->insertRow(row);
     auto* label = new QTableWidgetItem(property->GetXMLLabel());
     label->setFlags(Qt::ItemIsEnabled);
-    label->setToolTip(property->GetDocumentation() ? property->GetDocumentation()->GetDescription()
-                                                  : "");
+    label->setToolTip(
+      property->GetDocumentation() ? property->GetDocumentation()->GetDescription() : "");
     this->Table->setItem(row, 0, label);
     auto* spin = new QDoubleSpinBox(this->Table);
     spin->setObjectName(name);
@@ -97,8 +97,9 @@ void pqIMUBodyMeasuresWidget::showValuesInUse()
   vtkPVDataSetAttributesInformation* fields = info ? info->GetFieldDataInformation() : nullptr;
   for (int row = 0; row < this->Names.size(); ++row)
   {
-    vtkPVArrayInformation* used =
-      fields ? fields->GetArrayInformation((this->Names[row] + "Used").toUtf8().constData()) : nullptr;
+    vtkPVArrayInformation* used = fields
+      ? fields->GetArrayInformation((this->Names[row] + "Used").toUtf8().constData())
+      : nullptr;
     this->Table->item(row, 2)->setText(
       used ? QString::number(used->GetComponentRange(0)[0], 'f', 3) : QString("(after Apply)"));
   }

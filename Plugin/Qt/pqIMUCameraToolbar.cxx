@@ -16,7 +16,8 @@ pqIMUCameraToolbar::pqIMUCameraToolbar(QWidget* parent)
     const char* tip;
   };
   const Preset presets[] = {
-    { "default", "Body 3/4", "The thesis's default view: in front of the subject, to its right, above" },
+    { "default", "Body 3/4",
+      "The thesis's default view: in front of the subject, to its right, above" },
     { "front", "Front", "From in front of the subject" },
     { "back", "Back", "From behind the subject" },
     { "left", "Left", "From the subject's left" },
@@ -29,7 +30,8 @@ pqIMUCameraToolbar::pqIMUCameraToolbar(QWidget* parent)
     const QString name = p.name;
     action->setObjectName(QString("Camera_") + p.name);
     action->setToolTip(QString("%1 (relative to the body's facing)").arg(p.tip));
-    this->connect(action, &QAction::triggered, this, [name]()
+    this->connect(action, &QAction::triggered, this,
+      [name]()
       { pqIMUPython::run(QString("gui.camera_active(%1)").arg(pqIMUPython::literal(name))); });
   }
 }

@@ -64,8 +64,9 @@ void pqIMUDisplayDefaults::onShutdown()
 
 pqIMUDisplayDefaults::Series pqIMUDisplayDefaults::showMainJointAngles(vtkSMProxy* proxy)
 {
-  auto* visibility =
-    proxy ? vtkSMStringVectorProperty::SafeDownCast(proxy->GetProperty("SeriesVisibility")) : nullptr;
+  auto* visibility = proxy
+    ? vtkSMStringVectorProperty::SafeDownCast(proxy->GetProperty("SeriesVisibility"))
+    : nullptr;
   auto* domain = visibility ? visibility->FindDomain<vtkSMChartSeriesSelectionDomain>() : nullptr;
   bool columns = false; // any column but the time (a live table before its stream has only that)
   for (unsigned int i = 0; domain && i < domain->GetNumberOfStrings(); ++i)

@@ -6,8 +6,8 @@
  *
  * The widgets stay thin: what a button does is a function of imumocap.gui / imumocap.session,
  * the same code a pvpython script calls. prepare() (called when the panel is made) puts the
- * package's folder (the build tree's or the installed one, whichever exists) on the path. A Python exception is printed to
- * ParaView's Output Messages with its traceback and reported as false.
+ * package's folder (the build tree's or the installed one, whichever exists) on the path. A Python
+ * exception is printed to ParaView's Output Messages with its traceback and reported as false.
  */
 #ifndef pqIMUPython_h
 #define pqIMUPython_h

@@ -85,9 +85,8 @@ pqIMUSensorMappingWidget::pqIMUSensorMappingWidget(
   this->Text = new QLineEdit(this);
   this->Text->setObjectName("MappingText");
   this->Text->setPlaceholderText("segment=point entries, e.g. pelvis=lower_back,thigh_left=imu7");
-  this->Text->setToolTip(property->GetDocumentation()
-      ? property->GetDocumentation()->GetDescription()
-      : "");
+  this->Text->setToolTip(
+    property->GetDocumentation() ? property->GetDocumentation()->GetDescription() : "");
   layout->addWidget(this->Text);
   this->addPropertyLink(this->Text, "text", SIGNAL(textChanged(const QString&)), property);
   this->connect(this->Text, &QLineEdit::textChanged, this, &pqIMUSensorMappingWidget::textChanged);
@@ -95,7 +94,8 @@ pqIMUSensorMappingWidget::pqIMUSensorMappingWidget(
   pqServerManagerModel* model = pqApplicationCore::instance()->getServerManagerModel();
   if (auto* source = model->findItem<pqPipelineSource*>(proxy))
   {
-    this->connect(source, QOverload<pqPipelineSource*>::of(&pqPipelineSource::dataUpdated), this, &pqIMUSensorMappingWidget::refresh);
+    this->connect(source, QOverload<pqPipelineSource*>::of(&pqPipelineSource::dataUpdated), this,
+      &pqIMUSensorMappingWidget::refresh);
   }
   this->refresh();
 }
@@ -105,7 +105,8 @@ QStringList pqIMUSensorMappingWidget::inputPoints() const
   QStringList points;
   vtkSMPropertyHelper input(this->proxy(), "Input", /*quiet=*/true);
   auto* upstream = vtkSMSourceProxy::SafeDownCast(input.GetAsProxy());
-  vtkPVDataInformation* info = upstream ? upstream->GetDataInformation(input.GetOutputPort()) : nullptr;
+  vtkPVDataInformation* info =
+    upstream ? upstream->GetDataInformation(input.GetOutputPort()) : nullptr;
   vtkPVDataSetAttributesInformation* columns = info ? info->GetRowDataInformation() : nullptr;
   for (int i = 0; columns && i < columns->GetNumberOfArrays(); ++i)
   {

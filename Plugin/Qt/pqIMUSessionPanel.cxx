@@ -110,8 +110,8 @@ pqIMUSessionPanel::pqIMUSessionPanel(QWidget* parent)
     "The sensor's gyroscope, accelerometer and magnetometer as recorded: signal with its norm, "
     "unit vector.",
     sensor);
-  this->Filtered = button(
-    "Filtered", "FilteredViews", "The same after the session's Butterworth filter.", sensor);
+  this->Filtered =
+    button("Filtered", "FilteredViews", "The same after the session's Butterworth filter.", sensor);
   this->Calibration = button("Calibration", "CalibrationViews",
     "The calibrated signals and what the calibration found for this sensor (raw min/max, "
     "offsets, fit residual, coverage).",
@@ -130,16 +130,15 @@ pqIMUSessionPanel::pqIMUSessionPanel(QWidget* parent)
   this->setWidget(body);
 
   this->connect(this->Build, &QPushButton::clicked, this, &pqIMUSessionPanel::build);
-  this->connect(
-    this->Raw, &QPushButton::clicked, this, [this]() { this->showSensor("raw"); });
+  this->connect(this->Raw, &QPushButton::clicked, this, [this]() { this->showSensor("raw"); });
   this->connect(
     this->Filtered, &QPushButton::clicked, this, [this]() { this->showSensor("filtered"); });
-  this->connect(this->Calibration, &QPushButton::clicked, this,
-    [this]() { this->showSensor("calibration"); });
+  this->connect(
+    this->Calibration, &QPushButton::clicked, this, [this]() { this->showSensor("calibration"); });
   this->connect(this->MagnetometerCalibration, &QCheckBox::toggled, this,
     &pqIMUSessionPanel::calibrationToggled);
-  this->connect(this->GyroscopeCalibration, &QCheckBox::toggled, this,
-    &pqIMUSessionPanel::calibrationToggled);
+  this->connect(
+    this->GyroscopeCalibration, &QCheckBox::toggled, this, &pqIMUSessionPanel::calibrationToggled);
   pqServerManagerModel* model = pqApplicationCore::instance()->getServerManagerModel();
   this->connect(model, &pqServerManagerModel::sourceAdded, this, &pqIMUSessionPanel::refresh);
   this->connect(model, &pqServerManagerModel::sourceRemoved, this, &pqIMUSessionPanel::refresh);
@@ -281,18 +280,18 @@ void pqIMUSessionPanel::applyIfNeeded()
 
 void pqIMUSessionPanel::report(bool ok, const QString& what)
 {
-  this->Status->setText(ok ? what + ": done." : what + ": failed; the reason is in Output Messages.");
+  this->Status->setText(
+    ok ? what + ": done." : what + ": failed; the reason is in Output Messages.");
   this->refresh();
 }
 
 void pqIMUSessionPanel::build()
 {
   this->applyIfNeeded();
-  const QString call =
-    QString("gui.build_active(magnetometer=%1, gyroscope=%2, record_only=%3)")
-      .arg(this->MagnetometerCalibration->isChecked() ? "True" : "False")
-      .arg(this->GyroscopeCalibration->isChecked() ? "True" : "False")
-      .arg(this->Live && this->RecordOnly->isChecked() ? "True" : "False");
+  const QString call = QString("gui.build_active(magnetometer=%1, gyroscope=%2, record_only=%3)")
+                         .arg(this->MagnetometerCalibration->isChecked() ? "True" : "False")
+                         .arg(this->GyroscopeCalibration->isChecked() ? "True" : "False")
+                         .arg(this->Live && this->RecordOnly->isChecked() ? "True" : "False");
   this->report(pqIMUPython::run(call), "Build standard pipeline");
 }
 

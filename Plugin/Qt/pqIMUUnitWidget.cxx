@@ -47,7 +47,8 @@ pqIMUUnitWidget::pqIMUUnitWidget(vtkSMProxy* proxy, vtkSMProperty* property, QWi
   this->Label = QCoreApplication::translate("ServerManagerXML", property->GetXMLLabel());
   this->Name = proxy->GetPropertyName(property);
   // A property whose default derives from the data (0 = from the table, 0 0 = detected) names
-  // the output field data of the value in use: <Unit text=".." used="ReferenceWindowUsed" port="1"/>.
+  // the output field data of the value in use: <Unit text=".." used="ReferenceWindowUsed"
+  // port="1"/>.
   vtkPVXMLElement* hints = property->GetHints();
   vtkPVXMLElement* hint = hints ? hints->FindNestedElementByName("Unit") : nullptr;
   if (hint && hint->GetAttribute("used"))
@@ -68,12 +69,12 @@ pqIMUUnitWidget::pqIMUUnitWidget(vtkSMProxy* proxy, vtkSMProperty* property, QWi
     }
     this->showInUse();
   }
-  this->connect(this->Editor, &pqPropertyWidget::changeAvailable, this,
-    &pqPropertyWidget::changeAvailable);
-  this->connect(this->Editor, &pqPropertyWidget::changeFinished, this,
-    &pqPropertyWidget::changeFinished);
-  this->connect(this->Editor, &pqPropertyWidget::restartRequired, this,
-    &pqPropertyWidget::restartRequired);
+  this->connect(
+    this->Editor, &pqPropertyWidget::changeAvailable, this, &pqPropertyWidget::changeAvailable);
+  this->connect(
+    this->Editor, &pqPropertyWidget::changeFinished, this, &pqPropertyWidget::changeFinished);
+  this->connect(
+    this->Editor, &pqPropertyWidget::restartRequired, this, &pqPropertyWidget::restartRequired);
 }
 
 void pqIMUUnitWidget::apply()
@@ -109,7 +110,8 @@ void pqIMUUnitWidget::updateWidget(bool showingAdvancedProperties)
 void pqIMUUnitWidget::showInUse()
 {
   auto* source = vtkSMSourceProxy::SafeDownCast(this->proxy());
-  vtkPVDataInformation* info = source && this->UsedPort < static_cast<int>(source->GetNumberOfOutputPorts())
+  vtkPVDataInformation* info =
+    source && this->UsedPort < static_cast<int>(source->GetNumberOfOutputPorts())
     ? source->GetDataInformation(this->UsedPort)
     : nullptr;
   vtkPVArrayInformation* used = info

@@ -155,7 +155,8 @@ std::string withoutNumbers(const std::string& message)
     }
     i += sign ? 1 : 0;
     while (i < message.size() &&
-      (digit(message[i]) || (message[i] == '.' && i + 1 < message.size() && digit(message[i + 1])) ||
+      (digit(message[i]) ||
+        (message[i] == '.' && i + 1 < message.size() && digit(message[i + 1])) ||
         ((message[i] == 'e' || message[i] == 'E') && i + 1 < message.size() &&
           (digit(message[i + 1]) || message[i + 1] == '-' || message[i + 1] == '+'))))
     {

@@ -56,9 +56,11 @@ TEST(WithoutNumbers, FiguresBecomeOneMark)
 {
   using imu::text::withoutNumbers;
   EXPECT_EQ(withoutNumbers("longest still run 0.0167 s"), "longest still run # s");
-  EXPECT_EQ(withoutNumbers("longest still run 0.0167 s"), withoutNumbers("longest still run 0.95 s"));
+  EXPECT_EQ(
+    withoutNumbers("longest still run 0.0167 s"), withoutNumbers("longest still run 0.95 s"));
   EXPECT_EQ(withoutNumbers("offset -3.5e-4, +2 and 1e3 rad/s"), "offset #, # and # rad/s");
-  EXPECT_EQ(withoutNumbers("imu7: no still period (16 sensors)"), "imu#: no still period (# sensors)");
+  EXPECT_EQ(
+    withoutNumbers("imu7: no still period (16 sensors)"), "imu#: no still period (# sensors)");
   EXPECT_NE(withoutNumbers("no still period"), withoutNumbers("no still window"));
   EXPECT_EQ(withoutNumbers("end."), "end.");
   EXPECT_EQ(withoutNumbers("a-b 3."), "a-b #.");
