@@ -76,8 +76,8 @@ imu::SignalTable FirstRows(const imu::SignalTable& t, std::size_t rows)
   return out;
 }
 
-void FillFigure(
-  const imu::skeleton::Figure& f, const imu::body::SegmentLengths& L, vtkPolyData* output);
+void FillFigure(const imu::skeleton::Figure& f, const imu::body::SegmentLengths& L,
+  const std::vector<imu::skeleton::SegmentCalibration>& mounting, vtkPolyData* output);
 
 }
 
@@ -592,7 +592,8 @@ int vtkIMUSkeleton::RequestData(
   {
     when = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
   }
-  FillFigure(this->Model->figureAt(when), this->Model->options().lengths, output);
+  FillFigure(this->Model->figureAt(when), this->Model->options().lengths,
+    this->Model->calibration(), output);
   output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), when);
   this->UpdateProgress(1.0);
   return 1;
@@ -601,8 +602,8 @@ int vtkIMUSkeleton::RequestData(
 namespace
 {
 /// The stick figure as polydata (points, lines and their arrays, see the class documentation).
-void FillFigure(
-  const imu::skeleton::Figure& f, const imu::body::SegmentLengths& L, vtkPolyData* output)
+void FillFigure(const imu::skeleton::Figure& f, const imu::body::SegmentLengths& L,
+  const std::vector<imu::skeleton::SegmentCalibration>& mounting, vtkPolyData* output)
 {
   namespace body = imu::body;
 
@@ -655,6 +656,22 @@ void FillFigure(
   auto cy = MakeArray("axis_y", 3);
   auto cz = MakeArray("axis_z", 3);
   auto clen = MakeArray("length", 1);
+  // The sensor's axes in the figure's frame (segment-to-earth times the sensor-to-segment
+  // mounting the calibration found), for axes glyphs at the segment's centre; has_sensor 0
+  // (and the segment's own axes) where no sensor is mapped.
+  auto sx = MakeArray("sensor_axis_x", 3);
+  auto sy = MakeArray("sensor_axis_y", 3);
+  auto sz = MakeArray("sensor_axis_z", 3);
+  vtkNew<vtkIntArray> hasSensor;
+  hasSensor->SetName("has_sensor");
+  std::array<const imu::skeleton::SegmentCalibration*, body::SegmentCount> mountOf{};
+  for (const auto& m : mounting)
+  {
+    if (m.segment >= 0 && m.segment < body::SegmentCount)
+    {
+      mountOf[m.segment] = &m;
+    }
+  }
   const double lengthOf[body::SegmentCount] = { L.pelvisWidth, L.trunk, L.shoulder, L.shoulder,
     L.upperArm, L.upperArm, L.forearm, L.forearm, L.hand, L.hand, L.thigh, L.thigh, L.shank,
     L.shank, L.foot, L.foot, L.head };
@@ -679,6 +696,12 @@ void FillFigure(
     cellName->InsertNextValue(imu::skeleton::segmentName(static_cast<body::Segment>(s)));
     putFrame(f.R[s], cq, cx, cy, cz);
     clen->InsertNextValue(lengthOf[s]);
+    const Eigen::Matrix3d S =
+      mountOf[s] ? Eigen::Matrix3d(f.R[s] * mountOf[s]->sensorToSegment) : f.R[s];
+    sx->InsertNextTuple(S.col(0).data());
+    sy->InsertNextTuple(S.col(1).data());
+    sz->InsertNextTuple(S.col(2).data());
+    hasSensor->InsertNextValue(mountOf[s] ? 1 : 0);
   }
   output->SetPoints(points);
   output->SetLines(lines);
@@ -697,6 +720,10 @@ void FillFigure(
   cd->AddArray(cy);
   cd->AddArray(cz);
   cd->AddArray(clen);
+  cd->AddArray(sx);
+  cd->AddArray(sy);
+  cd->AddArray(sz);
+  cd->AddArray(hasSensor);
 }
 } // namespace
 
@@ -877,7 +904,7 @@ int vtkIMUSkeleton::RequestLive(vtkTable* input, vtkPolyData* output, vtkTable* 
   if (done > 0)
   {
     FillFigure(in.Stream->figure(Q.data() + (done - 1) * sq),
-      in.Stream->calibrated().options().lengths, output);
+      in.Stream->calibrated().options().lengths, in.Stream->calibrated().calibration(), output);
     output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), table.time[done - 1]);
   }
   else

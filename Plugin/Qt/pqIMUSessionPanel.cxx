@@ -63,6 +63,13 @@ pqIMUSessionPanel::pqIMUSessionPanel(QWidget* parent)
     body);
   layout->addWidget(this->Build);
 
+  this->SensorAxes = new QCheckBox("Sensor axes on the figure", body);
+  this->SensorAxes->setObjectName("SensorAxes");
+  this->SensorAxes->setToolTip("Each sensor's axes (x red, y green, z blue) at the centre of its "
+                               "segment, as the calibration placed it.");
+  layout->addWidget(this->SensorAxes);
+  this->connect(this->SensorAxes, &QCheckBox::toggled, this, &pqIMUSessionPanel::sensorAxesToggled);
+
   auto* live = new QGroupBox("Live session", body);
   live->setObjectName("LiveSession");
   auto* liveLayout = new QVBoxLayout(live);
@@ -322,4 +329,10 @@ void pqIMUSessionPanel::calibrationTrialChosen()
   const QString call = QString("gui.set_calibration_trial_active(%1)")
                          .arg(pqIMUPython::literal(name == kOwnRecording ? QString() : name));
   this->report(pqIMUPython::run(call), "Calibration trial");
+}
+
+void pqIMUSessionPanel::sensorAxesToggled(bool visible)
+{
+  const QString call = QString("gui.sensor_axes_active(%1)").arg(visible ? "True" : "False");
+  this->report(pqIMUPython::run(call), visible ? "Sensor axes shown" : "Sensor axes hidden");
 }

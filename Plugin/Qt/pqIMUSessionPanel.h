@@ -14,6 +14,7 @@
  *   records to its Recording Directory while a chart shows the stream);
  * - "Calibration trial": the recording the calibration stage computes from (IMUCalibration's
  *   second input, which ParaView's Filters menu cannot set at creation), or the session's own;
+ * - "Sensor axes": each sensor's axes (x red, y green, z blue) drawn on its segment;
  * - for the selected sensor, the thesis's raw / filtered / calibration tabs as layouts of
  *   charts (signal with its norm, unit vector; the calibration's min/max, offsets, residual,
  *   coverage).
@@ -49,6 +50,7 @@ private Q_SLOTS:
   void showSensor(const QString& stage);
   void calibrationToggled();
   void calibrationTrialChosen();
+  void sensorAxesToggled(bool visible);
 
 private:
   Q_DISABLE_COPY(pqIMUSessionPanel)
@@ -62,6 +64,7 @@ private:
   QCheckBox* GyroscopeCalibration;
   QCheckBox* RecordOnly;
   QComboBox* CalibrationTrial;
+  QCheckBox* SensorAxes;
   QComboBox* Sensor;
   QPushButton* Raw;
   QPushButton* Filtered;

@@ -121,3 +121,12 @@ def set_calibration_trial_active(name):
     else:
         s.calibration.Calibration = trial
     print("IMU Session: the calibration uses the trial %s" % name)
+
+
+def sensor_axes_active(visible):
+    """The panel's "Sensor axes" box: each sensor's axes on the figure of the active session."""
+    s, _ = _active_session()
+    if s is None or s.skeleton is None:
+        raise RuntimeError("build the standard pipeline first (there is no figure yet)")
+    session.sensor_axes(s, visible)
+    print("IMU Session: sensor axes %s" % ("shown" if visible else "hidden"))

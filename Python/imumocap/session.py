@@ -62,6 +62,7 @@ class Session(object):
         self.fusion = None
         self.skeleton = None
         self.joints = None
+        self.axes = None
         self.layout = None
         self.render_view = None
         self.chart_view = None
@@ -230,6 +231,43 @@ def show(s, layout_name=LAYOUT_NAME):
         pipeline.front_camera(view)
         simple.Render(view)
     return s
+
+
+#: Sensor axes glyphs: arrow length (m) and colours of x, y, z (red, green, blue).
+AXIS_LENGTH = 0.12
+AXIS_COLOURS = {"x": (0.85, 0.15, 0.15), "y": (0.15, 0.7, 0.2), "z": (0.15, 0.3, 0.9)}
+
+
+def sensor_axes(s, visible=True):
+    """Shows (or hides) each sensor's axes on the figure: three arrows (x red, y green, z blue)
+    at the centre of the segment carrying it, along the sensor's axes as the calibration placed
+    it on the segment (IMUSkeleton's sensor_axis_x/y/z cell arrays). Made on first use, then
+    only shown or hidden; returns the three Glyph proxies."""
+    if not getattr(s, "axes", None):
+        centres = simple.CellCenters(registrationName="Sensor sites",
+                                     Input=servermanager.OutputPort(s.skeleton, 0))
+        centres.VertexCells = 1
+        # Segments without a sensor of their own (has_sensor 0) get no arrows.
+        sites = simple.Threshold(registrationName="Segments with a sensor", Input=centres)
+        sites.Scalars = ["POINTS", "has_sensor"]
+        sites.LowerThreshold, sites.UpperThreshold = 1, 1
+        s.axes = []
+        for axis in ("x", "y", "z"):
+            glyph = simple.Glyph(registrationName="Sensor %s axes" % axis, Input=sites, GlyphType="Arrow")
+            glyph.OrientationArray = ["POINTS", "sensor_axis_" + axis]
+            glyph.ScaleArray = ["POINTS", "No scale array"]
+            glyph.ScaleFactor = AXIS_LENGTH
+            glyph.GlyphMode = "All Points"
+            s.axes.append(glyph)
+    for axis, glyph in zip(("x", "y", "z"), s.axes):
+        rep = simple.Show(glyph, s.render_view) if visible else simple.GetDisplayProperties(glyph, s.render_view)
+        if visible:
+            rep.ColorArrayName = ["POINTS", ""]
+            rep.AmbientColor = rep.DiffuseColor = list(AXIS_COLOURS[axis])
+        else:
+            simple.Hide(glyph, s.render_view)
+    simple.Render(s.render_view)
+    return s.axes
 
 
 def main_angles(chart_representation):

@@ -10,9 +10,7 @@ State). The saved state must hold ThighLength 0.45 and a Mapping with thigh_left
 that kept the typed head= entry; the body height is untouched. The screenshot of the panel
 goes to IMU_GUI_TEST_OUTPUT. Exit 77 (skip) when the GUI, Xvfb or Pillow is missing."""
 import os
-import shutil
 import sys
-import tempfile
 import time
 import xml.etree.ElementTree as ET
 
@@ -29,17 +27,9 @@ PROPS = ("pqClientMainWindow/propertiesDock/propertiesPanel/scrollArea/qt_scroll
 
 
 def main():
-    if not shutil.which("paraview"):
-        print("SKIP: the ParaView GUI (paraview) is not installed")
-        return gui.SKIP
-    shutil.rmtree(gui.OUT, ignore_errors=True)
-    os.makedirs(gui.OUT)
-    xvfb, display = gui.start_xvfb()
-    home = tempfile.mkdtemp(prefix="imu-gui-home-")
-    os.chmod(home, 0o700)
-    env = dict(os.environ)
-    env.update({"DISPLAY": display, "HOME": home, "XDG_CONFIG_HOME": os.path.join(home, ".config"),
-                "XDG_RUNTIME_DIR": home, "PV_PLUGIN_PATH": gui.PLUGIN_DIR})
+    code = gui.ready_for_gui()
+    if code is not None:
+        return code
     script = os.path.join(gui.OUT, "skeleton.py")
     with open(script, "w") as fh:
         fh.write("from paraview.simple import *\n"
@@ -65,12 +55,9 @@ def main():
             seen.append(time.time())
         return bool(seen) and time.time() - seen[0] > 6.0
 
-    try:
+    with gui.private_gui() as env:
         text, shots = panel.run_session("body", ["--script=" + script], steps,
                                         [("body_widgets.png", applied, 40)], env, timeout=120)
-    finally:
-        xvfb.kill()
-        shutil.rmtree(home, ignore_errors=True)
     if shots.get("body_widgets.png") is not None:
         gui.save(shots["body_widgets.png"], "body_widgets.png")
     bad = panel.real_problems(text)

@@ -11,9 +11,7 @@ must end without errors. The screenshot goes
 to IMU_GUI_TEST_OUTPUT. Exit 77 (skip) when the GUI, Xvfb or Pillow is missing."""
 import json
 import os
-import shutil
 import sys
-import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
@@ -21,27 +19,14 @@ import test_live_gui as gui  # noqa: E402  (Xvfb, starting and ending a GUI sess
 
 
 def main():
-    if not shutil.which("paraview"):
-        print("SKIP: the ParaView GUI (paraview) is not installed")
-        return gui.SKIP
-    if not os.path.isdir(gui.PLUGIN_DIR):
-        print("FAIL: plugin not built in", gui.PLUGIN_DIR)
-        return 1
-    shutil.rmtree(gui.OUT, ignore_errors=True)
-    os.makedirs(gui.OUT)
-    xvfb, display = gui.start_xvfb()
-    home = tempfile.mkdtemp(prefix="imu-gui-home-")
-    env = dict(os.environ)
-    env.update({"DISPLAY": display, "HOME": home, "XDG_CONFIG_HOME": os.path.join(home, ".config"),
-                "XDG_RUNTIME_DIR": home, "PV_PLUGIN_PATH": gui.PLUGIN_DIR, "IMU_GUI_OUT": gui.OUT,
-                "PYTHONPATH": os.path.join(gui.BUILD_DIR, "lib", "python3", "dist-packages")})
-    try:
+    code = gui.ready_for_gui()
+    if code is not None:
+        return code
+    extra = {"IMU_GUI_OUT": gui.OUT, "PYTHONPATH": os.path.join(gui.BUILD_DIR, "lib", "python3", "dist-packages")}
+    with gui.private_gui(extra) as env:
         proc, files = gui.start_paraview(["--script=" + os.path.join(HERE, "figure_defaults_script.py")],
                                          env, "figure")
         text = gui.finish(proc, files, "figure", timeout=120)
-    finally:
-        xvfb.kill()
-        shutil.rmtree(home, ignore_errors=True)
     path = os.path.join(gui.OUT, "figure_defaults.json")
     if not gui.check(os.path.exists(path), "the GUI-side script ran (%s)" % path):
         print(text[-3000:])

@@ -32,6 +32,7 @@ build/Testing/output/live_gui/), the last one also as live_gui.png for the
 README (Documentation/live_gui.png is a copy of it).
 Exit 77 (skip) when the ParaView GUI, Xvfb or Pillow is missing.
 """
+import contextlib
 import json
 import math
 import os
@@ -197,6 +198,38 @@ def problems(text):
         if ("err|" in low or "error" in low or "warning" in low or "wrn|" in low) and "xdg_runtime_dir" not in low:
             bad.append(line)
     return bad
+
+
+def ready_for_gui():
+    """For the other GUI tests: SKIP when there is no ParaView GUI, 1 when the plugin is not
+    built, else None after emptying OUT."""
+    if not shutil.which("paraview"):
+        print("SKIP: the ParaView GUI (paraview) is not installed")
+        return SKIP
+    if not os.path.isdir(PLUGIN_DIR):
+        print("FAIL: plugin not built in", PLUGIN_DIR)
+        return 1
+    shutil.rmtree(OUT, ignore_errors=True)
+    os.makedirs(OUT)
+    return None
+
+
+@contextlib.contextmanager
+def private_gui(extra=None):
+    """A private Xvfb and a fresh home (no user settings) for paraview; yields its environment
+    (the plugin on PV_PLUGIN_PATH, plus `extra`) and removes both afterwards."""
+    xvfb, display = start_xvfb()
+    home = tempfile.mkdtemp(prefix="imu-gui-home-")
+    os.chmod(home, 0o700)
+    env = dict(os.environ)
+    env.update({"DISPLAY": display, "HOME": home, "XDG_CONFIG_HOME": os.path.join(home, ".config"),
+                "XDG_RUNTIME_DIR": home, "PV_PLUGIN_PATH": PLUGIN_DIR})
+    env.update(extra or {})
+    try:
+        yield env
+    finally:
+        xvfb.kill()
+        shutil.rmtree(home, ignore_errors=True)
 
 
 def start_paraview(args, env, tag):

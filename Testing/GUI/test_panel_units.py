@@ -15,9 +15,7 @@ GUI sessions, each with one stage selected as a user would have it, checked by Q
 A wrong expectation fails the session (QtTesting reports the value it found).
 Exit 77 (skip) when the GUI or Xvfb is missing."""
 import os
-import shutil
 import sys
-import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
@@ -42,18 +40,10 @@ SESSIONS = {
 
 
 def main():
-    if not shutil.which("paraview"):
-        print("SKIP: the ParaView GUI (paraview) is not installed")
-        return gui.SKIP
-    shutil.rmtree(gui.OUT, ignore_errors=True)
-    os.makedirs(gui.OUT)
-    xvfb, display = gui.start_xvfb()
-    home = tempfile.mkdtemp(prefix="imu-gui-home-")
-    os.chmod(home, 0o700)
-    env = dict(os.environ)
-    env.update({"DISPLAY": display, "HOME": home, "XDG_CONFIG_HOME": os.path.join(home, ".config"),
-                "XDG_RUNTIME_DIR": home, "PV_PLUGIN_PATH": gui.PLUGIN_DIR})
-    try:
+    code = gui.ready_for_gui()
+    if code is not None:
+        return code
+    with gui.private_gui() as env:
         for tag, (code, checks) in SESSIONS.items():
             script = os.path.join(gui.OUT, tag + ".py")
             with open(script, "w", encoding="utf-8") as fh:
@@ -72,9 +62,6 @@ def main():
             found = [line for line in text.splitlines() if "property value is" in line or "Couldn't find" in line]
             gui.check(proc.returncode == 0 and not found,
                       "%s: %s (%s)" % (tag, "; ".join("%s = %r" % c for c in checks), found or "as expected"))
-    finally:
-        xvfb.kill()
-        shutil.rmtree(home, ignore_errors=True)
     return 1 if gui.failures else 0
 
 

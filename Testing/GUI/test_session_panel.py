@@ -16,7 +16,8 @@ Output Messages, then presses "Calibration" for the selected sensor. Checked:
 Session 2, the live simulated station (made by a --script, as Sources > IMU Base Station
 would): "Build standard pipeline" must build the live pipeline and the figure must appear.
 Session 3, `paraview --state=Data/demo-live.py`: the live demo state must show the figure.
-Session 1 also presses the camera toolbar's Left button (its action must run).
+Session 1 also presses the camera toolbar's Left button and ticks "Sensor axes" (their actions
+must run).
 
 IMU_GUI_BASELINE_RESET=1 writes the baselines from this run (look at them before committing).
 Screenshots go to IMU_GUI_TEST_OUTPUT (default build/Testing/output/session_panel).
@@ -24,7 +25,6 @@ Exit 77 (skip) when the GUI, Xvfb, numpy or Pillow is missing."""
 import os
 import shutil
 import sys
-import tempfile
 import threading
 import time
 
@@ -139,22 +139,11 @@ def real_problems(text):
 
 
 def main():
-    if not shutil.which("paraview"):
-        print("SKIP: the ParaView GUI (paraview) is not installed")
-        return gui.SKIP
-    if not os.path.isdir(gui.PLUGIN_DIR):
-        print("FAIL: plugin not built in", gui.PLUGIN_DIR)
-        return 1
-    shutil.rmtree(gui.OUT, ignore_errors=True)
-    os.makedirs(gui.OUT)
-    xvfb, display = gui.start_xvfb()
-    home = tempfile.mkdtemp(prefix="imu-gui-home-")
-    os.chmod(home, 0o700)
-    env = dict(os.environ)
-    env.update({"DISPLAY": display, "HOME": home, "XDG_CONFIG_HOME": os.path.join(home, ".config"),
-                "XDG_RUNTIME_DIR": home, "PV_PLUGIN_PATH": gui.PLUGIN_DIR})
+    code = gui.ready_for_gui()
+    if code is not None:
+        return code
     built = lambda img: figure_and_chart(img)[0] > 1500 and figure_and_chart(img)[1] > 1500  # noqa: E731
-    try:
+    with gui.private_gui() as env:
         steps = [wait(2000),
                  ("pqClientMainWindow/menubar/menu_File", "activate", "actionFileOpen"),
                  ("pqClientMainWindow/FileOpenDialog", "filesSelected", RECORDING),
@@ -164,6 +153,8 @@ def main():
                  ("pqClientMainWindow/outputWidgetDock/qt_dockwidget_closebutton", "activate", ""),
                  wait(12000),
                  ("pqClientMainWindow/IMUCameraToolbar/Camera_left", "activate", ""),
+                 wait(1000),
+                 (PANEL + "SensorAxes", "set_boolean", "true"),
                  wait(1000),
                  (SENSOR + "CalibrationViews", "activate", ""),
                  wait(3000),
@@ -180,6 +171,7 @@ def main():
                   "IMUOrientationFusion -> IMUSkeleton for 16 sensors (recording)" in text,
                   "one click built the recording's pipeline (File > Open chose the Motion-BIDS reader)")
         gui.check("IMU Session: camera left" in text, "the camera toolbar's Left button moved the view")
+        gui.check("IMU Session: sensor axes shown" in text, "the Sensor axes box drew the sensors' axes")
         gui.check("IMU Session: calibration views of foot_left" in text,
                   "the Calibration button made the selected sensor's calibration layout")
         bad = real_problems(text)
@@ -223,9 +215,6 @@ def main():
             gui.save(img, "gui_demo_live.png")
         bad = real_problems(text)
         gui.check(not bad, "no error loading the live demo state: %s" % bad[:5])
-    finally:
-        xvfb.kill()
-        shutil.rmtree(home, ignore_errors=True)
     return 1 if gui.failures else 0
 
 

@@ -216,6 +216,38 @@ recorded = obj.GetRecordingFile()
 c.check(bool(recorded) and os.path.isfile(recorded) and recorded.startswith(record_dir),
         "the station recorded the session to %s" % recorded)
 
+# Sensor axes on the figure against the simulator's true sensor orientations: the skeleton on
+# the virtual subject's true orientations (N-pose mounting from the still start), mid-task; the
+# figure's sensor_axis_x/y/z of a segment must be the columns of the true sensor-to-earth
+# rotation of the sensor mapped to it (the subject faces North, the figure's frame is the earth's).
+truth = IMUSkeleton(Input=OutputPort(subject, 1), Mounting=1)
+t_mid = 2.0
+truth.UpdatePipeline(t_mid)
+fig = truth.GetClientSideObject().GetOutputDataObject(0)
+orient = servermanager.Fetch(subject, idx=1)
+times = ip.column(orient, "time")
+row = int(np.argmin(np.abs(times - t_mid)))
+worst = 0.0
+checked = 0
+segment_names = fig.GetCellData().GetAbstractArray("segment_name")
+for seg, point in (("thigh_left", "upper_leg_left"), ("upper_arm_right", "upper_arm_right"), ("pelvis", "pelvis")):
+    cell = [i for i in range(segment_names.GetNumberOfValues()) if segment_names.GetValue(i) == seg][0]
+    w, x, y, z = ip.column(orient, point + "_ORNT")[row]
+    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                  [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                  [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    for k, axis in enumerate("xyz"):
+        got = np.asarray(fig.GetCellData().GetArray("sensor_axis_" + axis).GetTuple3(cell))
+        worst = max(worst, np.degrees(np.arccos(np.clip(np.dot(got, R[:, k]), -1.0, 1.0))))
+    checked += 1
+print("sensor axes against the truth: worst %.3f deg over %d segments" % (worst, checked))
+c.check(checked == 3 and worst < 2.0, "the figure's sensor axes follow the true sensors (worst %.3f deg)" % worst)
+axes = session.sensor_axes(s)
+c.check(len(axes) == 3 and all(GetDisplayProperties(a, s.render_view).Visibility for a in axes),
+        "sensor axes glyphs shown on the session's figure")
+session.sensor_axes(s, False)
+c.check(not any(GetDisplayProperties(a, s.render_view).Visibility for a in axes), "and hidden again")
+
 # The demo state file builds the same pipeline.
 demo = runpy.run_path(os.path.join(ip.SOURCE_DIR, "Data", "demo-recording.py"))["demo"]
 c.check([p.GetXMLName() for p in demo.stages()] == names and demo.settings == s.settings,
