@@ -174,8 +174,8 @@
       </PropertyGroup>
       <Hints>
         <ShowInMenu category="IMU Motion Capture"/>
-        <!-- Apply opens the figure in the 3D view only; the angles and joint centres are shown
-             where the user asks (the IMU Session panel builds the joint-angle chart). -->
+        <!-- Apply opens the figure only; the angles and joint centres are shown where the user
+             asks (the IMU Session panel builds the joint-angle chart). -->
         <View type="None" port="1"/>
         <View type="None" port="2"/>
       </Hints>

@@ -3,7 +3,10 @@
 
 #include "vtkIMUSkeleton.h"
 
+#include "pqAnimationManager.h"
+#include "pqAnimationScene.h"
 #include "pqApplicationCore.h"
+#include "pqPVApplicationCore.h"
 #include "pqDataRepresentation.h"
 #include "pqRepresentation.h"
 #include "pqServerManagerModel.h"
@@ -14,7 +17,11 @@
 #include "vtkSMProxy.h"
 #include "vtkSMSourceProxy.h"
 #include "vtkSMStringVectorProperty.h"
+#include "vtkWeakPointer.h"
 
+#include <QTimer>
+
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -164,4 +171,74 @@ void pqIMUDisplayDefaults::representationAdded(pqRepresentation* rep)
   vtkSMPropertyHelper(proxy, "RenderLinesAsTubes").Set(1);
   vtkSMPropertyHelper(proxy, "LineWidth").Set(TubeWidth);
   proxy->UpdateVTKObjects();
+  // The scene takes the data's steps (and "Snap To TimeSteps") only after the Apply that made
+  // this representation: tried when its steps or mode change, once per skeleton.
+  this->PendingTime.push_back(source);
+  pqAnimationScene* scene = pqPVApplicationCore::instance()
+    ? pqPVApplicationCore::instance()->animationManager()->getActiveScene()
+    : nullptr;
+  if (scene)
+  {
+    this->connect(scene, &pqAnimationScene::timeStepsChanged, this,
+      &pqIMUDisplayDefaults::retryTime, Qt::UniqueConnection);
+    this->connect(scene, &pqAnimationScene::playModeChanged, this, &pqIMUDisplayDefaults::retryTime,
+      Qt::UniqueConnection);
+  }
+  QTimer::singleShot(0, this, &pqIMUDisplayDefaults::retryTime);
+}
+
+void pqIMUDisplayDefaults::retryTime()
+{
+  std::vector<vtkWeakPointer<vtkSMProxy>> still;
+  for (const auto& skeleton : this->PendingTime)
+  {
+    if (skeleton && !pqIMUDisplayDefaults::makeTimeUsable(skeleton) &&
+      !pqIMUDisplayDefaults::timeSettled(skeleton))
+    {
+      still.push_back(skeleton);
+    }
+  }
+  this->PendingTime.swap(still);
+}
+
+bool pqIMUDisplayDefaults::timeSettled(vtkSMProxy* skeleton)
+{
+  // Nothing more to do for this skeleton: too few steps for the list to matter, or the
+  // scene already in another mode with the skeleton's steps known to it.
+  pqAnimationScene* scene = pqPVApplicationCore::instance()
+    ? pqPVApplicationCore::instance()->animationManager()->getActiveScene()
+    : nullptr;
+  vtkSMProxy* sceneProxy = scene ? scene->getProxy() : nullptr;
+  vtkSMPropertyHelper steps(skeleton, "TimestepValues", /*quiet=*/true);
+  return !sceneProxy || steps.GetNumberOfElements() < ManyTimeSteps ||
+    (vtkSMPropertyHelper(sceneProxy, "PlayMode").GetAsInt() != 2 &&
+      scene->getTimeSteps().size() >= static_cast<int>(steps.GetNumberOfElements()));
+}
+
+bool pqIMUDisplayDefaults::makeTimeUsable(vtkSMProxy* skeleton)
+{
+  pqAnimationScene* scene = pqPVApplicationCore::instance()
+    ? pqPVApplicationCore::instance()->animationManager()->getActiveScene()
+    : nullptr;
+  vtkSMProxy* sceneProxy = scene ? scene->getProxy() : nullptr;
+  if (!sceneProxy || vtkSMPropertyHelper(sceneProxy, "PlayMode").GetAsInt() != 2)
+  {
+    return false; // not "Snap To TimeSteps": the user's (or a state's) choice stands
+  }
+  skeleton->UpdatePropertyInformation();
+  vtkSMPropertyHelper steps(skeleton, "TimestepValues", /*quiet=*/true);
+  const unsigned int n = steps.GetNumberOfElements();
+  if (n < ManyTimeSteps)
+  {
+    return false;
+  }
+  // A list of thousands of steps is no time control: Sequence mode takes a time in seconds in
+  // the toolbar and plays PlaybackFramesPerSecond frames per second of the recording.
+  const double t0 = steps.GetAsDouble(0);
+  const double t1 = steps.GetAsDouble(n - 1);
+  vtkSMPropertyHelper(sceneProxy, "PlayMode").Set(0);
+  vtkSMPropertyHelper(sceneProxy, "NumberOfFrames")
+    .Set(static_cast<int>(std::lround((t1 - t0) * PlaybackFramesPerSecond)) + 1);
+  sceneProxy->UpdateVTKObjects();
+  return true;
 }

@@ -8,7 +8,8 @@
  * scribble; and a new line chart of a joint-angle table plots every column's magnitude (the
  * meaningless norm of an angle triple) and the time. When a representation is made, this
  * auto-start component (paraview_plugin_add_auto_start) sets
- * - for an IMUSkeleton figure (port 0) in a 3D view: RenderLinesAsTubes, LineWidth 8 px;
+ * - for an IMUSkeleton figure (port 0) in a 3D view: RenderLinesAsTubes, LineWidth 8 px, and
+ *   a usable time toolbar (makeTimeUsable);
  * - for a chart of any table with `<joint>_JNTANG` columns (IMUSkeleton, IMUVirtualSubject,
  *   IMUMarkerAngles, a Motion-BIDS derivative): only the main joints' primary angles shown
  *   (vtkIMUSkeleton::IsMainPrimaryAngle: hip, knee and elbow flexion, ankle dorsiflexion, shoulder
@@ -23,6 +24,11 @@
 #define pqIMUDisplayDefaults_h
 
 #include <QObject>
+
+#include "vtkSMProxy.h"
+#include "vtkWeakPointer.h"
+
+#include <vector>
 
 class pqRepresentation;
 class vtkSMProxy;
@@ -52,6 +58,15 @@ public:
   /// Sets a chart representation's series visibility to the main joints' primary angles.
   static Series showMainJointAngles(vtkSMProxy* chartRepresentation);
 
+  /// ParaView's time toolbar in "Snap To TimeSteps" mode lists every step: for a skeleton of
+  /// at least ManyTimeSteps steps (a recording of minutes at 100 Hz) the scene is set to
+  /// Sequence mode over the same time range, PlaybackFramesPerSecond frames per second of the
+  /// recording, so the toolbar takes a time in seconds. Done once, after the Apply that first
+  /// shows a skeleton's figure; a scene in another mode is left alone. True when it changed.
+  static bool makeTimeUsable(vtkSMProxy* skeleton);
+  static constexpr unsigned int ManyTimeSteps = 500;
+  static constexpr double PlaybackFramesPerSecond = 25.0;
+
   /// Makes the Motion-BIDS reader File > Open's default for *_motion.tsv and *_channels.tsv
   /// (ParaView's "Default reader details" setting) unless an entry for them exists; true when
   /// it added one.
@@ -59,9 +74,13 @@ public:
 
 private Q_SLOTS:
   void representationAdded(pqRepresentation* rep);
+  /// makeTimeUsable for the skeletons shown since, until each is done.
+  void retryTime();
 
 private:
   Q_DISABLE_COPY(pqIMUDisplayDefaults)
+  static bool timeSettled(vtkSMProxy* skeleton);
+  std::vector<vtkWeakPointer<vtkSMProxy>> PendingTime;
 };
 
 #endif
