@@ -311,14 +311,9 @@ def wait_for_figure(display, timeout):
 
 
 def main():
-    if not shutil.which("paraview"):
-        print("SKIP: the ParaView GUI (paraview) is not installed")
-        return SKIP
-    if not os.path.isdir(PLUGIN_DIR):
-        print("FAIL: plugin not built in", PLUGIN_DIR)
-        return 1
-    shutil.rmtree(OUT, ignore_errors=True)
-    os.makedirs(OUT)
+    code = ready_for_gui()
+    if code is not None:
+        return code
     xvfb, display = start_xvfb()
     home = tempfile.mkdtemp(prefix="imu-gui-home-")
     env = dict(os.environ)
