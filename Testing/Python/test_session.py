@@ -248,6 +248,15 @@ c.check(len(axes) == 3 and all(GetDisplayProperties(a, s.render_view).Visibility
 session.sensor_axes(s, False)
 c.check(not any(GetDisplayProperties(a, s.render_view).Visibility for a in axes), "and hidden again")
 
+# A sensor carrying several segments (the sternum: thorax and both scapulae) is named once in a
+# warning: the skeleton straight on the recording's own filter quaternions, which drift in the
+# still start, warns once per drifting sensor.
+direct = IMUSkeleton(Input=reader)
+heard = imutest.Messages(direct.GetClientSideObject())
+direct.UpdatePipeline()
+sternum = [w for w in heard.warnings if "sensor 'sternum': its orientation turns" in w]
+c.check(len(sternum) == 1, "the sternum's drift is said once, not per segment it carries (%d)" % len(sternum))
+
 # The demo state file builds the same pipeline.
 demo = runpy.run_path(os.path.join(ip.SOURCE_DIR, "Data", "demo-recording.py"))["demo"]
 c.check([p.GetXMLName() for p in demo.stages()] == names and demo.settings == s.settings,

@@ -655,10 +655,15 @@ Skeleton::Skeleton(
       if (gyroTurn >= 0.0 && worst > Opt.referenceToleranceDeg &&
         gyroTurn <= Opt.referenceToleranceDeg)
       {
-        Warnings.push_back("sensor '" + c.point + "': its orientation turns by " + number(worst) +
-          " deg during the ReferenceWindow [" + number(Opt.referenceStart) + ", " +
+        const std::string drift = "sensor '" + c.point + "': its orientation turns by " +
+          number(worst) + " deg during the ReferenceWindow [" + number(Opt.referenceStart) + ", " +
           number(Opt.referenceEnd) + "] s while its gyroscope turns by " + number(gyroTurn) +
-          " deg: the fusion drifts there, the window's mean orientation is used");
+          " deg: the fusion drifts there, the window's mean orientation is used";
+        // A sensor carrying several segments (the sternum: thorax and both scapulae) is said once.
+        if (std::find(Warnings.begin(), Warnings.end(), drift) == Warnings.end())
+        {
+          Warnings.push_back(drift);
+        }
         worst = gyroTurn;
       }
       if (worst > Opt.referenceToleranceDeg && Opt.mounting == Mounting::Functional)
