@@ -27,6 +27,15 @@
 #include <string>
 #include <vector>
 
+namespace
+{
+pqAnimationScene* activeScene()
+{
+  pqPVApplicationCore* core = pqPVApplicationCore::instance();
+  return core ? core->animationManager()->getActiveScene() : nullptr;
+}
+}
+
 pqIMUDisplayDefaults::pqIMUDisplayDefaults(QObject* parent)
   : Superclass(parent)
 {
@@ -174,9 +183,7 @@ void pqIMUDisplayDefaults::representationAdded(pqRepresentation* rep)
   // The scene takes the data's steps (and "Snap To TimeSteps") only after the Apply that made
   // this representation: tried when its steps or mode change, once per skeleton.
   this->PendingTime.push_back(source);
-  pqAnimationScene* scene = pqPVApplicationCore::instance()
-    ? pqPVApplicationCore::instance()->animationManager()->getActiveScene()
-    : nullptr;
+  pqAnimationScene* scene = activeScene();
   if (scene)
   {
     this->connect(scene, &pqAnimationScene::timeStepsChanged, this,
@@ -205,9 +212,7 @@ bool pqIMUDisplayDefaults::timeSettled(vtkSMProxy* skeleton)
 {
   // Nothing more to do for this skeleton: too few steps for the list to matter, or the
   // scene already in another mode with the skeleton's steps known to it.
-  pqAnimationScene* scene = pqPVApplicationCore::instance()
-    ? pqPVApplicationCore::instance()->animationManager()->getActiveScene()
-    : nullptr;
+  pqAnimationScene* scene = activeScene();
   vtkSMProxy* sceneProxy = scene ? scene->getProxy() : nullptr;
   vtkSMPropertyHelper steps(skeleton, "TimestepValues", /*quiet=*/true);
   return !sceneProxy || steps.GetNumberOfElements() < ManyTimeSteps ||
@@ -217,9 +222,7 @@ bool pqIMUDisplayDefaults::timeSettled(vtkSMProxy* skeleton)
 
 bool pqIMUDisplayDefaults::makeTimeUsable(vtkSMProxy* skeleton)
 {
-  pqAnimationScene* scene = pqPVApplicationCore::instance()
-    ? pqPVApplicationCore::instance()->animationManager()->getActiveScene()
-    : nullptr;
+  pqAnimationScene* scene = activeScene();
   vtkSMProxy* sceneProxy = scene ? scene->getProxy() : nullptr;
   if (!sceneProxy || vtkSMPropertyHelper(sceneProxy, "PlayMode").GetAsInt() != 2)
   {

@@ -47,15 +47,13 @@ def build_active(magnetometer=False, gyroscope=True, record_only=False):
     Only" (the station records; no model is built)."""
     _, root = _active_session()
     if record_only:
-        s = session.record_only(root)
-        _SESSIONS[root.SMProxy] = s
+        s = session.record_only(root)  # registers itself in session.SESSIONS
         print("IMU Session: recording only from %s (%d sensors), no model; recording to %r"
               % (_name(root), len(s.info["sensors"]), s.settings.get("RecordingDirectory", "")))
         return s
-    s = session.build(root)
+    s = session.build(root)  # registers itself in session.SESSIONS
     if s.info["live"] and s.calibration is not None:
         session.set_calibration(s, magnetometer=magnetometer, gyroscope=gyroscope)
-    _SESSIONS[root.SMProxy] = s
     print("IMU Session: built %s for %d sensors (%s); layout %r"
           % (" -> ".join(p.GetXMLName() for p in s.stages()), len(s.info["sensors"]),
              "live" if s.info["live"] else "recording", session.LAYOUT_NAME))
