@@ -53,10 +53,12 @@ SHOTS = 6
 WINDOW = 5.0  # s: the station's WindowLength in live_gui_pipeline.py (the chart spans it once full)
 # The views redraw at their own pace (here the chart about every 0.1 s, the 3D
 # view every 0.2 s, slower while other tests load the machine), so the figure
-# may show a sample some ticks older than the chart's last point: it must equal
-# a value of the curve's last TAIL seconds, within MARGIN (pixel reading: about
-# 1 deg).
+# may show a sample some ticks older than the chart's last point, or one the
+# chart has not drawn yet: it must equal a value of the curve's last TAIL
+# seconds in the screenshot, or of the curve FOLLOW s later (its last
+# TAIL + FOLLOW s), within MARGIN (pixel reading: about 1 deg).
 TAIL = 1.0
+FOLLOW = 0.4
 MARGIN = 3.0
 
 try:
@@ -146,9 +148,9 @@ def figure_elevation(img, box):
     return math.degrees(math.acos(max(-1.0, min(1.0, v[1] / (np.hypot(*v) or 1.0)))))
 
 
-def chart_curve(img, box):
+def chart_curve(img, box, tail_s=TAIL):
     """The chart's curve read from its pixels: (last value, (lowest, highest)
-    value over its last TAIL seconds), mapped through the green left axis
+    value over its last `tail_s` seconds), mapped through the green left axis
     (custom range -20..200 deg); the time scale is the curve's width over the
     full window (WINDOW s). (None, None) without a curve; the axes' position as
     third item (None without a chart). The chart is right of the 3D view `box`."""
@@ -174,7 +176,7 @@ def chart_curve(img, box):
 
     first, last = xs.min(), xs.max()
     px_per_s = (last - first) / WINDOW
-    tail = ys[xs >= last - TAIL * px_per_s]
+    tail = ys[xs >= last - tail_s * px_per_s]
     return value(ys[xs >= last - 1].mean()), (value(tail.max()), value(tail.min())), axes
 
 
@@ -270,11 +272,19 @@ def stream_shots(display, tag):
         fig = figure_elevation(img, box)
         last, tail, _ = chart_curve(img, box)
         shots.append((img, t0, t1, box, fig))
+        time.sleep(FOLLOW)
+        later, _, t2 = grab(display)
+        save(later, "%s_%d_later.png" % (tag, i))
+        _, later_tail, _ = chart_curve(later, box, TAIL + (t2 - t0))
         if check(fig is not None and last is not None, "%s shot %d: figure and curve drawn" % (tag, i)):
-            check(tail[0] - MARGIN <= fig <= tail[1] + MARGIN,
+            near_now = tail[0] - MARGIN <= fig <= tail[1] + MARGIN
+            near_later = later_tail is not None and later_tail[0] - MARGIN <= fig <= later_tail[1] + MARGIN
+            check(near_now or near_later,
                   "%s shot %d: the figure's arm elevation %.1f is among the chart's newest values "
-                  "(last %.1f, last %.1f s: %.1f..%.1f)" % (tag, i, fig, last, TAIL, tail[0], tail[1]))
-        time.sleep(1.1)
+                  "(last %.1f; last %.1f s: %.1f..%.1f; %.1f s later, last %.1f s: %s)"
+                  % (tag, i, fig, last, TAIL, tail[0], tail[1], t2 - t0, TAIL + (t2 - t0),
+                     "%.1f..%.1f" % later_tail if later_tail else "no curve"))
+        time.sleep(max(0.0, 1.1 - FOLLOW))
     if len(shots) >= 2:
         first, final = shots[0], shots[-1]
         x0, y0, x1, y1 = first[3]
