@@ -24,6 +24,7 @@
 #include <QMap>
 #include <QPushButton>
 #include <QSet>
+#include <QSignalBlocker>
 #include <QVBoxLayout>
 
 #include <cstring>
@@ -103,7 +104,9 @@ pqIMUSessionPanel::pqIMUSessionPanel(QWidget* parent)
     "(turned through all directions, lying still), or the session's own recording.");
   trial->addWidget(this->CalibrationTrial, 1);
   layout->addLayout(trial);
-  this->connect(this->CalibrationTrial, QOverload<int>::of(&QComboBox::activated), this,
+  // A choice (by the user or a recorded test) changes the index; refresh() repopulates the
+  // list with its signals blocked.
+  this->connect(this->CalibrationTrial, QOverload<int>::of(&QComboBox::currentIndexChanged), this,
     &pqIMUSessionPanel::calibrationTrialChosen);
 
   auto* sensor = new QGroupBox("Selected sensor", body);
@@ -248,19 +251,38 @@ void pqIMUSessionPanel::refresh()
                             .arg(typeList.join(", "))
                             .arg(rows));
   }
-  // The calibration trials: every source without an input but this one.
-  const QString chosen = this->CalibrationTrial->currentText();
-  this->CalibrationTrial->clear();
-  this->CalibrationTrial->addItem(kOwnRecording);
-  for (pqPipelineSource* source :
-    pqApplicationCore::instance()->getServerManagerModel()->findItems<pqPipelineSource*>())
+  // The calibration trials: every source without an input but this one, each known by its
+  // proxy (two readers may carry the same file name); the one shown is the trial the
+  // session's calibration stage uses now.
+  vtkSMProxy* inUse = nullptr;
+  const QList<pqPipelineSource*> sources =
+    pqApplicationCore::instance()->getServerManagerModel()->findItems<pqPipelineSource*>();
+  for (pqPipelineSource* source : sources)
   {
-    if (source->getProxy() != root && !source->getProxy()->GetProperty("Input"))
+    vtkSMProxy* proxy = source->getProxy();
+    if (root && proxy->GetXMLName() && std::strcmp(proxy->GetXMLName(), "IMUCalibration") == 0 &&
+      vtkSMPropertyHelper(proxy, "Input").GetAsProxy() == root)
     {
-      this->CalibrationTrial->addItem(source->getSMName());
+      inUse = vtkSMPropertyHelper(proxy, "Calibration").GetAsProxy();
     }
   }
-  this->CalibrationTrial->setCurrentText(chosen);
+  {
+    const QSignalBlocker quiet(this->CalibrationTrial);
+    this->CalibrationTrial->clear();
+    this->CalibrationTrial->addItem(kOwnRecording, QString());
+    for (pqPipelineSource* source : sources)
+    {
+      vtkSMProxy* proxy = source->getProxy();
+      if (proxy != root && !proxy->GetProperty("Input"))
+      {
+        this->CalibrationTrial->addItem(source->getSMName(), QString(proxy->GetGlobalIDAsString()));
+        if (proxy == inUse)
+        {
+          this->CalibrationTrial->setCurrentIndex(this->CalibrationTrial->count() - 1);
+        }
+      }
+    }
+  }
   this->Build->setEnabled(root != nullptr);
   this->MagnetometerCalibration->setEnabled(this->Live);
   this->GyroscopeCalibration->setEnabled(this->Live);
@@ -325,9 +347,10 @@ void pqIMUSessionPanel::calibrationToggled()
 
 void pqIMUSessionPanel::calibrationTrialChosen()
 {
-  const QString name = this->CalibrationTrial->currentText();
-  const QString call = QString("gui.set_calibration_trial_active(%1)")
-                         .arg(pqIMUPython::literal(name == kOwnRecording ? QString() : name));
+  const QString id = this->CalibrationTrial->currentData().toString();
+  const QString name = id.isEmpty() ? QString() : this->CalibrationTrial->currentText();
+  const QString call = QString("gui.set_calibration_trial_active(%1, proxy_id=%2)")
+                         .arg(pqIMUPython::literal(name), pqIMUPython::literal(id));
   this->report(pqIMUPython::run(call), "Calibration trial");
 }
 

@@ -99,21 +99,28 @@ def calibration_trials():
     return names
 
 
-def set_calibration_trial_active(name):
+def set_calibration_trial_active(name, proxy_id=""):
     """The panel's "Calibration trial": the active session's IMUCalibration computes its
     calibration from the source `name` (a separate recording of the same sensors: turned
     through all directions, lying still), or from the session's own recording when `name` is
-    empty."""
+    empty. `proxy_id` (the proxy's global id, as the panel passes it) tells apart two sources
+    of the same name, e.g. the same file opened twice."""
     s, root = _active_session()
     if s is None or s.calibration is None:
         raise RuntimeError("build the standard pipeline first (it has no calibration stage yet)")
-    if not name:
+    if not name and not proxy_id:
         s.calibration.Calibration = None
         print("IMU Session: the calibration uses the session's own recording")
         return
-    trial = simple.FindSource(name)
+    trial = None
+    for (source_name, source_id), proxy in simple.GetSources().items():
+        if proxy_id and str(source_id) == str(proxy_id):
+            trial = proxy
+            name = source_name
+    if trial is None and not proxy_id:
+        trial = simple.FindSource(name)
     if trial is None:
-        raise RuntimeError("no source named %r in the pipeline" % name)
+        raise RuntimeError("no source %r (id %s) in the pipeline" % (name, proxy_id or "-"))
     if trial.SMProxy == root.SMProxy:
         s.calibration.Calibration = None
     else:

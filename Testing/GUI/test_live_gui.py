@@ -193,11 +193,13 @@ def read_log(path):
 
 
 def problems(text):
-    """Error and warning lines in a GUI session's console output."""
+    """Error and warning lines in a GUI session's console output (ParaView's log
+    marks them "ERR|" and "WARN|"; VTK's output window "Error"/"Warning")."""
     bad = []
     for line in text.splitlines():
         low = line.lower()
-        if ("err|" in low or "error" in low or "warning" in low or "wrn|" in low) and "xdg_runtime_dir" not in low:
+        if ("err|" in low or "error" in low or "warning" in low or "warn|" in low or "wrn|" in low) \
+                and "xdg_runtime_dir" not in low:
             bad.append(line)
     return bad
 
