@@ -175,6 +175,64 @@ def build(source, layout_name=LAYOUT_NAME, port=0):
     return s
 
 
+def _consumers(proxy):
+    """The pipeline proxies fed by `proxy` (any of its ports), as paraview.simple proxies."""
+    sm = proxy.SMProxy if hasattr(proxy, "SMProxy") else proxy
+    found = []
+    for i in range(sm.GetNumberOfConsumers()):
+        consumer = sm.GetConsumerProxy(i)
+        if consumer.GetXMLGroup() == "sources" or consumer.GetXMLGroup() == "filters":
+            py = servermanager._getPyProxy(consumer)
+            if py is not None and all(py.SMProxy != f.SMProxy for f in found):
+                found.append(py)
+    return found
+
+
+def _shown_in(proxy, port, view_type):
+    """The first view of `view_type` in which `proxy`'s output `port` is visible, or None."""
+    for view in simple.GetViews():
+        if view.GetXMLName() != view_type:
+            continue
+        for rep in view.Representations:
+            inp = getattr(rep, "Input", None)
+            if inp is None or not rep.Visibility:
+                continue
+            proxy_of = inp.SMProxy if hasattr(inp, "SMProxy") else inp
+            rep_port = inp.Port if hasattr(inp, "Port") else 0
+            if proxy_of == proxy.SMProxy and rep_port == port:
+                return view
+    return None
+
+
+def adopt(source):
+    """The Session of a standard pipeline that already exists below `source` (made by the panel
+    or a script in an earlier ParaView session and reloaded from a .pvsm state, or built by
+    hand): its calibration, filtering, fusion and skeleton stages found downstream in that
+    order (a stage may be missing), the figure's joints and sensor axes glyphs, and the views
+    showing the figure and the joint angles. Registered in SESSIONS."""
+    s = Session(source)
+    s.info = describe(source)
+    upstream = source
+    for attr, name in (("calibration", "IMUCalibration"), ("filtering", "IMUButterworthFilter"),
+                       ("fusion", "IMUOrientationFusion"), ("skeleton", "IMUSkeleton")):
+        stage = next((c for c in _consumers(upstream) if _xml_name(c) == name), None)
+        if stage is not None:
+            setattr(s, attr, stage)
+            upstream = stage
+    if s.skeleton is not None:
+        below = _consumers(s.skeleton)
+        s.joints = next((c for c in below if _xml_name(c) == "Glyph"), None)
+        sites = [g for c in below if _xml_name(c) == "CellCenters"
+                 for t in _consumers(c) if _xml_name(t) == "Threshold" for g in _consumers(t)
+                 if _xml_name(g) == "Glyph"]
+        if len(sites) == 3:
+            s.axes = sorted(sites, key=lambda g: str(g.OrientationArray[1]))
+        s.render_view = _shown_in(s.skeleton, 0, "RenderView")
+        s.chart_view = _shown_in(s.skeleton, 1, "XYChartView")
+    SESSIONS[source.SMProxy] = s
+    return s
+
+
 def show(s, layout_name=LAYOUT_NAME):
     """The session's layout: the figure in a 3D view (tubes, joint spheres, the default camera)
     beside a chart of the main joints' primary angles."""
@@ -243,6 +301,8 @@ def sensor_axes(s, visible=True):
     at the centre of the segment carrying it, along the sensor's axes as the calibration placed
     it on the segment (IMUSkeleton's sensor_axis_x/y/z cell arrays). Made on first use, then
     only shown or hidden; returns the three Glyph proxies."""
+    if s.render_view is None:
+        raise ValueError("the session's figure is not shown in a 3D view (show it first)")
     if not getattr(s, "axes", None):
         centres = simple.CellCenters(registrationName="Sensor sites",
                                      Input=servermanager.OutputPort(s.skeleton, 0))

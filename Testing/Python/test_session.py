@@ -261,4 +261,32 @@ c.check(len(sternum) == 1, "the sternum's drift is said once, not per segment it
 demo = runpy.run_path(os.path.join(ip.SOURCE_DIR, "Data", "demo-recording.py"))["demo"]
 c.check([p.GetXMLName() for p in demo.stages()] == names and demo.settings == s.settings,
         "Data/demo-recording.py builds the panel's pipeline")
+
+# A session saved as a .pvsm state and loaded again in a new ParaView session (nothing of it in
+# session.SESSIONS): the panel's actions find its stages, figure views and sensor axes again.
+ResetSession()
+session.SESSIONS.clear()
+first = MotionBIDSReader(registrationName="session", FileName=ip.QMT_MOTION_TSV)
+saved = session.build(first)
+session.sensor_axes(saved)
+MotionBIDSReader(registrationName="another trial", FileName=ip.QMT_MOTION_TSV)
+state = os.path.join(tempfile.mkdtemp(), "session.pvsm")
+SaveState(state)
+ResetSession()
+session.SESSIONS.clear()
+LoadState(state)
+SetActiveSource(FindSource("Skeleton"))
+got, root = gui._active_session()
+c.check(got is not None and [p.GetXMLName() for p in got.stages()] == names and root.SMProxy == FindSource("session").SMProxy,
+        "a reloaded state's pipeline is found again: %s" % ([p.GetXMLName() for p in got.stages()] if got else None))
+c.check(got is not None and got.render_view is not None and got.chart_view is not None and got.joints is not None
+        and len(got.axes or []) == 3, "with its figure view, chart, joint spheres and the three sensor axes glyphs")
+gui.sensor_axes_active(False)
+c.check(got is not None and not any(GetDisplayProperties(a, got.render_view).Visibility for a in got.axes),
+        "Sensor axes off hides the reloaded axes")
+gui.set_calibration_trial_active("another trial")
+c.check(got.calibration.Calibration is not None and got.calibration.Calibration.SMProxy == FindSource("another trial").SMProxy,
+        "Calibration trial sets the reloaded calibration's trial")
+gui.sensor_view_active("pelvis", "calibration")
+c.check(len(GetLayouts()) >= 2, "the Calibration views of the reloaded session open")
 c.done()
