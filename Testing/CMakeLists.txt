@@ -51,7 +51,7 @@ foreach (_test IN LISTS imu_gui_tests)
     "${IMU_SYSTEM_PYTHON}" "${_test}")
   set_tests_properties("gui.${_name}" PROPERTIES
     ENVIRONMENT "${imu_test_env};IMU_GUI_TEST_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}/output/${_name}"
-    SKIP_RETURN_CODE 77 LABELS gui TIMEOUT 300)
+    SKIP_RETURN_CODE 77 LABELS gui TIMEOUT 600)  # test_session_panel: 2 min idle, 4.5 min beside the fuzzers
 endforeach ()
 
 add_subdirectory(Cxx)
