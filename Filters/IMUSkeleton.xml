@@ -142,6 +142,7 @@
       <!-- Plugin/Qt/pqIMUBodyMeasuresWidget: one table of the measures, "from height" for a 0, the
            values in use after Apply. -->
       <PropertyGroup label="Body" panel_widget="imu_body_measures">
+        <Property name="SubjectFile"/>
         <Property name="BodyHeight"/>
         <Property name="AnkleHeight"/>
         <Property name="PelvisWidth"/>
@@ -154,9 +155,6 @@
         <Property name="ShankLength"/>
         <Property name="FootLength"/>
         <Property name="HeadLength"/>
-      </PropertyGroup>
-      <PropertyGroup label="Subject file">
-        <Property name="SubjectFile"/>
       </PropertyGroup>
       <PropertyGroup label="Sensors">
         <Property name="Mapping"/>

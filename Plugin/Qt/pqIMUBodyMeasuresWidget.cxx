@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pqIMUBodyMeasuresWidget.h"
 
+#include "pqActiveObjects.h"
 #include "pqApplicationCore.h"
+#include "pqFileChooserWidget.h"
 #include "pqPipelineSource.h"
 #include "pqServerManagerModel.h"
 #include "vtkPVArrayInformation.h"
@@ -11,9 +13,11 @@
 #include "vtkSMDoubleRangeDomain.h"
 #include "vtkSMPropertyGroup.h"
 #include "vtkSMSourceProxy.h"
+#include "vtkSMStringVectorProperty.h"
 
 #include <QDoubleSpinBox>
 #include <QHeaderView>
+#include <QLineEdit>
 #include <QTableWidget>
 #include <QVBoxLayout>
 
@@ -45,6 +49,27 @@ pqIMUBodyMeasuresWidget::pqIMUBodyMeasuresWidget(
     label->setToolTip(
       property->GetDocumentation() ? property->GetDocumentation()->GetDescription() : "");
     this->Table->setItem(row, 0, label);
+    if (vtkSMStringVectorProperty::SafeDownCast(property))
+    {
+      // The subject file (JSON of the measures): ParaView's file chooser across the value
+      // columns; its values show in the lengths' "In use" column.
+      auto* chooser = new pqFileChooserWidget(this->Table);
+      chooser->setObjectName(name);
+      chooser->setServer(pqActiveObjects::instance().activeServer());
+      chooser->setForceSingleFile(true);
+      chooser->setExtension("Subject measurements (*.json);;All files (*)");
+      chooser->setTitle(property->GetXMLLabel());
+      if (auto* path = chooser->findChild<QLineEdit*>())
+      {
+        path->setObjectName("Path");
+        path->setPlaceholderText("(none: the lengths below)");
+      }
+      this->Table->setCellWidget(row, 1, chooser);
+      this->Table->setSpan(row, 1, 1, 2);
+      this->addPropertyLink(
+        chooser, "singleFilename", SIGNAL(filenameChanged(const QString&)), property);
+      continue;
+    }
     auto* spin = new QDoubleSpinBox(this->Table);
     spin->setObjectName(name);
     spin->setDecimals(3);
@@ -70,7 +95,7 @@ pqIMUBodyMeasuresWidget::pqIMUBodyMeasuresWidget(
     used->setFlags(Qt::ItemIsEnabled);
     used->setToolTip("The value the skeleton used at its last update (press Apply to update).");
     this->Table->setItem(row, 2, used);
-    this->Names.push_back(name);
+    this->Lengths.push_back(qMakePair(row, QString(name)));
   }
   this->Table->resizeColumnsToContents();
   this->Table->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
@@ -95,11 +120,11 @@ void pqIMUBodyMeasuresWidget::showValuesInUse()
   vtkPVDataInformation* info =
     source && source->GetNumberOfOutputPorts() > 1 ? source->GetDataInformation(1) : nullptr;
   vtkPVDataSetAttributesInformation* fields = info ? info->GetFieldDataInformation() : nullptr;
-  for (int row = 0; row < this->Names.size(); ++row)
+  for (const auto& length : this->Lengths)
   {
-    vtkPVArrayInformation* used = fields
-      ? fields->GetArrayInformation((this->Names[row] + "Used").toUtf8().constData())
-      : nullptr;
+    const int row = length.first;
+    vtkPVArrayInformation* used =
+      fields ? fields->GetArrayInformation((length.second + "Used").toUtf8().constData()) : nullptr;
     this->Table->item(row, 2)->setText(
       used ? QString::number(used->GetComponentRange(0)[0], 'f', 3) : QString("(after Apply)"));
   }

@@ -3,6 +3,8 @@
  * @class   pqIMUBodyMeasuresWidget
  * @brief   IMUSkeleton's "Body" properties as one table: measure, value (m), value in use (m).
  *
+ * The first row is the subject file (a JSON of the measures, ParaView's file chooser); its
+ * values replace the lengths and show in their "In use" column.
  * A length left at 0 takes Winter's fraction of the body height; its field reads "from height"
  * instead of a bare 0, and the third column shows the length the skeleton used at its last
  * update (the joint-angle table's "<Property>Used" field data, which includes a subject file's
@@ -15,6 +17,7 @@
 
 #include "pqPropertyWidget.h"
 
+#include <QPair>
 #include <QPointer>
 #include <QVector>
 
@@ -38,7 +41,7 @@ private Q_SLOTS:
 private:
   Q_DISABLE_COPY(pqIMUBodyMeasuresWidget)
   QTableWidget* Table;
-  QVector<QString> Names; ///< the property of each row
+  QVector<QPair<int, QString>> Lengths; ///< each length's row and property
 };
 
 #endif

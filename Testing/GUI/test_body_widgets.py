@@ -4,9 +4,10 @@
 
 A --script makes a skeleton on the virtual subject's orientations (ThighLength 0.43 m,
 Mapping "head="), as the Pipeline Browser would; QtTesting then does what a user does in the
-Properties panel: types 0.45 in the thigh row of the body table, picks upper_leg_right as the
+Properties panel: types a subject file's path in the body table's first row, 0.45 in its thigh
+row, picks upper_leg_right as the
 sensor of thigh_left in the mapping table, presses Apply and saves the state (File > Save
-State). The saved state must hold ThighLength 0.45 and a Mapping with thigh_left=upper_leg_right
+State). The saved state must hold the subject file, ThighLength 0.45 and a Mapping with thigh_left=upper_leg_right
 that kept the typed head= entry; the body height is untouched. The screenshot of the panel
 goes to IMU_GUI_TEST_OUTPUT. Exit 77 (skip) when the GUI, Xvfb or Pillow is missing."""
 import os
@@ -38,7 +39,11 @@ def main():
                  " Mapping='head=')\n"
                  "Show(skeleton)\nSetActiveSource(skeleton)\nRender()\n")
     state = os.path.join(gui.OUT, "body.pvsm")
+    subject = os.path.join(gui.OUT, "subject.json")
+    with open(subject, "w") as fh:
+        fh.write('{"height": 1.82, "shank": 0.44}\n')
     steps = [panel.wait(3000),
+             (PROPS + "imu_body_measures/BodyMeasures/qt_scrollarea_viewport/SubjectFile/Path", "set_string", subject),
              (PROPS + "imu_body_measures/BodyMeasures/qt_scrollarea_viewport/ThighLength", "set_double", "0.45"),
              (PROPS + "Mapping/SensorMapping/qt_scrollarea_viewport/thigh_left", "set_string", "upper_leg_right"),
              ("pqClientMainWindow/propertiesDock/propertiesPanel/Accept", "activate", ""),
@@ -72,6 +77,8 @@ def main():
                 values[prop.get("name")] = [e.get("value") for e in prop.findall("Element")]
     gui.check(values.get("ThighLength") == ["0.45"], "the body table set ThighLength (%s)" % values.get("ThighLength"))
     gui.check(values.get("BodyHeight") == ["1.75"], "the body height is untouched (%s)" % values.get("BodyHeight"))
+    gui.check(values.get("SubjectFile") == [subject], "the body table's first row set the subject file (%s)"
+              % values.get("SubjectFile"))
     mapping = (values.get("Mapping") or [""])[0].split(",")
     gui.check("thigh_left=upper_leg_right" in mapping and "head=" in mapping,
               "the mapping table set thigh_left and kept the typed head= (%s)" % mapping)
