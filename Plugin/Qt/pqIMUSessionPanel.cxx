@@ -7,6 +7,7 @@
 #include "pqApplicationCore.h"
 #include "pqServerManagerModel.h"
 #include "pqCoreUtilities.h"
+#include "pqDataRepresentation.h"
 #include "pqPipelineSource.h"
 #include "pqPropertiesPanel.h"
 #include "pqProxy.h"
@@ -282,6 +283,24 @@ void pqIMUSessionPanel::refresh()
         }
       }
     }
+  }
+  // "Sensor axes" says whether this session's axes are on screen (a reloaded state, or a
+  // session built from a script, included).
+  bool axesShown = false;
+  for (pqPipelineSource* source : sources)
+  {
+    if (root && source->getSMName() == "Sensor x axes" &&
+      pqIMUSessionPanel::rootSource(source) == root)
+    {
+      for (pqDataRepresentation* representation : source->getRepresentations(nullptr))
+      {
+        axesShown = axesShown || representation->isVisible();
+      }
+    }
+  }
+  {
+    const QSignalBlocker quiet(this->SensorAxes);
+    this->SensorAxes->setChecked(axesShown);
   }
   this->Build->setEnabled(root != nullptr);
   this->MagnetometerCalibration->setEnabled(this->Live);

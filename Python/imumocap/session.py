@@ -313,6 +313,7 @@ def sensor_axes(s, visible=True):
         sites.LowerThreshold, sites.UpperThreshold = 1, 1
         s.axes = []
         for axis in ("x", "y", "z"):
+            # The panel (pqIMUSessionPanel::refresh) knows the axes by these names.
             glyph = simple.Glyph(registrationName="Sensor %s axes" % axis, Input=sites, GlyphType="Arrow")
             glyph.OrientationArray = ["POINTS", "sensor_axis_" + axis]
             glyph.ScaleArray = ["POINTS", "No scale array"]

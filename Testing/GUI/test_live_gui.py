@@ -103,9 +103,18 @@ def start_xvfb():
 
 
 def grab(display):
-    t0 = time.time()
-    image = np.asarray(ImageGrab.grab(xdisplay=display).convert("RGB")).astype(np.int16)
-    return image, t0, time.time()
+    """A screenshot of the whole display: (image, start, end). Each grab is a new X connection,
+    which this Xvfb refuses now and then under load (Testing/display_retry.py): tried again."""
+    for attempt in range(5):
+        t0 = time.time()
+        try:
+            image = np.asarray(ImageGrab.grab(xdisplay=display).convert("RGB")).astype(np.int16)
+            return image, t0, time.time()
+        except OSError as e:
+            if attempt == 4:
+                raise
+            print("[grab] the X server refused the connection (%s); trying again" % e)
+            time.sleep(0.2)
 
 
 def save(img, name):
@@ -236,12 +245,30 @@ def private_gui(extra=None):
         shutil.rmtree(home, ignore_errors=True)
 
 
+#: What a GUI that the X server refused at its start prints (Testing/display_retry.py).
+REFUSED = ("could not connect to display", "cannot open display", "bad X server connection")
+
+
 def start_paraview(args, env, tag):
-    stdout = open(os.path.join(OUT, tag + ".stdout"), "w")
-    stderr = open(os.path.join(OUT, tag + ".stderr"), "w")
+    """Starts the GUI; started again (at most twice) when the X server refused its connection,
+    which it does at once (this Xvfb refuses about 3 in 100 new connections under load)."""
     cmd = [shutil.which("paraview"), "--dr", "-geometry", "1600x1000+0+0"] + args + ["--exit"]
-    print("running:", " ".join(cmd))
-    return subprocess.Popen(cmd, env=env, stdout=stdout, stderr=stderr), (stdout, stderr)
+    out, err = os.path.join(OUT, tag + ".stdout"), os.path.join(OUT, tag + ".stderr")
+    for attempt in range(3):
+        stdout, stderr = open(out, "w"), open(err, "w")
+        print("running:", " ".join(cmd))
+        proc = subprocess.Popen(cmd, env=env, stdout=stdout, stderr=stderr)
+        try:
+            proc.wait(timeout=3.0)
+        except subprocess.TimeoutExpired:
+            return proc, (stdout, stderr)
+        stdout.close()
+        stderr.close()
+        with open(out) as a, open(err) as b:
+            text = a.read() + b.read()
+        if attempt == 2 or not any(sign in text for sign in REFUSED):
+            return proc, (open(out, "a"), open(err, "a"))
+        print("[%s] the X server refused the GUI's connection; starting it again" % tag)
 
 
 def finish(proc, files, tag, timeout=90):

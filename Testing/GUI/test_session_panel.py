@@ -17,7 +17,9 @@ Session 2, the live simulated station (made by a --script, as Sources > IMU Base
 would): "Build standard pipeline" must build the live pipeline and the figure must appear.
 Session 3, the same file opened twice: after Build on the first reader, the panel's
 "Calibration trial" set to the second (same name) and back; the saved states must show
-IMUCalibration's second input on the second reader, then none.
+IMUCalibration's second input on the second reader, then none; the first state, loaded again in a
+new GUI, must show the trial and the ticked "Sensor axes" in the panel, whose Calibration button
+acts on the reloaded pipeline.
 Session 4, `paraview --state=Data/demo-live.py`: the live demo state must show the figure.
 Session 1 also presses the camera toolbar's Left button and ticks "Sensor axes" (their actions
 must run).
@@ -53,7 +55,11 @@ def events(path, steps):
     with open(path, "w") as fh:
         fh.write('<?xml version="1.0" ?>\n<pqevents>\n')
         for obj, command, arguments in steps:
-            fh.write('  <pqevent object="%s" command="%s" arguments="%s" />\n' % (obj, command, arguments))
+            if command.startswith("check:"):  # a QtTesting check of a Qt property's value
+                fh.write('  <pqcheck object="%s" property="%s" arguments="%s" />\n'
+                         % (obj, command[len("check:"):], arguments))
+            else:
+                fh.write('  <pqevent object="%s" command="%s" arguments="%s" />\n' % (obj, command, arguments))
         fh.write("</pqevents>\n")
 
 
@@ -247,6 +253,7 @@ def main():
         steps = [wait(3000), (PANEL + "BuildPipeline", "activate", ""), wait(4000),
                  ("pqClientMainWindow/outputWidgetDock/qt_dockwidget_closebutton", "activate", ""),
                  wait(2000),
+                 (PANEL + "SensorAxes", "set_boolean", "true"), wait(1000),
                  (PANEL + "CalibrationTrial", "set_string", name), wait(3000)] + save_state + [
                  ("pqClientMainWindow/FileSaveServerStateDialog", "filesSelected", states[0]), wait(1000),
                  (PANEL + "CalibrationTrial", "set_string", "(the session's own recording)"),
@@ -265,6 +272,25 @@ def main():
                   "the saved state: then no trial, the session's own recording (%s)" % (chosen[1],))
         bad = real_problems(text)
         gui.check(not bad, "no error choosing the calibration trial: %s" % bad[:5])
+
+        # That state loaded again in a new GUI, its skeleton selected (as a click in the Pipeline
+        # Browser does): the panel shows the session's trial and its sensor axes, and its
+        # buttons act on the reloaded pipeline (imumocap.session.adopt).
+        script = os.path.join(gui.OUT, "reload_trial.py")
+        with open(script, "w") as fh:
+            fh.write("from paraview.simple import *\n"
+                     "LoadState(%r)\n"
+                     "SetActiveSource(FindSource('Skeleton'))\n" % states[0])
+        steps = [wait(4000),
+                 (PANEL + "CalibrationTrial", "check:currentText", name),
+                 (PANEL + "SensorAxes", "check:checked", "true"),
+                 (SENSOR + "CalibrationViews", "activate", ""), wait(3000),
+                 (PANEL + "Status", "check:text", "calibration views of foot_left: done.")]
+        text, _ = run_session("reloaded", ["--script=" + script], steps, [], env)
+        gui.check("IMU Session: calibration views of foot_left" in text,
+                  "the Calibration button acts on the reloaded session")
+        bad = real_problems(text)
+        gui.check(not bad, "the panel shows the reloaded trial and sensor axes, no error: %s" % bad[:5])
 
         # The live demo state (Data/demo-live.py), loaded as a user loads a Python state.
         text, shots = run_session("demo_live", ["--state=" + os.path.join(gui.SOURCE_DIR, "Data", "demo-live.py")],
