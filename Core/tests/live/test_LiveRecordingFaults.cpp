@@ -709,14 +709,17 @@ private:
 };
 } // namespace
 
-// A real full disk (ENOSPC) on a 256 KiB tmpfs: paused with the cause named,
+// A real full disk (ENOSPC) on a 1 MiB tmpfs: paused with the cause named,
 // the file readable with every row up to the last byte the disk took;
-// deleting a ballast file gives the space back and the held rows follow.
+// deleting a ballast file gives the space back and the held rows follow. The
+// ballast (640 KiB) is more than the recording took before the fault: the rows
+// fed at 20,000 a second while a loaded machine's recorder catches up fit in
+// the space that returns (with a 96 KiB ballast the disk filled again).
 TEST(LiveRecordingFaults, FullDiskPausesAndResumesWhenSpaceReturns)
 {
   const std::string dir = tempDir("tmpfs");
   {
-    SmallDisk disk(dir, 256 * 1024);
+    SmallDisk disk(dir, 1024 * 1024);
     if (!disk.mounted())
     {
       GTEST_SKIP() << "cannot mount a tmpfs here (" << disk.why()
@@ -726,7 +729,7 @@ TEST(LiveRecordingFaults, FullDiskPausesAndResumesWhenSpaceReturns)
     {
       std::ofstream b(ballast, std::ios::binary);
       const std::string block(4096, 'x');
-      for (int i = 0; i < 24; ++i)
+      for (int i = 0; i < 160; ++i)
       {
         b << block;
       }
