@@ -256,6 +256,7 @@ void pqIMUSessionPanel::refresh()
   // proxy (two readers may carry the same file name); the one shown is the trial the
   // session's calibration stage uses now.
   vtkSMProxy* inUse = nullptr;
+  vtkSMProxy* calibration = nullptr;
   const QList<pqPipelineSource*> sources =
     pqApplicationCore::instance()->getServerManagerModel()->findItems<pqPipelineSource*>();
   for (pqPipelineSource* source : sources)
@@ -264,8 +265,20 @@ void pqIMUSessionPanel::refresh()
     if (root && proxy->GetXMLName() && std::strcmp(proxy->GetXMLName(), "IMUCalibration") == 0 &&
       vtkSMPropertyHelper(proxy, "Input").GetAsProxy() == root)
     {
+      calibration = proxy;
       inUse = vtkSMPropertyHelper(proxy, "Calibration").GetAsProxy();
     }
+  }
+  if (this->Live && calibration)
+  {
+    // A built live session: the boxes say what its calibration stage does now (before a build
+    // they are the choice for the next one, as the thesis's boxes were for the next start).
+    const QSignalBlocker quietMag(this->MagnetometerCalibration);
+    const QSignalBlocker quietGyro(this->GyroscopeCalibration);
+    this->MagnetometerCalibration->setChecked(
+      vtkSMPropertyHelper(calibration, "MagnetometerMethod").GetAsInt() != 0);
+    this->GyroscopeCalibration->setChecked(
+      vtkSMPropertyHelper(calibration, "GyroscopeBias").GetAsInt() != 0);
   }
   {
     const QSignalBlocker quiet(this->CalibrationTrial);

@@ -15,6 +15,8 @@ Output Messages, then presses "Calibration" for the selected sensor. Checked:
   more than 48 grey levels), and the calibration layout's screenshot its baseline.
 Session 2, the live simulated station (made by a --script, as Sources > IMU Base Station
 would): "Build standard pipeline" must build the live pipeline and the figure must appear.
+Session 2b, a live session built by a script with the magnetometer fit on and the gyroscope
+bias off: the panel's Live session boxes must show that (QtTesting checks).
 Session 3, the same file opened twice: after Build on the first reader, the panel's
 "Calibration trial" set to the second (same name) and back; the saved states must show
 IMUCalibration's second input on the second reader, then none; the first state, loaded again in a
@@ -233,6 +235,25 @@ def main():
             gui.save(img, "gui_session_live.png")
         bad = real_problems(text)
         gui.check(not bad, "no error in the live session: %s" % bad[:5])
+
+        # A live session built by a script with the magnetometer fit on and the gyroscope bias
+        # off (the panel's boxes start the other way round): selected, the panel's boxes show
+        # what its calibration stage does.
+        script = os.path.join(gui.OUT, "live_scripted.py")
+        with open(script, "w") as fh:
+            fh.write("from paraview.simple import *\n"
+                     "from imumocap import session\n"
+                     "station = IMUBaseStation(Driver=0, SimulatedTask=1)\n"
+                     "s = session.build(station)\n"
+                     "session.set_calibration(s, magnetometer=True, gyroscope=False)\n"
+                     "SetActiveSource(s.skeleton)\n")
+        steps = [wait(3000),
+                 (PANEL + "LiveSession/MagCalib", "check:checked", "true"),
+                 (PANEL + "LiveSession/GyroCalib", "check:checked", "false")]
+        text, _ = run_session("live_scripted", ["--script=" + script], steps, [], env)
+        bad = [line for line in real_problems(text) if line.startswith("critical")]
+        gui.check(not bad, "the live boxes show the scripted session's calibration (magnetometer on, "
+                  "gyroscope off): %s" % bad[:5])
 
         # The calibration trial: the same file opened twice (two readers of one name, as a user
         # gets by opening it again); Build on the first, then the panel's "Calibration trial"
