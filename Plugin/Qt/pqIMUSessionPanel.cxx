@@ -252,13 +252,27 @@ void pqIMUSessionPanel::refresh()
                             .arg(typeList.join(", "))
                             .arg(rows));
   }
+  const QList<pqPipelineSource*> sources =
+    pqApplicationCore::instance()->getServerManagerModel()->findItems<pqPipelineSource*>();
+  this->showSessionState(root, sources);
+  this->Build->setEnabled(root != nullptr);
+  this->MagnetometerCalibration->setEnabled(this->Live);
+  this->GyroscopeCalibration->setEnabled(this->Live);
+  this->RecordOnly->setEnabled(this->Live);
+  const bool any = !sensors.isEmpty();
+  this->Raw->setEnabled(any);
+  this->Filtered->setEnabled(any);
+  this->Calibration->setEnabled(any);
+}
+
+void pqIMUSessionPanel::showSessionState(
+  vtkSMSourceProxy* root, const QList<pqPipelineSource*>& sources)
+{
   // The calibration trials: every source without an input but this one, each known by its
   // proxy (two readers may carry the same file name); the one shown is the trial the
   // session's calibration stage uses now.
   vtkSMProxy* inUse = nullptr;
   vtkSMProxy* calibration = nullptr;
-  const QList<pqPipelineSource*> sources =
-    pqApplicationCore::instance()->getServerManagerModel()->findItems<pqPipelineSource*>();
   for (pqPipelineSource* source : sources)
   {
     vtkSMProxy* proxy = source->getProxy();
@@ -315,14 +329,6 @@ void pqIMUSessionPanel::refresh()
     const QSignalBlocker quiet(this->SensorAxes);
     this->SensorAxes->setChecked(axesShown);
   }
-  this->Build->setEnabled(root != nullptr);
-  this->MagnetometerCalibration->setEnabled(this->Live);
-  this->GyroscopeCalibration->setEnabled(this->Live);
-  this->RecordOnly->setEnabled(this->Live);
-  const bool any = !sensors.isEmpty();
-  this->Raw->setEnabled(any);
-  this->Filtered->setEnabled(any);
-  this->Calibration->setEnabled(any);
 }
 
 void pqIMUSessionPanel::applyIfNeeded()

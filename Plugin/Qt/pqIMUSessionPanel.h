@@ -24,6 +24,7 @@
 #define pqIMUSessionPanel_h
 
 #include <QDockWidget>
+#include <QList>
 
 class QCheckBox;
 class QComboBox;
@@ -57,6 +58,10 @@ private:
   /// Applies the active source when it was never applied (the Properties panel's Apply).
   void applyIfNeeded();
   void report(bool ok, const QString& what);
+  /// The controls that show the state of the session below `root` (built here, by a script or
+  /// loaded from a state): the calibration trial in use, the live calibration boxes once a
+  /// calibration stage exists, and whether the sensor axes are on screen.
+  void showSessionState(vtkSMSourceProxy* root, const QList<pqPipelineSource*>& sources);
 
   QLabel* Source;
   QPushButton* Build;
