@@ -31,13 +31,9 @@ def main():
     code = gui.ready_for_gui()
     if code is not None:
         return code
-    script = os.path.join(gui.OUT, "skeleton.py")
-    with open(script, "w") as fh:
-        fh.write("from paraview.simple import *\n"
-                 "subject = IMUVirtualSubject(Task=1, Repetitions=1)\n"
-                 "skeleton = IMUSkeleton(Input=OutputPort(subject, 1), Mounting=0, ThighLength=0.43,"
-                 " Mapping='head=')\n"
-                 "Show(skeleton)\nSetActiveSource(skeleton)\nRender()\n")
+    script = panel.gui_script("skeleton.py", "subject = IMUVirtualSubject(Task=1, Repetitions=1)",
+                              "skeleton = IMUSkeleton(Input=OutputPort(subject, 1), Mounting=0, ThighLength=0.43,"
+                              " Mapping='head=')", "Show(skeleton)", "SetActiveSource(skeleton)", "Render()")
     state = os.path.join(gui.OUT, "body.pvsm")
     subject = os.path.join(gui.OUT, "subject.json")
     with open(subject, "w") as fh:

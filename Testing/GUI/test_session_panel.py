@@ -65,6 +65,14 @@ def events(path, steps):
         fh.write("</pqevents>\n")
 
 
+def gui_script(name, *lines):
+    """A --script for the GUI in OUT: paraview.simple's names, then `lines`; returns its path."""
+    path = os.path.join(gui.OUT, name)
+    with open(path, "w") as fh:
+        fh.write("from paraview.simple import *\n" + "".join(line + "\n" for line in lines))
+    return path
+
+
 def wait(ms):
     return ("pqClientMainWindow", "process_events", str(ms))
 
@@ -216,11 +224,8 @@ def main():
         if gui.check(img is not None, "the calibration layout replaced the session layout on screen"):
             compare(img, "gui_session_calibration.png")
 
-        script = os.path.join(gui.OUT, "live_station.py")
-        with open(script, "w") as fh:
-            fh.write("from paraview.simple import *\n"
-                     "station = IMUBaseStation(Driver=0, SimulatedTask=1)\n"
-                     "SetActiveSource(station)\n")
+        script = gui_script("live_station.py", "station = IMUBaseStation(Driver=0, SimulatedTask=1)",
+                            "SetActiveSource(station)")
         steps = [wait(3000), (PANEL + "BuildPipeline", "activate", ""), wait(3000),
                  ("pqClientMainWindow/outputWidgetDock/qt_dockwidget_closebutton", "activate", ""),
                  wait(10000)]
@@ -239,14 +244,11 @@ def main():
         # A live session built by a script with the magnetometer fit on and the gyroscope bias
         # off (the panel's boxes start the other way round): selected, the panel's boxes show
         # what its calibration stage does.
-        script = os.path.join(gui.OUT, "live_scripted.py")
-        with open(script, "w") as fh:
-            fh.write("from paraview.simple import *\n"
-                     "from imumocap import session\n"
-                     "station = IMUBaseStation(Driver=0, SimulatedTask=1)\n"
-                     "s = session.build(station)\n"
-                     "session.set_calibration(s, magnetometer=True, gyroscope=False)\n"
-                     "SetActiveSource(s.skeleton)\n")
+        script = gui_script("live_scripted.py", "from imumocap import session",
+                            "station = IMUBaseStation(Driver=0, SimulatedTask=1)",
+                            "s = session.build(station)",
+                            "session.set_calibration(s, magnetometer=True, gyroscope=False)",
+                            "SetActiveSource(s.skeleton)")
         steps = [wait(3000),
                  (PANEL + "LiveSession/MagCalib", "check:checked", "true"),
                  (PANEL + "LiveSession/GyroCalib", "check:checked", "false")]
@@ -259,13 +261,10 @@ def main():
         # gets by opening it again); Build on the first, then the panel's "Calibration trial"
         # set to the second, then back to the session's own recording, the state saved after
         # each choice.
-        script = os.path.join(gui.OUT, "two_readers.py")
         name = os.path.basename(RECORDING)
-        with open(script, "w") as fh:
-            fh.write("from paraview.simple import *\n"
-                     "session = MotionBIDSReader(registrationName=%r, FileName=%r)\n"
-                     "trial = MotionBIDSReader(registrationName=%r, FileName=%r)\n"
-                     "SetActiveSource(session)\n" % (name, RECORDING, name, RECORDING))
+        script = gui_script("two_readers.py", "session = MotionBIDSReader(registrationName=%r, FileName=%r)"
+                            % (name, RECORDING), "MotionBIDSReader(registrationName=%r, FileName=%r)"
+                            % (name, RECORDING), "SetActiveSource(session)")
         states = [os.path.join(gui.OUT, "trial_%s.pvsm" % which) for which in ("chosen", "own")]
         for path in states:
             if os.path.exists(path):
@@ -297,11 +296,8 @@ def main():
         # That state loaded again in a new GUI, its skeleton selected (as a click in the Pipeline
         # Browser does): the panel shows the session's trial and its sensor axes, and its
         # buttons act on the reloaded pipeline (imumocap.session.adopt).
-        script = os.path.join(gui.OUT, "reload_trial.py")
-        with open(script, "w") as fh:
-            fh.write("from paraview.simple import *\n"
-                     "LoadState(%r)\n"
-                     "SetActiveSource(FindSource('Skeleton'))\n" % states[0])
+        script = gui_script("reload_trial.py", "LoadState(%r)" % states[0],
+                            "SetActiveSource(FindSource('Skeleton'))")
         steps = [wait(4000),
                  (PANEL + "CalibrationTrial", "check:currentText", name),
                  (PANEL + "SensorAxes", "check:checked", "true"),
