@@ -34,6 +34,8 @@ pqIMUBodyMeasuresWidget::pqIMUBodyMeasuresWidget(
   this->Table->verticalHeader()->hide();
   this->Table->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
   this->Table->setSelectionMode(QAbstractItemView::NoSelection);
+  pqFileChooserWidget* chooser = nullptr;
+  int chooserRow = -1;
   for (unsigned int i = 0; i < group->GetNumberOfProperties(); ++i)
   {
     vtkSMProperty* property = group->GetProperty(i);
@@ -53,7 +55,8 @@ pqIMUBodyMeasuresWidget::pqIMUBodyMeasuresWidget(
     {
       // The subject file (JSON of the measures): ParaView's file chooser across the value
       // columns; its values show in the lengths' "In use" column.
-      auto* chooser = new pqFileChooserWidget(this->Table);
+      chooser = new pqFileChooserWidget(this->Table);
+      chooserRow = row;
       chooser->setObjectName(name);
       chooser->setServer(pqActiveObjects::instance().activeServer());
       chooser->setForceSingleFile(true);
@@ -64,8 +67,6 @@ pqIMUBodyMeasuresWidget::pqIMUBodyMeasuresWidget(
         path->setObjectName("Path");
         path->setPlaceholderText("(none: the lengths below)");
       }
-      this->Table->setCellWidget(row, 1, chooser);
-      this->Table->setSpan(row, 1, 1, 2);
       this->addPropertyLink(
         chooser, "singleFilename", SIGNAL(filenameChanged(const QString&)), property);
       continue;
@@ -99,6 +100,13 @@ pqIMUBodyMeasuresWidget::pqIMUBodyMeasuresWidget(
   }
   this->Table->resizeColumnsToContents();
   this->Table->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
+  if (chooser)
+  {
+    // Placed once the columns are sized by the lengths (the chooser's wide size hint would
+    // squeeze the measures' names).
+    this->Table->setCellWidget(chooserRow, 1, chooser);
+    this->Table->setSpan(chooserRow, 1, 1, 2);
+  }
   const int height = this->Table->horizontalHeader()->height() +
     this->Table->rowCount() * this->Table->verticalHeader()->defaultSectionSize() + 4;
   this->Table->setMinimumHeight(height);

@@ -35,11 +35,7 @@ def _active_session(build_missing=False):
     s = _SESSIONS.get(root.SMProxy)
     if s is None:
         # A pipeline this Python has not built (a reloaded .pvsm state, or made by hand).
-        adopted = session.adopt(root)
-        if adopted.stages()[1:]:
-            s = adopted
-        else:
-            del _SESSIONS[root.SMProxy]
+        s = session.adopt(root)
     if s is None and build_missing:
         s = session.Session(root)
         s.info = session.describe(root)

@@ -209,9 +209,9 @@ def adopt(source):
     or a script in an earlier ParaView session and reloaded from a .pvsm state, or built by
     hand): its calibration, filtering, fusion and skeleton stages found downstream in that
     order (a stage may be missing), the figure's joints and sensor axes glyphs, and the views
-    showing the figure and the joint angles. Registered in SESSIONS."""
+    showing the figure and the joint angles. Registered in SESSIONS; None (and not registered)
+    when no stage is found below `source`."""
     s = Session(source)
-    s.info = describe(source)
     upstream = source
     for attr, name in (("calibration", "IMUCalibration"), ("filtering", "IMUButterworthFilter"),
                        ("fusion", "IMUOrientationFusion"), ("skeleton", "IMUSkeleton")):
@@ -229,6 +229,9 @@ def adopt(source):
             s.axes = sorted(sites, key=lambda g: str(g.OrientationArray[1]))
         s.render_view = _shown_in(s.skeleton, 0, "RenderView")
         s.chart_view = _shown_in(s.skeleton, 1, "XYChartView")
+    if len(s.stages()) == 1:
+        return None
+    s.info = describe(source)
     SESSIONS[source.SMProxy] = s
     return s
 

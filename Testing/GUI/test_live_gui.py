@@ -245,8 +245,9 @@ def private_gui(extra=None):
         shutil.rmtree(home, ignore_errors=True)
 
 
-#: What a GUI that the X server refused at its start prints (Testing/display_retry.py).
-REFUSED = ("could not connect to display", "cannot open display", "bad X server connection")
+sys.path.insert(0, os.path.join(HERE, ".."))
+#: What a GUI that the X server refused at its start prints.
+from display_retry import SIGNS as REFUSED  # noqa: E402
 
 
 def start_paraview(args, env, tag):
