@@ -17,6 +17,7 @@
   fractions written out here."""
 import os
 import runpy
+import tempfile
 
 import imutest
 
@@ -132,6 +133,17 @@ fd = servermanager.Fetch(body, idx=1).GetFieldData()
 used = dict((n, fd.GetArray(n).GetValue(0)) for n in ("ThighLengthUsed", "ShankLengthUsed", "BodyHeightUsed"))
 c.check(abs(used["ThighLengthUsed"] - 0.43) < 1e-12 and abs(used["ShankLengthUsed"] - 0.246 * 1.8) < 1e-12
         and abs(used["BodyHeightUsed"] - 1.8) < 1e-12, "lengths in use: %s" % used)
+# A subject file (the body table's first row) replaces the properties: its height, and its
+# shank over the typed 0 (the rest from its height: thigh 0.245 H, Fig. 4.1).
+subject_json = os.path.join(tempfile.mkdtemp(), "subject.json")
+with open(subject_json, "w") as fh:
+    fh.write('{"height": 1.82, "shank": 0.44}\n')
+from_file = IMUSkeleton(Input=OutputPort(subject, 1), Mounting=0, BodyHeight=1.8, SubjectFile=subject_json)
+ffd = servermanager.Fetch(from_file, idx=1).GetFieldData()
+used_file = dict((n, ffd.GetArray(n).GetValue(0)) for n in ("ShankLengthUsed", "BodyHeightUsed", "ThighLengthUsed"))
+c.check(abs(used_file["ShankLengthUsed"] - 0.44) < 1e-12 and abs(used_file["BodyHeightUsed"] - 1.82) < 1e-12
+        and abs(used_file["ThighLengthUsed"] - 0.245 * 1.82) < 1e-12,
+        "the subject file's measures in use: %s" % used_file)
 entries = fd.GetAbstractArray("MappingUsed").GetValue(0).split(",")
 c.check("thigh_left=upper_leg_right" in entries and "pelvis=pelvis" in entries and
         not any(e.startswith("head=") for e in entries), "the mapping in use: %s" % entries)
@@ -173,7 +185,6 @@ c.check(skeleton_views[1:] == ["None", "None"] and skeleton_views[0] != "None",
 
 # Live: record only (no model, the station records), and the calibration's warnings said once
 # per kind for the session, not at every tick.
-import tempfile  # noqa: E402
 import time  # noqa: E402
 record_dir = tempfile.mkdtemp(prefix="imu-record-only-")
 try:
