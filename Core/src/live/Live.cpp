@@ -222,6 +222,18 @@ void Assembler::add(const Sample& sample)
     row = s.lastRow + 1;
     s.backwards = 0;
   }
+  if (row >= this->NextRow)
+  {
+    const std::uint64_t rows = static_cast<std::uint64_t>(row - this->NextRow) + 1;
+    if (rows > this->MaxPendingCells / static_cast<std::uint64_t>(std::max(1, this->Devices)))
+    {
+      throw std::length_error("Assembler: device " + std::to_string(sample.device) +
+        "'s sample goes to row " + std::to_string(row) + ", which would keep " +
+        std::to_string(rows) + " rows of " + std::to_string(this->Devices) +
+        " devices waiting, more than the bound of " + std::to_string(this->MaxPendingCells) +
+        " cells");
+    }
+  }
   s.lastRow = row;
   s.lastCounter = static_cast<std::uint32_t>(counter);
   s.lastArrival = sample.hostTime;

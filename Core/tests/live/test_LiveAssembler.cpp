@@ -457,3 +457,30 @@ TEST(LiveAssembler, CounterStepsAreJudgedAgainstTheArrivalTimes)
   EXPECT_EQ(c.gapSamples(), 495u);
   EXPECT_THROW(c.setTimeScale(0.0), std::invalid_argument);
 }
+
+// The bound on waiting cells (a file reader's "what the bytes can fill"): 4 devices and 100
+// cells allow 25 open rows. Device 0 runs ahead of the others by its counter; row 24 (25 rows
+// waiting) is placed, row 25 (26 rows, 104 cells) is refused with a length_error naming the
+// bound, and nothing is placed for it.
+TEST(LiveAssembler, RowsBeyondThePendingCellBoundAreRefused)
+{
+  Assembler a(4, 100.0, 0.0, 1000);
+  a.setMaxPendingCells(100);
+  EXPECT_EQ(a.maxPendingCells(), 100u);
+  a.add(makeSample(0, 0.0, 0, 0.0));
+  a.add(makeSample(0, 0.24, 24, 24.0)); // counter step 24: rows 1..23 missing, row 24 placed
+  try
+  {
+    a.add(makeSample(0, 0.25, 25, 25.0));
+    FAIL() << "a 26th waiting row of 4 devices (104 cells) was accepted";
+  }
+  catch (const std::length_error& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("26 rows of 4 devices"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("100 cells"), std::string::npos) << e.what();
+  }
+  std::vector<Assembler::Row> rows;
+  a.flush(rows);
+  ASSERT_EQ(rows.size(), 25u);
+  EXPECT_EQ(tagOf(rows[24], 0), 24.0);
+}

@@ -24,6 +24,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -173,7 +174,14 @@ public:
   /// Stream seconds per host second (Driver::timeScale), for placing samples
   /// by arrival and judging counter steps against it; 1 by default.
   void setTimeScale(double streamSecondsPerHostSecond);
+  /// Places a sample in its row. Throws std::length_error (the sample not placed) when its row
+  /// would make more than maxPendingCells() cells (rows x devices) wait.
   void add(const Sample& sample);
+  /// Bound on the cells (pending rows x devices) that may wait for completion: a reader of a
+  /// file sets what the file's bytes can fill, so a damaged counter cannot make it allocate
+  /// far more (unbounded by default; live rows complete after maxLagRows).
+  void setMaxPendingCells(std::uint64_t cells) { this->MaxPendingCells = cells; }
+  std::uint64_t maxPendingCells() const { return this->MaxPendingCells; }
   /// Marks a device lost (rows no longer wait for it) or back.
   void setLost(int device, bool lost);
   /// Moves the completed rows (in increasing index) to out; returns how many.
@@ -195,6 +203,7 @@ private:
   std::vector<Row> Pending; ///< rows from NextRow on, in order
   std::int64_t NextRow = 0; ///< first row not yet taken
   std::uint64_t Missing = 0, Late = 0, Gaps = 0;
+  std::uint64_t MaxPendingCells = std::numeric_limits<std::uint64_t>::max();
   Row& rowAt(std::int64_t index);
   std::size_t take(std::vector<Row>& out, std::int64_t upTo);
 };

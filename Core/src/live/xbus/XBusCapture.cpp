@@ -570,6 +570,9 @@ SignalTable readCapture(
 
   const std::int64_t maxLag = std::max<std::int64_t>(1, std::llround(10.0 * report.rate));
   live::Assembler assembler(static_cast<int>(nDevices), report.rate, assemblyStart, maxLag);
+  // The rows waiting in the assembler (a counter step ahead of the other devices) count against
+  // what the bytes can fill, as the completed ones do in collect().
+  assembler.setMaxPendingCells(2 * cellBound);
   std::vector<DeviceColumns> columns(nDevices);
   std::vector<double> times;
   std::vector<live::Assembler::Row> rows;
@@ -657,7 +660,17 @@ SignalTable readCapture(
           c.gyr = c.gyr || s.hasGyr;
           c.mag = c.mag || s.hasMag;
           c.quat = c.quat || s.hasQuat;
-          assembler.add(s);
+          try
+          {
+            assembler.add(s);
+          }
+          catch (const std::length_error&)
+          {
+            throw error(offset,
+              "device " + text::quote(report.devices[d].point) + ": its packet counter opens " +
+                "rows for " + std::to_string(nDevices) + " devices beyond what the " +
+                std::to_string(recordBytes) + " bytes of device data can fill (damaged capture)");
+          }
           ++report.samples[d];
         }
         else if (frame.mid == mid::Error)
