@@ -52,6 +52,11 @@ PLAYBACK_FPS = 25
 SESSIONS = {}
 
 
+#: The standard pipeline's stages after the source, in order: (Session attribute, proxy).
+STAGES = (("calibration", "IMUCalibration"), ("filtering", "IMUButterworthFilter"),
+          ("fusion", "IMUOrientationFusion"), ("skeleton", "IMUSkeleton"))
+
+
 class Session(object):
     """The proxies of one built session (None where a stage was not needed)."""
 
@@ -162,8 +167,7 @@ def build(source, layout_name=LAYOUT_NAME, port=0):
     s.info = describe(source, port)
     s.settings = recommend(s.info)
     upstream = servermanager.OutputPort(source, port) if port else source
-    for attr, name in (("calibration", "IMUCalibration"), ("filtering", "IMUButterworthFilter"),
-                       ("fusion", "IMUOrientationFusion"), ("skeleton", "IMUSkeleton")):
+    for attr, name in STAGES:
         if name not in s.settings:
             continue
         stage = _constructor(name)(registrationName=name.replace("IMU", "", 1), Input=upstream)
@@ -188,19 +192,19 @@ def _consumers(proxy):
     return found
 
 
+def _visible_inputs(view):
+    """(server-manager proxy, output port) of each visible representation in `view`."""
+    for rep in view.Representations:
+        inp = getattr(rep, "Input", None)
+        if inp is not None and rep.Visibility:
+            yield (inp.SMProxy if hasattr(inp, "SMProxy") else inp), (inp.Port if hasattr(inp, "Port") else 0)
+
+
 def _shown_in(proxy, port, view_type):
     """The first view of `view_type` in which `proxy`'s output `port` is visible, or None."""
     for view in simple.GetViews():
-        if view.GetXMLName() != view_type:
-            continue
-        for rep in view.Representations:
-            inp = getattr(rep, "Input", None)
-            if inp is None or not rep.Visibility:
-                continue
-            proxy_of = inp.SMProxy if hasattr(inp, "SMProxy") else inp
-            rep_port = inp.Port if hasattr(inp, "Port") else 0
-            if proxy_of == proxy.SMProxy and rep_port == port:
-                return view
+        if view.GetXMLName() == view_type and (proxy.SMProxy, port) in _visible_inputs(view):
+            return view
     return None
 
 
@@ -213,8 +217,7 @@ def adopt(source):
     when no stage is found below `source`."""
     s = Session(source)
     upstream = source
-    for attr, name in (("calibration", "IMUCalibration"), ("filtering", "IMUButterworthFilter"),
-                       ("fusion", "IMUOrientationFusion"), ("skeleton", "IMUSkeleton")):
+    for attr, name in STAGES:
         stage = next((c for c in _consumers(upstream) if _xml_name(c) == name), None)
         if stage is not None:
             setattr(s, attr, stage)
@@ -306,7 +309,7 @@ def sensor_axes(s, visible=True):
     only shown or hidden; returns the three Glyph proxies."""
     if s.render_view is None:
         raise ValueError("the session's figure is not shown in a 3D view (show it first)")
-    if not getattr(s, "axes", None):
+    if not s.axes:
         centres = simple.CellCenters(registrationName="Sensor sites",
                                      Input=servermanager.OutputPort(s.skeleton, 0))
         centres.VertexCells = 1
@@ -373,12 +376,8 @@ def camera(s, preset="default"):
 
 def _skeleton_in(view):
     """The IMUSkeleton whose figure is shown in `view`, or None."""
-    for rep in view.Representations:
-        inp = getattr(rep, "Input", None)
-        if inp is None:
-            continue
-        proxy = inp.SMProxy if hasattr(inp, "SMProxy") else inp
-        if proxy.GetXMLName() == "IMUSkeleton" and rep.Visibility:
+    for proxy, _ in _visible_inputs(view):
+        if proxy.GetXMLName() == "IMUSkeleton":
             return servermanager._getPyProxy(proxy)
     return None
 
