@@ -189,7 +189,11 @@ def main():
                  (PANEL + "BuildPipeline", "activate", ""),
                  wait(3000),
                  ("pqClientMainWindow/outputWidgetDock/qt_dockwidget_closebutton", "activate", ""),
-                 wait(12000),
+                 # Closed again: the window sometimes opens (for the skeleton's notes) after the
+                 # first close; a click on the closed window's button does nothing.
+                 wait(3000),
+                 ("pqClientMainWindow/outputWidgetDock/qt_dockwidget_closebutton", "activate", ""),
+                 wait(9000),
                  ("pqClientMainWindow/IMUCameraToolbar/Camera_left", "activate", ""),
                  wait(1000),
                  (PANEL + "SensorAxes", "set_boolean", "true"),
